@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.0.2)
+project(visual_servoing_tesse)
+
+find_package(catkin REQUIRED COMPONENTS
+  message_generation
+  std_msgs
+  geometry_msgs
+  sensor_msgs
+  nav_msgs
+  visualization_msgs
+  ackermann_msgs
+  dynamic_reconfigure
+)
+
+catkin_python_setup()
+
+add_message_files(FILES
+  LaneLine.msg
+  cone_location.msg
+  parking_error.msg
+)
+
+generate_messages(DEPENDENCIES std_msgs)
+
+catkin_package(CATKIN_DEPENDS
+  message_runtime
+  std_msgs
+  geometry_msgs
+  sensor_msgs
+  nav_msgs
+  visualization_msgs
+  ackermann_msgs
+  dynamic_reconfigure
+)
+
+# Node and tool scripts. catkin also writes relays for them into the devel space whose
+# interpreter is the one the workspace was built with (the project venv), so roslaunch and
+# rosrun find OpenCV whatever `python3` is on the user's PATH.
+file(GLOB NODE_SCRIPTS RELATIVE ${PROJECT_SOURCE_DIR} src/*.py scripts/*.py)
+catkin_install_python(PROGRAMS ${NODE_SCRIPTS}
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+install(DIRECTORY launch params
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  file(GLOB TEST_NODES RELATIVE ${PROJECT_SOURCE_DIR} test/*_node.py)
+  if(TEST_NODES)
+    catkin_install_python(PROGRAMS ${TEST_NODES}
+      DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  endif()
+  file(GLOB ROSTESTS RELATIVE ${PROJECT_SOURCE_DIR} test/*.test)
+  foreach(T ${ROSTESTS})
+    add_rostest(${T})
+  endforeach()
+endif()

@@ -1,0 +1,3 @@
+Header header
+float32 m
+float32 b

@@ -1,0 +1,2 @@
+float32 x_pos
+float32 y_pos

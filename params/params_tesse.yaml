@@ -1,0 +1,8 @@
+# The course's params_tesse.yaml keys (topic names of the TESSE bridge and the lab).
+scan_topic: /tesse/front_lidar/scan
+drive_topic: /tesse/drive
+odometry_topic: /tesse/odom
+seg_cam_topic: /tesse/seg_cam/rgb/image_raw
+seg_cam_info_topic: /tesse/seg_cam/camera_info
+lane_line_topic: /lane_line
+lane_semantic_label: "Decal_Road_Border_left(Clone)"

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Builds the catkin workspace .catkin_ws/ with this repo linked into its src/.
+# ackermann_msgs comes from the system where it exists, else from deps/ackermann_msgs.
+set -euo pipefail
+root=${1:-$(cd "$(dirname "$0")/.." && pwd)}
+cd "$root"
+ws=.catkin_ws
+mkdir -p $ws/src
+ln -sfn "$root" $ws/src/visual_servoing_tesse
+[ -f /opt/ros/noetic/setup.bash ] && { set +u; source /opt/ros/noetic/setup.bash; set -u; }
+
+# Is there a system ackermann_msgs (outside this workspace)?
+if env -u ROS_PACKAGE_PATH -u CMAKE_PREFIX_PATH bash -c \
+    '[ -f /opt/ros/noetic/setup.bash ] && source /opt/ros/noetic/setup.bash; rospack find ackermann_msgs' \
+    >/dev/null 2>&1; then
+  rm -f $ws/src/ackermann_msgs
+else
+  ln -sfn "$root/deps/ackermann_msgs" $ws/src/ackermann_msgs
+fi
+
+py="$root/.venv/bin/python"
+log=$ws/build.log
+echo "[build] catkin_make in $ws (log: $log)"
+if ! catkin_make -C $ws -DPYTHON_EXECUTABLE="$py" -DCATKIN_ENABLE_TESTING=ON \
+    -DCMAKE_BUILD_TYPE=Release > $log 2>&1; then
+  tail -n 40 $log
+  echo "[build] catkin_make failed; full log in $log"
+  exit 1
+fi
+echo "[build] done: source $ws/devel/setup.bash"

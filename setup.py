@@ -1,0 +1,16 @@
+"""Python package of visual_servoing_tesse, installed by catkin_python_setup()."""
+from setuptools import setup
+
+from catkin_pkg.python_setup import generate_distutils_setup
+
+setup(**generate_distutils_setup(
+    packages=[
+        "visual_servoing_tesse",
+        "visual_servoing_tesse.vision",
+        "visual_servoing_tesse.geometry",
+        "visual_servoing_tesse.control",
+        "visual_servoing_tesse.sim",
+        "visual_servoing_tesse.evaluation",
+    ],
+    package_dir={"": "src"},
+))

@@ -1,0 +1,1 @@
+"""Pinhole camera, extrinsics, ground-plane homography and close-range cone estimates."""
