@@ -36,7 +36,7 @@ catkin_package(CATKIN_DEPENDS
 # Node and tool scripts. catkin also writes relays for them into the devel space whose
 # interpreter is the one the workspace was built with (the project venv), so roslaunch and
 # rosrun find OpenCV whatever `python3` is on the user's PATH.
-file(GLOB NODE_SCRIPTS RELATIVE ${PROJECT_SOURCE_DIR} src/*.py scripts/*.py)
+file(GLOB NODE_SCRIPTS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR} src/*.py scripts/*.py)
 catkin_install_python(PROGRAMS ${NODE_SCRIPTS}
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
@@ -45,12 +45,12 @@ install(DIRECTORY launch params
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  file(GLOB TEST_NODES RELATIVE ${PROJECT_SOURCE_DIR} test/*_node.py)
+  file(GLOB TEST_NODES CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR} test/*_node.py)
   if(TEST_NODES)
     catkin_install_python(PROGRAMS ${TEST_NODES}
       DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
   endif()
-  file(GLOB ROSTESTS RELATIVE ${PROJECT_SOURCE_DIR} test/*.test)
+  file(GLOB ROSTESTS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR} test/*.test)
   foreach(T ${ROSTESTS})
     add_rostest(${T})
   endforeach()

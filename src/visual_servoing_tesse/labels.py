@@ -33,7 +33,7 @@ class LabelMap:
         self.source = source
 
     @classmethod
-    def from_csv(cls, path: str) -> "LabelMap":
+    def from_csv(cls, path: str) -> LabelMap:
         """Read a mapping CSV; raise LabelError naming the file and line on any problem."""
         if not path or not os.path.isfile(path):
             raise LabelError(f"segmentation mapping CSV not found: {path!r}")
@@ -49,7 +49,8 @@ class LabelMap:
                 try:
                     rgba = [int(v) for v in row[1:]]
                 except ValueError:
-                    raise LabelError(f"{path}:{lineno}: color of {name!r} is not integers: {row[1:]}")
+                    raise LabelError(
+                        f"{path}:{lineno}: color of {name!r} is not integers: {row[1:]}") from None
                 if not name or any(v < 0 or v > 255 for v in rgba):
                     raise LabelError(f"{path}:{lineno}: bad label or color out of 0..255: {row}")
                 # TESSE's file repeats some labels with the same color; keep the first.

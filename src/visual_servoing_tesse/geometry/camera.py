@@ -65,7 +65,7 @@ class PinholeCamera:
 
     @classmethod
     def from_fov(cls, width: int, height: int, vfov_rad: float,
-                 mount: CameraMount = CameraMount()) -> "PinholeCamera":
+                 mount: CameraMount = CameraMount()) -> PinholeCamera:
         return cls(intrinsics_from_fov(width, height, vfov_rad), width, height, mount)
 
     def project(self, points_base) -> np.ndarray:
@@ -79,7 +79,7 @@ class PinholeCamera:
         return uv
 
     def rays_base(self, pixels) -> np.ndarray:
-        """(N,2) pixels -> (N,3) ray directions in base_link (not normalised; x component = depth)."""
+        """(N,2) pixels -> (N,3) ray directions in base_link (not normalised; x = depth)."""
         uv = np.atleast_2d(np.asarray(pixels, dtype=float))
         homog = np.hstack([uv, np.ones((len(uv), 1))])
         return (homog @ self.k_inv.T) @ self.rotation   # R^T applied to each optical ray

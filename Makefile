@@ -1,0 +1,44 @@
+# visual_servoing_tesse: `make demo` runs the lab headless, `make test` runs every test.
+# Every target installs what is missing by itself (Debian's ROS 1 via apt, PyPI into .venv).
+SHELL := /bin/bash
+ROOT  := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
+VENV  := $(ROOT)/.venv
+WS    := $(ROOT)/.catkin_ws
+SETUP := source $(WS)/devel/setup.bash
+PY    := $(VENV)/bin/python
+
+.PHONY: all deps build test lint pytest rostest demo evaluate clean help
+
+all: build
+
+help:
+	@echo "make build    install ROS 1 + venv if missing, build $(WS)"
+	@echo "make test     lint, pytest, rostest (everything, from scratch if needed)"
+	@echo "make demo     headless parking + line following demo -> results/demo/"
+	@echo "make clean    remove the workspace build (keeps .venv)"
+
+deps:
+	@$(ROOT)/scripts/bootstrap.sh $(ROOT)
+
+build: deps
+	@$(ROOT)/scripts/build_workspace.sh $(ROOT)
+
+lint: deps
+	@echo "[lint] ruff"
+	@$(VENV)/bin/ruff check $(ROOT)
+
+pytest: build
+	@echo "[pytest] library and tools (no ROS master needed)"
+	@$(SETUP) && cd $(ROOT) && $(PY) -m pytest test
+
+rostest: build
+	@$(SETUP) && $(ROOT)/scripts/run_rostests.sh $(ROOT)/test
+
+test: lint pytest rostest
+
+demo: build
+	@echo "make demo: not there yet (see the open issue 'The main job: make demo')." >&2
+	@exit 1
+
+clean:
+	rm -rf $(WS)/build $(WS)/devel

@@ -1,0 +1,56 @@
+"""Pinhole camera and mount: K from FOV, projection, back-projection, the extrinsic."""
+import math
+
+import numpy as np
+import pytest
+
+from visual_servoing_tesse.geometry.camera import (CameraMount, PinholeCamera,
+                                                   intrinsics_from_fov, validate_k)
+
+
+def test_extrinsic_matches_reference():
+    np.testing.assert_allclose(CameraMount().extrinsic(), [[0, -1, 0, 0.05],
+                                                           [0, 0, -1, 1.03],
+                                                           [1, 0, 0, -1.5]])
+
+
+def test_k_from_fov_tesse_default():
+    k = intrinsics_from_fov(720, 480, math.radians(60))
+    assert k[0, 0] == pytest.approx(415.692, abs=1e-3)
+    assert k[1, 1] == k[0, 0]
+    assert (k[0, 2], k[1, 2]) == (359.5, 239.5)
+    with pytest.raises(ValueError):
+        intrinsics_from_fov(0, 480, 1.0)
+
+
+def test_validate_k_rejects_zero_and_nan():
+    with pytest.raises(ValueError):
+        validate_k(np.zeros((3, 3)))
+    bad = intrinsics_from_fov(64, 48, 1.0)
+    bad[0, 2] = np.nan
+    with pytest.raises(ValueError):
+        validate_k(bad)
+
+
+@pytest.mark.parametrize("w,h,fov", [(720, 480, 60), (640, 360, 60), (1280, 720, 50)])
+def test_ground_round_trip(w, h, fov):
+    cam = PinholeCamera.from_fov(w, h, math.radians(fov))
+    rng = np.random.default_rng(1)
+    pts = np.column_stack([rng.uniform(3, 30, 50), rng.uniform(-5, 5, 50), np.zeros(50)])
+    uv = cam.project(pts)
+    back = cam.intersect_plane(uv, 0.0)
+    np.testing.assert_allclose(back, pts, atol=1e-9)
+
+
+def test_known_pixel_and_horizon():
+    cam = PinholeCamera.from_fov(720, 480, math.radians(60))
+    f = cam.k[0, 0]
+    # a point on the camera's axis line, 3.5 m ahead of the camera, on the ground
+    u, v = cam.project([[5.0, 0.05, 0.0]])[0]
+    assert u == pytest.approx(359.5)
+    assert v == pytest.approx(239.5 + f * 1.03 / 3.5)
+    # a point 1 m to the left appears left of centre
+    assert cam.project([[5.0, 1.05, 0.0]])[0, 0] < 359.5
+    assert cam.horizon_v() == 239.5
+    assert np.isnan(cam.intersect_plane([[360.0, 200.0]])).all()   # above the horizon
+    assert np.isnan(cam.project([[1.0, 0.0, 0.0]])).all()          # behind the camera
