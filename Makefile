@@ -18,21 +18,23 @@ help:
 	@echo "make clean    remove the workspace build (keeps .venv)"
 
 deps:
-	@$(ROOT)/scripts/bootstrap.sh $(ROOT)
+	@bash $(ROOT)/scripts/bootstrap.sh $(ROOT)
 
 build: deps
-	@$(ROOT)/scripts/build_workspace.sh $(ROOT)
+	@bash $(ROOT)/scripts/build_workspace.sh $(ROOT)
 
-lint: deps
+lint: build
 	@echo "[lint] ruff"
 	@$(VENV)/bin/ruff check $(ROOT)
+	@echo "[lint] catkin_lint (errors fail)"
+	@$(SETUP) && catkin_lint -q --pkg visual_servoing_tesse $(WS)/src
 
 pytest: build
 	@echo "[pytest] library and tools (no ROS master needed)"
 	@$(SETUP) && cd $(ROOT) && $(PY) -m pytest test
 
 rostest: build
-	@$(SETUP) && $(ROOT)/scripts/run_rostests.sh $(ROOT)/test
+	@$(SETUP) && bash $(ROOT)/scripts/run_rostests.sh $(ROOT)/test
 
 test: lint pytest rostest
 
