@@ -20,7 +20,7 @@ The pipeline, all vectorised OpenCV:
 6. The winner's box is refined at full resolution inside a small margin around it.
 """
 
-from typing import List, Optional, Tuple
+from typing import List, Tuple
 
 import cv2
 import numpy as np
@@ -31,32 +31,32 @@ NO_BOX: Box = ((0, 0), (0, 0))
 # Cone-orange in OpenCV HSV (H in [0, 180), S and V in [0, 255]).
 HUE_LO = 3  # [OpenCV hue] red-orange
 HUE_HI = 30  # [OpenCV hue] orange-yellow (a brightly lit cone drifts yellow)
-SAT_MIN = 128  # upper half of saturation: a dyed, fluorescent surface
-VAL_MIN = 100  # the shaded side of a cone; brown wood/cardboard is darker or greyer
-# Deep shade: dark but still fully saturated (a dyed surface keeps blue near zero).
-SAT_SHADE = 230
-VAL_SHADE = 40
-# "Strongly orange": the lit face of a fluorescent cone, used for scoring only.
-SAT_STRONG = 190
-VAL_STRONG = 160
+# Seeds: the fluorescent dye is far more saturated than brown wood or cardboard
+# (S >= 80 %: the blue channel is near zero) and the lit face is at least mid-bright.
+SAT_SEED = 200
+VAL_SEED = 128
+# Growing the chosen seed into the whole cone, shaded side included.
+HUE_TOL = 3  # [OpenCV hue] pieces of one cone differ in median hue by at most this
+GROW_HUE_TOL = 6  # [OpenCV hue] grown pixels lie within this of the seed's median hue
+SAT_DROP = 40  # saturation may fall this much below the seed's 5th percentile
+VAL_MIN = 40  # shaded cone is dark but keeps its hue and saturation
+ROI_MARGIN = 0.5  # growth stays within this fraction of the seed box around it
 
-SCALE = 2  # downscale factor before morphology
+SCALE = 2  # downscale factor for finding the cone (noise down, cost / 4)
 MIN_AREA_FRAC = 2e-4  # smallest cone: fraction of the downscaled image's pixels
 MERGE_GAP_FRAC = 0.35  # max vertical gap between stacked pieces, fraction of their height
-MERGE_WIDEN = 1.5  # an upper piece's bottom may be at most this much wider than the lower's top
+MERGE_WIDEN = 1.2  # an upper piece's bottom may be at most this much wider than the lower's top
 MERGE_NARROW = 0.4  # ... and at least this fraction of it (a thin line is no cone tip)
-GROW_ITERS = 30  # [px, downscaled] how far strong seeds grow into weakly orange pixels
 
 
-def weak_mask(hsv: np.ndarray) -> np.ndarray:
-    """Mask (uint8, 0/255) of possibly-cone pixels of an HSV image: lit or shaded orange."""
-    weak = cv2.inRange(hsv, (HUE_LO, SAT_MIN, VAL_MIN), (HUE_HI, 255, 255))
-    return weak | cv2.inRange(hsv, (HUE_LO, SAT_SHADE, VAL_SHADE), (HUE_HI, 255, 255))
+def seed_mask(hsv: np.ndarray) -> np.ndarray:
+    """Mask (uint8, 0/255) of confidently cone-orange pixels of an HSV image."""
+    return cv2.inRange(hsv, (HUE_LO, SAT_SEED, VAL_SEED), (HUE_HI, 255, 255))
 
 
 def cone_mask(img: np.ndarray) -> np.ndarray:
-    """Binary mask (uint8, 0/255) of cone-orange pixels of a BGR image."""
-    return weak_mask(cv2.cvtColor(img, cv2.COLOR_BGR2HSV))
+    """Mask (uint8, 0/255) of confidently cone-orange pixels of a BGR image."""
+    return seed_mask(cv2.cvtColor(img, cv2.COLOR_BGR2HSV))
 
 
 def _ends(piece: np.ndarray) -> np.ndarray:
@@ -74,11 +74,12 @@ def _ends(piece: np.ndarray) -> np.ndarray:
     return np.array(out)
 
 
-def _merge_stacked(stats: np.ndarray, ends: np.ndarray) -> List[List[int]]:
+def _merge_stacked(stats: np.ndarray, ends: np.ndarray, hues: np.ndarray) -> List[List[int]]:
     """Group component indices that continue one another vertically like a cone's pieces.
 
     Piece ``u`` above piece ``l`` join when the gap between them is short, ``u``'s bottom
-    is no wider than ``l``'s top (a cone narrows upward) and the two are centred alike.
+    is no wider than ``l``'s top (a cone narrows upward), the two are centred alike and
+    share a hue (one material).
     ``ends`` rows are ``_ends`` in image coordinates (centres offset by the box's x).
     """
     n = len(stats)
@@ -101,9 +102,9 @@ def _merge_stacked(stats: np.ndarray, ends: np.ndarray) -> List[List[int]]:
                 continue
             top_w, top_c = ends[lo, 0], ends[lo, 1]
             bot_w, bot_c = ends[u, 2], ends[u, 3]
-            if not MERGE_NARROW * top_w - 1 <= bot_w <= MERGE_WIDEN * top_w + 2:
+            if not MERGE_NARROW * top_w - 1 <= bot_w <= MERGE_WIDEN * top_w + 1:
                 continue
-            if abs(bot_c - top_c) > 0.5 * top_w + 2:
+            if abs(bot_c - top_c) > 0.5 * top_w + 1 or abs(hues[u] - hues[lo]) > HUE_TOL:
                 continue
             parent[find(u)] = find(lo)
     groups: dict = {}
@@ -129,36 +130,23 @@ def _shape_score(piece: np.ndarray) -> float:
     return max(0.05, s_aspect) * max(0.2, s_fill) * s_taper
 
 
-def cone_regions(hsv: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-    """(region, strong) masks: strongly orange seeds grown a few pixels into weak orange."""
-    weak = weak_mask(hsv)
-    strong = cv2.inRange(hsv, (HUE_LO, SAT_STRONG, VAL_STRONG), (HUE_HI, 255, 255))
-    if cv2.countNonZero(strong) == 0:
-        strong = weak  # a cone entirely in shade: fall back to the weak band
-    region = strong
-    kernel = np.ones((3, 3), np.uint8)
-    for _ in range(GROW_ITERS):
-        region = cv2.dilate(region, kernel) & weak
-    return region, strong
-
-
-def _best_candidate(small: np.ndarray) -> Optional[np.ndarray]:
-    """Mask (same size as ``small``) of the most cone-like orange region, or None."""
-    hsv = cv2.cvtColor(small, cv2.COLOR_BGR2HSV)
-    region, strong = cone_regions(hsv)
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(region, connectivity=8)
-    min_area = MIN_AREA_FRAC * region.size
+def _best_seed(hsv: np.ndarray) -> np.ndarray | None:
+    """Boolean mask of the most cone-like group of seed pixels of an HSV image, or None."""
+    seeds = cv2.morphologyEx(seed_mask(hsv), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(seeds, connectivity=8)
+    min_area = MIN_AREA_FRAC * seeds.size
     keep = [i for i in range(1, n) if stats[i, 4] >= max(4, min_area / 4)]
     if not keep:
         return None
     stats_k = stats[keep]
-    strong_count = np.bincount(labels[strong > 0], minlength=n)[keep]
     ends = np.array([
         _ends(labels[y:y + h, x:x + w] == i) + (0, x, 0, x)
         for i, (x, y, w, h) in zip(keep, stats_k[:, :4])
     ])
+    hue = hsv[:, :, 0]
+    hues = np.array([np.median(hue[labels == i]) for i in keep])
     best, best_score = None, 0.0
-    for group in _merge_stacked(stats_k, ends):
+    for group in _merge_stacked(stats_k, ends, hues):
         area = int(stats_k[group, 4].sum())
         if area < min_area:
             continue
@@ -168,13 +156,32 @@ def _best_candidate(small: np.ndarray) -> Optional[np.ndarray]:
         y1 = int((stats_k[group, 1] + stats_k[group, 3]).max())
         ids = np.array([keep[g] for g in group])
         piece = np.isin(labels[y0:y1, x0:x1], ids)
-        score = float(strong_count[group].sum()) * _shape_score(piece)
+        score = area * _shape_score(piece)
         if score > best_score:
             best, best_score = np.isin(labels, ids), score
     return best
 
 
-def cd_color_segmentation(img: np.ndarray, template: Optional[np.ndarray] = None) -> Box:
+def _grow(hsv: np.ndarray, seed: np.ndarray) -> np.ndarray:
+    """Grow a seed (bool, same size) into the pixels that share the seed's own color.
+
+    A cone is one material: its shaded side keeps the lit side's hue and saturation and
+    only loses value. Clutter of a similar orange usually differs in hue or saturation.
+    Returns the bool mask of grown components that touch the seed.
+    """
+    hs = hsv[seed]
+    h_mid = int(np.median(hs[:, 0]))
+    s_lo = np.percentile(hs[:, 1], 5)
+    lo = (max(0, h_mid - GROW_HUE_TOL), max(0, int(s_lo) - SAT_DROP), VAL_MIN)
+    hi = (min(179, h_mid + GROW_HUE_TOL), 255, 255)
+    grown = cv2.inRange(hsv, lo, hi)
+    n, labels = cv2.connectedComponents(grown, connectivity=8)
+    touched = np.unique(labels[seed & (grown > 0)])
+    touched = touched[touched > 0]
+    return np.isin(labels, touched) | seed
+
+
+def cd_color_segmentation(img: np.ndarray, template: np.ndarray | None = None) -> Box:
     """Bounding box ((xmin, ymin), (xmax, ymax)) of the orange cone in a BGR image.
 
     ``template`` is unused (kept for the course's signature). Returns ``((0, 0), (0, 0))``
@@ -182,17 +189,21 @@ def cd_color_segmentation(img: np.ndarray, template: Optional[np.ndarray] = None
     """
     h, w = img.shape[:2]
     small = cv2.resize(img, (w // SCALE, h // SCALE), interpolation=cv2.INTER_AREA)
-    blob = _best_candidate(small)
-    if blob is None:
+    seed = _best_seed(cv2.cvtColor(small, cv2.COLOR_BGR2HSV))
+    if seed is None:
         return NO_BOX
-    blob = cv2.dilate(blob.astype(np.uint8), np.ones((3, 3), np.uint8))
-    x, y, bw, bh = (v * SCALE for v in cv2.boundingRect(blob))
-    # Refine at full resolution: weakly orange pixels under the (dilated) chosen blob.
-    roi = img[y:y + bh, x:x + bw]
-    under = cv2.resize(blob[y // SCALE:(y + bh) // SCALE, x // SCALE:(x + bw) // SCALE],
-                       (roi.shape[1], roi.shape[0]), interpolation=cv2.INTER_NEAREST)
-    pts = cv2.findNonZero(cone_mask(roi) & (under * 255))
-    if pts is None:
-        return ((x, y), (x + bw, y + bh))
-    rx, ry, rw, rh = cv2.boundingRect(pts)
-    return ((x + rx, y + ry), (x + rx + rw, y + ry + rh))
+    sx, sy, sw, sh = (v * SCALE for v in cv2.boundingRect(seed.astype(np.uint8)))
+    mx, my = int(ROI_MARGIN * sw) + SCALE, int(ROI_MARGIN * sh) + SCALE
+    x0, y0 = max(0, sx - mx), max(0, sy - my)
+    x1, y1 = min(w, sx + sw + mx), min(h, sy + sh + my)
+    roi_hsv = cv2.cvtColor(img[y0:y1, x0:x1], cv2.COLOR_BGR2HSV)
+    full_seed = np.zeros((h, w), np.uint8)
+    full_seed[: seed.shape[0] * SCALE, : seed.shape[1] * SCALE] = cv2.resize(
+        seed.astype(np.uint8), None, fx=SCALE, fy=SCALE, interpolation=cv2.INTER_NEAREST)
+    roi_seed = full_seed[y0:y1, x0:x1] > 0
+    roi_seed &= seed_mask(roi_hsv) > 0
+    if not roi_seed.any():
+        return ((sx, sy), (sx + sw, sy + sh))
+    cone = _grow(roi_hsv, roi_seed)
+    bx, by, bw, bh = cv2.boundingRect(cone.astype(np.uint8))
+    return ((x0 + bx, y0 + by), (x0 + bx + bw, y0 + by + bh))
