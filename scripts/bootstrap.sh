@@ -57,6 +57,10 @@ if [ ! -x $venv/bin/python ] || [ "$(cat $stamp 2>/dev/null)" != "$want" ]; then
     "$ros_python" -m venv --system-site-packages $venv
   fi
   say "installing PyPI packages from requirements.txt into $venv"
-  $venv/bin/python -m pip install -q --disable-pip-version-check -r requirements.txt
+  # (pip's notes about absent local index folders of this machine's pip config are noise)
+  if ! $venv/bin/python -m pip install -q --disable-pip-version-check -r requirements.txt 2>&1 \
+      | { grep -v "^WARNING: Location '.*' is ignored" || true; }; then
+    say "pip install -r requirements.txt failed (see above)"; exit 1
+  fi
   echo "$want" > $stamp
 fi
