@@ -1,0 +1,58 @@
+# parking_controller: parking on /relative_cone (mode parking) or chasing the lane
+# lookahead point (mode line_follow; launch/line_follower.launch loads this file, then
+# params/line_follower.yaml over it). One flat mapping: dynamic_reconfigure
+# (cfg/Parking.cfg) updates the same names live. Every key is required.
+
+# --- node wiring, rates, watchdogs
+mode: parking                      # parking | line_follow
+rate: 20.0                         # [Hz] drive commands from a rospy.Timer
+cone_topic: /relative_cone         # visual_servoing_tesse/cone_location, base_link_gt [m]
+drive_topic: /tesse/drive          # ackermann_msgs/AckermannDriveStamped
+error_topic: /parking_error        # visual_servoing_tesse/parking_error
+odometry_topic: /tesse/odom        # nav_msgs/Odometry, world -> base_link_gt
+image_topic: /tesse/seg_cam/rgb/image_raw   # watched for arrival times only ('' = off)
+image_timeout: 0.5                 # [s] no image this long -> zero speed
+target_timeout: 0.5                # [s] line follow: no lookahead point this long -> stop
+odom_timeout: 0.5                  # [s] odometry older than this -> use raw measurements
+measurement_latency: 0.03          # [s] image -> /relative_cone delay (odometry lookup)
+frame_id: base_link_gt             # header.frame_id of the drive command
+
+# --- the car as the law assumes it
+wheelbase: 2.7                     # [m]
+cg_to_rear: 1.35                   # [m] base_link_gt (body centre) ahead of the rear axle
+max_steer: 0.6981                  # [rad] 2*pi/9 = 40 deg
+bumper_offset: 2.2                 # [m] front bumper ahead of base_link_gt
+steer_rate: 3.0                    # [rad/s] wheels' slew rate (speed waits for the wheels)
+
+# --- parking law (control/parking.py)
+target_gap: 0.53                   # [m] cone centre ahead of the front bumper (0.46-0.61 ok)
+max_speed: 2.0                     # [m/s] approach speed cap
+reverse_speed: 1.0                 # [m/s] backing up / maneuvering
+min_speed: 0.15                    # [m/s] floor of the approach speed (beats creeping)
+k_speed: 0.8                       # [1/s] speed per metre of distance error
+k_heading: 1.0                     # [1/m] bearing decays as exp(-k_heading * distance driven)
+heading_slowdown: 0.5              # [-] speed cut at 90 deg bearing (linear in |bearing|)
+steer_margin: 0.8                  # [-] fraction of the lock the plans assume
+gap_tolerance: 0.02                # [m] parked when |distance error| below ...
+angle_tolerance: 0.026             # [rad] ... and |bearing| below (1.5 deg)
+unpark_gap: 0.07                   # [m] parked until |distance error| exceeds ...
+unpark_angle: 0.052                # [rad] ... or |bearing| exceeds (3 deg)
+maneuver_margin: 0.8               # [m] back up until the forward plan aligns this far out
+plan_step: 0.1                     # [m] path step of the forward plan
+plan_horizon: 30.0                 # [m] longest forward plan
+search_speed: 0.0                  # [m/s] no cone ever seen: 0 = stay stopped, >0 = circle
+search_steer: 0.35                 # [rad] steering of the search circle
+
+# --- line following (control/pure_pursuit.py)
+line_speed: 2.0                    # [m/s] (line_follower.launch sets it from its speed arg)
+min_lookahead: 1.0                 # [m] nearer lookahead points are rejected
+curvature_slowdown: 0.0            # [m] speed = line_speed / (1 + this * |curvature|)
+
+# --- cone tracker on odometry (control/tracker.py)
+sigma_range: 0.05                  # [m] range noise std at 0 m
+sigma_range_per_m2: 0.003          # [1/m] range noise std growth, * r^2
+sigma_bearing: 0.01                # [rad] bearing noise std
+process_noise: 0.0005              # [m^2/s] odometry drift allowance
+gate_sigma: 5.0                    # [-] reject measurements beyond this many sigma ...
+reset_after: 10                    # [-] ... and re-initialise after this many in a row
+lost_timeout: 0.0                  # [s] forget the cone after this long unseen (0 = never)

@@ -1,0 +1,128 @@
+#!/usr/bin/env python3
+"""parking_controller: park in front of the cone, or follow the lane's lookahead point.
+
+Subscribes ``cone_topic`` (visual_servoing_tesse/cone_location, base_link_gt),
+``odometry_topic`` (nav_msgs/Odometry) and ``image_topic`` (only the arrival times:
+raw, never deserialised); publishes ``drive_topic`` (ackermann_msgs/
+AckermannDriveStamped) from a steady rospy.Timer at ``rate`` and ``error_topic``
+(visual_servoing_tesse/parking_error) on every tick with a target, for rqt_plot.
+Everything else is ``control.controller.Controller``. Private params: params/parking.yaml
+(mode line_follow: plus params/line_follower.yaml); numeric ones live via
+dynamic_reconfigure (cfg/Parking.cfg).
+"""
+import math
+import threading
+
+import rospy
+from ackermann_msgs.msg import AckermannDriveStamped
+from nav_msgs.msg import Odometry
+
+from visual_servoing_tesse.config import ConfigError
+from visual_servoing_tesse.control.controller import Controller
+from visual_servoing_tesse.control.params import controller_params
+from visual_servoing_tesse.control.tracker import Pose2D, yaw_from_quaternion
+from visual_servoing_tesse.msg import cone_location, parking_error
+
+
+class ParkingControllerNode:
+    def __init__(self):
+        try:
+            self.params = controller_params(rospy.get_param("~"), where=rospy.get_name())
+        except ConfigError as exc:
+            rospy.logfatal(str(exc))
+            raise SystemExit(1) from None
+        node = self.params.node
+        self.lock = threading.Lock()
+        self.controller = Controller(self.params)
+        self.last_phase = None
+        self.drive_pub = rospy.Publisher(node.drive_topic, AckermannDriveStamped, queue_size=1)
+        self.error_pub = rospy.Publisher(node.error_topic, parking_error, queue_size=10)
+        rospy.Subscriber(node.cone_topic, cone_location, self.on_cone, queue_size=1)
+        rospy.Subscriber(node.odometry_topic, Odometry, self.on_odom, queue_size=5)
+        if node.image_topic:
+            rospy.Subscriber(node.image_topic, rospy.AnyMsg, self.on_image, queue_size=1,
+                             buff_size=2 ** 24)
+        self.reconfigure = self._start_reconfigure()
+        self.timer = rospy.Timer(rospy.Duration(1.0 / node.rate), self.tick)
+        rospy.loginfo("%s: mode %s, %.0f Hz, target %.2f m ahead of base_link_gt",
+                      rospy.get_name(), node.mode, node.rate, self.params.target_distance)
+
+    def _start_reconfigure(self):
+        try:
+            from dynamic_reconfigure.server import Server
+
+            from visual_servoing_tesse.cfg import ParkingConfig
+        except ImportError as exc:
+            rospy.logwarn("%s: dynamic_reconfigure unavailable (%s); params fixed",
+                          rospy.get_name(), exc)
+            return None
+        return Server(ParkingConfig, self.on_reconfigure)
+
+    def on_reconfigure(self, config, _level):
+        flat = self.params.as_flat()
+        changes = {k: config[k] for k in flat if k in config and config[k] != flat[k]}
+        if not changes:
+            return config
+        try:
+            new = self.params.replace(**changes)
+        except ConfigError as exc:
+            rospy.logerr("%s: reconfigure rejected: %s", rospy.get_name(), exc)
+            for k in changes:
+                config[k] = flat[k]
+            return config
+        with self.lock:
+            self.params = new
+            self.controller.set_params(new)
+        rospy.loginfo("%s: reconfigured %s", rospy.get_name(), changes)
+        return config
+
+    # --- inputs: convert and hand over
+    def on_cone(self, msg):
+        now = rospy.get_time()
+        with self.lock:
+            t = now - self.params.node.measurement_latency
+            self.controller.on_target(t, float(msg.x_pos), float(msg.y_pos))
+
+    def on_odom(self, msg):
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        pose = Pose2D(p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+        if not all(math.isfinite(v) for v in (pose.x, pose.y, pose.yaw)):
+            return
+        with self.lock:
+            self.controller.on_odometry(rospy.get_time(), pose)
+
+    def on_image(self, _msg):
+        with self.lock:
+            self.controller.on_image(rospy.get_time())
+
+    # --- the tick
+    def tick(self, _event):
+        now = rospy.get_time()
+        with self.lock:
+            out = self.controller.step(now)
+        stamp = rospy.Time.now()
+        drive = AckermannDriveStamped()
+        drive.header.stamp = stamp
+        drive.header.frame_id = self.params.node.frame_id
+        drive.drive.speed = out.command.speed
+        drive.drive.steering_angle = out.command.steer
+        self.drive_pub.publish(drive)
+        if out.errors is not None:
+            e = out.errors
+            if all(math.isfinite(v) for v in (e.x_error, e.y_error, e.distance_error)):
+                self.error_pub.publish(parking_error(e.x_error, e.y_error, e.distance_error))
+        if out.status != "ok":
+            rospy.logwarn_throttle(5.0, f"{rospy.get_name()}: stopped: {out.status}")
+        if out.phase != self.last_phase:
+            rospy.loginfo("%s: phase %s", rospy.get_name(), out.phase)
+            self.last_phase = out.phase
+
+
+def main():
+    rospy.init_node("parking_controller")
+    ParkingControllerNode()
+    rospy.spin()
+
+
+if __name__ == "__main__":
+    main()

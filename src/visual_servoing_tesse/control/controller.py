@@ -1,0 +1,158 @@
+"""The controller the node and the offline runner share: inputs in, one command per tick out.
+
+``Controller`` owns the cone tracker, the odometry history, the watchdogs and the
+law's state; it is fed timestamped events (``on_image``, ``on_odometry``,
+``on_target``) and asked for a command at a steady rate (``step``). It never
+returns a non-finite number, and commands zero speed when
+
+* no camera image arrived for ``image_timeout`` (the perception is blind),
+* parking: no cone was ever seen (unless searching), or the tracker lost it,
+* line following: no lookahead point for ``target_timeout``.
+
+Times are seconds on one clock (ROS time in the node, simulated time offline).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional, Tuple
+
+from .params import ControllerParams
+from .parking import (DriveCommand, ParkingErrors, ParkingState, Phase, parking_errors,
+                      parking_law, search_command)
+from .pure_pursuit import line_follow_law
+from .tracker import ConeTracker, OdometryHistory, Pose2D
+from .watchdog import Watchdog
+
+
+@dataclass(frozen=True)
+class ControlOutput:
+    """One tick's result: the command, the errors to publish and why (for logs/plots)."""
+    command: DriveCommand
+    errors: Optional[ParkingErrors]
+    phase: str
+    status: str                                # "ok", "no_image", "no_target", ...
+    target: Optional[Tuple[float, float]]      # the point the law used, base_link_gt [m]
+
+
+def _finite(v: float) -> float:
+    return v if math.isfinite(v) else 0.0
+
+
+class Controller:
+    """Parking (mode ``parking``) or line following (mode ``line_follow``) on timestamped input."""
+
+    def __init__(self, params: ControllerParams):
+        self.params = params
+        self.tracker = ConeTracker(params.tracker)
+        self.odometry = OdometryHistory(span=2.0)
+        self.images = Watchdog(params.node.image_timeout)
+        self.state = ParkingState()
+        self._raw: Optional[Tuple[float, float, float]] = None          # t, x, y (car frame)
+        self._line_world: Optional[Tuple[float, float, float]] = None   # t, wx, wy
+        self._last_step: Optional[float] = None
+
+    # ------------------------------------------------------------------ configuration
+    def set_params(self, params: ControllerParams) -> None:
+        """Swap parameters live (dynamic_reconfigure); the tracker's estimate is kept."""
+        self.params = params
+        self.tracker.params = params.tracker
+        self.images.timeout = params.node.image_timeout
+
+    def reset(self) -> None:
+        self.tracker.reset()
+        self.state = ParkingState(Phase.IDLE, self.state.steer_now)
+        self._raw = self._line_world = None
+
+    # ------------------------------------------------------------------ inputs
+    def on_image(self, t: float) -> None:
+        self.images.tick(t)
+
+    def on_odometry(self, t: float, pose: Pose2D) -> None:
+        self.odometry.add(t, pose)
+
+    def _pose_at(self, t: float) -> Optional[Pose2D]:
+        latest = self.odometry.latest()
+        if latest is None or t - latest[0] > self.params.node.odom_timeout:
+            return None
+        return self.odometry.at(t)
+
+    def on_target(self, t: float, x: float, y: float) -> bool:
+        """A cone (or lookahead) position in base_link_gt that refers to time ``t``."""
+        if not (math.isfinite(x) and math.isfinite(y)):
+            return False
+        self._raw = (t, x, y)
+        pose = self._pose_at(t)
+        if self.params.node.mode == "line_follow":
+            if pose is not None:
+                wx, wy = pose.to_world(x, y)
+                self._line_world = (t, wx, wy)
+            return True
+        if pose is None:
+            return True
+        return self.tracker.update(t, pose, x, y)
+
+    # ------------------------------------------------------------------ the tick
+    def _target(self, now: float) -> Optional[Tuple[float, float]]:
+        """The target in the car's current frame, or None."""
+        node = self.params.node
+        pose = self._pose_at(now)
+        if node.mode == "line_follow":
+            if self._raw is None or now - self._raw[0] > node.target_timeout:
+                return None
+            if pose is not None and self._line_world is not None:
+                return pose.to_local(self._line_world[1], self._line_world[2])
+            return self._raw[1], self._raw[2]
+        if pose is not None and not self.tracker.lost(now):
+            return self.tracker.relative(pose)
+        if self.tracker.has_estimate and self.tracker.lost(now):
+            self.tracker.reset()
+        if self._raw is not None and now - self._raw[0] <= node.target_timeout:
+            return self._raw[1], self._raw[2]   # no odometry: only a fresh measurement
+        return None
+
+    def _advance_steer(self, now: float, steer: float) -> None:
+        dt = 0.0 if self._last_step is None else max(0.0, now - self._last_step)
+        self._last_step = now
+        step = self.params.vehicle.steer_rate * dt
+        prev = self.state.steer_now
+        new = prev + max(-step, min(step, steer - prev))
+        self.state = ParkingState(self.state.phase, new)
+
+    def step(self, now: float) -> ControlOutput:
+        """The command for time ``now`` (call at the control rate)."""
+        out = self._decide(now)
+        cmd = DriveCommand(_finite(out.command.speed), _finite(out.command.steer))
+        self._advance_steer(now, cmd.steer)
+        return ControlOutput(cmd, out.errors, out.phase, out.status, out.target)
+
+    def _decide(self, now: float) -> ControlOutput:
+        p = self.params
+        target = self._target(now)
+        errors = None
+        if target is not None:
+            if p.node.mode == "line_follow":
+                ld = math.hypot(*target)
+                errors = ParkingErrors(target[0] - ld, target[1], math.hypot(target[0] - ld,
+                                                                             target[1]))
+            else:
+                errors = parking_errors(target[0], target[1], p.target_distance)
+        if not self.images.alive(now):
+            return ControlOutput(DriveCommand(0.0, self.state.steer_now), errors,
+                                 self.state.phase.value, "no_image", target)
+        if p.node.mode == "line_follow":
+            cmd = None if target is None else line_follow_law(target[0], target[1], p.vehicle,
+                                                              p.line)
+            if cmd is None:
+                return ControlOutput(DriveCommand(0.0, self.state.steer_now), errors, "idle",
+                                     "no_target", target)
+            return ControlOutput(cmd, errors, "follow", "ok", target)
+        if target is None:
+            cmd = search_command(p.parking)
+            phase = Phase.SEARCH if cmd.speed != 0.0 else Phase.IDLE
+            self.state = ParkingState(phase, self.state.steer_now)
+            return ControlOutput(cmd, None, phase.value, "no_target", None)
+        if self.state.phase in (Phase.IDLE, Phase.SEARCH):
+            self.state = ParkingState(Phase.APPROACH, self.state.steer_now)
+        cmd, self.state = parking_law(target[0], target[1], self.state, p.vehicle, p.parking)
+        return ControlOutput(cmd, errors, self.state.phase.value, "ok", target)

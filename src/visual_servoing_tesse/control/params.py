@@ -1,0 +1,182 @@
+"""Typed parameters of the parking / line-following controller.
+
+``params/parking.yaml`` is one flat mapping (flat so dynamic_reconfigure, whose
+parameter names are flat, can update the same keys live). ``controller_params``
+splits it into one object per concern and fails loudly on a key that belongs to
+none of them or a required one that is missing.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+from ..config import PARAMS_DIR, ConfigError, field, from_mapping, load_yaml
+
+#: The parking controller's parameter file (line following loads it, then its overrides).
+PARKING_YAML = os.path.join(PARAMS_DIR, "parking.yaml")
+LINE_FOLLOWER_YAML = os.path.join(PARAMS_DIR, "line_follower.yaml")
+
+MODES = ("parking", "line_follow")
+
+
+@dataclass
+class VehicleParams:
+    """The car's geometry and limits as the control law assumes them."""
+    wheelbase: float = field(lo=0.1, hi=10.0, unit="m")
+    cg_to_rear: float = field(lo=0.0, hi=10.0, unit="m", doc="base_link_gt ahead of rear axle")
+    max_steer: float = field(lo=0.05, hi=1.2, unit="rad")
+    bumper_offset: float = field(lo=0.0, hi=10.0, unit="m", doc="front bumper ahead of base_link")
+    steer_rate: float = field(lo=0.01, hi=100.0, unit="rad/s", doc="how fast the wheels turn")
+
+    def __post_init__(self):
+        if self.cg_to_rear > self.wheelbase:
+            raise ConfigError("cg_to_rear must not exceed the wheelbase")
+
+    def slip(self, steer: float) -> float:
+        """[rad] angle between base_link_gt's velocity and its x axis at this steering angle."""
+        return math.atan(self.cg_to_rear * math.tan(steer) / self.wheelbase)
+
+    def curvature(self, steer: float) -> float:
+        """[1/m] curvature of base_link_gt's path (= yaw rate / speed) at this steering angle."""
+        return math.cos(self.slip(steer)) * math.tan(steer) / self.wheelbase
+
+    @property
+    def max_curvature(self) -> float:
+        """[1/m] path curvature of base_link_gt at full steering lock."""
+        return self.curvature(self.max_steer)
+
+
+@dataclass
+class ParkingParams:
+    """Gains, limits and tolerances of the parking law (see control/parking.py)."""
+    target_gap: float = field(lo=0.0, hi=5.0, unit="m", doc="cone centre ahead of the bumper")
+    max_speed: float = field(lo=0.05, hi=10.0, unit="m/s")
+    reverse_speed: float = field(lo=0.05, hi=5.0, unit="m/s", doc="speed of a back-up maneuver")
+    min_speed: float = field(lo=0.0, hi=2.0, unit="m/s", doc="floor of the approach speed")
+    k_speed: float = field(lo=0.0, hi=20.0, unit="1/s", doc="speed per metre of distance error")
+    k_heading: float = field(lo=0.0, hi=20.0, unit="1/m", doc="bearing decay per metre driven")
+    heading_slowdown: float = field(lo=0.0, hi=1.0, unit="", doc="speed cut at 90 deg bearing")
+    steer_margin: float = field(lo=0.3, hi=1.0, unit="", doc="fraction of lock used in plans")
+    gap_tolerance: float = field(lo=0.001, hi=1.0, unit="m", doc="park when |distance err| <")
+    angle_tolerance: float = field(lo=0.001, hi=0.5, unit="rad", doc="park when |bearing| <")
+    unpark_gap: float = field(lo=0.001, hi=2.0, unit="m", doc="leave parked beyond this")
+    unpark_angle: float = field(lo=0.001, hi=1.0, unit="rad", doc="leave parked beyond this")
+    maneuver_margin: float = field(lo=0.0, hi=5.0, unit="m",
+                                   doc="back up until the forward plan aligns this far out")
+    plan_step: float = field(lo=0.01, hi=1.0, unit="m", doc="path step of the forward plan")
+    plan_horizon: float = field(lo=1.0, hi=100.0, unit="m", doc="longest forward plan")
+    search_speed: float = field(lo=0.0, hi=5.0, unit="m/s", doc="0: stay stopped, no cone")
+    search_steer: float = field(lo=-1.2, hi=1.2, unit="rad", doc="steering while searching")
+
+
+@dataclass
+class LineFollowParams:
+    """Pure pursuit on the lookahead point published by the homography node."""
+    line_speed: float = field(lo=0.0, hi=15.0, unit="m/s")
+    min_lookahead: float = field(lo=0.1, hi=50.0, unit="m", doc="closer targets are rejected")
+    curvature_slowdown: float = field(lo=0.0, hi=100.0, unit="m",
+                                      doc="v = line_speed / (1 + this * |curvature|)")
+
+
+@dataclass
+class TrackerParams:
+    """World-frame estimate of the (static) cone from measurements and odometry."""
+    sigma_range: float = field(lo=0.001, hi=5.0, unit="m", doc="range std at 0 m")
+    sigma_range_per_m2: float = field(lo=0.0, hi=1.0, unit="1/m", doc="range std growth r^2")
+    sigma_bearing: float = field(lo=0.0001, hi=0.5, unit="rad")
+    process_noise: float = field(lo=0.0, hi=10.0, unit="m^2/s", doc="drift of odometry")
+    gate_sigma: float = field(lo=1.0, hi=100.0, unit="", doc="reject beyond this many sigma")
+    reset_after: int = field(lo=1, hi=1000, unit="", doc="consecutive rejects -> re-init")
+    lost_timeout: float = field(lo=0.0, hi=1000.0, unit="s", doc="forget the cone (0: never)")
+
+
+@dataclass
+class NodeParams:
+    """Wiring, rates and watchdogs of the parking_controller node and the runner."""
+    mode: str = field(doc="parking | line_follow")
+    rate: float = field(lo=1.0, hi=200.0, unit="Hz")
+    cone_topic: str = field()
+    drive_topic: str = field()
+    error_topic: str = field()
+    odometry_topic: str = field()
+    image_topic: str = field(doc="seg image, watched for arrival times only ('' to disable)")
+    image_timeout: float = field(lo=0.0, hi=10.0, unit="s", doc="stop when no image this long")
+    target_timeout: float = field(lo=0.0, hi=10.0, unit="s",
+                                  doc="line follow: stop when no lookahead point this long")
+    odom_timeout: float = field(lo=0.0, hi=10.0, unit="s", doc="odometry older -> raw targets")
+    measurement_latency: float = field(lo=0.0, hi=1.0, unit="s",
+                                       doc="image-to-/relative_cone delay, for odometry lookup")
+    frame_id: str = field(doc="frame of the drive command header")
+
+    def __post_init__(self):
+        if self.mode not in MODES:
+            raise ConfigError(f"mode must be one of {MODES}, got {self.mode!r}")
+
+
+@dataclass
+class ControllerParams:
+    """Every parameter of the controller, one object per concern."""
+    node: NodeParams
+    vehicle: VehicleParams
+    parking: ParkingParams
+    line: LineFollowParams
+    tracker: TrackerParams
+
+    @property
+    def target_distance(self) -> float:
+        """[m] wanted cone distance from base_link_gt (bumper offset + gap)."""
+        return self.vehicle.bumper_offset + self.parking.target_gap
+
+    def as_flat(self) -> dict:
+        """The flat mapping ``controller_params`` reads (the YAML / dynamic_reconfigure view)."""
+        out: dict = {}
+        for part in dataclasses.fields(self):
+            out.update(dataclasses.asdict(getattr(self, part.name)))
+        return out
+
+    def replace(self, **flat: Any) -> ControllerParams:
+        """A copy with some flat keys changed (validated like the YAML)."""
+        data = self.as_flat()
+        unknown = sorted(set(flat) - set(data))
+        if unknown:
+            raise ConfigError(f"unknown controller parameter(s) {unknown}")
+        data.update(flat)
+        return controller_params(data)
+
+
+_PARTS = (("node", NodeParams), ("vehicle", VehicleParams), ("parking", ParkingParams),
+          ("line", LineFollowParams), ("tracker", TrackerParams))
+
+
+def controller_params(data: Mapping[str, Any], where: str = "parking_controller",
+                      ignore: tuple = ()) -> ControllerParams:
+    """Split one flat mapping into ControllerParams; ConfigError on unknown/missing keys."""
+    names = {}
+    for part, cls in _PARTS:
+        for f in dataclasses.fields(cls):
+            names[f.name] = part
+    unknown = sorted(set(data) - set(names) - set(ignore))
+    if unknown:
+        raise ConfigError(f"{where}: unknown parameter(s) {unknown}; known: {sorted(names)}")
+    built = {}
+    for part, cls in _PARTS:
+        own = {k: v for k, v in data.items() if names.get(k) == part}
+        built[part] = from_mapping(cls, own, where=where)
+    return ControllerParams(**built)
+
+
+def load_controller_params(*paths: str, **overrides: Any) -> ControllerParams:
+    """Controller params from YAML files merged in order (later files override), then overrides.
+
+    With no path: params/parking.yaml. ``load_controller_params(PARKING_YAML,
+    LINE_FOLLOWER_YAML)`` is what launch/line_follower.launch loads.
+    """
+    paths = paths or (PARKING_YAML,)
+    data: dict = {}
+    for path in paths:
+        data.update(load_yaml(path))
+    data.update(overrides)
+    return controller_params(data, where=" + ".join(paths))

@@ -1,0 +1,40 @@
+"""Pure pursuit on a lookahead point: the line-following law.
+
+The homography node places a point on the lane line ``lookahead_distance`` ahead
+(launch/line_follower.launch scales that distance with the speed); the car drives
+the circular arc through the car's origin, tangent to its heading, that passes
+through the point: curvature 2 y / (x^2 + y^2). The arc is drawn from the rear
+axle (``cg_to_rear`` behind base_link_gt), the point of the bicycle whose velocity is
+along the car's axis, so on a circle of radius R the car settles on the circle
+itself (base_link_gt l_r^2 / 2R outside it) instead of cutting the bend.
+"""
+from __future__ import annotations
+
+import math
+from typing import Optional
+
+from .params import LineFollowParams, VehicleParams
+from .parking import DriveCommand
+
+
+def pursuit_curvature(x: float, y: float) -> float:
+    """Curvature [1/m] of the arc from the origin, tangent to +x, through (x, y)."""
+    d2 = x * x + y * y
+    if d2 < 1e-9:
+        return 0.0
+    return 2.0 * y / d2
+
+
+def line_follow_law(x: float, y: float, vehicle: VehicleParams,
+                    params: LineFollowParams) -> Optional[DriveCommand]:
+    """Command chasing the lookahead point (x, y) in base_link_gt; None for an unusable point
+    (not finite, behind the car or nearer than ``min_lookahead``)."""
+    if not (math.isfinite(x) and math.isfinite(y)) or x <= 0.0:
+        return None
+    if math.hypot(x, y) < params.min_lookahead:
+        return None
+    k_rear = pursuit_curvature(x + vehicle.cg_to_rear, y)
+    steer = math.atan(vehicle.wheelbase * k_rear)
+    steer = max(-vehicle.max_steer, min(vehicle.max_steer, steer))
+    speed = params.line_speed / (1.0 + params.curvature_slowdown * abs(k_rear))
+    return DriveCommand(speed, steer)

@@ -1,0 +1,166 @@
+"""Keep the cone when it leaves the view: a world-frame estimate fed by measurements + odometry.
+
+The cone does not move, so its position in the odometry frame is a constant that
+every measurement (taken in base_link_gt at some car pose) observes. A Kalman
+filter on that constant averages the measurements with range-dependent noise
+(near ones are trusted more), a small process noise lets it follow odometry
+drift, and a gate rejects outliers, re-initialising after ``reset_after``
+consecutive rejections (the cone was moved, or the first fix was wrong).
+``relative(pose)`` re-expresses the estimate in the car's current frame, so the
+control law keeps a target up close, where the hood hides the cone, and between
+images.
+"""
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass
+from typing import List, Optional, Tuple
+
+import numpy as np
+
+from .params import TrackerParams
+
+
+@dataclass(frozen=True)
+class Pose2D:
+    """Planar pose of base_link_gt in the odometry/world frame."""
+    x: float
+    y: float
+    yaw: float
+
+    def to_world(self, px: float, py: float) -> Tuple[float, float]:
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return self.x + c * px - s * py, self.y + s * px + c * py
+
+    def to_local(self, wx: float, wy: float) -> Tuple[float, float]:
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        dx, dy = wx - self.x, wy - self.y
+        return c * dx + s * dy, -s * dx + c * dy
+
+
+def yaw_from_quaternion(qx: float, qy: float, qz: float, qw: float) -> float:
+    """Heading about z of a quaternion (x, y, z, w)."""
+    return math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+
+
+class OdometryHistory:
+    """Recent (time, pose) samples, to look the pose up at a measurement's (earlier) time."""
+
+    def __init__(self, span: float = 2.0):
+        self.span = span
+        self._t: List[float] = []
+        self._p: List[Pose2D] = []
+
+    def add(self, t: float, pose: Pose2D) -> None:
+        if self._t and t < self._t[-1]:      # time went backwards (sim restart): start over
+            self._t, self._p = [], []
+        self._t.append(t)
+        self._p.append(pose)
+        cut = bisect.bisect_left(self._t, t - self.span)
+        if cut > 0:
+            del self._t[:cut], self._p[:cut]
+
+    def latest(self) -> Optional[Tuple[float, Pose2D]]:
+        return (self._t[-1], self._p[-1]) if self._t else None
+
+    def at(self, t: float) -> Optional[Pose2D]:
+        """Pose interpolated at t (clamped to the stored span); None when empty."""
+        if not self._t:
+            return None
+        i = bisect.bisect_left(self._t, t)
+        if i <= 0:
+            return self._p[0]
+        if i >= len(self._t):
+            return self._p[-1]
+        t0, t1 = self._t[i - 1], self._t[i]
+        a = 0.0 if t1 <= t0 else (t - t0) / (t1 - t0)
+        p0, p1 = self._p[i - 1], self._p[i]
+        dyaw = math.atan2(math.sin(p1.yaw - p0.yaw), math.cos(p1.yaw - p0.yaw))
+        return Pose2D(p0.x + a * (p1.x - p0.x), p0.y + a * (p1.y - p0.y), p0.yaw + a * dyaw)
+
+
+class ConeTracker:
+    """Kalman estimate of a static point in the world frame."""
+
+    def __init__(self, params: TrackerParams):
+        self.params = params
+        self.reset()
+
+    def reset(self) -> None:
+        self.mean: Optional[np.ndarray] = None
+        self.cov = np.eye(2)
+        self.last_time: Optional[float] = None      # of the last accepted measurement
+        self._filter_time: Optional[float] = None
+        self.rejects = 0
+        self.count = 0
+
+    @property
+    def has_estimate(self) -> bool:
+        return self.mean is not None
+
+    def measurement_cov(self, px: float, py: float, pose: Pose2D) -> np.ndarray:
+        """World-frame covariance of a measurement at (px, py) in the car frame."""
+        p = self.params
+        r = math.hypot(px, py)
+        s_r = p.sigma_range + p.sigma_range_per_m2 * r * r
+        s_t = max(r, 0.1) * p.sigma_bearing
+        bearing = pose.yaw + math.atan2(py, px)
+        c, s = math.cos(bearing), math.sin(bearing)
+        rot = np.array([[c, -s], [s, c]])
+        return rot @ np.diag([s_r * s_r, s_t * s_t]) @ rot.T
+
+    def update(self, t: float, pose: Pose2D, px: float, py: float) -> bool:
+        """Fuse a measurement (px, py) in base_link_gt taken at ``pose``; False if rejected."""
+        if not (math.isfinite(px) and math.isfinite(py)):
+            return False
+        z = np.array(pose.to_world(px, py))
+        r_cov = self.measurement_cov(px, py, pose)
+        if self.mean is None:
+            self._init(t, z, r_cov)
+            return True
+        self._predict(t)
+        s_cov = self.cov + r_cov
+        innov = z - self.mean
+        d2 = float(innov @ np.linalg.solve(s_cov, innov))
+        if d2 > self.params.gate_sigma ** 2:
+            self.rejects += 1
+            if self.rejects >= self.params.reset_after:
+                self._init(t, z, r_cov)
+                return True
+            return False
+        gain = self.cov @ np.linalg.inv(s_cov)
+        self.mean = self.mean + gain @ innov
+        self.cov = (np.eye(2) - gain) @ self.cov
+        self.cov = 0.5 * (self.cov + self.cov.T)
+        self.rejects = 0
+        self.last_time = t
+        self.count += 1
+        return True
+
+    def _init(self, t: float, z: np.ndarray, r_cov: np.ndarray) -> None:
+        self.mean, self.cov = z, r_cov
+        self.last_time = self._filter_time = t
+        self.rejects = 0
+        self.count = 1
+
+    def _predict(self, t: float) -> None:
+        if self._filter_time is not None and t > self._filter_time:
+            self.cov = self.cov + np.eye(2) * self.params.process_noise * (t - self._filter_time)
+        self._filter_time = t if self._filter_time is None else max(t, self._filter_time)
+
+    def lost(self, t: float) -> bool:
+        """No estimate, or none refreshed within lost_timeout (0 = keep it forever)."""
+        if self.mean is None:
+            return True
+        timeout = self.params.lost_timeout
+        return timeout > 0.0 and self.last_time is not None and t - self.last_time > timeout
+
+    def world(self) -> Optional[Tuple[float, float]]:
+        return None if self.mean is None else (float(self.mean[0]), float(self.mean[1]))
+
+    def relative(self, pose: Pose2D) -> Optional[Tuple[float, float]]:
+        """The estimate in the car frame at ``pose``; None without an estimate."""
+        if self.mean is None:
+            return None
+        return pose.to_local(float(self.mean[0]), float(self.mean[1]))
