@@ -1,0 +1,259 @@
+"""Semantic-segmentation renderer: a World and a car pose -> TESSE-like seg-cam image.
+
+Every pixel gets its label's exact color (no anti-aliasing). The camera is rigid on
+the car and the ground is flat, so what does not depend on the pose is computed
+once in ``Renderer.__init__``:
+
+* each pixel below the horizon and above the hood has a fixed ground point in
+  base_link_gt (the pinhole ray met with z = 0; ``PinholeCamera.intersect_plane``);
+* the hood mask (label ``body``: a curved silhouette over the bottom ~19% rows);
+* the sky (white) above the horizon.
+
+Per frame (``render_labels``): the ground points are moved by the pose and looked up
+in the world raster (one gather), then the solids (cone, guard rails, poles,
+buildings) are projected, clipped at a near plane and filled far-to-near as convex
+polygons, then the hood is laid over. ``render`` maps label indices to colors with
+one lookup table. Use ``PinholeCamera`` for any projection so the renderer and the
+perception agree.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from visual_servoing_tesse import config
+from visual_servoing_tesse.geometry.camera import CameraMount, PinholeCamera
+from visual_servoing_tesse.labels import UNLABELED_RGB, LabelMap
+from visual_servoing_tesse.sim.scene import L_HOOD, L_SKY, LABEL_NAMES, World, as_pose
+
+ENCODINGS = ("rgb8", "bgr8")
+
+
+@dataclass
+class CameraParams:
+    """The seg camera: size, FOV, mount on the car, hood silhouette, output encoding."""
+    width: int = config.field(720, lo=16, hi=4096, unit="px")
+    height: int = config.field(480, lo=16, hi=4096, unit="px")
+    vfov: float = config.field(math.pi / 3, lo=0.1, hi=3.0, unit="rad")
+    mount_x: float = config.field(1.50, lo=-5.0, hi=5.0, unit="m")
+    mount_y: float = config.field(0.05, lo=-2.0, hi=2.0, unit="m")
+    mount_z: float = config.field(1.03, lo=0.1, hi=5.0, unit="m")
+    # Hood top edge, in normalised image coordinates (tan of the angle below the optical
+    # axis): y_n = hood_top + hood_curve * x_n**2. The defaults give TESSE's look: 19% of
+    # the rows at the centre column, ~15% at the image sides, for 720x480 / 60 deg.
+    hood_top: float = config.field(0.3592, lo=0.0, hi=10.0, unit="-")
+    hood_curve: float = config.field(0.061, lo=-1.0, hi=1.0, unit="-")
+    encoding: str = "rgb8"
+
+    def __post_init__(self):
+        if self.encoding not in ENCODINGS:
+            raise config.ConfigError(f"camera encoding must be one of {ENCODINGS}, "
+                                     f"not {self.encoding!r}")
+
+    def pinhole(self) -> PinholeCamera:
+        return PinholeCamera.from_fov(self.width, self.height, self.vfov,
+                                      CameraMount(self.mount_x, self.mount_y, self.mount_z))
+
+
+def make_palette(labels: LabelMap) -> np.ndarray:
+    """(256, 3) uint8 RGB per label index; index 0 (and unused ones) = the sky's white."""
+    palette = np.tile(np.array(UNLABELED_RGB, np.uint8), (256, 1))
+    for index, name in LABEL_NAMES.items():
+        palette[index] = labels.rgb(name)
+    return palette
+
+
+class Renderer:
+    """Draws label images (uint8 indices) and color images of a World from a car pose."""
+
+    NEAR = 0.05   # [m] near clipping plane in front of the camera
+
+    def __init__(self, world: World, camera: CameraParams, labels: LabelMap):
+        self.world = world
+        self.params = camera
+        self.camera = camera.pinhole()
+        self.width, self.height = camera.width, camera.height
+        self.palette = make_palette(labels)
+        # Colorizing = one gather of 4-byte colors (channel order chosen once for the
+        # encoding) then dropping the 4th byte: faster than cv2.LUT on 3 channels.
+        lut = self.palette if camera.encoding == "rgb8" else self.palette[:, ::-1]
+        lut4 = np.zeros((256, 4), np.uint8)
+        lut4[:, :3] = lut
+        self._lut32 = lut4.view(np.uint32).ravel()
+        self._rgba = np.empty((camera.height, camera.width), np.uint32)
+        self.raster = world.raster
+        self._precompute()
+        self._prepare_solids()
+
+    # ---------------------------------------------------------------- fixed per camera
+    def _precompute(self) -> None:
+        w, h, k = self.width, self.height, self.camera.k
+        u = np.arange(w, dtype=float)
+        v = np.arange(h, dtype=float)
+        xn = (u - k[0, 2]) / k[0, 0]
+        yn = (v - k[1, 2]) / k[1, 1]
+        hood = yn[:, None] >= self.params.hood_top + self.params.hood_curve * xn[None, :] ** 2
+        self.hood_mask = hood
+        ground_rows = np.nonzero(yn > 1e-9)[0]             # rays that go down
+        rows_with_view = np.nonzero(~hood.all(axis=1))[0]
+        self.v0 = int(ground_rows[0]) if len(ground_rows) else h
+        self.v1 = int(rows_with_view[-1]) + 1 if len(rows_with_view) else 0
+        self.v1 = max(self.v1, self.v0)
+        hood_rows = np.nonzero(hood.any(axis=1))[0]
+        self.h0 = int(hood_rows[0]) if len(hood_rows) else h
+        self._hood_sub = np.ascontiguousarray(hood[self.h0:])
+        # Ground points (base frame) of the rows v0..v1, all columns.
+        vv, uu = np.mgrid[self.v0:self.v1, 0:w]
+        pix = np.stack([uu.ravel(), vv.ravel()], axis=1).astype(float)
+        g = self.camera.intersect_plane(pix, 0.0) if len(pix) else np.zeros((0, 3))
+        far = 1e5   # rays grazing the horizon: a far point (the raster's border label)
+        g = np.where(np.isfinite(g), g, far)
+        n_rows = self.v1 - self.v0
+        # In raster cells, float32 (what cv2.remap takes); far points saturate harmlessly.
+        inv = 1.0 / self.raster.resolution
+        self._gx = np.clip(g[:, 0] * inv, -1e7, 1e7).reshape(n_rows, w).astype(np.float32)
+        self._gy = np.clip(g[:, 1] * inv, -1e7, 1e7).reshape(n_rows, w).astype(np.float32)
+        # cv2.remap addresses sources below 32767 cells a side.
+        self._use_remap = max(self.raster.grid.shape) < 32767
+        self._background = np.full((h, w), L_SKY, np.uint8)
+
+    def _prepare_solids(self) -> None:
+        solids = self.world.solids
+        self._solids = solids
+        self._verts = np.vstack([s.vertices for s in solids]) if solids else np.zeros((0, 3))
+        counts = np.array([len(s.vertices) for s in solids], dtype=np.intp)
+        self._starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
+        self._ends = self._starts + counts
+        self._centers = np.array([s.center for s in solids]).reshape(-1, 3)
+        # Python lists: scalar access in the per-solid loop is much cheaper than numpy's.
+        self._slices = [(int(a), int(b)) for a, b in zip(self._starts, self._ends)]
+        self._labels = [int(s.label) for s in solids]
+        # A planar convex polygon (a rail band) projects to a convex polygon in vertex order.
+        self._ordered = [len(s.vertices) == 4 and len(s.edges) == 4 for s in solids]
+
+    # ---------------------------------------------------------------- per frame
+    def world_to_optical(self, pose) -> np.ndarray:
+        """3x4 matrix taking world points to the optical frame for car ``pose``."""
+        p = as_pose(pose)
+        c, s = math.cos(p.yaw), math.sin(p.yaw)
+        r_bw = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])   # world -> base rotation
+        t_bw = -r_bw @ np.array([p.x, p.y, 0.0])
+        e = self.camera.extrinsic
+        r = e[:, :3] @ r_bw
+        return np.hstack([r, (e[:, :3] @ t_bw + e[:, 3])[:, None]])
+
+    def render_labels(self, pose, out: np.ndarray | None = None) -> np.ndarray:
+        """(H, W) uint8 label indices (see ``scene.L_*``) seen from ``pose``."""
+        p = as_pose(pose)
+        labels = out if out is not None else np.empty((self.height, self.width), np.uint8)
+        np.copyto(labels, self._background)
+        if self.v1 > self.v0:
+            labels[self.v0:self.v1] = self._ground_labels(p)
+        self._draw_solids(labels, p)
+        np.copyto(labels[self.h0:], L_HOOD, where=self._hood_sub)
+        return labels
+
+    def render(self, pose) -> np.ndarray:
+        """(H, W, 3) uint8 image in the configured encoding (rgb8 or bgr8)."""
+        return self.colorize(self.render_labels(pose))
+
+    def colorize(self, labels: np.ndarray) -> np.ndarray:
+        """Label indices -> (H, W, 3) colors in the configured encoding (a new array)."""
+        self._lut32.take(labels, mode="wrap", out=self._rgba)
+        four = self._rgba.view(np.uint8).reshape(self.height, self.width, 4)
+        return cv2.cvtColor(four, cv2.COLOR_RGBA2RGB)
+
+    def _ground_labels(self, p) -> np.ndarray:
+        """Labels of the ground rows v0..v1: the fixed ground points moved by the pose, looked
+        up in the world raster (nearest cell; outside it, the raster's border label)."""
+        r = self.raster
+        c, s = math.cos(p.yaw), math.sin(p.yaw)
+        # Raster column/row (cell centres at integers) are affine in the base-frame point.
+        tx = (p.x - r.x0) / r.resolution - 0.5
+        ty = (p.y - r.y0) / r.resolution - 0.5
+        col = cv2.addWeighted(self._gx, c, self._gy, -s, tx)
+        row = cv2.addWeighted(self._gx, s, self._gy, c, ty)
+        if self._use_remap:
+            return cv2.remap(r.grid, col, row, cv2.INTER_NEAREST,
+                             borderMode=cv2.BORDER_REPLICATE)
+        rows, cols = r.grid.shape
+        ci = np.clip(np.rint(col), 0, cols - 1).astype(np.intp)
+        ri = np.clip(np.rint(row), 0, rows - 1).astype(np.intp)
+        return r.grid[ri, ci]
+
+    def _draw_solids(self, labels: np.ndarray, p) -> None:
+        if not len(self._verts):
+            return
+        m = self.world_to_optical(p)
+        cam = self._verts @ m[:, :3].T + m[:, 3]
+        z = cam[:, 2]
+        starts = self._starts
+        zmax = np.maximum.reduceat(z, starts)
+        zmin = np.minimum.reduceat(z, starts)
+        k = self.camera.k
+        zc = np.maximum(z, self.NEAR)
+        u = k[0, 0] * cam[:, 0] / zc + k[0, 2]
+        v = k[1, 1] * cam[:, 1] / zc + k[1, 2]
+        umin, umax = np.minimum.reduceat(u, starts), np.maximum.reduceat(u, starts)
+        vmin, vmax = np.minimum.reduceat(v, starts), np.maximum.reduceat(v, starts)
+        # Solids wholly in front of the near plane: their projected vertex bounds are exact,
+        # so cull those outside the image. The few that straddle the plane are clipped.
+        front = zmin >= self.NEAR
+        outside = (umax < -1) | (umin > self.width) | (vmax < -1) | (vmin > self.height)
+        keep = (zmax > self.NEAR) & ~(outside & front)
+        idx = np.nonzero(keep)[0]
+        if not len(idx):
+            return
+        lim = 4.0 * max(self.width, self.height)
+        fast = front & (np.maximum(np.maximum(-umin, umax), np.maximum(-vmin, vmax)) < lim)
+        uvi = np.empty((len(u), 2), np.int32)
+        np.round(np.clip(u, -lim, lim) * 16.0, out=u)
+        np.round(np.clip(v, -lim, lim) * 16.0, out=v)
+        uvi[:, 0], uvi[:, 1] = u, v
+        cc = self._centers[idx] @ m[:, :3].T + m[:, 3]
+        order = idx[np.argsort(-np.einsum("ij,ij->i", cc, cc), kind="stable")]   # far to near
+        fill, hull = cv2.fillConvexPoly, cv2.convexHull
+        slices, lab, ordered = self._slices, self._labels, self._ordered
+        for i in order.tolist():
+            a, b = slices[i]
+            if fast[i]:
+                pts = uvi[a:b] if ordered[i] else hull(uvi[a:b])
+                fill(labels, pts, lab[i], cv2.LINE_8, 4)
+            else:
+                uv = self._clip_project(cam[a:b], self._solids[i].edges)
+                if uv is not None:
+                    self._fill_convex(labels, uv, lab[i])
+
+    def _clip_project(self, cam: np.ndarray, edges: np.ndarray):
+        """Vertices of the solid cut at the near plane, projected; None if nothing is left."""
+        near = self.NEAR
+        inside = cam[:, 2] >= near
+        pa, pb = cam[edges[:, 0]], cam[edges[:, 1]]
+        cross = inside[edges[:, 0]] != inside[edges[:, 1]]
+        t = (near - pa[cross, 2]) / (pb[cross, 2] - pa[cross, 2])
+        pts = np.vstack([cam[inside], pa[cross] + t[:, None] * (pb[cross] - pa[cross])])
+        if len(pts) < 3:
+            return None
+        k = self.camera.k
+        return np.stack([k[0, 0] * pts[:, 0] / pts[:, 2] + k[0, 2],
+                         k[1, 1] * pts[:, 1] / pts[:, 2] + k[1, 2]], axis=1)
+
+    def _fill_convex(self, labels: np.ndarray, uv: np.ndarray, label: int) -> None:
+        lim = 4.0 * max(self.width, self.height)
+        if np.abs(uv).max() > lim:
+            # Far-off vertices (close to the near plane): cut the hull to a box around the
+            # image first, so the fixed-point fill sees sane coordinates.
+            hull = cv2.convexHull(uv.astype(np.float32))
+            m = float(max(self.width, self.height))
+            box = np.array([[-m, -m], [self.width + m, -m], [self.width + m, self.height + m],
+                            [-m, self.height + m]], np.float32)
+            area, inter = cv2.intersectConvexConvex(hull, box)
+            if inter is None or area <= 0:
+                return
+            uv = inter.reshape(-1, 2)
+        pts = np.round(uv * 16.0).astype(np.int32)
+        hull = cv2.convexHull(pts)
+        cv2.fillConvexPoly(labels, hull, int(label), lineType=cv2.LINE_8, shift=4)
