@@ -1,0 +1,63 @@
+"""Controller parameters: YAML -> typed objects, loud failures, and the dynamic_reconfigure cfg."""
+import importlib.util
+import os
+import subprocess
+import sys
+
+import pytest
+
+from visual_servoing_tesse.config import ConfigError, load_yaml
+from visual_servoing_tesse.control.params import (LINE_FOLLOWER_YAML, PARKING_YAML,
+                                                  controller_params, load_controller_params)
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def test_yaml_files_load():
+    p = load_controller_params()
+    assert p.node.mode == "parking"
+    assert p.target_distance == pytest.approx(2.2 + 0.53)
+    lf = load_controller_params(PARKING_YAML, LINE_FOLLOWER_YAML)
+    assert lf.node.mode == "line_follow"
+
+
+def test_unknown_missing_and_out_of_range_keys_fail():
+    data = load_yaml(PARKING_YAML)
+    with pytest.raises(ConfigError, match="unknown"):
+        controller_params({**data, "k_sped": 1.0})
+    missing = dict(data)
+    del missing["k_speed"]
+    with pytest.raises(ConfigError, match="k_speed"):
+        controller_params(missing)
+    with pytest.raises(ConfigError, match="outside"):
+        controller_params({**data, "max_speed": -1.0})
+    with pytest.raises(ConfigError, match="mode"):
+        controller_params({**data, "mode": "drift"})
+
+
+def test_replace_validates():
+    p = load_controller_params()
+    assert p.replace(k_speed=2.0).parking.k_speed == 2.0
+    with pytest.raises(ConfigError):
+        p.replace(no_such_key=1)
+    assert controller_params(p.as_flat()) == p
+
+
+@pytest.mark.skipif(importlib.util.find_spec("dynamic_reconfigure") is None,
+                    reason="dynamic_reconfigure (Debian's python3-dynamic-reconfigure) absent")
+def test_reconfigure_cfg_matches_the_yaml(tmp_path):
+    cfg = os.path.join(ROOT, "cfg", "Parking.cfg")
+    out = [str(tmp_path / d) for d in ("share", "include", "py")]
+    dr_base = "/usr/share/dynamic_reconfigure"
+    subprocess.run([sys.executable, cfg, dr_base, *out], check=True, capture_output=True)
+    spec = importlib.util.spec_from_file_location("ParkingConfig",
+                                                  tmp_path / "py" / "cfg" / "ParkingConfig.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    flat = load_controller_params().as_flat()
+    assert set(mod.defaults) <= set(flat)
+    for name, value in mod.defaults.items():
+        assert value == pytest.approx(flat[name]), name
+        assert mod.min[name] <= value <= mod.max[name]
+    tunable = {k for k, v in flat.items() if isinstance(v, (int, float)) and k != "rate"}
+    assert tunable == set(mod.defaults)
