@@ -20,7 +20,7 @@ The pipeline, all vectorised OpenCV:
 6. The winner's box is refined at full resolution inside a small margin around it.
 """
 
-from typing import List, Tuple
+from typing import List, NamedTuple, Tuple
 
 import cv2
 import numpy as np
@@ -35,23 +35,45 @@ HUE_HI = 30  # [OpenCV hue] orange-yellow (a brightly lit cone drifts yellow)
 # (S >= 80 %: the blue channel is near zero) and the lit face is at least mid-bright.
 SAT_SEED = 200
 VAL_SEED = 128
+# Specular highlights: paler but very bright, same hue; they only bridge or extend seeds.
+SAT_HIGHLIGHT = 60
+VAL_HIGHLIGHT = 200
+BRIDGE = 5  # [px, downscaled] highlight pixels this close to seeds join them
 # Growing the chosen seed into the whole cone, shaded side included.
 HUE_TOL = 3  # [OpenCV hue] pieces of one cone differ in median hue by at most this
 GROW_HUE_TOL = 6  # [OpenCV hue] grown pixels lie within this of the seed's median hue
 SAT_DROP = 40  # saturation may fall this much below the seed's 5th percentile
 VAL_MIN = 40  # shaded cone is dark but keeps its hue and saturation
-ROI_MARGIN = 0.5  # growth stays within this fraction of the seed box around it
+# Growth stays within these fractions of the seed's size around it: sideways a lot (the
+# seed may be only the lit half), little above (nothing of a cone is above its lit apex;
+# a cabinet behind it may be), a bit below (a shaded base plate).
+ROI_SIDE, ROI_ABOVE, ROI_BELOW = 1.0, 0.05, 0.15
 
 SCALE = 2  # downscale factor for finding the cone (noise down, cost / 4)
 MIN_AREA_FRAC = 2e-4  # smallest cone: fraction of the downscaled image's pixels
 MERGE_GAP_FRAC = 0.35  # max vertical gap between stacked pieces, fraction of their height
+MERGE_GAP_WIDTH = 1.5  # ... or this fraction of the lower piece's top width
 MERGE_WIDEN = 1.2  # an upper piece's bottom may be at most this much wider than the lower's top
+SIDE_OVERLAP = 0.5  # side-by-side pieces share this fraction of the shorter one's height
+SIDE_GAP_FRAC = 0.25  # ... and are at most this fraction of the wider one's width apart
 MERGE_NARROW = 0.4  # ... and at least this fraction of it (a thin line is no cone tip)
 
 
 def seed_mask(hsv: np.ndarray) -> np.ndarray:
-    """Mask (uint8, 0/255) of confidently cone-orange pixels of an HSV image."""
-    return cv2.inRange(hsv, (HUE_LO, SAT_SEED, VAL_SEED), (HUE_HI, 255, 255))
+    """Mask (uint8, 0/255) of confidently cone-orange pixels of an HSV image.
+
+    A glossy cone's specular streak is bright but paler; highlight pixels lying within
+    ``BRIDGE`` pixels (horizontally) of seed pixels join them so the streak does not cut
+    the cone in two.
+    """
+    seeds = cv2.inRange(hsv, (HUE_LO, SAT_SEED, VAL_SEED), (HUE_HI, 255, 255))
+    near = cv2.dilate(seeds, np.ones((1, 2 * BRIDGE + 1), np.uint8))
+    return seeds | (near & highlight_mask(hsv, HUE_LO, HUE_HI))
+
+
+def highlight_mask(hsv: np.ndarray, hue_lo: int, hue_hi: int) -> np.ndarray:
+    """Mask of bright, paler pixels of the given hue band: specular highlights."""
+    return cv2.inRange(hsv, (hue_lo, SAT_HIGHLIGHT, VAL_HIGHLIGHT), (hue_hi, 255, 255))
 
 
 def cone_mask(img: np.ndarray) -> np.ndarray:
@@ -60,29 +82,26 @@ def cone_mask(img: np.ndarray) -> np.ndarray:
 
 
 def _ends(piece: np.ndarray) -> np.ndarray:
-    """(top width, top centre x, bottom width, bottom centre x) of a cropped binary blob."""
+    """(top width, top centre x, bottom width, bottom centre x) of a cropped binary blob.
+
+    Widths are the widest row among the first / last few rows, so a ragged edge row
+    (antialiasing, JPEG) does not make a flat cut look like a point.
+    """
     h = piece.shape[0]
-    k = max(1, h // 6)
+    k = max(2, h // 6)
     cols = np.arange(piece.shape[1])
     out = []
     for band in (piece[:k], piece[-k:]):
         counts = band.sum(axis=0)
         total = counts.sum()
-        width = total / band.shape[0]
+        width = float(band.sum(axis=1).max())
         centre = float((counts * cols).sum() / total) if total else piece.shape[1] / 2
         out += [width, centre]
     return np.array(out)
 
 
-def _merge_stacked(stats: np.ndarray, ends: np.ndarray, hues: np.ndarray) -> List[List[int]]:
-    """Group component indices that continue one another vertically like a cone's pieces.
-
-    Piece ``u`` above piece ``l`` join when the gap between them is short, ``u``'s bottom
-    is no wider than ``l``'s top (a cone narrows upward), the two are centred alike and
-    share a hue (one material).
-    ``ends`` rows are ``_ends`` in image coordinates (centres offset by the box's x).
-    """
-    n = len(stats)
+def _union_groups(n: int, pairs) -> List[List[int]]:
+    """Connected groups of ``range(n)`` under the joined ``pairs`` (union-find)."""
     parent = list(range(n))
 
     def find(i: int) -> int:
@@ -91,75 +110,166 @@ def _merge_stacked(stats: np.ndarray, ends: np.ndarray, hues: np.ndarray) -> Lis
             i = parent[i]
         return i
 
-    y0 = stats[:, 1]
-    y1 = y0 + stats[:, 3]
-    for u in range(n):
-        for lo in range(n):
-            if u == lo or y1[u] > y0[lo] + 1:
-                continue
-            gap = y0[lo] - y1[u]
-            if gap > MERGE_GAP_FRAC * max(stats[u, 3], stats[lo, 3]):
-                continue
-            top_w, top_c = ends[lo, 0], ends[lo, 1]
-            bot_w, bot_c = ends[u, 2], ends[u, 3]
-            if not MERGE_NARROW * top_w - 1 <= bot_w <= MERGE_WIDEN * top_w + 1:
-                continue
-            if abs(bot_c - top_c) > 0.5 * top_w + 1 or abs(hues[u] - hues[lo]) > HUE_TOL:
-                continue
-            parent[find(u)] = find(lo)
+    for i, j in pairs:
+        parent[find(i)] = find(j)
     groups: dict = {}
     for i in range(n):
         groups.setdefault(find(i), []).append(i)
     return list(groups.values())
 
 
+def _side_pairs(stats: np.ndarray, hues: np.ndarray):
+    """Pieces side by side at the same height and hue: a cone split by a highlight or shade."""
+    x0, y0 = stats[:, 0], stats[:, 1]
+    x1, y1 = x0 + stats[:, 2], y0 + stats[:, 3]
+    for i in range(len(stats)):
+        for j in range(i + 1, len(stats)):
+            overlap = min(y1[i], y1[j]) - max(y0[i], y0[j])
+            if overlap < SIDE_OVERLAP * min(stats[i, 3], stats[j, 3]):
+                continue
+            gap = max(x0[i], x0[j]) - min(x1[i], x1[j])
+            if gap <= SIDE_GAP_FRAC * max(stats[i, 2], stats[j, 2]) + 1 \
+                    and abs(hues[i] - hues[j]) <= HUE_TOL:
+                yield i, j
+
+
+def _stacked_pairs(stats: np.ndarray, ends: np.ndarray, hues: np.ndarray):
+    """Pieces that continue one another vertically like a cone cut by white bands.
+
+    Piece ``u`` above piece ``l`` join when the gap between them is short, ``u``'s bottom
+    is no wider than ``l``'s top (a cone narrows upward) but not much narrower, the two are
+    centred alike and share a hue (one material). ``ends`` rows are ``_ends`` in image
+    coordinates (centres offset by the box's x).
+    """
+    y0 = stats[:, 1]
+    y1 = y0 + stats[:, 3]
+    for u in range(len(stats)):
+        for lo in range(len(stats)):
+            if u == lo or y1[u] > y0[lo] + 1:
+                continue
+            gap = y0[lo] - y1[u]
+            top_w, top_c = ends[lo, 0], ends[lo, 1]
+            # A white band is about as tall as the cone is wide there, or a fair part
+            # of the pieces' height.
+            if gap > max(MERGE_GAP_FRAC * max(stats[u, 3], stats[lo, 3]),
+                         MERGE_GAP_WIDTH * top_w) + 1:
+                continue
+            bot_w, bot_c = ends[u, 2], ends[u, 3]
+            if not MERGE_NARROW * top_w - 1 <= bot_w <= MERGE_WIDEN * top_w + 1:
+                continue
+            if abs(bot_c - top_c) <= 0.5 * top_w + 1 and abs(hues[u] - hues[lo]) <= HUE_TOL:
+                yield u, lo
+
+
+def _merge(stats: np.ndarray, groups: List[List[int]]):
+    """Stats (G x 5: box and area) of each group of rows of ``stats`` and its labels."""
+    out = np.zeros((len(groups), 5), np.int64)
+    ids = []
+    for g, members in enumerate(groups):
+        s = stats[members]
+        x0, y0 = s[:, 0].min(), s[:, 1].min()
+        out[g] = (x0, y0, (s[:, 0] + s[:, 2]).max() - x0, (s[:, 1] + s[:, 3]).max() - y0,
+                  s[:, 4].sum())
+        ids.append(s[:, 5])
+    return out, ids
+
+
+def _group_mask(labels: np.ndarray, ids: np.ndarray, x: int, y: int, w: int, h: int):
+    """Boolean mask of the pixels labelled any of ``ids`` in the box (x, y, w, h)."""
+    crop = labels[y:y + h, x:x + w]
+    if len(ids) == 1:
+        return crop == ids[0]
+    return np.isin(crop, ids)
+
+
+def _describe(labels: np.ndarray, stats: np.ndarray, ids: List[np.ndarray], hue: np.ndarray):
+    """Per group: ``_ends`` in image coordinates and the median hue."""
+    ends, hues = [], []
+    for (x, y, w, h), group_ids in zip(stats[:, :4], ids):
+        piece = _group_mask(labels, group_ids, x, y, w, h)
+        ends.append(_ends(piece) + (0, x, 0, x))
+        hues.append(np.median(hue[y:y + h, x:x + w][piece]))
+    return np.array(ends), np.array(hues)
+
+
+def _ramp(x: float, lo0: float, lo1: float, hi1: float, hi0: float) -> float:
+    """Trapezoid membership: 0 outside [lo0, hi0], 1 on [lo1, hi1], linear between."""
+    if x <= lo0 or x >= hi0:
+        return 0.0
+    if x < lo1:
+        return (x - lo0) / (lo1 - lo0)
+    if x > hi1:
+        return (hi0 - x) / (hi0 - hi1)
+    return 1.0
+
+
 def _shape_score(piece: np.ndarray) -> float:
-    """How cone-like a binary blob (cropped to its box) is, in (0, 1]."""
+    """How cone-like a binary blob (cropped to its box) is, in (0, 1].
+
+    A cone (or its lit half, or the part left by the image border) is about as tall as wide
+    or taller, fills roughly half its box, and is clearly narrower at the top than at the
+    bottom. Slabs of furniture and cardboard fill their box and do not taper.
+    """
     h, w = piece.shape
     fill = float(np.count_nonzero(piece)) / (h * w)
-    aspect = h / w
-    # Taller than wide (an upright cone is ~1.2-2 high per width); tolerate cut-off cones.
-    s_aspect = min(1.0, aspect / 0.8) if aspect < 0.8 else min(1.0, 3.5 / aspect)
-    # A triangle-ish silhouette fills about half its box; a slab fills all of it.
-    s_fill = 1.0 - min(1.0, abs(fill - 0.55) / 0.55)
-    # Wider at the bottom than the top.
     rows = np.count_nonzero(piece, axis=1)
     third = max(1, h // 3)
-    top, bottom = rows[:third].mean(), rows[-third:].mean()
-    s_taper = 1.0 if bottom >= top else 0.5
-    return max(0.05, s_aspect) * max(0.2, s_fill) * s_taper
+    taper = rows[:third].mean() / max(1e-6, rows[-third:].mean())
+    s_aspect = _ramp(h / w, 0.2, 0.6, 4.0, 12.0)
+    s_fill = _ramp(fill, 0.05, 0.3, 0.75, 1.0)
+    s_taper = _ramp(taper, -1.0, 0.0, 0.6, 1.0)
+    return max(0.1, s_aspect) * max(0.1, s_fill) * max(0.1, s_taper)
 
 
-def _best_seed(hsv: np.ndarray) -> np.ndarray | None:
-    """Boolean mask of the most cone-like group of seed pixels of an HSV image, or None."""
+class Candidate(NamedTuple):
+    """A group of seed pieces at the downscaled size: box (x, y, w, h), area and score.
+
+    ``labels`` is the (shared) label image of the seed pieces, ``ids`` this group's labels.
+    """
+
+    box: Tuple[int, int, int, int]
+    area: int
+    shape: float
+    score: float
+    ids: np.ndarray
+    labels: np.ndarray
+
+    def mask(self, x0: int = 0, y0: int = 0, x1: int | None = None,
+             y1: int | None = None) -> np.ndarray:
+        """Boolean mask of this group within ``labels[y0:y1, x0:x1]``."""
+        return np.isin(self.labels[y0:y1, x0:x1], self.ids)
+
+
+def candidates(hsv: np.ndarray) -> List[Candidate]:
+    """Every merged group of seed pixels of an HSV image, best score first."""
     seeds = cv2.morphologyEx(seed_mask(hsv), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
     n, labels, stats, _ = cv2.connectedComponentsWithStats(seeds, connectivity=8)
     min_area = MIN_AREA_FRAC * seeds.size
-    keep = [i for i in range(1, n) if stats[i, 4] >= max(4, min_area / 4)]
-    if not keep:
-        return None
-    stats_k = stats[keep]
-    ends = np.array([
-        _ends(labels[y:y + h, x:x + w] == i) + (0, x, 0, x)
-        for i, (x, y, w, h) in zip(keep, stats_k[:, :4])
-    ])
+    keep = np.flatnonzero(stats[:, 4] >= max(4, min_area / 4))
+    keep = keep[keep > 0]
+    if not len(keep):
+        return []
+    # Column 5 holds the original label, so groups can be relabelled by a lookup table.
+    stats = np.column_stack([stats, np.arange(n)])[keep]
     hue = hsv[:, :, 0]
-    hues = np.array([np.median(hue[labels == i]) for i in keep])
-    best, best_score = None, 0.0
-    for group in _merge_stacked(stats_k, ends, hues):
-        area = int(stats_k[group, 4].sum())
+    hues = np.array([np.median(hue[y:y + h, x:x + w][labels[y:y + h, x:x + w] == i])
+                     for i, (x, y, w, h) in zip(keep, stats[:, :4])])
+    side = _union_groups(len(stats), _side_pairs(stats, hues))
+    stats, side_ids = _merge(stats, side)
+    ends, hues = _describe(labels, stats, side_ids, hue)
+    out = []
+    for group in _union_groups(len(stats), _stacked_pairs(stats, ends, hues)):
+        s = stats[group]
+        area = int(s[:, 4].sum())
         if area < min_area:
             continue
-        x0 = int(stats_k[group, 0].min())
-        y0 = int(stats_k[group, 1].min())
-        x1 = int((stats_k[group, 0] + stats_k[group, 2]).max())
-        y1 = int((stats_k[group, 1] + stats_k[group, 3]).max())
-        ids = np.array([keep[g] for g in group])
-        piece = np.isin(labels[y0:y1, x0:x1], ids)
-        score = area * _shape_score(piece)
-        if score > best_score:
-            best, best_score = np.isin(labels, ids), score
-    return best
+        x0, y0 = int(s[:, 0].min()), int(s[:, 1].min())
+        x1, y1 = int((s[:, 0] + s[:, 2]).max()), int((s[:, 1] + s[:, 3]).max())
+        ids = np.concatenate([side_ids[g] for g in group])
+        cand = Candidate((x0, y0, x1 - x0, y1 - y0), area, 0.0, 0.0, ids, labels)
+        shape = _shape_score(_group_mask(labels, ids, x0, y0, x1 - x0, y1 - y0))
+        out.append(cand._replace(shape=shape, score=area * shape))
+    return sorted(out, key=lambda c: -c.score)
 
 
 def _grow(hsv: np.ndarray, seed: np.ndarray) -> np.ndarray:
@@ -171,14 +281,18 @@ def _grow(hsv: np.ndarray, seed: np.ndarray) -> np.ndarray:
     """
     hs = hsv[seed]
     h_mid = int(np.median(hs[:, 0]))
-    s_lo = np.percentile(hs[:, 1], 5)
+    s_lo = np.partition(hs[:, 1], len(hs) // 20)[len(hs) // 20]  # 5th percentile
     lo = (max(0, h_mid - GROW_HUE_TOL), max(0, int(s_lo) - SAT_DROP), VAL_MIN)
     hi = (min(179, h_mid + GROW_HUE_TOL), 255, 255)
-    grown = cv2.inRange(hsv, lo, hi)
+    seed8 = seed.astype(np.uint8) * 255
+    # Highlights count only beside the seed, within its rows (a streak runs down the cone).
+    near = cv2.dilate(seed8, np.ones((1, 2 * BRIDGE + 1), np.uint8))
+    grown = cv2.inRange(hsv, lo, hi) | (highlight_mask(hsv, lo[0], hi[0]) & near) | seed8
     n, labels = cv2.connectedComponents(grown, connectivity=8)
-    touched = np.unique(labels[seed & (grown > 0)])
-    touched = touched[touched > 0]
-    return np.isin(labels, touched) | seed
+    lut = np.zeros(n, bool)
+    lut[labels[seed]] = True
+    lut[0] = False
+    return lut[labels]
 
 
 def cd_color_segmentation(img: np.ndarray, template: np.ndarray | None = None) -> Box:
@@ -189,19 +303,21 @@ def cd_color_segmentation(img: np.ndarray, template: np.ndarray | None = None) -
     """
     h, w = img.shape[:2]
     small = cv2.resize(img, (w // SCALE, h // SCALE), interpolation=cv2.INTER_AREA)
-    seed = _best_seed(cv2.cvtColor(small, cv2.COLOR_BGR2HSV))
-    if seed is None:
+    found = candidates(cv2.cvtColor(small, cv2.COLOR_BGR2HSV))
+    if not found:
         return NO_BOX
-    sx, sy, sw, sh = (v * SCALE for v in cv2.boundingRect(seed.astype(np.uint8)))
-    mx, my = int(ROI_MARGIN * sw) + SCALE, int(ROI_MARGIN * sh) + SCALE
-    x0, y0 = max(0, sx - mx), max(0, sy - my)
-    x1, y1 = min(w, sx + sw + mx), min(h, sy + sh + my)
+    best = found[0]
+    sx, sy, sw, sh = (v * SCALE for v in best.box)
+    # The growth window at full resolution, its corner on the downscaled grid.
+    mx = int(ROI_SIDE * sw) + SCALE
+    x0 = max(0, sx - mx) // SCALE * SCALE
+    y0 = max(0, sy - int(ROI_ABOVE * sh) - SCALE) // SCALE * SCALE
+    x1 = min(w, sx + sw + mx)
+    y1 = min(h, sy + sh + int(ROI_BELOW * sh) + SCALE)
     roi_hsv = cv2.cvtColor(img[y0:y1, x0:x1], cv2.COLOR_BGR2HSV)
-    full_seed = np.zeros((h, w), np.uint8)
-    full_seed[: seed.shape[0] * SCALE, : seed.shape[1] * SCALE] = cv2.resize(
-        seed.astype(np.uint8), None, fx=SCALE, fy=SCALE, interpolation=cv2.INTER_NEAREST)
-    roi_seed = full_seed[y0:y1, x0:x1] > 0
-    roi_seed &= seed_mask(roi_hsv) > 0
+    small_seed = best.mask(x0 // SCALE, y0 // SCALE, -(-x1 // SCALE), -(-y1 // SCALE))
+    up = np.repeat(np.repeat(small_seed, SCALE, axis=0), SCALE, axis=1)
+    roi_seed = up[: y1 - y0, : x1 - x0] & (seed_mask(roi_hsv) > 0)
     if not roi_seed.any():
         return ((sx, sy), (sx + sw, sy + sh))
     cone = _grow(roi_hsv, roi_seed)
