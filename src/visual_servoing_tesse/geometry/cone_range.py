@@ -1,0 +1,198 @@
+"""Where the cone stands, from its box in the seg image: far (base seen) and close (base hidden).
+
+The cone is a truncated cone standing on the ground: height ``h``, base radius
+``r_base``, top radius ``r_top``. With the camera level, above the cone's top
+(1.03 m > 0.71 m), each box edge is a closed-form function of the cone centre
+(x0, y0) in base_link_gt (depth X = x0 - camera x, bearings from the camera):
+
+* bottom edge: the base circle's nearest point, depth X - r_base, on the ground;
+* top edge: the top circle's farthest point, depth X + r_top, at height h;
+* left/right edges: the rays tangent to the base circle (u does not depend on height).
+
+When the hood (or the image bottom) hides the base, the visible part is the
+cone's image clipped at the occlusion row, and its left/right edges come from the
+clipped silhouette. ``ConeLocator.locate`` starts from the course's estimate (the
+box's bottom centre through the ground homography, moved back by ``r_base`` to the
+centre) or, with the base hidden, from the top edge's depth, then refines (x0, y0)
+by Gauss-Newton so the model's box edges match every edge the image really shows.
+Edges on the image border or hood carry no information and are left out.
+
+Pixel edges: a box edge of inclusive pixel index ``k`` is taken at ``k +- 0.5``, the
+boundary between the last cone pixel and the first other one.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import List, Optional, Tuple
+
+import cv2
+import numpy as np
+
+from visual_servoing_tesse.geometry.camera import PinholeCamera
+from visual_servoing_tesse.geometry.homography import GroundHomography
+
+XY = Tuple[float, float]
+
+
+@dataclass(frozen=True)
+class ConeDims:
+    """The cone's size [m] (this project's 28-inch traffic cone)."""
+    height: float = 0.71
+    r_base: float = 0.18
+    r_top: float = 0.04
+
+
+def _clip_below(poly: np.ndarray, v_occ: float) -> np.ndarray:
+    """Part of convex polygon ``poly`` (N, 2) with v <= v_occ (Sutherland-Hodgman, one edge)."""
+    out: List[np.ndarray] = []
+    n = len(poly)
+    for i in range(n):
+        a, b = poly[i], poly[(i + 1) % n]
+        a_in, b_in = a[1] <= v_occ, b[1] <= v_occ
+        if a_in:
+            out.append(a)
+        if a_in != b_in:
+            t = (v_occ - a[1]) / (b[1] - a[1])
+            out.append(a + t * (b - a))
+    return np.array(out).reshape(-1, 2)
+
+
+class ConeLocator:
+    """``locate(detection) -> (x, y)``: the cone's centre on the ground, base_link_gt [m]."""
+
+    def __init__(self, camera: PinholeCamera, dims: ConeDims = ConeDims(),
+                 hood_v: Optional[float] = None, refine: bool = True,
+                 homography: Optional[GroundHomography] = None, circle_points: int = 96):
+        if not camera.mount.z > dims.height:
+            raise ValueError("the camera must be above the cone's top for this geometry")
+        self.camera = camera
+        self.dims = dims
+        self.hood_v = hood_v
+        self.refine = refine
+        self.homography = homography or GroundHomography(camera)
+        phi = np.linspace(0.0, 2.0 * math.pi, circle_points, endpoint=False)
+        self._circle = np.column_stack([np.cos(phi), np.sin(phi)])
+
+    # --- the model -------------------------------------------------------------------------
+    def silhouette(self, x0: float, y0: float) -> np.ndarray:
+        """Convex polygon (N, 2) [px] of the cone standing at (x0, y0), unoccluded."""
+        d = self.dims
+        base = np.column_stack([x0 + d.r_base * self._circle[:, 0],
+                                y0 + d.r_base * self._circle[:, 1],
+                                np.zeros(len(self._circle))])
+        top = np.column_stack([x0 + d.r_top * self._circle[:, 0],
+                               y0 + d.r_top * self._circle[:, 1],
+                               np.full(len(self._circle), d.height)])
+        uv = self.camera.project(np.vstack([base, top]))
+        hull = cv2.convexHull(uv.astype(np.float32)).reshape(-1, 2)
+        return hull.astype(np.float64)
+
+    def predicted_edges(self, x0: float, y0: float,
+                        v_occ: Optional[float] = None) -> Optional[np.ndarray]:
+        """(left, top, right, bottom) edges [px] of the cone's image, clipped at row ``v_occ``."""
+        poly = self.silhouette(x0, y0)
+        if not np.all(np.isfinite(poly)):
+            return None
+        if v_occ is not None:
+            poly = _clip_below(poly, v_occ)
+            if len(poly) < 3:
+                return None
+        return np.array([poly[:, 0].min(), poly[:, 1].min(), poly[:, 0].max(), poly[:, 1].max()])
+
+    # --- estimates -------------------------------------------------------------------------
+    def from_ground_contact(self, bottom_center_px) -> Optional[XY]:
+        """The course's way: the box's bottom centre through the homography, then back by r_base.
+
+        The bottom edge is the base circle's nearest point (depth X - r_base), so the
+        centre lies on the same bearing, r_base deeper.
+        """
+        contact = self.homography.pixel_to_ground(bottom_center_px)
+        if contact is None:
+            return None
+        cam = self.camera.center_base[:2]
+        rel = np.asarray(contact) - cam
+        depth = rel[0]
+        if depth <= 1e-6:
+            return None
+        x, y = cam + rel * (depth + self.dims.r_base) / depth
+        return float(x), float(y)
+
+    def from_top_edge(self, top_edge_v: float, center_u: float) -> Optional[XY]:
+        """Depth from the top circle's far point (height h); bearing from the box's centre."""
+        cam = self.camera
+        k = cam.k
+        dv = top_edge_v - k[1, 2]
+        if dv <= 1e-6:
+            return None
+        depth_far = k[1, 1] * (cam.mount.z - self.dims.height) / dv
+        depth = depth_far - self.dims.r_top
+        if depth <= self.dims.r_base:
+            return None
+        lateral = -(center_u - k[0, 2]) * depth / k[0, 0]
+        return float(cam.mount.x + depth), float(cam.mount.y + lateral)
+
+    def from_width(self, left_edge_u: float, right_edge_u: float) -> Optional[XY]:
+        """Rough: depth from the box width as the base diameter (when top and bottom are cut)."""
+        k = self.camera.k
+        width = right_edge_u - left_edge_u
+        if width <= 1e-6:
+            return None
+        depth = k[0, 0] * 2.0 * self.dims.r_base / width
+        lateral = -(0.5 * (left_edge_u + right_edge_u) - k[0, 2]) * depth / k[0, 0]
+        return float(self.camera.mount.x + depth), float(self.camera.mount.y + lateral)
+
+    def locate(self, det) -> Optional[XY]:
+        """The cone's centre (x, y) [m] in base_link_gt from a ``ConeDetection``, or None."""
+        width, height = det.image_size
+        if (width, height) != (self.camera.width, self.camera.height):
+            raise ValueError(f"detection on a {width}x{height} image, camera is "
+                             f"{self.camera.width}x{self.camera.height}")
+        u_min, v_min, u_max, v_max = det.bbox
+        edges = np.array([u_min - 0.5, v_min - 0.5, u_max + 0.5, v_max + 0.5])
+        hidden_base = det.touches_bottom or (
+            self.hood_v is not None and v_max + 0.5 >= self.hood_v - 1.0)
+        use = np.array([not det.touches_left, not det.touches_top,
+                        not det.touches_right, not hidden_base])
+        v_occ = edges[3] if hidden_base else None
+
+        guess = None
+        if not hidden_base:
+            guess = self.from_ground_contact(det.bottom_center_px)
+        if guess is None and use[1]:
+            guess = self.from_top_edge(edges[1], 0.5 * (edges[0] + edges[2]))
+        if guess is None:
+            guess = self.from_width(edges[0], edges[2])
+        if guess is None or not self.refine or use.sum() < 2:
+            return guess
+        return self._refine(np.array(guess), edges, use, v_occ)
+
+    def _refine(self, x: np.ndarray, edges: np.ndarray, use: np.ndarray,
+                v_occ: Optional[float], iterations: int = 12) -> Optional[XY]:
+        """Gauss-Newton on (x0, y0): model box edges = observed box edges (those in ``use``)."""
+        step = 1e-4   # [m] for the numeric Jacobian
+        x_min = self.camera.mount.x + self.dims.r_base + 0.05
+        for _ in range(iterations):
+            pred = self.predicted_edges(x[0], x[1], v_occ)
+            if pred is None:
+                return None
+            r = (pred - edges)[use]
+            jac = np.empty((int(use.sum()), 2))
+            for j in range(2):
+                xp = x.copy()
+                xp[j] += step
+                pj = self.predicted_edges(xp[0], xp[1], v_occ)
+                if pj is None:
+                    return None
+                jac[:, j] = (pj - pred)[use] / step
+            dx = np.linalg.lstsq(jac, -r, rcond=None)[0]
+            # Damp: never move more than half the current depth in one step.
+            depth = x[0] - self.camera.mount.x
+            scale = min(1.0, 0.5 * depth / max(1e-9, float(np.hypot(*dx))))
+            x = x + scale * dx
+            x[0] = max(x[0], x_min)
+            if float(np.hypot(*dx)) < 1e-6:
+                break
+        if not np.all(np.isfinite(x)):
+            return None
+        return float(x[0]), float(x[1])

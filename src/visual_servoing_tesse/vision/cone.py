@@ -1,0 +1,161 @@
+"""Cone detection on the segmentation camera (Module 3, vision side).
+
+The seg camera paints every pixel with its label's exact color, so the cone is the
+set of pixels within a few units of the ``model`` label's RGB. Near colors
+(``Guard`` 184,249,72; ``sidewalk_roundabout_X`` 189,233,83) are 20+ units away on
+some channel and never pass the tolerance. Among the connected blobs left, specks
+and shapes no cone can make are dropped and the largest plausible blob wins.
+
+``ConeDetection`` carries the box and what the geometry needs downstream: the
+bottom centre of the box (the ground contact, as the course defines
+``/relative_cone_px``), the blob's area and centroid, and which box edges are cut by
+the hood or the image border (those edges say nothing about the cone's size).
+
+Pixel convention: (u, v), u right, v down, integer values at pixel centres. The box
+is inclusive pixel indices; ``bottom_center_px`` lies on the box's lower boundary
+(``v_max + 0.5``), i.e. the edge between the last cone row and the row below.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Optional, Tuple
+
+import cv2
+import numpy as np
+
+from visual_servoing_tesse.config import field
+
+RGB = Tuple[int, int, int]
+
+
+@dataclass
+class ConeDetectorParams:
+    """Tunables of ``ConeDetector`` (``detector:`` section of params/cone_detector.yaml)."""
+    color_tolerance: int = field(3, lo=0, hi=8, unit="RGB units",
+                                 doc="max |channel - label color| counted as the label")
+    min_area_px: int = field(6, lo=1, unit="px", doc="smaller blobs are specks")
+    min_fill: float = field(0.35, lo=0.0, hi=1.0,
+                            doc="blob pixels / box pixels; a cone fills ~0.6 of its box")
+    max_width_over_height: float = field(3.0, lo=0.5, hi=50.0,
+                                         doc="a whole cone is twice as tall as wide; "
+                                             "only a box cut by the hood may be wider")
+    edge_margin_px: int = field(1, lo=0, hi=20, unit="px",
+                                doc="a box this close to the border or hood touches it")
+
+
+@dataclass(frozen=True)
+class ConeDetection:
+    """One detected cone blob. Pixels as in the module docstring."""
+    bbox: Tuple[int, int, int, int]           # (u_min, v_min, u_max, v_max), inclusive
+    bottom_center_px: Tuple[float, float]     # (u, v): centre of the box's lower boundary
+    area_px: int
+    centroid_px: Tuple[float, float]          # mean (u, v) of the blob's pixels
+    image_size: Tuple[int, int]               # (width, height)
+    touches_bottom: bool                      # lower edge at the hood / image bottom
+    touches_left: bool
+    touches_right: bool
+    touches_top: bool
+    # The color mask the blob came from, for debug views.
+    mask: Optional[np.ndarray] = dataclasses.field(default=None, repr=False, compare=False)
+
+    @property
+    def base_visible(self) -> bool:
+        return not self.touches_bottom
+
+
+class ConeDetector:
+    """Finds the cone by its label color: ``detect(image_rgb) -> ConeDetection | None``.
+
+    ``hood_rgb`` (the ``body`` label's color), when given, lets the detector see that
+    the blob's lower edge is cut by the ego car's hood; ``hood_v`` (a row) does the
+    same for a hood given as a line. Without either, only the image bottom counts.
+    """
+
+    def __init__(self, rgb_color: RGB, params: ConeDetectorParams,
+                 hood_rgb: Optional[RGB] = None, hood_v: Optional[float] = None):
+        self.rgb = tuple(int(c) for c in rgb_color)
+        self.params = params
+        self.hood_rgb = None if hood_rgb is None else tuple(int(c) for c in hood_rgb)
+        self.hood_v = hood_v
+        self.mask: Optional[np.ndarray] = None
+
+    def color_mask(self, image_rgb: np.ndarray, rgb: Optional[RGB] = None) -> np.ndarray:
+        """uint8 0/255 mask of pixels within tolerance of ``rgb`` (the cone's by default)."""
+        if image_rgb.ndim != 3 or image_rgb.shape[2] < 3 or image_rgb.dtype != np.uint8:
+            raise ValueError(f"expected an HxWx3 uint8 RGB image, got {image_rgb.shape} "
+                             f"{image_rgb.dtype}")
+        color = np.array(self.rgb if rgb is None else rgb, dtype=np.int32)
+        tol = self.params.color_tolerance
+        lo = np.clip(color - tol, 0, 255).astype(np.uint8)
+        hi = np.clip(color + tol, 0, 255).astype(np.uint8)
+        return cv2.inRange(image_rgb[:, :, :3], lo, hi)
+
+    def detect(self, image_rgb: np.ndarray) -> Optional[ConeDetection]:
+        """The largest plausible cone blob in an RGB seg image, or None.
+
+        The color mask of this call stays on ``self.mask`` (and ``detection.mask``).
+        """
+        mask = self.color_mask(image_rgb)
+        self.mask = mask
+        n, labels, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        height, width = mask.shape
+        p = self.params
+        # Largest first; the first plausible blob wins.
+        for i in 1 + np.argsort(-stats[1:, cv2.CC_STAT_AREA], kind="stable"):
+            x, y, w, h, area = (int(s) for s in stats[i])
+            if area < p.min_area_px:
+                return None
+            if area < p.min_fill * w * h:
+                continue
+            u_min, v_min, u_max, v_max = x, y, x + w - 1, y + h - 1
+            bottom_cols = np.nonzero(labels[v_max, u_min:u_max + 1] == i)[0] + u_min
+            bottom = self._touches_bottom(image_rgb, bottom_cols, v_max, height)
+            if not bottom and w > p.max_width_over_height * h:
+                continue
+            m = p.edge_margin_px
+            return ConeDetection(
+                bbox=(u_min, v_min, u_max, v_max),
+                bottom_center_px=(0.5 * (u_min + u_max), v_max + 0.5),
+                area_px=area,
+                centroid_px=(float(centroids[i][0]), float(centroids[i][1])),
+                image_size=(width, height),
+                touches_bottom=bottom,
+                touches_left=u_min <= m,
+                touches_right=u_max >= width - 1 - m,
+                touches_top=v_min <= m,
+                mask=mask,
+            )
+        return None
+
+    def _touches_bottom(self, image_rgb: np.ndarray, bottom_cols: np.ndarray, v_max: int,
+                        height: int) -> bool:
+        """Is the blob's lowest row cut by the image bottom or the hood (so its base is hidden)?"""
+        m = self.params.edge_margin_px
+        if v_max >= height - 1 - m:
+            return True
+        if self.hood_v is not None and v_max + 1 >= self.hood_v - m:
+            return True
+        if self.hood_rgb is None or bottom_cols.size == 0:
+            return False
+        # Hood right under the blob's lowest pixels: look m + 1 rows below each of them.
+        below = image_rgb[v_max + 1:min(height, v_max + 2 + m), bottom_cols, :3]
+        tol = self.params.color_tolerance
+        diff = np.abs(below.astype(np.int16) - np.array(self.hood_rgb, np.int16))
+        hood = np.all(diff <= tol, axis=2)
+        return bool(hood.any(axis=0).mean() > 0.5)
+
+
+def draw_debug(image_rgb: np.ndarray, det: Optional[ConeDetection],
+               mask: Optional[np.ndarray] = None) -> np.ndarray:
+    """RGB debug view: the image dimmed outside the mask, the box and the ground-contact point."""
+    out = image_rgb[:, :, :3].copy()
+    if mask is not None:
+        out[mask == 0] //= 3
+    if det is not None:
+        u0, v0, u1, v1 = det.bbox
+        color = (255, 0, 0) if det.touches_bottom else (0, 255, 0)
+        cv2.rectangle(out, (u0, v0), (u1, v1), color, 1)
+        u, v = det.bottom_center_px
+        cv2.circle(out, (int(round(u)), int(round(v))), 4, (255, 0, 255), -1)
+    return out

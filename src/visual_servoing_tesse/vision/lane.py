@@ -1,0 +1,256 @@
+"""Lane-line finding on the segmentation camera (Module 4, vision side).
+
+``LaneFinder.find(image_rgb) -> LaneLine(m, b) | None`` reduces the road's centre
+marker (dashed, double, straight or on a bend) to the one image line the
+homography node samples for its lookahead point:
+
+1. mask the lane label's exact color (a few units of tolerance: the crosswalk
+   paint 13,18,230 is 48 units away from the lane's 22,20,182 on blue), keep the
+   rows between the far end of the fit band and the hood, drop hood pixels;
+2. dilate, so dashes and thin far stripes survive, and run ``cv2.HoughLinesP``;
+3. seed: points along the Hough segments, on the ground (x forward, y left in
+   base_link_gt), fitted by a trimmed least-squares curve ``y = p(x)``;
+4. refine: in every image row, the centroid of the lane pixels within
+   ``window_m`` (on the ground) of the seed. For a double line that is the middle
+   between its two stripes (an image row is one ground depth for a level camera,
+   so the pixel midpoint is the ground midpoint); dashes just leave rows empty;
+5. fit the row centres on the ground (quadratic when they span ``quad_min_span_m``,
+   else straight), trimmed, twice;
+6. output the curve's tangent at the point ``tangent_at_m`` from base_link_gt (the
+   lookahead distance), mapped back into the image: on a bend the straight
+   LaneLine then passes through the centre line exactly where the lookahead needs it.
+
+Never averages raw (m, b) across segments: the near-vertical lane makes m blow up
+and a double line's two borders would be mixed. The output convention is
+``geometry.homography``'s: y = m x + b with x = u, y = v, large finite |m| for a
+vertical line (see ``line_from_u_of_v``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional, Tuple
+
+import cv2
+import numpy as np
+
+from visual_servoing_tesse.config import field
+from visual_servoing_tesse.geometry.camera import PinholeCamera
+from visual_servoing_tesse.geometry.homography import line_from_u_of_v
+from visual_servoing_tesse.vision.ground_curve import GroundCurve, fit_line, trimmed_fit
+
+RGB = Tuple[int, int, int]
+TESSE_VFOV = math.pi / 3   # [rad] the bridge's default, used only when no camera is given
+
+
+@dataclass
+class LaneFinderParams:
+    """Tunables of ``LaneFinder`` (``finder:`` section of params/line_finder.yaml)."""
+    color_tolerance: int = field(3, lo=0, hi=8, unit="RGB units")
+    sky_margin_px: int = field(2, lo=0, hi=50, unit="px", doc="rows below the horizon ignored")
+    fit_far_m: float = field(20.0, lo=3.0, hi=200.0, unit="m",
+                             doc="farthest ground point (x in base_link_gt) used")
+    dilate_px: int = field(5, lo=1, hi=31, unit="px", doc="dilation kernel before Hough")
+    hough_threshold: int = field(12, lo=1, unit="votes")
+    hough_min_length_px: int = field(10, lo=1, unit="px")
+    hough_max_gap_px: int = field(15, lo=0, unit="px")
+    max_heading_deg: float = field(70.0, lo=10.0, hi=90.0, unit="deg",
+                                   doc="segments more across the car than this on the ground "
+                                       "are not the lane (stop lines, dash ends)")
+    window_m: float = field(0.45, lo=0.05, hi=3.0, unit="m",
+                            doc="half-width on the ground of the refine window about the seed")
+    seed_window_m: float = field(1.0, lo=0.1, hi=5.0, unit="m",
+                                 doc="trim distance of the seed fit")
+    curve_min_span_m: float = field(5.0, lo=0.5, hi=100.0, unit="m",
+                                    doc="points spanning less than this: straight fit")
+    max_curvature: float = field(0.1, lo=0.0, hi=10.0, unit="1/m",
+                                 doc="a fit curving more (radius < 10 m) is refitted straight")
+    tangent_at_m: float = field(6.0, lo=0.5, hi=100.0, unit="m",
+                                doc="output the tangent at this range (= the lookahead)")
+    min_rows: int = field(4, lo=2, unit="rows", doc="fewer lane rows: no line")
+
+
+@dataclass(frozen=True)
+class LaneLine:
+    """The course's LaneLine: v = m u + b in image pixels (x = u right, y = v down)."""
+    m: float
+    b: float
+
+    def u_at(self, v):
+        """Column of the line at row(s) v (the by-row convention)."""
+        return (np.asarray(v, dtype=float) - self.b) / self.m
+
+
+class LaneFinder:
+    """Lane label color -> one LaneLine on the road's centre marker (see the module docstring)."""
+
+    def __init__(self, rgb_color: RGB, params: LaneFinderParams,
+                 camera: Optional[PinholeCamera] = None, hood_rgb: Optional[RGB] = None):
+        self.rgb = tuple(int(c) for c in rgb_color)
+        self.params = params
+        self.camera = camera
+        self.hood_rgb = None if hood_rgb is None else tuple(int(c) for c in hood_rgb)
+        self.mask: Optional[np.ndarray] = None       # last dilated mask, for debug views
+        self.segments: Optional[np.ndarray] = None   # last Hough segments (N, 4)
+        self.curve: Optional[GroundCurve] = None     # last fitted centre line (ground)
+        self.kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE,
+                                                (params.dilate_px, params.dilate_px))
+
+    def _camera_for(self, width: int, height: int) -> PinholeCamera:
+        cam = self.camera
+        if cam is None or (cam.width, cam.height) != (width, height):
+            if cam is not None:
+                raise ValueError(f"image is {width}x{height}, camera is {cam.width}x{cam.height}")
+            cam = PinholeCamera.from_fov(width, height, TESSE_VFOV)
+            self.camera = cam
+        return cam
+
+    def _in_range(self, image_rgb: np.ndarray, rgb: RGB) -> np.ndarray:
+        tol = self.params.color_tolerance
+        color = np.array(rgb, np.int32)
+        lo = np.clip(color - tol, 0, 255).astype(np.uint8)
+        hi = np.clip(color + tol, 0, 255).astype(np.uint8)
+        return cv2.inRange(image_rgb[:, :, :3], lo, hi)
+
+    def band_rows(self, cam: PinholeCamera) -> Tuple[int, int]:
+        """First and last+1 image row of the fit band: from ``fit_far_m`` to the image bottom."""
+        p = self.params
+        k = cam.k
+        depth = p.fit_far_m - cam.mount.x
+        v_far = k[1, 2] + p.sky_margin_px
+        if depth > 0:
+            v_far = max(v_far, k[1, 2] + k[1, 1] * cam.mount.z / depth)
+        return int(min(cam.height, max(0, math.ceil(v_far)))), cam.height
+
+    def lane_mask(self, image_rgb: np.ndarray, cam: PinholeCamera) -> np.ndarray:
+        """Lane-color pixels of the fit band, sky and hood masked out (uint8 0/255)."""
+        mask = self._in_range(image_rgb, self.rgb)
+        v0, v1 = self.band_rows(cam)
+        mask[:v0] = 0
+        mask[v1:] = 0
+        if self.hood_rgb is not None:
+            mask[self._in_range(image_rgb, self.hood_rgb) > 0] = 0
+        return mask
+
+    def find(self, image_rgb: np.ndarray) -> Optional[LaneLine]:
+        """One LaneLine on the centre marker of an RGB seg image, or None when none is seen."""
+        if image_rgb.ndim != 3 or image_rgb.shape[2] < 3 or image_rgb.dtype != np.uint8:
+            raise ValueError(f"expected an HxWx3 uint8 RGB image, got {image_rgb.shape} "
+                             f"{image_rgb.dtype}")
+        height, width = image_rgb.shape[:2]
+        cam = self._camera_for(width, height)
+        p = self.params
+        mask = self.lane_mask(image_rgb, cam)
+        dilated = cv2.dilate(mask, self.kernel)
+        self.mask = dilated
+        segs = cv2.HoughLinesP(dilated, 1.0, math.pi / 180.0, p.hough_threshold,
+                               minLineLength=p.hough_min_length_px,
+                               maxLineGap=p.hough_max_gap_px)
+        self.segments = None if segs is None else segs.reshape(-1, 4)
+        if segs is None:
+            return None
+        curve = self._seed(self.segments, cam)
+        if curve is None:
+            return None
+        vs, us = np.nonzero(mask)
+        gx, gy = self._to_ground(cam, us.astype(float), vs.astype(float))
+        pixels = (vs, us, gx, gy)
+        centres = None
+        for window in (p.seed_window_m, p.window_m, p.window_m):
+            refined = self._refine(pixels, cam, curve, window)
+            if refined is None:
+                return None
+            curve, centres = refined
+        self.curve = curve
+        return self._tangent_line(cam, curve, centres)
+
+    # --- steps ----------------------------------------------------------------------------
+    def _to_ground(self, cam: PinholeCamera, u: np.ndarray, v: np.ndarray):
+        pts = cam.intersect_plane(np.column_stack([u, v]))
+        return pts[:, 0], pts[:, 1]
+
+    def _fit(self, x: np.ndarray, y: np.ndarray, trim: float) -> Optional[GroundCurve]:
+        p = self.params
+        if float(np.hypot(np.ptp(x), np.ptp(y))) < p.curve_min_span_m:
+            line = fit_line(x, y)
+            if line is None:
+                return None
+            for _ in range(2):
+                keep = np.abs(line.distance(x, y)) <= trim
+                if keep.sum() < 2:
+                    break
+                line = fit_line(x[keep], y[keep])
+            return line
+        return trimmed_fit(x, y, trim, max_curvature=p.max_curvature)
+
+    def _seed(self, segs: np.ndarray, cam: PinholeCamera) -> Optional[GroundCurve]:
+        """Trimmed ground fit of points sampled along the segments that run along the road."""
+        p = self.params
+        segs = segs.astype(float)
+        x0, y0 = self._to_ground(cam, segs[:, 0], segs[:, 1])
+        x1, y1 = self._to_ground(cam, segs[:, 2], segs[:, 3])
+        with np.errstate(invalid="ignore"):
+            heading = np.degrees(np.arctan2(np.abs(y1 - y0), np.abs(x1 - x0)))
+            ok = np.isfinite(heading) & (heading <= p.max_heading_deg)
+        if not ok.any():
+            return None
+        segs = segs[ok]
+        length = np.hypot(segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1])
+        n = (length / 4.0).astype(int) + 2   # a sample every ~4 px
+        t = np.concatenate([np.linspace(0.0, 1.0, k) for k in n])
+        idx = np.repeat(np.arange(len(segs)), n)
+        u = segs[idx, 0] + t * (segs[idx, 2] - segs[idx, 0])
+        v = segs[idx, 1] + t * (segs[idx, 3] - segs[idx, 1])
+        x, y = self._to_ground(cam, u, v)
+        good = np.isfinite(x)
+        if good.sum() < 3:
+            return None
+        return self._fit(x[good], y[good], p.seed_window_m)
+
+    def _refine(self, pixels, cam: PinholeCamera, curve: GroundCurve,
+                window_m: float) -> Optional[Tuple[GroundCurve, np.ndarray]]:
+        """Per-row centroids of the lane pixels within ``window_m`` of ``curve``, refitted.
+
+        ``pixels`` = (v, u, x, y) of the band's lane pixels. Returns the new curve and the
+        row centres' ground points (2, N).
+        """
+        vs, us, gx, gy = pixels
+        near = np.abs(curve.distance(gx, gy)) <= window_m
+        if not near.any():
+            return None
+        rows = vs[near]
+        count = np.bincount(rows, minlength=cam.height)
+        usum = np.bincount(rows, weights=us[near].astype(float), minlength=cam.height)
+        have = np.nonzero(count)[0]
+        if len(have) < self.params.min_rows:
+            return None
+        x, y = self._to_ground(cam, usum[have] / count[have], have.astype(float))
+        good = np.isfinite(x)
+        if good.sum() < self.params.min_rows:
+            return None
+        x, y = x[good], y[good]
+        fit = self._fit(x, y, window_m)
+        return None if fit is None else (fit, np.vstack([x, y]))
+
+    def _tangent_line(self, cam: PinholeCamera, curve: GroundCurve,
+                      centres: np.ndarray) -> Optional[LaneLine]:
+        """The curve's tangent at range ``tangent_at_m`` from base_link_gt, as an image line.
+
+        Where the curve does not reach that range ahead, the tangent at its point
+        nearest the car.
+        """
+        near = centres[:, int(np.argmin(centres[0]))]
+        hit = curve.meet_range(self.params.tangent_at_m, near)
+        if hit is None:
+            hit = curve.closest_to_origin()
+        point, tangent = hit
+        # Two points of the tangent well ahead of the camera, into the image.
+        s0 = max(0.0, (cam.mount.x + 1.0 - point[0]) / max(tangent[0], 1e-3))
+        pts = np.array([[*(point + s0 * tangent), 0.0], [*(point + (s0 + 5.0) * tangent), 0.0]])
+        uv = cam.project(pts)
+        if not np.all(np.isfinite(uv)) or abs(uv[1, 1] - uv[0, 1]) < 1e-9:
+            return None
+        a = (uv[1, 0] - uv[0, 0]) / (uv[1, 1] - uv[0, 1])
+        c = uv[0, 0] - a * uv[0, 1]
+        m, b = line_from_u_of_v(a, c)
+        return LaneLine(m, b)
