@@ -78,13 +78,14 @@ def main(argv=None) -> int:
     cv2.setNumThreads(1)
     labels = load_labels(args.csv or None)
     print(f"renderer benchmark, one thread (cv2.setNumThreads(1)), {args.frames} frames each")
-    print(f"{'track':<20} {'size':>9} {'fps':>7} {'ms':>6} {'ground':>7} {'solids':>7} {'color':>7}")
+    cols = ("fps", "ms", "ground", "solids", "color")
+    print(f"{'track':<20} {'size':>9} " + " ".join(f"{c:>7}" for c in cols))
     for name in args.tracks.split(","):
         track = make_track(name)
         for size in args.sizes.split(","):
             w, h = (int(v) for v in size.lower().split("x"))
             r = bench(track, w, h, args.frames, labels)
-            print(f"{name:<20} {size:>9} {r['fps']:7.0f} {r['ms']:6.2f} {r['ground_ms']:7.2f}"
+            print(f"{name:<20} {size:>9} {r['fps']:7.0f} {r['ms']:7.2f} {r['ground_ms']:7.2f}"
                   f" {r['solids_hood_ms']:7.2f} {r['colorize_ms']:7.2f}")
     return 0
 

@@ -110,7 +110,7 @@ class Polyline:
 
     @classmethod
     def from_segments(cls, start=(0.0, 0.0), yaw: float = 0.0, segments=(),
-                      step: float = 0.25) -> "Polyline":
+                      step: float = 0.25) -> Polyline:
         """Chain ``("straight", length)`` and ``("arc", radius, angle)`` pieces.
 
         ``angle`` [rad] is signed: positive turns left (CCW). Points every ``step`` m.
@@ -309,8 +309,10 @@ def box_solid(label: int, center, size, yaw: float = 0.0, z0: float = 0.0,
               z1: float = 1.0) -> Solid:
     """An upright box: footprint centre (x, y), size (length, width) [m], yaw, z0..z1."""
     hx, hy = size[0] / 2, size[1] / 2
-    foot = Pose2D(center[0], center[1], yaw).to_world([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
-    v = np.vstack([np.column_stack([foot, np.full(4, z0)]), np.column_stack([foot, np.full(4, z1)])])
+    corners = [[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]]
+    foot = Pose2D(center[0], center[1], yaw).to_world(corners)
+    v = np.vstack([np.column_stack([foot, np.full(4, z0)]),
+                   np.column_stack([foot, np.full(4, z1)])])
     return Solid(label, v, _BOX_EDGES.copy())
 
 
@@ -361,13 +363,32 @@ class WorldRaster:
         return self.grid[r, c]
 
 
+def inset_polygon(poly: np.ndarray, e: float) -> np.ndarray:
+    """The polygon with every edge moved inward by ``e`` (miter joins); for small ``e``."""
+    p = np.asarray(poly, dtype=float)
+    area2 = np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1])
+    d = np.roll(p, -1, axis=0) - p                       # edge i: p[i] -> p[i+1]
+    length = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-12)
+    n = np.stack([-d[:, 1], d[:, 0]], axis=1) / length[:, None]   # left normals
+    if area2 < 0:
+        n = -n                                           # make them point inward
+    n_prev = np.roll(n, 1, axis=0)                       # edge i-1 ends at vertex i
+    bis = n + n_prev
+    denom = np.maximum(1.0 + np.einsum("ij,ij->i", n, n_prev), 0.2)
+    return p + e * bis / denom[:, None]
+
+
 def _fill(grid: np.ndarray, polys: Sequence[np.ndarray], label: int, x0: float, y0: float,
           res: float) -> None:
+    """Paint polygons (world coordinates) into the grid, one call each: overlapping polygons
+    in one fillPoly call would cancel out. OpenCV fills a polygon with vertices rounded to
+    the nearest cell and both borders included, i.e. half a cell too wide on each side on
+    average; insetting by half a cell makes the painted cells those whose centres are inside."""
     shift = 4
-    scaled = [np.round(((np.asarray(p) - (x0, y0)) / res - 0.5) * (1 << shift)).astype(np.int32)
-              for p in polys]
-    for poly in scaled:   # one call per polygon: overlapping polygons must not cancel out
-        cv2.fillPoly(grid, [poly], int(label), lineType=cv2.LINE_8, shift=shift)
+    for p in polys:
+        q = inset_polygon(p, 0.5 * res)
+        pts = np.round(((q - (x0, y0)) / res - 0.5) * (1 << shift)).astype(np.int32)
+        cv2.fillPoly(grid, [pts], int(label), lineType=cv2.LINE_8, shift=shift)
 
 
 # ----------------------------------------------------------------------------- world
@@ -420,7 +441,8 @@ class World:
             p, hw, cw, sw = road.path, road.half_width, road.curb_width, road.sidewalk_width
             outer = hw + cw + sw
             if sw > 0:
-                layers["sidewalk"].append((L_SIDEWALK, strip_polygon(p, 0, p.length, -outer, outer)))
+                band = strip_polygon(p, 0, p.length, -outer, outer)
+                layers["sidewalk"].append((L_SIDEWALK, band))
             if cw > 0:
                 layers["curb"].append((L_CURB, strip_polygon(p, 0, p.length, -hw - cw, hw + cw)))
             layers["road"].append((L_ROAD, strip_polygon(p, 0, p.length, -hw, hw)))

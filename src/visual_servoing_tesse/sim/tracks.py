@@ -136,7 +136,7 @@ def _buildings_along(path: Polyline, rng, s_values, clearance: float, roads) -> 
     return solids
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def parking_world(resolution: float = 0.02) -> World:
     """An open lot beside a straight road, the cone at PARKING_CONE_XY, distractors around."""
     side = 3.5 + 0.3 + 2.0
@@ -174,7 +174,7 @@ def parking_world(resolution: float = 0.02) -> World:
                  resolution=resolution)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def line_world(resolution: float = 0.02) -> World:
     """The line-follower road: 280 m of straights and 25/30 m arcs, dashed and double paint."""
     path = Polyline.from_segments((0.0, 0.0), 0.0, LINE_SEGMENTS)

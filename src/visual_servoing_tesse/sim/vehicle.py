@@ -66,7 +66,7 @@ def yaw_rate(speed: float, steer: float, p: VehicleParams) -> float:
 
 
 def turning_radius(steer: float, p: VehicleParams) -> float:
-    """Radius [m] of the circle base_link_gt drives at steering angle ``steer`` (inf if straight)."""
+    """Radius [m] of the circle base_link_gt drives at steering ``steer`` (inf if straight)."""
     if abs(steer) < 1e-12:
         return math.inf
     return abs(p.wheelbase / (math.cos(slip_angle(steer, p)) * math.tan(steer)))

@@ -1,0 +1,50 @@
+# Built-in TESSE stand-in (scripts/tesse_sim_node.py), loaded into the node's private
+# namespace by launch/sim.launch. Every key is checked: unknown or missing ones fail.
+# The spawn comes from the global /track param (sim.launch sets it from its track arg).
+sim:
+  image_rate: 20.0          # [Hz] seg-cam images (sim time), as TESSE's bridge
+  odom_rate: 50.0           # [Hz] /tesse/odom, tf and ground-truth pose (sim time)
+  physics_rate: 100.0       # [Hz] vehicle integration and /clock ticks (sim time)
+  rate_factor: 1.0          # [-] sim seconds per wall second; 0 = as fast as possible
+  seed: -1                  # [-] -1: the track's named start; >= 0: a random start
+  csv_path: ""              # segmentation mapping CSV; "" = params/tesse_labels.csv
+  raster_resolution: 0.02   # [m] cell of the world's ground-label raster
+  start_time: 1.0           # [s] sim time at start (0 means "no time yet" to rospy)
+
+camera:
+  width: 720                # [px]
+  height: 480               # [px]
+  vfov: 1.0471975511965976  # [rad] vertical field of view (60 deg)
+  mount_x: 1.50             # [m] forward of base_link_gt
+  mount_y: 0.05             # [m] left of base_link_gt
+  mount_z: 1.03             # [m] above the ground
+  hood_top: 0.3592          # [-] tan of the angle below the axis of the hood edge, centre column
+  hood_curve: 0.061         # [-] hood edge curvature: y_n = hood_top + hood_curve * x_n^2
+  encoding: rgb8            # rgb8 (TESSE) or bgr8
+
+vehicle:
+  wheelbase: 2.7            # [m]
+  cg_to_rear: 1.35          # [m] base_link_gt ahead of the rear axle
+  max_steer: 0.6981317007977318  # [rad] 2*pi/9 (40 deg), positive = left
+  max_steer_rate: 3.0       # [rad/s]
+  max_accel: 4.0            # [m/s^2]
+  max_decel: 8.0            # [m/s^2]
+  max_speed: 15.0           # [m/s]
+  max_reverse_speed: 5.0    # [m/s]
+  command_timeout: 0.5      # [s] of sim time without /tesse/drive -> brake to a stop
+  max_substep: 0.01         # [s] integration sub-step
+
+ros:
+  image_topic: /tesse/seg_cam/rgb/image_raw
+  camera_info_topic: /tesse/seg_cam/camera_info
+  odom_topic: /tesse/odom
+  drive_topic: /tesse/drive
+  gt_cone_topic: /tesse_sim/ground_truth/cone
+  gt_pose_topic: /tesse_sim/ground_truth/pose
+  gt_lane_topic: /tesse_sim/ground_truth/lane
+  gt_cross_track_topic: /tesse_sim/ground_truth/cross_track_error
+  markers_topic: /tesse_sim/markers
+  rtf_topic: /tesse_sim/real_time_factor
+  world_frame: world
+  base_frame: base_link_gt
+  camera_frame: left_cam

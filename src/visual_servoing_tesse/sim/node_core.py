@@ -1,0 +1,171 @@
+"""The headless TESSE stand-in without ROS: a :class:`Simulator` to step, command and render.
+
+The ROS node (``scripts/tesse_sim_node.py``) is a thin shell around this class; an
+evaluation runner can drive it directly, deterministically::
+
+    from visual_servoing_tesse.sim.node_core import Simulator
+    sim = Simulator("big_cone_parking", seed=3)      # or a Track from sim.tracks.make_track
+    k = sim.camera.k                                 # 3x3 intrinsics (what camera_info carries)
+    while sim.time < 20.0:
+        image = sim.render()                         # (H, W, 3) uint8, rgb8 (or bgr8)
+        speed, steer = my_controller(image)          # [m/s], [rad] positive left
+        sim.set_command(speed, steer)                # stamped with sim.time
+        sim.step(1.0 / 20)                           # physics in 0.01 s sub-steps
+    gt = sim.ground_truth()                          # pose, cone in base_link_gt, lane error
+
+Time is simulated seconds from ``start_time``; nothing here reads a wall clock, so
+a run repeats exactly for the same track, seed and command sequence. The car brakes
+to zero speed when no command came for ``VehicleParams.command_timeout`` (0.5 s)
+of sim time, like a watchdog.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from visual_servoing_tesse import config
+from visual_servoing_tesse.labels import LabelMap, load_labels
+from visual_servoing_tesse.sim.renderer import CameraParams, Renderer
+from visual_servoing_tesse.sim.scene import Pose2D
+from visual_servoing_tesse.sim.tracks import Track, make_track
+from visual_servoing_tesse.sim.vehicle import (
+    FRONT_BUMPER, Vehicle, VehicleParams, VehicleState, slip_angle, yaw_rate)
+
+
+@dataclass
+class SimParams:
+    """Timing and world settings of the simulator node (``sim:`` section of params/sim.yaml)."""
+    image_rate: float = config.field(20.0, lo=0.1, hi=1000.0, unit="Hz")
+    odom_rate: float = config.field(50.0, lo=0.1, hi=1000.0, unit="Hz")
+    physics_rate: float = config.field(100.0, lo=10.0, hi=10000.0, unit="Hz")
+    rate_factor: float = config.field(1.0, lo=0.0, hi=1000.0, unit="-",
+                                      doc="sim seconds per wall second; 0 = as fast as possible")
+    seed: int = config.field(-1, lo=-1, hi=2**31 - 1, unit="-",
+                             doc="-1: the track's named start; >= 0: a random start")
+    csv_path: str = ""                 # mapping CSV; empty = the project's params/tesse_labels.csv
+    raster_resolution: float = config.field(0.02, lo=0.005, hi=0.5, unit="m")
+    start_time: float = config.field(1.0, lo=0.0, hi=1e9, unit="s")
+
+
+@dataclass
+class TopicParams:
+    """Topic and frame names the node speaks (``ros:`` section of params/sim.yaml)."""
+    image_topic: str = "/tesse/seg_cam/rgb/image_raw"
+    camera_info_topic: str = "/tesse/seg_cam/camera_info"
+    odom_topic: str = "/tesse/odom"
+    drive_topic: str = "/tesse/drive"
+    gt_cone_topic: str = "/tesse_sim/ground_truth/cone"
+    gt_pose_topic: str = "/tesse_sim/ground_truth/pose"
+    gt_lane_topic: str = "/tesse_sim/ground_truth/lane"
+    gt_cross_track_topic: str = "/tesse_sim/ground_truth/cross_track_error"
+    markers_topic: str = "/tesse_sim/markers"
+    rtf_topic: str = "/tesse_sim/real_time_factor"
+    world_frame: str = "world"
+    base_frame: str = "base_link_gt"
+    camera_frame: str = "left_cam"
+
+
+@dataclass(frozen=True)
+class GroundTruth:
+    """What scoring needs at one instant (all SI, radians)."""
+    time: float                      # [s] sim time
+    pose: Pose2D                     # base_link_gt in the world
+    speed: float                     # [m/s]
+    steer: float                     # [rad]
+    cone_base: Optional[np.ndarray]  # (2,) cone centre in base_link_gt, None without a cone
+    cross_track: Optional[float]     # [m] signed distance to the lane centre line (left > 0)
+    along_track: Optional[float]     # [m] arc length of the nearest lane point
+
+
+class Simulator:
+    """A track, the car on it, and the seg camera. Not thread-safe: lock around it in a node."""
+
+    def __init__(self, track: Track | str = "big_cone_parking", *, seed: int | None = None,
+                 camera: CameraParams | None = None, vehicle: VehicleParams | None = None,
+                 labels: LabelMap | None = None, physics_rate: float = 100.0,
+                 start_time: float = 0.0, raster_resolution: float = 0.02):
+        if isinstance(track, str):
+            track = make_track(track, seed=seed, resolution=raster_resolution)
+        self.track = track
+        self.camera_params = camera or CameraParams()
+        self.vehicle_params = vehicle or VehicleParams()
+        self.labels = labels or load_labels()
+        self.renderer = Renderer(track.world, self.camera_params, self.labels)
+        self.camera = self.renderer.camera          # PinholeCamera: K, mount, projection
+        self.physics_dt = 1.0 / physics_rate
+        self.start_time = float(start_time)
+        st = track.start
+        self.vehicle = Vehicle(self.vehicle_params, VehicleState(st.x, st.y, st.yaw))
+        self.time = self.start_time
+
+    # --------------------------------------------------------------- state
+    @property
+    def state(self) -> VehicleState:
+        return self.vehicle.state
+
+    @property
+    def pose(self) -> Pose2D:
+        s = self.vehicle.state
+        return Pose2D(s.x, s.y, s.yaw)
+
+    @property
+    def encoding(self) -> str:
+        return self.camera_params.encoding
+
+    def body_velocity(self) -> tuple:
+        """(vx, vy, yaw rate) of base_link_gt in its own frame [m/s, m/s, rad/s]."""
+        s, p = self.vehicle.state, self.vehicle_params
+        beta = slip_angle(s.steer, p)
+        return s.speed * math.cos(beta), s.speed * math.sin(beta), yaw_rate(s.speed, s.steer, p)
+
+    def front_bumper_xy(self) -> np.ndarray:
+        """World position of the front bumper's centre (2.2 m ahead of base_link_gt)."""
+        return self.pose.to_world([[FRONT_BUMPER, 0.0]])[0]
+
+    # --------------------------------------------------------------- control
+    def set_command(self, speed: float, steer: float, stamp: float | None = None) -> None:
+        """Drive command: ``speed`` [m/s] (negative = reverse), ``steer`` [rad] positive left,
+        received at sim time ``stamp`` (default: now). It holds until the next command or
+        until it is ``command_timeout`` old, then the car brakes to a stop."""
+        self.vehicle.set_command(speed, steer, self.time if stamp is None else float(stamp))
+
+    def step(self, dt: float) -> VehicleState:
+        """Advance sim time by ``dt`` seconds (physics in sub-steps of at most 1/physics_rate)."""
+        if dt < 0:
+            raise ValueError(f"cannot step back in time (dt = {dt})")
+        n = max(1, int(math.ceil(dt / self.physics_dt - 1e-9))) if dt > 0 else 0
+        for _ in range(n):
+            self.vehicle.step(dt / n, self.time)
+            self.time += dt / n
+        return self.vehicle.state
+
+    def reset(self, pose: Pose2D | None = None) -> None:
+        """Put the car back at rest at ``pose`` (default: the track's start); keeps the time."""
+        p = pose or self.track.start
+        self.vehicle.reset(VehicleState(p.x, p.y, p.yaw))
+
+    # --------------------------------------------------------------- sensing
+    def render(self) -> np.ndarray:
+        """The seg-cam image now: (H, W, 3) uint8 in ``encoding`` (rgb8 by default)."""
+        return self.renderer.render(self.pose)
+
+    def render_labels(self) -> np.ndarray:
+        """The label-index image now (see ``scene.L_*``)."""
+        return self.renderer.render_labels(self.pose)
+
+    def cone_in_base(self) -> Optional[np.ndarray]:
+        """True cone centre on the ground in base_link_gt [m], or None on a track without one."""
+        if self.track.world.cone_xy is None:
+            return None
+        return self.track.cone_in_base(self.pose)
+
+    def ground_truth(self) -> GroundTruth:
+        s = self.vehicle.state
+        cte = ats = None
+        if self.track.lane is not None:
+            cte = self.track.cross_track_error((s.x, s.y))
+            ats = self.track.along_track((s.x, s.y))
+        return GroundTruth(self.time, self.pose, s.speed, s.steer, self.cone_in_base(), cte, ats)
