@@ -15,12 +15,15 @@ find_package(catkin REQUIRED COMPONENTS
 catkin_python_setup()
 
 add_message_files(FILES
+  ConeObservation.msg
   LaneLine.msg
   cone_location.msg
   parking_error.msg
 )
 
 generate_messages(DEPENDENCIES std_msgs)
+
+generate_dynamic_reconfigure_options(cfg/Parking.cfg)
 
 catkin_package(CATKIN_DEPENDS
   message_runtime
