@@ -139,7 +139,8 @@ class Simulator:
         n = max(1, int(math.ceil(dt / self.physics_dt - 1e-9))) if dt > 0 else 0
         for _ in range(n):
             self.vehicle.step(dt / n, self.time)
-            self.time += dt / n
+            # Rounded to the nanosecond: stamps stay clean multiples of the step.
+            self.time = round(self.time + dt / n, 9)
         return self.vehicle.state
 
     def reset(self, pose: Pose2D | None = None) -> None:

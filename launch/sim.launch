@@ -1,0 +1,31 @@
+<!-- The built-in headless TESSE stand-in (scripts/tesse_sim_node.py).
+       roslaunch visual_servoing_tesse sim.launch track:=line_follower_flat
+     Publishes /tesse/seg_cam/rgb/image_raw, /tesse/seg_cam/camera_info, /tesse/odom, tf,
+     /clock (sim time) and /tesse_sim/ground_truth/*; listens to /tesse/drive.
+     Included by launch/include/tesse.launch (which passes all its args, hence `sim`). -->
+<launch>
+  <arg name="track" default="big_cone_parking"/>   <!-- spawn: see sim/tracks.py TRACK_NAMES -->
+  <arg name="seed" default="-1"/>                  <!-- >= 0: a random start of that family -->
+  <arg name="rate_factor" default="1.0"/>          <!-- sim s per wall s; 0 = flat out -->
+  <arg name="encoding" default="rgb8"/>            <!-- rgb8 (TESSE) or bgr8 -->
+  <arg name="csv_path" default=""/>                <!-- "" = params/tesse_labels.csv -->
+  <arg name="use_sim_time" default="true"/>
+  <arg name="rviz" default="false"/>
+  <arg name="sim_args" default=""/>                <!-- extra section/key=value overrides -->
+  <arg name="sim" default="builtin"/>              <!-- passed by include/tesse.launch -->
+
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+  <param name="/track" value="$(arg track)"/>
+
+  <node pkg="visual_servoing_tesse" type="tesse_sim_node.py" name="tesse_sim" output="screen"
+        required="true" args="$(arg sim_args)">
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/sim.yaml"/>
+    <param name="sim/seed" value="$(arg seed)"/>
+    <param name="sim/rate_factor" value="$(arg rate_factor)"/>
+    <param name="sim/csv_path" value="$(arg csv_path)"/>
+    <param name="camera/encoding" value="$(arg encoding)"/>
+  </node>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(find visual_servoing_tesse)/rviz/tesse_sim.rviz"/>
+</launch>

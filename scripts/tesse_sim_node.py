@@ -1,0 +1,300 @@
+#!/usr/bin/env python3
+"""Headless TESSE stand-in: the ROS shell around ``visual_servoing_tesse.sim.node_core.Simulator``.
+
+Speaks TESSE's interface:
+  publishes  /tesse/seg_cam/rgb/image_raw  sensor_msgs/Image (rgb8, frame left_cam, 20 Hz)
+             /tesse/seg_cam/camera_info    sensor_msgs/CameraInfo (same stamps, K from the FOV)
+             /tesse/odom                   nav_msgs/Odometry world -> base_link_gt
+             tf world -> base_link_gt; static base_link_gt -> left_cam (optical frame)
+  subscribes /tesse/drive                  ackermann_msgs/AckermannDriveStamped (last one holds;
+                                           the car brakes after 0.5 s of sim time without one)
+and, for scoring and rviz:
+             /tesse_sim/ground_truth/cone  geometry_msgs/PointStamped, base_link_gt, image rate
+                                           (parking tracks: the cone's centre on the ground)
+             /tesse_sim/ground_truth/pose  geometry_msgs/PoseStamped, world, odom rate
+             /tesse_sim/ground_truth/lane  nav_msgs/Path, world, latched (line tracks)
+             /tesse_sim/ground_truth/cross_track_error  std_msgs/Float32 [m], image rate
+             /tesse_sim/markers            visualization_msgs/MarkerArray, latched (car, cone, lane)
+             /tesse_sim/real_time_factor   std_msgs/Float32, sim s per wall s, every 2 s
+             /clock                        rosgraph_msgs/Clock when /use_sim_time is true
+
+The spawn is the global /track param; params (params/sim.yaml) sit in ~sim, ~camera,
+~vehicle and ~ros. Extra node arguments ``section/key=value`` (sim.launch's
+``sim_args``) override them, e.g. ``sim/rate_factor=5 camera/encoding=bgr8``.
+
+The loop runs on the wall clock (it is the clock master, so no rospy.Timer): step the
+physics by 1/physics_rate of sim time, publish what is due, and sleep so that sim time
+runs ``rate_factor`` times faster than wall time (0 = as fast as possible).
+"""
+from __future__ import annotations
+
+import math
+import sys
+import threading
+import time
+
+import rospy
+import tf2_ros
+import yaml
+from ackermann_msgs.msg import AckermannDriveStamped
+from geometry_msgs.msg import Point, PointStamped, PoseStamped, Quaternion, TransformStamped
+from nav_msgs.msg import Odometry, Path
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image
+from std_msgs.msg import Float32, Header
+from visualization_msgs.msg import Marker, MarkerArray
+
+from visual_servoing_tesse import config
+from visual_servoing_tesse.labels import LabelError, load_labels
+from visual_servoing_tesse.ros_image import numpy_to_image
+from visual_servoing_tesse.sim.node_core import SimParams, Simulator, TopicParams
+from visual_servoing_tesse.sim.renderer import CameraParams
+from visual_servoing_tesse.sim.tracks import make_track
+from visual_servoing_tesse.sim.vehicle import FRONT_BUMPER, VehicleParams
+
+SECTIONS = {"sim": SimParams, "camera": CameraParams, "vehicle": VehicleParams,
+            "ros": TopicParams}
+
+
+def yaw_quaternion(yaw: float) -> Quaternion:
+    return Quaternion(0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+
+
+def read_params(private: dict, overrides) -> dict:
+    """Typed params per section from the private namespace plus ``section/key=value`` args."""
+    data = {k: dict(v) if isinstance(v, dict) else v for k, v in private.items()}
+    unknown = sorted(set(data) - set(SECTIONS))
+    if unknown:
+        raise config.ConfigError(f"~: unknown parameter section(s) {unknown}; "
+                                 f"known: {sorted(SECTIONS)}")
+    for arg in overrides:
+        key, sep, value = arg.partition("=")
+        section, _, name = key.partition("/")
+        if not sep or section not in SECTIONS or not name:
+            raise config.ConfigError(f"node argument {arg!r} is not section/key=value "
+                                     f"with a section in {sorted(SECTIONS)}")
+        data.setdefault(section, {})[name] = yaml.safe_load(value) if value else ""
+    return {name: config.from_mapping(cls, data.get(name, {}), where=f"~{name}")
+            for name, cls in SECTIONS.items()}
+
+
+class SimNode:
+    def __init__(self):
+        params = read_params(rospy.get_param("~", {}), rospy.myargv(sys.argv)[1:])
+        self.p: SimParams = params["sim"]
+        self.topics: TopicParams = params["ros"]
+        track_name = rospy.get_param("/track", "big_cone_parking")
+        seed = None if self.p.seed < 0 else self.p.seed
+        labels = load_labels(self.p.csv_path or None)
+        track = make_track(track_name, seed=seed, resolution=self.p.raster_resolution)
+        self.sim = Simulator(track, camera=params["camera"], vehicle=params["vehicle"],
+                             labels=labels, physics_rate=self.p.physics_rate,
+                             start_time=self.p.start_time)
+        self.use_sim_time = bool(rospy.get_param("/use_sim_time", False))
+        if not self.use_sim_time and self.p.rate_factor != 1.0:
+            rospy.logwarn("tesse_sim: rate_factor %.2f needs /use_sim_time true; running at 1.0",
+                          self.p.rate_factor)
+            self.p.rate_factor = 1.0
+        self.lock = threading.Lock()
+        t = self.topics
+        self.pub_image = rospy.Publisher(t.image_topic, Image, queue_size=2)
+        self.pub_info = rospy.Publisher(t.camera_info_topic, CameraInfo, queue_size=2)
+        self.pub_odom = rospy.Publisher(t.odom_topic, Odometry, queue_size=10)
+        self.pub_cone = rospy.Publisher(t.gt_cone_topic, PointStamped, queue_size=10)
+        self.pub_pose = rospy.Publisher(t.gt_pose_topic, PoseStamped, queue_size=10)
+        self.pub_cte = rospy.Publisher(t.gt_cross_track_topic, Float32, queue_size=10)
+        self.pub_lane = rospy.Publisher(t.gt_lane_topic, Path, queue_size=1, latch=True)
+        self.pub_markers = rospy.Publisher(t.markers_topic, MarkerArray, queue_size=1, latch=True)
+        self.pub_rtf = rospy.Publisher(t.rtf_topic, Float32, queue_size=1)
+        self.pub_clock = rospy.Publisher("/clock", Clock, queue_size=10) if self.use_sim_time \
+            else None
+        self.tf = tf2_ros.TransformBroadcaster()
+        self.static_tf = tf2_ros.StaticTransformBroadcaster()
+        rospy.Subscriber(t.drive_topic, AckermannDriveStamped, self.on_drive, queue_size=10)
+        self.info = self.camera_info()
+        rospy.loginfo("tesse_sim: track %s%s, start %s, %dx%d %s at %.0f Hz, rate_factor %.2f",
+                      track_name, "" if seed is None else f" (seed {seed})", track.start,
+                      self.sim.camera.width, self.sim.camera.height, self.sim.encoding,
+                      self.p.image_rate, self.p.rate_factor)
+
+    # ------------------------------------------------------------ inputs
+    def on_drive(self, msg) -> None:
+        speed, steer = float(msg.drive.speed), float(msg.drive.steering_angle)
+        if not (math.isfinite(speed) and math.isfinite(steer)):
+            rospy.logwarn_throttle(2.0, "tesse_sim: ignoring non-finite drive command "
+                                   "(speed=%s, steering_angle=%s)", speed, steer)
+            return
+        with self.lock:
+            self.sim.set_command(speed, steer)
+
+    # ------------------------------------------------------------ messages
+    def stamp(self) -> rospy.Time:
+        return rospy.Time.from_sec(self.sim.time) if self.use_sim_time else rospy.Time.now()
+
+    def camera_info(self) -> CameraInfo:
+        cam = self.sim.camera
+        k = cam.k
+        info = CameraInfo()
+        info.header.frame_id = self.topics.camera_frame
+        info.width, info.height = cam.width, cam.height
+        info.distortion_model = "plumb_bob"
+        info.D = [0.0] * 5
+        info.K = [float(v) for v in k.ravel()]
+        info.R = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+        info.P = [k[0, 0], 0.0, k[0, 2], 0.0, 0.0, k[1, 1], k[1, 2], 0.0, 0.0, 0.0, 1.0, 0.0]
+        return info
+
+    def publish_static(self) -> None:
+        t = self.topics
+        mount = self.sim.camera.mount
+        tf = TransformStamped()
+        tf.header.stamp = self.stamp()
+        tf.header.frame_id, tf.child_frame_id = t.base_frame, t.camera_frame
+        tf.transform.translation.x, tf.transform.translation.y = mount.x, mount.y
+        tf.transform.translation.z = mount.z
+        # Optical frame (x right, y down, z forward) in base_link (x forward, y left, z up).
+        tf.transform.rotation = Quaternion(-0.5, 0.5, -0.5, 0.5)
+        self.static_tf.sendTransform(tf)
+        track = self.sim.track
+        if track.lane is not None:
+            path = Path()
+            path.header = Header(stamp=self.stamp(), frame_id=t.world_frame)
+            for (x, y), yaw in zip(track.lane.points[::4], track.lane.yaw[::4]):
+                ps = PoseStamped(header=path.header)
+                ps.pose.position.x, ps.pose.position.y = float(x), float(y)
+                ps.pose.orientation = yaw_quaternion(float(yaw))
+                path.poses.append(ps)
+            self.pub_lane.publish(path)
+        self.pub_markers.publish(self.markers())
+
+    def markers(self) -> MarkerArray:
+        t, track = self.topics, self.sim.track
+        out = MarkerArray()
+        car = Marker(type=Marker.CUBE, ns="tesse_sim/car", id=0, action=Marker.ADD,
+                     frame_locked=True)
+        car.header.frame_id = t.base_frame
+        car.scale.x, car.scale.y, car.scale.z = 2 * FRONT_BUMPER, 1.9, 1.3
+        car.pose.position.z = 0.65
+        car.pose.orientation.w = 1.0
+        car.color.r, car.color.g, car.color.b, car.color.a = 0.87, 0.82, 0.66, 0.8
+        out.markers.append(car)
+        if track.world.cone_xy is not None:
+            cone = Marker(type=Marker.CYLINDER, ns="tesse_sim/ground_truth_cone", id=1,
+                          action=Marker.ADD)
+            cone.header.frame_id = t.world_frame
+            cone.pose.position.x, cone.pose.position.y = track.world.cone_xy
+            cone.pose.position.z = 0.355
+            cone.pose.orientation.w = 1.0
+            cone.scale.x = cone.scale.y = 0.36
+            cone.scale.z = 0.71
+            cone.color.r, cone.color.g, cone.color.b, cone.color.a = 0.76, 0.99, 0.37, 1.0
+            out.markers.append(cone)
+        for i, road in enumerate(track.world.roads):
+            for j, d in enumerate((-road.half_width, road.half_width)):
+                edge = Marker(type=Marker.LINE_STRIP, ns="tesse_sim/road_edges",
+                              id=10 + 2 * i + j, action=Marker.ADD)
+                edge.header.frame_id = t.world_frame
+                edge.pose.orientation.w = 1.0
+                edge.scale.x = 0.1
+                edge.color.r = edge.color.g = edge.color.b = 0.6
+                edge.color.a = 1.0
+                pts = road.path.points[::8]
+                yaw = road.path.yaw[::8]
+                edge.points = [Point(float(x - d * math.sin(th)), float(y + d * math.cos(th)), 0.0)
+                               for (x, y), th in zip(pts, yaw)]
+                out.markers.append(edge)
+        return out
+
+    def publish_odom(self, stamp: rospy.Time) -> None:
+        t = self.topics
+        s = self.sim.state
+        vx, vy, wz = self.sim.body_velocity()
+        q = yaw_quaternion(s.yaw)
+        odom = Odometry()
+        odom.header.stamp, odom.header.frame_id = stamp, t.world_frame
+        odom.child_frame_id = t.base_frame
+        odom.pose.pose.position.x, odom.pose.pose.position.y = s.x, s.y
+        odom.pose.pose.orientation = q
+        odom.twist.twist.linear.x, odom.twist.twist.linear.y = vx, vy
+        odom.twist.twist.angular.z = wz
+        self.pub_odom.publish(odom)
+        tf = TransformStamped()
+        tf.header = odom.header
+        tf.child_frame_id = t.base_frame
+        tf.transform.translation.x, tf.transform.translation.y = s.x, s.y
+        tf.transform.rotation = q
+        self.tf.sendTransform(tf)
+        pose = PoseStamped(header=odom.header)
+        pose.pose = odom.pose.pose
+        self.pub_pose.publish(pose)
+
+    def publish_image(self, stamp: rospy.Time) -> None:
+        t = self.topics
+        image = self.sim.render()
+        header = Header(stamp=stamp, frame_id=t.camera_frame)
+        self.pub_image.publish(numpy_to_image(image, self.sim.encoding, header=header))
+        self.info.header.stamp = stamp
+        self.pub_info.publish(self.info)
+        cone = self.sim.cone_in_base()
+        if cone is not None:
+            pt = PointStamped(header=Header(stamp=stamp, frame_id=t.base_frame))
+            pt.point.x, pt.point.y = float(cone[0]), float(cone[1])
+            self.pub_cone.publish(pt)
+        if self.sim.track.lane is not None:
+            self.pub_cte.publish(Float32(self.sim.ground_truth().cross_track))
+
+    # ------------------------------------------------------------ loop
+    def spin(self) -> None:
+        p = self.p
+        dt = 1.0 / p.physics_rate
+        image_dt, odom_dt = 1.0 / p.image_rate, 1.0 / p.odom_rate
+        if self.pub_clock is not None:
+            self.pub_clock.publish(Clock(clock=self.stamp()))
+        self.publish_static()
+        next_image = next_odom = self.sim.time
+        wall0, sim0 = time.perf_counter(), self.sim.time
+        rtf_wall, rtf_sim = wall0, sim0
+        while not rospy.is_shutdown():
+            with self.lock:
+                stamp = self.stamp()
+                if self.sim.time >= next_odom - 1e-9:
+                    self.publish_odom(stamp)
+                    next_odom += odom_dt
+                if self.sim.time >= next_image - 1e-9:
+                    self.publish_image(stamp)
+                    next_image += image_dt
+                self.sim.step(dt)
+            if self.pub_clock is not None:
+                self.pub_clock.publish(Clock(clock=self.stamp()))
+            now = time.perf_counter()
+            if now - rtf_wall >= 2.0:
+                rtf = (self.sim.time - rtf_sim) / (now - rtf_wall)
+                self.pub_rtf.publish(Float32(rtf))
+                rospy.loginfo_throttle(30.0, "tesse_sim: real-time factor %.2f (sim %.1f s)",
+                                       rtf, self.sim.time)
+                rtf_wall, rtf_sim = now, self.sim.time
+            if p.rate_factor > 0:
+                ahead = wall0 + (self.sim.time - sim0) / p.rate_factor - now
+                if ahead > 0:
+                    time.sleep(ahead)
+                elif ahead < -0.5:   # fell behind (slow machine): do not burst to catch up
+                    rospy.logwarn_throttle(10.0, "tesse_sim: %.2f s behind rate_factor %.2f",
+                                           -ahead, p.rate_factor)
+                    wall0, sim0 = now, self.sim.time
+
+
+def main() -> None:
+    rospy.init_node("tesse_sim")
+    try:
+        node = SimNode()
+    except (config.ConfigError, LabelError, ValueError) as exc:
+        rospy.logfatal("tesse_sim: %s", exc)
+        raise SystemExit(2) from None
+    try:
+        node.spin()
+    except rospy.ROSInterruptException:
+        pass
+
+
+if __name__ == "__main__":
+    main()
