@@ -4,20 +4,21 @@
 photo and returns its bounding box ``((xmin, ymin), (xmax, ymax))``, or
 ``((0, 0), (0, 0))`` when there is none.
 
-The pipeline, all vectorised OpenCV:
+The pipeline (OpenCV calls; Python only loops over a handful of pieces):
 
-1. Downscale by 2 (``INTER_AREA``): halves noise and quarters the cost.
-2. HSV threshold to a *cone-orange* band: hue 3-30 (OpenCV's 0-180 scale, red-orange to
-   orange-yellow), saturation and value both in the upper half. Brown furniture and
-   cardboard share the hue but are darker or greyer; white stripes and highlights have low
-   saturation and drop out.
-3. A small opening removes specks; connected components give candidate pieces.
-4. Pieces that overlap horizontally and are separated by a short vertical gap are merged,
-   because a cone's white reflective bands split its orange into stacked pieces.
-5. Each merged candidate is scored by its area of *strongly* orange pixels, times a
-   shape score (a cone is taller than wide, fills about half its box and is wider at the
-   bottom than the top). The best candidate wins if it is large enough.
-6. The winner's box is refined at full resolution inside a small margin around it.
+1. Downscale by 2 (``INTER_AREA``): less noise, a quarter of the pixels.
+2. Seeds: HSV hue 3-30 (OpenCV's 0-180: red-orange to orange-yellow) with saturation
+   >= 200 and value >= 128. A fluorescent cone is far more saturated than brown wood or
+   cardboard of the same hue. Bright, paler highlight pixels beside seeds join them.
+3. An opening removes specks; outer contours give the pieces.
+4. Pieces are joined when they lie side by side (a highlight or shade streak split them)
+   or continue one another vertically (white reflective bands split them): the upper
+   piece's bottom about as wide as the lower's top, centred alike, same median hue.
+5. Every group is scored by area times a shape score (about as tall as wide or taller,
+   fills roughly half its box, clearly narrower at the top): slabs, bands and lines lose.
+6. The winner is grown into the cone's *own* color (its median hue +- 6, saturation down
+   to its 5th percentile - 40, any value >= 40) within a window beside it, which brings
+   in the shaded side and the base; then the box edges are refined at full resolution.
 """
 
 from typing import List, NamedTuple, Tuple
@@ -38,7 +39,7 @@ VAL_SEED = 128
 # Specular highlights: paler but very bright, same hue; they only bridge or extend seeds.
 SAT_HIGHLIGHT = 60
 VAL_HIGHLIGHT = 200
-BRIDGE = 5  # [px, downscaled] highlight pixels this close to seeds join them
+BRIDGE = 10  # [px, full resolution] highlight pixels this close to seeds join them
 # Growing the chosen seed into the whole cone, shaded side included.
 HUE_TOL = 3  # [OpenCV hue] pieces of one cone differ in median hue by at most this
 GROW_HUE_TOL = 6  # [OpenCV hue] grown pixels lie within this of the seed's median hue
@@ -54,20 +55,20 @@ MIN_AREA_FRAC = 2e-4  # smallest cone: fraction of the downscaled image's pixels
 MERGE_GAP_FRAC = 0.35  # max vertical gap between stacked pieces, fraction of their height
 MERGE_GAP_WIDTH = 1.5  # ... or this fraction of the lower piece's top width
 MERGE_WIDEN = 1.2  # an upper piece's bottom may be at most this much wider than the lower's top
+MERGE_NARROW = 0.4  # ... and at least this fraction of it (a thin line is no cone tip)
 SIDE_OVERLAP = 0.5  # side-by-side pieces share this fraction of the shorter one's height
 SIDE_GAP_FRAC = 0.25  # ... and are at most this fraction of the wider one's width apart
-MERGE_NARROW = 0.4  # ... and at least this fraction of it (a thin line is no cone tip)
 
 
-def seed_mask(hsv: np.ndarray) -> np.ndarray:
+def seed_mask(hsv: np.ndarray, bridge: int = BRIDGE) -> np.ndarray:
     """Mask (uint8, 0/255) of confidently cone-orange pixels of an HSV image.
 
     A glossy cone's specular streak is bright but paler; highlight pixels lying within
-    ``BRIDGE`` pixels (horizontally) of seed pixels join them so the streak does not cut
+    ``bridge`` pixels (horizontally) of seed pixels join them so the streak does not cut
     the cone in two.
     """
     seeds = cv2.inRange(hsv, (HUE_LO, SAT_SEED, VAL_SEED), (HUE_HI, 255, 255))
-    near = cv2.dilate(seeds, np.ones((1, 2 * BRIDGE + 1), np.uint8))
+    near = cv2.dilate(seeds, np.ones((1, 2 * bridge + 1), np.uint8))
     return seeds | (near & highlight_mask(hsv, HUE_LO, HUE_HI))
 
 
@@ -242,21 +243,30 @@ class Candidate(NamedTuple):
 
 def candidates(hsv: np.ndarray) -> List[Candidate]:
     """Every merged group of seed pixels of an HSV image, best score first."""
-    seeds = cv2.morphologyEx(seed_mask(hsv), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(seeds, connectivity=8)
+    seeds = seed_mask(hsv, max(1, BRIDGE // SCALE))
+    if SCALE <= 2:  # coarser images are already despeckled by the area-averaging resize
+        seeds = cv2.morphologyEx(seeds, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    # Pieces by their outer contours (cheaper than labelling every pixel); holes are filled.
+    contours, _ = cv2.findContours(seeds, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
     min_area = MIN_AREA_FRAC * seeds.size
-    keep = np.flatnonzero(stats[:, 4] >= max(4, min_area / 4))
-    keep = keep[keep > 0]
-    if not len(keep):
+    labels = np.zeros(seeds.shape, np.int32)
+    rows = []
+    for c in contours:
+        # Pixel count of a filled contour ~ polygon area + half its perimeter + 1.
+        area = cv2.contourArea(c) + cv2.arcLength(c, True) / 2 + 1
+        if area >= max(4, min_area / 4):
+            rows.append(cv2.boundingRect(c) + (int(area), len(rows) + 1))
+            cv2.drawContours(labels, [c], -1, len(rows), -1)
+    if not rows:
         return []
-    # Column 5 holds the original label, so groups can be relabelled by a lookup table.
-    stats = np.column_stack([stats, np.arange(n)])[keep]
+    stats = np.array(rows, np.int64)  # x, y, w, h, area, label
+    keep = stats[:, 5]
     hue = hsv[:, :, 0]
-    hues = np.array([np.median(hue[y:y + h, x:x + w][labels[y:y + h, x:x + w] == i])
-                     for i, (x, y, w, h) in zip(keep, stats[:, :4])])
+    ends, hues = _describe(labels, stats, [np.array([i]) for i in keep], hue)
     side = _union_groups(len(stats), _side_pairs(stats, hues))
     stats, side_ids = _merge(stats, side)
-    ends, hues = _describe(labels, stats, side_ids, hue)
+    if len(side) < len(keep):  # some pieces were joined: describe the joined ones again
+        ends, hues = _describe(labels, stats, side_ids, hue)
     out = []
     for group in _union_groups(len(stats), _stacked_pairs(stats, ends, hues)):
         s = stats[group]
@@ -272,21 +282,25 @@ def candidates(hsv: np.ndarray) -> List[Candidate]:
     return sorted(out, key=lambda c: -c.score)
 
 
-def _grow(hsv: np.ndarray, seed: np.ndarray) -> np.ndarray:
-    """Grow a seed (bool, same size) into the pixels that share the seed's own color.
+def _color_model(hsv: np.ndarray, seed: np.ndarray) -> Tuple[Tuple[int, ...], Tuple[int, ...]]:
+    """inRange bounds of the cone's own color, learnt from its seed pixels (bool mask).
 
     A cone is one material: its shaded side keeps the lit side's hue and saturation and
     only loses value. Clutter of a similar orange usually differs in hue or saturation.
-    Returns the bool mask of grown components that touch the seed.
     """
     hs = hsv[seed]
-    h_mid = int(np.median(hs[:, 0]))
-    s_lo = np.partition(hs[:, 1], len(hs) // 20)[len(hs) // 20]  # 5th percentile
-    lo = (max(0, h_mid - GROW_HUE_TOL), max(0, int(s_lo) - SAT_DROP), VAL_MIN)
-    hi = (min(179, h_mid + GROW_HUE_TOL), 255, 255)
+    k = len(hs) // 20
+    h_mid = int(np.partition(hs[:, 0], len(hs) // 2)[len(hs) // 2])  # median hue
+    s_lo = int(np.partition(hs[:, 1], k)[k])  # 5th percentile of saturation
+    lo = (max(0, h_mid - GROW_HUE_TOL), max(0, s_lo - SAT_DROP), VAL_MIN)
+    return lo, (min(179, h_mid + GROW_HUE_TOL), 255, 255)
+
+
+def _grow(hsv: np.ndarray, seed: np.ndarray, lo, hi, bridge: int) -> np.ndarray:
+    """Pixels of the seed's own color connected to the seed (bool mask, same size)."""
     seed8 = seed.astype(np.uint8) * 255
     # Highlights count only beside the seed, within its rows (a streak runs down the cone).
-    near = cv2.dilate(seed8, np.ones((1, 2 * BRIDGE + 1), np.uint8))
+    near = cv2.dilate(seed8, np.ones((1, 2 * bridge + 1), np.uint8))
     grown = cv2.inRange(hsv, lo, hi) | (highlight_mask(hsv, lo[0], hi[0]) & near) | seed8
     n, labels = cv2.connectedComponents(grown, connectivity=8)
     lut = np.zeros(n, bool)
@@ -303,23 +317,32 @@ def cd_color_segmentation(img: np.ndarray, template: np.ndarray | None = None) -
     """
     h, w = img.shape[:2]
     small = cv2.resize(img, (w // SCALE, h // SCALE), interpolation=cv2.INTER_AREA)
-    found = candidates(cv2.cvtColor(small, cv2.COLOR_BGR2HSV))
+    hsv = cv2.cvtColor(small, cv2.COLOR_BGR2HSV)
+    found = candidates(hsv)
     if not found:
         return NO_BOX
     best = found[0]
-    sx, sy, sw, sh = (v * SCALE for v in best.box)
-    # The growth window at full resolution, its corner on the downscaled grid.
-    mx = int(ROI_SIDE * sw) + SCALE
-    x0 = max(0, sx - mx) // SCALE * SCALE
-    y0 = max(0, sy - int(ROI_ABOVE * sh) - SCALE) // SCALE * SCALE
-    x1 = min(w, sx + sw + mx)
-    y1 = min(h, sy + sh + int(ROI_BELOW * sh) + SCALE)
-    roi_hsv = cv2.cvtColor(img[y0:y1, x0:x1], cv2.COLOR_BGR2HSV)
-    small_seed = best.mask(x0 // SCALE, y0 // SCALE, -(-x1 // SCALE), -(-y1 // SCALE))
-    up = np.repeat(np.repeat(small_seed, SCALE, axis=0), SCALE, axis=1)
-    roi_seed = up[: y1 - y0, : x1 - x0] & (seed_mask(roi_hsv) > 0)
-    if not roi_seed.any():
-        return ((sx, sy), (sx + sw, sy + sh))
-    cone = _grow(roi_hsv, roi_seed)
+    sx, sy, sw, sh = best.box
+    # Grow the seed into the cone's own color inside a window around it (downscaled).
+    mx = int(ROI_SIDE * sw) + 1
+    x0, x1 = max(0, sx - mx), min(hsv.shape[1], sx + sw + mx)
+    y0 = max(0, sy - int(ROI_ABOVE * sh) - 1)
+    y1 = min(hsv.shape[0], sy + sh + int(ROI_BELOW * sh) + 1)
+    seed = best.mask(x0, y0, x1, y1)
+    lo, hi = _color_model(hsv[y0:y1, x0:x1], seed)
+    cone = _grow(hsv[y0:y1, x0:x1], seed, lo, hi, max(1, BRIDGE // SCALE))
     bx, by, bw, bh = cv2.boundingRect(cone.astype(np.uint8))
-    return ((x0 + bx, y0 + by), (x0 + bx + bw, y0 + by + bh))
+    bx, by = x0 + bx, y0 + by
+    # Refine the edges at full resolution: cone-colored pixels under the (dilated) blob.
+    blob = cv2.dilate(cone[by - y0:by - y0 + bh, bx - x0:bx - x0 + bw].astype(np.uint8),
+                      np.ones((3, 3), np.uint8))
+    fx0, fy0 = bx * SCALE, by * SCALE
+    fx1, fy1 = min(w, (bx + bw) * SCALE), min(h, (by + bh) * SCALE)
+    under = np.repeat(np.repeat(blob, SCALE, axis=0), SCALE, axis=1)[: fy1 - fy0, : fx1 - fx0]
+    roi = cv2.cvtColor(img[fy0:fy1, fx0:fx1], cv2.COLOR_BGR2HSV)
+    fine = (cv2.inRange(roi, lo, hi) | highlight_mask(roi, lo[0], hi[0])) & (under * 255)
+    pts = cv2.findNonZero(fine)
+    if pts is None:
+        return ((fx0, fy0), (fx1, fy1))
+    rx, ry, rw, rh = cv2.boundingRect(pts)
+    return ((fx0 + rx, fy0 + ry), (fx0 + rx + rw, fy0 + ry + rh))

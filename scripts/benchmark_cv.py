@@ -37,7 +37,9 @@ def main() -> int:
     images = [cv2.imread(p) for p, _ in rows]
     print(f"{len(images)} images from {data}, OpenCV {cv2.__version__}, "
           f"{cv2.getNumThreads()} threads")
-    print(f"{'algorithm':10s} {'median ms':>10s} {'p90 ms':>8s}")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"load average {load:.2f} on {os.cpu_count()} CPUs (other jobs inflate the figures)")
+    print(f"{'algorithm':10s} {'median ms':>10s} {'p90 ms':>8s} {'min ms':>8s}")
     for name, det in cv_test.ALGORITHMS.items():
         repeat = args.repeat if name == "color" else max(1, args.repeat // 10)
         times = []
@@ -47,7 +49,8 @@ def main() -> int:
                 t0 = time.perf_counter()
                 det(img, template)
                 times.append((time.perf_counter() - t0) * 1e3)
-        print(f"{name:10s} {np.median(times):10.3f} {np.percentile(times, 90):8.3f}")
+        print(f"{name:10s} {np.median(times):10.3f} {np.percentile(times, 90):8.3f} "
+              f"{np.min(times):8.3f}")
     return 0
 
 
