@@ -5,7 +5,8 @@ Both take a BGR image and the BGR cone template and return ``((xmin, ymin), (xma
 is in the main module since the SIFT patent expired).
 
 A plain orange cone has almost no texture, so SIFT finds few keypoints on it; template
-matching fares better but is fooled by scale and clutter. cv_test.py reports their scores.
+matching (on saturation) fares better but is fooled by scale and clutter. cv_test.py
+reports their scores.
 """
 
 from typing import Optional, Tuple
@@ -57,26 +58,31 @@ def cd_sift_ransac(img: np.ndarray, template: np.ndarray) -> Box:
     return ((int(x0), int(y0)), (int(x1), int(y1)))
 
 
+def _saturation(img: np.ndarray) -> np.ndarray:
+    """HSV saturation channel: high on the dyed cone, low on grey floors, walls and white."""
+    return cv2.cvtColor(img, cv2.COLOR_BGR2HSV)[:, :, 1]
+
+
 def cd_template_matching(img: np.ndarray, template: np.ndarray,
                          scales: Optional[np.ndarray] = None) -> Box:
-    """Best normalised cross-correlation of the template's edges over scales.
+    """Best normalised cross-correlation of the template over scales, on saturation.
 
-    Matching Canny edges (not raw intensities) makes the score less sensitive to lighting;
-    the best location over all scales wins.
+    Grey-level or edge matching finds almost nothing on a textureless cone (measured on
+    the course photos: mean IoU 0.00 and 0.01); the saturation channel turns the cone on
+    the template's white background into a bright silhouette on dark, which does match.
+    The best location over all scales wins.
     """
     scales = SCALES if scales is None else scales
-    edges = cv2.Canny(cv2.cvtColor(img, cv2.COLOR_BGR2GRAY), 50, 200)
-    tmpl = cv2.Canny(cv2.cvtColor(template, cv2.COLOR_BGR2GRAY), 50, 200)
-    ih, iw = edges.shape
+    image = _saturation(img)
+    tmpl = _saturation(template)
+    ih, iw = image.shape
     best, best_score = NO_BOX, MATCH_MIN_SCORE
     for s in scales:
         tw, th = int(tmpl.shape[1] * s), int(tmpl.shape[0] * s)
         if tw < 8 or th < 8 or tw > iw or th > ih:
             continue
         t = cv2.resize(tmpl, (tw, th), interpolation=cv2.INTER_AREA)
-        if not t.any():
-            continue
-        res = cv2.matchTemplate(edges, t, cv2.TM_CCOEFF_NORMED)
+        res = cv2.matchTemplate(image, t, cv2.TM_CCOEFF_NORMED)
         _, score, _, (x, y) = cv2.minMaxLoc(res)
         if score > best_score:
             best, best_score = ((x, y), (x + tw, y + th)), score
