@@ -13,8 +13,8 @@ from visual_servoing_tesse.geometry.homography import (LANE_SLOPE_MAX, GroundHom
 CAMERAS = [(720, 480, 60), (640, 360, 60), (1280, 720, 50)]
 
 
-def make(w=720, h=480, fov=60, mount=CameraMount()):
-    cam = PinholeCamera.from_fov(w, h, math.radians(fov), mount)
+def make(w=720, h=480, fov=60, mount=None):
+    cam = PinholeCamera.from_fov(w, h, math.radians(fov), mount or CameraMount())
     return cam, GroundHomography(cam)
 
 

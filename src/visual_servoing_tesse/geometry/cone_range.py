@@ -17,8 +17,11 @@ centre) or, with the base hidden, from the top edge's depth, then refines (x0, y
 by Gauss-Newton so the model's box edges match every edge the image really shows.
 Edges on the image border or hood carry no information and are left out.
 
-Pixel edges: a box edge of inclusive pixel index ``k`` is taken at ``k +- 0.5``, the
-boundary between the last cone pixel and the first other one.
+Pixel edges: a box edge of inclusive pixel index ``k`` is taken at ``k +- edge_offset_px``.
+The default 0.5 is the boundary between the last cone pixel and the first other one,
+right for a renderer that fills the pixels whose centres are inside (GPUs, TESSE); a
+rasteriser that also fills every pixel an edge touches draws solids half a pixel
+fatter on each side, and 0.0 matches it.
 """
 from __future__ import annotations
 
@@ -63,13 +66,15 @@ class ConeLocator:
 
     def __init__(self, camera: PinholeCamera, dims: ConeDims = ConeDims(),
                  hood_v: Optional[float] = None, refine: bool = True,
-                 homography: Optional[GroundHomography] = None, circle_points: int = 96):
+                 homography: Optional[GroundHomography] = None, circle_points: int = 96,
+                 edge_offset_px: float = 0.5):
         if not camera.mount.z > dims.height:
             raise ValueError("the camera must be above the cone's top for this geometry")
         self.camera = camera
         self.dims = dims
         self.hood_v = hood_v
         self.refine = refine
+        self.edge_offset_px = float(edge_offset_px)
         self.homography = homography or GroundHomography(camera)
         phi = np.linspace(0.0, 2.0 * math.pi, circle_points, endpoint=False)
         self._circle = np.column_stack([np.cos(phi), np.sin(phi)])
@@ -149,16 +154,18 @@ class ConeLocator:
             raise ValueError(f"detection on a {width}x{height} image, camera is "
                              f"{self.camera.width}x{self.camera.height}")
         u_min, v_min, u_max, v_max = det.bbox
-        edges = np.array([u_min - 0.5, v_min - 0.5, u_max + 0.5, v_max + 0.5])
+        e = self.edge_offset_px
+        edges = np.array([u_min - e, v_min - e, u_max + e, v_max + e])
         hidden_base = det.touches_bottom or (
-            self.hood_v is not None and v_max + 0.5 >= self.hood_v - 1.0)
+            self.hood_v is not None and v_max + e >= self.hood_v - 1.0)
         use = np.array([not det.touches_left, not det.touches_top,
                         not det.touches_right, not hidden_base])
-        v_occ = edges[3] if hidden_base else None
+        # The hood is painted over the cone pixel-exactly: it starts right below v_max.
+        v_occ = v_max + 0.5 if hidden_base else None
 
         guess = None
         if not hidden_base:
-            guess = self.from_ground_contact(det.bottom_center_px)
+            guess = self.from_ground_contact((0.5 * (edges[0] + edges[2]), edges[3]))
         if guess is None and use[1]:
             guess = self.from_top_edge(edges[1], 0.5 * (edges[0] + edges[2]))
         if guess is None:

@@ -1,0 +1,21 @@
+<!-- Cone detection (Module 3): seg image -> /relative_cone_px, /relative_cone_box, /cone_debug_img.
+       roslaunch visual_servoing_tesse cone_detector.launch [sim:=builtin|tesse|none] [track:=big_cone_parking]
+     The TESSE side comes up through include/tesse.launch (sim:=none: someone else's).
+     Params: params/params_tesse.yaml (the course's keys), params/cone_detector.yaml and csv_path,
+     all in the node's private namespace. -->
+<launch>
+  <arg name="sim" default="builtin"/>
+  <arg name="track" default="big_cone_parking"/>
+  <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+
+  <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
+    <arg name="sim" value="$(arg sim)"/>
+    <arg name="track" value="$(arg track)"/>
+  </include>
+
+  <node pkg="visual_servoing_tesse" type="cone_detector.py" name="cone_detector" output="screen">
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/cone_detector.yaml"/>
+    <param name="csv_path" value="$(arg csv_path)"/>
+  </node>
+</launch>

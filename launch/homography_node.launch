@@ -1,0 +1,21 @@
+<!-- Homography (Module 2): /relative_cone_px, /relative_cone_box, /lane_line -> /relative_cone, /cone_marker.
+       roslaunch visual_servoing_tesse homography_node.launch [sim:=builtin|tesse|none] [track:=big_cone_parking]
+     The TESSE side comes up through include/tesse.launch (sim:=none: someone else's).
+     Params: params/params_tesse.yaml (the course's keys), params/homography.yaml and csv_path,
+     all in the node's private namespace. -->
+<launch>
+  <arg name="sim" default="builtin"/>
+  <arg name="track" default="big_cone_parking"/>
+  <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+
+  <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
+    <arg name="sim" value="$(arg sim)"/>
+    <arg name="track" value="$(arg track)"/>
+  </include>
+
+  <node pkg="visual_servoing_tesse" type="homography_node.py" name="homography_node" output="screen">
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/homography.yaml"/>
+    <param name="csv_path" value="$(arg csv_path)"/>
+  </node>
+</launch>

@@ -1,0 +1,21 @@
+<!-- Line finder (Module 4): seg image -> /lane_line, /lane_debug_img.
+       roslaunch visual_servoing_tesse line_finder.launch [sim:=builtin|tesse|none] [track:=line_follower_flat]
+     The TESSE side comes up through include/tesse.launch (sim:=none: someone else's).
+     Params: params/params_tesse.yaml (the course's keys), params/line_finder.yaml and csv_path,
+     all in the node's private namespace. -->
+<launch>
+  <arg name="sim" default="builtin"/>
+  <arg name="track" default="line_follower_flat"/>
+  <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+
+  <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
+    <arg name="sim" value="$(arg sim)"/>
+    <arg name="track" value="$(arg track)"/>
+  </include>
+
+  <node pkg="visual_servoing_tesse" type="line_finder.py" name="line_finder" output="screen">
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/line_finder.yaml"/>
+    <param name="csv_path" value="$(arg csv_path)"/>
+  </node>
+</launch>

@@ -1,0 +1,13 @@
+# cone_detector node, loaded into its private namespace by launch/cone_detector.launch
+# (with params/params_tesse.yaml and csv_path). Every key is checked at start-up.
+cone_label: model                     # the cone's label in the mapping CSV (194, 253, 94)
+hood_label: body                      # the ego car's hood; "" = only the image bottom hides the base
+cone_px_topic: /relative_cone_px      # PointStamped: the box's bottom centre [px], the course's
+cone_box_topic: /relative_cone_box    # ConeObservation: box + flags for the close-range estimate
+debug_image_topic: /cone_debug_img    # rgb8 mask, box and point (rqt_image_view)
+detector:
+  color_tolerance: 3                  # [RGB units] max |channel - label color|; Guard is 22 away
+  min_area_px: 6                      # [px] smaller blobs are specks
+  min_fill: 0.35                      # [-] blob pixels / box pixels (a cone fills ~0.6)
+  max_width_over_height: 3.0          # [-] wider boxes are not a whole cone (unless hood-cut)
+  edge_margin_px: 1                   # [px] this close to the border/hood counts as touching

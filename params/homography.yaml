@@ -1,0 +1,19 @@
+# homography_node, loaded into its private namespace by launch/homography_node.launch
+# (with params/params_tesse.yaml). Every key is checked at start-up.
+cone_px_topic: /relative_cone_px      # in: PointStamped ground contact [px]
+cone_box_topic: /relative_cone_box    # in: ConeObservation (preferred when it arrives)
+cone_topic: /relative_cone            # out: cone_location [m] in base_frame
+marker_topic: /cone_marker            # out: visualization_msgs/Marker for rviz
+base_frame: base_link_gt
+lookahead_distance: 6.0               # [m] from base_link_gt; keep = line_finder's finder.tangent_at_m
+max_age: 0.5                          # [s] older inputs are dropped (0 = no check)
+box_preferred_for: 1.0                # [s] ignore /relative_cone_px this long after a box
+cone_height: 0.71                     # [m] the 28-inch traffic cone
+cone_r_base: 0.18                     # [m]
+cone_r_top: 0.04                      # [m]
+edge_offset_px: 0.5                   # [px] box edge = last cone pixel +- this (pixel-centre fill)
+refine: true                          # fit every visible box edge (false: ground contact only)
+camera_mount:                         # seg camera in base_link_gt (handout; keep = line_finder.yaml)
+  x: 1.50                             # [m] forward
+  y: 0.05                             # [m] left
+  z: 1.03                             # [m] up

@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""cone_detector: the cone in the seg image -> /relative_cone_px (and /relative_cone_box).
+
+Subscribes the seg camera (``~seg_cam_topic``, rgb8 or bgr8) and finds the cone by
+its label's exact color (``vision.cone.ConeDetector``). Per image with a cone:
+
+  /relative_cone_px   geometry_msgs/PointStamped  the box's bottom centre (u, v) in
+                      x, y: the cone's ground contact, as the course defines it; header
+                      = the image's header (stamp and frame_id)
+  /relative_cone_box  visual_servoing_tesse/ConeObservation  box, blob and which edges
+                      the hood or border cut (for the close-range estimate)
+  /cone_debug_img     sensor_msgs/Image rgb8: mask, box, point (only with subscribers)
+
+Nothing is published for an image without a cone.
+"""
+import rospy
+from geometry_msgs.msg import PointStamped
+from sensor_msgs.msg import Image
+
+from visual_servoing_tesse.config import ConfigError
+from visual_servoing_tesse.labels import LabelError, load_labels
+from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
+from visual_servoing_tesse.vision.cone import ConeDetector, draw_debug
+from visual_servoing_tesse.vision.node_params import ConeDetectorNodeParams, read_node_params
+
+try:
+    from visual_servoing_tesse.msg import ConeObservation
+except ImportError:   # the workspace was built before the message existed
+    ConeObservation = None
+
+
+def observation_msg(det, header):
+    """ConeDetection -> ConeObservation with the image's header."""
+    msg = ConeObservation()
+    msg.header = header
+    msg.image_width, msg.image_height = det.image_size
+    msg.u_min, msg.v_min, msg.u_max, msg.v_max = det.bbox
+    msg.bottom_u, msg.bottom_v = det.bottom_center_px
+    msg.centroid_u, msg.centroid_v = det.centroid_px
+    msg.area_px = det.area_px
+    msg.touches_bottom, msg.touches_left = det.touches_bottom, det.touches_left
+    msg.touches_right, msg.touches_top = det.touches_right, det.touches_top
+    return msg
+
+
+class ConeDetectorNode:
+    def __init__(self):
+        p = read_node_params(ConeDetectorNodeParams, rospy.get_param("~", {}))
+        labels = load_labels(p.csv_path or None)
+        hood = labels.rgb(p.hood_label) if p.hood_label else None
+        self.detector = ConeDetector(labels.rgb(p.cone_label), p.detector, hood_rgb=hood)
+        self.pub_px = rospy.Publisher(p.cone_px_topic, PointStamped, queue_size=1)
+        self.pub_box = (rospy.Publisher(p.cone_box_topic, ConeObservation, queue_size=1)
+                        if ConeObservation is not None else None)
+        if self.pub_box is None:
+            rospy.logwarn("cone_detector: visual_servoing_tesse/ConeObservation is not built; "
+                          "publishing %s only (no close-range estimate downstream)",
+                          p.cone_px_topic)
+        self.pub_debug = rospy.Publisher(p.debug_image_topic, Image, queue_size=1)
+        rospy.Subscriber(p.seg_cam_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
+        rospy.loginfo("cone_detector: label %r %s on %s -> %s", p.cone_label,
+                      labels.rgb(p.cone_label), p.seg_cam_topic, p.cone_px_topic)
+
+    def on_image(self, msg: Image) -> None:
+        try:
+            image = image_to_numpy(msg, desired="rgb8")
+        except ImageConversionError as exc:
+            rospy.logwarn_throttle(2.0, "cone_detector: dropping image: %s", exc)
+            return
+        try:
+            det = self.detector.detect(image)
+        except Exception as exc:   # a bad frame must not kill the node
+            rospy.logwarn_throttle(2.0, "cone_detector: detection failed: %r", exc)
+            return
+        if det is not None:
+            out = PointStamped()
+            out.header = msg.header
+            out.point.x, out.point.y = det.bottom_center_px
+            self.pub_px.publish(out)
+            if self.pub_box is not None:
+                self.pub_box.publish(observation_msg(det, msg.header))
+        if self.pub_debug.get_num_connections() > 0:
+            view = draw_debug(image, det, self.detector.mask)
+            self.pub_debug.publish(numpy_to_image(view, "rgb8", header=msg.header))
+
+
+def main() -> None:
+    rospy.init_node("cone_detector")
+    try:
+        ConeDetectorNode()
+    except (ConfigError, LabelError) as exc:
+        rospy.logfatal("cone_detector: %s", exc)
+        raise SystemExit(2) from None
+    rospy.spin()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,193 @@
+#!/usr/bin/env python3
+"""homography_node: image pixels -> points on the ground in base_link_gt (Module 2).
+
+Builds ``GroundHomography`` from camera_info's K and the camera mount (``~camera_mount``,
+the handout's 1.50 / 0.05 / 1.03 m) by projecting ground points and
+``cv2.findHomography``; rebuilds it whenever camera_info's K or size changes.
+
+  /relative_cone_box  (ConeObservation)  -> /relative_cone: the cone's centre, from all
+                      of its box (ground contact far away, top and width up close)
+  /relative_cone_px   (PointStamped)     -> /relative_cone: ground contact through the
+                      homography, moved back by the cone's base radius to its centre;
+                      ignored while boxes arrive (they carry the same cone, better)
+  /lane_line          (LaneLine)         -> /relative_cone: the point on the line at
+                      ``~lookahead_distance`` from base_link_gt
+  /cone_marker        visualization_msgs/Marker of the last point, in ``~base_frame``
+
+Each output answers one fresh input: nothing is republished, inputs older than
+``~max_age`` are dropped, and pixels at/above the horizon are rejected with a
+throttled warning.
+"""
+import threading
+
+import numpy as np
+import rospy
+from geometry_msgs.msg import PointStamped
+from sensor_msgs.msg import CameraInfo
+from visualization_msgs.msg import Marker
+
+from visual_servoing_tesse.config import ConfigError
+from visual_servoing_tesse.geometry.camera import PinholeCamera
+from visual_servoing_tesse.geometry.cone_range import ConeDims, ConeLocator
+from visual_servoing_tesse.geometry.homography import GroundHomography, lane_lookahead
+from visual_servoing_tesse.msg import LaneLine, cone_location
+from visual_servoing_tesse.vision.cone import ConeDetection
+from visual_servoing_tesse.vision.node_params import HomographyNodeParams, read_node_params
+
+try:
+    from visual_servoing_tesse.msg import ConeObservation
+except ImportError:   # the workspace was built before the message existed
+    ConeObservation = None
+
+
+def detection_from_msg(msg) -> ConeDetection:
+    """ConeObservation -> ConeDetection (the locator's input)."""
+    return ConeDetection(
+        bbox=(msg.u_min, msg.v_min, msg.u_max, msg.v_max),
+        bottom_center_px=(msg.bottom_u, msg.bottom_v), area_px=msg.area_px,
+        centroid_px=(msg.centroid_u, msg.centroid_v),
+        image_size=(msg.image_width, msg.image_height), touches_bottom=msg.touches_bottom,
+        touches_left=msg.touches_left, touches_right=msg.touches_right,
+        touches_top=msg.touches_top)
+
+
+class HomographyNode:
+    def __init__(self):
+        self.p = p = read_node_params(HomographyNodeParams, rospy.get_param("~", {}))
+        self.dims = ConeDims(p.cone_height, p.cone_r_base, p.cone_r_top)
+        self.lock = threading.Lock()
+        self.camera = None          # PinholeCamera of the last camera_info
+        self.homography = None
+        self.locator = None
+        self.last_box_time = None   # rospy.Time a box last arrived (wall/sim clock)
+        self.pub_cone = rospy.Publisher(p.cone_topic, cone_location, queue_size=1)
+        self.pub_marker = rospy.Publisher(p.marker_topic, Marker, queue_size=1)
+        rospy.Subscriber(p.seg_cam_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
+        rospy.Subscriber(p.cone_px_topic, PointStamped, self.on_cone_px, queue_size=1)
+        if ConeObservation is not None:
+            rospy.Subscriber(p.cone_box_topic, ConeObservation, self.on_cone_box, queue_size=1)
+        else:
+            rospy.logwarn("homography_node: ConeObservation is not built; using %s only",
+                          p.cone_px_topic)
+        rospy.Subscriber(p.lane_line_topic, LaneLine, self.on_lane_line, queue_size=1)
+
+    # ------------------------------------------------------------------ inputs
+    def on_camera_info(self, msg: CameraInfo) -> None:
+        k = np.asarray(msg.K, dtype=float).reshape(3, 3)
+        size = (int(msg.width), int(msg.height))
+        cam = self.camera
+        if cam is not None and (cam.width, cam.height) == size and np.array_equal(cam.k, k):
+            return
+        try:
+            cam = PinholeCamera(k, size[0], size[1], self.p.camera_mount)
+            hom = GroundHomography(cam)
+            loc = ConeLocator(cam, self.dims, refine=self.p.refine, homography=hom,
+                              edge_offset_px=self.p.edge_offset_px)
+        except ValueError as exc:
+            rospy.logwarn_throttle(5.0, "homography_node: unusable camera_info (%dx%d): %s",
+                                   size[0], size[1], exc)
+            return
+        with self.lock:
+            self.camera, self.homography, self.locator = cam, hom, loc
+        rospy.loginfo("homography_node: homography for %dx%d, fx=%.1f fy=%.1f cx=%.1f cy=%.1f",
+                      size[0], size[1], k[0, 0], k[1, 1], k[0, 2], k[1, 2])
+
+    def _ready(self, header, what: str):
+        """(camera, homography, locator) when the input may be used, else None (and a warning)."""
+        with self.lock:
+            state = (self.camera, self.homography, self.locator)
+        if state[0] is None:
+            rospy.logwarn_throttle(2.0, "homography_node: no camera_info yet on %s; dropping %s",
+                                   self.p.seg_cam_info_topic, what)
+            return None
+        if self.p.max_age > 0 and not header.stamp.is_zero():
+            age = (rospy.Time.now() - header.stamp).to_sec()
+            if age > self.p.max_age:
+                rospy.logwarn_throttle(2.0, "homography_node: %s is %.2f s old (> max_age %.2f); "
+                                       "dropped", what, age, self.p.max_age)
+                return None
+        return state
+
+    def on_cone_box(self, msg) -> None:
+        self.last_box_time = rospy.Time.now()
+        state = self._ready(msg.header, "cone box")
+        if state is None:
+            return
+        try:
+            xy = state[2].locate(detection_from_msg(msg))
+        except ValueError as exc:
+            rospy.logwarn_throttle(2.0, "homography_node: cone box rejected: %s", exc)
+            return
+        if xy is None:
+            rospy.logwarn_throttle(2.0, "homography_node: cone box (%d,%d)-(%d,%d) gives no "
+                                   "ground point (at/above the horizon?)", msg.u_min, msg.v_min,
+                                   msg.u_max, msg.v_max)
+            return
+        self.publish(xy, msg.header, Marker.CYLINDER)
+
+    def on_cone_px(self, msg: PointStamped) -> None:
+        if self.last_box_time is not None and self.p.box_preferred_for > 0 and (
+                rospy.Time.now() - self.last_box_time).to_sec() < self.p.box_preferred_for:
+            return      # the same cone came as a box
+        state = self._ready(msg.header, "cone pixel")
+        if state is None:
+            return
+        u, v = msg.point.x, msg.point.y
+        if not (np.isfinite(u) and np.isfinite(v)):
+            rospy.logwarn_throttle(2.0, "homography_node: cone pixel is not finite (%s, %s)", u, v)
+            return
+        xy = state[2].from_ground_contact((u, v))
+        if xy is None:
+            rospy.logwarn_throttle(2.0, "homography_node: cone pixel (%.1f, %.1f) is at or above "
+                                   "the horizon (row %.1f); dropped", u, v, state[0].horizon_v())
+            return
+        self.publish(xy, msg.header, Marker.CYLINDER)
+
+    def on_lane_line(self, msg) -> None:
+        state = self._ready(msg.header, "lane line")
+        if state is None:
+            return
+        cam, hom, _ = state
+        m, b = float(msg.m), float(msg.b)
+        xy = lane_lookahead(hom, cam, m, b, self.p.lookahead_distance)
+        if xy is None:
+            rospy.logwarn_throttle(2.0, "homography_node: lane line v = %.3g u + %.3g has no "
+                                   "ground point %.1f m ahead", m, b, self.p.lookahead_distance)
+            return
+        self.publish(xy, msg.header, Marker.SPHERE)
+
+    # ------------------------------------------------------------------ outputs
+    def publish(self, xy, header, shape: int) -> None:
+        out = cone_location()
+        out.x_pos, out.y_pos = xy
+        self.pub_cone.publish(out)
+        if self.pub_marker.get_num_connections() > 0:
+            self.pub_marker.publish(self.marker(xy, header.stamp, shape))
+
+    def marker(self, xy, stamp, shape: int) -> Marker:
+        m = Marker()
+        m.header.frame_id = self.p.base_frame
+        m.header.stamp = stamp
+        m.ns, m.id, m.type, m.action = "relative_cone", 0, shape, Marker.ADD
+        h = self.dims.height if shape == Marker.CYLINDER else 0.2
+        m.pose.position.x, m.pose.position.y, m.pose.position.z = xy[0], xy[1], h / 2
+        m.pose.orientation.w = 1.0
+        d = 2 * self.dims.r_base if shape == Marker.CYLINDER else 0.3
+        m.scale.x, m.scale.y, m.scale.z = d, d, h
+        m.color.r, m.color.g, m.color.b, m.color.a = 1.0, 0.5, 0.0, 0.9
+        m.lifetime = rospy.Duration(0.5)
+        return m
+
+
+def main() -> None:
+    rospy.init_node("homography_node")
+    try:
+        HomographyNode()
+    except ConfigError as exc:
+        rospy.logfatal("homography_node: %s", exc)
+        raise SystemExit(2) from None
+    rospy.spin()
+
+
+if __name__ == "__main__":
+    main()

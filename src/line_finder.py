@@ -1,0 +1,112 @@
+#!/usr/bin/env python3
+"""line_finder: the road's centre marker in the seg image -> /lane_line (Module 4).
+
+Subscribes the seg camera (rgb8 or bgr8) and its camera_info (K: the fit works on the
+ground, so it needs the camera), masks ``lane_semantic_label``'s color from the CSV,
+and reduces it to one ``LaneLine`` (``vision.lane.LaneFinder``): y = m x + b in image
+pixels, the header the image's. The line is the centre marker's tangent at the
+lookahead range; a near-vertical line has a large |m| (evaluate it by row,
+x = (y - b) / m, see ``geometry.homography``). ``/lane_debug_img`` (with subscribers)
+shows the dilated mask, the Hough segments and the line.
+"""
+import threading
+
+import cv2
+import numpy as np
+import rospy
+from sensor_msgs.msg import CameraInfo, Image
+
+from visual_servoing_tesse.config import ConfigError
+from visual_servoing_tesse.geometry.camera import PinholeCamera
+from visual_servoing_tesse.labels import LabelError, load_labels
+from visual_servoing_tesse.msg import LaneLine
+from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
+from visual_servoing_tesse.vision.lane import LaneFinder
+from visual_servoing_tesse.vision.node_params import LineFinderNodeParams, read_node_params
+
+
+def draw_debug(image_rgb: np.ndarray, finder: LaneFinder, line) -> np.ndarray:
+    out = image_rgb[:, :, :3] // 3
+    if finder.mask is not None:
+        out[finder.mask > 0] = (255, 255, 255)
+    if finder.segments is not None:
+        for u0, v0, u1, v1 in finder.segments:
+            cv2.line(out, (int(u0), int(v0)), (int(u1), int(v1)), (0, 255, 0), 1)
+    if line is not None:
+        h = out.shape[0]
+        vs = np.array([0.0, h - 1.0])
+        us = (vs - line.b) / line.m
+        if np.all(np.isfinite(us)) and np.all(np.abs(us) < 1e6):
+            cv2.line(out, (int(us[0]), 0), (int(us[1]), h - 1), (255, 0, 0), 2)
+    return out
+
+
+class LineFinderNode:
+    def __init__(self):
+        self.p = p = read_node_params(LineFinderNodeParams, rospy.get_param("~", {}))
+        labels = load_labels(p.csv_path or None)
+        self.lane_rgb = labels.rgb(p.lane_semantic_label)
+        self.hood_rgb = labels.rgb(p.hood_label) if p.hood_label else None
+        self.lock = threading.Lock()
+        self.finder = None
+        self.camera_key = None
+        self.pub = rospy.Publisher(p.lane_line_topic, LaneLine, queue_size=1)
+        self.pub_debug = rospy.Publisher(p.debug_image_topic, Image, queue_size=1)
+        rospy.Subscriber(p.seg_cam_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
+        rospy.Subscriber(p.seg_cam_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
+        rospy.loginfo("line_finder: label %r %s on %s -> %s", p.lane_semantic_label,
+                      self.lane_rgb, p.seg_cam_topic, p.lane_line_topic)
+
+    def on_camera_info(self, msg: CameraInfo) -> None:
+        key = (int(msg.width), int(msg.height), tuple(float(v) for v in msg.K))
+        if key == self.camera_key:
+            return
+        try:
+            cam = PinholeCamera(np.reshape(key[2], (3, 3)), key[0], key[1], self.p.camera_mount)
+        except ValueError as exc:
+            rospy.logwarn_throttle(5.0, "line_finder: unusable camera_info: %s", exc)
+            return
+        finder = LaneFinder(self.lane_rgb, self.p.finder, camera=cam, hood_rgb=self.hood_rgb)
+        with self.lock:
+            self.finder, self.camera_key = finder, key
+        rospy.loginfo("line_finder: camera %dx%d fx=%.1f", key[0], key[1], cam.k[0, 0])
+
+    def on_image(self, msg: Image) -> None:
+        with self.lock:
+            finder = self.finder
+        if finder is None:
+            rospy.logwarn_throttle(2.0, "line_finder: no camera_info yet on %s; dropping image",
+                                   self.p.seg_cam_info_topic)
+            return
+        try:
+            image = image_to_numpy(msg, desired="rgb8")
+        except ImageConversionError as exc:
+            rospy.logwarn_throttle(2.0, "line_finder: dropping image: %s", exc)
+            return
+        try:
+            line = finder.find(image)
+        except Exception as exc:   # e.g. an image of another size than camera_info's
+            rospy.logwarn_throttle(2.0, "line_finder: no line from this image: %r", exc)
+            return
+        if line is not None:
+            out = LaneLine()
+            out.header = msg.header
+            out.m, out.b = line.m, line.b
+            self.pub.publish(out)
+        if self.pub_debug.get_num_connections() > 0:
+            view = draw_debug(image, finder, line)
+            self.pub_debug.publish(numpy_to_image(view, "rgb8", header=msg.header))
+
+
+def main() -> None:
+    rospy.init_node("line_finder")
+    try:
+        LineFinderNode()
+    except (ConfigError, LabelError) as exc:
+        rospy.logfatal("line_finder: %s", exc)
+        raise SystemExit(2) from None
+    rospy.spin()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,90 @@
+"""Typed parameters of the three perception nodes (cone_detector, homography_node, line_finder).
+
+Each node's launch file loads ``params/<node>.yaml`` and the course's
+``params/params_tesse.yaml`` into the node's private namespace, plus ``csv_path``.
+``read_node_params`` turns that namespace into the node's dataclass: a missing,
+misspelled or out-of-range key fails at start-up naming it (``config.from_mapping``);
+the common keys a node does not use are accepted and ignored.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Dict, Mapping, Type, TypeVar
+
+from visual_servoing_tesse.config import ConfigError, field, from_mapping
+from visual_servoing_tesse.geometry.camera import CameraMount
+from visual_servoing_tesse.vision.cone import ConeDetectorParams
+from visual_servoing_tesse.vision.lane import LaneFinderParams
+
+T = TypeVar("T")
+
+#: Keys every perception node may see: the course's params_tesse.yaml, and csv_path
+#: (all three launch files pass it, whether the node needs the label map or not).
+COMMON_KEYS = ("scan_topic", "drive_topic", "odometry_topic", "seg_cam_topic",
+               "seg_cam_info_topic", "lane_line_topic", "lane_semantic_label", "csv_path")
+
+
+@dataclass
+class ConeDetectorNodeParams:
+    seg_cam_topic: str
+    csv_path: str
+    cone_label: str = "model"
+    hood_label: str = "body"                 # "" = no hood color check
+    cone_px_topic: str = "/relative_cone_px"
+    cone_box_topic: str = "/relative_cone_box"
+    debug_image_topic: str = "/cone_debug_img"
+    detector: Dict[str, Any] = None          # ConeDetectorParams fields
+
+
+@dataclass
+class HomographyNodeParams:
+    seg_cam_info_topic: str
+    lane_line_topic: str
+    cone_px_topic: str = "/relative_cone_px"
+    cone_box_topic: str = "/relative_cone_box"
+    cone_topic: str = "/relative_cone"
+    marker_topic: str = "/cone_marker"
+    base_frame: str = "base_link_gt"
+    lookahead_distance: float = field(6.0, lo=0.5, hi=100.0, unit="m")
+    max_age: float = field(0.5, lo=0.0, hi=60.0, unit="s",
+                           doc="older measurements are dropped; 0 = no age check")
+    box_preferred_for: float = field(1.0, lo=0.0, hi=60.0, unit="s",
+                                     doc="after a /relative_cone_box, ignore /relative_cone_px "
+                                         "this long (the box carries the same cone)")
+    cone_height: float = field(0.71, lo=0.05, hi=3.0, unit="m")
+    cone_r_base: float = field(0.18, lo=0.01, hi=2.0, unit="m")
+    cone_r_top: float = field(0.04, lo=0.0, hi=2.0, unit="m")
+    edge_offset_px: float = field(0.5, lo=-2.0, hi=2.0, unit="px")
+    refine: bool = True
+    camera_mount: Dict[str, Any] = None      # CameraMount fields: x, y, z [m]
+
+
+@dataclass
+class LineFinderNodeParams:
+    seg_cam_topic: str
+    seg_cam_info_topic: str
+    lane_line_topic: str
+    lane_semantic_label: str
+    csv_path: str
+    hood_label: str = "body"
+    debug_image_topic: str = "/lane_debug_img"
+    camera_mount: Dict[str, Any] = None      # CameraMount fields: x, y, z [m]
+    finder: Dict[str, Any] = None            # LaneFinderParams fields
+
+
+#: Nested sections -> their dataclass.
+SECTIONS = {"detector": ConeDetectorParams, "finder": LaneFinderParams,
+            "camera_mount": CameraMount}
+
+
+def read_node_params(cls: Type[T], private: Mapping[str, Any], where: str = "~") -> T:
+    """``cls`` from a node's private namespace; its sections become their typed objects."""
+    if not isinstance(private, Mapping):
+        raise ConfigError(f"{where}: expected a mapping, got {type(private).__name__}")
+    params = from_mapping(cls, private, where=where,
+                          ignore=tuple(k for k in COMMON_KEYS if k not in cls.__annotations__))
+    for name, section_cls in SECTIONS.items():
+        if name in cls.__annotations__:
+            value = getattr(params, name)
+            setattr(params, name, from_mapping(section_cls, value or {}, where=f"{where}{name}"))
+    return params

@@ -1,0 +1,56 @@
+"""The perception nodes' parameter files parse into their typed params; typos fail loudly."""
+import os
+
+import pytest
+
+from visual_servoing_tesse.config import PARAMS_DIR, ConfigError, load_yaml
+from visual_servoing_tesse.geometry.camera import CameraMount
+from visual_servoing_tesse.vision.cone import ConeDetectorParams
+from visual_servoing_tesse.vision.lane import LaneFinderParams
+from visual_servoing_tesse.vision.node_params import (ConeDetectorNodeParams,
+                                                      HomographyNodeParams,
+                                                      LineFinderNodeParams, read_node_params)
+
+NODES = [(ConeDetectorNodeParams, "cone_detector.yaml"),
+         (HomographyNodeParams, "homography.yaml"),
+         (LineFinderNodeParams, "line_finder.yaml")]
+
+
+def private_namespace(yaml_name):
+    """What the launch files load into ~: params_tesse.yaml, the node's file, csv_path."""
+    ns = dict(load_yaml(os.path.join(PARAMS_DIR, "params_tesse.yaml")))
+    ns.update(load_yaml(os.path.join(PARAMS_DIR, yaml_name)))
+    ns["csv_path"] = os.path.join(PARAMS_DIR, "tesse_labels.csv")
+    return ns
+
+
+@pytest.mark.parametrize("cls,yaml_name", NODES)
+def test_shipped_params_parse(cls, yaml_name):
+    p = read_node_params(cls, private_namespace(yaml_name))
+    if hasattr(p, "detector"):
+        assert isinstance(p.detector, ConeDetectorParams)
+    if hasattr(p, "finder"):
+        assert isinstance(p.finder, LaneFinderParams)
+    if hasattr(p, "camera_mount"):
+        assert p.camera_mount == CameraMount(1.50, 0.05, 1.03)
+
+
+def test_lookahead_matches_between_nodes():
+    hom = read_node_params(HomographyNodeParams, private_namespace("homography.yaml"))
+    line = read_node_params(LineFinderNodeParams, private_namespace("line_finder.yaml"))
+    assert line.finder.tangent_at_m == hom.lookahead_distance
+    assert line.camera_mount == hom.camera_mount
+
+
+@pytest.mark.parametrize("cls,yaml_name", NODES)
+def test_typos_and_missing_keys_fail(cls, yaml_name):
+    ns = private_namespace(yaml_name)
+    with pytest.raises(ConfigError, match="lookahed"):
+        read_node_params(cls, {**ns, "lookahed_distance": 5.0})
+    section = "detector" if "detector" in ns else "finder" if "finder" in ns else "camera_mount"
+    with pytest.raises(ConfigError, match="colour"):
+        read_node_params(cls, {**ns, section: {**ns[section], "colour": 1}})
+    missing = dict(ns)
+    del missing["seg_cam_topic" if "seg_cam_topic" in cls.__annotations__ else "lane_line_topic"]
+    with pytest.raises(ConfigError, match="missing"):
+        read_node_params(cls, missing)
