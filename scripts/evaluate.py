@@ -1,0 +1,205 @@
+#!/usr/bin/env python3
+"""Evaluate parking and line following headless in the built-in simulator (no ROS).
+
+    scripts/evaluate.py --parking 50 --seed 0 --line-speeds 2,3,4 --out results/eval
+    scripts/evaluate.py --parking 50 --camera 640x360@60 --out results/eval_640
+
+Runs the named parking starts (unless --no-named) plus N random ones (cone 3-18 m,
+inside the camera's view), the parking speed comparison (one start at each of
+--parking-speeds) and line following on --line-track at each of --line-speeds, on
+--workers processes; prints one progress line per run. Writes to --out:
+
+  runs/*.csv                  per-run traces (t, pose, commands, published and true errors)
+  parking_errors_speeds.png   x_error and distance_error over time at several speeds
+  parking_trajectories.png    top-down paths around the cone
+  line_cross_track.png        cross-track error along the lane at each speed
+  line_trajectory.png         lane and path at the first line speed
+  parking_success.png         the success table as a figure
+  summary.md, summary.json    success table (per kind of start), medians, line metrics
+"""
+import argparse
+import csv
+import json
+import math
+import multiprocessing
+import os
+import re
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "src"))
+
+from visual_servoing_tesse.control.params import load_controller_params  # noqa: E402
+from visual_servoing_tesse.evaluation import plots  # noqa: E402
+from visual_servoing_tesse.evaluation.metrics import format_table, success_table  # noqa: E402
+from visual_servoing_tesse.evaluation.runner import (  # noqa: E402
+    EvalConfig, ParkingStart, parking_starts, run_line_follow, run_parking)
+from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
+from visual_servoing_tesse.sim.tracks import make_track  # noqa: E402
+
+
+def parse_camera(text: str) -> CameraParams:
+    """'WxH@VFOV_DEG' (e.g. 640x360@60) -> CameraParams."""
+    m = re.fullmatch(r"(\d+)x(\d+)(?:@([\d.]+))?", text.strip())
+    if not m:
+        raise argparse.ArgumentTypeError(f"camera must look like 640x360@60, not {text!r}")
+    vfov = math.radians(float(m.group(3) or 60.0))
+    return CameraParams(width=int(m.group(1)), height=int(m.group(2)), vfov=vfov)
+
+
+def parse_speeds(text: str):
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"speeds must be like 2,3,4, not {text!r}") from None
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--parking", type=int, default=50, help="random parking starts (default 50)")
+    ap.add_argument("--seed", type=int, default=0, help="first random seed (default 0)")
+    ap.add_argument("--no-named", action="store_true", help="skip the named parking starts")
+    ap.add_argument("--parking-speeds", type=parse_speeds, default=[1.0, 2.0, 3.0],
+                    help="max speeds [m/s] of the speed comparison (default 1,2,3)")
+    ap.add_argument("--speed-start", default="cone_far",
+                    help="named start of the speed comparison (default cone_far)")
+    ap.add_argument("--line-speeds", type=parse_speeds, default=[2.0, 3.0, 4.0],
+                    help="line-following speeds [m/s] (default 2,3,4; empty: none)")
+    ap.add_argument("--line-track", default="line_follower_flat")
+    ap.add_argument("--line-distance", type=float, default=175.0, help="[m] along the lane")
+    ap.add_argument("--camera", type=parse_camera, default=CameraParams(),
+                    help="seg camera WxH@VFOV_DEG (default 720x480@60)")
+    ap.add_argument("--out", default="results/eval", help="output folder")
+    ap.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    return ap
+
+
+# --- one task per run, executed in a worker
+def _task(job):
+    kind, arg, cfg = job
+    t0 = time.perf_counter()
+    if kind == "line":
+        result = run_line_follow(arg[0], arg[1], arg[2], cfg)
+    else:
+        result = run_parking(arg, cfg)
+    return kind, result, time.perf_counter() - t0
+
+
+def _describe(kind, r, wall) -> str:
+    if kind == "line":
+        return (f"line {r.track} {r.speed:.1f} m/s: {r.distance:.0f} m, RMS "
+                f"{r.rms_cross_track:.3f} m, max {r.max_cross_track:.3f} m, lost "
+                f"{r.lost_frames} frames ({r.time:.0f} s sim, {wall:.1f} s wall)")
+    verdict = "OK  " if r.success else "FAIL"
+    return (f"{kind} {r.start.name} {verdict} from {r.initial_range:.1f} m "
+            f"{r.initial_bearing_deg:+.0f} deg -> gap {r.gap:.3f} m, bearing "
+            f"{r.bearing_deg:+.2f} deg, {r.time:.1f} s sim ({wall:.1f} s wall)"
+            + ("" if r.success else f" [{r.reason}]"))
+
+
+def write_trace(path: str, trace) -> None:
+    with open(path, "w", newline="") as handle:
+        w = csv.writer(handle)
+        w.writerow(trace.columns)
+        for row in trace.rows:
+            w.writerow([f"{v:.6g}" if isinstance(v, float) else v for v in row])
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    runs_dir = os.path.join(args.out, "runs")
+    os.makedirs(runs_dir, exist_ok=True)
+    cfg = EvalConfig(camera=args.camera)
+    base = load_controller_params()
+    jobs = [("parking", s, cfg) for s in parking_starts(args.parking, args.seed,
+                                                        named=not args.no_named)]
+    for v in args.parking_speeds:
+        start = ParkingStart(f"{args.speed_start}@{v:g}mps", args.speed_start)
+        jobs.append(("speed", start, EvalConfig(camera=args.camera,
+                                                controller=base.replace(max_speed=v))))
+    jobs += [("line", (args.line_track, v, args.line_distance), cfg) for v in args.line_speeds]
+
+    cam = args.camera
+    print(f"evaluate: {len(jobs)} runs on {args.workers} workers, camera {cam.width}x{cam.height}"
+          f" @ {math.degrees(cam.vfov):.0f} deg, -> {args.out}", flush=True)
+    t_start = time.perf_counter()
+    parking, speeds, lines = [], [], []
+    workers = max(1, args.workers)
+    pool = multiprocessing.Pool(workers) if workers > 1 else None
+    results = pool.imap_unordered(_task, jobs) if pool else map(_task, jobs)
+    for i, (kind, r, wall) in enumerate(results, 1):
+        print(f"[{i:3d}/{len(jobs)}] {_describe(kind, r, wall)}", flush=True)
+        if kind == "line":
+            lines.append(r)
+            write_trace(os.path.join(runs_dir, f"line_{r.track}_{r.speed:g}mps.csv"), r.trace)
+        else:
+            (parking if kind == "parking" else speeds).append(r)
+            write_trace(os.path.join(runs_dir, f"{kind}_{r.start.name}.csv"), r.trace)
+    if pool:
+        pool.close()
+        pool.join()
+    wall = time.perf_counter() - t_start
+
+    order = {s.name: i for i, s in enumerate(j[1] for j in jobs if j[0] == "parking")}
+    parking.sort(key=lambda r: order[r.start.name])
+    speeds.sort(key=lambda r: r.max_speed)
+    lines.sort(key=lambda r: r.speed)
+    summary = {"camera": {"width": cam.width, "height": cam.height,
+                          "vfov_deg": math.degrees(cam.vfov)},
+               "wall_time_s": wall, "workers": workers}
+    text = [f"# Evaluation ({cam.width}x{cam.height}, {math.degrees(cam.vfov):.0f} deg vertical "
+            f"FOV; {wall:.0f} s wall on {workers} workers)", ""]
+    if parking:
+        rows = success_table(parking)
+        summary["parking"] = {"table": rows, "runs": [_run_json(r) for r in parking]}
+        text += ["## Parking", "", format_table(rows), ""]
+        plots.plot_parking_trajectories(parking, os.path.join(args.out,
+                                                              "parking_trajectories.png"))
+        plots.plot_success_table(rows, os.path.join(args.out, "parking_success.png"))
+    if speeds:
+        summary["parking_speeds"] = [_run_json(r) for r in speeds]
+        plots.plot_parking_errors(speeds, os.path.join(args.out, "parking_errors_speeds.png"))
+        text += ["## Parking at different speeds (" + args.speed_start + ")", "",
+                 "| max speed [m/s] | parked | gap [m] | bearing [deg] | time [s] |",
+                 "|---|---|---|---|---|"]
+        text += [f"| {r.max_speed:g} | {r.success} | {r.gap:.3f} | {r.bearing_deg:+.2f} | "
+                 f"{r.time:.1f} |" for r in speeds] + [""]
+    if lines:
+        summary["line"] = [_line_json(r) for r in lines]
+        plots.plot_line_errors(lines, os.path.join(args.out, "line_cross_track.png"))
+        lane = make_track(args.line_track).lane_centerline
+        plots.plot_line_trajectory(lines[0], lane, os.path.join(args.out, "line_trajectory.png"))
+        text += ["## Line following (" + args.line_track + ")", "",
+                 "| speed [m/s] | lookahead [m] | distance [m] | RMS cross-track [m] "
+                 "| max [m] | lost frames |", "|---|---|---|---|---|---|"]
+        text += [f"| {r.speed:g} | {r.lookahead:.1f} | {r.distance:.0f} | "
+                 f"{r.rms_cross_track:.3f} | {r.max_cross_track:.3f} | {r.lost_frames} |"
+                 for r in lines] + [""]
+    with open(os.path.join(args.out, "summary.json"), "w") as handle:
+        json.dump(summary, handle, indent=2)
+    with open(os.path.join(args.out, "summary.md"), "w") as handle:
+        handle.write("\n".join(text))
+    print("\n".join(text[2:]))
+    print(f"evaluate: done in {wall:.0f} s wall -> {args.out}")
+    return 0
+
+
+def _run_json(r) -> dict:
+    return {"name": r.start.name, "track": r.start.track, "seed": r.start.seed,
+            "success": r.success, "reason": r.reason, "gap_m": r.gap,
+            "bearing_deg": r.bearing_deg, "final_speed": r.final_speed, "time_s": r.time,
+            "time_to_park_s": None if math.isnan(r.time_to_park) else r.time_to_park,
+            "initial_range_m": r.initial_range, "initial_bearing_deg": r.initial_bearing_deg,
+            "max_speed": r.max_speed}
+
+
+def _line_json(r) -> dict:
+    return {"track": r.track, "speed": r.speed, "lookahead_m": r.lookahead,
+            "distance_m": r.distance, "rms_cross_track_m": r.rms_cross_track,
+            "max_cross_track_m": r.max_cross_track, "time_s": r.time,
+            "lost_frames": r.lost_frames}
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,102 @@
+"""Scoring: when is a car parked, and the summaries the evaluation reports."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Dict, Iterable, List, Optional, Tuple
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class ParkingCriteria:
+    """The lab's parking success: stopped, cone centre 0.46-0.61 m (1.5-2 ft) ahead of the
+    bumper, facing it, within the time limit (the runner's ``t_max``)."""
+    gap_min: float = 0.46           # [m] cone centre ahead of the front bumper
+    gap_max: float = 0.61           # [m]
+    max_bearing_deg: float = 5.0    # [deg] |bearing of the cone| from base_link_gt's x axis
+    stopped_speed: float = 0.05     # [m/s] |speed| below this counts as stopped
+    bumper_offset: float = 2.2      # [m] front bumper ahead of base_link_gt
+
+
+def parking_outcome(cone_base, speed: float, crit: ParkingCriteria) -> Tuple[bool, str]:
+    """(success, reason) for the true cone position (x, y) in base_link_gt and the car's speed."""
+    if cone_base is None:
+        return False, "no cone"
+    x, y = float(cone_base[0]), float(cone_base[1])
+    gap = math.hypot(x, y) - crit.bumper_offset
+    bearing = math.degrees(math.atan2(y, x))
+    reasons = []
+    if abs(speed) >= crit.stopped_speed:
+        reasons.append(f"moving {speed:.2f} m/s")
+    if not crit.gap_min <= gap <= crit.gap_max:
+        reasons.append(f"gap {gap:.2f} m")
+    if abs(bearing) > crit.max_bearing_deg:
+        reasons.append(f"bearing {bearing:.1f} deg")
+    return (not reasons), ("ok" if not reasons else ", ".join(reasons))
+
+
+def rms(values) -> float:
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    return float(np.sqrt(np.mean(v ** 2))) if len(v) else math.nan
+
+
+def start_kind(name: str) -> str:
+    """Row of the success table a start belongs to (random starts share one row)."""
+    return "random" if name.startswith("random") else name
+
+
+def success_table(results: Iterable) -> List[Dict]:
+    """Rows {kind, runs, successes, rate, median_gap_error, median_abs_bearing, median_time}.
+
+    ``median_gap_error`` is |gap - 0.535 m| (the window's middle); the last row is "all".
+    """
+    groups: Dict[str, list] = {}
+    results = list(results)
+    for r in results:
+        groups.setdefault(start_kind(r.start.name), []).append(r)
+    groups["all"] = results
+    rows = []
+    for kind, rs in groups.items():
+        rows.append(_row(kind, rs))
+    return rows
+
+
+def _median(values) -> Optional[float]:
+    v = np.asarray([x for x in values if x is not None and math.isfinite(x)], dtype=float)
+    return float(np.median(v)) if len(v) else None
+
+
+def _row(kind: str, rs: list) -> Dict:
+    mid = 0.5 * (ParkingCriteria.gap_min + ParkingCriteria.gap_max)
+    n_ok = sum(r.success for r in rs)
+    return {
+        "kind": kind,
+        "runs": len(rs),
+        "successes": n_ok,
+        "rate": n_ok / len(rs) if rs else math.nan,
+        "median_gap_m": _median(r.gap for r in rs),
+        "median_gap_error_m": _median(abs(r.gap - mid) for r in rs),
+        "median_abs_bearing_deg": _median(abs(r.bearing_deg) for r in rs),
+        "max_abs_bearing_deg": max((abs(r.bearing_deg) for r in rs), default=None),
+        "median_time_to_park_s": _median(r.time_to_park for r in rs),
+    }
+
+
+def format_table(rows: List[Dict]) -> str:
+    """A Markdown table of ``success_table`` rows."""
+    head = ("| start | runs | parked | rate | median gap [m] | median gap error [m] "
+            "| median abs bearing [deg] | max abs bearing [deg] | median time to park [s] |")
+    lines = [head, "|" + "---|" * 9]
+
+    def f(v, fmt):
+        return "-" if v is None else format(v, fmt)
+
+    for r in rows:
+        lines.append(f"| {r['kind']} | {r['runs']} | {r['successes']} | {100 * r['rate']:.0f}% "
+                     f"| {f(r['median_gap_m'], '.3f')} | {f(r['median_gap_error_m'], '.3f')} "
+                     f"| {f(r['median_abs_bearing_deg'], '.2f')} "
+                     f"| {f(r['max_abs_bearing_deg'], '.2f')} "
+                     f"| {f(r['median_time_to_park_s'], '.1f')} |")
+    return "\n".join(lines)

@@ -1,0 +1,335 @@
+"""Closed-loop scenario runner: the built-in simulator and the nodes' core objects, no ROS.
+
+One run wires exactly what the launch files wire, minus the message passing:
+
+    sim.Simulator.render() --20 Hz--> ConeDetector -> ConeLocator        (parking)
+                                      LaneFinder -> lane_lookahead       (line following)
+        --> Controller.on_target (with the image's time) --> Controller.step --20 Hz-->
+        Simulator.set_command ... Simulator.step
+
+The perception objects are built from the same YAML files the perception nodes load
+(params/cone_detector.yaml, homography.yaml, line_finder.yaml via
+``vision.node_params``), the controller from params/parking.yaml (+ line_follower.yaml).
+Time is simulated: images, control ticks and the delivery of each measurement
+(``latency`` after its image) are events on one clock, so a run is deterministic and
+runs as fast as the CPU allows.
+
+Public API (also used by ``make demo``):
+    run_parking(start, cfg) -> ParkingResult
+    run_line_follow(track, speed, distance, cfg) -> LineResult
+    parking_starts(n, seed, named=True) -> list[ParkingStart]
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Tuple
+
+import numpy as np
+
+from visual_servoing_tesse.config import PARAMS_DIR, load_yaml
+from visual_servoing_tesse.control.controller import Controller
+from visual_servoing_tesse.control.params import (LINE_FOLLOWER_YAML, PARKING_YAML,
+                                                  ControllerParams, load_controller_params)
+from visual_servoing_tesse.control.tracker import Pose2D
+from visual_servoing_tesse.geometry.cone_range import ConeDims, ConeLocator
+from visual_servoing_tesse.geometry.homography import GroundHomography, lane_lookahead
+from visual_servoing_tesse.labels import LabelMap, load_labels
+from visual_servoing_tesse.sim.node_core import Simulator
+from visual_servoing_tesse.sim.renderer import CameraParams
+from visual_servoing_tesse.sim.tracks import Track, make_track
+from visual_servoing_tesse.vision.cone import ConeDetector
+from visual_servoing_tesse.vision.lane import LaneFinder
+from visual_servoing_tesse.vision.node_params import (ConeDetectorNodeParams,
+                                                      HomographyNodeParams,
+                                                      LineFinderNodeParams, read_node_params)
+
+from .metrics import ParkingCriteria, parking_outcome, rms
+
+#: The named parking starts, by the kind of start they test.
+NAMED_PARKING = ("big_cone_parking", "cone_ahead", "cone_left", "cone_right", "cone_near",
+                 "cone_far", "cone_too_close")
+
+
+def lookahead_for_speed(speed: float, base: float = 4.0, per_speed: float = 0.5) -> float:
+    """[m] lookahead distance for a line-following speed (what line_follower.launch computes)."""
+    return base + per_speed * max(0.0, speed)
+
+
+@dataclass
+class EvalConfig:
+    """Everything a run depends on besides its start."""
+    camera: CameraParams = field(default_factory=CameraParams)
+    controller: Optional[ControllerParams] = None    # None: params/parking.yaml
+    image_rate: float = 20.0        # [Hz] seg images (TESSE bridge: ~20)
+    control_rate: float = 20.0      # [Hz] drive commands (the node's rospy.Timer)
+    latency: float = 0.05           # [s] image -> measurement at the controller
+    control_phase: float = 0.025    # [s] control ticks are offset from the images by this
+    t_max: float = 40.0             # [s] a parking run ends here at the latest
+    hold: float = 1.0               # [s] parked and stopped this long ends a parking run
+    criteria: ParkingCriteria = field(default_factory=ParkingCriteria)
+    lookahead_base: float = 4.0     # [m] line following: lookahead = base + per_speed * v
+    lookahead_per_speed: float = 0.5  # [s]
+    params_dir: str = PARAMS_DIR
+
+    def controller_params(self, mode: str = "parking") -> ControllerParams:
+        if mode == "parking":
+            return self.controller or load_controller_params(PARKING_YAML)
+        return load_controller_params(PARKING_YAML, LINE_FOLLOWER_YAML)
+
+
+@dataclass(frozen=True)
+class ParkingStart:
+    """A parking scenario: a named track start, or a random one of the parking lot."""
+    name: str                   # row label, e.g. "cone_near" or "random_017"
+    track: str = "big_cone_parking"
+    seed: Optional[int] = None  # random start when not None
+
+    def make(self) -> Track:
+        return make_track(self.track, seed=self.seed)
+
+
+def parking_starts(n: int, seed: int = 0, named: bool = True) -> List[ParkingStart]:
+    """The named starts (optionally) plus ``n`` random ones with seeds seed .. seed+n-1."""
+    out = [ParkingStart(name, name) for name in NAMED_PARKING] if named else []
+    out += [ParkingStart(f"random_{seed + i:03d}", "big_cone_parking", seed + i)
+            for i in range(n)]
+    return out
+
+
+# ------------------------------------------------------------------------------ perception
+def _node_params(cls, *files: str, params_dir: str, **extra):
+    data: Dict = {}
+    for name in ("params_tesse.yaml",) + files:
+        data.update(load_yaml(os.path.join(params_dir, name)))
+    data.setdefault("csv_path", "")
+    data.update(extra)
+    return read_node_params(cls, data, where="+".join(files))
+
+
+class ConePerception:
+    """cone_detector + homography_node on one image: base_link_gt (x, y) of the cone or None."""
+
+    def __init__(self, sim: Simulator, labels: LabelMap, params_dir: str = PARAMS_DIR):
+        det_p = _node_params(ConeDetectorNodeParams, "cone_detector.yaml", params_dir=params_dir)
+        hom_p = _node_params(HomographyNodeParams, "homography.yaml", params_dir=params_dir)
+        hood = labels.rgb(det_p.hood_label) if det_p.hood_label else None
+        self.detector = ConeDetector(labels.rgb(det_p.cone_label), det_p.detector, hood_rgb=hood)
+        cam = dataclasses.replace(sim.camera, mount=hom_p.camera_mount)
+        dims = ConeDims(hom_p.cone_height, hom_p.cone_r_base, hom_p.cone_r_top)
+        self.locator = ConeLocator(cam, dims, refine=hom_p.refine,
+                                   homography=GroundHomography(cam),
+                                   edge_offset_px=hom_p.edge_offset_px)
+
+    def __call__(self, image: np.ndarray) -> Optional[Tuple[float, float]]:
+        det = self.detector.detect(image)
+        return None if det is None else self.locator.locate(det)
+
+
+class LanePerception:
+    """line_finder + homography_node: the lane's lookahead point in base_link_gt, or None."""
+
+    def __init__(self, sim: Simulator, labels: LabelMap, lookahead: float,
+                 params_dir: str = PARAMS_DIR):
+        lf_p = _node_params(LineFinderNodeParams, "line_finder.yaml", params_dir=params_dir)
+        hom_p = _node_params(HomographyNodeParams, "homography.yaml", params_dir=params_dir)
+        finder_p = dataclasses.replace(lf_p.finder, tangent_at_m=lookahead)
+        cam = dataclasses.replace(sim.camera, mount=lf_p.camera_mount)
+        hood = labels.rgb(lf_p.hood_label) if lf_p.hood_label else None
+        self.finder = LaneFinder(labels.rgb(lf_p.lane_semantic_label), finder_p, camera=cam,
+                                 hood_rgb=hood)
+        self.camera = dataclasses.replace(sim.camera, mount=hom_p.camera_mount)
+        self.homography = GroundHomography(self.camera)
+        self.lookahead = lookahead
+
+    def __call__(self, image: np.ndarray) -> Optional[Tuple[float, float]]:
+        line = self.finder.find(image)
+        if line is None:
+            return None
+        return lane_lookahead(self.homography, self.camera, line.m, line.b, self.lookahead)
+
+
+# ------------------------------------------------------------------------------ the loop
+@dataclass
+class Trace:
+    """Per-control-tick samples of one run (what the CSV holds)."""
+    columns: Tuple[str, ...] = (
+        "t", "x", "y", "yaw", "speed", "steer", "cmd_speed", "cmd_steer",
+        "x_error", "y_error", "distance_error", "true_x_error", "true_y_error",
+        "true_distance_error", "cross_track", "along_track", "measured", "phase")
+    rows: List[tuple] = field(default_factory=list)
+
+    def column(self, name: str) -> np.ndarray:
+        i = self.columns.index(name)
+        return np.array([r[i] for r in self.rows], dtype=object if name == "phase" else float)
+
+
+def _closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConfig,
+                 target_distance: float, done) -> Trace:
+    """Run images, deliveries and control ticks in time order until ``done(sim, out)``."""
+    trace = Trace()
+    t0 = sim.time
+    next_image, next_control = t0, t0 + cfg.control_phase
+    pending: List[Tuple[float, float, Tuple[float, float]]] = []   # (deliver, t_image, xy)
+    image_dt, control_dt = 1.0 / cfg.image_rate, 1.0 / cfg.control_rate
+    measured_since_tick = False
+    while True:
+        deliver = pending[0][0] if pending else math.inf
+        t_next = min(next_image, next_control, deliver)
+        if t_next > sim.time:
+            sim.step(t_next - sim.time)
+        now = sim.time
+        pose = Pose2D(sim.state.x, sim.state.y, sim.state.yaw)
+        controller.on_odometry(now, pose)
+        if deliver <= now + 1e-9:
+            _, t_img, xy = pending.pop(0)
+            controller.on_image(t_img + cfg.latency)
+            if xy is not None:
+                controller.on_target(t_img, *xy)
+                measured_since_tick = True
+            continue
+        if next_image <= now + 1e-9:
+            xy = perceive(sim.render())
+            pending.append((now + cfg.latency, now, xy))
+            next_image += image_dt
+            continue
+        out = controller.step(now)
+        sim.set_command(out.command.speed, out.command.steer)
+        trace.rows.append(_sample(sim, out, target_distance, measured_since_tick))
+        measured_since_tick = False
+        next_control += control_dt
+        if done(sim, out):
+            return trace
+
+
+def _sample(sim: Simulator, out, target_distance: float, measured: bool) -> tuple:
+    gt = sim.ground_truth()
+    nan = math.nan
+    e = out.errors
+    if gt.cone_base is not None:
+        cx, cy = float(gt.cone_base[0]), float(gt.cone_base[1])
+        true = (cx - target_distance, cy, math.hypot(cx, cy) - target_distance)
+    else:
+        true = (nan, nan, nan)
+    return (gt.time, gt.pose.x, gt.pose.y, gt.pose.yaw, gt.speed, gt.steer,
+            out.command.speed, out.command.steer,
+            e.x_error if e else nan, e.y_error if e else nan, e.distance_error if e else nan,
+            *true,
+            nan if gt.cross_track is None else gt.cross_track,
+            nan if gt.along_track is None else gt.along_track,
+            float(measured), out.phase)
+
+
+# ------------------------------------------------------------------------------ parking
+@dataclass
+class ParkingResult:
+    start: ParkingStart
+    success: bool
+    gap: float                  # [m] final cone centre ahead of the front bumper
+    bearing_deg: float          # [deg] final bearing of the cone from base_link_gt's x axis
+    final_speed: float          # [m/s]
+    time: float                 # [s] sim time of the run's end (from its start)
+    time_to_park: float         # [s] first time the success conditions held (nan if never)
+    initial_range: float        # [m] cone from base_link_gt at the start
+    initial_bearing_deg: float  # [deg]
+    reason: str                 # "ok" or what failed
+    max_speed: float            # [m/s] the controller's speed cap in this run
+    cone_world: Tuple[float, float]
+    trace: Trace = field(repr=False, default_factory=Trace)
+
+
+def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
+                labels: Optional[LabelMap] = None) -> ParkingResult:
+    """Park from ``start`` in closed loop; success per ``cfg.criteria`` at the run's end."""
+    cfg = cfg or EvalConfig()
+    labels = labels or load_labels()
+    track = start.make()
+    sim = Simulator(track, camera=cfg.camera, labels=labels)
+    params = cfg.controller_params("parking")
+    controller = Controller(params)
+    perceive = ConePerception(sim, labels, cfg.params_dir)
+    crit = cfg.criteria
+    c0 = sim.cone_in_base()
+    t0 = sim.time
+    state = {"parked_since": None, "first_ok": None}
+
+    def done(s: Simulator, out) -> bool:
+        gt = s.ground_truth()
+        ok, _ = parking_outcome(gt.cone_base, gt.speed, crit)
+        if ok and state["first_ok"] is None:
+            state["first_ok"] = s.time - t0
+        stopped = out.phase == "parked" and abs(gt.speed) < crit.stopped_speed
+        if stopped:
+            state["parked_since"] = state["parked_since"] or s.time
+            if s.time - state["parked_since"] >= cfg.hold:
+                return True
+        else:
+            state["parked_since"] = None
+        return s.time - t0 >= cfg.t_max
+
+    trace = _closed_loop(sim, perceive, controller, cfg, params.target_distance, done)
+    gt = sim.ground_truth()
+    ok, reason = parking_outcome(gt.cone_base, gt.speed, crit)
+    cx, cy = float(gt.cone_base[0]), float(gt.cone_base[1])
+    return ParkingResult(
+        start=start, success=ok, gap=math.hypot(cx, cy) - crit.bumper_offset,
+        bearing_deg=math.degrees(math.atan2(cy, cx)), final_speed=gt.speed,
+        time=sim.time - t0,
+        time_to_park=math.nan if state["first_ok"] is None else state["first_ok"],
+        initial_range=float(np.hypot(*c0)), initial_bearing_deg=math.degrees(math.atan2(c0[1],
+                                                                                       c0[0])),
+        reason=reason, max_speed=params.parking.max_speed,
+        cone_world=tuple(track.world.cone_xy), trace=trace)
+
+
+# ------------------------------------------------------------------------------ lines
+@dataclass
+class LineResult:
+    track: str
+    speed: float                # [m/s] commanded
+    lookahead: float            # [m]
+    distance: float             # [m] along the lane actually covered
+    rms_cross_track: float      # [m] of base_link_gt to the lane centre line
+    max_cross_track: float      # [m] |.| max
+    time: float                 # [s] sim time
+    lost_frames: int            # images without a lookahead point
+    trace: Trace = field(repr=False, default_factory=Trace)
+
+
+def run_line_follow(track: str | Track = "line_follower_flat", speed: float = 2.0,
+                    distance: float = 175.0, cfg: Optional[EvalConfig] = None,
+                    labels: Optional[LabelMap] = None) -> LineResult:
+    """Follow the lane for ``distance`` m of its arc length at ``speed``; cross-track metrics."""
+    cfg = cfg or EvalConfig()
+    labels = labels or load_labels()
+    trk = make_track(track) if isinstance(track, str) else track
+    sim = Simulator(trk, camera=cfg.camera, labels=labels)
+    lookahead = lookahead_for_speed(speed, cfg.lookahead_base, cfg.lookahead_per_speed)
+    params = cfg.controller_params("line_follow").replace(line_speed=speed)
+    controller = Controller(params)
+    lane = LanePerception(sim, labels, lookahead, cfg.params_dir)
+    lost = [0]
+
+    def perceive(image):
+        xy = lane(image)
+        lost[0] += xy is None
+        return xy
+
+    s0 = sim.ground_truth().along_track
+    t0 = sim.time
+    t_limit = 3.0 * distance / max(speed, 0.1) + 20.0
+
+    def done(s: Simulator, out) -> bool:
+        gt = s.ground_truth()
+        return gt.along_track - s0 >= distance or s.time - t0 > t_limit or (
+            gt.along_track >= s.track.lane.length - 0.5)
+
+    trace = _closed_loop(sim, perceive, controller, cfg, params.target_distance, done)
+    cte = trace.column("cross_track")
+    along = trace.column("along_track") - s0
+    return LineResult(
+        track=trk.name, speed=speed, lookahead=lookahead, distance=float(along[-1]),
+        rms_cross_track=rms(cte), max_cross_track=float(np.max(np.abs(cte))),
+        time=sim.time - t0, lost_frames=lost[0], trace=trace)
