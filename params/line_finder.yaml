@@ -20,4 +20,5 @@ finder:
   curve_min_span_m: 5.0               # [m] shorter point spans get a straight fit
   max_curvature: 0.1                  # [1/m] tighter fits are refitted straight
   tangent_at_m: 6.0                   # [m] output the tangent here (= homography lookahead_distance)
+  fit_sigma_m: 5.0                    # [m] points weigh exp(-((range - tangent_at_m)/sigma)^2/2)
   min_rows: 4                         # [rows] fewer lane rows: no line

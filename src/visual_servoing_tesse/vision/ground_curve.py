@@ -91,17 +91,21 @@ class GroundCurve:
         return point, (-tangent if tangent[0] < 0.0 else tangent)
 
 
-def fit_curve(x: np.ndarray, y: np.ndarray) -> Optional[GroundCurve]:
-    """Pratt's circle fit of points (x, y) [m] (a line when straight); None for < 3 points."""
+def fit_curve(x: np.ndarray, y: np.ndarray,
+              w: Optional[np.ndarray] = None) -> Optional[GroundCurve]:
+    """Pratt's circle fit of points (x, y) [m] (a line when straight), optionally weighted;
+    None for < 3 points."""
     x, y = np.asarray(x, float), np.asarray(y, float)
     if len(x) < 3:
         return None
+    w = np.ones(len(x)) if w is None else np.asarray(w, float) / max(1e-12, float(np.sum(w)))
+    w = w / w.sum()
     # Centre and scale for conditioning; undo afterwards.
-    mx, my = x.mean(), y.mean()
-    s = max(1e-9, float(np.sqrt(np.mean((x - mx) ** 2 + (y - my) ** 2))))
+    mx, my = float(w @ x), float(w @ y)
+    s = max(1e-9, float(np.sqrt(w @ ((x - mx) ** 2 + (y - my) ** 2))))
     xs, ys = (x - mx) / s, (y - my) / s
     z = np.column_stack([xs * xs + ys * ys, xs, ys, np.ones(len(xs))])
-    m = z.T @ z / len(xs)
+    m = (z * w[:, None]).T @ z
     vals, vecs = np.linalg.eig(_N_INV @ m)
     vals, vecs = np.real(vals), np.real(vecs)
     best = None
@@ -126,7 +130,8 @@ def fit_curve(x: np.ndarray, y: np.ndarray) -> Optional[GroundCurve]:
 
 
 def trimmed_fit(x: np.ndarray, y: np.ndarray, trim: float, rounds: int = 3,
-                max_curvature: float = math.inf) -> Optional[GroundCurve]:
+                max_curvature: float = math.inf,
+                w: Optional[np.ndarray] = None) -> Optional[GroundCurve]:
     """``fit_curve`` repeated without points farther than ``trim`` [m] from the last fit.
 
     A fit curving more than ``max_curvature`` [1/m] (no road does) is replaced by the
@@ -137,11 +142,11 @@ def trimmed_fit(x: np.ndarray, y: np.ndarray, trim: float, rounds: int = 3,
     for _ in range(rounds):
         if keep.sum() < 3:
             break
-        fit = fit_curve(x[keep], y[keep])
+        fit = fit_curve(x[keep], y[keep], None if w is None else w[keep])
         if fit is None:
             break
         if fit.curvature > max_curvature:
-            fit = fit_line(x[keep], y[keep])
+            fit = fit_line(x[keep], y[keep], None if w is None else w[keep])
         curve = fit
         new_keep = np.abs(curve.distance(x, y)) <= trim
         if np.array_equal(new_keep, keep):
@@ -150,12 +155,14 @@ def trimmed_fit(x: np.ndarray, y: np.ndarray, trim: float, rounds: int = 3,
     return curve
 
 
-def fit_line(x: np.ndarray, y: np.ndarray) -> Optional[GroundCurve]:
-    """Total-least-squares line as a GroundCurve (A = 0)."""
+def fit_line(x: np.ndarray, y: np.ndarray,
+             w: Optional[np.ndarray] = None) -> Optional[GroundCurve]:
+    """(Weighted) total-least-squares line as a GroundCurve (A = 0)."""
     pts = np.column_stack([x, y])
     if len(pts) < 2:
         return None
-    mean = pts.mean(axis=0)
-    _, _, vt = np.linalg.svd(pts - mean)
+    w = np.ones(len(pts)) if w is None else np.asarray(w, float)
+    mean = (w @ pts) / w.sum()
+    _, _, vt = np.linalg.svd((pts - mean) * np.sqrt(w)[:, None])
     normal = vt[-1]
     return GroundCurve(0.0, float(normal[0]), float(normal[1]), float(-normal @ mean))

@@ -14,8 +14,9 @@ homography node samples for its lookahead point:
    ``window_m`` (on the ground) of the seed. For a double line that is the middle
    between its two stripes (an image row is one ground depth for a level camera,
    so the pixel midpoint is the ground midpoint); dashes just leave rows empty;
-5. fit the row centres on the ground (quadratic when they span ``quad_min_span_m``,
-   else straight), trimmed, twice;
+5. fit the row centres on the ground with one circle (Pratt's fit, a line when
+   straight; a straight line when they span less than ``curve_min_span_m``), weighted
+   toward the lookahead range and trimmed, twice;
 6. output the curve's tangent at the point ``tangent_at_m`` from base_link_gt (the
    lookahead distance), mapped back into the image: on a bend the straight
    LaneLine then passes through the centre line exactly where the lookahead needs it.
@@ -67,6 +68,8 @@ class LaneFinderParams:
                                  doc="a fit curving more (radius < 10 m) is refitted straight")
     tangent_at_m: float = field(6.0, lo=0.5, hi=100.0, unit="m",
                                 doc="output the tangent at this range (= the lookahead)")
+    fit_sigma_m: float = field(5.0, lo=0.5, hi=1000.0, unit="m",
+                               doc="weight of a point: Gaussian of its range - tangent_at_m")
     min_rows: int = field(4, lo=2, unit="rows", doc="fewer lane rows: no line")
 
 
@@ -170,18 +173,26 @@ class LaneFinder:
         return pts[:, 0], pts[:, 1]
 
     def _fit(self, x: np.ndarray, y: np.ndarray, trim: float) -> Optional[GroundCurve]:
+        """Trimmed fit of ground points, weighted toward the lookahead range.
+
+        Points nearer ``tangent_at_m`` count most (a Gaussian of ``fit_sigma_m`` in range,
+        floored at 5 %), so where a bend meets a straight the curve follows the part the
+        lookahead needs; short spans get a straight line.
+        """
         p = self.params
+        rng = np.hypot(x, y)
+        w = np.maximum(np.exp(-0.5 * ((rng - p.tangent_at_m) / p.fit_sigma_m) ** 2), 0.05)
         if float(np.hypot(np.ptp(x), np.ptp(y))) < p.curve_min_span_m:
-            line = fit_line(x, y)
+            line = fit_line(x, y, w)
             if line is None:
                 return None
             for _ in range(2):
                 keep = np.abs(line.distance(x, y)) <= trim
                 if keep.sum() < 2:
                     break
-                line = fit_line(x[keep], y[keep])
+                line = fit_line(x[keep], y[keep], w[keep])
             return line
-        return trimmed_fit(x, y, trim, max_curvature=p.max_curvature)
+        return trimmed_fit(x, y, trim, max_curvature=p.max_curvature, w=w)
 
     def _seed(self, segs: np.ndarray, cam: PinholeCamera) -> Optional[GroundCurve]:
         """Trimmed ground fit of points sampled along the segments that run along the road."""

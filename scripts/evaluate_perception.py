@@ -1,0 +1,262 @@
+#!/usr/bin/env python3
+"""Perception accuracy against the built-in simulator's ground truth (ROS-free).
+
+    .venv/bin/python scripts/evaluate_perception.py [--csv results/perception.csv]
+
+Renders seg images with the simulator's renderer (``sim.node_core.Simulator``), runs the
+same core the nodes run (``ConeDetector`` + ``ConeLocator``, ``LaneFinder`` +
+``lane_lookahead``, with the shipped params/*.yaml) and prints two tables:
+
+* cone: the car still, the cone at 13 spots 2.5-15 m ahead of base_link_gt (left, right,
+  centre; the nearest five with the base hidden by the hood), for 720x480 / 60 deg,
+  640x360 / 60 deg, 1280x720 / 50 deg and 720x480 bgr8 images (converted by the node's
+  ``ros_image`` boundary). Asserts: every spot seen, every error <= 5 % of the range,
+  median error <= 5 cm. The "contact" column is the course's way alone (box bottom
+  through the homography, moved back by the base radius) for comparison.
+* lane: the car on dashed and double lines, straight and on 25 m bends, on and beside
+  the line and turned a little; the lookahead point's distance to the true centre line.
+  Asserts: every case found, every distance <= 0.15 m.
+
+Exits 1 when any assertion fails, 0 otherwise.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import os
+import sys
+import types
+from dataclasses import dataclass
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "src"))
+
+from visual_servoing_tesse.config import PARAMS_DIR, load_yaml  # noqa: E402
+from visual_servoing_tesse.geometry.cone_range import ConeDims, ConeLocator  # noqa: E402
+from visual_servoing_tesse.geometry.homography import GroundHomography, lane_lookahead  # noqa: E402
+from visual_servoing_tesse.labels import load_labels  # noqa: E402
+from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image  # noqa: E402
+from visual_servoing_tesse.sim.node_core import Simulator  # noqa: E402
+from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
+from visual_servoing_tesse.sim.scene import Pose2D  # noqa: E402
+from visual_servoing_tesse.vision.cone import ConeDetector  # noqa: E402
+from visual_servoing_tesse.vision.lane import LaneFinder  # noqa: E402
+from visual_servoing_tesse.vision.node_params import (  # noqa: E402
+    ConeDetectorNodeParams, HomographyNodeParams, LineFinderNodeParams, read_node_params)
+
+#: Cone spots (x ahead, y left) [m] in base_link_gt.
+CONE_SPOTS = [(2.5, 0.0), (2.7, 0.3), (3.0, -0.4), (3.5, 0.6), (4.0, -0.3), (5.0, 1.0),
+              (6.0, -1.5), (7.0, 0.0), (8.0, 2.0), (10.0, -2.5), (12.0, 1.0), (15.0, 0.0),
+              (15.0, -3.0)]
+
+#: Lane cases: (arc length s on the line track [m], lateral offset [m], heading offset [deg]).
+LANE_CASES = [(10.0, 0.0, 0.0), (12.0, 0.5, -3.0), (195.0, -0.05, 0.0), (198.0, -0.6, 4.0),
+              (140.0, 0.0, 0.0), (148.0, 0.4, 3.0), (95.0, 0.0, 0.0), (101.0, -0.4, -3.0),
+              (107.0, 0.3, 0.0), (118.0, 0.0, 0.0), (124.0, -0.3, 3.0), (212.0, 0.0, 0.0),
+              (220.0, 0.4, 3.0), (228.0, -0.3, -2.0), (35.0, 0.0, 0.0), (165.0, 0.2, 0.0)]
+
+CAMERAS = [("720x480 60deg rgb8", 720, 480, 60.0, "rgb8"),
+           ("640x360 60deg rgb8", 640, 360, 60.0, "rgb8"),
+           ("1280x720 50deg rgb8", 1280, 720, 50.0, "rgb8"),
+           ("720x480 60deg bgr8", 720, 480, 60.0, "bgr8")]
+
+MAX_REL_ERROR = 0.05       # [-] of the range, every spot
+MAX_MEDIAN_ERROR = 0.05    # [m]
+MAX_LANE_ERROR = 0.15      # [m]
+
+
+def node_params(cls, yaml_name):
+    """A node's params as its launch file loads them (params_tesse.yaml + the node's file)."""
+    ns = dict(load_yaml(os.path.join(PARAMS_DIR, "params_tesse.yaml")))
+    ns.update(load_yaml(os.path.join(PARAMS_DIR, yaml_name)))
+    ns["csv_path"] = os.path.join(PARAMS_DIR, "tesse_labels.csv")
+    return read_node_params(cls, ns, where=f"params/{yaml_name} ")
+
+
+def through_boundary(image: np.ndarray, encoding: str) -> np.ndarray:
+    """The image as a node gets it: an Image of ``encoding``, converted to rgb8 by ros_image."""
+    msg = numpy_to_image(image, encoding, msg=types.SimpleNamespace())
+    return image_to_numpy(msg, desired="rgb8")
+
+
+def camera_params(w, h, fov_deg, encoding, mount) -> CameraParams:
+    return CameraParams(width=w, height=h, vfov=math.radians(fov_deg), mount_x=mount.x,
+                        mount_y=mount.y, mount_z=mount.z, encoding=encoding)
+
+
+@dataclass
+class ConeRow:
+    camera: str
+    spot: tuple
+    truth: tuple
+    estimate: tuple | None
+    contact: tuple | None
+    hidden: bool | None
+
+    @property
+    def range(self) -> float:
+        return math.hypot(*self.truth)
+
+    @property
+    def error(self) -> float:
+        if self.estimate is None:
+            return math.inf
+        return math.hypot(self.estimate[0] - self.truth[0], self.estimate[1] - self.truth[1])
+
+    @property
+    def contact_error(self) -> float:
+        if self.contact is None:
+            return math.inf
+        return math.hypot(self.contact[0] - self.truth[0], self.contact[1] - self.truth[1])
+
+
+def evaluate_cone(labels, det_p, hom_p) -> list:
+    rows = []
+    dims = ConeDims(hom_p.cone_height, hom_p.cone_r_base, hom_p.cone_r_top)
+    for name, w, h, fov, enc in CAMERAS:
+        sim = Simulator("big_cone_parking",
+                        camera=camera_params(w, h, fov, enc, hom_p.camera_mount), labels=labels)
+        cam = sim.camera
+        detector = ConeDetector(labels.rgb(det_p.cone_label), det_p.detector,
+                                hood_rgb=labels.rgb(det_p.hood_label))
+        hom = GroundHomography(cam)
+        locator = ConeLocator(cam, dims, refine=hom_p.refine, homography=hom,
+                              edge_offset_px=hom_p.edge_offset_px)
+        cone_world = np.array(sim.track.cone_xy)
+        for spot in CONE_SPOTS:
+            car = cone_world - np.array(spot)
+            sim.reset(Pose2D(float(car[0]), float(car[1]), 0.0))
+            truth = tuple(float(v) for v in sim.cone_in_base())
+            det = detector.detect(through_boundary(sim.render(), enc))
+            if det is None:
+                rows.append(ConeRow(name, spot, truth, None, None, None))
+                continue
+            contact = None if det.touches_bottom else locator.from_ground_contact(
+                det.bottom_center_px)
+            rows.append(ConeRow(name, spot, truth, locator.locate(det), contact,
+                                det.touches_bottom))
+    return rows
+
+
+def evaluate_lane(labels, line_p, hom_p) -> list:
+    rows = []
+    for name, w, h, fov, enc in CAMERAS:
+        sim = Simulator("line_follower_flat",
+                        camera=camera_params(w, h, fov, enc, line_p.camera_mount), labels=labels)
+        cam = sim.camera
+        finder = LaneFinder(labels.rgb(line_p.lane_semantic_label), line_p.finder, camera=cam,
+                            hood_rgb=labels.rgb(line_p.hood_label))
+        hom = GroundHomography(cam)
+        track = sim.track
+        for s, offset, dyaw in LANE_CASES:
+            p, yaw = track.lane.interp(s)
+            n = np.array([-math.sin(yaw[0]), math.cos(yaw[0])])
+            xy = p[0] + offset * n
+            pose = Pose2D(float(xy[0]), float(xy[1]), float(yaw[0] + math.radians(dyaw)))
+            sim.reset(pose)
+            style = "double" if 115.0 <= s <= 160.0 else "dashed"
+            bend = bend_radius(s)
+            line = finder.find(through_boundary(sim.render(), enc))
+            point = None
+            if line is not None:
+                m, b = float(np.float32(line.m)), float(np.float32(line.b))   # LaneLine float32
+                point = lane_lookahead(hom, cam, m, b, hom_p.lookahead_distance)
+            err = math.inf
+            if point is not None:
+                world = pose.to_world([point])[0]
+                err = abs(float(track.cross_track_error(world)))
+            rows.append((name, style, bend, s, offset, dyaw, point, err))
+    return rows
+
+
+def bend_radius(s: float) -> str:
+    """The line track's geometry around the lookahead point (s + ~6 m)."""
+    from visual_servoing_tesse.sim.tracks import LINE_SEGMENTS
+    start = 0.0
+    for seg in LINE_SEGMENTS:
+        length = seg[1] if seg[0] == "straight" else abs(seg[1] * seg[2])
+        if start <= s + 6.0 < start + length:
+            if seg[0] == "straight":
+                return "straight"
+            return f"R{seg[1]:.0f} {'left' if seg[2] > 0 else 'right'}"
+        start += length
+    return "straight"
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--csv", help="also write the cone and lane rows to this CSV file")
+    args = ap.parse_args()
+    det_p = node_params(ConeDetectorNodeParams, "cone_detector.yaml")
+    hom_p = node_params(HomographyNodeParams, "homography.yaml")
+    line_p = node_params(LineFinderNodeParams, "line_finder.yaml")
+    labels = load_labels(det_p.csv_path)
+    failures = []
+
+    cone_rows = evaluate_cone(labels, det_p, hom_p)
+    print(f"Cone: /relative_cone vs ground truth (edge_offset_px {hom_p.edge_offset_px}, "
+          f"refine {hom_p.refine})")
+    print(f"{'camera':<21}{'spot x,y [m]':>14}{'range':>7}{'base':>8}{'estimate x,y':>16}"
+          f"{'error':>8}{'%':>6}{'contact':>9}")
+    for name, *_ in CAMERAS:
+        rows = [r for r in cone_rows if r.camera == name]
+        for r in rows:
+            est = "missed" if r.estimate is None else f"{r.estimate[0]:.3f},{r.estimate[1]:.3f}"
+            base = "-" if r.hidden is None else "hidden" if r.hidden else "seen"
+            contact = "-" if r.contact is None else f"{r.contact_error:.3f}"
+            print(f"{name:<21}{r.spot[0]:>8.1f},{r.spot[1]:<5.1f}{r.range:>7.2f}{base:>8}"
+                  f"{est:>16}{r.error:>8.3f}{100 * r.error / r.range:>6.1f}{contact:>9}")
+            if r.estimate is None:
+                failures.append(f"{name}: cone at {r.spot} not seen")
+            elif r.error > MAX_REL_ERROR * r.range:
+                failures.append(f"{name}: cone at {r.spot}: error {r.error:.3f} m > "
+                                f"{100 * MAX_REL_ERROR:.0f}% of {r.range:.2f} m")
+        errors = [r.error for r in rows]
+        median = float(np.median(errors))
+        worst = max(r.error / r.range for r in rows)
+        print(f"{name:<21} median error {median:.3f} m, worst {100 * worst:.1f}% of range, "
+              f"{sum(r.hidden is True for r in rows)} spots with the base hidden")
+        if median > MAX_MEDIAN_ERROR:
+            failures.append(f"{name}: median cone error {median:.3f} m > {MAX_MEDIAN_ERROR} m")
+    print()
+
+    lane_rows = evaluate_lane(labels, line_p, hom_p)
+    print(f"Lane: lookahead point at {hom_p.lookahead_distance:.1f} m vs the true centre line")
+    print(f"{'camera':<21}{'paint':>7}{'ahead':>12}{'s [m]':>7}{'offset':>7}{'dyaw':>6}"
+          f"{'lookahead x,y':>16}{'error':>8}")
+    for name, style, bend, s, off, dyaw, point, err in lane_rows:
+        pt = "none" if point is None else f"{point[0]:.2f},{point[1]:.2f}"
+        print(f"{name:<21}{style:>7}{bend:>12}{s:>7.0f}{off:>7.2f}{dyaw:>6.0f}{pt:>16}{err:>8.3f}")
+        if not err <= MAX_LANE_ERROR:
+            failures.append(f"{name}: lane at s={s}, offset {off}, dyaw {dyaw}: error {err:.3f}")
+    for name, *_ in CAMERAS:
+        errs = [r[-1] for r in lane_rows if r[0] == name]
+        print(f"{name:<21} lane error median {np.median(errs):.3f} m, max {max(errs):.3f} m")
+    print()
+
+    if args.csv:
+        os.makedirs(os.path.dirname(os.path.abspath(args.csv)), exist_ok=True)
+        with open(args.csv, "w", newline="") as fh:
+            out = csv.writer(fh)
+            out.writerow(["kind", "camera", "a", "b", "c", "truth_or_point", "error_m"])
+            for r in cone_rows:
+                out.writerow(["cone", r.camera, r.spot[0], r.spot[1], r.hidden,
+                              r.estimate, f"{r.error:.4f}"])
+            for name, style, bend, s, off, dyaw, point, err in lane_rows:
+                out.writerow(["lane", name, f"{style} {bend}", s, f"{off} {dyaw}", point,
+                              f"{err:.4f}"])
+    if failures:
+        print("FAIL:")
+        for f in failures:
+            print("  " + f)
+        return 1
+    print("PASS: every cone spot seen, errors <= 5% of range, medians <= 5 cm; "
+          "every lookahead point <= 0.15 m from the centre line")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
