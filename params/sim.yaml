@@ -4,7 +4,8 @@
 sim:
   image_rate: 20.0          # [Hz] seg-cam images (sim time), as TESSE's bridge
   odom_rate: 50.0           # [Hz] /tesse/odom, tf and ground-truth pose (sim time)
-  physics_rate: 100.0       # [Hz] vehicle integration and /clock ticks (sim time)
+  physics_rate: 100.0       # [Hz] vehicle integration steps (sim time)
+  clock_rate: 100.0         # [Hz] /clock ticks (sim time, at most physics_rate); fewer = faster
   rate_factor: 1.0          # [-] sim seconds per wall second; 0 = as fast as possible
   seed: -1                  # [-] -1: the track's named start; >= 0: a random start
   csv_path: ""              # segmentation mapping CSV; "" = params/tesse_labels.csv

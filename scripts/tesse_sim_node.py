@@ -34,6 +34,8 @@ import threading
 import time
 
 import rospy
+import rospy.impl.simtime
+import rospy.rostime
 import tf2_ros
 import yaml
 from ackermann_msgs.msg import AckermannDriveStamped
@@ -96,6 +98,16 @@ class SimNode:
                           self.p.rate_factor)
             self.p.rate_factor = 1.0
         self.lock = threading.Lock()
+        self._set_own_time = None
+        if self.use_sim_time:
+            # This node is the clock: rather than hearing its own /clock back over TCP (a
+            # GIL-bound thread per tick that halves the achievable rate), it sets rospy's time
+            # directly each tick, as rospy's own /clock callback would.
+            sub = getattr(rospy.impl.simtime, "_clock_sub", None)
+            setter = getattr(rospy.rostime, "_set_rostime", None)
+            if sub is not None and setter is not None:
+                sub.unregister()
+                self._set_own_time = setter
         t = self.topics
         self.pub_image = rospy.Publisher(t.image_topic, Image, queue_size=2)
         self.pub_info = rospy.Publisher(t.camera_info_topic, CameraInfo, queue_size=2)
@@ -248,10 +260,12 @@ class SimNode:
         p = self.p
         dt = 1.0 / p.physics_rate
         image_dt, odom_dt = 1.0 / p.image_rate, 1.0 / p.odom_rate
+        clock_dt = 1.0 / min(p.clock_rate, p.physics_rate)
         if self.pub_clock is not None:
             self.pub_clock.publish(Clock(clock=self.stamp()))
         self.publish_static()
         next_image = next_odom = self.sim.time
+        next_clock = self.sim.time + clock_dt
         wall0, sim0 = time.perf_counter(), self.sim.time
         rtf_wall, rtf_sim = wall0, sim0
         while not rospy.is_shutdown():
@@ -264,8 +278,11 @@ class SimNode:
                     self.publish_image(stamp)
                     next_image += image_dt
                 self.sim.step(dt)
-            if self.pub_clock is not None:
+            if self._set_own_time is not None:
+                self._set_own_time(self.stamp())
+            if self.pub_clock is not None and self.sim.time >= next_clock - 1e-9:
                 self.pub_clock.publish(Clock(clock=self.stamp()))
+                next_clock += clock_dt
             now = time.perf_counter()
             if now - rtf_wall >= 2.0:
                 rtf = (self.sim.time - rtf_sim) / (now - rtf_wall)

@@ -89,3 +89,15 @@ def test_params_file_matches_the_dataclasses(repo_root):
 def test_negative_step_is_an_error():
     with pytest.raises(ValueError):
         Simulator("cone_ahead").step(-0.1)
+
+
+def test_rviz_config_shows_the_sim_topics(repo_root):
+    import yaml
+    with open(os.path.join(repo_root, "rviz", "tesse_sim.rviz")) as handle:
+        cfg = yaml.safe_load(handle)
+    displays = cfg["Visualization Manager"]["Displays"]
+    topics = {d.get("Topic") or d.get("Marker Topic") or d.get("Image Topic") for d in displays}
+    ros = TopicParams()
+    assert {ros.image_topic, ros.odom_topic, ros.markers_topic, ros.gt_lane_topic,
+            ros.gt_cone_topic, "/cone_marker"} <= topics
+    assert cfg["Visualization Manager"]["Global Options"]["Fixed Frame"] == ros.world_frame

@@ -41,6 +41,8 @@ class SimParams:
     image_rate: float = config.field(20.0, lo=0.1, hi=1000.0, unit="Hz")
     odom_rate: float = config.field(50.0, lo=0.1, hi=1000.0, unit="Hz")
     physics_rate: float = config.field(100.0, lo=10.0, hi=10000.0, unit="Hz")
+    clock_rate: float = config.field(100.0, lo=1.0, hi=10000.0, unit="Hz",
+                                     doc="/clock ticks per sim second (at most physics_rate)")
     rate_factor: float = config.field(1.0, lo=0.0, hi=1000.0, unit="-",
                                       doc="sim seconds per wall second; 0 = as fast as possible")
     seed: int = config.field(-1, lo=-1, hi=2**31 - 1, unit="-",

@@ -199,11 +199,16 @@ class Renderer:
         v = k[1, 1] * cam[:, 1] / zc + k[1, 2]
         umin, umax = np.minimum.reduceat(u, starts), np.maximum.reduceat(u, starts)
         vmin, vmax = np.minimum.reduceat(v, starts), np.maximum.reduceat(v, starts)
-        # Solids wholly in front of the near plane: their projected vertex bounds are exact,
-        # so cull those outside the image. The few that straddle the plane are clipped.
+        # Cull a convex solid when all its vertices lie outside one plane of the view
+        # frustum (exact in 3-D, so also right for solids that straddle the near plane).
+        x, y = cam[:, 0], cam[:, 1]
+        fx, fy, cx, cy = k[0, 0], k[1, 1], k[0, 2], k[1, 2]
+        out_left = np.maximum.reduceat(fx * x + (cx + 1.0) * z, starts) < 0
+        out_right = np.minimum.reduceat(fx * x - (self.width - cx) * z, starts) > 0
+        out_top = np.maximum.reduceat(fy * y + (cy + 1.0) * z, starts) < 0
+        out_bottom = np.minimum.reduceat(fy * y - (self.height - cy) * z, starts) > 0
         front = zmin >= self.NEAR
-        outside = (umax < -1) | (umin > self.width) | (vmax < -1) | (vmin > self.height)
-        keep = (zmax > self.NEAR) & ~(outside & front)
+        keep = (zmax > self.NEAR) & ~(out_left | out_right | out_top | out_bottom)
         idx = np.nonzero(keep)[0]
         if not len(idx):
             return
