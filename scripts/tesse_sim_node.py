@@ -252,7 +252,7 @@ class SimNode:
             pt = PointStamped(header=Header(stamp=stamp, frame_id=t.base_frame))
             pt.point.x, pt.point.y = float(cone[0]), float(cone[1])
             self.pub_cone.publish(pt)
-        if self.sim.track.lane is not None:
+        if self.sim.track.lane is not None and self.pub_cte.get_num_connections() > 0:
             self.pub_cte.publish(Float32(self.sim.ground_truth().cross_track))
 
     # ------------------------------------------------------------ loop

@@ -101,3 +101,11 @@ def test_rviz_config_shows_the_sim_topics(repo_root):
     assert {ros.image_topic, ros.odom_topic, ros.markers_topic, ros.gt_lane_topic,
             ros.gt_cone_topic, "/cone_marker"} <= topics
     assert cfg["Visualization Manager"]["Global Options"]["Fixed Frame"] == ros.world_frame
+
+
+def test_step_tolerates_float_noise_and_zero():
+    sim = Simulator("cone_ahead")
+    t = sim.time
+    sim.step(0.0)
+    sim.step(-1e-12)
+    assert sim.time == t

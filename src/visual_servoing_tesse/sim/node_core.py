@@ -136,8 +136,9 @@ class Simulator:
 
     def step(self, dt: float) -> VehicleState:
         """Advance sim time by ``dt`` seconds (physics in sub-steps of at most 1/physics_rate)."""
-        if dt < 0:
+        if dt < -1e-9:
             raise ValueError(f"cannot step back in time (dt = {dt})")
+        dt = max(0.0, dt)   # float noise from callers' t_next - sim.time
         n = max(1, int(math.ceil(dt / self.physics_dt - 1e-9))) if dt > 0 else 0
         for _ in range(n):
             self.vehicle.step(dt / n, self.time)
