@@ -2,7 +2,9 @@
 """cone_detector: the cone in the seg image -> /relative_cone_px (and /relative_cone_box).
 
 Subscribes the seg camera (``~seg_cam_topic``, rgb8 or bgr8) and finds the cone by
-its label's exact color (``vision.cone.ConeDetector``). Per image with a cone:
+its label's exact color (``vision.cone.ConeDetector``). camera_info's K gives the
+horizon row: the cone (lower than the camera) is searched below it only; until
+camera_info arrives the whole image is searched. Per image with a cone:
 
   /relative_cone_px   geometry_msgs/PointStamped  the box's bottom centre (u, v) in
                       x, y: the cone's ground contact, as the course defines it; header
@@ -13,11 +15,13 @@ its label's exact color (``vision.cone.ConeDetector``). Per image with a cone:
 
 Nothing is published for an image without a cone.
 """
+import numpy as np
 import rospy
 from geometry_msgs.msg import PointStamped
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import CameraInfo, Image
 
 from visual_servoing_tesse.config import ConfigError
+from visual_servoing_tesse.geometry.camera import validate_k
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
 from visual_servoing_tesse.vision.cone import ConeDetector, draw_debug
@@ -45,10 +49,12 @@ def observation_msg(det, header):
 
 class ConeDetectorNode:
     def __init__(self):
-        p = read_node_params(ConeDetectorNodeParams, rospy.get_param("~", {}))
+        self.p = p = read_node_params(ConeDetectorNodeParams, rospy.get_param("~", {}))
         labels = load_labels(p.csv_path or None)
-        hood = labels.rgb(p.hood_label) if p.hood_label else None
-        self.detector = ConeDetector(labels.rgb(p.cone_label), p.detector, hood_rgb=hood)
+        self.cone_rgb = labels.rgb(p.cone_label)
+        self.hood_rgb = labels.rgb(p.hood_label) if p.hood_label else None
+        self.detector = ConeDetector(self.cone_rgb, p.detector, hood_rgb=self.hood_rgb)
+        self.horizon_key = None
         self.pub_px = rospy.Publisher(p.cone_px_topic, PointStamped, queue_size=1)
         self.pub_box = (rospy.Publisher(p.cone_box_topic, ConeObservation, queue_size=1)
                         if ConeObservation is not None else None)
@@ -57,9 +63,26 @@ class ConeDetectorNode:
                           "publishing %s only (no close-range estimate downstream)",
                           p.cone_px_topic)
         self.pub_debug = rospy.Publisher(p.debug_image_topic, Image, queue_size=1)
+        rospy.Subscriber(p.seg_cam_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.seg_cam_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
         rospy.loginfo("cone_detector: label %r %s on %s -> %s", p.cone_label,
                       labels.rgb(p.cone_label), p.seg_cam_topic, p.cone_px_topic)
+
+    def on_camera_info(self, msg: CameraInfo) -> None:
+        key = (int(msg.height), tuple(msg.K))
+        if key == self.horizon_key:
+            return
+        try:
+            k = validate_k(msg.K)
+        except ValueError as exc:
+            rospy.logwarn_throttle(5.0, "cone_detector: unusable camera_info: %s", exc)
+            return
+        # Level camera: the horizon is the principal point's row.
+        self.detector = ConeDetector(self.cone_rgb, self.p.detector, hood_rgb=self.hood_rgb,
+                                     horizon_v=float(np.floor(k[1, 2])))
+        self.horizon_key = key
+        rospy.loginfo("cone_detector: searching below the horizon, row %.1f of %d",
+                      k[1, 2], msg.height)
 
     def on_image(self, msg: Image) -> None:
         try:
@@ -67,8 +90,9 @@ class ConeDetectorNode:
         except ImageConversionError as exc:
             rospy.logwarn_throttle(2.0, "cone_detector: dropping image: %s", exc)
             return
+        detector = self.detector
         try:
-            det = self.detector.detect(image)
+            det = detector.detect(image)
         except Exception as exc:   # a bad frame must not kill the node
             rospy.logwarn_throttle(2.0, "cone_detector: detection failed: %r", exc)
             return
@@ -80,7 +104,7 @@ class ConeDetectorNode:
             if self.pub_box is not None:
                 self.pub_box.publish(observation_msg(det, msg.header))
         if self.pub_debug.get_num_connections() > 0:
-            view = draw_debug(image, det, self.detector.mask)
+            view = draw_debug(image, det, detector.mask)
             self.pub_debug.publish(numpy_to_image(view, "rgb8", header=msg.header))
 
 

@@ -114,3 +114,14 @@ def test_debug_view_marks_box_and_point():
     u, v = det.bottom_center_px
     assert tuple(out[int(v), int(u)]) == (255, 0, 255)
     assert draw_debug(img, None, d.mask).shape == img.shape
+
+
+def test_search_below_the_horizon_only():
+    img = ss.render(CAM, cone=(10.0, 0.0))
+    img[100:200, 50:150] = ss.CONE      # a big cone-colored patch in the sky
+    hv = CAM.horizon_v()
+    det = ConeDetector(ss.CONE, ConeDetectorParams(), hood_rgb=ss.HOOD, horizon_v=hv).detect(img)
+    assert det is not None and det.bbox == true_box(CAM, (10.0, 0.0))
+    assert det.mask[:int(hv)].max() == 0
+    # Without the horizon the patch wins: it is larger and plausible.
+    assert detector().detect(img).bbox[1] == 100

@@ -70,14 +70,18 @@ class ConeDetector:
     ``hood_rgb`` (the ``body`` label's color), when given, lets the detector see that
     the blob's lower edge is cut by the ego car's hood; ``hood_v`` (a row) does the
     same for a hood given as a line. Without either, only the image bottom counts.
+    ``horizon_v`` (the camera's horizon row, from K) limits the search to the rows
+    below it, where the cone must be.
     """
 
     def __init__(self, rgb_color: RGB, params: ConeDetectorParams,
-                 hood_rgb: Optional[RGB] = None, hood_v: Optional[float] = None):
+                 hood_rgb: Optional[RGB] = None, hood_v: Optional[float] = None,
+                 horizon_v: Optional[float] = None):
         self.rgb = tuple(int(c) for c in rgb_color)
         self.params = params
         self.hood_rgb = None if hood_rgb is None else tuple(int(c) for c in hood_rgb)
         self.hood_v = hood_v
+        self.horizon_v = horizon_v
         self.mask: Optional[np.ndarray] = None
 
     def color_mask(self, image_rgb: np.ndarray, rgb: Optional[RGB] = None) -> np.ndarray:
@@ -91,14 +95,33 @@ class ConeDetector:
         hi = np.clip(color + tol, 0, 255).astype(np.uint8)
         return cv2.inRange(image_rgb[:, :, :3], lo, hi)
 
+    def search_mask(self, image_rgb: np.ndarray) -> np.ndarray:
+        """The cone color mask, full size, searched only below ``horizon_v`` when known.
+
+        The camera sits above the cone's top, so every cone pixel is below the horizon;
+        a blob above it (a guard rail, a far building) cannot be the cone.
+        """
+        height = image_rgb.shape[0]
+        v0 = 0 if self.horizon_v is None else int(min(height, max(0, self.horizon_v)))
+        if v0 == 0:
+            return self.color_mask(image_rgb)
+        mask = np.zeros(image_rgb.shape[:2], np.uint8)
+        mask[v0:] = self.color_mask(image_rgb[v0:])
+        return mask
+
     def detect(self, image_rgb: np.ndarray) -> Optional[ConeDetection]:
         """The largest plausible cone blob in an RGB seg image, or None.
 
         The color mask of this call stays on ``self.mask`` (and ``detection.mask``).
         """
-        mask = self.color_mask(image_rgb)
+        mask = self.search_mask(image_rgb)
         self.mask = mask
-        n, labels, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        # Label only the part of the image that has cone-colored pixels at all.
+        x0, y0, cw, ch = cv2.boundingRect(mask)
+        if cw == 0 or ch == 0:
+            return None
+        n, labels, stats, centroids = cv2.connectedComponentsWithStats(
+            mask[y0:y0 + ch, x0:x0 + cw], connectivity=8)
         height, width = mask.shape
         p = self.params
         # Largest first; the first plausible blob wins.
@@ -108,8 +131,8 @@ class ConeDetector:
                 return None
             if area < p.min_fill * w * h:
                 continue
-            u_min, v_min, u_max, v_max = x, y, x + w - 1, y + h - 1
-            bottom_cols = np.nonzero(labels[v_max, u_min:u_max + 1] == i)[0] + u_min
+            bottom_cols = np.nonzero(labels[y + h - 1, x:x + w] == i)[0] + x + x0
+            u_min, v_min, u_max, v_max = x + x0, y + y0, x + x0 + w - 1, y + y0 + h - 1
             bottom = self._touches_bottom(image_rgb, bottom_cols, v_max, height)
             if not bottom and w > p.max_width_over_height * h:
                 continue
@@ -118,7 +141,7 @@ class ConeDetector:
                 bbox=(u_min, v_min, u_max, v_max),
                 bottom_center_px=(0.5 * (u_min + u_max), v_max + 0.5),
                 area_px=area,
-                centroid_px=(float(centroids[i][0]), float(centroids[i][1])),
+                centroid_px=(float(centroids[i][0]) + x0, float(centroids[i][1]) + y0),
                 image_size=(width, height),
                 touches_bottom=bottom,
                 touches_left=u_min <= m,

@@ -27,6 +27,7 @@ COMMON_KEYS = ("scan_topic", "drive_topic", "odometry_topic", "seg_cam_topic",
 @dataclass
 class ConeDetectorNodeParams:
     seg_cam_topic: str
+    seg_cam_info_topic: str
     csv_path: str
     cone_label: str = "model"
     hood_label: str = "body"                 # "" = no hood color check

@@ -1,0 +1,194 @@
+#!/usr/bin/env python3
+"""Latency from image stamp to /relative_cone_px arrival, through ROS and the real node.
+
+    source .catkin_ws/devel/setup.bash
+    .venv/bin/python scripts/benchmark_latency.py [--frames 300] [--rate 20]
+
+Uses the ROS master at ROS_MASTER_URI when one is up, else starts its own ``roscore``
+on a free port (and stops it at the end). Starts ``cone_detector.py`` (rosrun, the
+shipped params, topics under /latency_bench/), publishes seg frames rendered by the
+built-in simulator's renderer (cone 3-15 m ahead) stamped with the wall clock right
+before ``publish``, and times each /relative_cone_px on arrival: image serialisation,
+two TCP hops, conversion, detection and the point's way back. Prints median / p90 /
+p99 / max per image size and the in-process cost of conversion + detection, and
+exits 1 when a median is over its bound (5 ms at 720x480, 15 ms at 1280x720).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import socket
+import subprocess
+import sys
+import threading
+import time
+import types
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "src"))
+
+from visual_servoing_tesse.config import PARAMS_DIR, load_yaml  # noqa: E402
+from visual_servoing_tesse.labels import load_labels  # noqa: E402
+from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image  # noqa: E402
+from visual_servoing_tesse.sim.node_core import Simulator  # noqa: E402
+from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
+from visual_servoing_tesse.sim.scene import Pose2D  # noqa: E402
+from visual_servoing_tesse.vision.cone import ConeDetector  # noqa: E402
+from visual_servoing_tesse.vision.node_params import (  # noqa: E402
+    ConeDetectorNodeParams, read_node_params)
+
+NODE = "latency_bench_cone_detector"
+NS = "/latency_bench"
+SIZES = [("720x480", 720, 480, 60.0, 5.0), ("1280x720", 1280, 720, 50.0, 15.0)]
+SPOTS = [(3.0, 0.2), (5.0, -1.0), (7.0, 0.0), (10.0, 1.5), (15.0, -1.0)]
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def ensure_master(procs: list) -> None:
+    import rosgraph
+    if rosgraph.is_master_online():
+        print(f"using the ROS master at {os.environ.get('ROS_MASTER_URI')}")
+        return
+    port = free_port()
+    os.environ["ROS_MASTER_URI"] = f"http://127.0.0.1:{port}"
+    print(f"no ROS master up: starting roscore on port {port}")
+    procs.append(subprocess.Popen(["roscore", "-p", str(port)], stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.DEVNULL))
+    deadline = time.time() + 20.0
+    while not rosgraph.is_master_online():
+        if time.time() > deadline:
+            raise SystemExit("roscore did not come up in 20 s")
+        time.sleep(0.2)
+
+
+def frames(w: int, h: int, fov: float, labels) -> list:
+    """RGB images of the cone at each spot, rendered by the simulator, and the camera's K."""
+    sim = Simulator("big_cone_parking", labels=labels,
+                    camera=CameraParams(width=w, height=h, vfov=math.radians(fov)))
+    cone = np.array(sim.track.cone_xy)
+    out = []
+    for spot in SPOTS:
+        car = cone - np.array(spot)
+        sim.reset(Pose2D(float(car[0]), float(car[1]), 0.0))
+        out.append(sim.render())
+    return out, sim.camera.k
+
+
+def in_process_cost(images, detector, repeats: int = 50) -> float:
+    """Median [ms] of Image -> rgb8 array -> detect, without ROS transport."""
+    msgs = [numpy_to_image(im, "rgb8", msg=types.SimpleNamespace()) for im in images]
+    times = []
+    for i in range(repeats):
+        t0 = time.perf_counter()
+        detector.detect(image_to_numpy(msgs[i % len(msgs)], desired="rgb8"))
+        times.append(time.perf_counter() - t0)
+    return 1e3 * float(np.median(times))
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--frames", type=int, default=300, help="frames per image size")
+    ap.add_argument("--rate", type=float, default=20.0, help="[Hz] publish rate (TESSE: 20)")
+    args = ap.parse_args()
+
+    procs: list = []
+    try:
+        ensure_master(procs)
+        import rospy
+        from geometry_msgs.msg import PointStamped
+        from sensor_msgs.msg import CameraInfo, Image
+
+        # The node's params, as its launch file loads them, with the bench's topics.
+        ns = dict(load_yaml(os.path.join(PARAMS_DIR, "params_tesse.yaml")))
+        ns.update(load_yaml(os.path.join(PARAMS_DIR, "cone_detector.yaml")))
+        ns["csv_path"] = os.path.join(PARAMS_DIR, "tesse_labels.csv")
+        ns.update(seg_cam_topic=f"{NS}/image", seg_cam_info_topic=f"{NS}/camera_info",
+                  cone_px_topic=f"{NS}/relative_cone_px",
+                  cone_box_topic=f"{NS}/relative_cone_box",
+                  debug_image_topic=f"{NS}/cone_debug_img")
+        params = read_node_params(ConeDetectorNodeParams, ns)
+        rospy.init_node("latency_bench", anonymous=True, disable_signals=True)
+        rospy.set_param(f"/{NODE}", ns)
+        procs.append(subprocess.Popen(["rosrun", "visual_servoing_tesse", "cone_detector.py",
+                                       f"__name:={NODE}"]))
+
+        arrivals = {}
+        lock = threading.Lock()
+
+        def on_point(msg: PointStamped) -> None:
+            now = time.time()
+            with lock:
+                arrivals[msg.header.stamp.to_nsec()] = now
+
+        rospy.Subscriber(params.cone_px_topic, PointStamped, on_point, queue_size=100)
+        pub = rospy.Publisher(params.seg_cam_topic, Image, queue_size=2)
+        pub_info = rospy.Publisher(params.seg_cam_info_topic, CameraInfo, queue_size=1,
+                                   latch=True)
+        deadline = time.time() + 30.0
+        while pub.get_num_connections() == 0 or not rospy.get_published_topics(NS):
+            if time.time() > deadline:
+                raise SystemExit("cone_detector did not subscribe within 30 s "
+                                 "(is the workspace sourced?)")
+            time.sleep(0.1)
+
+        labels = load_labels()
+        failed = False
+        print(f"{'image':<10}{'frames':>7}{'got':>6}{'median':>9}{'p90':>8}{'p99':>8}"
+              f"{'max':>8}{'bound':>8}{'compute':>9}   [ms]")
+        for name, w, h, fov, bound in SIZES:
+            images, k = frames(w, h, fov, labels)
+            info = CameraInfo(width=w, height=h, K=[float(v) for v in k.ravel()])
+            info.header.frame_id = "left_cam"
+            pub_info.publish(info)
+            time.sleep(0.5)
+            msgs = [numpy_to_image(im, "rgb8") for im in images]
+            for m in msgs:
+                m.header.frame_id = "left_cam"
+            sent = []
+            period = 1.0 / args.rate
+            # A few warm-up frames (connection set-up, first allocations) are not counted.
+            for i in range(args.frames + 10):
+                msg = msgs[i % len(msgs)]
+                msg.header.stamp = rospy.Time.from_sec(time.time())
+                msg.header.seq = i
+                pub.publish(msg)
+                if i >= 10:
+                    sent.append(msg.header.stamp.to_nsec())
+                time.sleep(period)
+            time.sleep(0.5)
+            with lock:
+                lat = [1e3 * (arrivals[s] - s * 1e-9) for s in sent if s in arrivals]
+            lat = np.array(lat)
+            cost = in_process_cost(images, ConeDetector(
+                labels.rgb(params.cone_label), params.detector,
+                hood_rgb=labels.rgb(params.hood_label), horizon_v=float(np.floor(k[1, 2]))))
+            if len(lat) == 0:
+                print(f"{name:<10}{len(sent):>7}{0:>6}  no /relative_cone_px arrived")
+                failed = True
+                continue
+            med = float(np.median(lat))
+            print(f"{name:<10}{len(sent):>7}{len(lat):>6}{med:>9.2f}"
+                  f"{np.percentile(lat, 90):>8.2f}{np.percentile(lat, 99):>8.2f}"
+                  f"{lat.max():>8.2f}{bound:>8.1f}{cost:>9.2f}")
+            failed |= med > bound or len(lat) < 0.95 * len(sent)
+        print("FAIL" if failed else "PASS: medians within bounds")
+        return 1 if failed else 0
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+            try:
+                p.wait(10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
