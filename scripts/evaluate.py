@@ -26,6 +26,7 @@ import os
 import re
 import sys
 import time
+import traceback
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "src"))
@@ -79,10 +80,14 @@ def build_parser() -> argparse.ArgumentParser:
 def _task(job):
     kind, arg, cfg = job
     t0 = time.perf_counter()
-    if kind == "line":
-        result = run_line_follow(arg[0], arg[1], arg[2], cfg)
-    else:
-        result = run_parking(arg, cfg)
+    try:
+        if kind == "line":
+            result = run_line_follow(arg[0], arg[1], arg[2], cfg)
+        else:
+            result = run_parking(arg, cfg)
+    except Exception:   # one broken run must not lose the others: report it, go on
+        name = f"{arg[0]} {arg[1]:g} m/s" if kind == "line" else arg.name
+        return "error", f"{kind} {name}: {traceback.format_exc()}", time.perf_counter() - t0
     return kind, result, time.perf_counter() - t0
 
 
@@ -128,7 +133,12 @@ def main(argv=None) -> int:
     workers = max(1, args.workers)
     pool = multiprocessing.Pool(workers) if workers > 1 else None
     results = pool.imap_unordered(_task, jobs) if pool else map(_task, jobs)
+    errors = []
     for i, (kind, r, wall) in enumerate(results, 1):
+        if kind == "error":
+            errors.append(r)
+            print(f"[{i:3d}/{len(jobs)}] ERROR {r}", flush=True)
+            continue
         print(f"[{i:3d}/{len(jobs)}] {_describe(kind, r, wall)}", flush=True)
         if kind == "line":
             lines.append(r)
@@ -147,7 +157,7 @@ def main(argv=None) -> int:
     lines.sort(key=lambda r: r.speed)
     summary = {"camera": {"width": cam.width, "height": cam.height,
                           "vfov_deg": math.degrees(cam.vfov)},
-               "wall_time_s": wall, "workers": workers}
+               "wall_time_s": wall, "workers": workers, "errors": errors}
     text = [f"# Evaluation ({cam.width}x{cam.height}, {math.degrees(cam.vfov):.0f} deg vertical "
             f"FOV; {wall:.0f} s wall on {workers} workers)", ""]
     if parking:
@@ -182,6 +192,9 @@ def main(argv=None) -> int:
         handle.write("\n".join(text))
     print("\n".join(text[2:]))
     print(f"evaluate: done in {wall:.0f} s wall -> {args.out}")
+    if errors:
+        print(f"evaluate: {len(errors)} run(s) raised an error (see above)", file=sys.stderr)
+        return 1
     return 0
 
 

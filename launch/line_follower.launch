@@ -1,0 +1,47 @@
+<!-- Module 4, everything: the TESSE side, line_finder, homography_node, and parking_controller
+     in mode line_follow chasing the lane's lookahead point.
+       roslaunch visual_servoing_tesse line_follower.launch [speed:=2.0] [sim:=builtin|tesse|none]
+                 [track:=line_follower_flat] [sim_args:="sim/rate_factor=2"]
+     The lookahead distance grows with the speed, lookahead = lookahead_base +
+     lookahead_per_speed * speed (5 m at 2 m/s, 6 m at 4 m/s), and is given to both the
+     homography node (lookahead_distance) and the line finder (finder/tangent_at_m: the
+     tangent of the fitted lane curve is output at that range). Perception nodes respawn. -->
+<launch>
+  <arg name="sim" default="builtin"/>
+  <arg name="track" default="line_follower_flat"/>
+  <arg name="sim_args" default=""/>
+  <arg name="speed" default="2.0"/>                   <!-- [m/s] -->
+  <arg name="lookahead_base" default="4.0"/>          <!-- [m] -->
+  <arg name="lookahead_per_speed" default="0.5"/>     <!-- [s] -->
+  <arg name="lookahead" default="$(eval float(arg('lookahead_base')) + float(arg('lookahead_per_speed')) * float(arg('speed')))"/>
+  <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+
+  <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
+    <arg name="sim" value="$(arg sim)"/>
+    <arg name="track" value="$(arg track)"/>
+    <arg name="sim_args" value="$(arg sim_args)"/>
+  </include>
+
+  <node pkg="visual_servoing_tesse" type="line_finder.py" name="line_finder"
+        output="screen" respawn="true" respawn_delay="1">
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/line_finder.yaml"/>
+    <param name="csv_path" value="$(arg csv_path)"/>
+    <param name="finder/tangent_at_m" value="$(arg lookahead)"/>
+  </node>
+
+  <node pkg="visual_servoing_tesse" type="homography_node.py" name="homography_node"
+        output="screen" respawn="true" respawn_delay="1">
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/homography.yaml"/>
+    <param name="csv_path" value="$(arg csv_path)"/>
+    <param name="lookahead_distance" value="$(arg lookahead)"/>
+  </node>
+
+  <node pkg="visual_servoing_tesse" type="parking_controller.py" name="parking_controller"
+        output="screen">
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/parking.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/line_follower.yaml"/>
+    <param name="line_speed" value="$(arg speed)"/>
+  </node>
+</launch>

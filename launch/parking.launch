@@ -1,0 +1,42 @@
+<!-- Module 3, everything: the TESSE side, cone_detector, homography_node, parking_controller.
+       roslaunch visual_servoing_tesse parking.launch [sim:=builtin|tesse|none] [track:=big_cone_parking]
+                 [sim_args:="sim/seed=4 sim/rate_factor=2 camera/width=640 camera/height=360"]
+                 [max_speed:=3.0]
+     rqt_plot /parking_error/x_error /parking_error/y_error /parking_error/distance_error
+     The perception nodes respawn if they die; the controller stops the car (zero speed) while
+     images stop arriving (> image_timeout) and stays stopped until a cone is seen.
+     Gains: params/parking.yaml, live with rosrun rqt_reconfigure rqt_reconfigure (or
+     rosrun dynamic_reconfigure dynparam set /parking_controller k_speed 1.0). -->
+<launch>
+  <arg name="sim" default="builtin"/>
+  <arg name="track" default="big_cone_parking"/>
+  <arg name="sim_args" default=""/>
+  <arg name="max_speed" default=""/>   <!-- [m/s] "" = params/parking.yaml's -->
+  <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+
+  <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
+    <arg name="sim" value="$(arg sim)"/>
+    <arg name="track" value="$(arg track)"/>
+    <arg name="sim_args" value="$(arg sim_args)"/>
+  </include>
+
+  <node pkg="visual_servoing_tesse" type="cone_detector.py" name="cone_detector"
+        output="screen" respawn="true" respawn_delay="1">
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/cone_detector.yaml"/>
+    <param name="csv_path" value="$(arg csv_path)"/>
+  </node>
+
+  <node pkg="visual_servoing_tesse" type="homography_node.py" name="homography_node"
+        output="screen" respawn="true" respawn_delay="1">
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/homography.yaml"/>
+    <param name="csv_path" value="$(arg csv_path)"/>
+  </node>
+
+  <node pkg="visual_servoing_tesse" type="parking_controller.py" name="parking_controller"
+        output="screen">
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/parking.yaml"/>
+    <param if="$(eval max_speed != '')" name="max_speed" value="$(arg max_speed)"/>
+  </node>
+</launch>

@@ -1,0 +1,113 @@
+#!/usr/bin/env python3
+"""rostest: closed-loop parking on the built-in simulator, judged by its ground truth.
+
+Waits until the car has stood still for ``~settle`` s after driving (speed from
+/tesse/odom below 0.05 m/s, the last /tesse/drive speed zero), then asserts on
+/tesse_sim/ground_truth/cone (base_link_gt): the cone centre 0.46-0.61 m ahead of the
+front bumper (2.2 m ahead of base_link_gt) and within ``~max_bearing_deg`` of straight
+ahead, reached within ``~time_limit`` s of sim time from the first drive command that
+moved the car. Also asserts that every drive command was finite and that
+/parking_error was published. Times are sim time (/clock).
+"""
+import math
+import sys
+import threading
+import time
+import unittest
+
+import rospy
+import rostest
+from ackermann_msgs.msg import AckermannDriveStamped
+from geometry_msgs.msg import PointStamped
+from nav_msgs.msg import Odometry
+
+from visual_servoing_tesse.msg import parking_error
+
+BUMPER = 2.2
+
+
+class ParkingTest(unittest.TestCase):
+    def setUp(self):
+        self.lock = threading.Lock()
+        self.cone = None
+        self.speed = None
+        self.drive_speed = None
+        self.drive_count = 0
+        self.nonfinite = 0
+        self.errors = 0
+        self.started = None          # sim time of the first moving command
+        self.still_since = None
+        rospy.Subscriber("/tesse_sim/ground_truth/cone", PointStamped, self.on_cone, queue_size=5)
+        rospy.Subscriber("/tesse/odom", Odometry, self.on_odom, queue_size=5)
+        rospy.Subscriber("/tesse/drive", AckermannDriveStamped, self.on_drive, queue_size=5)
+        rospy.Subscriber("/parking_error", parking_error, self.on_error, queue_size=5)
+
+    def on_cone(self, msg):
+        with self.lock:
+            self.cone = (msg.point.x, msg.point.y)
+
+    def on_odom(self, msg):
+        with self.lock:
+            self.speed = math.hypot(msg.twist.twist.linear.x, msg.twist.twist.linear.y)
+
+    def on_drive(self, msg):
+        with self.lock:
+            d = msg.drive
+            if not (math.isfinite(d.speed) and math.isfinite(d.steering_angle)):
+                self.nonfinite += 1
+            self.drive_speed = d.speed
+            self.drive_count += 1
+            if self.started is None and abs(d.speed) > 1e-3:
+                self.started = rospy.get_time()
+
+    def on_error(self, msg):
+        with self.lock:
+            if all(math.isfinite(v) for v in (msg.x_error, msg.y_error, msg.distance_error)):
+                self.errors += 1
+            else:
+                self.nonfinite += 1
+
+    def test_parks(self):
+        time_limit = float(rospy.get_param("~time_limit", 40.0))
+        settle = float(rospy.get_param("~settle", 1.5))
+        max_bearing = float(rospy.get_param("~max_bearing_deg", 5.0))
+        wall_limit = float(rospy.get_param("~wall_limit", 150.0))
+        w0 = time.time()
+        parked_at = None
+        while not rospy.is_shutdown() and time.time() - w0 < wall_limit:
+            time.sleep(0.05)
+            now = rospy.get_time()
+            with self.lock:
+                started, speed, cmd = self.started, self.speed, self.drive_speed
+            if started is None or speed is None:
+                continue
+            if now - started > time_limit + settle + 5.0:
+                break
+            if speed < 0.05 and cmd is not None and abs(cmd) < 1e-6:
+                self.still_since = self.still_since or now
+                if now - self.still_since >= settle:
+                    parked_at = now
+                    break
+            else:
+                self.still_since = None
+        with self.lock:
+            cone, started = self.cone, self.started
+            self.assertEqual(self.nonfinite, 0, "non-finite drive command or parking error")
+            self.assertGreater(self.drive_count, 0, "no /tesse/drive")
+            self.assertGreater(self.errors, 0, "no /parking_error")
+        self.assertIsNotNone(started, "the car never moved")
+        self.assertIsNotNone(parked_at, "the car did not come to rest")
+        self.assertLessEqual(self.still_since - started, time_limit,
+                             f"parked after {self.still_since - started:.1f} s of sim time")
+        self.assertIsNotNone(cone, "no ground-truth cone")
+        gap = math.hypot(*cone) - BUMPER
+        bearing = math.degrees(math.atan2(cone[1], cone[0]))
+        rospy.loginfo("control_parking_test: gap %.3f m, bearing %.2f deg, parked %.1f s after "
+                      "start", gap, bearing, self.still_since - started)
+        self.assertTrue(0.46 <= gap <= 0.61, f"gap to bumper {gap:.3f} m")
+        self.assertLessEqual(abs(bearing), max_bearing, f"bearing {bearing:.2f} deg")
+
+
+if __name__ == "__main__":
+    rospy.init_node("control_parking_test")
+    rostest.rosrun("visual_servoing_tesse", "control_parking", ParkingTest, sys.argv)
