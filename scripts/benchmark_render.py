@@ -49,23 +49,25 @@ def bench(track, width: int, height: int, frames: int, labels) -> dict:
     out = np.empty((height, width), np.uint8)
     for p in poses[:10]:   # warm up
         renderer.render(p)
-    t0 = time.perf_counter()
-    for p in poses:
-        renderer.render(p)
-    total = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    for p in poses:
-        renderer.render_labels(p, out)
-    t_labels = time.perf_counter() - t0
-    t0 = time.perf_counter()
     from visual_servoing_tesse.sim.scene import as_pose
-    for p in poses:
-        renderer._ground_labels(as_pose(p))
-    t_ground = time.perf_counter() - t0
-    return {"fps": frames / total, "ms": 1e3 * total / frames,
-            "ground_ms": 1e3 * t_ground / frames,
-            "solids_hood_ms": 1e3 * (t_labels - t_ground) / frames,
-            "colorize_ms": 1e3 * (total - t_labels) / frames}
+    pose2d = [as_pose(p) for p in poses]
+
+    def best(fn, repeats=3):
+        """Fastest of a few passes (s per frame): the machine may be shared."""
+        times = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            for p in pose2d:
+                fn(p)
+            times.append((time.perf_counter() - t0) / frames)
+        return min(times)
+
+    total = best(renderer.render)
+    t_labels = best(lambda p: renderer.render_labels(p, out))
+    t_ground = best(renderer._ground_labels)
+    return {"fps": 1.0 / total, "ms": 1e3 * total, "ground_ms": 1e3 * t_ground,
+            "solids_hood_ms": 1e3 * max(0.0, t_labels - t_ground),
+            "colorize_ms": 1e3 * max(0.0, total - t_labels)}
 
 
 def main(argv=None) -> int:
@@ -77,7 +79,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     cv2.setNumThreads(1)
     labels = load_labels(args.csv or None)
-    print(f"renderer benchmark, one thread (cv2.setNumThreads(1)), {args.frames} frames each")
+    print(f"renderer benchmark, one thread, best of 3 x {args.frames} frames;"
+          f" load average {os.getloadavg()[0]:.2f}")
     cols = ("fps", "ms", "ground", "solids", "color")
     print(f"{'track':<20} {'size':>9} " + " ".join(f"{c:>7}" for c in cols))
     for name in args.tracks.split(","):
