@@ -42,6 +42,7 @@ from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image  # no
 from visual_servoing_tesse.sim.node_core import Simulator  # noqa: E402
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
 from visual_servoing_tesse.sim.scene import Pose2D  # noqa: E402
+from visual_servoing_tesse.sim.tracks import LINE_SEGMENTS  # noqa: E402
 from visual_servoing_tesse.vision.cone import ConeDetector  # noqa: E402
 from visual_servoing_tesse.vision.lane import LaneFinder  # noqa: E402
 from visual_servoing_tesse.vision.node_params import (  # noqa: E402
@@ -174,7 +175,6 @@ def evaluate_lane(labels, line_p, hom_p) -> list:
 
 def bend_radius(s: float) -> str:
     """The line track's geometry around the lookahead point (s + ~6 m)."""
-    from visual_servoing_tesse.sim.tracks import LINE_SEGMENTS
     start = 0.0
     for seg in LINE_SEGMENTS:
         length = seg[1] if seg[0] == "straight" else abs(seg[1] * seg[2])

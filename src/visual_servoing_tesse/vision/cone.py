@@ -29,6 +29,20 @@ from visual_servoing_tesse.config import field
 RGB = Tuple[int, int, int]
 
 
+def label_mask(image_rgb: np.ndarray, rgb: RGB, tolerance: int) -> np.ndarray:
+    """uint8 0/255 mask of the pixels within ``tolerance`` of ``rgb`` on every channel.
+
+    ValueError unless ``image_rgb`` is an HxWx3 (or x4) uint8 array.
+    """
+    if image_rgb.ndim != 3 or image_rgb.shape[2] < 3 or image_rgb.dtype != np.uint8:
+        raise ValueError(f"expected an HxWx3 uint8 RGB image, got {image_rgb.shape} "
+                         f"{image_rgb.dtype}")
+    color = np.array(rgb, dtype=np.int32)
+    lo = np.clip(color - tolerance, 0, 255).astype(np.uint8)
+    hi = np.clip(color + tolerance, 0, 255).astype(np.uint8)
+    return cv2.inRange(image_rgb[:, :, :3], lo, hi)
+
+
 @dataclass
 class ConeDetectorParams:
     """Tunables of ``ConeDetector`` (``detector:`` section of params/cone_detector.yaml)."""
@@ -84,16 +98,9 @@ class ConeDetector:
         self.horizon_v = horizon_v
         self.mask: Optional[np.ndarray] = None
 
-    def color_mask(self, image_rgb: np.ndarray, rgb: Optional[RGB] = None) -> np.ndarray:
-        """uint8 0/255 mask of pixels within tolerance of ``rgb`` (the cone's by default)."""
-        if image_rgb.ndim != 3 or image_rgb.shape[2] < 3 or image_rgb.dtype != np.uint8:
-            raise ValueError(f"expected an HxWx3 uint8 RGB image, got {image_rgb.shape} "
-                             f"{image_rgb.dtype}")
-        color = np.array(self.rgb if rgb is None else rgb, dtype=np.int32)
-        tol = self.params.color_tolerance
-        lo = np.clip(color - tol, 0, 255).astype(np.uint8)
-        hi = np.clip(color + tol, 0, 255).astype(np.uint8)
-        return cv2.inRange(image_rgb[:, :, :3], lo, hi)
+    def color_mask(self, image_rgb: np.ndarray) -> np.ndarray:
+        """uint8 0/255 mask of the cone's color (within ``color_tolerance``)."""
+        return label_mask(image_rgb, self.rgb, self.params.color_tolerance)
 
     def search_mask(self, image_rgb: np.ndarray) -> np.ndarray:
         """The cone color mask, full size, searched only below ``horizon_v`` when known.

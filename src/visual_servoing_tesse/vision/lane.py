@@ -38,6 +38,7 @@ import numpy as np
 from visual_servoing_tesse.config import field
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.homography import line_from_u_of_v
+from visual_servoing_tesse.vision.cone import label_mask
 from visual_servoing_tesse.vision.ground_curve import GroundCurve, fit_line, trimmed_fit
 
 RGB = Tuple[int, int, int]
@@ -108,13 +109,6 @@ class LaneFinder:
             self.camera = cam
         return cam
 
-    def _in_range(self, image_rgb: np.ndarray, rgb: RGB) -> np.ndarray:
-        tol = self.params.color_tolerance
-        color = np.array(rgb, np.int32)
-        lo = np.clip(color - tol, 0, 255).astype(np.uint8)
-        hi = np.clip(color + tol, 0, 255).astype(np.uint8)
-        return cv2.inRange(image_rgb[:, :, :3], lo, hi)
-
     def band_rows(self, cam: PinholeCamera) -> Tuple[int, int]:
         """First and last+1 image row of the fit band: from ``fit_far_m`` to the image bottom."""
         p = self.params
@@ -126,20 +120,18 @@ class LaneFinder:
         return int(min(cam.height, max(0, math.ceil(v_far)))), cam.height
 
     def lane_mask(self, image_rgb: np.ndarray, cam: PinholeCamera) -> np.ndarray:
-        """Lane-color pixels of the fit band, sky and hood masked out (uint8 0/255)."""
-        mask = self._in_range(image_rgb, self.rgb)
+        """Lane-color pixels of the fit band, sky and hood masked out (uint8 0/255, full size)."""
         v0, v1 = self.band_rows(cam)
-        mask[:v0] = 0
-        mask[v1:] = 0
+        tol = self.params.color_tolerance
+        band = image_rgb[v0:v1]
+        mask = np.zeros(image_rgb.shape[:2], np.uint8)
+        mask[v0:v1] = label_mask(band, self.rgb, tol)
         if self.hood_rgb is not None:
-            mask[self._in_range(image_rgb, self.hood_rgb) > 0] = 0
+            mask[v0:v1][label_mask(band, self.hood_rgb, tol) > 0] = 0
         return mask
 
     def find(self, image_rgb: np.ndarray) -> Optional[LaneLine]:
         """One LaneLine on the centre marker of an RGB seg image, or None when none is seen."""
-        if image_rgb.ndim != 3 or image_rgb.shape[2] < 3 or image_rgb.dtype != np.uint8:
-            raise ValueError(f"expected an HxWx3 uint8 RGB image, got {image_rgb.shape} "
-                             f"{image_rgb.dtype}")
         height, width = image_rgb.shape[:2]
         cam = self._camera_for(width, height)
         p = self.params
