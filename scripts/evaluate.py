@@ -10,7 +10,7 @@ inside the camera's view), the parking speed comparison (one start at each of
 --workers processes; prints one progress line per run. Writes to --out:
 
   runs/*.csv                  per-run traces (t, pose, commands, published and true errors)
-  parking_errors_speeds.png   x_error and distance_error over time at several speeds
+  parking_errors_speeds.png   x/y/distance errors over time at several speeds
   parking_trajectories.png    top-down paths around the cone
   line_cross_track.png        cross-track error along the lane at each speed
   line_trajectory.png         lane and path at the first line speed
@@ -63,8 +63,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--no-named", action="store_true", help="skip the named parking starts")
     ap.add_argument("--parking-speeds", type=parse_speeds, default=[1.0, 2.0, 3.0],
                     help="max speeds [m/s] of the speed comparison (default 1,2,3)")
-    ap.add_argument("--speed-start", default="cone_far",
-                    help="named start of the speed comparison (default cone_far)")
+    ap.add_argument("--speed-start", default="27",
+                    help="start of the speed comparison: a track name or a random seed "
+                         "(default 27: cone 13.5 m away, 34 deg right)")
     ap.add_argument("--line-speeds", type=parse_speeds, default=[2.0, 3.0, 4.0],
                     help="line-following speeds [m/s] (default 2,3,4; empty: none)")
     ap.add_argument("--line-track", default="line_follower_flat")
@@ -89,6 +90,13 @@ def _task(job):
         name = f"{arg[0]} {arg[1]:g} m/s" if kind == "line" else arg.name
         return "error", f"{kind} {name}: {traceback.format_exc()}", time.perf_counter() - t0
     return kind, result, time.perf_counter() - t0
+
+
+def _speed_start(spec: str, speed: float) -> ParkingStart:
+    if spec.isdigit():
+        return ParkingStart(f"random_{int(spec):03d}@{speed:g}mps", "big_cone_parking",
+                            int(spec))
+    return ParkingStart(f"{spec}@{speed:g}mps", spec)
 
 
 def _describe(kind, r, wall) -> str:
@@ -120,7 +128,7 @@ def main(argv=None) -> int:
     jobs = [("parking", s, cfg) for s in parking_starts(args.parking, args.seed,
                                                         named=not args.no_named)]
     for v in args.parking_speeds:
-        start = ParkingStart(f"{args.speed_start}@{v:g}mps", args.speed_start)
+        start = _speed_start(args.speed_start, v)
         jobs.append(("speed", start, EvalConfig(camera=args.camera,
                                                 controller=base.replace(max_speed=v))))
     jobs += [("line", (args.line_track, v, args.line_distance), cfg) for v in args.line_speeds]
@@ -170,7 +178,8 @@ def main(argv=None) -> int:
     if speeds:
         summary["parking_speeds"] = [_run_json(r) for r in speeds]
         plots.plot_parking_errors(speeds, os.path.join(args.out, "parking_errors_speeds.png"))
-        text += ["## Parking at different speeds (" + args.speed_start + ")", "",
+        text += ["## Parking at different speeds (" + speeds[0].start.name.split("@")[0] + ")",
+                 "",
                  "| max speed [m/s] | parked | gap [m] | bearing [deg] | time [s] |",
                  "|---|---|---|---|---|"]
         text += [f"| {r.max_speed:g} | {r.success} | {r.gap:.3f} | {r.bearing_deg:+.2f} | "

@@ -1,6 +1,6 @@
 """PNG figures of evaluation runs (matplotlib, Agg backend: no display needed).
 
-* ``plot_parking_errors``: x_error and distance_error over time, one line per speed on
+* ``plot_parking_errors``: x_error, y_error and distance_error over time, one line per speed on
   one figure (the handout's "compare plots at different speeds"); solid = what the
   controller published on /parking_error, dashed = ground truth.
 * ``plot_parking_trajectories``: top-down paths of many parking runs around the cone.
@@ -30,28 +30,31 @@ def _save(fig, path: str) -> str:
 
 
 def plot_parking_errors(results: Sequence, path: str, title: str = "") -> str:
-    """x_error and distance_error vs time for runs from one start at different speeds."""
-    fig, axes = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+    """x_error, y_error and distance_error vs time for runs from one start at several speeds."""
+    names = ("x_error", "y_error", "distance_error")
+    fig, axes = plt.subplots(len(names), 1, figsize=(9, 8), sharex=True)
     colors = plt.cm.viridis(np.linspace(0.0, 0.85, max(1, len(results))))
     for r, c in zip(results, colors):
         tr = r.trace
         t = tr.column("t") - tr.column("t")[0]
-        label = f"max {r.max_speed:.1f} m/s: gap {r.gap:.3f} m, {r.bearing_deg:+.2f} deg"
-        for ax, name in zip(axes, ("x_error", "distance_error")):
+        label = (f"max {r.max_speed:.1f} m/s: parked in {r.time_to_park:.1f} s, "
+                 f"gap {r.gap:.3f} m, {r.bearing_deg:+.2f} deg")
+        for ax, name in zip(axes, names):
             ax.plot(t, tr.column(name), color=c, lw=1.6, label=label)
             ax.plot(t, tr.column("true_" + name), color=c, lw=0.8, ls="--")
     crit = ParkingCriteria()
-    lo = crit.gap_min - 0.5 * (crit.gap_min + crit.gap_max)
-    hi = crit.gap_max - 0.5 * (crit.gap_min + crit.gap_max)
-    for ax, name in zip(axes, ("x_error [m]", "distance_error [m]")):
-        ax.axhspan(lo, hi, color="tab:green", alpha=0.15, lw=0)
+    mid = 0.5 * (crit.gap_min + crit.gap_max)
+    for ax, name in zip(axes, names):
+        if name != "y_error":
+            ax.axhspan(crit.gap_min - mid, crit.gap_max - mid, color="tab:green", alpha=0.2, lw=0)
         ax.axhline(0.0, color="k", lw=0.5)
-        ax.set_ylabel(name)
+        ax.set_ylabel(f"{name} [m]")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, loc="upper right")
     axes[0].set_title(title or "Parking errors at different speeds "
-                      "(solid: /parking_error, dashed: ground truth; green: success window)")
-    axes[1].set_xlabel("time [s]")
+                      "(solid: /parking_error, dashed: ground truth; green: success window)",
+                      fontsize=10)
+    axes[-1].set_xlabel("time [s]")
     return _save(fig, path)
 
 

@@ -40,6 +40,7 @@ from visual_servoing_tesse.labels import LabelMap, load_labels
 from visual_servoing_tesse.sim.node_core import Simulator
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.tracks import Track, make_track
+from visual_servoing_tesse.sim.vehicle import VehicleParams
 from visual_servoing_tesse.vision.cone import ConeDetector
 from visual_servoing_tesse.vision.lane import LaneFinder
 from visual_servoing_tesse.vision.node_params import (ConeDetectorNodeParams,
@@ -63,6 +64,7 @@ class EvalConfig:
     """Everything a run depends on besides its start."""
     camera: CameraParams = field(default_factory=CameraParams)
     controller: Optional[ControllerParams] = None    # None: params/parking.yaml
+    vehicle: Optional[VehicleParams] = None          # the simulated car; None: sim defaults
     image_rate: float = 20.0        # [Hz] seg images (TESSE bridge: ~20)
     control_rate: float = 20.0      # [Hz] drive commands (the node's rospy.Timer)
     latency: float = 0.05           # [s] image -> measurement at the controller
@@ -246,7 +248,7 @@ def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
     cfg = cfg or EvalConfig()
     labels = labels or load_labels()
     track = start.make()
-    sim = Simulator(track, camera=cfg.camera, labels=labels)
+    sim = Simulator(track, camera=cfg.camera, vehicle=cfg.vehicle, labels=labels)
     params = cfg.controller_params("parking")
     controller = Controller(params)
     perceive = ConePerception(sim, labels, cfg.params_dir)
@@ -305,7 +307,7 @@ def run_line_follow(track: str | Track = "line_follower_flat", speed: float = 2.
     cfg = cfg or EvalConfig()
     labels = labels or load_labels()
     trk = make_track(track) if isinstance(track, str) else track
-    sim = Simulator(trk, camera=cfg.camera, labels=labels)
+    sim = Simulator(trk, camera=cfg.camera, vehicle=cfg.vehicle, labels=labels)
     lookahead = lookahead_for_speed(speed, cfg.lookahead_base, cfg.lookahead_per_speed)
     params = cfg.controller_params("line_follow").replace(line_speed=speed)
     controller = Controller(params)
