@@ -177,25 +177,28 @@ def _closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConf
     pending: List[Tuple[float, float, Tuple[float, float]]] = []   # (deliver, t_image, xy)
     image_dt, control_dt = 1.0 / cfg.image_rate, 1.0 / cfg.control_rate
     measured_since_tick = False
+    eps = 1e-6   # [s] events this close count as simultaneous (the sim rounds its clock)
     while True:
         deliver = pending[0][0] if pending else math.inf
         t_next = min(next_image, next_control, deliver)
-        if t_next > sim.time:
+        if t_next > sim.time + eps:
             sim.step(t_next - sim.time)
         now = sim.time
         pose = Pose2D(sim.state.x, sim.state.y, sim.state.yaw)
         controller.on_odometry(now, pose)
-        if deliver <= now + 1e-9:
+        if deliver <= now + eps:
             _, t_img, xy = pending.pop(0)
             controller.on_image(t_img + cfg.latency)
             if xy is not None:
                 controller.on_target(t_img, *xy)
                 measured_since_tick = True
             continue
-        if next_image <= now + 1e-9:
+        if next_image <= now + eps:
             xy = perceive(sim.render())
-            pending.append((now + cfg.latency, now, xy))
+            pending.append((next_image + cfg.latency, next_image, xy))
             next_image += image_dt
+            continue
+        if next_control > now + eps:
             continue
         out = controller.step(now)
         sim.set_command(out.command.speed, out.command.steer)
