@@ -13,7 +13,11 @@ camera_info arrives the whole image is searched. Per image with a cone:
                       the hood or border cut (for the close-range estimate)
   /cone_debug_img     sensor_msgs/Image rgb8: mask, box, point (only with subscribers)
 
-Nothing is published for an image without a cone.
+Nothing is published for an image without a cone. Bad input never stops the node:
+an image it cannot convert (encoding, zero size, step, short data) or whose size
+disagrees with camera_info, and camera_info with an unusable K or size, are dropped
+with one throttled warning per kind. Bad params or mapping CSV: it exits at start-up
+(code 2) with one message naming the key or file.
 """
 import numpy as np
 import rospy
@@ -49,11 +53,14 @@ def observation_msg(det, header):
 
 class ConeDetectorNode:
     def __init__(self):
-        self.p = p = read_node_params(ConeDetectorNodeParams, rospy.get_param("~", {}))
+        self.p = p = read_node_params(ConeDetectorNodeParams, rospy.get_param("~", {}),
+                                      where=rospy.get_name() + "/")
         labels = load_labels(p.csv_path or None)
         self.cone_rgb = labels.rgb(p.cone_label)
         self.hood_rgb = labels.rgb(p.hood_label) if p.hood_label else None
-        self.detector = ConeDetector(self.cone_rgb, p.detector, hood_rgb=self.hood_rgb)
+        # (detector, (width, height) of the last usable camera_info or None), swapped as one
+        # reference: camera_info and images arrive on different threads.
+        self.current = (ConeDetector(self.cone_rgb, p.detector, hood_rgb=self.hood_rgb), None)
         self.horizon_key = None
         self.pub_px = rospy.Publisher(p.cone_px_topic, PointStamped, queue_size=1)
         self.pub_box = (rospy.Publisher(p.cone_box_topic, ConeObservation, queue_size=1)
@@ -69,20 +76,23 @@ class ConeDetectorNode:
                       labels.rgb(p.cone_label), p.seg_cam_topic, p.cone_px_topic)
 
     def on_camera_info(self, msg: CameraInfo) -> None:
-        key = (int(msg.height), tuple(msg.K))
+        key = (int(msg.width), int(msg.height), tuple(msg.K))
         if key == self.horizon_key:
             return
         try:
+            if key[0] <= 0 or key[1] <= 0:
+                raise ValueError(f"zero image size {key[0]}x{key[1]}")
             k = validate_k(msg.K)
         except ValueError as exc:
-            rospy.logwarn_throttle(5.0, "cone_detector: unusable camera_info: %s", exc)
+            rospy.logwarn_throttle(5.0, "cone_detector: ignoring unusable camera_info: %s", exc)
             return
         # Level camera: the horizon is the principal point's row.
-        self.detector = ConeDetector(self.cone_rgb, self.p.detector, hood_rgb=self.hood_rgb,
-                                     horizon_v=float(np.floor(k[1, 2])))
+        detector = ConeDetector(self.cone_rgb, self.p.detector, hood_rgb=self.hood_rgb,
+                                horizon_v=float(np.floor(k[1, 2])))
+        self.current = (detector, key[:2])
         self.horizon_key = key
-        rospy.loginfo("cone_detector: searching below the horizon, row %.1f of %d",
-                      k[1, 2], msg.height)
+        rospy.loginfo("cone_detector: %dx%d camera, searching below the horizon, row %.1f",
+                      key[0], key[1], k[1, 2])
 
     def on_image(self, msg: Image) -> None:
         try:
@@ -90,19 +100,26 @@ class ConeDetectorNode:
         except ImageConversionError as exc:
             rospy.logwarn_throttle(2.0, "cone_detector: dropping image: %s", exc)
             return
-        detector = self.detector
+        detector, expected = self.current
+        size = (image.shape[1], image.shape[0])
+        if expected is not None and size != expected:
+            rospy.logwarn_throttle(2.0, "cone_detector: dropping %dx%d image: camera_info on %s "
+                                   "says %dx%d", size[0], size[1], self.p.seg_cam_info_topic,
+                                   *expected)
+            return
         try:
             det = detector.detect(image)
         except Exception as exc:   # a bad frame must not kill the node
-            rospy.logwarn_throttle(2.0, "cone_detector: detection failed: %r", exc)
+            rospy.logwarn_throttle(2.0, "cone_detector: detection failed on a %dx%d image: %r",
+                                   size[0], size[1], exc)
             return
         if det is not None:
+            if self.pub_box is not None:    # the box first: homography_node prefers it
+                self.pub_box.publish(observation_msg(det, msg.header))
             out = PointStamped()
             out.header = msg.header
             out.point.x, out.point.y = det.bottom_center_px
             self.pub_px.publish(out)
-            if self.pub_box is not None:
-                self.pub_box.publish(observation_msg(det, msg.header))
         if self.pub_debug.get_num_connections() > 0:
             view = draw_debug(image, det, detector.mask)
             self.pub_debug.publish(numpy_to_image(view, "rgb8", header=msg.header))
@@ -112,8 +129,8 @@ def main() -> None:
     rospy.init_node("cone_detector")
     try:
         ConeDetectorNode()
-    except (ConfigError, LabelError) as exc:
-        rospy.logfatal("cone_detector: %s", exc)
+    except (ConfigError, LabelError, ValueError) as exc:
+        rospy.logfatal("cone_detector: cannot start: %s", exc)
         raise SystemExit(2) from None
     rospy.spin()
 

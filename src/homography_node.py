@@ -9,14 +9,19 @@ the handout's 1.50 / 0.05 / 1.03 m) by projecting ground points and
                       of its box (ground contact far away, top and width up close)
   /relative_cone_px   (PointStamped)     -> /relative_cone: ground contact through the
                       homography, moved back by the cone's base radius to its centre;
-                      ignored while boxes arrive (they carry the same cone, better)
+                      ignored while a box publisher is connected or boxes arrive (they
+                      carry the same cone, right even when the hood hides its base)
   /lane_line          (LaneLine)         -> /relative_cone: the point on the line at
                       ``~lookahead_distance`` from base_link_gt
   /cone_marker        visualization_msgs/Marker of the last point, in ``~base_frame``
 
 Each output answers one fresh input: nothing is republished, inputs older than
 ``~max_age`` are dropped, and pixels at/above the horizon are rejected with a
-throttled warning.
+throttled warning. So is every other input that cannot be right: camera_info with
+an unusable K or size (the last good one stays), non-finite or off-image cone
+pixels, cone boxes from an image of another size or outside it, non-finite lane
+lines, and anything before the first camera_info. Bad params: it exits at start-up
+(code 2) naming the key.
 """
 import threading
 
@@ -51,9 +56,24 @@ def detection_from_msg(msg) -> ConeDetection:
         touches_top=msg.touches_top)
 
 
+def box_problem(msg, cam: PinholeCamera):
+    """Why a ConeObservation cannot come from ``cam``'s image, or None when it can."""
+    size = (int(msg.image_width), int(msg.image_height))
+    if size != (cam.width, cam.height):
+        return f"from a {size[0]}x{size[1]} image, camera_info says {cam.width}x{cam.height}"
+    if not (0 <= msg.u_min <= msg.u_max < cam.width and 0 <= msg.v_min <= msg.v_max < cam.height):
+        return (f"box ({msg.u_min},{msg.v_min})-({msg.u_max},{msg.v_max}) is not inside the "
+                f"{cam.width}x{cam.height} image")
+    floats = (msg.bottom_u, msg.bottom_v, msg.centroid_u, msg.centroid_v)
+    if not all(np.isfinite(v) for v in floats):
+        return f"non-finite pixel in {floats}"
+    return None
+
+
 class HomographyNode:
     def __init__(self):
-        self.p = p = read_node_params(HomographyNodeParams, rospy.get_param("~", {}))
+        self.p = p = read_node_params(HomographyNodeParams, rospy.get_param("~", {}),
+                                      where=rospy.get_name() + "/")
         self.dims = ConeDims(p.cone_height, p.cone_r_base, p.cone_r_top)
         self.lock = threading.Lock()
         self.camera = None          # PinholeCamera of the last camera_info
@@ -64,8 +84,10 @@ class HomographyNode:
         self.pub_marker = rospy.Publisher(p.marker_topic, Marker, queue_size=1)
         rospy.Subscriber(p.seg_cam_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.cone_px_topic, PointStamped, self.on_cone_px, queue_size=1)
+        self.box_sub = None
         if ConeObservation is not None:
-            rospy.Subscriber(p.cone_box_topic, ConeObservation, self.on_cone_box, queue_size=1)
+            self.box_sub = rospy.Subscriber(p.cone_box_topic, ConeObservation, self.on_cone_box,
+                                            queue_size=1)
         else:
             rospy.logwarn("homography_node: ConeObservation is not built; using %s only",
                           p.cone_px_topic)
@@ -73,20 +95,21 @@ class HomographyNode:
 
     # ------------------------------------------------------------------ inputs
     def on_camera_info(self, msg: CameraInfo) -> None:
-        k = np.asarray(msg.K, dtype=float).reshape(3, 3)
         size = (int(msg.width), int(msg.height))
         cam = self.camera
-        if cam is not None and (cam.width, cam.height) == size and np.array_equal(cam.k, k):
+        if cam is not None and (cam.width, cam.height) == size and np.array_equal(
+                cam.k.ravel(), np.asarray(msg.K, dtype=float)):
             return
         try:
-            cam = PinholeCamera(k, size[0], size[1], self.p.camera_mount)
+            cam = PinholeCamera(msg.K, size[0], size[1], self.p.camera_mount)
             hom = GroundHomography(cam)
             loc = ConeLocator(cam, self.dims, refine=self.p.refine, homography=hom,
                               edge_offset_px=self.p.edge_offset_px)
         except ValueError as exc:
-            rospy.logwarn_throttle(5.0, "homography_node: unusable camera_info (%dx%d): %s",
-                                   size[0], size[1], exc)
+            rospy.logwarn_throttle(5.0, "homography_node: ignoring unusable camera_info "
+                                   "(%dx%d): %s", size[0], size[1], exc)
             return
+        k = cam.k
         with self.lock:
             self.camera, self.homography, self.locator = cam, hom, loc
         rospy.loginfo("homography_node: homography for %dx%d, fx=%.1f fy=%.1f cx=%.1f cy=%.1f",
@@ -113,6 +136,10 @@ class HomographyNode:
         state = self._ready(msg.header, "cone box")
         if state is None:
             return
+        problem = box_problem(msg, state[0])
+        if problem is not None:
+            rospy.logwarn_throttle(2.0, "homography_node: cone box rejected: %s", problem)
+            return
         try:
             xy = state[2].locate(detection_from_msg(msg))
         except ValueError as exc:
@@ -125,10 +152,19 @@ class HomographyNode:
             return
         self.publish(xy, msg.header, Marker.CYLINDER)
 
+    def boxes_preferred(self) -> bool:
+        """Does the cone come as boxes too? A box publisher is connected, or a box was recent.
+
+        The pixel and the box of one image travel on two connections and may arrive in
+        either order; with the cone's base under the hood the pixel alone is wrong by
+        metres, so it is used only when no detector publishes boxes.
+        """
+        if self.box_sub is not None and self.box_sub.get_num_connections() > 0:
+            return True
+        return self.last_box_time is not None and self.p.box_preferred_for > 0 and (
+            rospy.Time.now() - self.last_box_time).to_sec() < self.p.box_preferred_for
+
     def on_cone_px(self, msg: PointStamped) -> None:
-        if self.last_box_time is not None and self.p.box_preferred_for > 0 and (
-                rospy.Time.now() - self.last_box_time).to_sec() < self.p.box_preferred_for:
-            return      # the same cone came as a box
         state = self._ready(msg.header, "cone pixel")
         if state is None:
             return
@@ -136,11 +172,18 @@ class HomographyNode:
         if not (np.isfinite(u) and np.isfinite(v)):
             rospy.logwarn_throttle(2.0, "homography_node: cone pixel is not finite (%s, %s)", u, v)
             return
+        cam = state[0]
+        if not (-1.0 <= u <= cam.width and -1.0 <= v <= cam.height):
+            rospy.logwarn_throttle(2.0, "homography_node: cone pixel (%.1f, %.1f) is outside the "
+                                   "%dx%d image; dropped", u, v, cam.width, cam.height)
+            return
         xy = state[2].from_ground_contact((u, v))
         if xy is None:
             rospy.logwarn_throttle(2.0, "homography_node: cone pixel (%.1f, %.1f) is at or above "
                                    "the horizon (row %.1f); dropped", u, v, state[0].horizon_v())
             return
+        if self.boxes_preferred():
+            return      # the same cone comes (or came) as a box
         self.publish(xy, msg.header, Marker.CYLINDER)
 
     def on_lane_line(self, msg) -> None:
@@ -149,6 +192,10 @@ class HomographyNode:
             return
         cam, hom, _ = state
         m, b = float(msg.m), float(msg.b)
+        if not (np.isfinite(m) and np.isfinite(b)):
+            rospy.logwarn_throttle(2.0, "homography_node: lane line is not finite (m=%s, b=%s); "
+                                   "dropped", m, b)
+            return
         xy = lane_lookahead(hom, cam, m, b, self.p.lookahead_distance)
         if xy is None:
             rospy.logwarn_throttle(2.0, "homography_node: lane line v = %.3g u + %.3g has no "
@@ -183,8 +230,8 @@ def main() -> None:
     rospy.init_node("homography_node")
     try:
         HomographyNode()
-    except ConfigError as exc:
-        rospy.logfatal("homography_node: %s", exc)
+    except (ConfigError, ValueError) as exc:
+        rospy.logfatal("homography_node: cannot start: %s", exc)
         raise SystemExit(2) from None
     rospy.spin()
 

@@ -8,6 +8,11 @@ pixels, the header the image's. The line is the centre marker's tangent at the
 lookahead range; a near-vertical line has a large |m| (evaluate it by row,
 x = (y - b) / m, see ``geometry.homography``). ``/lane_debug_img`` (with subscribers)
 shows the dilated mask, the Hough segments and the line.
+
+Bad input never stops the node: images before the first camera_info, images it
+cannot convert or whose size disagrees with camera_info, and camera_info with an
+unusable K or size are dropped with one throttled warning per kind. Bad params or
+mapping CSV: it exits at start-up (code 2) naming the key or file.
 """
 import threading
 
@@ -43,7 +48,8 @@ def draw_debug(image_rgb: np.ndarray, finder: LaneFinder, line) -> np.ndarray:
 
 class LineFinderNode:
     def __init__(self):
-        self.p = p = read_node_params(LineFinderNodeParams, rospy.get_param("~", {}))
+        self.p = p = read_node_params(LineFinderNodeParams, rospy.get_param("~", {}),
+                                      where=rospy.get_name() + "/")
         labels = load_labels(p.csv_path or None)
         self.lane_rgb = labels.rgb(p.lane_semantic_label)
         self.hood_rgb = labels.rgb(p.hood_label) if p.hood_label else None
@@ -62,9 +68,9 @@ class LineFinderNode:
         if key == self.camera_key:
             return
         try:
-            cam = PinholeCamera(np.reshape(key[2], (3, 3)), key[0], key[1], self.p.camera_mount)
+            cam = PinholeCamera(key[2], key[0], key[1], self.p.camera_mount)
         except ValueError as exc:
-            rospy.logwarn_throttle(5.0, "line_finder: unusable camera_info: %s", exc)
+            rospy.logwarn_throttle(5.0, "line_finder: ignoring unusable camera_info: %s", exc)
             return
         finder = LaneFinder(self.lane_rgb, self.p.finder, camera=cam, hood_rgb=self.hood_rgb)
         with self.lock:
@@ -83,9 +89,15 @@ class LineFinderNode:
         except ImageConversionError as exc:
             rospy.logwarn_throttle(2.0, "line_finder: dropping image: %s", exc)
             return
+        cam = finder.camera
+        if (image.shape[1], image.shape[0]) != (cam.width, cam.height):
+            rospy.logwarn_throttle(2.0, "line_finder: dropping %dx%d image: camera_info on %s "
+                                   "says %dx%d", image.shape[1], image.shape[0],
+                                   self.p.seg_cam_info_topic, cam.width, cam.height)
+            return
         try:
             line = finder.find(image)
-        except Exception as exc:   # e.g. an image of another size than camera_info's
+        except Exception as exc:   # a bad frame must not kill the node
             rospy.logwarn_throttle(2.0, "line_finder: no line from this image: %r", exc)
             return
         if line is not None:
@@ -102,8 +114,8 @@ def main() -> None:
     rospy.init_node("line_finder")
     try:
         LineFinderNode()
-    except (ConfigError, LabelError) as exc:
-        rospy.logfatal("line_finder: %s", exc)
+    except (ConfigError, LabelError, ValueError) as exc:
+        rospy.logfatal("line_finder: cannot start: %s", exc)
         raise SystemExit(2) from None
     rospy.spin()
 

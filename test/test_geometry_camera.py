@@ -54,3 +54,30 @@ def test_known_pixel_and_horizon():
     assert cam.horizon_v() == 239.5
     assert np.isnan(cam.intersect_plane([[360.0, 200.0]])).all()   # above the horizon
     assert np.isnan(cam.project([[1.0, 0.0, 0.0]])).all()          # behind the camera
+
+
+@pytest.mark.parametrize("change", [
+    {(0, 0): 0.0}, {(1, 1): -400.0}, {(2, 2): 0.0}, {(2, 0): 0.1}, {(1, 0): 3.0},
+    {(0, 2): np.inf}, {(1, 2): np.nan},
+])
+def test_validate_k_rejects_unusable_matrices(change):
+    k = intrinsics_from_fov(64, 48, 1.0)
+    for idx, v in change.items():
+        k[idx] = v
+    with pytest.raises(ValueError, match="not a valid pinhole"):
+        validate_k(k)
+
+
+def test_validate_k_rejects_wrong_length():
+    with pytest.raises(ValueError, match="9 numbers"):
+        validate_k([1.0, 2.0])
+
+
+def test_camera_rejects_zero_size_and_a_mount_underground():
+    k = intrinsics_from_fov(64, 48, 1.0)
+    with pytest.raises(ValueError, match="must be positive"):
+        PinholeCamera(k, 0, 48)
+    with pytest.raises(ValueError, match="above the ground"):
+        CameraMount(z=-1.03)
+    with pytest.raises(ValueError, match="finite"):
+        CameraMount(x=float("nan"))

@@ -55,3 +55,26 @@ def test_repeated_label_keeps_first(tmp_path):
     path.write_text("a,1,2,3,255\na,1,2,3,255\nb,4,5,6,255\n")
     labels = LabelMap.from_csv(str(path))
     assert labels.labels() == ["a", "b"] and "a" in labels and labels.rgb("b") == (4, 5, 6)
+
+
+@pytest.mark.parametrize("data,needle", [
+    (b"model,194,253,94,255\n\x00\x00\x01garbage\n", r"map.csv'?(:2: expected| is unreadable)"),
+    (b"\xff\xfe\x00m\x00o\x00d\x00e\x00l", "unreadable"),                  # UTF-16, not text
+])
+def test_binary_files_name_the_file(tmp_path, data, needle):
+    path = tmp_path / "map.csv"
+    path.write_bytes(data)
+    with pytest.raises(LabelError, match=needle) as info:
+        LabelMap.from_csv(str(path))
+    assert str(path) in str(info.value)
+
+
+def test_byte_order_mark_is_ignored(tmp_path):
+    path = tmp_path / "map.csv"
+    path.write_bytes(b"\xef\xbb\xbfmodel,194,253,94,255\n")
+    assert LabelMap.from_csv(str(path)).rgb("model") == (194, 253, 94)
+
+
+def test_directory_is_not_a_mapping(tmp_path):
+    with pytest.raises(LabelError, match="not found"):
+        LabelMap.from_csv(str(tmp_path))

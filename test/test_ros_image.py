@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from visual_servoing_tesse.ros_image import (ImageConversionError, convert_channels,
-                                             image_to_numpy, numpy_to_image)
+                                             image_problem, image_to_numpy, numpy_to_image,
+                                             serialized_image_problem)
 
 
 def fake_msg(**kw):
@@ -106,3 +107,34 @@ def test_real_sensor_msgs_image_when_available():
     msg = numpy_to_image(RGB, "rgb8")
     assert type(msg).__name__ == "Image" and msg.step == 21
     np.testing.assert_array_equal(image_to_numpy(msg, "bgr8"), RGB[:, :, ::-1])
+
+
+@pytest.mark.parametrize("kw,needle", [
+    (dict(encoding="16UC1"), "unsupported image encoding"),
+    (dict(height=0), "zero size"),
+    (dict(step=20), "step 20 is smaller"),
+    (dict(data=b"\x00" * 50), "50 bytes, expected"),
+    (dict(), None),
+])
+def test_serialized_image_problem_matches_the_message(kw, needle):
+    """The wire-bytes check (for AnyMsg subscribers) says what image_to_numpy would."""
+    pytest.importorskip("sensor_msgs.msg")
+    import io
+
+    msg = numpy_to_image(RGB, "rgb8")
+    msg.header.frame_id = "left_cam"
+    for k, v in kw.items():
+        setattr(msg, k, v)
+    buff = io.BytesIO()
+    msg.serialize(buff)
+    problem = serialized_image_problem(buff.getvalue())
+    assert problem == image_problem(msg.height, msg.width, msg.step, msg.encoding, len(msg.data))
+    assert (problem is None) if needle is None else (needle in problem)
+
+
+def test_serialized_image_problem_on_truncated_bytes():
+    assert "truncated" in serialized_image_problem(b"\x00" * 10)
+    good = b"\x00" * 12 + b"\x00\x00\x00\x00" + bytes([2, 0, 0, 0, 1, 0, 0, 0]) \
+        + b"\x04\x00\x00\x00rgb8" + b"\x00" + bytes([3, 0, 0, 0]) + bytes([6, 0, 0, 0])
+    assert "carries 0" in serialized_image_problem(good)
+    assert serialized_image_problem(good + bytes(6)) is None

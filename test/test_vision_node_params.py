@@ -54,3 +54,24 @@ def test_typos_and_missing_keys_fail(cls, yaml_name):
     del missing["seg_cam_topic" if "seg_cam_topic" in cls.__annotations__ else "lane_line_topic"]
     with pytest.raises(ConfigError, match="missing"):
         read_node_params(cls, missing)
+
+
+@pytest.mark.parametrize("mount,needle", [
+    ({"x": 1.5, "y": 0.05, "z": -1.03}, "'z' = -1.03"),
+    ({"x": 1.5, "y": 0.05, "z": 0.5}, "must be above cone_height"),
+    ({"x": "far", "y": 0.05, "z": 1.03}, "'x' must be float"),
+])
+def test_absurd_camera_mount_fails_naming_the_key(mount, needle):
+    ns = {**private_namespace("homography.yaml"), "camera_mount": mount}
+    with pytest.raises(ConfigError, match=needle) as info:
+        read_node_params(HomographyNodeParams, ns, where="/homography_node/")
+    assert "/homography_node/" in str(info.value)
+
+
+def test_negative_distance_and_non_mapping_section_fail():
+    ns = private_namespace("homography.yaml")
+    with pytest.raises(ConfigError, match="lookahead_distance"):
+        read_node_params(HomographyNodeParams, {**ns, "lookahead_distance": -6.0})
+    ns = private_namespace("cone_detector.yaml")
+    with pytest.raises(ConfigError, match="detector: expected a mapping"):
+        read_node_params(ConeDetectorNodeParams, {**ns, "detector": 0})

@@ -38,26 +38,33 @@ class LabelMap:
         if not path or not os.path.isfile(path):
             raise LabelError(f"segmentation mapping CSV not found: {path!r}")
         colors: Dict[str, RGB] = {}
-        with open(path, newline="") as handle:
-            for lineno, row in enumerate(csv.reader(handle), start=1):
-                if not row or not "".join(row).strip():
-                    continue
-                if len(row) != 5:
-                    raise LabelError(
-                        f"{path}:{lineno}: expected 'label,r,g,b,a', got {len(row)} fields")
-                name = row[0].strip()
-                try:
-                    rgba = [int(v) for v in row[1:]]
-                except ValueError:
-                    raise LabelError(
-                        f"{path}:{lineno}: color of {name!r} is not integers: {row[1:]}") from None
-                if not name or any(v < 0 or v > 255 for v in rgba):
-                    raise LabelError(f"{path}:{lineno}: bad label or color out of 0..255: {row}")
-                # TESSE's file repeats some labels with the same color; keep the first.
-                colors.setdefault(name, (rgba[0], rgba[1], rgba[2]))
+        try:
+            with open(path, newline="", encoding="utf-8-sig") as handle:
+                for lineno, row in enumerate(csv.reader(handle), start=1):
+                    cls._add_row(colors, path, lineno, row)
+        except (OSError, UnicodeDecodeError, csv.Error) as exc:
+            raise LabelError(f"segmentation mapping CSV {path!r} is unreadable: {exc}") from None
         if not colors:
             raise LabelError(f"segmentation mapping CSV has no rows: {path!r}")
         return cls(colors, source=path)
+
+    @staticmethod
+    def _add_row(colors: Dict[str, RGB], path: str, lineno: int, row) -> None:
+        if not row or not "".join(row).strip():
+            return
+        if len(row) != 5:
+            raise LabelError(
+                f"{path}:{lineno}: expected 'label,r,g,b,a', got {len(row)} fields")
+        name = row[0].strip()
+        try:
+            rgba = [int(v) for v in row[1:]]
+        except ValueError:
+            raise LabelError(
+                f"{path}:{lineno}: color of {name!r} is not integers: {row[1:]}") from None
+        if not name or any(v < 0 or v > 255 for v in rgba):
+            raise LabelError(f"{path}:{lineno}: bad label or color out of 0..255: {row}")
+        # TESSE's file repeats some labels with the same color; keep the first.
+        colors.setdefault(name, (rgba[0], rgba[1], rgba[2]))
 
     def rgb(self, label: str) -> RGB:
         """Color of ``label``; LabelError naming the file when it is absent."""

@@ -2,8 +2,16 @@
 
 No cv_bridge (it is built against Debian's numpy/OpenCV and clashes with PyPI's).
 Handles rgb8, bgr8, rgba8, bgra8 and mono8, with row padding (``step``).
+
+``image_problem`` says what is wrong with an Image's layout (encoding, size, step,
+data length) without converting it; ``serialized_image_problem`` does the same on
+the wire bytes of a message received as ``rospy.AnyMsg`` (a node that only watches
+the camera's liveness need not deserialise a megabyte per frame).
 """
 from __future__ import annotations
+
+import struct
+from typing import Optional
 
 import numpy as np
 
@@ -21,31 +29,68 @@ class ImageConversionError(ValueError):
     """An Image message cannot be converted: unknown encoding, bad size, step or data length."""
 
 
+def image_problem(height: int, width: int, step: int, encoding: str,
+                  data_len: int) -> Optional[str]:
+    """Why an Image with this layout cannot be converted, or None when it can."""
+    if encoding not in ENCODINGS:
+        return f"unsupported image encoding {encoding!r}; supported: {', '.join(ENCODINGS)}"
+    channels, _ = ENCODINGS[encoding]
+    if height <= 0 or width <= 0:
+        return f"image has zero size ({width}x{height})"
+    row_bytes = width * channels
+    if step < row_bytes:
+        return f"image step {step} is smaller than width*channels = {row_bytes} ({encoding})"
+    if data_len < step * height:
+        return (f"image data has {data_len} bytes, expected step*height = {step * height}"
+                f" ({width}x{height} {encoding})")
+    return None
+
+
+_U32 = struct.Struct("<I")
+
+
+def serialized_image_problem(buff: bytes) -> Optional[str]:
+    """``image_problem`` of a serialised sensor_msgs/Image (its wire bytes), or None when fine.
+
+    Reads only the fields before ``data`` (header, height, width, encoding,
+    is_bigendian, step) and ``data``'s length prefix; never copies the pixels.
+    """
+    try:
+        off = 12                                          # header: seq, stamp secs, nsecs
+        (n,) = _U32.unpack_from(buff, off)                # header.frame_id
+        off += 4 + n
+        height, width = struct.unpack_from("<II", buff, off)
+        off += 8
+        (n,) = _U32.unpack_from(buff, off)                # encoding
+        encoding = bytes(buff[off + 4:off + 4 + n]).decode("utf-8", "replace")
+        off += 4 + n + 1                                  # + is_bigendian
+        (step,) = _U32.unpack_from(buff, off)
+        (data_len,) = _U32.unpack_from(buff, off + 4)
+    except struct.error:
+        return f"truncated Image message ({len(buff)} bytes)"
+    available = len(buff) - (off + 8)
+    if data_len > available:
+        return f"Image message says {data_len} data bytes, carries {available}"
+    return image_problem(height, width, step, encoding, data_len)
+
+
 def image_to_numpy(msg, desired: str | None = None) -> np.ndarray:
     """Image message -> (H, W, C) uint8 array (H, W for mono8).
 
     ``desired`` ('rgb8', 'bgr8', 'mono8', ...) converts the channel order; None keeps
     the message's own encoding. The result never aliases the message's buffer.
+    ImageConversionError (with ``image_problem``'s reason) when it cannot be converted.
     """
     enc = msg.encoding
-    if enc not in ENCODINGS:
-        raise ImageConversionError(
-            f"unsupported image encoding {enc!r}; supported: {', '.join(ENCODINGS)}")
-    channels, _ = ENCODINGS[enc]
     height, width, step = int(msg.height), int(msg.width), int(msg.step)
-    if height <= 0 or width <= 0:
-        raise ImageConversionError(f"image has zero size ({width}x{height})")
-    row_bytes = width * channels
-    if step < row_bytes:
-        raise ImageConversionError(
-            f"image step {step} is smaller than width*channels = {row_bytes} ({enc})")
     data = msg.data
     if isinstance(data, (list, tuple)):
         data = bytes(data)
-    if len(data) < step * height:
-        raise ImageConversionError(
-            f"image data has {len(data)} bytes, expected step*height = {step * height}"
-            f" ({width}x{height} {enc})")
+    problem = image_problem(height, width, step, enc, len(data))
+    if problem is not None:
+        raise ImageConversionError(problem)
+    channels, _ = ENCODINGS[enc]
+    row_bytes = width * channels
     buf = np.frombuffer(data, dtype=np.uint8, count=step * height).reshape(height, step)
     arr = buf[:, :row_bytes].reshape(height, width, channels)
     arr = convert_channels(arr, enc, desired) if desired and desired != enc else arr.copy()

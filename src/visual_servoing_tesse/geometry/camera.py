@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from visual_servoing_tesse.config import field
+
 # Rotation taking base-frame axes to optical-frame axes (camera level, looking along +x).
 R_BASE_TO_OPTICAL = np.array([[0.0, -1.0, 0.0],
                               [0.0, 0.0, -1.0],
@@ -19,10 +21,19 @@ R_BASE_TO_OPTICAL = np.array([[0.0, -1.0, 0.0],
 
 @dataclass(frozen=True)
 class CameraMount:
-    """Where the camera sits on the car, in base_link_gt [m]. Level, looking straight ahead."""
-    x: float = 1.50   # [m] forward of the body centre
-    y: float = 0.05   # [m] to the left
-    z: float = 1.03   # [m] above the ground
+    """Where the camera sits on the car, in base_link_gt [m]. Level, looking straight ahead.
+
+    The bounds (checked when read from params) keep it on a car: above the ground and
+    within 10 m of the body centre.
+    """
+    x: float = field(1.50, lo=-10.0, hi=10.0, unit="m", doc="forward of the body centre")
+    y: float = field(0.05, lo=-10.0, hi=10.0, unit="m", doc="to the left")
+    z: float = field(1.03, lo=0.01, hi=10.0, unit="m", doc="above the ground")
+
+    def __post_init__(self):
+        if not all(math.isfinite(v) for v in (self.x, self.y, self.z)) or not self.z > 0.0:
+            raise ValueError(f"camera mount ({self.x}, {self.y}, {self.z}) m must be finite "
+                             "and above the ground (z > 0)")
 
     def extrinsic(self) -> np.ndarray:
         """3x4 [R|t] with p_optical = R p_base + t."""
@@ -41,9 +52,17 @@ def intrinsics_from_fov(width: int, height: int, vfov_rad: float) -> np.ndarray:
 
 
 def validate_k(k) -> np.ndarray:
-    """K as a 3x3 float array; ValueError when it is not a usable pinhole matrix."""
-    k = np.asarray(k, dtype=float).reshape(3, 3)
-    if not np.all(np.isfinite(k)) or k[0, 0] <= 0 or k[1, 1] <= 0 or abs(k[2, 2] - 1.0) > 1e-6:
+    """K as a 3x3 float array; ValueError when it is not a usable pinhole matrix.
+
+    Usable: 9 finite numbers, fx, fy > 0, no vertical skew and a bottom row (0, 0, 1)
+    (the horizon row is then cy, which the perception relies on).
+    """
+    try:
+        k = np.asarray(k, dtype=float).reshape(3, 3)
+    except (TypeError, ValueError):
+        raise ValueError(f"camera matrix K must be 9 numbers, got {k!r}") from None
+    if (not np.all(np.isfinite(k)) or not (k[0, 0] > 0 and k[1, 1] > 0)
+            or abs(k[2, 2] - 1.0) > 1e-6 or np.any(np.abs(k[[1, 2, 2], [0, 0, 1]]) > 1e-9)):
         raise ValueError(f"camera matrix K is not a valid pinhole matrix: {k.ravel().tolist()}")
     return k
 
@@ -57,6 +76,9 @@ class PinholeCamera:
     mount: CameraMount = CameraMount()
 
     def __post_init__(self):
+        if not (int(self.width) > 0 and int(self.height) > 0):
+            raise ValueError(f"camera size {self.width}x{self.height} must be positive")
+        self.width, self.height = int(self.width), int(self.height)
         self.k = validate_k(self.k)
         self.k_inv = np.linalg.inv(self.k)
         self.extrinsic = self.mount.extrinsic()

@@ -79,7 +79,11 @@ SECTIONS = {"detector": ConeDetectorParams, "finder": LaneFinderParams,
 
 
 def read_node_params(cls: Type[T], private: Mapping[str, Any], where: str = "~") -> T:
-    """``cls`` from a node's private namespace; its sections become their typed objects."""
+    """``cls`` from a node's private namespace; its sections become their typed objects.
+
+    ``where`` (the node's name, e.g. ``/cone_detector/``) prefixes every error, so a
+    message names the parameter as ``rosparam`` shows it.
+    """
     if not isinstance(private, Mapping):
         raise ConfigError(f"{where}: expected a mapping, got {type(private).__name__}")
     params = from_mapping(cls, private, where=where,
@@ -87,5 +91,23 @@ def read_node_params(cls: Type[T], private: Mapping[str, Any], where: str = "~")
     for name, section_cls in SECTIONS.items():
         if name in cls.__annotations__:
             value = getattr(params, name)
-            setattr(params, name, from_mapping(section_cls, value or {}, where=f"{where}{name}"))
+            setattr(params, name, from_mapping(section_cls, {} if value is None else value,
+                                               where=f"{where}{name}"))
+    check = CHECKS.get(cls)
+    if check is not None:
+        check(params, where)
     return params
+
+
+def _check_homography(p: HomographyNodeParams, where: str) -> None:
+    """The close-range cone geometry needs the camera above the cone's top."""
+    if not p.camera_mount.z > p.cone_height:
+        raise ConfigError(f"{where}: camera_mount/z = {p.camera_mount.z} m must be above "
+                          f"cone_height = {p.cone_height} m")
+    if not p.cone_r_top <= p.cone_r_base:
+        raise ConfigError(f"{where}: cone_r_top = {p.cone_r_top} m must not exceed "
+                          f"cone_r_base = {p.cone_r_base} m")
+
+
+#: Cross-key checks per params class (single keys are bounded by their fields).
+CHECKS = {HomographyNodeParams: _check_homography}
