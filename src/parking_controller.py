@@ -2,9 +2,10 @@
 """parking_controller: park in front of the cone, or follow the lane's lookahead point.
 
 Subscribes ``cone_topic`` (visual_servoing_tesse/cone_location, base_link_gt),
-``odometry_topic`` (nav_msgs/Odometry) and ``image_topic`` (only the arrival times:
-raw, never deserialised); publishes ``drive_topic`` (ackermann_msgs/
-AckermannDriveStamped) from a steady rospy.Timer at ``rate`` and ``error_topic``
+``odometry_topic`` (nav_msgs/Odometry) and ``image_topic`` (only the arrival times of
+well-formed images: the wire bytes' layout is checked, the pixels never deserialised;
+a malformed frame is no image for the watchdog); publishes ``drive_topic``
+(ackermann_msgs/AckermannDriveStamped) from a steady rospy.Timer at ``rate`` and ``error_topic``
 (visual_servoing_tesse/parking_error) on every tick with a target, for rqt_plot.
 Everything else is ``control.controller.Controller``. Private params: params/parking.yaml
 (mode line_follow: plus params/line_follower.yaml); numeric ones live via
@@ -22,6 +23,7 @@ from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import controller_params
 from visual_servoing_tesse.control.tracker import Pose2D, yaw_from_quaternion
 from visual_servoing_tesse.msg import cone_location, parking_error
+from visual_servoing_tesse.ros_image import serialized_image_problem
 
 
 class ParkingControllerNode:
@@ -91,7 +93,13 @@ class ParkingControllerNode:
         with self.lock:
             self.controller.on_odometry(rospy.get_time(), pose)
 
-    def on_image(self, _msg):
+    def on_image(self, msg):
+        buff = getattr(msg, "_buff", None)
+        problem = None if buff is None else serialized_image_problem(buff)
+        if problem is not None:
+            rospy.logwarn_throttle(2.0, "%s: malformed image on %s does not count: %s",
+                                   rospy.get_name(), self.params.node.image_topic, problem)
+            return
         with self.lock:
             self.controller.on_image(rospy.get_time())
 
