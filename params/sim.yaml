@@ -46,6 +46,7 @@ ros:
   gt_cross_track_topic: /tesse_sim/ground_truth/cross_track_error
   markers_topic: /tesse_sim/markers
   rtf_topic: /tesse_sim/real_time_factor
+  camera_enabled_topic: /tesse_sim/camera_enabled   # std_msgs/Bool in: false = camera outage
   world_frame: world
   base_frame: base_link_gt
   camera_frame: left_cam

@@ -8,6 +8,10 @@ Speaks TESSE's interface:
              tf world -> base_link_gt; static base_link_gt -> left_cam (optical frame)
   subscribes /tesse/drive                  ackermann_msgs/AckermannDriveStamped (last one holds;
                                            the car brakes after 0.5 s of sim time without one)
+             /tesse_sim/camera_enabled     std_msgs/Bool, fault injection: false stops the seg
+                                           image and camera_info (a camera outage) while
+                                           odometry, tf, physics and ground truth go on;
+                                           true resumes them (default on)
 and, for scoring and rviz:
              /tesse_sim/ground_truth/cone  geometry_msgs/PointStamped, base_link_gt, image rate
                                            (parking tracks: the cone's centre on the ground)
@@ -43,7 +47,7 @@ from geometry_msgs.msg import Point, PointStamped, PoseStamped, Quaternion, Tran
 from nav_msgs.msg import Odometry, Path
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image
-from std_msgs.msg import Float32, Header
+from std_msgs.msg import Bool, Float32, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from visual_servoing_tesse import config
@@ -123,6 +127,8 @@ class SimNode:
         self.tf = tf2_ros.TransformBroadcaster()
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
         rospy.Subscriber(t.drive_topic, AckermannDriveStamped, self.on_drive, queue_size=10)
+        self.camera_enabled = True
+        rospy.Subscriber(t.camera_enabled_topic, Bool, self.on_camera_enabled, queue_size=10)
         self.info = self.camera_info()
         rospy.loginfo("tesse_sim: track %s%s, start %s, %dx%d %s at %.0f Hz, rate_factor %.2f",
                       track_name, "" if seed is None else f" (seed {seed})", track.start,
@@ -138,6 +144,16 @@ class SimNode:
             return
         with self.lock:
             self.sim.set_command(speed, steer)
+
+    def on_camera_enabled(self, msg) -> None:
+        enabled = bool(msg.data)
+        with self.lock:
+            changed, self.camera_enabled = enabled != self.camera_enabled, enabled
+            now = self.sim.time
+        if changed:
+            rospy.logwarn("tesse_sim: camera %s at sim time %.2f s (%s)",
+                          "back on" if enabled else "OFF: no image, no camera_info", now,
+                          self.topics.camera_enabled_topic)
 
     # ------------------------------------------------------------ messages
     def stamp(self) -> rospy.Time:
@@ -241,12 +257,14 @@ class SimNode:
         self.pub_pose.publish(pose)
 
     def publish_image(self, stamp: rospy.Time) -> None:
+        """The seg image and camera_info (unless the camera is off), then the ground truth."""
         t = self.topics
-        image = self.sim.render()
-        header = Header(stamp=stamp, frame_id=t.camera_frame)
-        self.pub_image.publish(numpy_to_image(image, self.sim.encoding, header=header))
-        self.info.header.stamp = stamp
-        self.pub_info.publish(self.info)
+        if self.camera_enabled:
+            image = self.sim.render()
+            header = Header(stamp=stamp, frame_id=t.camera_frame)
+            self.pub_image.publish(numpy_to_image(image, self.sim.encoding, header=header))
+            self.info.header.stamp = stamp
+            self.pub_info.publish(self.info)
         cone = self.sim.cone_in_base()
         if cone is not None:
             pt = PointStamped(header=Header(stamp=stamp, frame_id=t.base_frame))

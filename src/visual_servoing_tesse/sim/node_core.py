@@ -65,6 +65,7 @@ class TopicParams:
     gt_cross_track_topic: str = "/tesse_sim/ground_truth/cross_track_error"
     markers_topic: str = "/tesse_sim/markers"
     rtf_topic: str = "/tesse_sim/real_time_factor"
+    camera_enabled_topic: str = "/tesse_sim/camera_enabled"   # std_msgs/Bool in: fault injection
     world_frame: str = "world"
     base_frame: str = "base_link_gt"
     camera_frame: str = "left_cam"
