@@ -28,6 +28,7 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera import validate_k
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
+from visual_servoing_tesse.throttle import KeyedThrottle
 from visual_servoing_tesse.vision.cone import ConeDetector, draw_debug
 from visual_servoing_tesse.vision.node_params import ConeDetectorNodeParams, read_node_params
 
@@ -70,6 +71,7 @@ class ConeDetectorNode:
                           "publishing %s only (no close-range estimate downstream)",
                           p.cone_px_topic)
         self.pub_debug = rospy.Publisher(p.debug_image_topic, Image, queue_size=1)
+        self.warn = KeyedThrottle(2.0)    # [s] per kind of bad image
         rospy.Subscriber(p.seg_cam_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.seg_cam_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
         rospy.loginfo("cone_detector: label %r %s on %s -> %s", p.cone_label,
@@ -97,8 +99,9 @@ class ConeDetectorNode:
     def on_image(self, msg: Image) -> None:
         try:
             image = image_to_numpy(msg, desired="rgb8")
-        except ImageConversionError as exc:
-            rospy.logwarn_throttle(2.0, "cone_detector: dropping image: %s", exc)
+        except ImageConversionError as exc:   # one warning per kind of problem per 2 s
+            if self.warn.due(exc.kind, rospy.get_time()):
+                rospy.logwarn("cone_detector: dropping image on %s: %s", self.p.seg_cam_topic, exc)
             return
         detector, expected = self.current
         size = (image.shape[1], image.shape[0])

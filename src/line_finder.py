@@ -26,6 +26,7 @@ from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import LaneLine
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
+from visual_servoing_tesse.throttle import KeyedThrottle
 from visual_servoing_tesse.vision.lane import LaneFinder
 from visual_servoing_tesse.vision.node_params import LineFinderNodeParams, read_node_params
 
@@ -58,6 +59,7 @@ class LineFinderNode:
         self.camera_key = None
         self.pub = rospy.Publisher(p.lane_line_topic, LaneLine, queue_size=1)
         self.pub_debug = rospy.Publisher(p.debug_image_topic, Image, queue_size=1)
+        self.warn = KeyedThrottle(2.0)    # [s] per kind of bad image
         rospy.Subscriber(p.seg_cam_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.seg_cam_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
         rospy.loginfo("line_finder: label %r %s on %s -> %s", p.lane_semantic_label,
@@ -86,8 +88,9 @@ class LineFinderNode:
             return
         try:
             image = image_to_numpy(msg, desired="rgb8")
-        except ImageConversionError as exc:
-            rospy.logwarn_throttle(2.0, "line_finder: dropping image: %s", exc)
+        except ImageConversionError as exc:   # one warning per kind of problem per 2 s
+            if self.warn.due(exc.kind, rospy.get_time()):
+                rospy.logwarn("line_finder: dropping image on %s: %s", self.p.seg_cam_topic, exc)
             return
         cam = finder.camera
         if (image.shape[1], image.shape[0]) != (cam.width, cam.height):

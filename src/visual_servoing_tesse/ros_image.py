@@ -11,7 +11,7 @@ the camera's liveness need not deserialise a megabyte per frame).
 from __future__ import annotations
 
 import struct
-from typing import Optional
+from typing import Optional, Tuple
 
 import numpy as np
 
@@ -26,24 +26,45 @@ ENCODINGS = {
 
 
 class ImageConversionError(ValueError):
-    """An Image message cannot be converted: unknown encoding, bad size, step or data length."""
+    """An Image message cannot be converted: unknown encoding, bad size, step or data length.
+
+    ``kind`` is one of ``PROBLEM_KINDS`` (or "other"): a node can throttle its warnings
+    per kind, so one kind of garbage does not hide another in the log.
+    """
+
+    def __init__(self, message: str, kind: str = "other"):
+        super().__init__(message)
+        self.kind = kind
+
+
+#: What can be wrong with an Image's layout.
+PROBLEM_KINDS = ("encoding", "size", "step", "data")
+
+
+def _problem(height: int, width: int, step: int, encoding: str,
+             data_len: int) -> Optional[Tuple[str, str]]:
+    """(kind, reason) when an Image with this layout cannot be converted, else None."""
+    if encoding not in ENCODINGS:
+        return "encoding", (f"unsupported image encoding {encoding[:40]!r}; "
+                            f"supported: {', '.join(ENCODINGS)}")
+    channels, _ = ENCODINGS[encoding]
+    if height <= 0 or width <= 0:
+        return "size", f"image has zero size ({width}x{height})"
+    row_bytes = width * channels
+    if step < row_bytes:
+        return "step", (f"image step {step} is smaller than width*channels = {row_bytes} "
+                        f"({encoding})")
+    if data_len < step * height:
+        return "data", (f"image data has {data_len} bytes, expected step*height = "
+                        f"{step * height} ({width}x{height} {encoding})")
+    return None
 
 
 def image_problem(height: int, width: int, step: int, encoding: str,
                   data_len: int) -> Optional[str]:
     """Why an Image with this layout cannot be converted, or None when it can."""
-    if encoding not in ENCODINGS:
-        return f"unsupported image encoding {encoding!r}; supported: {', '.join(ENCODINGS)}"
-    channels, _ = ENCODINGS[encoding]
-    if height <= 0 or width <= 0:
-        return f"image has zero size ({width}x{height})"
-    row_bytes = width * channels
-    if step < row_bytes:
-        return f"image step {step} is smaller than width*channels = {row_bytes} ({encoding})"
-    if data_len < step * height:
-        return (f"image data has {data_len} bytes, expected step*height = {step * height}"
-                f" ({width}x{height} {encoding})")
-    return None
+    problem = _problem(height, width, step, encoding, data_len)
+    return None if problem is None else problem[1]
 
 
 _U32 = struct.Struct("<I")
@@ -86,9 +107,9 @@ def image_to_numpy(msg, desired: str | None = None) -> np.ndarray:
     data = msg.data
     if isinstance(data, (list, tuple)):
         data = bytes(data)
-    problem = image_problem(height, width, step, enc, len(data))
+    problem = _problem(height, width, step, enc, len(data))
     if problem is not None:
-        raise ImageConversionError(problem)
+        raise ImageConversionError(problem[1], kind=problem[0])
     channels, _ = ENCODINGS[enc]
     row_bytes = width * channels
     buf = np.frombuffer(data, dtype=np.uint8, count=step * height).reshape(height, step)
