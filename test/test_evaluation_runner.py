@@ -102,3 +102,19 @@ def test_bad_camera_spec_is_refused(tmp_path):
            "--out", str(tmp_path)]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and "640x360@60" in done.stderr
+
+
+def test_custom_start_places_the_cone():
+    start = ParkingStart("custom", cone_in_base=(5.0, -1.5), yaw=2.0)
+    track = start.make()
+    np.testing.assert_allclose(track.cone_in_base(track.start), (5.0, -1.5), atol=1e-9)
+    assert track.start.yaw == pytest.approx(2.0) and track.name == "custom"
+
+
+def test_cone_never_in_view_stays_stopped():
+    # 3.2 m away, 35 deg off base_link_gt: 58 deg from the camera, outside its view.
+    start = ParkingStart("hidden", cone_in_base=(3.2 * math.cos(0.61), 3.2 * math.sin(0.61)))
+    r = run_parking(start, EvalConfig(t_max=3.0))
+    assert not r.success
+    assert np.all(r.trace.column("cmd_speed") == 0.0)
+    assert set(r.trace.column("phase")) == {"idle"}

@@ -39,6 +39,7 @@ from visual_servoing_tesse.geometry.homography import GroundHomography, lane_loo
 from visual_servoing_tesse.labels import LabelMap, load_labels
 from visual_servoing_tesse.sim.node_core import Simulator
 from visual_servoing_tesse.sim.renderer import CameraParams
+from visual_servoing_tesse.sim.scene import Pose2D as WorldPose
 from visual_servoing_tesse.sim.tracks import Track, make_track
 from visual_servoing_tesse.sim.vehicle import VehicleParams
 from visual_servoing_tesse.vision.cone import ConeDetector
@@ -84,13 +85,24 @@ class EvalConfig:
 
 @dataclass(frozen=True)
 class ParkingStart:
-    """A parking scenario: a named track start, or a random one of the parking lot."""
+    """A parking scenario: a named track start, a random one of the parking lot (``seed``),
+    or the car placed so the cone is at ``cone_in_base`` (x, y in base_link_gt) with the
+    car's heading ``yaw`` in the world."""
     name: str                   # row label, e.g. "cone_near" or "random_017"
     track: str = "big_cone_parking"
     seed: Optional[int] = None  # random start when not None
+    cone_in_base: Optional[Tuple[float, float]] = None
+    yaw: float = 0.0
 
     def make(self) -> Track:
-        return make_track(self.track, seed=self.seed)
+        track = make_track(self.track, seed=self.seed)
+        if self.cone_in_base is None:
+            return track
+        cx, cy = track.world.cone_xy
+        rx, ry = self.cone_in_base
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        start = WorldPose(cx - (c * rx - s * ry), cy - (s * rx + c * ry), self.yaw)
+        return dataclasses.replace(track, name=self.name, start=start)
 
 
 def parking_starts(n: int, seed: int = 0, named: bool = True) -> List[ParkingStart]:
