@@ -1,12 +1,15 @@
 """Property tests (hypothesis) for the image boundary: any size, encoding, padding, garbage."""
+import io
 import types
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from visual_servoing_tesse.ros_image import (ENCODINGS, ImageConversionError, image_to_numpy,
-                                             numpy_to_image)
+from visual_servoing_tesse.ros_image import (ENCODINGS, ImageConversionError, image_problem,
+                                             image_to_numpy, numpy_to_image,
+                                             serialized_image_problem)
 
 
 def msg_of(**kw):
@@ -43,3 +46,18 @@ def test_garbage_either_converts_consistently_or_raises_the_named_error(h, w, st
         assert str(exc)
         return
     assert out.shape == (h, w, 3)
+
+
+@settings(max_examples=200, deadline=None)
+@given(h=st.integers(0, 40), w=st.integers(0, 40), step=st.integers(0, 200),
+       n=st.integers(0, 3000), enc=st.text(max_size=12) | st.sampled_from(sorted(ENCODINGS)),
+       frame=st.text(max_size=20))
+def test_wire_bytes_check_agrees_with_the_message_check(h, w, step, n, enc, frame):
+    """serialized_image_problem (the AnyMsg watchdog's check) == image_problem on the fields."""
+    image_cls = pytest.importorskip("sensor_msgs.msg").Image
+    msg = image_cls(height=h, width=w, encoding=enc, step=step, data=bytes(n))
+    msg.header.frame_id = frame
+    buff = io.BytesIO()
+    msg.serialize(buff)
+    assert serialized_image_problem(buff.getvalue()) == image_problem(h, w, step, enc, n)
+    assert serialized_image_problem(buff.getvalue()[:-1]) is not None   # one byte short

@@ -116,7 +116,7 @@ class PinholeCamera:
         dz = rays[:, 2]
         with np.errstate(divide="ignore", invalid="ignore"):
             s = (height - self.center_base[2]) / dz
-        pts = self.center_base + s[:, None] * rays
+            pts = self.center_base + s[:, None] * rays
         pts[~(s > 0)] = np.nan
         return pts
 

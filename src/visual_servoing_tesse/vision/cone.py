@@ -37,6 +37,8 @@ def label_mask(image_rgb: np.ndarray, rgb: RGB, tolerance: int) -> np.ndarray:
     if image_rgb.ndim != 3 or image_rgb.shape[2] < 3 or image_rgb.dtype != np.uint8:
         raise ValueError(f"expected an HxWx3 uint8 RGB image, got {image_rgb.shape} "
                          f"{image_rgb.dtype}")
+    if image_rgb.shape[0] == 0 or image_rgb.shape[1] == 0:
+        return np.zeros(image_rgb.shape[:2], np.uint8)   # cv2.inRange rejects empty input
     color = np.array(rgb, dtype=np.int32)
     lo = np.clip(color - tolerance, 0, 255).astype(np.uint8)
     hi = np.clip(color + tolerance, 0, 255).astype(np.uint8)

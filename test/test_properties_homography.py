@@ -1,0 +1,86 @@
+"""Property tests (hypothesis) for the ground homography on random cameras and mounts.
+
+For any valid K (random size, focal lengths, principal point, aspect) and any level
+CameraMount, GroundHomography must agree with the pinhole model (PinholeCamera) and
+round-trip: ground -> pixel -> ground, and pixel (below the horizon) -> ground -> pixel.
+Pixels at or above the horizon, and non-finite ones, give no ground point.
+"""
+import math
+
+import numpy as np
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from visual_servoing_tesse.geometry.camera import CameraMount, PinholeCamera
+from visual_servoing_tesse.geometry.homography import GroundHomography
+
+
+#: cv2.findHomography's fit is good to about 1e-6 of the coordinates: [px] and [-].
+PX_TOL, REL_TOL = 1e-3, 1e-5
+
+
+def ground_tolerance(cam: PinholeCamera, depth: float) -> float:
+    """[m] PX_TOL on the ground (near the horizon a pixel spans depth^2 / (f z) metres),
+    plus REL_TOL of the depth."""
+    return 1e-6 + REL_TOL * depth + PX_TOL * depth ** 2 / (cam.k[1, 1] * cam.mount.z)
+
+
+@st.composite
+def cameras(draw):
+    w = draw(st.integers(16, 2000))
+    h = draw(st.integers(16, 2000))
+    fx = draw(st.floats(0.2, 3.0)) * max(w, h)
+    fy = fx * draw(st.floats(0.8, 1.25))
+    cx = draw(st.floats(0.0, w - 1.0))
+    cy = draw(st.floats(0.0, h - 1.0))
+    mount = CameraMount(draw(st.floats(-2.0, 4.0)), draw(st.floats(-1.0, 1.0)),
+                        draw(st.floats(0.3, 3.0)))
+    k = np.array([[fx, 0.0, cx], [0.0, fy, cy], [0.0, 0.0, 1.0]])
+    return PinholeCamera(k, w, h, mount)
+
+
+@settings(max_examples=300, deadline=None)
+@given(cam=cameras(), depth=st.floats(0.5, 60.0), side=st.floats(-1.0, 1.0))
+def test_ground_pixel_ground_round_trip(cam, depth, side):
+    """A ground point ahead of the camera (within +-45 deg) -> pixel -> the same point."""
+    hom = GroundHomography(cam)
+    xy = (cam.mount.x + depth, cam.mount.y + side * depth)
+    uv = hom.ground_to_pixel(xy)
+    assert uv is not None
+    np.testing.assert_allclose(uv, cam.project([[xy[0], xy[1], 0.0]])[0], rtol=REL_TOL,
+                               atol=PX_TOL)
+    # Within horizon_margin_px (0.5 px) of the horizon no ground point is trusted (None).
+    assume(uv[1] - cam.horizon_v() > hom.horizon_margin_px + PX_TOL)
+    back = hom.pixel_to_ground(uv)
+    assert back is not None
+    tol = ground_tolerance(cam, depth)
+    np.testing.assert_allclose(back, xy, atol=tol)
+    np.testing.assert_allclose(back, cam.intersect_plane([uv])[0, :2], atol=tol)
+
+
+@settings(max_examples=300, deadline=None)
+@given(cam=cameras(), fu=st.floats(0.0, 1.0), fv=st.floats(0.0, 1.0))
+def test_pixel_ground_pixel_round_trip_below_the_horizon(cam, fu, fv):
+    hom = GroundHomography(cam)
+    v_min = cam.horizon_v() + 1.0            # a pixel clear of the horizon
+    assume(v_min < cam.height - 1.0)
+    uv = (fu * (cam.width - 1.0), v_min + fv * (cam.height - 1.0 - v_min))
+    xy = hom.pixel_to_ground(uv)
+    assert xy is not None
+    assert xy[0] > cam.mount.x                # in front of the camera
+    truth = cam.intersect_plane([uv])[0, :2]
+    np.testing.assert_allclose(xy, truth, atol=ground_tolerance(cam, truth[0] - cam.mount.x))
+    np.testing.assert_allclose(hom.ground_to_pixel(xy), uv, rtol=REL_TOL, atol=PX_TOL)
+
+
+@settings(max_examples=200, deadline=None)
+@given(cam=cameras(), fu=st.floats(0.0, 1.0), above=st.floats(0.0, 2000.0),
+       bad=st.sampled_from([math.nan, math.inf, -math.inf]))
+def test_at_or_above_horizon_and_non_finite_pixels_give_nothing(cam, fu, above, bad):
+    hom = GroundHomography(cam)
+    u = fu * (cam.width - 1.0)
+    assert hom.pixel_to_ground((u, cam.horizon_v() - above)) is None
+    assert hom.pixel_to_ground((bad, cam.height - 1.0)) is None
+    assert hom.pixel_to_ground((u, bad)) is None
+    behind = (cam.mount.x - 1.0, cam.mount.y)
+    assert hom.ground_to_pixel(behind) is None
