@@ -14,7 +14,9 @@ image_topic: /tesse/seg_cam/rgb/image_raw   # watched for arrival times only (''
 image_timeout: 0.5                 # [s] no image this long -> zero speed
 target_timeout: 0.5                # [s] line follow: no lookahead point this long -> stop
 odom_timeout: 0.5                  # [s] odometry older than this -> use raw measurements
-measurement_latency: 0.03          # [s] image -> /relative_cone delay (odometry lookup)
+stamp_topic: /relative_cone_px     # its header stamp (the image's) dates each /relative_cone
+measurement_latency: 0.05          # [s] image -> /relative_cone delay assumed without a stamp
+max_stamp_age: 0.5                 # [s] older stamps (or ones ahead of now) are not used
 frame_id: base_link_gt             # header.frame_id of the drive command
 
 # --- the car as the law assumes it

@@ -7,11 +7,17 @@ well-formed images: the wire bytes' layout is checked, the pixels never deserial
 a malformed frame is no image for the watchdog); publishes ``drive_topic``
 (ackermann_msgs/AckermannDriveStamped) from a steady rospy.Timer at ``rate`` and ``error_topic``
 (visual_servoing_tesse/parking_error) on every tick with a target, for rqt_plot.
+Each /relative_cone is dated by the header stamp of the homography node's input
+(``stamp_topic``, /relative_cone_px or /lane_line: the image's stamp, read from the
+wire bytes), so the tracker looks the car's pose up at the moment the image was
+taken (odometry is kept by its own stamps, on the same clock); without a recent stamp
+it assumes ``measurement_latency``.
 Everything else is ``control.controller.Controller``. Private params: params/parking.yaml
 (mode line_follow: plus params/line_follower.yaml); numeric ones live via
 dynamic_reconfigure (cfg/Parking.cfg).
 """
 import math
+import struct
 import threading
 
 import rospy
@@ -44,6 +50,9 @@ class ParkingControllerNode:
         if node.image_topic:
             rospy.Subscriber(node.image_topic, rospy.AnyMsg, self.on_image, queue_size=1,
                              buff_size=2 ** 24)
+        self.last_stamp = None
+        if node.stamp_topic:
+            rospy.Subscriber(node.stamp_topic, rospy.AnyMsg, self.on_stamp, queue_size=5)
         self.reconfigure = self._start_reconfigure()
         self.timer = rospy.Timer(rospy.Duration(1.0 / node.rate), self.tick)
         rospy.loginfo("%s: mode %s, %.0f Hz, target %.2f m ahead of base_link_gt",
@@ -79,10 +88,27 @@ class ParkingControllerNode:
         return config
 
     # --- inputs: convert and hand over
+    def on_stamp(self, msg):
+        """Header stamp of a stamped message, from its wire bytes (seq, secs, nsecs first)."""
+        try:
+            secs, nsecs = struct.unpack_from("<II", msg._buff, 4)
+        except (struct.error, TypeError, AttributeError):
+            return
+        with self.lock:
+            self.last_stamp = secs + 1e-9 * nsecs
+
+    def measurement_time(self, now: float) -> float:
+        """When the image behind a measurement arriving ``now`` was taken."""
+        node = self.params.node
+        stamp = self.last_stamp
+        if stamp is not None and 0.0 <= now - stamp <= node.max_stamp_age:
+            return stamp
+        return now - node.measurement_latency
+
     def on_cone(self, msg):
         now = rospy.get_time()
         with self.lock:
-            t = now - self.params.node.measurement_latency
+            t = self.measurement_time(now)
             self.controller.on_target(t, float(msg.x_pos), float(msg.y_pos))
 
     def on_odom(self, msg):
@@ -90,8 +116,12 @@ class ParkingControllerNode:
         pose = Pose2D(p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
         if not all(math.isfinite(v) for v in (pose.x, pose.y, pose.yaw)):
             return
+        now = rospy.get_time()
+        stamp = msg.header.stamp.to_sec()
+        # On the images' clock (their stamps date the measurements) unless it is not ours.
+        t = stamp if 0.0 <= now - stamp <= self.params.node.max_stamp_age else now
         with self.lock:
-            self.controller.on_odometry(rospy.get_time(), pose)
+            self.controller.on_odometry(t, pose)
 
     def on_image(self, msg):
         buff = getattr(msg, "_buff", None)

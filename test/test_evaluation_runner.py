@@ -118,3 +118,13 @@ def test_cone_never_in_view_stays_stopped():
     assert not r.success
     assert np.all(r.trace.column("cmd_speed") == 0.0)
     assert set(r.trace.column("phase")) == {"idle"}
+
+
+def test_camera_outage_stops_then_parks():
+    r = run_parking(ParkingStart("cone_far", "cone_far"), EvalConfig(outages=((2.0, 2.0),)))
+    assert r.success, r.reason
+    t = r.trace.column("t") - r.trace.column("t")[0]
+    cmd = r.trace.column("cmd_speed")
+    blind = (t > 2.0 + 0.5 + 0.05 + 0.06) & (t < 4.0)   # image_timeout after the last image
+    assert blind.any() and np.all(cmd[blind] == 0.0)
+    assert np.any(cmd[(t > 2.0) & (t < 2.5)] > 0.5)     # still driving until the timeout

@@ -107,8 +107,13 @@ class NodeParams:
     target_timeout: float = field(lo=0.0, hi=10.0, unit="s",
                                   doc="line follow: stop when no lookahead point this long")
     odom_timeout: float = field(lo=0.0, hi=10.0, unit="s", doc="odometry older -> raw targets")
+    stamp_topic: str = field(doc="stamped input of the homography node (its header = the "
+                                 "image's): the time of each measurement ('' = none)")
     measurement_latency: float = field(lo=0.0, hi=1.0, unit="s",
-                                       doc="image-to-/relative_cone delay, for odometry lookup")
+                                       doc="image-to-/relative_cone delay assumed without "
+                                           "a recent stamp")
+    max_stamp_age: float = field(lo=0.0, hi=10.0, unit="s",
+                                 doc="a stamp older than this (or ahead of now) is not used")
     frame_id: str = field(doc="frame of the drive command header")
 
     def __post_init__(self):

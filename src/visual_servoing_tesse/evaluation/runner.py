@@ -73,6 +73,8 @@ class EvalConfig:
     t_max: float = 40.0             # [s] a parking run ends here at the latest
     hold: float = 1.0               # [s] parked and stopped this long ends a parking run
     criteria: ParkingCriteria = field(default_factory=ParkingCriteria)
+    outages: Tuple[Tuple[float, float], ...] = ()   # (start, duration) [s] without images
+    stamp_error: float = 0.0        # [s] added to the measurement times the controller is told
     lookahead_base: float = 4.0     # [m] line following: lookahead = base + per_speed * v
     lookahead_per_speed: float = 0.5  # [s]
     params_dir: str = PARAMS_DIR
@@ -202,12 +204,13 @@ def _closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConf
             _, t_img, xy = pending.pop(0)
             controller.on_image(t_img + cfg.latency)
             if xy is not None:
-                controller.on_target(t_img, *xy)
+                controller.on_target(t_img + cfg.stamp_error, *xy)
                 measured_since_tick = True
             continue
         if next_image <= now + eps:
-            xy = perceive(sim.render())
-            pending.append((next_image + cfg.latency, next_image, xy))
+            if not any(a <= now - t0 < a + d for a, d in cfg.outages):
+                xy = perceive(sim.render())
+                pending.append((next_image + cfg.latency, next_image, xy))
             next_image += image_dt
             continue
         if next_control > now + eps:
