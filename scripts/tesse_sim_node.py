@@ -53,6 +53,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from visual_servoing_tesse import config
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.ros_image import numpy_to_image
+from visual_servoing_tesse.ros_node import shutting_down
 from visual_servoing_tesse.sim.node_core import SimParams, Simulator, TopicParams
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.tracks import make_track
@@ -327,8 +328,9 @@ def main() -> None:
         raise SystemExit(2) from None
     try:
         node.spin()
-    except rospy.ROSInterruptException:
-        pass
+    except rospy.ROSException:   # incl. ROSInterruptException; a publish racing the shutdown
+        if not shutting_down():
+            raise
 
 
 if __name__ == "__main__":

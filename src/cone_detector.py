@@ -28,6 +28,7 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera import validate_k
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
+from visual_servoing_tesse.ros_node import quiet_at_shutdown
 from visual_servoing_tesse.throttle import KeyedThrottle
 from visual_servoing_tesse.vision.cone import ConeDetector, draw_debug
 from visual_servoing_tesse.vision.node_params import ConeDetectorNodeParams, read_node_params
@@ -96,6 +97,7 @@ class ConeDetectorNode:
         rospy.loginfo("cone_detector: %dx%d camera, searching below the horizon, row %.1f",
                       key[0], key[1], k[1, 2])
 
+    @quiet_at_shutdown
     def on_image(self, msg: Image) -> None:
         try:
             image = image_to_numpy(msg, desired="rgb8")

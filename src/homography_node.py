@@ -36,6 +36,7 @@ from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.cone_range import ConeDims, ConeLocator
 from visual_servoing_tesse.geometry.homography import GroundHomography, lane_lookahead
 from visual_servoing_tesse.msg import LaneLine, cone_location
+from visual_servoing_tesse.ros_node import quiet_at_shutdown
 from visual_servoing_tesse.vision.cone import ConeDetection
 from visual_servoing_tesse.vision.node_params import HomographyNodeParams, read_node_params
 
@@ -204,6 +205,7 @@ class HomographyNode:
         self.publish(xy, msg.header, Marker.SPHERE)
 
     # ------------------------------------------------------------------ outputs
+    @quiet_at_shutdown
     def publish(self, xy, header, shape: int) -> None:
         out = cone_location()
         out.x_pos, out.y_pos = xy

@@ -26,6 +26,7 @@ from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import LaneLine
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
+from visual_servoing_tesse.ros_node import quiet_at_shutdown
 from visual_servoing_tesse.throttle import KeyedThrottle
 from visual_servoing_tesse.vision.lane import LaneFinder
 from visual_servoing_tesse.vision.node_params import LineFinderNodeParams, read_node_params
@@ -79,6 +80,7 @@ class LineFinderNode:
             self.finder, self.camera_key = finder, key
         rospy.loginfo("line_finder: camera %dx%d fx=%.1f", key[0], key[1], cam.k[0, 0])
 
+    @quiet_at_shutdown
     def on_image(self, msg: Image) -> None:
         with self.lock:
             finder = self.finder

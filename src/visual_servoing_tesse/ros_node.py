@@ -1,0 +1,34 @@
+"""What the thin nodes share about rospy itself (rospy is imported lazily: the core stays
+importable without ROS).
+
+``quiet_at_shutdown``: when roslaunch stops a node (SIGINT), rospy closes its topics
+while callbacks and timers may still be running; their next ``publish`` raises
+``ROSException`` ("publish() to a closed topic") and rospy prints it as a "bad
+callback" traceback. rospy itself only raises it when ``rospy.is_shutdown()`` is
+still False, and it is: topics are closed while the shutdown is requested
+(``rospy.core.is_shutdown_requested()``) but before the flag is set. Only then is
+the exception expected; the decorator swallows it then and re-raises it otherwise.
+"""
+from __future__ import annotations
+
+import functools
+
+
+def shutting_down() -> bool:
+    """Has this node's shutdown begun (requested, or done)?"""
+    import rospy
+    return bool(rospy.is_shutdown() or rospy.core.is_shutdown_requested())
+
+
+def quiet_at_shutdown(fn):
+    """Decorate a callback (subscriber, timer) that publishes."""
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        import rospy
+        try:
+            return fn(*args, **kwargs)
+        except rospy.ROSException:
+            if shutting_down():
+                return None
+            raise
+    return wrapper
