@@ -30,6 +30,7 @@ from visual_servoing_tesse.control.params import controller_params
 from visual_servoing_tesse.control.tracker import Pose2D, yaw_from_quaternion
 from visual_servoing_tesse.msg import cone_location, parking_error
 from visual_servoing_tesse.ros_image import serialized_image_problem
+from visual_servoing_tesse.ros_node import quiet_at_shutdown
 
 
 class ParkingControllerNode:
@@ -134,6 +135,7 @@ class ParkingControllerNode:
             self.controller.on_image(rospy.get_time())
 
     # --- the tick
+    @quiet_at_shutdown   # a tick racing the shutdown must not kill the timer with a traceback
     def tick(self, _event):
         now = rospy.get_time()
         with self.lock:
