@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
 """rostest node: bad input never kills the perception nodes; good input after it still works.
 
-Publishes (no simulator): images in an unsupported encoding and with a short buffer,
-NaN and above-horizon cone pixels, a NaN lane line, camera_info with a broken K,
+Publishes (no simulator): images in an unsupported encoding, with a short buffer, of
+zero size and with a too small step, NaN and above-horizon cone pixels, a NaN lane
+line (before any usable camera_info), camera_info with a broken K,
 then real frames rendered by the simulator's renderer -- bgr8 at 640x360 / 60 deg --
 and expects /relative_cone_px, /lane_line and /relative_cone to come out, the cone
-within 5 % of its true range.
+within 5 % of its true range; frames of another size than camera_info's give no lane
+line, and the right size works again after them.
 """
 import math
 import threading
@@ -66,8 +68,11 @@ class RobustnessTest(unittest.TestCase):
             odd.header.stamp = stamp()
             short = numpy_to_image(np.zeros((8, 8, 3), np.uint8), "rgb8")
             short.data = short.data[:50]
-            self.pub_image.publish(odd)
-            self.pub_image.publish(short)
+            empty = Image(height=0, width=0, encoding="rgb8", step=0, data=b"")
+            narrow = Image(height=8, width=8, encoding="bgr8", step=12, data=bytes(96))
+            for img in (odd, short, empty, narrow):
+                img.header.stamp = stamp()
+                self.pub_image.publish(img)
             info = CameraInfo(width=640, height=360, K=[0.0] * 9)
             self.pub_info.publish(info)
             for u, v in ((float("nan"), 300.0), (320.0, 10.0)):
@@ -115,6 +120,12 @@ class RobustnessTest(unittest.TestCase):
             self.assertLessEqual(err, 0.05 * math.hypot(*truth))
         self.spin_publish(good(lane_img), 3.0)
         self.assertGreater(self.count("/lane_line"), 0, "no lane line after bad input")
+        # Frames of another size than camera_info's (a lane image cut to 320x180) are dropped.
+        n_lines = self.count("/lane_line")
+        self.spin_publish(good(np.ascontiguousarray(lane_img[::2, ::2])), 2.0)
+        self.assertEqual(self.count("/lane_line"), n_lines, "a 320x180 frame gave a lane line")
+        self.spin_publish(good(lane_img), 2.0)
+        self.assertGreater(self.count("/lane_line"), n_lines, "no lane line after that")
 
 
 if __name__ == "__main__":
