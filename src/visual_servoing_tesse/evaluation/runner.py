@@ -138,9 +138,10 @@ class ConePerception:
         self.locator = ConeLocator(cam, dims, refine=hom_p.refine,
                                    homography=GroundHomography(cam),
                                    edge_offset_px=hom_p.edge_offset_px)
+        self.last_detection = None   # what the last image gave (the demo draws it)
 
     def __call__(self, image: np.ndarray) -> Optional[Tuple[float, float]]:
-        det = self.detector.detect(image)
+        det = self.last_detection = self.detector.detect(image)
         return None if det is None else self.locator.locate(det)
 
 
@@ -159,12 +160,20 @@ class LanePerception:
         self.camera = dataclasses.replace(sim.camera, mount=hom_p.camera_mount)
         self.homography = GroundHomography(self.camera)
         self.lookahead = lookahead
+        self.last_line = None        # LaneLine of the last image, or None
 
     def __call__(self, image: np.ndarray) -> Optional[Tuple[float, float]]:
-        line = self.finder.find(image)
+        line = self.last_line = self.finder.find(image)
         if line is None:
             return None
         return lane_lookahead(self.homography, self.camera, line.m, line.b, self.lookahead)
+
+
+def _bind(observer, perception):
+    """``observer(t, image, xy, perception)`` as the loop's ``observer(t, image, xy)``."""
+    if observer is None:
+        return None
+    return lambda t, image, xy: observer(t, image, xy, perception)
 
 
 # ------------------------------------------------------------------------------ the loop
@@ -183,8 +192,12 @@ class Trace:
 
 
 def _closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConfig,
-                 target_distance: float, done) -> Trace:
-    """Run images, deliveries and control ticks in time order until ``done(sim, out)``."""
+                 target_distance: float, done, observer=None) -> Trace:
+    """Run images, deliveries and control ticks in time order until ``done(sim, out)``.
+
+    ``observer(t, image, xy)``, when given, sees every image and what perception made of it
+    (the demo's video).
+    """
     trace = Trace()
     t0 = sim.time
     next_image, next_control = t0, t0 + cfg.control_phase
@@ -209,7 +222,10 @@ def _closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConf
             continue
         if next_image <= now + eps:
             if not any(a <= now - t0 < a + d for a, d in cfg.outages):
-                xy = perceive(sim.render())
+                image = sim.render()
+                xy = perceive(image)
+                if observer is not None:
+                    observer(now, image, xy)
                 pending.append((next_image + cfg.latency, next_image, xy))
             next_image += image_dt
             continue
@@ -261,8 +277,11 @@ class ParkingResult:
 
 
 def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
-                labels: Optional[LabelMap] = None) -> ParkingResult:
-    """Park from ``start`` in closed loop; success per ``cfg.criteria`` at the run's end."""
+                labels: Optional[LabelMap] = None, observer=None) -> ParkingResult:
+    """Park from ``start`` in closed loop; success per ``cfg.criteria`` at the run's end.
+
+    ``observer(t, image, xy, perception)`` sees every image (see ``_closed_loop``).
+    """
     cfg = cfg or EvalConfig()
     labels = labels or load_labels()
     track = start.make()
@@ -289,7 +308,8 @@ def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
             state["parked_since"] = None
         return s.time - t0 >= cfg.t_max
 
-    trace = _closed_loop(sim, perceive, controller, cfg, params.target_distance, done)
+    trace = _closed_loop(sim, perceive, controller, cfg, params.target_distance, done,
+                         _bind(observer, perceive))
     gt = sim.ground_truth()
     ok, reason = parking_outcome(gt.cone_base, gt.speed, crit)
     cx, cy = float(gt.cone_base[0]), float(gt.cone_base[1])
@@ -320,7 +340,7 @@ class LineResult:
 
 def run_line_follow(track: str | Track = "line_follower_flat", speed: float = 2.0,
                     distance: float = 175.0, cfg: Optional[EvalConfig] = None,
-                    labels: Optional[LabelMap] = None) -> LineResult:
+                    labels: Optional[LabelMap] = None, observer=None) -> LineResult:
     """Follow the lane for ``distance`` m of its arc length at ``speed``; cross-track metrics."""
     cfg = cfg or EvalConfig()
     labels = labels or load_labels()
@@ -346,7 +366,8 @@ def run_line_follow(track: str | Track = "line_follower_flat", speed: float = 2.
         return gt.along_track - s0 >= distance or s.time - t0 > t_limit or (
             gt.along_track >= s.track.lane.length - 0.5)
 
-    trace = _closed_loop(sim, perceive, controller, cfg, params.target_distance, done)
+    trace = _closed_loop(sim, perceive, controller, cfg, params.target_distance, done,
+                         _bind(observer, lane))
     cte = trace.column("cross_track")
     along = trace.column("along_track") - s0
     return LineResult(
