@@ -15,6 +15,7 @@ help:
 	@echo "make build    install ROS 1 + venv if missing, build $(WS)"
 	@echo "make test     lint, pytest, rostest (everything, from scratch if needed)"
 	@echo "make demo     headless parking + line following demo -> results/demo/"
+	@echo "make evaluate 50 random parking starts + line following at 3 speeds -> results/eval/"
 	@echo "make clean    remove the workspace build (keeps .venv)"
 
 deps:
@@ -39,8 +40,10 @@ rostest: build
 test: lint pytest rostest
 
 demo: build
-	@echo "make demo: not there yet (see the open issue 'The main job: make demo')." >&2
-	@exit 1
+	@$(SETUP) && cd $(ROOT) && $(PY) scripts/demo.py --out $(ROOT)/results/demo $(DEMO_ARGS)
+
+evaluate: build
+	@$(SETUP) && cd $(ROOT) && $(PY) scripts/evaluate.py --out $(ROOT)/results/eval $(EVAL_ARGS)
 
 clean:
 	rm -rf $(WS)/build $(WS)/devel

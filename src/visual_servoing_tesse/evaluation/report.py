@@ -1,0 +1,54 @@
+"""Rows for summary.json / CSV files from run results (shared by evaluate.py and the demo)."""
+from __future__ import annotations
+
+import csv
+import math
+
+
+def parking_run_json(r) -> dict:
+    """One ParkingResult as a JSON-able dict."""
+    return {"name": r.start.name, "track": r.start.track, "seed": r.start.seed,
+            "success": r.success, "reason": r.reason, "gap_m": r.gap,
+            "bearing_deg": r.bearing_deg, "final_speed": r.final_speed, "time_s": r.time,
+            "time_to_park_s": None if math.isnan(r.time_to_park) else r.time_to_park,
+            "initial_range_m": r.initial_range, "initial_bearing_deg": r.initial_bearing_deg,
+            "max_speed": r.max_speed}
+
+
+def line_run_json(r) -> dict:
+    """One LineResult as a JSON-able dict."""
+    return {"track": r.track, "speed": r.speed, "lookahead_m": r.lookahead,
+            "distance_m": r.distance, "rms_cross_track_m": r.rms_cross_track,
+            "max_cross_track_m": r.max_cross_track, "time_s": r.time,
+            "lost_frames": r.lost_frames}
+
+
+def write_trace(path: str, trace) -> None:
+    """A run's per-tick trace as CSV (header = the trace's columns)."""
+    with open(path, "w", newline="") as handle:
+        w = csv.writer(handle)
+        w.writerow(trace.columns)
+        for row in trace.rows:
+            w.writerow([f"{v:.6g}" if isinstance(v, float) else v for v in row])
+
+
+def parking_table_md(results, target_gap: float) -> list:
+    """Markdown lines: one row per parking run (gap, bearing, time to park, success)."""
+    lines = ["| start | from [m] | bearing0 [deg] | gap to bumper [m] | gap - target [m] "
+             "| bearing [deg] | time to park [s] | parked |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in results:
+        ttp = "-" if math.isnan(r.time_to_park) else f"{r.time_to_park:.1f}"
+        lines.append(f"| {r.start.name} | {r.initial_range:.1f} | {r.initial_bearing_deg:+.0f} | "
+                     f"{r.gap:.3f} | {r.gap - target_gap:+.3f} | {r.bearing_deg:+.2f} | {ttp} | "
+                     f"{'yes' if r.success else 'NO: ' + r.reason} |")
+    return lines
+
+
+def line_table_md(results) -> list:
+    """Markdown lines: one row per line-following run."""
+    lines = ["| speed [m/s] | lookahead [m] | distance [m] | RMS cross-track [m] | max [m] "
+             "| lost frames |", "|---|---|---|---|---|---|"]
+    lines += [f"| {r.speed:g} | {r.lookahead:.1f} | {r.distance:.0f} | {r.rms_cross_track:.3f} "
+              f"| {r.max_cross_track:.3f} | {r.lost_frames} |" for r in results]
+    return lines
