@@ -14,6 +14,7 @@ class ParkingCriteria:
     bumper, facing it, within the time limit (the runner's ``t_max``)."""
     gap_min: float = 0.46           # [m] cone centre ahead of the front bumper
     gap_max: float = 0.61           # [m]
+    target_gap: float = 0.53        # [m] what the controller aims for (params/parking.yaml)
     max_bearing_deg: float = 5.0    # [deg] |bearing of the cone| from base_link_gt's x axis
     stopped_speed: float = 0.05     # [m/s] |speed| below this counts as stopped
     bumper_offset: float = 2.2      # [m] front bumper ahead of base_link_gt
@@ -50,7 +51,7 @@ def start_kind(name: str) -> str:
 def success_table(results: Iterable) -> List[Dict]:
     """Rows {kind, runs, successes, rate, median_gap_error, median_abs_bearing, median_time}.
 
-    ``median_gap_error`` is |gap - 0.535 m| (the window's middle); the last row is "all".
+    ``median_gap_error_m`` is the median |gap - target_gap| (0.53 m); the last row is "all".
     """
     groups: Dict[str, list] = {}
     results = list(results)
@@ -69,7 +70,7 @@ def _median(values) -> Optional[float]:
 
 
 def _row(kind: str, rs: list) -> Dict:
-    mid = 0.5 * (ParkingCriteria.gap_min + ParkingCriteria.gap_max)
+    target = ParkingCriteria.target_gap
     n_ok = sum(r.success for r in rs)
     return {
         "kind": kind,
@@ -77,7 +78,7 @@ def _row(kind: str, rs: list) -> Dict:
         "successes": n_ok,
         "rate": n_ok / len(rs) if rs else math.nan,
         "median_gap_m": _median(r.gap for r in rs),
-        "median_gap_error_m": _median(abs(r.gap - mid) for r in rs),
+        "median_gap_error_m": _median(abs(r.gap - target) for r in rs),
         "median_abs_bearing_deg": _median(abs(r.bearing_deg) for r in rs),
         "max_abs_bearing_deg": max((abs(r.bearing_deg) for r in rs), default=None),
         "median_time_to_park_s": _median(r.time_to_park for r in rs),
@@ -86,7 +87,7 @@ def _row(kind: str, rs: list) -> Dict:
 
 def format_table(rows: List[Dict]) -> str:
     """A Markdown table of ``success_table`` rows."""
-    head = ("| start | runs | parked | rate | median gap [m] | median gap error [m] "
+    head = ("| start | runs | parked | rate | median gap [m] | median gap error (to 0.53) [m] "
             "| median abs bearing [deg] | max abs bearing [deg] | median time to park [s] |")
     lines = [head, "|" + "---|" * 9]
 
