@@ -36,7 +36,8 @@ def test_recorder_csv_and_plot(tmp_path):
     rec.write_csv(str(tmp_path / "e.csv"))
     rows = list(csv.reader(open(tmp_path / "e.csv")))
     assert rows[0] == ["t", "x_error", "y_error"]
-    assert len(rows) == 21 and float(rows[1][0]) == 0.0 and float(rows[-1][0]) == pytest.approx(0.95)
+    assert len(rows) == 21 and float(rows[1][0]) == 0.0
+    assert float(rows[-1][0]) == pytest.approx(0.95)
     png = plot_series(rec.relative_times(), {"x": rec.column("x_error")}, str(tmp_path / "e.png"))
     with open(png, "rb") as handle:
         assert handle.read(8) == b"\x89PNG\r\n\x1a\n"
