@@ -180,10 +180,10 @@ def main(argv=None) -> int:
         plots.plot_parking_errors(speeds, os.path.join(args.out, "parking_errors_speeds.png"))
         text += ["## Parking at different speeds (" + speeds[0].start.name.split("@")[0] + ")",
                  "",
-                 "| max speed [m/s] | parked | gap [m] | bearing [deg] | time [s] |",
+                 "| max speed [m/s] | parked | gap [m] | bearing [deg] | time to park [s] |",
                  "|---|---|---|---|---|"]
         text += [f"| {r.max_speed:g} | {r.success} | {r.gap:.3f} | {r.bearing_deg:+.2f} | "
-                 f"{r.time:.1f} |" for r in speeds] + [""]
+                 f"{r.time_to_park:.1f} |" for r in speeds] + [""]
     if lines:
         summary["line"] = [_line_json(r) for r in lines]
         plots.plot_line_errors(lines, os.path.join(args.out, "line_cross_track.png"))
