@@ -14,6 +14,11 @@ find_package(catkin REQUIRED COMPONENTS
 
 catkin_python_setup()
 
+# Sourcing the workspace puts the build's venv (if it is one) first on PATH.
+get_filename_component(VST_PYTHON_BIN_DIR "${PYTHON_EXECUTABLE}" DIRECTORY)
+catkin_add_env_hooks(50.visual_servoing_tesse_venv SHELLS sh
+  DIRECTORY ${PROJECT_SOURCE_DIR}/env-hooks)
+
 add_message_files(FILES
   ConeObservation.msg
   LaneLine.msg
