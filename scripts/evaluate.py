@@ -18,7 +18,6 @@ inside the camera's view), the parking speed comparison (one start at each of
   summary.md, summary.json    success table (per kind of start), medians, line metrics
 """
 import argparse
-import csv
 import json
 import math
 import multiprocessing
@@ -34,6 +33,8 @@ sys.path.insert(0, os.path.join(HERE, "..", "src"))
 from visual_servoing_tesse.control.params import load_controller_params  # noqa: E402
 from visual_servoing_tesse.evaluation import plots  # noqa: E402
 from visual_servoing_tesse.evaluation.metrics import format_table, success_table  # noqa: E402
+from visual_servoing_tesse.evaluation.report import (  # noqa: E402
+    line_run_json, parking_run_json, write_trace)
 from visual_servoing_tesse.evaluation.runner import (  # noqa: E402
     EvalConfig, ParkingStart, parking_starts, run_line_follow, run_parking)
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
@@ -111,12 +112,6 @@ def _describe(kind, r, wall) -> str:
             + ("" if r.success else f" [{r.reason}]"))
 
 
-def write_trace(path: str, trace) -> None:
-    with open(path, "w", newline="") as handle:
-        w = csv.writer(handle)
-        w.writerow(trace.columns)
-        for row in trace.rows:
-            w.writerow([f"{v:.6g}" if isinstance(v, float) else v for v in row])
 
 
 def main(argv=None) -> int:
@@ -170,13 +165,13 @@ def main(argv=None) -> int:
             f"FOV; {wall:.0f} s wall on {workers} workers)", ""]
     if parking:
         rows = success_table(parking)
-        summary["parking"] = {"table": rows, "runs": [_run_json(r) for r in parking]}
+        summary["parking"] = {"table": rows, "runs": [parking_run_json(r) for r in parking]}
         text += ["## Parking", "", format_table(rows), ""]
         plots.plot_parking_trajectories(parking, os.path.join(args.out,
                                                               "parking_trajectories.png"))
         plots.plot_success_table(rows, os.path.join(args.out, "parking_success.png"))
     if speeds:
-        summary["parking_speeds"] = [_run_json(r) for r in speeds]
+        summary["parking_speeds"] = [parking_run_json(r) for r in speeds]
         plots.plot_parking_errors(speeds, os.path.join(args.out, "parking_errors_speeds.png"))
         text += ["## Parking at different speeds (" + speeds[0].start.name.split("@")[0] + ")",
                  "",
@@ -185,7 +180,7 @@ def main(argv=None) -> int:
         text += [f"| {r.max_speed:g} | {r.success} | {r.gap:.3f} | {r.bearing_deg:+.2f} | "
                  f"{r.time_to_park:.1f} |" for r in speeds] + [""]
     if lines:
-        summary["line"] = [_line_json(r) for r in lines]
+        summary["line"] = [line_run_json(r) for r in lines]
         plots.plot_line_errors(lines, os.path.join(args.out, "line_cross_track.png"))
         lane = make_track(args.line_track).lane_centerline
         plots.plot_line_trajectory(lines[0], lane, os.path.join(args.out, "line_trajectory.png"))
@@ -207,20 +202,8 @@ def main(argv=None) -> int:
     return 0
 
 
-def _run_json(r) -> dict:
-    return {"name": r.start.name, "track": r.start.track, "seed": r.start.seed,
-            "success": r.success, "reason": r.reason, "gap_m": r.gap,
-            "bearing_deg": r.bearing_deg, "final_speed": r.final_speed, "time_s": r.time,
-            "time_to_park_s": None if math.isnan(r.time_to_park) else r.time_to_park,
-            "initial_range_m": r.initial_range, "initial_bearing_deg": r.initial_bearing_deg,
-            "max_speed": r.max_speed}
 
 
-def _line_json(r) -> dict:
-    return {"track": r.track, "speed": r.speed, "lookahead_m": r.lookahead,
-            "distance_m": r.distance, "rms_cross_track_m": r.rms_cross_track,
-            "max_cross_track_m": r.max_cross_track, "time_s": r.time,
-            "lost_frames": r.lost_frames}
 
 
 if __name__ == "__main__":
