@@ -1,16 +1,18 @@
 """The seg-cam renderer against the pinhole model: ground points, cone silhouette, colors, hood."""
 import math
 
+import cv2
 import numpy as np
 import pytest
 
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.labels import UNLABELED_RGB, LabelMap, load_labels
-from visual_servoing_tesse.sim import scene
-from visual_servoing_tesse.sim.renderer import CameraParams, Renderer, make_palette
+from visual_servoing_tesse.sim import renderer, scene
+from visual_servoing_tesse.sim.renderer import (
+    CameraParams, Renderer, fill_convex, make_palette, span_fills)
 from visual_servoing_tesse.sim.scene import (
     CONE_BASE_RADIUS, CONE_HEIGHT, CONE_TOP_RADIUS, GroundPatch, GuardRail, Polyline, Pose2D,
-    World, disk_polygon, rail_solids, rect_polygon)
+    World, cone_solid, disk_polygon, rail_solids, rect_polygon)
 from visual_servoing_tesse.sim.tracks import make_track
 
 NO_HOOD = dict(hood_top=50.0, hood_curve=0.0)
@@ -109,6 +111,112 @@ def test_cone_silhouette_matches_its_distance(labels, distance):
     assert us.mean() == pytest.approx(cam.project([[distance, 0.0, 0.3]])[0][0], abs=1.0)
 
 
+def centre_sides(points, shape, margin=1e-6):
+    """Brute force: (surely inside, surely outside) masks of the pixel centres (integer u, v)
+    against the convex hull of ``points`` [px], by the signed distance to every hull edge;
+    centres within ``margin`` [px] of the outline are in neither."""
+    pts = np.asarray(points, dtype=float)
+    poly = pts[cv2.convexHull(pts.astype(np.float32), returnPoints=False).ravel()]
+    nxt = np.roll(poly, -1, axis=0)
+    area2 = np.sum(poly[:, 0] * nxt[:, 1] - nxt[:, 0] * poly[:, 1])
+    d = nxt - poly
+    dist = np.full(shape, -np.inf)
+    # Only the hull's bounding box can be inside.
+    (u0, v0), (u1, v1) = np.floor(poly.min(axis=0)), np.ceil(poly.max(axis=0))
+    u0, v0 = int(max(u0, 0)), int(max(v0, 0))
+    u1, v1 = int(min(u1, shape[1] - 1)), int(min(v1, shape[0] - 1))
+    if u0 <= u1 and v0 <= v1:
+        vv, uu = np.mgrid[v0:v1 + 1, u0:u1 + 1].astype(float)
+        box = np.full(vv.shape, np.inf)
+        for (ax, ay), (dx, dy) in zip(poly, d):
+            length = math.hypot(dx, dy)
+            if length > 0:
+                side = (dx * (vv - ay) - dy * (uu - ax)) * math.copysign(1.0, area2) / length
+                box = np.minimum(box, side)
+        dist[v0:v1 + 1, u0:u1 + 1] = box
+    return dist > margin, dist < -margin
+
+
+def cone_placements(n, seed=0):
+    """Car poses seeing the world's cone at (0, 0) 4-18 m ahead, up to 1.5 m aside, at
+    sub-pixel positions that vary from pose to pose."""
+    rng = np.random.default_rng(seed)
+    return [Pose2D(-rng.uniform(4.0, 18.0), rng.uniform(-1.5, 1.5), 0.0) for _ in range(n)]
+
+
+def projected_cone(r, pose):
+    """The renderer's cone solid (world origin) projected with the PinholeCamera: (64, 2)."""
+    v = cone_solid(0.0, 0.0).vertices
+    return r.camera.project(np.column_stack([pose.to_base(v[:, :2]), v[:, 2]]))
+
+
+@pytest.mark.parametrize("size", [(720, 480), (640, 360)])
+def test_cone_box_edges_match_the_projection_with_pixel_centre_fill(labels, size):
+    # The box of the cone's pixels, taken to the pixel edges (first column - 0.5, last
+    # column + 0.5, rows likewise), against the projection's exact extremes. A pixel is the
+    # cone's iff its centre is inside, as in TESSE/Unity: no edge lies outward by more than
+    # half a pixel, and over many sub-pixel placements the edges are right on average (a
+    # fill that also takes the pixels an edge only touches is half a pixel out, on average).
+    r = Renderer(World(cone_xy=(0.0, 0.0)), CameraParams(*size, **NO_HOOD), labels)
+    outward = []
+    for pose in cone_placements(40):
+        vs, us = np.nonzero(r.render_labels(pose) == scene.L_CONE)
+        uv = projected_cone(r, pose)
+        outward.append([uv[:, 0].min() - (us.min() - 0.5), (us.max() + 0.5) - uv[:, 0].max(),
+                        uv[:, 1].min() - (vs.min() - 0.5), (vs.max() + 0.5) - uv[:, 1].max()])
+    outward = np.array(outward)            # [px] left, right, top, bottom
+    assert np.all(outward <= 0.5 + 1e-6)
+    np.testing.assert_allclose(outward.mean(axis=0), 0.0, atol=0.15)
+    assert np.abs(outward).mean() < 0.35   # spread over the whole half-pixel range, not stuck
+
+
+def test_cone_silhouette_is_exactly_the_pixel_centres_inside_its_projection(labels):
+    r = Renderer(World(cone_xy=(0.0, 0.0)), CameraParams(**NO_HOOD), labels)
+    for pose in cone_placements(12, seed=1):
+        cone = r.render_labels(pose) == scene.L_CONE
+        inside, outside = centre_sides(projected_cone(r, pose), cone.shape)
+        assert inside.sum() > 50
+        assert cone[inside].all() and not cone[outside].any()
+
+
+def test_fill_convex_labels_exactly_the_pixel_centres_inside(monkeypatch):
+    # Random convex polygons: big, small, slivers, partly or wholly off the image.
+    forms = []
+
+    def recording_span_fills(*args):
+        out = span_fills(*args)
+        forms.extend(type(f).__name__ for f in out)
+        return out
+
+    monkeypatch.setattr(renderer, "span_fills", recording_span_fills)
+    rng = np.random.default_rng(2)
+    h, w = 60, 80
+    for _ in range(400):
+        centre = rng.uniform([-10.0, -10.0], [w + 10.0, h + 10.0])
+        spread = rng.choice([0.3, 2.0, 10.0, 40.0]) * rng.uniform(0.02, 1.0, size=2)
+        pts = centre + rng.normal(size=(int(rng.integers(3, 9)), 2)) * spread
+        img = np.zeros((h, w), np.uint8)
+        fill_convex(img, pts, 5)
+        inside, outside = centre_sides(pts, (h, w))
+        assert (img[inside] == 5).all() and not img[outside].any()
+    # Both drawing forms ran: the staircase polygon and, for slivers, the run mask.
+    assert {"ndarray", "tuple"} <= set(forms)
+
+
+def test_touching_solids_leave_no_seam(labels):
+    # A guard rail of 0.5 m band pieces across the view: along a row through the band,
+    # its pixels form one unbroken run (shared edges are inside for both neighbours).
+    line = Polyline.from_segments((8.0, 4.0), -math.pi / 2, [("straight", 8.0)])
+    rail = rail_solids(line, GuardRail(0.0, 8.0, 0.0, piece=0.5, pole_spacing=100.0))
+    r = Renderer(World(solids=rail), CameraParams(**NO_HOOD), labels)
+    img = r.render_labels(Pose2D(0.0, 0.0, 0.05))
+    for z in (0.4, 0.55, 0.7):
+        v = int(round(r.camera.project([[8.0, 0.0, z]])[0][1]))
+        cols = np.nonzero(img[v] == scene.L_GUARD)[0]
+        assert len(cols) > 100
+        assert np.all(np.diff(cols) == 1)
+
+
 def test_cone_occludes_what_is_behind_and_is_occluded_by_what_is_in_front(labels):
     line = Polyline.from_segments((9.0, 3.0), -math.pi / 2, [("straight", 6.0)])
     behind = rail_solids(line, GuardRail(0.0, 6.0, 0.0, z0=0.0, z1=1.0, pole_spacing=100.0))
@@ -188,7 +296,7 @@ def test_solids_straddling_the_near_plane_are_clipped_not_dropped(labels):
     # The band fills the lower right corner region and reaches the right image edge.
     cols = np.nonzero((img == scene.L_GUARD).any(axis=0))[0]
     assert cols.max() == img.shape[1] - 1
-    far = r.camera.project([[15.0, -1.5, 0.55]])[0]
+    far = r.camera.project([[14.0, -1.5, 0.55]])[0]   # inside the band (its end is at 15 m)
     assert img[int(round(far[1])), int(round(far[0]))] == scene.L_GUARD
 
 

@@ -15,6 +15,13 @@ buildings) are projected, clipped at a near plane and filled far-to-near as conv
 polygons, then the hood is laid over. ``render`` maps label indices to colors with
 one lookup table. Use ``PinholeCamera`` for any projection so the renderer and the
 perception agree.
+
+Solids are filled as a GPU (and TESSE/Unity) rasterises: a pixel takes a solid's
+label iff its centre (integer (u, v)) lies inside the solid's projection. OpenCV's
+polygon fill also paints the pixels an edge only touches, half a pixel too wide on
+every side, so the runs of each row are computed exactly (``row_spans``, and the
+batched ``Renderer._front_fills``) and handed to ``cv2.fillConvexPoly`` as a staircase
+of integer vertices it draws without adding a pixel (``span_fills``).
 """
 from __future__ import annotations
 
@@ -30,6 +37,9 @@ from visual_servoing_tesse.labels import UNLABELED_RGB, LabelMap
 from visual_servoing_tesse.sim.scene import L_HOOD, L_SKY, LABEL_NAMES, World, as_pose
 
 ENCODINGS = ("rgb8", "bgr8")
+#: [px] a pixel centre this close outside a solid's edge still counts as inside, so the
+#: shared edge of two touching solids leaves no unlabelled seam in floating point.
+CENTRE_EPS = 1e-7
 
 
 @dataclass
@@ -126,13 +136,20 @@ class Renderer:
         self._verts = np.vstack([s.vertices for s in solids]) if solids else np.zeros((0, 3))
         counts = np.array([len(s.vertices) for s in solids], dtype=np.intp)
         self._starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
-        self._ends = self._starts + counts
         self._centers = np.array([s.center for s in solids]).reshape(-1, 3)
+        # All edges as global vertex indices, solid after solid.
+        n_edges = np.array([len(s.edges) for s in solids], dtype=np.intp)
+        edges = [s.edges + a for s, a in zip(solids, self._starts)]
+        edges = np.vstack(edges).astype(np.intp) if edges else np.zeros((0, 2), np.intp)
+        self._edge_a, self._edge_b = edges[:, 0].copy(), edges[:, 1].copy()
+        self._edge_solid = np.repeat(np.arange(len(solids)), n_edges)
+        # Per edge, a vertex off it on each of its two faces (global indices).
+        wit = [face_witnesses(s.vertices, s.edges) + a for s, a in zip(solids, self._starts)]
+        wit = np.vstack(wit) if wit else np.zeros((0, 2), np.intp)
+        self._wit_a, self._wit_b = wit[:, 0].copy(), wit[:, 1].copy()
         # Python lists: scalar access in the per-solid loop is much cheaper than numpy's.
-        self._slices = [(int(a), int(b)) for a, b in zip(self._starts, self._ends)]
+        self._slices = [(int(a), int(a + c)) for a, c in zip(self._starts, counts)]
         self._labels = [int(s.label) for s in solids]
-        # A planar convex polygon (a rail band) projects to a convex polygon in vertex order.
-        self._ordered = [len(s.vertices) == 4 and len(s.edges) == 4 for s in solids]
 
     # ---------------------------------------------------------------- per frame
     def world_to_optical(self, pose) -> np.ndarray:
@@ -185,6 +202,8 @@ class Renderer:
         return r.grid[ri, ci]
 
     def _draw_solids(self, labels: np.ndarray, p) -> None:
+        """Fill the solids' silhouettes far to near: a pixel takes a solid's label when its
+        centre lies inside the solid's projection (as a GPU rasterises)."""
         if not len(self._verts):
             return
         m = self.world_to_optical(p)
@@ -194,43 +213,85 @@ class Renderer:
         zmax = np.maximum.reduceat(z, starts)
         zmin = np.minimum.reduceat(z, starts)
         k = self.camera.k
-        zc = np.maximum(z, self.NEAR)
-        u = k[0, 0] * cam[:, 0] / zc + k[0, 2]
-        v = k[1, 1] * cam[:, 1] / zc + k[1, 2]
-        umin, umax = np.minimum.reduceat(u, starts), np.maximum.reduceat(u, starts)
-        vmin, vmax = np.minimum.reduceat(v, starts), np.maximum.reduceat(v, starts)
+        fx, fy, cx, cy = k[0, 0], k[1, 1], k[0, 2], k[1, 2]
         # Cull a convex solid when all its vertices lie outside one plane of the view
         # frustum (exact in 3-D, so also right for solids that straddle the near plane).
         x, y = cam[:, 0], cam[:, 1]
-        fx, fy, cx, cy = k[0, 0], k[1, 1], k[0, 2], k[1, 2]
         out_left = np.maximum.reduceat(fx * x + (cx + 1.0) * z, starts) < 0
         out_right = np.minimum.reduceat(fx * x - (self.width - cx) * z, starts) > 0
         out_top = np.maximum.reduceat(fy * y + (cy + 1.0) * z, starts) < 0
         out_bottom = np.minimum.reduceat(fy * y - (self.height - cy) * z, starts) > 0
-        front = zmin >= self.NEAR
         keep = (zmax > self.NEAR) & ~(out_left | out_right | out_top | out_bottom)
         idx = np.nonzero(keep)[0]
         if not len(idx):
             return
-        lim = 4.0 * max(self.width, self.height)
-        fast = front & (np.maximum(np.maximum(-umin, umax), np.maximum(-vmin, vmax)) < lim)
-        uvi = np.empty((len(u), 2), np.int32)
-        np.round(np.clip(u, -lim, lim) * 16.0, out=u)
-        np.round(np.clip(v, -lim, lim) * 16.0, out=v)
-        uvi[:, 0], uvi[:, 1] = u, v
+        # Solids wholly in front of the near plane: their outlines, batched.
+        front = keep & (zmin >= self.NEAR)
+        zc = np.maximum(z, self.NEAR)
+        fills = self._front_fills(fx * x / zc + cx, fy * y / zc + cy, front)
         cc = self._centers[idx] @ m[:, :3].T + m[:, 3]
         order = idx[np.argsort(-np.einsum("ij,ij->i", cc, cc), kind="stable")]   # far to near
-        fill, hull = cv2.fillConvexPoly, cv2.convexHull
-        slices, lab, ordered = self._slices, self._labels, self._ordered
+        slices, lab, fill = self._slices, self._labels, cv2.fillConvexPoly
         for i in order.tolist():
-            a, b = slices[i]
-            if fast[i]:
-                pts = uvi[a:b] if ordered[i] else hull(uvi[a:b])
-                fill(labels, pts, lab[i], cv2.LINE_8, 4)
-            else:
+            f = fills.get(i)
+            if type(f) is np.ndarray:
+                fill(labels, f, lab[i], cv2.LINE_8, 0)      # see span_fills
+            elif f is not None:
+                paint(labels, f, lab[i])
+            elif not front[i]:
+                a, b = slices[i]
                 uv = self._clip_project(cam[a:b], self._solids[i].edges)
                 if uv is not None:
-                    self._fill_convex(labels, uv, lab[i])
+                    fill_convex(labels, uv, lab[i])
+
+    def _front_fills(self, u: np.ndarray, v: np.ndarray, front: np.ndarray) -> dict:
+        """{solid: fill (see ``span_fills``)} for the ``front`` solids that cover a pixel
+        centre, from the projected vertices (u, v), all solids at once.
+
+        A convex solid projects to a convex polygon outlined by some of its projected
+        edges, those with the whole solid on one side. An outline edge with the solid on
+        its right bounds the rows' runs on the left, and the other way round; each row of
+        a solid meets one edge of each kind (two, equal, at a vertex on the row)."""
+        eps, h = CENTRE_EPS, self.height
+        starts = self._starts
+        r0 = np.maximum(np.ceil(np.minimum.reduceat(v, starts) - eps), 0.0)
+        r1 = np.minimum(np.floor(np.maximum.reduceat(v, starts) + eps), h - 1.0)
+        n_rows = np.where(front & (r1 >= r0), r1 - r0 + 1.0, 0.0).astype(np.intp)
+        drawn = np.nonzero(n_rows)[0]
+        if not len(drawn):
+            return {}
+        top_u, top_v, bottom_v, slope = _downward(u[self._edge_a], v[self._edge_a],
+                                                  u[self._edge_b], v[self._edge_b])
+        dv = bottom_v - top_v
+        du = slope * dv
+        # An edge outlines the projection iff its two faces project to the same side of
+        # it (one faces the camera, one faces away); side < 0: to the right of the edge.
+        wa, wb = self._wit_a, self._wit_b
+        side_a = du * (v[wa] - top_v) - dv * (u[wa] - top_u)
+        side_b = du * (v[wb] - top_v) - dv * (u[wb] - top_u)
+        tol = 1e-6 * np.hypot(du, dv)       # [px] times the edge's length
+        left = np.maximum(side_a, side_b) <= tol
+        right = np.minimum(side_a, side_b) >= -tol
+        es = self._edge_solid
+        e_r0 = np.maximum(np.ceil(top_v - eps), r0[es])
+        e_r1 = np.minimum(np.floor(bottom_v + eps), r1[es])
+        used = np.nonzero((left | right) & (dv > 0) & (n_rows[es] > 0) & (e_r1 >= e_r0))[0]
+        # One sample per (outline edge, row it crosses).
+        n = (e_r1[used] - e_r0[used]).astype(np.intp) + 1
+        e = np.repeat(used, n)
+        r = np.arange(n.sum()) + np.repeat(e_r0[used].astype(np.intp) - (np.cumsum(n) - n), n)
+        at = top_u[e] + (r - top_v[e]) * slope[e]
+        first_row = np.cumsum(n_rows) - n_rows          # of each solid, in the run arrays
+        pos = first_row[es[e]] + r - r0[es[e]].astype(np.intp)
+        lo = np.full(int(n_rows.sum()), np.inf)
+        hi = np.full(len(lo), -np.inf)
+        is_left = left[e]
+        lo[pos[is_left]] = at[is_left]
+        hi[pos[~is_left]] = at[~is_left]
+        counts = n_rows[drawn]
+        rows = np.arange(len(lo)) + np.repeat(r0[drawn].astype(np.intp) - first_row[drawn], counts)
+        fills = span_fills(rows, np.ceil(lo - eps), np.floor(hi + eps), counts, self.width)
+        return {i: f for i, f in zip(drawn.tolist(), fills) if f is not None}
 
     def _clip_project(self, cam: np.ndarray, edges: np.ndarray):
         """Vertices of the solid cut at the near plane, projected; None if nothing is left."""
@@ -246,19 +307,142 @@ class Renderer:
         return np.stack([k[0, 0] * pts[:, 0] / pts[:, 2] + k[0, 2],
                          k[1, 1] * pts[:, 1] / pts[:, 2] + k[1, 2]], axis=1)
 
-    def _fill_convex(self, labels: np.ndarray, uv: np.ndarray, label: int) -> None:
-        lim = 4.0 * max(self.width, self.height)
-        if np.abs(uv).max() > lim:
-            # Far-off vertices (close to the near plane): cut the hull to a box around the
-            # image first, so the fixed-point fill sees sane coordinates.
-            hull = cv2.convexHull(uv.astype(np.float32))
-            m = float(max(self.width, self.height))
-            box = np.array([[-m, -m], [self.width + m, -m], [self.width + m, self.height + m],
-                            [-m, self.height + m]], np.float32)
-            area, inter = cv2.intersectConvexConvex(hull, box)
-            if inter is None or area <= 0:
-                return
-            uv = inter.reshape(-1, 2)
-        pts = np.round(uv * 16.0).astype(np.int32)
-        hull = cv2.convexHull(pts)
-        cv2.fillConvexPoly(labels, hull, int(label), lineType=cv2.LINE_8, shift=4)
+
+def fill_convex(labels: np.ndarray, uv: np.ndarray, label: int) -> None:
+    """Label the pixels of ``labels`` whose centres lie inside the convex hull of the
+    points ``uv`` (N, 2) [px] (pixel (u, v) has its centre at integer (u, v))."""
+    # cv2 takes float32 for the hull's vertex indices; the edges use the float64 points.
+    hull = cv2.convexHull(np.asarray(uv, np.float32), returnPoints=False)
+    if hull is None or len(hull) < 3:
+        return
+    poly = np.asarray(uv, dtype=float)[hull.ravel()]
+    nxt = np.roll(poly, -1, axis=0)
+    top_u, top_v, bottom_v, slope = _downward(poly[:, 0], poly[:, 1], nxt[:, 0], nxt[:, 1])
+    r0 = max(math.ceil(top_v.min() - CENTRE_EPS), 0)
+    r1 = min(math.floor(bottom_v.max() + CENTRE_EPS), labels.shape[0] - 1)
+    if r0 > r1:
+        return
+    rows = np.arange(r0, r1 + 1)
+    lo, hi = row_spans(rows, top_u, top_v, bottom_v, slope)
+    fill = span_fills(rows, lo, hi, [len(rows)], labels.shape[1])[0]
+    if fill is not None:
+        paint(labels, fill, label)
+
+
+def paint(labels: np.ndarray, fill, label: int) -> None:
+    """Draw one ``span_fills`` item with ``label``."""
+    if isinstance(fill, np.ndarray):
+        cv2.fillConvexPoly(labels, fill, int(label), cv2.LINE_8, 0)
+        return
+    r0, lo, hi = fill
+    c0, c1 = int(lo.min()), int(hi.max())
+    if c0 <= c1:
+        c = np.arange(c0, c1 + 1, dtype=np.int32)
+        np.copyto(labels[r0:r0 + len(lo), c0:c1 + 1], label, where=(c >= lo) & (c <= hi))
+
+
+def face_witnesses(vertices: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """(E, 2) vertex indices: for each edge of a convex polyhedron, a vertex off the edge on
+    each of the two faces that meet there (the same vertex twice for a planar polygon)."""
+    p = np.asarray(vertices, dtype=float)
+    e = np.asarray(edges, dtype=np.intp)
+    tol = 1e-9 * max(float(np.ptp(p, axis=0).max()), 1e-9)     # [m]
+    a = p[e[:, 0]]
+    rel = p[None, :, :] - a[:, None, :]                          # (E, K, 3) from each edge
+    # The plane through edge and candidate vertex k: normal (E, K, 3), and every vertex's
+    # distance to it (E, K, K). A face's plane has all the vertices on one side.
+    n = np.cross((p[e[:, 1]] - a)[:, None, :], rel)
+    n_len = np.linalg.norm(n, axis=2)
+    off = n_len > tol * np.linalg.norm(p[e[:, 1]] - a, axis=1)[:, None]
+    dist = (n @ rel.transpose(0, 2, 1)) / np.where(off, n_len, 1.0)[:, :, None]
+    face = off & ((dist >= -tol).all(axis=2) | (dist <= tol).all(axis=2))
+    first = np.argmax(face, axis=1)
+    rows = np.arange(len(e))
+    other = face & (np.abs(dist[rows, first]) > tol)             # not on the first face
+    second = np.where(other.any(axis=1), np.argmax(other, axis=1), first)
+    return np.stack([first, second], axis=1)
+
+
+def _downward(ua, va, ub, vb):
+    """Edges (ua, va)-(ub, vb) as (top u, top v, bottom v, slope du/dv; 0 when level)."""
+    down = va <= vb
+    top_u = np.where(down, ua, ub)
+    top_v = np.minimum(va, vb)
+    bottom_v = np.maximum(va, vb)
+    dv = bottom_v - top_v
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope = np.where(dv > 0, (np.where(down, ub, ua) - top_u) / dv, 0.0)
+    return top_u, top_v, bottom_v, slope
+
+
+def row_spans(rows, top_u, top_v, bottom_v, slope, eps: float = CENTRE_EPS):
+    """Runs [lo, hi] of the columns whose pixel centres lie inside a polygon, per row.
+
+    ``rows`` (N,) are pixel rows; the polygon's edges (E,) are given by ``_downward``. A
+    row's run spans its leftmost to its rightmost edge crossing, rounded inward to pixel
+    centres (with ``eps`` [px] of slack outward). lo > hi (maybe infinite): an empty row.
+    """
+    r = np.asarray(rows, dtype=float)[:, None]
+    d = r - top_v
+    cross = (d >= -eps) & (r <= bottom_v + eps)
+    at = top_u + d * slope
+    lo = np.ceil(np.where(cross, at, np.inf).min(axis=1) - eps)
+    hi = np.floor(np.where(cross, at, -np.inf).max(axis=1) + eps)
+    return lo, hi
+
+
+def span_fills(rows, lo, hi, counts, width: int) -> list:
+    """Drawable forms of row-run outlines: one item per outline, ``counts`` rows each.
+
+    ``rows`` (T,) are pixel rows inside the image, ``lo``/``hi`` (T,) their runs from
+    ``row_spans``. Each item is None (no pixel centre inside), or a (K, 2) int32 polygon
+    through pixel centres whose ``cv2.fillConvexPoly(img, poly, color, cv2.LINE_8, 0)``
+    paints exactly the runs (a staircase: one vertex per run end, plus one per step, so
+    each outline segment is a run along a row or a diagonal or vertical step of one pixel,
+    and OpenCV's outline drawing adds nothing outside), or, when the runs do not chain
+    (an empty row between full ones, or runs of consecutive rows that do not touch: a
+    sliver), (first row, lo, hi) with (R, 1) int32 columns clipped to the image.
+    """
+    w = int(width)
+    # Clipping both ends to a band around the image keeps each run's pixels in the image.
+    lo = np.clip(lo, -w, 2 * w).astype(np.int32)
+    hi = np.clip(hi, -w, 2 * w).astype(np.int32)
+    rows = np.asarray(rows, dtype=np.int32)
+    counts = np.asarray(counts, dtype=np.intp)
+    first = np.cumsum(counts) - counts
+    owner = np.repeat(first, counts)                  # each row's outline, by first row
+    t = np.arange(len(rows))
+    # Empty rows at an outline's ends (a pointed top or bottom between two pixel rows)
+    # become copies of the nearest full row: repeated vertices draw nothing more.
+    full = lo <= hi
+    begin = np.minimum.reduceat(np.where(full, t, len(t)), first)
+    end = np.maximum.reduceat(np.where(full, t, -1), first)
+    src = np.clip(t, np.repeat(begin, counts), np.repeat(end, counts))
+    lo, hi, rows = lo[src], hi[src], rows[src]
+    nxt = np.minimum(t + 1, np.repeat(first + counts - 1, counts))   # next row, or itself
+    lo_n, hi_n, rows_n = lo[nxt], hi[nxt], rows[nxt]
+    linked = (lo <= hi) & (lo_n - 1 <= hi) & (lo - 1 <= hi_n)
+    chains = np.logical_and.reduceat(linked, first)
+    # Left chain down: the run's end, then the step to the next row's run end (on the row
+    # the step lies in). The right chain likewise, laid out bottom-up after the left one.
+    right = lo_n >= lo
+    px = np.where(right, np.maximum(lo, lo_n - 1), np.maximum(lo_n, lo - 1))
+    py = np.where(right, rows, rows_n)
+    inward = hi_n <= hi
+    qx = np.where(inward, np.minimum(hi, hi_n + 1), np.minimum(hi_n, hi + 1))
+    qy = np.where(inward, rows, rows_n)
+    pairs = np.empty((2 * len(rows), 4), np.int32)      # two vertices per entry
+    pairs[owner + t] = np.stack([lo, rows, px, py], axis=1)
+    pairs[3 * owner + 2 * np.repeat(counts, counts) - 1 - t] = np.stack([qx, qy, hi, rows], 1)
+    verts = pairs.reshape(-1, 2)
+    out = []
+    for f, m, b, e, ok in zip(first.tolist(), counts.tolist(), begin.tolist(), end.tolist(),
+                              chains.tolist()):
+        if b > e:
+            out.append(None)
+        elif ok:
+            out.append(verts[4 * f:4 * (f + m)])
+        else:
+            out.append((int(rows[b]), np.clip(lo[b:e + 1], 0, w)[:, None],
+                        np.clip(hi[b:e + 1], -1, w - 1)[:, None]))
+    return out
