@@ -11,7 +11,10 @@ import os
 import sys
 import threading
 
-from visual_servoing_tesse.evaluation.timeseries import SeriesRecorder, numeric_fields, plot_series
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "src"))
+
+from visual_servoing_tesse.evaluation.timeseries import (  # noqa: E402
+    SeriesRecorder, numeric_fields, plot_series)
 
 
 def parse_args(argv):
