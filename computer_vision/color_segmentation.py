@@ -13,12 +13,18 @@ The pipeline (OpenCV calls; Python only loops over a handful of pieces):
 3. An opening removes specks; outer contours give the pieces.
 4. Pieces are joined when they lie side by side (a highlight or shade streak split them)
    or continue one another vertically (white reflective bands split them): the upper
-   piece's bottom about as wide as the lower's top, centred alike, same median hue.
+   piece's bottom about as wide as the lower's top (or a flat base plate's width), centred
+   alike, same median hue, and the gap between them short or band-like: mostly white
+   (low saturation, lit like the orange) or more of the same orange.
 5. Every group is scored by area times a shape score (about as tall as wide or taller,
    fills roughly half its box, clearly narrower at the top): slabs, bands and lines lose.
 6. The winner is grown into the cone's *own* color (its median hue +- 6, saturation down
-   to its 5th percentile - 40, any value >= 40) within a window beside it, which brings
-   in the shaded side and the base; then the box edges are refined at full resolution.
+   to its 5th percentile - 40, any value >= 40): connected pixels within a window beside
+   it (sideways up to its width or 0.6 of its height, little above), which brings in the
+   shaded side and the base; then pieces of that color stacked on it across white bands
+   (the tip, sections between bands, a plate), or just above it and lit like it; again
+   from the grown cone while that makes it taller. The box edges are refined at full
+   resolution.
 """
 
 from typing import List, NamedTuple, Tuple
@@ -45,10 +51,11 @@ HUE_TOL = 3  # [OpenCV hue] pieces of one cone differ in median hue by at most t
 GROW_HUE_TOL = 6  # [OpenCV hue] grown pixels lie within this of the seed's median hue
 SAT_DROP = 40  # saturation may fall this much below the seed's 5th percentile
 VAL_MIN = 40  # shaded cone is dark but keeps its hue and saturation
-# Growth stays within these fractions of the seed's size around it: sideways a lot (the
-# seed may be only the lit half), little above (nothing of a cone is above its lit apex;
-# a cabinet behind it may be), a bit below (a shaded base plate).
+# Connected growth stays within these fractions of the seed's size around it: sideways a
+# lot (the seed may be only the lit half), little above (nothing of a cone is above its lit
+# apex; a cabinet behind it may be), a bit below (a shaded base plate).
 ROI_SIDE, ROI_ABOVE, ROI_BELOW = 1.0, 0.05, 0.15
+GROW_ROUNDS = 3  # grow again from the grown cone while band joins make it taller
 
 SCALE = 2  # downscale factor for finding the cone (noise down, cost / 4)
 MIN_AREA_FRAC = 2e-4  # smallest cone: fraction of the downscaled image's pixels
@@ -56,8 +63,23 @@ MERGE_GAP_FRAC = 0.35  # max vertical gap between stacked pieces, fraction of th
 MERGE_GAP_WIDTH = 1.5  # ... or this fraction of the lower piece's top width
 MERGE_WIDEN = 1.2  # an upper piece's bottom may be at most this much wider than the lower's top
 MERGE_NARROW = 0.4  # ... and at least this fraction of it (a thin line is no cone tip)
+PLATE_FLAT = 0.5  # a base plate is at most this tall for its width, seen from a low camera
 SIDE_OVERLAP = 0.5  # side-by-side pieces share this fraction of the shorter one's height
 SIDE_GAP_FRAC = 0.25  # ... and are at most this fraction of the wider one's width apart
+# A longer gap between stacked pieces is bridged only when it looks like a reflective band:
+# its pixels are white (low saturation, at least this bright relative to the orange) or
+# the same orange (a shaded, unseeded bit of the cone).
+BAND_GAP_FRAC = 0.5  # max gap, fraction of the two pieces' summed height (a band is ~0.2 of a cone)
+SAT_WHITE = 90  # a white band's saturation is at most this
+VAL_WHITE_FRAC = 0.6  # ... and its value at least this fraction of the orange's median value
+SAT_GAP_ORANGE = 100  # gap pixels this saturated and of the pieces' hue count as cone
+BAND_FILL = 0.7  # fraction of the gap's pixels that must be band white or cone orange
+BAND_WHITE = 0.3  # ... and white at least
+# After growing, pieces of the cone's color cut off by bands are searched this far (fraction
+# of the seed's height) above and below it, and this far sideways (fraction of its height:
+# the seed may be only the lit edge of a cone about as wide as tall).
+STACK_ABOVE, STACK_BELOW, ROI_SIDE_H = 1.5, 1.0, 0.6
+LIT_FRAC = 0.75  # a piece just above joins when its lit face is this bright for the seed's
 
 
 def seed_mask(hsv: np.ndarray, bridge: int = BRIDGE) -> np.ndarray:
@@ -134,31 +156,73 @@ def _side_pairs(stats: np.ndarray, hues: np.ndarray):
                 yield i, j
 
 
-def _stacked_pairs(stats: np.ndarray, ends: np.ndarray, hues: np.ndarray):
+def band_gap(hsv: np.ndarray, rows: Tuple[int, int], cols: Tuple[int, int], hue: float,
+             val: float) -> bool:
+    """Whether ``hsv[rows, cols]`` looks like a cone's white band (or more of its orange).
+
+    A reflective band is white: low saturation and, lit like the orange beside it, at least
+    ``VAL_WHITE_FRAC`` of the orange's median value ``val``. Unseeded orange of the cone's
+    ``hue`` (a shaded or blurred bit) counts too; the wall, the floor and dark furniture
+    between two orange things do not.
+    """
+    (y0, y1), (x0, x1) = rows, cols
+    if y1 <= y0:
+        return True
+    if x1 <= x0:
+        return False
+    gap = hsv[y0:y1, x0:x1].reshape(-1, 3).astype(np.int16)
+    white = (gap[:, 1] <= SAT_WHITE) & (gap[:, 2] >= VAL_WHITE_FRAC * val)
+    orange = (np.abs(gap[:, 0] - hue) <= GROW_HUE_TOL) & (gap[:, 1] >= SAT_GAP_ORANGE)
+    return (np.count_nonzero(white | orange) >= BAND_FILL * len(gap)
+            and np.count_nonzero(white) >= BAND_WHITE * len(gap))
+
+
+def _stack_gap(upper: np.ndarray, u_ends: np.ndarray, lower: np.ndarray, l_ends: np.ndarray):
+    """How box ``upper`` (x, y, w, h) may continue down into box ``lower``, if at all.
+
+    ``*_ends`` are ``_ends`` in image coordinates. The upper piece's bottom is not much
+    narrower than the lower's top (a thin line is no cone tip) and the two are centred
+    alike, and the upper bottom is no wider than the lower's top (a cone narrows upward),
+    except that a flat lower piece right below (a base plate, partly hidden behind the
+    cone) need only be as wide as the upper bottom. A gap longer than short (about as tall
+    as the cone is wide there, or a fair part of the pieces' height) may be up to
+    ``BAND_GAP_FRAC`` of the pieces' height. Returns None, or (gap rows, gap columns,
+    whether the gap is short).
+    """
+    top_w, top_c = l_ends[0], l_ends[1]
+    bot_w, bot_c = u_ends[2], u_ends[3]
+    y1 = int(upper[1] + upper[3])
+    gap = int(lower[1]) - y1
+    if gap < -1 or bot_w < MERGE_NARROW * top_w - 1 \
+            or abs(bot_c - top_c) > 0.5 * max(top_w, bot_w) + 1:
+        return None
+    short = gap <= max(MERGE_GAP_FRAC * max(upper[3], lower[3]), MERGE_GAP_WIDTH * top_w) + 1
+    plate = short and lower[3] <= PLATE_FLAT * lower[2]
+    if bot_w > MERGE_WIDEN * (max(top_w, lower[2]) if plate else top_w) + 1:
+        return None
+    if not short and gap > BAND_GAP_FRAC * (upper[3] + lower[3]) + 1:
+        return None
+    half = 0.5 * min(top_w, bot_w)
+    cols = (int(max(0, min(top_c, bot_c) - half)), int(max(top_c, bot_c) + half) + 1)
+    return (y1, y1 + max(0, gap)), cols, short
+
+
+def _stacked_pairs(stats: np.ndarray, ends: np.ndarray, hues: np.ndarray, vals: np.ndarray,
+                   hsv: np.ndarray):
     """Pieces that continue one another vertically like a cone cut by white bands.
 
-    Piece ``u`` above piece ``l`` join when the gap between them is short, ``u``'s bottom
-    is no wider than ``l``'s top (a cone narrows upward) but not much narrower, the two are
-    centred alike and share a hue (one material). ``ends`` rows are ``_ends`` in image
-    coordinates (centres offset by the box's x).
+    Piece ``u`` above piece ``l`` join when they share a hue (one material) and fit
+    ``_stack_gap``; a long gap must also look like a band (``band_gap``).
     """
     y0 = stats[:, 1]
     y1 = y0 + stats[:, 3]
     for u in range(len(stats)):
         for lo in range(len(stats)):
-            if u == lo or y1[u] > y0[lo] + 1:
+            if u == lo or y1[u] > y0[lo] + 1 or abs(hues[u] - hues[lo]) > HUE_TOL:
                 continue
-            gap = y0[lo] - y1[u]
-            top_w, top_c = ends[lo, 0], ends[lo, 1]
-            # A white band is about as tall as the cone is wide there, or a fair part
-            # of the pieces' height.
-            if gap > max(MERGE_GAP_FRAC * max(stats[u, 3], stats[lo, 3]),
-                         MERGE_GAP_WIDTH * top_w) + 1:
-                continue
-            bot_w, bot_c = ends[u, 2], ends[u, 3]
-            if not MERGE_NARROW * top_w - 1 <= bot_w <= MERGE_WIDEN * top_w + 1:
-                continue
-            if abs(bot_c - top_c) <= 0.5 * top_w + 1 and abs(hues[u] - hues[lo]) <= HUE_TOL:
+            fit = _stack_gap(stats[u], ends[u], stats[lo], ends[lo])
+            if fit is not None and (fit[2] or band_gap(
+                    hsv, fit[0], fit[1], 0.5 * (hues[u] + hues[lo]), min(vals[u], vals[lo]))):
                 yield u, lo
 
 
@@ -183,14 +247,16 @@ def _group_mask(labels: np.ndarray, ids: np.ndarray, x: int, y: int, w: int, h: 
     return np.isin(crop, ids)
 
 
-def _describe(labels: np.ndarray, stats: np.ndarray, ids: List[np.ndarray], hue: np.ndarray):
-    """Per group: ``_ends`` in image coordinates and the median hue."""
-    ends, hues = [], []
+def _describe(labels: np.ndarray, stats: np.ndarray, ids: List[np.ndarray], hsv: np.ndarray):
+    """Per group: ``_ends`` in image coordinates, the median hue and the median value."""
+    ends, hues, vals = [], [], []
     for (x, y, w, h), group_ids in zip(stats[:, :4], ids):
         piece = _group_mask(labels, group_ids, x, y, w, h)
         ends.append(_ends(piece) + (0, x, 0, x))
-        hues.append(np.median(hue[y:y + h, x:x + w][piece]))
-    return np.array(ends), np.array(hues)
+        hue, val = np.median(hsv[y:y + h, x:x + w][piece][:, ::2], axis=0)
+        hues.append(hue)
+        vals.append(val)
+    return np.array(ends), np.array(hues), np.array(vals)
 
 
 def _ramp(x: float, lo0: float, lo1: float, hi1: float, hi0: float) -> float:
@@ -261,14 +327,13 @@ def candidates(hsv: np.ndarray) -> List[Candidate]:
         return []
     stats = np.array(rows, np.int64)  # x, y, w, h, area, label
     keep = stats[:, 5]
-    hue = hsv[:, :, 0]
-    ends, hues = _describe(labels, stats, [np.array([i]) for i in keep], hue)
+    ends, hues, vals = _describe(labels, stats, [np.array([i]) for i in keep], hsv)
     side = _union_groups(len(stats), _side_pairs(stats, hues))
     stats, side_ids = _merge(stats, side)
     if len(side) < len(keep):  # some pieces were joined: describe the joined ones again
-        ends, hues = _describe(labels, stats, side_ids, hue)
+        ends, hues, vals = _describe(labels, stats, side_ids, hsv)
     out = []
-    for group in _union_groups(len(stats), _stacked_pairs(stats, ends, hues)):
+    for group in _union_groups(len(stats), _stacked_pairs(stats, ends, hues, vals, hsv)):
         s = stats[group]
         area = int(s[:, 4].sum())
         if area < min_area:
@@ -282,13 +347,31 @@ def candidates(hsv: np.ndarray) -> List[Candidate]:
     return sorted(out, key=lambda c: -c.score)
 
 
-def _color_model(hsv: np.ndarray, seed: np.ndarray) -> Tuple[Tuple[int, ...], Tuple[int, ...]]:
-    """inRange bounds of the cone's own color, learnt from its seed pixels (bool mask).
+def _window(box: Tuple[int, int, int, int], shape,
+            above: float = ROI_ABOVE) -> Tuple[Tuple[int, int, int, int], Tuple[int, int]]:
+    """Where to grow a seed box (x, y, w, h): the window (x0, y0, x1, y1) and its core rows.
+
+    Sideways a lot (the seed may be only the lit edge of a cone about as wide as tall);
+    above and below far enough to find sections cut off by bands (``STACK_*``); connected
+    growth only within the core rows: little above (nothing of a cone is above its lit
+    apex; a cabinet behind it may be; ``above`` of its height), a bit below (a shaded
+    base plate).
+    """
+    sx, sy, sw, sh = box
+    mx = int(max(ROI_SIDE * sw, ROI_SIDE_H * sh)) + 1
+    x0, x1 = max(0, sx - mx), min(shape[1], sx + sw + mx)
+    y0 = max(0, sy - int(STACK_ABOVE * sh) - 1)
+    y1 = min(shape[0], sy + sh + int(STACK_BELOW * sh) + 1)
+    core = (max(0, sy - int(above * sh) - 1 - y0), sy + sh + int(ROI_BELOW * sh) + 1 - y0)
+    return (x0, y0, x1, y1), core
+
+
+def _color_model(hs: np.ndarray) -> Tuple[Tuple[int, ...], Tuple[int, ...]]:
+    """inRange bounds of the cone's own color, learnt from its seed pixels (N x 3 HSV).
 
     A cone is one material: its shaded side keeps the lit side's hue and saturation and
     only loses value. Clutter of a similar orange usually differs in hue or saturation.
     """
-    hs = hsv[seed]
     k = len(hs) // 20
     h_mid = int(np.partition(hs[:, 0], len(hs) // 2)[len(hs) // 2])  # median hue
     s_lo = int(np.partition(hs[:, 1], k)[k])  # 5th percentile of saturation
@@ -296,17 +379,84 @@ def _color_model(hsv: np.ndarray, seed: np.ndarray) -> Tuple[Tuple[int, ...], Tu
     return lo, (min(179, h_mid + GROW_HUE_TOL), 255, 255)
 
 
-def _grow(hsv: np.ndarray, seed: np.ndarray, lo, hi, bridge: int) -> np.ndarray:
-    """Pixels of the seed's own color connected to the seed (bool mask, same size)."""
+def _grow(hsv: np.ndarray, seed: np.ndarray, lo, hi, val: float, bridge: int,
+          rows: Tuple[int, int]) -> Tuple[np.ndarray, bool]:
+    """The cone grown from its seed (bool mask, same size as ``hsv``); whether bands joined.
+
+    Pixels of the seed's own color connected to it within ``rows`` (nothing of a cone is
+    above its lit apex; a cabinet behind it may be), then pieces of that color anywhere in
+    the window that continue it across a white band, or below it (``_join_bands``).
+    """
     seed8 = seed.astype(np.uint8) * 255
     # Highlights count only beside the seed, within its rows (a streak runs down the cone).
     near = cv2.dilate(seed8, np.ones((1, 2 * bridge + 1), np.uint8))
-    grown = cv2.inRange(hsv, lo, hi) | (highlight_mask(hsv, lo[0], hi[0]) & near) | seed8
-    n, labels = cv2.connectedComponents(grown, connectivity=8)
+    color = cv2.inRange(hsv, lo, hi) | (highlight_mask(hsv, lo[0], hi[0]) & near) | seed8
+    r0, r1 = rows
+    n, labels = cv2.connectedComponents(color[r0:r1], connectivity=8)
     lut = np.zeros(n, bool)
-    lut[labels[seed]] = True
+    lut[labels[seed[r0:r1]]] = True
     lut[0] = False
-    return lut[labels]
+    cone = seed.copy()
+    cone[r0:r1] |= lut[labels]
+    color[cone] = 0
+    return _join_bands(hsv, cone, color, 0.5 * (lo[0] + hi[0]), val)
+
+
+def _join_bands(hsv: np.ndarray, cone: np.ndarray, rest: np.ndarray, hue: float,
+                val: float) -> Tuple[np.ndarray, bool]:
+    """Add to ``cone`` the pieces of ``rest`` stacked on it across white bands (or touching).
+
+    A seed is often only one band-free section of a traffic cone (or only its lit stripe):
+    the tip above the top band and the sections between bands are found here, a few rounds
+    so that a tip beyond a middle section is reached too.
+    """
+    gx, gy, gw, gh = cv2.boundingRect(cone.astype(np.uint8))
+    if gw == 0 or not (rest[:gy + 1, gx:gx + gw].any() or rest[gy + gh - 1:, gx:gx + gw].any()):
+        return cone, False  # nothing above or below the cone in its columns
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(rest, connectivity=8)
+    px, py, pw, ph, area = stats.T
+    todo = set(np.flatnonzero(area >= 3)) - {0}
+    found = False
+    for rounds in range(3):
+        if rounds:
+            gx, gy, gw, gh = cv2.boundingRect(cone.astype(np.uint8))
+        # Pieces above or below the cone in its columns.
+        near = (px < gx + gw) & (px + pw > gx) & ((py + ph <= gy + 1) | (py >= gy + gh - 1))
+        near = [i for i in np.flatnonzero(near) if i in todo]
+        if not near:
+            break
+        g_box = np.array([gx, gy, gw, gh])
+        g_ends = _ends(cone[gy:gy + gh, gx:gx + gw]) + (0, gx, 0, gx)
+        joined = []
+        for i in near:
+            x, y, w, h = stats[i, :4]
+            piece = labels[y:y + h, x:x + w] == i
+            p_ends = _ends(piece) + (0, x, 0, x)
+            if y + h <= gy + 1:
+                # Above: across a band, or close and lit like the seed (the cone's upper
+                # part is no darker than its lit face; a wooden cabinet behind the tip is).
+                fit = _stack_gap(stats[i, :4], p_ends, g_box, g_ends)
+                if fit is None:
+                    continue
+                if fit[2]:
+                    lit = np.percentile(hsv[y:y + h, x:x + w, 2][piece], 75)
+                    if lit >= LIT_FRAC * val:
+                        joined.append(i)
+                        continue
+                if fit[0][1] > fit[0][0] and band_gap(hsv, fit[0], fit[1], hue, val):
+                    joined.append(i)
+                continue
+            fit = _stack_gap(g_box, g_ends, stats[i, :4], p_ends)
+            if fit is not None and (fit[2] or band_gap(hsv, fit[0], fit[1], hue, val)):
+                joined.append(i)
+        if not joined:
+            break
+        lut = np.zeros(n, bool)
+        lut[joined] = True
+        cone = cone | lut[labels]
+        todo -= set(joined)
+        found = True
+    return cone, found
 
 
 def cd_color_segmentation(img: np.ndarray, template: np.ndarray | None = None) -> Box:
@@ -322,17 +472,28 @@ def cd_color_segmentation(img: np.ndarray, template: np.ndarray | None = None) -
     if not found:
         return NO_BOX
     best = found[0]
-    sx, sy, sw, sh = best.box
-    # Grow the seed into the cone's own color inside a window around it (downscaled).
-    mx = int(ROI_SIDE * sw) + 1
-    x0, x1 = max(0, sx - mx), min(hsv.shape[1], sx + sw + mx)
-    y0 = max(0, sy - int(ROI_ABOVE * sh) - 1)
-    y1 = min(hsv.shape[0], sy + sh + int(ROI_BELOW * sh) + 1)
-    seed = best.mask(x0, y0, x1, y1)
-    lo, hi = _color_model(hsv[y0:y1, x0:x1], seed)
-    cone = _grow(hsv[y0:y1, x0:x1], seed, lo, hi, max(1, BRIDGE // SCALE))
-    bx, by, bw, bh = cv2.boundingRect(cone.astype(np.uint8))
-    bx, by = x0 + bx, y0 + by
+    box = best.box
+    x, y, bw, bh = box
+    pixels = hsv[y:y + bh, x:x + bw][best.mask(x, y, x + bw, y + bh)]
+    lo, hi = _color_model(pixels)
+    val = float(np.median(pixels[:, 2]))  # the lit face's value, for bands and pieces above
+    seed = None
+    # Grow the seed into the cone's own color inside a window around it (downscaled). A
+    # small seed may be one section of a banded cone: grow again from what was found while
+    # band joins keep making it taller.
+    for rounds in range(GROW_ROUNDS):
+        # Later rounds start from a grown cone whose top is known: no margin above it.
+        (x0, y0, x1, y1), core_rows = _window(box, hsv.shape, ROI_ABOVE if rounds == 0 else 0)
+        inside = best.mask(x0, y0, x1, y1) if seed is None else seed[y0:y1, x0:x1]
+        cone, banded = _grow(hsv[y0:y1, x0:x1], inside, lo, hi, val,
+                             max(1, BRIDGE // SCALE), core_rows)
+        bx, by, bw, bh = cv2.boundingRect(cone.astype(np.uint8))
+        bx, by = x0 + bx, y0 + by
+        box = (bx, by, bw, bh)
+        if not banded:
+            break
+        seed = np.zeros(hsv.shape[:2], bool)
+        seed[y0:y1, x0:x1] = cone
     # Refine the edges at full resolution: cone-colored pixels under the (dilated) blob.
     blob = cv2.dilate(cone[by - y0:by - y0 + bh, bx - x0:bx - x0 + bw].astype(np.uint8),
                       np.ones((3, 3), np.uint8))
