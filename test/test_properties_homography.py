@@ -19,10 +19,17 @@ from visual_servoing_tesse.geometry.homography import GroundHomography
 PX_TOL, REL_TOL = 1e-3, 1e-5
 
 
+def assert_pixels_close(uv, expected):
+    """Within PX_TOL plus REL_TOL of the pixel's size (far off-image pixels are large)."""
+    uv, expected = np.asarray(uv, float), np.asarray(expected, float)
+    err = float(np.hypot(*(uv - expected)))
+    assert err <= PX_TOL + REL_TOL * float(np.hypot(*expected)), (uv, expected, err)
+
+
 def ground_tolerance(cam: PinholeCamera, depth: float) -> float:
     """[m] PX_TOL on the ground (near the horizon a pixel spans depth^2 / (f z) metres),
-    plus REL_TOL of the depth."""
-    return 1e-6 + REL_TOL * depth + PX_TOL * depth ** 2 / (cam.k[1, 1] * cam.mount.z)
+    plus REL_TOL of the distance (at most 1.5 depth within +-45 deg)."""
+    return 1e-6 + 2 * REL_TOL * depth + PX_TOL * depth ** 2 / (cam.k[1, 1] * cam.mount.z)
 
 
 @st.composite
@@ -47,8 +54,7 @@ def test_ground_pixel_ground_round_trip(cam, depth, side):
     xy = (cam.mount.x + depth, cam.mount.y + side * depth)
     uv = hom.ground_to_pixel(xy)
     assert uv is not None
-    np.testing.assert_allclose(uv, cam.project([[xy[0], xy[1], 0.0]])[0], rtol=REL_TOL,
-                               atol=PX_TOL)
+    assert_pixels_close(uv, cam.project([[xy[0], xy[1], 0.0]])[0])
     # Within horizon_margin_px (0.5 px) of the horizon no ground point is trusted (None).
     assume(uv[1] - cam.horizon_v() > hom.horizon_margin_px + PX_TOL)
     back = hom.pixel_to_ground(uv)
@@ -70,7 +76,7 @@ def test_pixel_ground_pixel_round_trip_below_the_horizon(cam, fu, fv):
     assert xy[0] > cam.mount.x                # in front of the camera
     truth = cam.intersect_plane([uv])[0, :2]
     np.testing.assert_allclose(xy, truth, atol=ground_tolerance(cam, truth[0] - cam.mount.x))
-    np.testing.assert_allclose(hom.ground_to_pixel(xy), uv, rtol=REL_TOL, atol=PX_TOL)
+    assert_pixels_close(hom.ground_to_pixel(xy), uv)
 
 
 @settings(max_examples=200, deadline=None)
