@@ -181,14 +181,15 @@ class Monitor:
             return [(t, v) for t, v in self.odom if t0 <= t <= t1]
 
 
-#: rospy's own handled connection races (a duplicate or aborted TCPROS handshake while
-#: nodes come and go): logged by rospy.internal with a traceback, retried, harmless.
-TRANSPORT_NOISE = ("Unknown error initiating TCP/IP socket", "Inbound TCP/IP connection failed")
-
-
 def scan_logs(paths):
-    """Log records with 'Traceback' in the node log files: (ours, rospy transport noise),
-    each a list of (path, record)."""
+    """Log records with 'Traceback' in the node log files: (ours, rospy's own), each a list
+    of (path, record).
+
+    rospy's own: logged by rospy.internal with every frame inside rospy or rosgraph -- its
+    TCPROS layer reporting a handshake race or a socket closed under a dying node, which
+    it handles (retries, or drops the connection). Anything with a frame of this package
+    (or logged by a node, e.g. rospy's "bad callback") is ours.
+    """
     ours, noise = [], []
     for path in paths:
         with open(path, errors="replace") as handle:
@@ -197,9 +198,10 @@ def scan_logs(paths):
         for record in re.split(r"\n(?=\[[^\]\n]+\]\[[A-Z]+\] )", text):
             if "Traceback" not in record:
                 continue
-            head = record.split(": ", 1)[-1]
-            is_noise = record.startswith("[rospy.internal]") and head.startswith(TRANSPORT_NOISE)
-            (noise if is_noise else ours).append((path, record))
+            frames = re.findall(r'File "([^"]+)"', record)
+            internal = record.startswith("[rospy.internal]") and frames and all(
+                "/rospy/" in f or "/rosgraph/" in f for f in frames)
+            (noise if internal else ours).append((path, record))
     return ours, noise
 
 
@@ -217,6 +219,13 @@ def pid_of(name):
 
 class FaultTest(unittest.TestCase):
     def setUp(self):
+        # Subscribe once the stack has registered: subscribing while a node's publishers
+        # are still registering makes rospy race its own handshakes (logged with a
+        # traceback, retried). Log lines before that are in the log files, scanned at the end.
+        deadline = time.time() + 60.0
+        while time.time() < deadline and not all(pid_of(n) for n in STACK):
+            time.sleep(0.1)
+        time.sleep(0.5)
         self.m = Monitor()
         self.fault = rospy.get_param("~fault")
         self.rate_factor = float(rospy.get_param("~rate_factor", 1.0))
@@ -515,8 +524,9 @@ class FaultTest(unittest.TestCase):
         tracebacks, noise = scan_logs(paths)
         self.report["log_files_scanned"] = len(paths)
         self.report["rospy_transport_tracebacks"] = len(noise)
-        for path, record in noise:
-            rospy.logwarn("fault_test: rospy transport noise in %s: %s", path, record[:200])
+        for path, record in noise:   # the first line only: it names what rospy retried
+            rospy.logwarn("fault_test: rospy transport noise in %s: %s",
+                          os.path.basename(path), record.splitlines()[0][:160])
         rospy.loginfo("fault_report: %s", self.report)
         self.assertFalse(tracebacks, f"Traceback in the logs: {tracebacks[:2]}")
         self.assertGreaterEqual(min_gap, float(rospy.get_param("~min_gap", 0.3)),
