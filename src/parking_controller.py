@@ -107,10 +107,15 @@ class ParkingControllerNode:
         return now - node.measurement_latency
 
     def on_cone(self, msg):
+        x, y = float(msg.x_pos), float(msg.y_pos)
+        if not (math.isfinite(x) and math.isfinite(y)):
+            rospy.logwarn_throttle(2.0, "%s: non-finite cone location (%s, %s) on %s dropped",
+                                   rospy.get_name(), x, y, self.params.node.cone_topic)
+            return
         now = rospy.get_time()
         with self.lock:
             t = self.measurement_time(now)
-            self.controller.on_target(t, float(msg.x_pos), float(msg.y_pos))
+            self.controller.on_target(t, x, y)
 
     def on_odom(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
