@@ -162,10 +162,17 @@ class Monitor:
                 self.warns.append((msg.header.stamp.to_sec(), msg.name, first))
 
     # --- queries
-    def last_info_before(self, t):
+    def outage(self, t_off, t_on):
+        """(last image before, first image after) the longest gap in the simulator's images
+        around a switch-off at ``t_off`` and on at ``t_on`` (this node's clock, which may
+        trail the simulator's, so the gap is found in the stamps rather than cut at t_on)."""
         with self.lock:
-            before = [s for s in self.infos if s <= t]
-        return before[-1] if before else None
+            stamps = [s for s in self.infos if t_off - 1.0 <= s <= t_on + 2.0]
+        if len(stamps) < 2:
+            return None, None
+        gaps = [b - a for a, b in zip(stamps, stamps[1:])]
+        i = max(range(len(gaps)), key=gaps.__getitem__)
+        return stamps[i], stamps[i + 1]
 
     def first_info_after(self, t):
         with self.lock:
@@ -268,8 +275,10 @@ class FaultTest(unittest.TestCase):
         self.wait_until(lambda: rospy.get_time() >= until, 1e9)
 
     def set_camera(self, on: bool):
+        """Switch the simulator's camera; returns the sim time just before the switch."""
+        t = rospy.get_time()
         self.pub_enable.publish(Bool(on))
-        return rospy.get_time()
+        return t
 
     def camera_size(self):
         info = rospy.wait_for_message("/tesse/seg_cam/camera_info", CameraInfo, timeout=20.0)
@@ -314,14 +323,17 @@ class FaultTest(unittest.TestCase):
         rate = float(rospy.get_param("~control_rate", 20.0))
         timeout = float(rospy.get_param("~image_timeout", 0.5))
         slack = float(rospy.get_param("~stop_slack", 0.25))
-        last_img = m.last_info_before(t_on)
-        self.assertIsNotNone(last_img, f"{label}: no image before the fault")
-        back = m.first_info_after(t_on) or t_on
-        drives = m.drives_between(last_img, back)
+        last_img, back = m.outage(t_off, t_on)
+        self.assertIsNotNone(last_img, f"{label}: no images around the fault")
+        # Drive stamps are the controller's clock, which may trail the simulator's by a
+        # tick: a command stamped just before ``back`` can already answer that image.
+        # Before ``t_on`` (this node's clock, behind the simulator's) none can.
+        drives = m.drives_between(last_img, min(back, t_on) - 0.05)
         # The law itself may command zero for a moment; what counts is the zero that held.
         moving = [t for t, v in drives if v != 0.0]
         zero = next((t for t, v in drives if v == 0.0 and (not moving or t > moving[-1])), None)
-        self.assertIsNotNone(zero, f"{label}: never commanded zero speed")
+        self.assertIsNotNone(zero, f"{label}: never commanded zero speed between the last "
+                             f"image {last_img:.2f} and {t_on:.2f}: {drives[-8:]}")
         latency = zero - last_img
         self.assertLessEqual(latency, timeout + 2.0 / rate + slack,
                              f"{label}: zero speed only {latency:.2f} s after the last image "
@@ -349,7 +361,8 @@ class FaultTest(unittest.TestCase):
         t_on = self.set_camera(True)
         self.assertTrue(self.wait_until(lambda: m.first_info_after(t_on) is not None, 20.0),
                         "images did not come back")
-        gap = m.first_info_after(t_on) - m.last_info_before(t_on)
+        last_img, back = m.outage(t_off, t_on)
+        gap = back - last_img
         self.report["outage_image_gap_s"] = round(gap, 2)
         self.assertGreaterEqual(gap, duration - 0.2, "the camera did not go off")
         self.check_stopped(t_off, t_on, "outage")
