@@ -28,7 +28,7 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera import validate_k
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
-from visual_servoing_tesse.ros_node import quiet_at_shutdown
+from visual_servoing_tesse.ros_node import quiet_at_shutdown, run_node
 from visual_servoing_tesse.throttle import KeyedThrottle
 from visual_servoing_tesse.vision.cone import ConeDetector, draw_debug
 from visual_servoing_tesse.vision.node_params import ConeDetectorNodeParams, read_node_params
@@ -131,13 +131,8 @@ class ConeDetectorNode:
 
 
 def main() -> None:
-    rospy.init_node("cone_detector")
-    try:
-        ConeDetectorNode()
-    except (ConfigError, LabelError, ValueError) as exc:
-        rospy.logfatal("cone_detector: cannot start: %s", exc)
-        raise SystemExit(2) from None
-    rospy.spin()
+    run_node("cone_detector", ConeDetectorNode,
+             startup_errors=(ConfigError, LabelError, ValueError))
 
 
 if __name__ == "__main__":

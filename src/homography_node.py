@@ -36,7 +36,7 @@ from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.cone_range import ConeDims, ConeLocator
 from visual_servoing_tesse.geometry.homography import GroundHomography, lane_lookahead
 from visual_servoing_tesse.msg import LaneLine, cone_location
-from visual_servoing_tesse.ros_node import quiet_at_shutdown
+from visual_servoing_tesse.ros_node import quiet_at_shutdown, run_node
 from visual_servoing_tesse.vision.cone import ConeDetection
 from visual_servoing_tesse.vision.node_params import HomographyNodeParams, read_node_params
 
@@ -229,13 +229,8 @@ class HomographyNode:
 
 
 def main() -> None:
-    rospy.init_node("homography_node")
-    try:
-        HomographyNode()
-    except (ConfigError, ValueError) as exc:
-        rospy.logfatal("homography_node: cannot start: %s", exc)
-        raise SystemExit(2) from None
-    rospy.spin()
+    run_node("homography_node", HomographyNode,
+             startup_errors=(ConfigError, ValueError))
 
 
 if __name__ == "__main__":

@@ -26,7 +26,7 @@ from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import LaneLine
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
-from visual_servoing_tesse.ros_node import quiet_at_shutdown
+from visual_servoing_tesse.ros_node import quiet_at_shutdown, run_node
 from visual_servoing_tesse.throttle import KeyedThrottle
 from visual_servoing_tesse.vision.lane import LaneFinder
 from visual_servoing_tesse.vision.node_params import LineFinderNodeParams, read_node_params
@@ -116,13 +116,8 @@ class LineFinderNode:
 
 
 def main() -> None:
-    rospy.init_node("line_finder")
-    try:
-        LineFinderNode()
-    except (ConfigError, LabelError, ValueError) as exc:
-        rospy.logfatal("line_finder: cannot start: %s", exc)
-        raise SystemExit(2) from None
-    rospy.spin()
+    run_node("line_finder", LineFinderNode,
+             startup_errors=(ConfigError, LabelError, ValueError))
 
 
 if __name__ == "__main__":

@@ -30,16 +30,12 @@ from visual_servoing_tesse.control.params import controller_params
 from visual_servoing_tesse.control.tracker import Pose2D, yaw_from_quaternion
 from visual_servoing_tesse.msg import cone_location, parking_error
 from visual_servoing_tesse.ros_image import serialized_image_problem
-from visual_servoing_tesse.ros_node import quiet_at_shutdown
+from visual_servoing_tesse.ros_node import quiet_at_shutdown, run_node
 
 
 class ParkingControllerNode:
     def __init__(self):
-        try:
-            self.params = controller_params(rospy.get_param("~"), where=rospy.get_name())
-        except ConfigError as exc:
-            rospy.logfatal(str(exc))
-            raise SystemExit(1) from None
+        self.params = controller_params(rospy.get_param("~"), where=rospy.get_name())
         node = self.params.node
         self.lock = threading.Lock()
         self.controller = Controller(self.params)
@@ -164,9 +160,7 @@ class ParkingControllerNode:
 
 
 def main():
-    rospy.init_node("parking_controller")
-    ParkingControllerNode()
-    rospy.spin()
+    run_node("parking_controller", ParkingControllerNode, startup_errors=(ConfigError,))
 
 
 if __name__ == "__main__":

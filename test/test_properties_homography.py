@@ -10,8 +10,9 @@ import math
 import numpy as np
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from strategies import cameras
 
-from visual_servoing_tesse.geometry.camera import CameraMount, PinholeCamera
+from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.homography import GroundHomography
 
 
@@ -32,18 +33,6 @@ def ground_tolerance(cam: PinholeCamera, depth: float) -> float:
     return 1e-6 + 2 * REL_TOL * depth + PX_TOL * depth ** 2 / (cam.k[1, 1] * cam.mount.z)
 
 
-@st.composite
-def cameras(draw):
-    w = draw(st.integers(16, 2000))
-    h = draw(st.integers(16, 2000))
-    fx = draw(st.floats(0.2, 3.0)) * max(w, h)
-    fy = fx * draw(st.floats(0.8, 1.25))
-    cx = draw(st.floats(0.0, w - 1.0))
-    cy = draw(st.floats(0.0, h - 1.0))
-    mount = CameraMount(draw(st.floats(-2.0, 4.0)), draw(st.floats(-1.0, 1.0)),
-                        draw(st.floats(0.3, 3.0)))
-    k = np.array([[fx, 0.0, cx], [0.0, fy, cy], [0.0, 0.0, 1.0]])
-    return PinholeCamera(k, w, h, mount)
 
 
 @settings(max_examples=300, deadline=None)

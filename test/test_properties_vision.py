@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from strategies import cameras
 
-from visual_servoing_tesse.geometry.camera import CameraMount, PinholeCamera
+from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.vision.cone import ConeDetector, ConeDetectorParams
 from visual_servoing_tesse.vision.lane import LaneFinder, LaneFinderParams
 
@@ -91,17 +92,6 @@ def test_cone_detect_never_raises_and_boxes_lie_inside(image, params, hood, hori
     assert out.touches_top == (v0 <= m)
 
 
-@st.composite
-def cameras(draw, w, h):
-    """A random pinhole K for a w x h image and a random level mount."""
-    fx = draw(st.floats(0.2, 3.0)) * max(w, h)
-    fy = fx * draw(st.floats(0.8, 1.25))
-    cx = draw(st.floats(0.0, w - 1.0))
-    cy = draw(st.floats(0.0, h - 1.0))
-    mount = CameraMount(draw(st.floats(-2.0, 4.0)), draw(st.floats(-1.0, 1.0)),
-                        draw(st.floats(0.3, 3.0)))
-    k = np.array([[fx, 0.0, cx], [0.0, fy, cy], [0.0, 0.0, 1.0]])
-    return PinholeCamera(k, w, h, mount)
 
 
 lane_params = st.builds(

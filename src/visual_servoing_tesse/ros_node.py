@@ -32,3 +32,21 @@ def quiet_at_shutdown(fn):
                 return None
             raise
     return wrapper
+
+
+def run_node(name: str, factory, startup_errors=(ValueError,)) -> None:
+    """init_node, build the node with ``factory()``, spin.
+
+    A start-up problem (a bad param, mapping CSV or label: the ``startup_errors``, whose
+    messages name the file or key) ends the process with one fatal log line and exit
+    code 2, never a traceback.
+    """
+    import rospy
+    rospy.init_node(name)
+    try:
+        node = factory()
+    except startup_errors as exc:
+        rospy.logfatal("%s: cannot start: %s", name, exc)
+        raise SystemExit(2) from None
+    rospy.spin()
+    return node
