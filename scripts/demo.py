@@ -16,7 +16,6 @@ import csv
 import json
 import math
 import os
-import statistics
 import subprocess
 import sys
 import time
@@ -24,6 +23,9 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, os.path.join(REPO, "src"))
+sys.path.insert(0, os.path.join(REPO, "computer_vision"))
+
+import cv_test  # noqa: E402  (the course's Module 1 harness: its IoU summary)
 
 from visual_servoing_tesse.control.params import load_controller_params  # noqa: E402
 from visual_servoing_tesse.evaluation import plots  # noqa: E402
@@ -99,8 +101,8 @@ def cv_scores(out_dir: str) -> dict:
     out = {"csv": os.path.relpath(path, out_dir), "images": len(rows)}
     for algo in [c for c in rows[0] if c not in ("image", "truth")]:
         vals = [float(r[algo]) if _is_number(r[algo]) else 0.0 for r in rows]
-        out[algo] = {"mean_iou": statistics.fmean(vals), "median_iou": statistics.median(vals),
-                     "min_iou": min(vals),
+        mean, median, low = cv_test.summary(vals)
+        out[algo] = {"mean_iou": mean, "median_iou": median, "min_iou": low,
                      "failed": sum(not _is_number(r[algo]) for r in rows)}
     return out
 
@@ -150,10 +152,9 @@ def main(argv=None) -> int:
             progress(f"parking {name}: {'parked' if r.success else 'FAILED (' + r.reason + ')'}"
                      f", gap {r.gap:.3f} m, bearing {r.bearing_deg:+.2f} deg, "
                      f"{r.time_to_park:.1f} s to park")
-        base = load_controller_params()
         for v in speeds:
             i += 1
-            c = EvalConfig(controller=base.replace(max_speed=v))
+            c = EvalConfig(controller=params.replace(max_speed=v))
             r = run_parking(ParkingStart(f"big_cone_parking@{v:g}mps", "big_cone_parking"), c)
             by_speed.append(r)
             summary["parking_speeds"].append(parking_run_json(r))
