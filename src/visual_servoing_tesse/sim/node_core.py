@@ -171,6 +171,5 @@ class Simulator:
         s = self.vehicle.state
         cte = ats = None
         if self.track.lane is not None:
-            cte = self.track.cross_track_error((s.x, s.y))
-            ats = self.track.along_track((s.x, s.y))
+            ats, cte = self.track.lane_coordinates((s.x, s.y))
         return GroundTruth(self.time, self.pose, s.speed, s.steer, self.cone_in_base(), cte, ats)

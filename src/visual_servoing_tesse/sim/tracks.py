@@ -101,21 +101,22 @@ class Track:
         """Cone centre on the ground in base_link_gt of ``pose`` [m] (see World.cone_in_base)."""
         return self.world.cone_in_base(pose)
 
-    def cross_track_error(self, xy) -> np.ndarray | float:
-        """Signed distance [m] of world point(s) to the lane centre line, positive = left of it."""
+    def lane_coordinates(self, xy):
+        """(arc length along the lane [m], signed distance to its centre line [m], + = left)
+        of world point(s), from one projection onto the lane."""
         if self.lane is None:
             raise ValueError(f"track {self.name!r} has no lane")
         arr = np.asarray(xy, dtype=float)
-        _, d = self.lane.project(arr.reshape(-1, 2))
-        return float(d[0]) if arr.ndim == 1 else d
+        s, d = self.lane.project(arr.reshape(-1, 2))
+        return (float(s[0]), float(d[0])) if arr.ndim == 1 else (s, d)
+
+    def cross_track_error(self, xy) -> np.ndarray | float:
+        """Signed distance [m] of world point(s) to the lane centre line, positive = left of it."""
+        return self.lane_coordinates(xy)[1]
 
     def along_track(self, xy) -> np.ndarray | float:
         """Arc length [m] along the lane of the nearest centre-line point to world point(s)."""
-        if self.lane is None:
-            raise ValueError(f"track {self.name!r} has no lane")
-        arr = np.asarray(xy, dtype=float)
-        s, _ = self.lane.project(arr.reshape(-1, 2))
-        return float(s[0]) if arr.ndim == 1 else s
+        return self.lane_coordinates(xy)[0]
 
 
 # ----------------------------------------------------------------------------- worlds
