@@ -38,8 +38,9 @@
     <param name="lookahead_distance" value="$(arg lookahead)"/>
   </node>
 
+  <!-- respawn: a controller that died (it stops the car first) comes back and starts stopped -->
   <node pkg="visual_servoing_tesse" type="parking_controller.py" name="parking_controller"
-        output="screen">
+        output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/parking.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/line_follower.yaml"/>
     <param name="line_speed" value="$(arg speed)"/>

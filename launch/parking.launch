@@ -34,8 +34,9 @@
     <param name="csv_path" value="$(arg csv_path)"/>
   </node>
 
+  <!-- respawn: a controller that died (it stops the car first) comes back and starts stopped -->
   <node pkg="visual_servoing_tesse" type="parking_controller.py" name="parking_controller"
-        output="screen">
+        output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/parking.yaml"/>
     <param if="$(eval max_speed != '')" name="max_speed" value="$(arg max_speed)"/>
   </node>

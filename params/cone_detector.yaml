@@ -5,6 +5,8 @@ hood_label: body                      # the ego car's hood; "" = only the image 
 cone_px_topic: /relative_cone_px      # PointStamped: the box's bottom centre [px], the course's
 cone_box_topic: /relative_cone_box    # ConeObservation: box + flags for the close-range estimate
 debug_image_topic: /cone_debug_img    # rgb8 mask, box and point (rqt_image_view)
+heartbeat_topic: ~heartbeat           # std_msgs/Header per usable frame: the controller's camera watchdog
+camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long
 detector:
   color_tolerance: 3                  # [RGB units] max |channel - label color|; Guard is 22 away
   min_area_px: 6                      # [px] smaller blobs are specks

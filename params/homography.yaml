@@ -2,7 +2,8 @@
 # (with params/params_tesse.yaml). Every key is checked at start-up.
 cone_px_topic: /relative_cone_px      # in: PointStamped ground contact [px]
 cone_box_topic: /relative_cone_box    # in: ConeObservation (preferred when it arrives)
-cone_topic: /relative_cone            # out: cone_location [m] in base_frame
+cone_topic: /relative_cone            # out: cone_location [m] in base_frame (the course's)
+cone_stamped_topic: /relative_cone_stamped   # out: PointStamped [m], the image's stamp (controller)
 marker_topic: /cone_marker            # out: visualization_msgs/Marker for rviz
 base_frame: base_link_gt
 lookahead_distance: 6.0               # [m] from base_link_gt; keep = line_finder's finder.tangent_at_m
@@ -13,6 +14,7 @@ cone_r_base: 0.18                     # [m]
 cone_r_top: 0.04                      # [m]
 edge_offset_px: 0.5                   # [px] box edge = last cone pixel +- this (pixel-centre fill)
 refine: true                          # fit every visible box edge (false: ground contact only)
+camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long
 camera_mount:                         # seg camera in base_link_gt (handout; keep = line_finder.yaml)
   x: 1.50                             # [m] forward
   y: 0.05                             # [m] left

@@ -2,6 +2,8 @@
 # (with params/params_tesse.yaml: lane_semantic_label, topics; and csv_path).
 hood_label: body                      # the ego car's hood, masked out ("" = none)
 debug_image_topic: /lane_debug_img    # rgb8 mask, Hough segments and the line
+heartbeat_topic: ~heartbeat           # std_msgs/Header per usable frame: the controller's camera watchdog
+camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long
 camera_mount:                         # seg camera in base_link_gt (keep = homography.yaml)
   x: 1.50                             # [m] forward
   y: 0.05                             # [m] left

@@ -6,16 +6,15 @@
 # --- node wiring, rates, watchdogs
 mode: parking                      # parking | line_follow
 rate: 20.0                         # [Hz] drive commands from a rospy.Timer
-cone_topic: /relative_cone         # visual_servoing_tesse/cone_location, base_link_gt [m]
+target_topic: /relative_cone_stamped   # geometry_msgs/PointStamped, base_link_gt [m], image stamp
 drive_topic: /tesse/drive          # ackermann_msgs/AckermannDriveStamped
 error_topic: /parking_error        # visual_servoing_tesse/parking_error
 odometry_topic: /tesse/odom        # nav_msgs/Odometry, world -> base_link_gt
-image_topic: /tesse/seg_cam/rgb/image_raw   # watched for arrival times only ('' = off)
-image_timeout: 0.5                 # [s] no image this long -> zero speed
+heartbeat_topic: /cone_detector/heartbeat   # std_msgs/Header per usable camera frame
+image_timeout: 0.5                 # [s] no usable camera frame this long -> zero speed
 target_timeout: 0.5                # [s] line follow: no lookahead point this long -> stop
 odom_timeout: 0.5                  # [s] odometry older than this -> use raw measurements
-stamp_topic: /relative_cone_px     # its header stamp (the image's) dates each /relative_cone
-measurement_latency: 0.05          # [s] image -> /relative_cone delay assumed without a stamp
+measurement_latency: 0.05          # [s] image -> measurement delay assumed without a usable stamp
 max_stamp_age: 0.5                 # [s] older stamps (or ones ahead of now) are not used
 frame_id: base_link_gt             # header.frame_id of the drive command
 
@@ -25,6 +24,7 @@ cg_to_rear: 1.35                   # [m] base_link_gt (body centre) ahead of the
 max_steer: 0.6981                  # [rad] 2*pi/9 = 40 deg
 bumper_offset: 2.2                 # [m] front bumper ahead of base_link_gt
 steer_rate: 3.0                    # [rad/s] wheels' slew rate (speed waits for the wheels)
+half_width: 0.95                   # [m] half the car's width (the footprint the envelope keeps clear)
 
 # --- parking law (control/parking.py)
 target_gap: 0.53                   # [m] cone centre ahead of the front bumper (0.46-0.61 ok)
@@ -57,4 +57,14 @@ sigma_bearing: 0.01                # [rad] bearing noise std
 process_noise: 0.0005              # [m^2/s] odometry drift allowance
 gate_sigma: 5.0                    # [-] reject measurements beyond this many sigma ...
 reset_after: 10                    # [-] ... and re-initialise after this many in a row
-lost_timeout: 0.0                  # [s] forget the cone after this long unseen (0 = never)
+lost_timeout: 3.0                  # [s] forget the cone after this long unmeasured (then stop)
+
+# --- safety envelope (control/safety.py): under every law, whatever the gains.
+# Robot facts (max_decel, reaction_time, cone_radius, top_speed, and the car's geometry
+# above) are refused live; min_clearance may only be raised live.
+max_decel: 4.0                     # [m/s^2] braking the envelope plans with (sim brakes at 8)
+reaction_time: 0.15                # [s] measurement age + a control tick before braking
+min_clearance: 0.25                # [m] car footprint to the cone's surface, never less
+cone_radius: 0.18                  # [m] the cone's base radius
+top_speed: 10.0                    # [m/s] no command beyond this, forward or back
+max_cone_range: 100.0              # [m] cone measurements farther than this are absurd

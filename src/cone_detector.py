@@ -12,8 +12,12 @@ camera_info arrives the whole image is searched. Per image with a cone:
   /relative_cone_box  visual_servoing_tesse/ConeObservation  box, blob and which edges
                       the hood or border cut (for the close-range estimate)
   /cone_debug_img     sensor_msgs/Image rgb8: mask, box, point (only with subscribers)
+  ~heartbeat          std_msgs/Header, the image's: one per frame that was usable (a
+                      cone or a clean "no cone"), the controller's camera watchdog
 
-Nothing is published for an image without a cone. Bad input never stops the node:
+Nothing but the heartbeat is published for an image without a cone. A camera_info
+that differs from the accepted one is held back until it persists
+(``geometry.camera_info.CameraInfoGate``). Bad input never stops the node:
 an image it cannot convert (encoding, zero size, step, short data) or whose size
 disagrees with camera_info, and camera_info with an unusable K or size, are dropped
 with one throttled warning per kind. Bad params or mapping CSV: it exits at start-up
@@ -23,9 +27,10 @@ import numpy as np
 import rospy
 from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import CameraInfo, Image
+from std_msgs.msg import Header
 
 from visual_servoing_tesse.config import ConfigError
-from visual_servoing_tesse.geometry.camera import validate_k
+from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
 from visual_servoing_tesse.ros_node import quiet_at_shutdown, run_node
@@ -63,7 +68,8 @@ class ConeDetectorNode:
         # (detector, (width, height) of the last usable camera_info or None), swapped as one
         # reference: camera_info and images arrive on different threads.
         self.current = (ConeDetector(self.cone_rgb, p.detector, hood_rgb=self.hood_rgb), None)
-        self.horizon_key = None
+        self.gate = CameraInfoGate(adopt_after=p.camera_info_adopt_after)
+        self.pub_heartbeat = rospy.Publisher(p.heartbeat_topic, Header, queue_size=5)
         self.pub_px = rospy.Publisher(p.cone_px_topic, PointStamped, queue_size=1)
         self.pub_box = (rospy.Publisher(p.cone_box_topic, ConeObservation, queue_size=1)
                         if ConeObservation is not None else None)
@@ -79,23 +85,24 @@ class ConeDetectorNode:
                       labels.rgb(p.cone_label), p.seg_cam_topic, p.cone_px_topic)
 
     def on_camera_info(self, msg: CameraInfo) -> None:
-        key = (int(msg.width), int(msg.height), tuple(msg.K))
-        if key == self.horizon_key:
+        self.use(self.gate.offer(msg.K, msg.width, msg.height, rospy.get_time()))
+
+    def use(self, verdict) -> None:
+        """Act on the camera_info gate's verdict: a new detector for a newly adopted camera."""
+        if verdict.problem:
+            rospy.logwarn_throttle(5.0, "cone_detector: %s", verdict.problem)
+        if not verdict.adopted:
             return
-        try:
-            if key[0] <= 0 or key[1] <= 0:
-                raise ValueError(f"zero image size {key[0]}x{key[1]}")
-            k = validate_k(msg.K)
-        except ValueError as exc:
-            rospy.logwarn_throttle(5.0, "cone_detector: ignoring unusable camera_info: %s", exc)
-            return
+        cam = verdict.camera
+        first = self.current[1] is None
         # Level camera: the horizon is the principal point's row.
         detector = ConeDetector(self.cone_rgb, self.p.detector, hood_rgb=self.hood_rgb,
-                                horizon_v=float(np.floor(k[1, 2])))
-        self.current = (detector, key[:2])
-        self.horizon_key = key
-        rospy.loginfo("cone_detector: %dx%d camera, searching below the horizon, row %.1f",
-                      key[0], key[1], k[1, 2])
+                                horizon_v=float(np.floor(cam.k[1, 2])))
+        self.current = (detector, (cam.width, cam.height))
+        (rospy.loginfo if first else rospy.logwarn)(
+            "cone_detector: %s%dx%d camera, searching below the horizon, row %.1f",
+            "" if first else "camera_info changed and persisted: ", cam.width, cam.height,
+            cam.k[1, 2])
 
     @quiet_at_shutdown
     def on_image(self, msg: Image) -> None:
@@ -105,8 +112,10 @@ class ConeDetectorNode:
             if self.warn.due(exc.kind, rospy.get_time()):
                 rospy.logwarn("cone_detector: dropping image on %s: %s", self.p.seg_cam_topic, exc)
             return
-        detector, expected = self.current
         size = (image.shape[1], image.shape[0])
+        if self.current[1] is not None and size != self.current[1]:
+            self.use(self.gate.corroborate(*size))
+        detector, expected = self.current
         if expected is not None and size != expected:
             rospy.logwarn_throttle(2.0, "cone_detector: dropping %dx%d image: camera_info on %s "
                                    "says %dx%d", size[0], size[1], self.p.seg_cam_info_topic,
@@ -125,6 +134,7 @@ class ConeDetectorNode:
             out.header = msg.header
             out.point.x, out.point.y = det.bottom_center_px
             self.pub_px.publish(out)
+        self.pub_heartbeat.publish(msg.header)
         if self.pub_debug.get_num_connections() > 0:
             view = draw_debug(image, det, detector.mask)
             self.pub_debug.publish(numpy_to_image(view, "rgb8", header=msg.header))

@@ -3,7 +3,10 @@
 
 Builds ``GroundHomography`` from camera_info's K and the camera mount (``~camera_mount``,
 the handout's 1.50 / 0.05 / 1.03 m) by projecting ground points and
-``cv2.findHomography``; rebuilds it whenever camera_info's K or size changes.
+``cv2.findHomography``. A camera_info whose K or size differs from the accepted one is
+held back and reported (``geometry.camera_info.CameraInfoGate``) until it persists for
+``~camera_info_adopt_after`` seconds (or cone boxes arrive from images of its size),
+then adopted with a warning and the homography rebuilt.
 
   /relative_cone_box  (ConeObservation)  -> /relative_cone: the cone's centre, from all
                       of its box (ground contact far away, top and width up close)
@@ -13,6 +16,8 @@ the handout's 1.50 / 0.05 / 1.03 m) by projecting ground points and
                       carry the same cone, right even when the hood hides its base)
   /lane_line          (LaneLine)         -> /relative_cone: the point on the line at
                       ``~lookahead_distance`` from base_link_gt
+  /relative_cone_stamped  geometry_msgs/PointStamped: the same point in ``~base_frame``
+                      with the image's stamp (what parking_controller subscribes to)
   /cone_marker        visualization_msgs/Marker of the last point, in ``~base_frame``
 
 Each output answers one fresh input: nothing is republished, inputs older than
@@ -33,6 +38,7 @@ from visualization_msgs.msg import Marker
 
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera import PinholeCamera
+from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.geometry.cone_range import ConeDims, ConeLocator
 from visual_servoing_tesse.geometry.homography import GroundHomography, lane_lookahead
 from visual_servoing_tesse.msg import LaneLine, cone_location
@@ -81,7 +87,9 @@ class HomographyNode:
         self.homography = None
         self.locator = None
         self.last_box_time = None   # rospy.Time a box last arrived (wall/sim clock)
+        self.gate = CameraInfoGate(p.camera_mount, p.camera_info_adopt_after)
         self.pub_cone = rospy.Publisher(p.cone_topic, cone_location, queue_size=1)
+        self.pub_stamped = rospy.Publisher(p.cone_stamped_topic, PointStamped, queue_size=1)
         self.pub_marker = rospy.Publisher(p.marker_topic, Marker, queue_size=1)
         rospy.Subscriber(p.seg_cam_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.cone_px_topic, PointStamped, self.on_cone_px, queue_size=1)
@@ -96,25 +104,31 @@ class HomographyNode:
 
     # ------------------------------------------------------------------ inputs
     def on_camera_info(self, msg: CameraInfo) -> None:
-        size = (int(msg.width), int(msg.height))
-        cam = self.camera
-        if cam is not None and (cam.width, cam.height) == size and np.array_equal(
-                cam.k.ravel(), np.asarray(msg.K, dtype=float)):
+        self.use(self.gate.offer(msg.K, msg.width, msg.height, rospy.get_time()))
+
+    def use(self, verdict) -> None:
+        """Act on the camera_info gate's verdict: rebuild on a newly adopted camera."""
+        if verdict.problem:
+            rospy.logwarn_throttle(5.0, "homography_node: %s", verdict.problem)
+        if not verdict.adopted:
             return
+        cam = verdict.camera
         try:
-            cam = PinholeCamera(msg.K, size[0], size[1], self.p.camera_mount)
             hom = GroundHomography(cam)
             loc = ConeLocator(cam, self.dims, refine=self.p.refine, homography=hom,
                               edge_offset_px=self.p.edge_offset_px)
         except ValueError as exc:
-            rospy.logwarn_throttle(5.0, "homography_node: ignoring unusable camera_info "
-                                   "(%dx%d): %s", size[0], size[1], exc)
+            rospy.logwarn_throttle(5.0, "homography_node: no homography from camera_info "
+                                   "(%dx%d): %s", cam.width, cam.height, exc)
             return
-        k = cam.k
         with self.lock:
+            first = self.camera is None
             self.camera, self.homography, self.locator = cam, hom, loc
-        rospy.loginfo("homography_node: homography for %dx%d, fx=%.1f fy=%.1f cx=%.1f cy=%.1f",
-                      size[0], size[1], k[0, 0], k[1, 1], k[0, 2], k[1, 2])
+        k = cam.k
+        log = rospy.loginfo if first else rospy.logwarn
+        log("homography_node: %s homography for %dx%d, fx=%.1f fy=%.1f cx=%.1f cy=%.1f",
+            "built the" if first else "camera_info changed and persisted: rebuilt the",
+            cam.width, cam.height, k[0, 0], k[1, 1], k[0, 2], k[1, 2])
 
     def _ready(self, header, what: str):
         """(camera, homography, locator) when the input may be used, else None (and a warning)."""
@@ -134,6 +148,7 @@ class HomographyNode:
 
     def on_cone_box(self, msg) -> None:
         self.last_box_time = rospy.Time.now()
+        self.use(self.gate.corroborate(int(msg.image_width), int(msg.image_height)))
         state = self._ready(msg.header, "cone box")
         if state is None:
             return
@@ -210,6 +225,11 @@ class HomographyNode:
         out = cone_location()
         out.x_pos, out.y_pos = xy
         self.pub_cone.publish(out)
+        stamped = PointStamped()
+        stamped.header.stamp = header.stamp
+        stamped.header.frame_id = self.p.base_frame
+        stamped.point.x, stamped.point.y = xy
+        self.pub_stamped.publish(stamped)
         if self.pub_marker.get_num_connections() > 0:
             self.pub_marker.publish(self.marker(xy, header.stamp, shape))
 

@@ -9,6 +9,11 @@ lookahead range; a near-vertical line has a large |m| (evaluate it by row,
 x = (y - b) / m, see ``geometry.homography``). ``/lane_debug_img`` (with subscribers)
 shows the dilated mask, the Hough segments and the line.
 
+Per usable frame (a line or a clean "no line") it publishes the image's header on
+``~heartbeat`` (std_msgs/Header), the controller's camera watchdog. A camera_info that
+differs from the accepted one is held back until it persists
+(``geometry.camera_info.CameraInfoGate``).
+
 Bad input never stops the node: images before the first camera_info, images it
 cannot convert or whose size disagrees with camera_info, and camera_info with an
 unusable K or size are dropped with one throttled warning per kind. Bad params or
@@ -20,9 +25,10 @@ import cv2
 import numpy as np
 import rospy
 from sensor_msgs.msg import CameraInfo, Image
+from std_msgs.msg import Header
 
 from visual_servoing_tesse.config import ConfigError
-from visual_servoing_tesse.geometry.camera import PinholeCamera
+from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import LaneLine
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
@@ -57,7 +63,8 @@ class LineFinderNode:
         self.hood_rgb = labels.rgb(p.hood_label) if p.hood_label else None
         self.lock = threading.Lock()
         self.finder = None
-        self.camera_key = None
+        self.gate = CameraInfoGate(p.camera_mount, p.camera_info_adopt_after)
+        self.pub_heartbeat = rospy.Publisher(p.heartbeat_topic, Header, queue_size=5)
         self.pub = rospy.Publisher(p.lane_line_topic, LaneLine, queue_size=1)
         self.pub_debug = rospy.Publisher(p.debug_image_topic, Image, queue_size=1)
         self.warn = KeyedThrottle(2.0)    # [s] per kind of bad image
@@ -67,18 +74,22 @@ class LineFinderNode:
                       self.lane_rgb, p.seg_cam_topic, p.lane_line_topic)
 
     def on_camera_info(self, msg: CameraInfo) -> None:
-        key = (int(msg.width), int(msg.height), tuple(float(v) for v in msg.K))
-        if key == self.camera_key:
+        self.use(self.gate.offer(msg.K, msg.width, msg.height, rospy.get_time()))
+
+    def use(self, verdict) -> None:
+        """Act on the camera_info gate's verdict: a new finder for a newly adopted camera."""
+        if verdict.problem:
+            rospy.logwarn_throttle(5.0, "line_finder: %s", verdict.problem)
+        if not verdict.adopted:
             return
-        try:
-            cam = PinholeCamera(key[2], key[0], key[1], self.p.camera_mount)
-        except ValueError as exc:
-            rospy.logwarn_throttle(5.0, "line_finder: ignoring unusable camera_info: %s", exc)
-            return
+        cam = verdict.camera
         finder = LaneFinder(self.lane_rgb, self.p.finder, camera=cam, hood_rgb=self.hood_rgb)
         with self.lock:
-            self.finder, self.camera_key = finder, key
-        rospy.loginfo("line_finder: camera %dx%d fx=%.1f", key[0], key[1], cam.k[0, 0])
+            first, self.finder = self.finder is None, finder
+        (rospy.loginfo if first else rospy.logwarn)(
+            "line_finder: %scamera %dx%d fx=%.1f",
+            "" if first else "camera_info changed and persisted: ", cam.width, cam.height,
+            cam.k[0, 0])
 
     @quiet_at_shutdown
     def on_image(self, msg: Image) -> None:
@@ -96,6 +107,11 @@ class LineFinderNode:
             return
         cam = finder.camera
         if (image.shape[1], image.shape[0]) != (cam.width, cam.height):
+            self.use(self.gate.corroborate(image.shape[1], image.shape[0]))
+            with self.lock:
+                finder = self.finder
+            cam = finder.camera
+        if (image.shape[1], image.shape[0]) != (cam.width, cam.height):
             rospy.logwarn_throttle(2.0, "line_finder: dropping %dx%d image: camera_info on %s "
                                    "says %dx%d", image.shape[1], image.shape[0],
                                    self.p.seg_cam_info_topic, cam.width, cam.height)
@@ -110,6 +126,7 @@ class LineFinderNode:
             out.header = msg.header
             out.m, out.b = line.m, line.b
             self.pub.publish(out)
+        self.pub_heartbeat.publish(msg.header)
         if self.pub_debug.get_num_connections() > 0:
             view = draw_debug(image, finder, line)
             self.pub_debug.publish(numpy_to_image(view, "rgb8", header=msg.header))

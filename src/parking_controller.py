@@ -1,60 +1,76 @@
 #!/usr/bin/env python3
 """parking_controller: park in front of the cone, or follow the lane's lookahead point.
 
-Subscribes ``cone_topic`` (visual_servoing_tesse/cone_location, base_link_gt),
-``odometry_topic`` (nav_msgs/Odometry) and ``image_topic`` (only the arrival times of
-well-formed images: the wire bytes' layout is checked, the pixels never deserialised;
-a malformed frame is no image for the watchdog); publishes ``drive_topic``
-(ackermann_msgs/AckermannDriveStamped) from a steady rospy.Timer at ``rate`` and ``error_topic``
-(visual_servoing_tesse/parking_error) on every tick with a target, for rqt_plot.
-Each /relative_cone is dated by the header stamp of the homography node's input
-(``stamp_topic``, /relative_cone_px or /lane_line: the image's stamp, read from the
-wire bytes), so the tracker looks the car's pose up at the moment the image was
-taken (odometry is kept by its own stamps, on the same clock); without a recent stamp
-it assumes ``measurement_latency``.
-Everything else is ``control.controller.Controller``. Private params: params/parking.yaml
-(mode line_follow: plus params/line_follower.yaml); numeric ones live via
-dynamic_reconfigure (cfg/Parking.cfg).
+Subscribes ``target_topic`` (geometry_msgs/PointStamped in base_link_gt from
+homography_node: the cone, or the lane's lookahead point; its header stamp is the
+image's, so the tracker looks the car's pose up at the moment the image was taken),
+``odometry_topic`` (nav_msgs/Odometry, kept by its own stamps) and ``heartbeat_topic``
+(std_msgs/Header, one per camera frame the detector could use: only those keep the
+camera watchdog alive, so rejected or garbage frames stop the car like an outage).
+Publishes ``drive_topic`` (ackermann_msgs/AckermannDriveStamped) from a steady
+rospy.Timer at ``rate`` and ``error_topic`` (visual_servoing_tesse/parking_error) on
+every tick with a target, for rqt_plot.
+
+Everything else is ``control.controller.Controller``, under the safety envelope of
+``control.safety``. Private params: params/parking.yaml (mode line_follow: plus
+params/line_follower.yaml); numeric ones live via dynamic_reconfigure (cfg/Parking.cfg),
+except the robot's facts, and never below the safety floors or against the
+cross-parameter rules: a refused change is logged and shown in ``refused``
+(``dynparam get``).
+
+Safe exits: zero speed is published at start-up, on shutdown (Ctrl-C, rosnode kill,
+roslaunch stop) and on a fatal error in the control tick; the latter also ends the
+process (exit 1) so roslaunch respawns it rather than leave a live, silent node. Sim
+time going backwards (a restarted simulator, a looping bag) restarts the controller's
+state with one warning.
 """
 import math
-import struct
+import os
+import sys
 import threading
+import time
+import traceback
 
 import rospy
 from ackermann_msgs.msg import AckermannDriveStamped
+from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
+from std_msgs.msg import Header
 
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import controller_params
 from visual_servoing_tesse.control.tracker import Pose2D, yaw_from_quaternion
-from visual_servoing_tesse.msg import cone_location, parking_error
-from visual_servoing_tesse.ros_image import serialized_image_problem
-from visual_servoing_tesse.ros_node import quiet_at_shutdown, run_node
+from visual_servoing_tesse.msg import parking_error
+from visual_servoing_tesse.ros_node import run_node, shutting_down
 
 
 class ParkingControllerNode:
     def __init__(self):
         self.params = controller_params(rospy.get_param("~"), where=rospy.get_name())
+        self.start_params = self.params
         node = self.params.node
         self.lock = threading.Lock()
         self.controller = Controller(self.params)
         self.last_phase = None
+        self.name = rospy.get_name()
         self.drive_pub = rospy.Publisher(node.drive_topic, AckermannDriveStamped, queue_size=1)
         self.error_pub = rospy.Publisher(node.error_topic, parking_error, queue_size=10)
-        rospy.Subscriber(node.cone_topic, cone_location, self.on_cone, queue_size=1)
+        rospy.on_shutdown(self.stop_car)
+        rospy.Subscriber(node.target_topic, PointStamped, self.on_target, queue_size=1)
         rospy.Subscriber(node.odometry_topic, Odometry, self.on_odom, queue_size=5)
-        if node.image_topic:
-            rospy.Subscriber(node.image_topic, rospy.AnyMsg, self.on_image, queue_size=1,
-                             buff_size=2 ** 24)
-        self.last_stamp = None
-        if node.stamp_topic:
-            rospy.Subscriber(node.stamp_topic, rospy.AnyMsg, self.on_stamp, queue_size=5)
+        rospy.Subscriber(node.heartbeat_topic, Header, self.on_heartbeat, queue_size=5)
         self.reconfigure = self._start_reconfigure()
-        self.timer = rospy.Timer(rospy.Duration(1.0 / node.rate), self.tick)
-        rospy.loginfo("%s: mode %s, %.0f Hz, target %.2f m ahead of base_link_gt",
-                      rospy.get_name(), node.mode, node.rate, self.params.target_distance)
+        self.publish_drive(0.0, 0.0)    # a respawned controller starts by stopping the car
+        # reset=True: a clock that jumps back (restarted simulator) must not kill the timer
+        self.timer = rospy.Timer(rospy.Duration(1.0 / node.rate), self.tick, reset=True)
+        p = self.params
+        rospy.loginfo("%s: mode %s, %.0f Hz, target gap %.2f m ahead of the bumper (%.2f m from "
+                      "base_link_gt); never nearer than %.2f m to the cone, braking at %.1f m/s^2",
+                      self.name, node.mode, node.rate, p.parking.target_gap, p.target_distance,
+                      p.safety.min_clearance, p.safety.max_decel)
 
+    # --- live parameters
     def _start_reconfigure(self):
         try:
             from dynamic_reconfigure.server import Server
@@ -62,7 +78,7 @@ class ParkingControllerNode:
             from visual_servoing_tesse.cfg import ParkingConfig
         except ImportError as exc:
             rospy.logwarn("%s: dynamic_reconfigure unavailable (%s); params fixed",
-                          rospy.get_name(), exc)
+                          self.name, exc)
             return None
         return Server(ParkingConfig, self.on_reconfigure)
 
@@ -72,46 +88,43 @@ class ParkingControllerNode:
         if not changes:
             return config
         try:
-            new = self.params.replace(**changes)
+            new = self.params.live_change(self.start_params, **changes)
         except ConfigError as exc:
-            rospy.logerr("%s: reconfigure rejected: %s", rospy.get_name(), exc)
+            why = f"{changes} refused: {exc}"
+            rospy.logwarn("%s: reconfigure %s", self.name, why)
             for k in changes:
                 config[k] = flat[k]
+            if "refused" in config:
+                config["refused"] = why
             return config
         with self.lock:
             self.params = new
             self.controller.set_params(new)
-        rospy.loginfo("%s: reconfigured %s", rospy.get_name(), changes)
+        if "refused" in config:
+            config["refused"] = ""
+        rospy.loginfo("%s: reconfigured %s", self.name, changes)
         return config
 
     # --- inputs: convert and hand over
-    def on_stamp(self, msg):
-        """Header stamp of a stamped message, from its wire bytes (seq, secs, nsecs first)."""
-        try:
-            secs, nsecs = struct.unpack_from("<II", msg._buff, 4)
-        except (struct.error, TypeError, AttributeError):
-            return
-        with self.lock:
-            self.last_stamp = secs + 1e-9 * nsecs
-
-    def measurement_time(self, now: float) -> float:
-        """When the image behind a measurement arriving ``now`` was taken."""
+    def stamp_time(self, stamp, now: float) -> float:
+        """When the image behind a message arriving ``now`` with this stamp was taken."""
         node = self.params.node
-        stamp = self.last_stamp
-        if stamp is not None and 0.0 <= now - stamp <= node.max_stamp_age:
-            return stamp
+        t = stamp.to_sec()
+        if not stamp.is_zero() and 0.0 <= now - t <= node.max_stamp_age:
+            return t
         return now - node.measurement_latency
 
-    def on_cone(self, msg):
-        x, y = float(msg.x_pos), float(msg.y_pos)
-        if not (math.isfinite(x) and math.isfinite(y)):
-            rospy.logwarn_throttle(2.0, "%s: non-finite cone location (%s, %s) on %s dropped",
-                                   rospy.get_name(), x, y, self.params.node.cone_topic)
-            return
+    def on_target(self, msg: PointStamped):
+        x, y = float(msg.point.x), float(msg.point.y)
         now = rospy.get_time()
         with self.lock:
-            t = self.measurement_time(now)
-            self.controller.on_target(t, x, y)
+            if not self.controller.plausible(x, y):
+                rospy.logwarn_throttle(
+                    2.0, f"{self.name}: absurd target ({x:.3g}, {y:.3g}) m on "
+                    f"{self.params.node.target_topic} dropped (non-finite or beyond "
+                    f"max_cone_range {self.params.safety.max_cone_range:g} m)")
+                return
+            self.controller.on_target(self.stamp_time(msg.header.stamp, now), x, y)
 
     def on_odom(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
@@ -125,37 +138,72 @@ class ParkingControllerNode:
         with self.lock:
             self.controller.on_odometry(t, pose)
 
-    def on_image(self, msg):
-        buff = getattr(msg, "_buff", None)
-        problem = None if buff is None else serialized_image_problem(buff)
-        if problem is not None:
-            rospy.logwarn_throttle(2.0, "%s: malformed image on %s does not count: %s",
-                                   rospy.get_name(), self.params.node.image_topic, problem)
+    def on_heartbeat(self, msg: Header):
+        now = rospy.get_time()
+        age = now - msg.stamp.to_sec()
+        if not msg.stamp.is_zero() and not 0.0 <= age <= self.params.node.max_stamp_age:
+            rospy.logwarn_throttle(2.0, f"{self.name}: camera frame {age:.2f} s old on "
+                                   f"{self.params.node.heartbeat_topic} does not count "
+                                   f"(max_stamp_age {self.params.node.max_stamp_age} s)")
             return
         with self.lock:
-            self.controller.on_image(rospy.get_time())
+            self.controller.on_frame(now)
+
+    # --- outputs
+    def publish_drive(self, speed: float, steer: float) -> None:
+        drive = AckermannDriveStamped()
+        drive.header.stamp = rospy.Time.now()
+        drive.header.frame_id = self.params.node.frame_id
+        drive.drive.speed = speed
+        drive.drive.steering_angle = steer
+        self.drive_pub.publish(drive)
+
+    def stop_car(self) -> None:
+        """Zero speed (TESSE keeps executing the last command): on shutdown and fatal errors.
+
+        The publisher sends from its own queue thread: give it a moment before teardown.
+        """
+        try:
+            self.publish_drive(0.0, 0.0)
+            time.sleep(0.2)
+        except Exception:   # noqa: BLE001 - the topic may already be closed
+            pass
 
     # --- the tick
-    @quiet_at_shutdown   # a tick racing the shutdown must not kill the timer with a traceback
     def tick(self, _event):
+        try:
+            self._tick()
+        except rospy.ROSException:
+            if not shutting_down():     # publish to a closed topic at shutdown is expected
+                self._fatal()
+        except Exception:   # noqa: BLE001 - a dead control thread must not leave a silent node
+            self._fatal()
+
+    def _fatal(self):
+        _, exc, tb = sys.exc_info()
+        where = traceback.extract_tb(tb)[-1]
+        rospy.logfatal("%s: control tick failed (%r at %s:%d); stopping the car and exiting "
+                       "so roslaunch restarts the node", self.name, exc,
+                       os.path.basename(where.filename), where.lineno)
+        self.stop_car()
+        os._exit(1)
+
+    def _tick(self):
         now = rospy.get_time()
         with self.lock:
             out = self.controller.step(now)
-        stamp = rospy.Time.now()
-        drive = AckermannDriveStamped()
-        drive.header.stamp = stamp
-        drive.header.frame_id = self.params.node.frame_id
-        drive.drive.speed = out.command.speed
-        drive.drive.steering_angle = out.command.steer
-        self.drive_pub.publish(drive)
+        self.publish_drive(out.command.speed, out.command.steer)
         if out.errors is not None:
             e = out.errors
             if all(math.isfinite(v) for v in (e.x_error, e.y_error, e.distance_error)):
                 self.error_pub.publish(parking_error(e.x_error, e.y_error, e.distance_error))
-        if out.status != "ok":
-            rospy.logwarn_throttle(5.0, f"{rospy.get_name()}: stopped: {out.status}")
+        if out.status == "clock_jump":
+            rospy.logwarn("%s: the clock went back (simulator restarted?): tracker, odometry "
+                          "and watchdogs restarted", self.name)
+        elif out.status != "ok":
+            rospy.logwarn_throttle(5.0, f"{self.name}: stopped: {out.status}")
         if out.phase != self.last_phase:
-            rospy.loginfo("%s: phase %s", rospy.get_name(), out.phase)
+            rospy.loginfo("%s: phase %s", self.name, out.phase)
             self.last_phase = out.phase
 
 

@@ -1,5 +1,6 @@
 """Controller parameters: YAML -> typed objects, loud failures, and the dynamic_reconfigure cfg."""
 import importlib.util
+import math
 import os
 import subprocess
 import sys
@@ -55,9 +56,13 @@ def test_reconfigure_cfg_matches_the_yaml(tmp_path):
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     flat = load_controller_params().as_flat()
-    assert set(mod.defaults) <= set(flat)
-    for name, value in mod.defaults.items():
+    numeric = {k: v for k, v in mod.defaults.items() if k != "refused"}
+    assert mod.defaults["refused"] == ""        # the node's report of a refused change
+    assert set(numeric) <= set(flat)
+    for name, value in numeric.items():
         assert value == pytest.approx(flat[name]), name
-        assert mod.min[name] <= value <= mod.max[name]
+        # no clamping by dynamic_reconfigure: the node refuses out-of-range values itself
+        if isinstance(value, float):
+            assert mod.min[name] == -math.inf and mod.max[name] == math.inf, name
     tunable = {k for k, v in flat.items() if isinstance(v, (int, float)) and k != "rate"}
-    assert tunable == set(mod.defaults)
+    assert tunable == set(numeric)

@@ -71,7 +71,7 @@ def park(cone_xy, params=PARAMS, t_max=40.0, dt=0.05, noise=0.0, seed=0, hold=1.
     while t < t_max:
         pose = car.pose
         ctl.on_odometry(t, pose)
-        ctl.on_image(t)
+        ctl.on_frame(t)
         rx, ry = pose.to_local(*cone_xy)
         if cone_visible(rx, ry):
             r = math.hypot(rx, ry)

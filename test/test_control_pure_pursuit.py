@@ -63,7 +63,7 @@ def test_follows_a_bend_with_perfect_lookahead(radius, speed, lookahead):
     for _ in range(int(100 / speed / 0.05)):
         pose = car.pose
         ctl.on_odometry(t, pose)
-        ctl.on_image(t)
+        ctl.on_frame(t)
         ctl.on_target(t, *lookahead_on(path, pose, lookahead))
         out = ctl.step(t)
         car.cmd = (out.command.speed, out.command.steer)
@@ -81,15 +81,15 @@ def test_follows_a_bend_with_perfect_lookahead(radius, speed, lookahead):
 def test_line_follow_stops_when_the_line_is_lost():
     ctl = Controller(PARAMS)
     ctl.on_odometry(0.0, Pose2D(0, 0, 0))
-    ctl.on_image(0.0)
+    ctl.on_frame(0.0)
     ctl.on_target(0.0, 6.0, 0.2)
     assert ctl.step(0.0).command.speed > 0
     ctl.on_odometry(0.3, Pose2D(0.6, 0, 0))
-    ctl.on_image(0.3)
+    ctl.on_frame(0.3)
     out = ctl.step(0.3)
     # the stored point is carried by odometry: 0.6 m nearer now
     assert out.target[0] == pytest.approx(5.4, abs=1e-6)
     ctl.on_odometry(0.6, Pose2D(1.2, 0, 0))
-    ctl.on_image(0.6)
+    ctl.on_frame(0.6)
     out = ctl.step(0.6)
     assert out.command.speed == 0.0 and out.status == "no_target"

@@ -77,7 +77,8 @@ def test_tracker_lost_timeout():
     tr = ConeTracker(PARAMS.tracker)
     assert tr.lost(0.0)
     tr.update(0.0, Pose2D(0, 0, 0), 5.0, 0.0)
-    assert not tr.lost(1e6)                            # lost_timeout 0: keep forever
+    assert PARAMS.tracker.lost_timeout == 3.0          # finite: an unmeasured cone expires
+    assert not tr.lost(2.9) and tr.lost(3.1)
     tr.params = PARAMS.replace(lost_timeout=2.0).tracker
     assert not tr.lost(1.5) and tr.lost(2.5)
 
@@ -100,7 +101,7 @@ def feed(ctl, t, cone=(6.0, 0.0), image=True, target=True):
     pose = Pose2D(0.0, 0.0, 0.0)
     ctl.on_odometry(t, pose)
     if image:
-        ctl.on_image(t)
+        ctl.on_frame(t)
     if target:
         ctl.on_target(t, *cone)
     return ctl.step(t)
@@ -132,17 +133,17 @@ def test_controller_search_behaviour():
 
 def test_controller_without_odometry_uses_fresh_measurements_only():
     ctl = Controller(PARAMS)
-    ctl.on_image(0.0)
+    ctl.on_frame(0.0)
     ctl.on_target(0.0, 6.0, 0.0)
     assert ctl.step(0.0).command.speed > 0
-    ctl.on_image(0.6)
+    ctl.on_frame(0.6)
     assert ctl.step(0.6).status == "no_target"
 
 
 def test_controller_never_outputs_nan():
     ctl = Controller(PARAMS)
     ctl.on_odometry(0.0, Pose2D(0, 0, 0))
-    ctl.on_image(0.0)
+    ctl.on_frame(0.0)
     ctl.on_target(0.0, float("inf"), float("nan"))
     out = ctl.step(0.0)
     assert math.isfinite(out.command.speed) and math.isfinite(out.command.steer)

@@ -1,14 +1,20 @@
 """The controller the node and the offline runner share: inputs in, one command per tick out.
 
 ``Controller`` owns the cone tracker, the odometry history, the watchdogs and the
-law's state; it is fed timestamped events (``on_image``, ``on_odometry``,
-``on_target``) and asked for a command at a steady rate (``step``). It never
-returns a non-finite number, and commands zero speed when
+law's state; it is fed timestamped events (``on_frame``, ``on_odometry``,
+``on_target``) and asked for a command at a steady rate (``step``). Every command
+passes the safety envelope (``control.safety``): never faster than the car can stop
+before the cone, whatever the law and its gains said. It never returns a non-finite
+number, and commands zero speed when
 
-* no camera image arrived for ``image_timeout`` (the perception is blind),
-* parking: no cone was ever seen (unless searching), or the tracker lost it,
-* line following: no lookahead point for ``target_timeout``.
+* no usable camera frame arrived for ``image_timeout`` (the perception is blind),
+* parking: no cone was ever seen (unless searching), or the tracker lost it
+  (no measurement for ``lost_timeout``),
+* line following: no lookahead point for ``target_timeout``,
+* the clock jumped backwards (a restarted simulator or bag): everything is reset and
+  the car starts over from what it sees next.
 
+Absurd measurements (non-finite, or farther than ``max_cone_range``) are dropped.
 Times are seconds on one clock (ROS time in the node, simulated time offline).
 """
 from __future__ import annotations
@@ -21,8 +27,12 @@ from .params import ControllerParams
 from .parking import (DriveCommand, ParkingErrors, ParkingState, Phase, parking_errors,
                       parking_law, search_command)
 from .pure_pursuit import line_follow_law
+from .safety import limit_speed, speed_limit
 from .tracker import ConeTracker, OdometryHistory, Pose2D
 from .watchdog import Watchdog
+
+#: [s] a step this far behind the previous one is a clock jump (not float noise)
+CLOCK_JUMP = 1e-3
 
 
 @dataclass(frozen=True)
@@ -33,6 +43,8 @@ class ControlOutput:
     phase: str
     status: str                                # "ok", "no_image", "no_target", ...
     target: Optional[Tuple[float, float]]      # the point the law used, base_link_gt [m]
+    speed_limit: float = math.inf              # [m/s] the safety envelope's forward cap
+    law_speed: float = 0.0                     # [m/s] what the law asked before the envelope
 
 
 def _finite(v: float) -> float:
@@ -51,6 +63,7 @@ class Controller:
         self._raw: Optional[Tuple[float, float, float]] = None          # t, x, y (car frame)
         self._line_world: Optional[Tuple[float, float, float]] = None   # t, wx, wy
         self._last_step: Optional[float] = None
+        self.clock_jumps = 0      # how often time went backwards (the node logs each)
 
     # ------------------------------------------------------------------ configuration
     def set_params(self, params: ControllerParams) -> None:
@@ -64,8 +77,21 @@ class Controller:
         self.state = ParkingState(Phase.IDLE, self.state.steer_now)
         self._raw = self._line_world = None
 
+    def restart(self) -> None:
+        """Forget everything time-dependent (the clock jumped): tracker, odometry, watchdog."""
+        self.reset()
+        self.odometry = OdometryHistory(span=self.odometry.span)
+        self.images = Watchdog(self.params.node.image_timeout)
+        self._last_step = None
+
+    def plausible(self, x: float, y: float) -> bool:
+        """A cone/lookahead measurement that can be real: finite and within max_cone_range."""
+        return (math.isfinite(x) and math.isfinite(y)
+                and math.hypot(x, y) <= self.params.safety.max_cone_range)
+
     # ------------------------------------------------------------------ inputs
-    def on_image(self, t: float) -> None:
+    def on_frame(self, t: float) -> None:
+        """A usable camera frame was processed at ``t`` (the perception's heartbeat)."""
         self.images.tick(t)
 
     def on_odometry(self, t: float, pose: Pose2D) -> None:
@@ -78,8 +104,9 @@ class Controller:
         return self.odometry.at(t)
 
     def on_target(self, t: float, x: float, y: float) -> bool:
-        """A cone (or lookahead) position in base_link_gt that refers to time ``t``."""
-        if not (math.isfinite(x) and math.isfinite(y)):
+        """A cone (or lookahead) position in base_link_gt that refers to time ``t``;
+        False when it is dropped (absurd, or rejected by the tracker's gate)."""
+        if not self.plausible(x, y):
             return False
         self._raw = (t, x, y)
         pose = self._pose_at(t)
@@ -119,12 +146,40 @@ class Controller:
         new = prev + max(-step, min(step, steer - prev))
         self.state = ParkingState(self.state.phase, new)
 
+    def _obstacles(self, now: float) -> list:
+        """Every current hypothesis of where the cone is, in the car's frame now."""
+        pose = self._pose_at(now)
+        out = []
+        if pose is not None and self.tracker.has_estimate:
+            out.append(self.tracker.relative(pose))
+        if self._raw is not None and now - self._raw[0] <= self.params.node.target_timeout:
+            t, x, y = self._raw
+            then = self._pose_at(t)
+            out.append(pose.to_local(*then.to_world(x, y)) if pose and then else (x, y))
+        return out
+
+    def envelope(self, now: float, target: Optional[Tuple[float, float]]) -> float:
+        """[m/s] the safety envelope's forward speed cap now (control.safety)."""
+        p = self.params
+        if p.node.mode == "line_follow":
+            free = math.hypot(*target) if target is not None else 0.0
+            return speed_limit((), p.vehicle, p.safety, free_road=free)
+        return speed_limit(self._obstacles(now), p.vehicle, p.safety)
+
     def step(self, now: float) -> ControlOutput:
         """The command for time ``now`` (call at the control rate)."""
+        if self._last_step is not None and now < self._last_step - CLOCK_JUMP:
+            self.restart()
+            self.clock_jumps += 1
+            return ControlOutput(DriveCommand(0.0, self.state.steer_now), None, "idle",
+                                 "clock_jump", None, 0.0, 0.0)
         out = self._decide(now)
-        cmd = DriveCommand(_finite(out.command.speed), _finite(out.command.steer))
+        limit = self.envelope(now, out.target)
+        law = _finite(out.command.speed)
+        cmd = DriveCommand(limit_speed(law, limit, self.params.safety),
+                           _finite(out.command.steer))
         self._advance_steer(now, cmd.steer)
-        return ControlOutput(cmd, out.errors, out.phase, out.status, out.target)
+        return ControlOutput(cmd, out.errors, out.phase, out.status, out.target, limit, law)
 
     def _decide(self, now: float) -> ControlOutput:
         p = self.params

@@ -30,6 +30,7 @@ class VehicleParams:
     max_steer: float = field(lo=0.05, hi=1.2, unit="rad")
     bumper_offset: float = field(lo=0.0, hi=10.0, unit="m", doc="front bumper ahead of base_link")
     steer_rate: float = field(lo=0.01, hi=100.0, unit="rad/s", doc="how fast the wheels turn")
+    half_width: float = field(lo=0.1, hi=5.0, unit="m", doc="half the car's width (footprint)")
 
     def __post_init__(self):
         if self.cg_to_rear > self.wheelbase:
@@ -90,7 +91,23 @@ class TrackerParams:
     process_noise: float = field(lo=0.0, hi=10.0, unit="m^2/s", doc="drift of odometry")
     gate_sigma: float = field(lo=1.0, hi=100.0, unit="", doc="reject beyond this many sigma")
     reset_after: int = field(lo=1, hi=1000, unit="", doc="consecutive rejects -> re-init")
-    lost_timeout: float = field(lo=0.0, hi=1000.0, unit="s", doc="forget the cone (0: never)")
+    lost_timeout: float = field(lo=0.5, hi=60.0, unit="s",
+                                doc="forget the cone after this long without a measurement")
+
+
+@dataclass
+class SafetyParams:
+    """The envelope under every law (control/safety.py): brake before the cone, always."""
+    max_decel: float = field(lo=0.5, hi=20.0, unit="m/s^2",
+                             doc="braking the envelope plans with (the robot's, with margin)")
+    reaction_time: float = field(lo=0.05, hi=2.0, unit="s",
+                                 doc="measurement age + a control tick before braking starts")
+    min_clearance: float = field(lo=0.1, hi=3.0, unit="m",
+                                 doc="footprint to cone surface, never less (live: only up)")
+    cone_radius: float = field(lo=0.01, hi=2.0, unit="m", doc="the cone's base radius")
+    top_speed: float = field(lo=0.1, hi=30.0, unit="m/s", doc="no command beyond, either way")
+    max_cone_range: float = field(lo=5.0, hi=1000.0, unit="m",
+                                  doc="farther cone measurements are absurd: dropped")
 
 
 @dataclass
@@ -98,20 +115,20 @@ class NodeParams:
     """Wiring, rates and watchdogs of the parking_controller node and the runner."""
     mode: str = field(doc="parking | line_follow")
     rate: float = field(lo=1.0, hi=200.0, unit="Hz")
-    cone_topic: str = field()
+    target_topic: str = field(doc="geometry_msgs/PointStamped in base_link_gt, header stamp = "
+                                  "the image's (homography_node)")
     drive_topic: str = field()
     error_topic: str = field()
     odometry_topic: str = field()
-    image_topic: str = field(doc="seg image, watched for arrival times only ('' to disable)")
-    image_timeout: float = field(lo=0.0, hi=10.0, unit="s", doc="stop when no image this long")
-    target_timeout: float = field(lo=0.0, hi=10.0, unit="s",
+    heartbeat_topic: str = field(doc="std_msgs/Header per usable camera frame (the detector's)")
+    image_timeout: float = field(lo=0.1, hi=2.0, unit="s",
+                                 doc="stop when no usable camera frame this long")
+    target_timeout: float = field(lo=0.05, hi=2.0, unit="s",
                                   doc="line follow: stop when no lookahead point this long")
     odom_timeout: float = field(lo=0.0, hi=10.0, unit="s", doc="odometry older -> raw targets")
-    stamp_topic: str = field(doc="stamped input of the homography node (its header = the "
-                                 "image's): the time of each measurement ('' = none)")
     measurement_latency: float = field(lo=0.0, hi=1.0, unit="s",
-                                       doc="image-to-/relative_cone delay assumed without "
-                                           "a recent stamp")
+                                       doc="image-to-measurement delay assumed when a stamp is "
+                                           "not usable")
     max_stamp_age: float = field(lo=0.0, hi=10.0, unit="s",
                                  doc="a stamp older than this (or ahead of now) is not used")
     frame_id: str = field(doc="frame of the drive command header")
@@ -129,6 +146,12 @@ class ControllerParams:
     parking: ParkingParams
     line: LineFollowParams
     tracker: TrackerParams
+    safety: SafetyParams
+
+    def __post_init__(self):
+        problems = cross_param_problems(self)
+        if problems:
+            raise ConfigError("; ".join(problems))
 
     @property
     def target_distance(self) -> float:
@@ -151,9 +174,68 @@ class ControllerParams:
         data.update(flat)
         return controller_params(data)
 
+    def live_change(self, start: ControllerParams, **flat: Any) -> ControllerParams:
+        """``replace`` for a change made while the car drives (dynamic_reconfigure).
+
+        Refused (ConfigError naming the key) beyond what ``replace`` refuses: any change
+        of a robot fact (``ROBOT_FACTS``: measured, not tuned), and a safety floor
+        (``LIVE_FLOORS``) lowered below its value in ``start`` (what the node started with).
+        """
+        facts = sorted(k for k in flat if k in ROBOT_FACTS)
+        if facts:
+            raise ConfigError(f"{', '.join(facts)}: a fact of the robot, not a tuning knob "
+                              f"(change it in the YAML and restart)")
+        floors = start.as_flat()
+        for key in sorted(k for k in flat if k in LIVE_FLOORS):
+            floor = floors[key]
+            try:
+                lowered = float(flat[key]) < floor
+            except (TypeError, ValueError):
+                lowered = False      # replace() names the bad type
+            if lowered:
+                raise ConfigError(f"{key} = {flat[key]!r} is below its start-up value {floor} "
+                                  f"(a safety floor: it may only be raised while driving)")
+        return self.replace(**flat)
+
+
+#: Measured properties of the car and the cone: never changed while driving.
+ROBOT_FACTS = frozenset({"wheelbase", "cg_to_rear", "max_steer", "bumper_offset", "steer_rate",
+                         "half_width", "max_decel", "reaction_time", "cone_radius",
+                         "top_speed"})
+#: Safety margins that may be raised live but never lowered below their start-up value.
+LIVE_FLOORS = frozenset({"min_clearance"})
+
+
+def cross_param_problems(p: ControllerParams) -> list:
+    """Rules between parameters (single values are bounded by their fields)."""
+    out = []
+    period = 1.0 / p.node.rate
+    pk, s = p.parking, p.safety
+    if pk.min_speed * period >= pk.gap_tolerance:
+        out.append(f"min_speed x control period ({pk.min_speed} m/s x {period:.3f} s) must be "
+                   f"below gap_tolerance ({pk.gap_tolerance} m), or the car steps over the "
+                   f"stop band")
+    if pk.unpark_gap <= pk.gap_tolerance:
+        out.append(f"unpark_gap ({pk.unpark_gap} m) must be wider than gap_tolerance "
+                   f"({pk.gap_tolerance} m), or the car dithers")
+    if pk.unpark_angle <= pk.angle_tolerance:
+        out.append(f"unpark_angle ({pk.unpark_angle} rad) must be wider than angle_tolerance "
+                   f"({pk.angle_tolerance} rad), or the car dithers")
+    if pk.target_gap - s.cone_radius < s.min_clearance:
+        out.append(f"target_gap ({pk.target_gap} m) minus cone_radius ({s.cone_radius} m) must "
+                   f"leave min_clearance ({s.min_clearance} m) between bumper and cone")
+    for name, v in (("max_speed", pk.max_speed), ("reverse_speed", pk.reverse_speed),
+                    ("line_speed", p.line.line_speed)):
+        if v > s.top_speed:
+            out.append(f"{name} ({v} m/s) exceeds top_speed ({s.top_speed} m/s)")
+    if p.node.image_timeout < 2.0 * period:
+        out.append(f"image_timeout ({p.node.image_timeout} s) must span two control ticks "
+                   f"({2.0 * period:.3f} s)")
+    return out
+
 
 _PARTS = (("node", NodeParams), ("vehicle", VehicleParams), ("parking", ParkingParams),
-          ("line", LineFollowParams), ("tracker", TrackerParams))
+          ("line", LineFollowParams), ("tracker", TrackerParams), ("safety", SafetyParams))
 
 
 def controller_params(data: Mapping[str, Any], where: str = "parking_controller",

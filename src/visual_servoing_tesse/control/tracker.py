@@ -119,17 +119,23 @@ class ConeTracker:
         if self.mean is None:
             self._init(t, z, r_cov)
             return True
+        if not np.all(np.isfinite(z)):
+            return False
         self._predict(t)
         s_cov = self.cov + r_cov
         innov = z - self.mean
-        d2 = float(innov @ np.linalg.solve(s_cov, innov))
-        if d2 > self.params.gate_sigma ** 2:
+        try:
+            s_inv = np.linalg.inv(s_cov)
+        except np.linalg.LinAlgError:
+            return False      # a degenerate covariance (absurd input): drop, keep the estimate
+        d2 = float(innov @ s_inv @ innov)
+        if not math.isfinite(d2) or d2 > self.params.gate_sigma ** 2:
             self.rejects += 1
             if self.rejects >= self.params.reset_after:
                 self._init(t, z, r_cov)
                 return True
             return False
-        gain = self.cov @ np.linalg.inv(s_cov)
+        gain = self.cov @ s_inv
         self.mean = self.mean + gain @ innov
         self.cov = (np.eye(2) - gain) @ self.cov
         self.cov = 0.5 * (self.cov + self.cov.T)
@@ -150,11 +156,10 @@ class ConeTracker:
         self._filter_time = t if self._filter_time is None else max(t, self._filter_time)
 
     def lost(self, t: float) -> bool:
-        """No estimate, or none refreshed within lost_timeout (0 = keep it forever)."""
+        """No estimate, or none refreshed within lost_timeout."""
         if self.mean is None:
             return True
-        timeout = self.params.lost_timeout
-        return timeout > 0.0 and self.last_time is not None and t - self.last_time > timeout
+        return self.last_time is not None and t - self.last_time > self.params.lost_timeout
 
     def world(self) -> Optional[Tuple[float, float]]:
         return None if self.mean is None else (float(self.mean[0]), float(self.mean[1]))

@@ -33,12 +33,14 @@ from visual_servoing_tesse.config import PARAMS_DIR, load_yaml
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import (LINE_FOLLOWER_YAML, PARKING_YAML,
                                                   ControllerParams, load_controller_params)
+from visual_servoing_tesse.control.safety import cone_clearance
 from visual_servoing_tesse.control.tracker import Pose2D
 from visual_servoing_tesse.geometry.cone_range import ConeDims, ConeLocator
 from visual_servoing_tesse.geometry.homography import GroundHomography, lane_lookahead
 from visual_servoing_tesse.labels import LabelMap, load_labels
 from visual_servoing_tesse.sim.node_core import Simulator
 from visual_servoing_tesse.sim.renderer import CameraParams
+from visual_servoing_tesse.sim.scene import CONE_BASE_RADIUS
 from visual_servoing_tesse.sim.scene import Pose2D as WorldPose
 from visual_servoing_tesse.sim.tracks import Track, make_track
 from visual_servoing_tesse.sim.vehicle import VehicleParams
@@ -215,7 +217,7 @@ def _closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConf
         controller.on_odometry(now, pose)
         if deliver <= now + eps:
             _, t_img, xy = pending.pop(0)
-            controller.on_image(t_img + cfg.latency)
+            controller.on_frame(t_img + cfg.latency)
             if xy is not None:
                 controller.on_target(t_img + cfg.stamp_error, *xy)
                 measured_since_tick = True
@@ -274,6 +276,20 @@ class ParkingResult:
     max_speed: float            # [m/s] the controller's speed cap in this run
     cone_world: Tuple[float, float]
     trace: Trace = field(repr=False, default_factory=Trace)
+    min_clearance: float = math.nan   # [m] closest the car's footprint came to the cone's surface
+
+
+def min_clearance(trace: Trace, target_distance: float, params: ControllerParams,
+                  cone_radius: float = CONE_BASE_RADIUS) -> float:
+    """[m] smallest footprint-to-cone-surface gap over a run, from the ground truth
+    (the trace's true errors against ``target_distance``), the car's footprint as in
+    ``params`` and the simulated cone's radius."""
+    xs = trace.column("true_x_error") + target_distance
+    ys = trace.column("true_y_error")
+    safety = dataclasses.replace(params.safety, cone_radius=cone_radius)
+    gaps = [cone_clearance(x, y, params.vehicle, safety) for x, y in zip(xs, ys)
+            if math.isfinite(x) and math.isfinite(y)]
+    return min(gaps) if gaps else math.nan
 
 
 def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
@@ -321,7 +337,8 @@ def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
         initial_range=float(np.hypot(*c0)), initial_bearing_deg=math.degrees(math.atan2(c0[1],
                                                                                        c0[0])),
         reason=reason, max_speed=params.parking.max_speed,
-        cone_world=tuple(track.world.cone_xy), trace=trace)
+        cone_world=tuple(track.world.cone_xy), trace=trace,
+        min_clearance=min_clearance(trace, params.target_distance, params))
 
 
 # ------------------------------------------------------------------------------ lines

@@ -34,6 +34,10 @@ class ConeDetectorNodeParams:
     cone_px_topic: str = "/relative_cone_px"
     cone_box_topic: str = "/relative_cone_box"
     debug_image_topic: str = "/cone_debug_img"
+    heartbeat_topic: str = "~heartbeat"      # std_msgs/Header per usable frame (the watchdog's)
+    camera_info_adopt_after: float = field(5.0, lo=0.0, hi=60.0, unit="s",
+                                           doc="a changed camera_info is used once it "
+                                               "persisted this long")
     detector: Dict[str, Any] = None          # ConeDetectorParams fields
 
 
@@ -44,6 +48,7 @@ class HomographyNodeParams:
     cone_px_topic: str = "/relative_cone_px"
     cone_box_topic: str = "/relative_cone_box"
     cone_topic: str = "/relative_cone"
+    cone_stamped_topic: str = "/relative_cone_stamped"   # PointStamped, header stamp = image's
     marker_topic: str = "/cone_marker"
     base_frame: str = "base_link_gt"
     lookahead_distance: float = field(6.0, lo=0.5, hi=100.0, unit="m")
@@ -57,6 +62,9 @@ class HomographyNodeParams:
     cone_r_top: float = field(0.04, lo=0.0, hi=2.0, unit="m")
     edge_offset_px: float = field(0.5, lo=-2.0, hi=2.0, unit="px")
     refine: bool = True
+    camera_info_adopt_after: float = field(5.0, lo=0.0, hi=60.0, unit="s",
+                                           doc="a changed camera_info is used once it "
+                                               "persisted this long")
     camera_mount: Dict[str, Any] = None      # CameraMount fields: x, y, z [m]
 
 
@@ -69,6 +77,10 @@ class LineFinderNodeParams:
     csv_path: str
     hood_label: str = "body"
     debug_image_topic: str = "/lane_debug_img"
+    heartbeat_topic: str = "~heartbeat"      # std_msgs/Header per usable frame (the watchdog's)
+    camera_info_adopt_after: float = field(5.0, lo=0.0, hi=60.0, unit="s",
+                                           doc="a changed camera_info is used once it "
+                                               "persisted this long")
     camera_mount: Dict[str, Any] = None      # CameraMount fields: x, y, z [m]
     finder: Dict[str, Any] = None            # LaneFinderParams fields
 

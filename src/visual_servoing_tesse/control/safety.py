@@ -1,0 +1,76 @@
+"""The safety envelope under every control law: never faster than the car can stop.
+
+Whatever the gains say, the commanded forward speed is capped so that the car can
+brake, at the deceleration the robot description allows (``SafetyParams.max_decel``),
+after a reaction time (a measurement's age plus a control tick), before its footprint
+comes within ``min_clearance`` of the cone's surface:
+
+    free  = clearance(cone) - min_clearance          (distance still free to drive)
+    v_max = -a t_r + sqrt((a t_r)^2 + 2 a free)      (v t_r + v^2 / 2a = free)
+
+``clearance`` is the distance from the cone's centre to the car's footprint (a
+rectangle from the rear to the front bumper, ``half_width`` either side of the axis)
+minus the cone's base radius: the number the tests and the evaluation check against
+ground truth. The envelope is a pure function of the obstacle hypotheses the
+controller holds (its tracker's estimate and the latest raw measurement: the nearest
+counts), so no gain, target or tolerance inside the bounds can take the car into the
+cone. In line following the free road is the distance to the lookahead point (the
+lane is known up to there). Reversing is not limited by the cone (it is ahead).
+"""
+from __future__ import annotations
+
+import math
+from typing import Iterable, Optional, Tuple
+
+from .params import SafetyParams, VehicleParams
+
+
+def footprint_distance(x: float, y: float, vehicle: VehicleParams,
+                       safety: SafetyParams) -> float:
+    """[m] distance from (x, y) in base_link_gt to the car's footprint (0 inside it)."""
+    front, rear = vehicle.bumper_offset, -vehicle.bumper_offset
+    dx = max(rear - x, 0.0, x - front)
+    dy = max(abs(y) - vehicle.half_width, 0.0)
+    return math.hypot(dx, dy)
+
+
+def cone_clearance(x: float, y: float, vehicle: VehicleParams, safety: SafetyParams) -> float:
+    """[m] gap between the car's footprint and the surface of a cone centred at (x, y)
+    (negative: the cone is inside the car)."""
+    d = footprint_distance(x, y, vehicle, safety)
+    if d == 0.0:
+        # inside the footprint: how deep, as a negative gap
+        depth = min(vehicle.bumper_offset - abs(x), vehicle.half_width - abs(y))
+        return -depth - safety.cone_radius
+    return d - safety.cone_radius
+
+
+def braking_speed(free: float, safety: SafetyParams) -> float:
+    """[m/s] the highest speed from which the car stops within ``free`` metres."""
+    if not free > 0.0:
+        return 0.0
+    a, tr = safety.max_decel, safety.reaction_time
+    return max(0.0, -a * tr + math.sqrt((a * tr) ** 2 + 2.0 * a * free))
+
+
+def speed_limit(obstacles: Iterable[Tuple[float, float]], vehicle: VehicleParams,
+                safety: SafetyParams, free_road: Optional[float] = None) -> float:
+    """[m/s] forward speed cap for cone hypotheses ``obstacles`` ((x, y) in base_link_gt)
+    and, in line following, ``free_road`` metres of known road ahead."""
+    limit = safety.top_speed
+    for x, y in obstacles:
+        if not (math.isfinite(x) and math.isfinite(y)):
+            return 0.0
+        free = cone_clearance(x, y, vehicle, safety) - safety.min_clearance
+        limit = min(limit, braking_speed(free, safety))
+    if free_road is not None:
+        limit = min(limit, braking_speed(free_road, safety))
+    return limit
+
+
+def limit_speed(speed: float, limit: float, safety: SafetyParams) -> float:
+    """The commanded (signed) speed inside the envelope: forward capped at ``limit``,
+    reverse at ``safety.top_speed``."""
+    if not math.isfinite(speed):
+        return 0.0
+    return max(-safety.top_speed, min(speed, limit))
