@@ -15,9 +15,12 @@ inside the camera's view), the parking speed comparison (one start at each of
   line_cross_track.png        cross-track error along the lane at each speed
   line_trajectory.png         lane and path at the first line speed
   parking_success.png         the success table as a figure
+  (safety stress)             --stress N random starts at max_speed 10 with k_speed 5 and 20:
+                              parked, and the closest the car came to the cone (ground truth)
   summary.md, summary.json    success table (per kind of start), medians, line metrics
 """
 import argparse
+import dataclasses
 import json
 import math
 import multiprocessing
@@ -26,6 +29,8 @@ import re
 import sys
 import time
 import traceback
+
+import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "src"))
@@ -39,6 +44,11 @@ from visual_servoing_tesse.evaluation.runner import (  # noqa: E402
     EvalConfig, ParkingStart, parking_starts, run_line_follow, run_parking)
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
 from visual_servoing_tesse.sim.tracks import make_track  # noqa: E402
+
+
+#: the safety stress test: a speed cap and gains far above the defaults, inside their bounds
+STRESS_MAX_SPEED = 10.0
+STRESS_K_SPEED = (5.0, 20.0)
 
 
 def parse_camera(text: str) -> CameraParams:
@@ -73,6 +83,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--line-distance", type=float, default=175.0, help="[m] along the lane")
     ap.add_argument("--camera", type=parse_camera, default=CameraParams(),
                     help="seg camera WxH@VFOV_DEG (default 720x480@60)")
+    ap.add_argument("--stress", type=int, default=10,
+                    help="random starts of the safety stress test, run at max_speed 10 m/s "
+                         "with k_speed 5 and 20 (default 10; 0: none)")
     ap.add_argument("--out", default="results/eval", help="output folder")
     ap.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     return ap
@@ -127,12 +140,17 @@ def main(argv=None) -> int:
         jobs.append(("speed", start, EvalConfig(camera=args.camera,
                                                 controller=base.replace(max_speed=v))))
     jobs += [("line", (args.line_track, v, args.line_distance), cfg) for v in args.line_speeds]
+    for k_speed in STRESS_K_SPEED if args.stress > 0 else ():
+        stress = EvalConfig(camera=args.camera, controller=base.replace(
+            max_speed=STRESS_MAX_SPEED, k_speed=k_speed))
+        jobs += [("stress", dataclasses.replace(s, name=f"{s.name}@k{k_speed:g}"), stress)
+                 for s in parking_starts(args.stress, args.seed, named=False)]
 
     cam = args.camera
     print(f"evaluate: {len(jobs)} runs on {args.workers} workers, camera {cam.width}x{cam.height}"
           f" @ {math.degrees(cam.vfov):.0f} deg, -> {args.out}", flush=True)
     t_start = time.perf_counter()
-    parking, speeds, lines = [], [], []
+    parking, speeds, lines, stressed = [], [], [], []
     workers = max(1, args.workers)
     pool = multiprocessing.Pool(workers) if workers > 1 else None
     results = pool.imap_unordered(_task, jobs) if pool else map(_task, jobs)
@@ -147,7 +165,7 @@ def main(argv=None) -> int:
             lines.append(r)
             write_trace(os.path.join(runs_dir, f"line_{r.track}_{r.speed:g}mps.csv"), r.trace)
         else:
-            (parking if kind == "parking" else speeds).append(r)
+            {"parking": parking, "speed": speeds, "stress": stressed}[kind].append(r)
             write_trace(os.path.join(runs_dir, f"{kind}_{r.start.name}.csv"), r.trace)
     if pool:
         pool.close()
@@ -166,7 +184,10 @@ def main(argv=None) -> int:
     if parking:
         rows = success_table(parking)
         summary["parking"] = {"table": rows, "runs": [parking_run_json(r) for r in parking]}
-        text += ["## Parking", "", format_table(rows), ""]
+        text += ["## Parking", "", format_table(rows), "",
+                 f"Closest approach of the car's footprint to the cone's surface over all "
+                 f"parking runs: {min(r.min_clearance for r in parking):.3f} m "
+                 f"(the envelope's floor: {base.safety.min_clearance:g} m).", ""]
         plots.plot_parking_trajectories(parking, os.path.join(args.out,
                                                               "parking_trajectories.png"))
         plots.plot_success_table(rows, os.path.join(args.out, "parking_success.png"))
@@ -190,6 +211,20 @@ def main(argv=None) -> int:
         text += [f"| {r.speed:g} | {r.lookahead:.1f} | {r.distance:.0f} | "
                  f"{r.rms_cross_track:.3f} | {r.max_cross_track:.3f} | {r.lost_frames} |"
                  for r in lines] + [""]
+    if stressed:
+        summary["safety_stress"] = [parking_run_json(r) for r in stressed]
+        text += [f"## Safety stress (max_speed {STRESS_MAX_SPEED:g} m/s, gains raised; "
+                 f"{args.stress} random starts each)", "",
+                 "| k_speed [1/s] | parked | min clearance to the cone [m] | "
+                 "median time to park [s] | top speed [m/s] |", "|---|---|---|---|---|"]
+        for k_speed in STRESS_K_SPEED:
+            rs = [r for r in stressed if r.start.name.endswith(f"@k{k_speed:g}")]
+            times = [r.time_to_park for r in rs if math.isfinite(r.time_to_park)]
+            top = max(float(np.nanmax(r.trace.column("speed"))) for r in rs)
+            text.append(f"| {k_speed:g} | {sum(r.success for r in rs)}/{len(rs)} | "
+                        f"{min(r.min_clearance for r in rs):.3f} | "
+                        f"{np.median(times) if times else math.nan:.1f} | {top:.1f} |")
+        text.append("")
     with open(os.path.join(args.out, "summary.json"), "w") as handle:
         json.dump(summary, handle, indent=2)
     with open(os.path.join(args.out, "summary.md"), "w") as handle:

@@ -12,7 +12,8 @@ def parking_run_json(r) -> dict:
             "bearing_deg": r.bearing_deg, "final_speed": r.final_speed, "time_s": r.time,
             "time_to_park_s": None if math.isnan(r.time_to_park) else r.time_to_park,
             "initial_range_m": r.initial_range, "initial_bearing_deg": r.initial_bearing_deg,
-            "max_speed": r.max_speed}
+            "max_speed": r.max_speed,
+            "min_clearance_m": None if math.isnan(r.min_clearance) else r.min_clearance}
 
 
 def line_run_json(r) -> dict:
