@@ -36,6 +36,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "src"))
 
 from visual_servoing_tesse.control.params import load_controller_params  # noqa: E402
+from visual_servoing_tesse.control.safety import cone_clearance  # noqa: E402
 from visual_servoing_tesse.evaluation import plots  # noqa: E402
 from visual_servoing_tesse.evaluation.metrics import format_table, success_table  # noqa: E402
 from visual_servoing_tesse.evaluation.report import (  # noqa: E402
@@ -113,6 +114,13 @@ def _speed_start(spec: str, speed: float) -> ParkingStart:
     return ParkingStart(f"{spec}@{speed:g}mps", spec)
 
 
+def _start_clearance(r, params) -> float:
+    """[m] footprint-to-cone-surface gap at a parking run's start."""
+    b = math.radians(r.initial_bearing_deg)
+    return cone_clearance(r.initial_range * math.cos(b), r.initial_range * math.sin(b),
+                          params.vehicle, params.safety)
+
+
 def _describe(kind, r, wall) -> str:
     if kind == "line":
         return (f"line {r.track} {r.speed:.1f} m/s: {r.distance:.0f} m, RMS "
@@ -184,10 +192,17 @@ def main(argv=None) -> int:
     if parking:
         rows = success_table(parking)
         summary["parking"] = {"table": rows, "runs": [parking_run_json(r) for r in parking]}
+        floor = base.safety.min_clearance
+        inside = [r for r in parking if _start_clearance(r, base) < floor]
+        outside = [r for r in parking if r not in inside]
         text += ["## Parking", "", format_table(rows), "",
-                 f"Closest approach of the car's footprint to the cone's surface over all "
-                 f"parking runs: {min(r.min_clearance for r in parking):.3f} m "
-                 f"(the envelope's floor: {base.safety.min_clearance:g} m).", ""]
+                 f"Closest approach of the car's footprint to the cone's surface: "
+                 f"{min(r.min_clearance for r in outside):.3f} m over the "
+                 f"{len(outside)} runs that start outside the envelope's floor "
+                 f"({floor:g} m)"
+                 + "".join(f"; {r.start.name} starts at {_start_clearance(r, base):.3f} m and "
+                           f"comes no nearer than {r.min_clearance:.3f} m" for r in inside)
+                 + ".", ""]
         plots.plot_parking_trajectories(parking, os.path.join(args.out,
                                                               "parking_trajectories.png"))
         plots.plot_success_table(rows, os.path.join(args.out, "parking_success.png"))
