@@ -11,6 +11,9 @@ sim:
   csv_path: ""              # segmentation mapping CSV; "" = params/tesse_labels.csv
   raster_resolution: 0.02   # [m] cell of the world's ground-label raster
   start_time: 1.0           # [s] sim time at start (0 means "no time yet" to rospy)
+  cone_height: 0.71         # [m] the simulated cone (perception is not told: tests of other cones)
+  cone_r_base: 0.18         # [m]
+  cone_r_top: 0.04          # [m]
 
 camera:
   width: 720                # [px]
@@ -33,6 +36,7 @@ vehicle:
   max_speed: 15.0           # [m/s]
   max_reverse_speed: 5.0    # [m/s]
   command_timeout: 0.5      # [s] of sim time without /tesse/drive -> brake to a stop
+  keep_last_command: false  # true: TESSE's way, the last command holds forever (no timeout)
   max_substep: 0.01         # [s] integration sub-step
 
 ros:
@@ -50,3 +54,5 @@ ros:
   world_frame: world
   base_frame: base_link_gt
   camera_frame: left_cam
+  stamp_offset: 0.0         # [s] added to every header stamp (fault: -1.5 = clocks 1.5 s apart)
+  encoding_label: ""        # encoding written into Images; "" = the true one (fault: bgr8 on rgb8 data)

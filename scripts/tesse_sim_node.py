@@ -26,6 +26,12 @@ The spawn is the global /track param; params (params/sim.yaml) sit in ~sim, ~cam
 ~vehicle and ~ros. Extra node arguments ``section/key=value`` (sim.launch's
 ``sim_args``) override them, e.g. ``sim/rate_factor=5 camera/encoding=bgr8``.
 
+Faults of a real TESSE setup, for the tests (and for trying check_tesse.py):
+``sim/cone_height=0.45 sim/cone_r_base=0.25`` (a cone other than the params say),
+``ros/stamp_offset=-1.5`` (every stamp 1.5 s behind: two machines' clocks apart),
+``ros/encoding_label=bgr8`` (rgb8 data labelled bgr8, as a public bridge does),
+``vehicle/keep_last_command=true`` (TESSE's way: no command timeout, no brake).
+
 The loop runs on the wall clock (it is the clock master, so no rospy.Timer): step the
 physics by 1/physics_rate of sim time, publish what is due, and sleep so that sim time
 runs ``rate_factor`` times faster than wall time (0 = as fast as possible).
@@ -94,6 +100,7 @@ class SimNode:
         seed = None if self.p.seed < 0 else self.p.seed
         labels = load_labels(self.p.csv_path or None)
         track = make_track(track_name, seed=seed, resolution=self.p.raster_resolution)
+        track.world.set_cone_shape(self.p.cone_height, self.p.cone_r_base, self.p.cone_r_top)
         self.sim = Simulator(track, camera=params["camera"], vehicle=params["vehicle"],
                              labels=labels, physics_rate=self.p.physics_rate,
                              start_time=self.p.start_time)
@@ -157,8 +164,14 @@ class SimNode:
                           self.topics.camera_enabled_topic)
 
     # ------------------------------------------------------------ messages
+    def clock(self) -> rospy.Time:
+        """Sim time (what /clock carries)."""
+        return rospy.Time.from_sec(self.sim.time)
+
     def stamp(self) -> rospy.Time:
-        return rospy.Time.from_sec(self.sim.time) if self.use_sim_time else rospy.Time.now()
+        """Header stamp of what is published now (``ros/stamp_offset`` added: clock skew)."""
+        now = self.sim.time if self.use_sim_time else rospy.get_time()
+        return rospy.Time.from_sec(max(1e-3, now + self.topics.stamp_offset))
 
     def camera_info(self) -> CameraInfo:
         cam = self.sim.camera
@@ -263,7 +276,10 @@ class SimNode:
         if self.camera_enabled:
             image = self.sim.render()
             header = Header(stamp=stamp, frame_id=t.camera_frame)
-            self.pub_image.publish(numpy_to_image(image, self.sim.encoding, header=header))
+            msg = numpy_to_image(image, self.sim.encoding, header=header)
+            if self.topics.encoding_label:
+                msg.encoding = self.topics.encoding_label     # fault: a mislabelled image
+            self.pub_image.publish(msg)
             self.info.header.stamp = stamp
             self.pub_info.publish(self.info)
         cone = self.sim.cone_in_base()
@@ -281,7 +297,7 @@ class SimNode:
         image_dt, odom_dt = 1.0 / p.image_rate, 1.0 / p.odom_rate
         clock_dt = 1.0 / min(p.clock_rate, p.physics_rate)
         if self.pub_clock is not None:
-            self.pub_clock.publish(Clock(clock=self.stamp()))
+            self.pub_clock.publish(Clock(clock=self.clock()))
         self.publish_static()
         next_image = next_odom = self.sim.time
         next_clock = self.sim.time + clock_dt
@@ -298,9 +314,9 @@ class SimNode:
                     next_image += image_dt
                 self.sim.step(dt)
             if self._set_own_time is not None:
-                self._set_own_time(self.stamp())
+                self._set_own_time(self.clock())
             if self.pub_clock is not None and self.sim.time >= next_clock - 1e-9:
-                self.pub_clock.publish(Clock(clock=self.stamp()))
+                self.pub_clock.publish(Clock(clock=self.clock()))
                 next_clock += clock_dt
             now = time.perf_counter()
             if now - rtf_wall >= 2.0:

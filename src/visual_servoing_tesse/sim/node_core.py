@@ -50,6 +50,10 @@ class SimParams:
     csv_path: str = ""                 # mapping CSV; empty = the project's params/tesse_labels.csv
     raster_resolution: float = config.field(0.02, lo=0.005, hi=0.5, unit="m")
     start_time: float = config.field(1.0, lo=0.0, hi=1e9, unit="s")
+    cone_height: float = config.field(0.71, lo=0.05, hi=5.0, unit="m",
+                                      doc="the simulated cone (perception is not told)")
+    cone_r_base: float = config.field(0.18, lo=0.02, hi=2.0, unit="m")
+    cone_r_top: float = config.field(0.04, lo=0.0, hi=2.0, unit="m")
 
 
 @dataclass
@@ -69,6 +73,12 @@ class TopicParams:
     world_frame: str = "world"
     base_frame: str = "base_link_gt"
     camera_frame: str = "left_cam"
+    # Faults of a real TESSE setup, for tests of the stack and of check_tesse.py:
+    stamp_offset: float = config.field(0.0, lo=-1e6, hi=1e6, unit="s",
+                                       doc="added to every header stamp (clock skew: -1.5 = "
+                                           "stamps 1.5 s behind the nodes' clocks)")
+    encoding_label: str = ""           # encoding written into Images ("" = the true one);
+                                       # rgb8 data labelled bgr8 = a public bridge's bug
 
 
 @dataclass(frozen=True)

@@ -408,9 +408,22 @@ class World:
         for road in self.roads:
             for rail in road.rails:
                 self.solids.extend(rail_solids(road.path, rail))
+        self.cone_shape = (CONE_HEIGHT, CONE_BASE_RADIUS, CONE_TOP_RADIUS)   # [m] h, r0, r1
         if self.cone_xy is not None:
             self.solids.append(cone_solid(*self.cone_xy))
         self._raster: Optional[WorldRaster] = None
+
+    def set_cone_shape(self, height: float, r_base: float, r_top: float) -> None:
+        """Give the cone another size (before a Renderer is built on this world): tests of
+        perception that must not assume the params' cone."""
+        if not (height > 0 and r_base > 0 and 0 <= r_top <= r_base):
+            raise ValueError(f"cone shape height={height} r_base={r_base} r_top={r_top} m: "
+                             f"need height > 0 and 0 <= r_top <= r_base > 0")
+        self.cone_shape = (float(height), float(r_base), float(r_top))
+        if self.cone_xy is None:
+            return
+        self.solids = [s for s in self.solids if s.label != L_CONE]
+        self.solids.append(cone_solid(*self.cone_xy, height=height, r0=r_base, r1=r_top))
 
     # --- ground truth
     def cone_in_base(self, pose) -> np.ndarray:

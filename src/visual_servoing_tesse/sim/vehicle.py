@@ -34,6 +34,7 @@ class VehicleParams:
     max_speed: float = config.field(15.0, lo=0.0, hi=100.0, unit="m/s")
     max_reverse_speed: float = config.field(5.0, lo=0.0, hi=100.0, unit="m/s")
     command_timeout: float = config.field(0.5, lo=0.01, hi=1e6, unit="s")
+    keep_last_command: bool = False    # TESSE's way: the last command holds forever (no timeout)
     max_substep: float = config.field(0.01, lo=1e-4, hi=0.1, unit="s")
 
     def __post_init__(self):
@@ -123,6 +124,8 @@ class Vehicle:
         self.speed_cmd, self.steer_cmd, self.command_stamp = float(speed), float(steer), stamp
 
     def timed_out(self, now: float) -> bool:
+        if self.params.keep_last_command:
+            return False
         return now - self.command_stamp > self.params.command_timeout
 
     def step(self, dt: float, now: float) -> VehicleState:
@@ -130,7 +133,7 @@ class Vehicle:
         remaining, t = dt, now
         # Split the step where the command times out so braking starts on time.
         deadline = self.command_stamp + self.params.command_timeout
-        if t < deadline < t + dt:
+        if t < deadline < t + dt and not self.params.keep_last_command:
             first = deadline - t
             self.state = step_state(self.state, self.speed_cmd, self.steer_cmd, first, self.params)
             remaining, t = dt - first, deadline
