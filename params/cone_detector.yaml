@@ -6,6 +6,7 @@ cone_px_topic: /relative_cone_px      # PointStamped: the box's bottom centre [p
 cone_box_topic: /relative_cone_box    # ConeObservation: box + flags for the close-range estimate
 debug_image_topic: /cone_debug_img    # rgb8 mask, box and point (rqt_image_view)
 heartbeat_topic: ~heartbeat           # std_msgs/Header per usable frame: the controller's camera watchdog
+color_order: auto                     # auto: RGB or BGR data checked against the CSV's colors; as_labelled
 camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long
 detector:
   color_tolerance: 3                  # [RGB units] max |channel - label color|; Guard is 22 away

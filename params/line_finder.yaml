@@ -3,6 +3,7 @@
 hood_label: body                      # the ego car's hood, masked out ("" = none)
 debug_image_topic: /lane_debug_img    # rgb8 mask, Hough segments and the line
 heartbeat_topic: ~heartbeat           # std_msgs/Header per usable frame: the controller's camera watchdog
+color_order: auto                     # auto: RGB or BGR data checked against the CSV's colors; as_labelled
 camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long
 camera_mount:                         # seg camera in base_link_gt (keep = homography.yaml)
   x: 1.50                             # [m] forward

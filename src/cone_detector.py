@@ -35,6 +35,7 @@ from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
 from visual_servoing_tesse.ros_node import quiet_at_shutdown, run_node
 from visual_servoing_tesse.throttle import KeyedThrottle
+from visual_servoing_tesse.vision.channel_order import ChannelOrderCheck, ChannelOrderWatch
 from visual_servoing_tesse.vision.cone import ConeDetector, draw_debug
 from visual_servoing_tesse.vision.node_params import ConeDetectorNodeParams, read_node_params
 
@@ -79,6 +80,9 @@ class ConeDetectorNode:
                           p.cone_px_topic)
         self.pub_debug = rospy.Publisher(p.debug_image_topic, Image, queue_size=1)
         self.warn = KeyedThrottle(2.0)    # [s] per kind of bad image
+        self.order = (ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
+                      if p.color_order == "auto" else None)
+        self.found_last = None            # did the last image hold the target label
         rospy.Subscriber(p.seg_cam_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.seg_cam_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
         rospy.loginfo("cone_detector: label %r %s on %s -> %s", p.cone_label,
@@ -112,6 +116,11 @@ class ConeDetectorNode:
             if self.warn.due(exc.kind, rospy.get_time()):
                 rospy.logwarn("cone_detector: dropping image on %s: %s", self.p.seg_cam_topic, exc)
             return
+        if self.order is not None:    # RGB or BGR data? checked against the palette
+            image, note = self.order.apply(image, self.found_last, msg.encoding,
+                                           self.p.seg_cam_topic)
+            if note:
+                rospy.logwarn("cone_detector: %s", note)
         size = (image.shape[1], image.shape[0])
         if self.current[1] is not None and size != self.current[1]:
             self.use(self.gate.corroborate(*size))
@@ -127,6 +136,7 @@ class ConeDetectorNode:
             rospy.logwarn_throttle(2.0, "cone_detector: detection failed on a %dx%d image: %r",
                                    size[0], size[1], exc)
             return
+        self.found_last = det is not None
         if det is not None:
             if self.pub_box is not None:    # the box first: homography_node prefers it
                 self.pub_box.publish(observation_msg(det, msg.header))

@@ -34,6 +34,7 @@ from visual_servoing_tesse.msg import LaneLine
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
 from visual_servoing_tesse.ros_node import quiet_at_shutdown, run_node
 from visual_servoing_tesse.throttle import KeyedThrottle
+from visual_servoing_tesse.vision.channel_order import ChannelOrderCheck, ChannelOrderWatch
 from visual_servoing_tesse.vision.lane import LaneFinder
 from visual_servoing_tesse.vision.node_params import LineFinderNodeParams, read_node_params
 
@@ -68,6 +69,9 @@ class LineFinderNode:
         self.pub = rospy.Publisher(p.lane_line_topic, LaneLine, queue_size=1)
         self.pub_debug = rospy.Publisher(p.debug_image_topic, Image, queue_size=1)
         self.warn = KeyedThrottle(2.0)    # [s] per kind of bad image
+        self.order = (ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
+                      if p.color_order == "auto" else None)
+        self.found_last = None            # did the last image hold the target label
         rospy.Subscriber(p.seg_cam_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.seg_cam_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
         rospy.loginfo("line_finder: label %r %s on %s -> %s", p.lane_semantic_label,
@@ -105,6 +109,11 @@ class LineFinderNode:
             if self.warn.due(exc.kind, rospy.get_time()):
                 rospy.logwarn("line_finder: dropping image on %s: %s", self.p.seg_cam_topic, exc)
             return
+        if self.order is not None:    # RGB or BGR data? checked against the palette
+            image, note = self.order.apply(image, self.found_last, msg.encoding,
+                                           self.p.seg_cam_topic)
+            if note:
+                rospy.logwarn("line_finder: %s", note)
         cam = finder.camera
         if (image.shape[1], image.shape[0]) != (cam.width, cam.height):
             self.use(self.gate.corroborate(image.shape[1], image.shape[0]))
@@ -121,6 +130,7 @@ class LineFinderNode:
         except Exception as exc:   # a bad frame must not kill the node
             rospy.logwarn_throttle(2.0, "line_finder: no line from this image: %r", exc)
             return
+        self.found_last = line is not None
         if line is not None:
             out = LaneLine()
             out.header = msg.header

@@ -18,6 +18,9 @@ from visual_servoing_tesse.vision.lane import LaneFinderParams
 
 T = TypeVar("T")
 
+#: ``color_order`` values: check the channel order against the palette, or trust the label
+COLOR_ORDERS = ("auto", "as_labelled")
+
 #: Keys every perception node may see: the course's params_tesse.yaml, and csv_path
 #: (all three launch files pass it, whether the node needs the label map or not).
 COMMON_KEYS = ("scan_topic", "drive_topic", "odometry_topic", "seg_cam_topic",
@@ -35,6 +38,7 @@ class ConeDetectorNodeParams:
     cone_box_topic: str = "/relative_cone_box"
     debug_image_topic: str = "/cone_debug_img"
     heartbeat_topic: str = "~heartbeat"      # std_msgs/Header per usable frame (the watchdog's)
+    color_order: str = "auto"                # auto: check RGB/BGR against the palette; as_labelled
     camera_info_adopt_after: float = field(5.0, lo=0.0, hi=60.0, unit="s",
                                            doc="a changed camera_info is used once it "
                                                "persisted this long")
@@ -78,6 +82,7 @@ class LineFinderNodeParams:
     hood_label: str = "body"
     debug_image_topic: str = "/lane_debug_img"
     heartbeat_topic: str = "~heartbeat"      # std_msgs/Header per usable frame (the watchdog's)
+    color_order: str = "auto"                # auto: check RGB/BGR against the palette; as_labelled
     camera_info_adopt_after: float = field(5.0, lo=0.0, hi=60.0, unit="s",
                                            doc="a changed camera_info is used once it "
                                                "persisted this long")
@@ -111,6 +116,12 @@ def read_node_params(cls: Type[T], private: Mapping[str, Any], where: str = "~")
     return params
 
 
+def _check_color_order(p, where: str) -> None:
+    if p.color_order not in COLOR_ORDERS:
+        raise ConfigError(f"{where}: color_order must be one of {COLOR_ORDERS}, "
+                          f"got {p.color_order!r}")
+
+
 def _check_homography(p: HomographyNodeParams, where: str) -> None:
     """The close-range cone geometry needs the camera above the cone's top."""
     if not p.camera_mount.z > p.cone_height:
@@ -122,4 +133,5 @@ def _check_homography(p: HomographyNodeParams, where: str) -> None:
 
 
 #: Cross-key checks per params class (single keys are bounded by their fields).
-CHECKS = {HomographyNodeParams: _check_homography}
+CHECKS = {HomographyNodeParams: _check_homography, ConeDetectorNodeParams: _check_color_order,
+          LineFinderNodeParams: _check_color_order}
