@@ -36,6 +36,7 @@ from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import CameraInfo
 from visualization_msgs.msg import Marker
 
+from visual_servoing_tesse.clock_skew import ClockSkew
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
@@ -88,6 +89,8 @@ class HomographyNode:
         self.locator = None
         self.last_box_time = None   # rospy.Time a box last arrived (wall/sim clock)
         self.gate = CameraInfoGate(p.camera_mount, p.camera_info_adopt_after)
+        self.skew = ClockSkew()     # learned from the inputs' (the images') stamps
+        self.last_now = -1.0
         self.pub_cone = rospy.Publisher(p.cone_topic, cone_location, queue_size=1)
         self.pub_stamped = rospy.Publisher(p.cone_stamped_topic, PointStamped, queue_size=1)
         self.pub_marker = rospy.Publisher(p.marker_topic, Marker, queue_size=1)
@@ -139,8 +142,17 @@ class HomographyNode:
                                    self.p.seg_cam_info_topic, what)
             return None
         if self.p.max_age > 0 and not header.stamp.is_zero():
-            age = (rospy.Time.now() - header.stamp).to_sec()
+            now, stamp = rospy.get_time(), header.stamp.to_sec()
+            if now < self.last_now - 1e-3:
+                self.skew.reset()           # the clock went back (restarted simulator)
+            self.last_now = now
+            note = self.skew.observe(stamp, now)
+            if note:
+                rospy.logwarn("homography_node: %s", note)
+            age = self.skew.age(stamp, now)
             if age > self.p.max_age:
+                if self.skew.learning:
+                    return None     # the first inputs: skew or staleness not told apart yet
                 rospy.logwarn_throttle(2.0, "homography_node: %s is %.2f s old (> max_age %.2f); "
                                        "dropped", what, age, self.p.max_age)
                 return None

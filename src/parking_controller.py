@@ -37,6 +37,7 @@ from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 
+from visual_servoing_tesse.clock_skew import ClockSkew
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import controller_params
@@ -51,6 +52,7 @@ class ParkingControllerNode:
         self.start_params = self.params
         node = self.params.node
         self.lock = threading.Lock()
+        self.skew = ClockSkew()     # learned from the heartbeats' (the images') stamps
         self.controller = Controller(self.params)
         self.last_phase = None
         self.name = rospy.get_name()
@@ -109,8 +111,8 @@ class ParkingControllerNode:
     def stamp_time(self, stamp, now: float) -> float:
         """When the image behind a message arriving ``now`` with this stamp was taken."""
         node = self.params.node
-        t = stamp.to_sec()
-        if not stamp.is_zero() and 0.0 <= now - t <= node.max_stamp_age:
+        t = self.skew.local(stamp.to_sec())
+        if not stamp.is_zero() and not self.skew.learning and 0.0 <= now - t <= node.max_stamp_age:
             return t
         return now - node.measurement_latency
 
@@ -132,16 +134,23 @@ class ParkingControllerNode:
         if not all(math.isfinite(v) for v in (pose.x, pose.y, pose.yaw)):
             return
         now = rospy.get_time()
-        stamp = msg.header.stamp.to_sec()
+        stamp = self.skew.local(msg.header.stamp.to_sec())
         # On the images' clock (their stamps date the measurements) unless it is not ours.
-        t = stamp if 0.0 <= now - stamp <= self.params.node.max_stamp_age else now
+        fresh = not self.skew.learning and 0.0 <= now - stamp <= self.params.node.max_stamp_age
+        t = stamp if fresh else now
         with self.lock:
             self.controller.on_odometry(t, pose)
 
     def on_heartbeat(self, msg: Header):
         now = rospy.get_time()
-        age = now - msg.stamp.to_sec()
+        if not msg.stamp.is_zero():
+            note = self.skew.observe(msg.stamp.to_sec(), now)
+            if note:
+                rospy.logwarn("%s: %s", self.name, note)
+        age = self.skew.age(msg.stamp.to_sec(), now)
         if not msg.stamp.is_zero() and not 0.0 <= age <= self.params.node.max_stamp_age:
+            if self.skew.learning:
+                return      # the first frames: skew or staleness is not told apart yet
             rospy.logwarn_throttle(2.0, f"{self.name}: camera frame {age:.2f} s old on "
                                    f"{self.params.node.heartbeat_topic} does not count "
                                    f"(max_stamp_age {self.params.node.max_stamp_age} s)")
@@ -198,6 +207,7 @@ class ParkingControllerNode:
             if all(math.isfinite(v) for v in (e.x_error, e.y_error, e.distance_error)):
                 self.error_pub.publish(parking_error(e.x_error, e.y_error, e.distance_error))
         if out.status == "clock_jump":
+            self.skew.reset()
             rospy.logwarn("%s: the clock went back (simulator restarted?): tracker, odometry "
                           "and watchdogs restarted", self.name)
         elif out.status != "ok":

@@ -1,0 +1,70 @@
+"""Clock skew told from staleness: are the stamps late, or is the sender's clock apart?
+
+With the simulator on another machine and no time sync (or ``use_sim_time`` set on one
+side only), every header stamp is seconds away from this node's clock, and a node that
+judges freshness by ``now - stamp`` drops everything. A camera that stopped, or replays
+old frames, must still count as stale. The two differ in time: a skew is there from the
+first message on and constant; staleness comes later. ``ClockSkew`` watches the first
+``samples`` (stamp, arrival) pairs: when their delay is beyond ``threshold`` and nearly
+constant it takes the smallest one as the offset (the skew plus the shortest transport
+delay) and from then on judges ``age`` against it: freshness by arrival. Otherwise the
+offset is 0 and a later jump in the delay is staleness, as it should be. ``reset`` on a
+clock jump. ROS-free: times are float seconds.
+"""
+from __future__ import annotations
+
+import statistics
+from typing import List, Optional
+
+
+class ClockSkew:
+    """Learns a constant offset between message stamps and this node's clock at start."""
+
+    def __init__(self, threshold: float = 0.3, samples: int = 20, spread: float = 0.2):
+        self.threshold = threshold   # [s] a median delay beyond this is not transport
+        self.samples = samples       # how many messages decide
+        self.spread = spread         # [s] largest max - min delay of a constant skew
+        self.reset()
+
+    def reset(self) -> None:
+        self.offset: Optional[float] = None     # [s] None while learning
+        self._delays: List[float] = []
+        self._warned_drift = False
+
+    @property
+    def learning(self) -> bool:
+        return self.offset is None
+
+    def observe(self, stamp: float, now: float) -> Optional[str]:
+        """One message stamped ``stamp`` arrived at ``now``; returns a diagnosis (to log
+        once) when a skew is found, or when stamps are far off but not constantly so."""
+        if self.offset is not None:
+            return None
+        self._delays.append(now - stamp)
+        if len(self._delays) < self.samples:
+            return None
+        delays, self._delays = self._delays, []
+        median = statistics.median(delays)
+        if abs(median) <= self.threshold:
+            self.offset = 0.0
+            return None
+        if max(delays) - min(delays) <= self.spread:
+            self.offset = min(delays)
+            side = "behind" if self.offset > 0 else "ahead of"
+            return (f"message stamps are {abs(self.offset):.2f} s {side} this node's clock, "
+                    f"constantly: the clocks of two machines apart, or use_sim_time on one "
+                    f"side only? Judging freshness by arrival from now on")
+        if self._warned_drift:
+            return None
+        self._warned_drift = True
+        return (f"message stamps are {median:.2f} s off this node's clock and the offset "
+                f"drifts by {max(delays) - min(delays):.2f} s: use_sim_time on one side only "
+                f"with a simulator not at real time? Stamps are not used until it settles")
+
+    def local(self, stamp: float) -> float:
+        """A stamp on this node's clock (the learned offset added; as is while learning)."""
+        return stamp + (self.offset or 0.0)
+
+    def age(self, stamp: float, now: float) -> float:
+        """[s] how old a message is, skew removed."""
+        return now - self.local(stamp)
