@@ -9,9 +9,10 @@ base_frame: base_link_gt
 lookahead_distance: 6.0               # [m] from base_link_gt; keep = line_finder's finder.tangent_at_m
 max_age: 0.5                          # [s] older inputs are dropped (0 = no check)
 box_preferred_for: 1.0                # [s] ignore /relative_cone_px this long after a box
-cone_height: 0.71                     # [m] the 28-inch traffic cone
+cone_height: 0.71                     # [m] the 28-inch traffic cone: a prior, the size is learned
 cone_r_base: 0.18                     # [m]
 cone_r_top: 0.04                      # [m]
+learn_cone_size: true                 # learn height and radius from full views, publish ~cone_size
 edge_offset_px: 0.5                   # [px] box edge = last cone pixel +- this (pixel-centre fill)
 refine: true                          # fit every visible box edge (false: ground contact only)
 camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long

@@ -2,6 +2,7 @@
 """Perception accuracy against the built-in simulator's ground truth (ROS-free).
 
     .venv/bin/python scripts/evaluate_perception.py [--csv results/perception.csv]
+    .venv/bin/python scripts/evaluate_perception.py --cone-shape 0.45,0.25   # a squat cone
 
 Renders seg images with the simulator's renderer (``sim.node_core.Simulator``), runs the
 same core the nodes run (``ConeDetector`` + ``ConeLocator``, ``LaneFinder`` +
@@ -12,7 +13,11 @@ same core the nodes run (``ConeDetector`` + ``ConeLocator``, ``LaneFinder`` +
   640x360 / 60 deg, 1280x720 / 50 deg and 720x480 bgr8 images (converted by the node's
   ``ros_image`` boundary). Asserts: every spot seen, every error <= 5 % of the range,
   median error <= 5 cm. The "contact" column is the course's way alone (box bottom
-  through the homography, moved back by the base radius) for comparison.
+  through the homography, moved back by the base radius) for comparison. As the
+  homography node does, the cone's size is first learned from full views on an approach
+  from 10 m (``geometry.cone_size``); ``--cone-shape H,R_BASE[,R_TOP]`` gives the
+  simulated cone another size than the params' prior (a spot where no cone pixel is in
+  the image, under the hood, is "not in view", not a miss).
 * lane: the car on dashed and double lines, straight and on 25 m bends, on and beside
   the line and turned a little; the lookahead point's distance to the true centre line.
   Asserts: every case found, every distance <= 0.15 m.
@@ -36,13 +41,14 @@ sys.path.insert(0, os.path.join(HERE, "..", "src"))
 
 from visual_servoing_tesse.config import PARAMS_DIR, load_yaml  # noqa: E402
 from visual_servoing_tesse.geometry.cone_range import ConeDims, ConeLocator  # noqa: E402
+from visual_servoing_tesse.geometry.cone_size import ConeSizeLearner  # noqa: E402
 from visual_servoing_tesse.geometry.homography import GroundHomography, lane_lookahead  # noqa: E402
 from visual_servoing_tesse.labels import load_labels  # noqa: E402
 from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image  # noqa: E402
 from visual_servoing_tesse.sim.node_core import Simulator  # noqa: E402
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
-from visual_servoing_tesse.sim.scene import Pose2D  # noqa: E402
-from visual_servoing_tesse.sim.tracks import LINE_SEGMENTS  # noqa: E402
+from visual_servoing_tesse.sim.scene import L_CONE, Pose2D  # noqa: E402
+from visual_servoing_tesse.sim.tracks import LINE_SEGMENTS, make_track  # noqa: E402
 from visual_servoing_tesse.vision.cone import ConeDetector  # noqa: E402
 from visual_servoing_tesse.vision.lane import LaneFinder  # noqa: E402
 from visual_servoing_tesse.vision.node_params import (  # noqa: E402
@@ -67,6 +73,21 @@ CAMERAS = [("720x480 60deg rgb8", 720, 480, 60.0, "rgb8"),
 MAX_REL_ERROR = 0.05       # [-] of the range, every spot
 MAX_MEDIAN_ERROR = 0.05    # [m]
 MAX_LANE_ERROR = 0.15      # [m]
+MAX_SIZE_ERROR = 0.10      # [-] learned cone height and radius
+
+
+def parse_shape(text: str):
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"cone shape must be H,R_BASE[,R_TOP], not {text!r}") from None
+    if len(vals) == 2:
+        vals.append(vals[1] * 0.04 / 0.18)      # the default cone's top-to-base ratio
+    if len(vals) != 3 or not (vals[0] > 0 and vals[1] > 0 and 0 <= vals[2] <= vals[1]):
+        raise argparse.ArgumentTypeError(f"cone shape must be H,R_BASE[,R_TOP] > 0, "
+                                         f"not {text!r}")
+    return tuple(vals)
 
 
 def node_params(cls, yaml_name):
@@ -114,18 +135,44 @@ class ConeRow:
         return math.hypot(self.contact[0] - self.truth[0], self.contact[1] - self.truth[1])
 
 
-def evaluate_cone(labels, det_p, hom_p) -> list:
+#: The approach the cone's size is learned on: (x, y) [m] of the cone in base_link_gt.
+LEARN_SPOTS = [(10.0 - 0.5 * i, 0.3) for i in range(12)]
+
+
+def learn_size(sim, detector, locator, enc):
+    """The homography node's learning on an approach: the locator for the learned size."""
+    learner = ConeSizeLearner(locator.dims)
+    cone_world = np.array(sim.track.cone_xy)
+    for spot in LEARN_SPOTS:
+        car = cone_world - np.array(spot)
+        sim.reset(Pose2D(float(car[0]), float(car[1]), 0.0))
+        det = detector.detect(through_boundary(sim.render(), enc))
+        new = None if det is None else learner.adapt(locator, det)
+        if new is not None:
+            return new
+    return locator
+
+
+def evaluate_cone(labels, det_p, hom_p, shape=None, learned=None) -> list:
+    """Cone rows per camera and spot; ``learned`` (a dict) gets each camera's learned size."""
+    learned = {} if learned is None else learned
     rows = []
     dims = ConeDims(hom_p.cone_height, hom_p.cone_r_base, hom_p.cone_r_top)
     for name, w, h, fov, enc in CAMERAS:
-        sim = Simulator("big_cone_parking",
-                        camera=camera_params(w, h, fov, enc, hom_p.camera_mount), labels=labels)
+        track = make_track("big_cone_parking")
+        if shape is not None:
+            track.world.set_cone_shape(*shape)
+        sim = Simulator(track, camera=camera_params(w, h, fov, enc, hom_p.camera_mount),
+                        labels=labels)
         cam = sim.camera
         detector = ConeDetector(labels.rgb(det_p.cone_label), det_p.detector,
                                 hood_rgb=labels.rgb(det_p.hood_label))
         hom = GroundHomography(cam)
         locator = ConeLocator(cam, dims, refine=hom_p.refine, homography=hom,
                               edge_offset_px=hom_p.edge_offset_px)
+        if hom_p.learn_cone_size:
+            locator = learn_size(sim, detector, locator, enc)
+        learned[name] = locator.dims
         cone_world = np.array(sim.track.cone_xy)
         for spot in CONE_SPOTS:
             car = cone_world - np.array(spot)
@@ -133,7 +180,8 @@ def evaluate_cone(labels, det_p, hom_p) -> list:
             truth = tuple(float(v) for v in sim.cone_in_base())
             det = detector.detect(through_boundary(sim.render(), enc))
             if det is None:
-                rows.append(ConeRow(name, spot, truth, None, None, None))
+                in_view = bool((sim.render_labels() == L_CONE).any())
+                rows.append(ConeRow(name, spot, truth, None, None, None if in_view else "out"))
                 continue
             contact = None if det.touches_bottom else locator.from_ground_contact(
                 det.bottom_center_px)
@@ -189,6 +237,8 @@ def bend_radius(s: float) -> str:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--csv", help="also write the cone and lane rows to this CSV file")
+    ap.add_argument("--cone-shape", type=parse_shape, default=None,
+                    help="simulated cone H,R_BASE[,R_TOP] [m] (default: the params' cone)")
     args = ap.parse_args()
     det_p = node_params(ConeDetectorNodeParams, "cone_detector.yaml")
     hom_p = node_params(HomographyNodeParams, "homography.yaml")
@@ -196,14 +246,28 @@ def main() -> int:
     labels = load_labels(det_p.csv_path)
     failures = []
 
-    cone_rows = evaluate_cone(labels, det_p, hom_p)
+    learned = {}
+    cone_rows = evaluate_cone(labels, det_p, hom_p, args.cone_shape, learned)
+    shape = args.cone_shape or (hom_p.cone_height, hom_p.cone_r_base, hom_p.cone_r_top)
     print(f"Cone: /relative_cone vs ground truth (edge_offset_px {hom_p.edge_offset_px}, "
-          f"refine {hom_p.refine})")
+          f"refine {hom_p.refine}); simulated cone height {shape[0]:.3f} m, base radius "
+          f"{shape[1]:.3f} m; params' prior {hom_p.cone_height:.3f} / {hom_p.cone_r_base:.3f} m")
+    for name, d in learned.items():
+        eh, er = d.height / shape[0] - 1.0, d.r_base / shape[1] - 1.0
+        print(f"  {name:<21} learned height {d.height:.3f} m ({100 * eh:+.1f}%), base radius "
+              f"{d.r_base:.3f} m ({100 * er:+.1f}%)")
+        if hom_p.learn_cone_size and max(abs(eh), abs(er)) > MAX_SIZE_ERROR:
+            failures.append(f"{name}: learned cone size off by more than "
+                            f"{100 * MAX_SIZE_ERROR:.0f}%")
     print(f"{'camera':<21}{'spot x,y [m]':>14}{'range':>7}{'base':>8}{'estimate x,y':>16}"
           f"{'error':>8}{'%':>6}{'contact':>9}")
     for name, *_ in CAMERAS:
         rows = [r for r in cone_rows if r.camera == name]
         for r in rows:
+            if r.hidden == "out":
+                print(f"{name:<21}{r.spot[0]:>8.1f},{r.spot[1]:<5.1f}{r.range:>7.2f}"
+                      f"{'not in view (under the hood)':>40}")
+                continue
             est = "missed" if r.estimate is None else f"{r.estimate[0]:.3f},{r.estimate[1]:.3f}"
             base = "-" if r.hidden is None else "hidden" if r.hidden else "seen"
             contact = "-" if r.contact is None else f"{r.contact_error:.3f}"
@@ -214,6 +278,7 @@ def main() -> int:
             elif r.error > MAX_REL_ERROR * r.range:
                 failures.append(f"{name}: cone at {r.spot}: error {r.error:.3f} m > "
                                 f"{100 * MAX_REL_ERROR:.0f}% of {r.range:.2f} m")
+        rows = [r for r in rows if r.hidden != "out"]
         errors = [r.error for r in rows]
         median = float(np.median(errors))
         worst = max(r.error / r.range for r in rows)

@@ -32,7 +32,7 @@ import threading
 
 import numpy as np
 import rospy
-from geometry_msgs.msg import PointStamped
+from geometry_msgs.msg import PointStamped, Vector3
 from sensor_msgs.msg import CameraInfo
 from visualization_msgs.msg import Marker
 
@@ -41,6 +41,7 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.geometry.cone_range import ConeDims, ConeLocator
+from visual_servoing_tesse.geometry.cone_size import ConeSizeLearner
 from visual_servoing_tesse.geometry.homography import GroundHomography, lane_lookahead
 from visual_servoing_tesse.msg import LaneLine, cone_location
 from visual_servoing_tesse.ros_node import quiet_at_shutdown, run_node
@@ -83,6 +84,8 @@ class HomographyNode:
         self.p = p = read_node_params(HomographyNodeParams, rospy.get_param("~", {}),
                                       where=rospy.get_name() + "/")
         self.dims = ConeDims(p.cone_height, p.cone_r_base, p.cone_r_top)
+        self.learner = ConeSizeLearner(self.dims) if p.learn_cone_size else None
+        self.pub_size = rospy.Publisher("~cone_size", Vector3, queue_size=1, latch=True)
         self.lock = threading.Lock()
         self.camera = None          # PinholeCamera of the last camera_info
         self.homography = None
@@ -168,8 +171,13 @@ class HomographyNode:
         if problem is not None:
             rospy.logwarn_throttle(2.0, "homography_node: cone box rejected: %s", problem)
             return
+        det = detection_from_msg(msg)
+        if self.learner is not None and self.learner.learned is None:
+            self.learn(state[2], det)
+            with self.lock:
+                state = (self.camera, self.homography, self.locator)
         try:
-            xy = state[2].locate(detection_from_msg(msg))
+            xy = state[2].locate(det)
         except ValueError as exc:
             rospy.logwarn_throttle(2.0, "homography_node: cone box rejected: %s", exc)
             return
@@ -179,6 +187,26 @@ class HomographyNode:
                                    msg.u_max, msg.v_max)
             return
         self.publish(xy, msg.header, Marker.CYLINDER)
+
+    def learn(self, locator, det) -> None:
+        """Learn the cone's size from full views; once it is stable, locate with it."""
+        try:
+            new = self.learner.adapt(locator, det)
+        except ValueError:
+            return
+        if new is None:
+            return
+        with self.lock:
+            if self.locator is locator:
+                self.locator = new
+            self.dims = new.dims
+        d, p = new.dims, self.p
+        rospy.loginfo("homography_node: %s the cone's size from %d views: height %.3f m, "
+                      "base radius %.3f m (the params said %.2f / %.2f m); published on %s",
+                      "confirmed" if self.learner.confirmed else "learned",
+                      self.learner.min_views, d.height, d.r_base, p.cone_height, p.cone_r_base,
+                      self.pub_size.resolved_name)
+        self.pub_size.publish(Vector3(d.height, d.r_base, d.r_top))
 
     def boxes_preferred(self) -> bool:
         """Does the cone come as boxes too? A box publisher is connected, or a box was recent.

@@ -85,11 +85,13 @@ def test_locate_rejects_a_detection_of_another_size():
         ConeLocator(cam).locate(det)
 
 
-def test_locator_needs_the_camera_above_the_cone():
+def test_a_cone_taller_than_the_camera_is_no_start_up_error():
     from visual_servoing_tesse.geometry.camera import CameraMount
     cam = PinholeCamera.from_fov(720, 480, 1.0, CameraMount(z=0.5))
-    with pytest.raises(ValueError):
-        ConeLocator(cam)
+    loc = ConeLocator(cam)                       # the 0.71 m cone's top is above the camera
+    assert loc.from_top_edge(300.0, 360.0) is None   # no depth from a top above the horizon
+    edges = loc.predicted_edges(6.0, 0.0)
+    assert edges is not None and edges[1] < cam.k[1, 2] < edges[3]   # straddles the horizon
 
 
 def test_width_only_fallback():

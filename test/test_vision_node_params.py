@@ -58,10 +58,10 @@ def test_typos_and_missing_keys_fail(cls, yaml_name):
 
 @pytest.mark.parametrize("mount,needle", [
     ({"x": 1.5, "y": 0.05, "z": -1.03}, "'z' = -1.03"),
-    ({"x": 1.5, "y": 0.05, "z": 0.5}, "must be above cone_height"),
     ({"x": "far", "y": 0.05, "z": 1.03}, "'x' must be float"),
 ])
 def test_absurd_camera_mount_fails_naming_the_key(mount, needle):
+    """(A camera below the cone's top is no error: the cone's size is learned.)"""
     ns = {**private_namespace("homography.yaml"), "camera_mount": mount}
     with pytest.raises(ConfigError, match=needle) as info:
         read_node_params(HomographyNodeParams, ns, where="/homography_node/")
@@ -75,3 +75,8 @@ def test_negative_distance_and_non_mapping_section_fail():
     ns = private_namespace("cone_detector.yaml")
     with pytest.raises(ConfigError, match="detector: expected a mapping"):
         read_node_params(ConeDetectorNodeParams, {**ns, "detector": 0})
+
+
+def test_a_camera_below_the_cone_top_is_accepted():
+    ns = {**private_namespace("homography.yaml"), "camera_mount": {"x": 1.5, "y": 0.05, "z": 0.5}}
+    assert read_node_params(HomographyNodeParams, ns).camera_mount.z == 0.5

@@ -36,6 +36,7 @@ from visual_servoing_tesse.control.params import (LINE_FOLLOWER_YAML, PARKING_YA
 from visual_servoing_tesse.control.safety import cone_clearance
 from visual_servoing_tesse.control.tracker import Pose2D
 from visual_servoing_tesse.geometry.cone_range import ConeDims, ConeLocator
+from visual_servoing_tesse.geometry.cone_size import ConeSizeLearner
 from visual_servoing_tesse.geometry.homography import GroundHomography, lane_lookahead
 from visual_servoing_tesse.labels import LabelMap, load_labels
 from visual_servoing_tesse.sim.node_core import Simulator
@@ -140,11 +141,16 @@ class ConePerception:
         self.locator = ConeLocator(cam, dims, refine=hom_p.refine,
                                    homography=GroundHomography(cam),
                                    edge_offset_px=hom_p.edge_offset_px)
+        self.learner = ConeSizeLearner(dims) if hom_p.learn_cone_size else None
         self.last_detection = None   # what the last image gave (the demo draws it)
 
     def __call__(self, image: np.ndarray) -> Optional[Tuple[float, float]]:
         det = self.last_detection = self.detector.detect(image)
-        return None if det is None else self.locator.locate(det)
+        if det is None:
+            return None
+        if self.learner is not None and self.learner.learned is None:   # as homography_node
+            self.locator = self.learner.adapt(self.locator, det) or self.locator
+        return self.locator.locate(det)
 
 
 class LanePerception:

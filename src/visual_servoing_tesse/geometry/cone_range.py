@@ -1,13 +1,17 @@
 """Where the cone stands, from its box in the seg image: far (base seen) and close (base hidden).
 
 The cone is a truncated cone standing on the ground: height ``h``, base radius
-``r_base``, top radius ``r_top``. With the camera level, above the cone's top
-(1.03 m > 0.71 m), each box edge is a closed-form function of the cone centre
-(x0, y0) in base_link_gt (depth X = x0 - camera x, bearings from the camera):
+``r_base``, top radius ``r_top``. With the camera level each box edge is a function of
+the cone centre (x0, y0) in base_link_gt (depth X = x0 - camera x, bearings from the
+camera); with the camera above the cone's top (1.03 m > 0.71 m):
 
 * bottom edge: the base circle's nearest point, depth X - r_base, on the ground;
 * top edge: the top circle's farthest point, depth X + r_top, at height h;
 * left/right edges: the rays tangent to the base circle (u does not depend on height).
+
+The model (the projected silhouette's box) holds for any cone, also one taller than
+the camera (its top above the horizon): only the closed-form first guess from the top
+edge needs the top below the camera, and is skipped otherwise.
 
 When the hood (or the image bottom) hides the base, the visible part is the
 cone's image clipped at the occlusion row, and its left/right edges come from the
@@ -68,8 +72,6 @@ class ConeLocator:
                  hood_v: Optional[float] = None, refine: bool = True,
                  homography: Optional[GroundHomography] = None, circle_points: int = 96,
                  edge_offset_px: float = 0.5):
-        if not camera.mount.z > dims.height:
-            raise ValueError("the camera must be above the cone's top for this geometry")
         self.camera = camera
         self.dims = dims
         self.hood_v = hood_v
@@ -80,9 +82,15 @@ class ConeLocator:
         self._circle = np.column_stack([np.cos(phi), np.sin(phi)])
 
     # --- the model -------------------------------------------------------------------------
-    def silhouette(self, x0: float, y0: float) -> np.ndarray:
+    def with_dims(self, dims: ConeDims) -> ConeLocator:
+        """The same locator for a cone of another size (a learned one)."""
+        return ConeLocator(self.camera, dims, hood_v=self.hood_v, refine=self.refine,
+                           homography=self.homography, circle_points=len(self._circle),
+                           edge_offset_px=self.edge_offset_px)
+
+    def silhouette(self, x0: float, y0: float, dims: Optional[ConeDims] = None) -> np.ndarray:
         """Convex polygon (N, 2) [px] of the cone standing at (x0, y0), unoccluded."""
-        d = self.dims
+        d = dims or self.dims
         base = np.column_stack([x0 + d.r_base * self._circle[:, 0],
                                 y0 + d.r_base * self._circle[:, 1],
                                 np.zeros(len(self._circle))])
@@ -93,10 +101,10 @@ class ConeLocator:
         hull = cv2.convexHull(uv.astype(np.float32)).reshape(-1, 2)
         return hull.astype(np.float64)
 
-    def predicted_edges(self, x0: float, y0: float,
-                        v_occ: Optional[float] = None) -> Optional[np.ndarray]:
+    def predicted_edges(self, x0: float, y0: float, v_occ: Optional[float] = None,
+                        dims: Optional[ConeDims] = None) -> Optional[np.ndarray]:
         """(left, top, right, bottom) edges [px] of the cone's image, clipped at row ``v_occ``."""
-        poly = self.silhouette(x0, y0)
+        poly = self.silhouette(x0, y0, dims)
         if not np.all(np.isfinite(poly)):
             return None
         if v_occ is not None:
@@ -128,8 +136,8 @@ class ConeLocator:
         cam = self.camera
         k = cam.k
         dv = top_edge_v - k[1, 2]
-        if dv <= 1e-6:
-            return None
+        if dv <= 1e-6 or cam.mount.z <= self.dims.height:
+            return None     # the top at/above the horizon: no depth from it
         depth_far = k[1, 1] * (cam.mount.z - self.dims.height) / dv
         depth = depth_far - self.dims.r_top
         if depth <= self.dims.r_base:

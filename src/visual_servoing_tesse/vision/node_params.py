@@ -64,6 +64,7 @@ class HomographyNodeParams:
     cone_height: float = field(0.71, lo=0.05, hi=3.0, unit="m")
     cone_r_base: float = field(0.18, lo=0.01, hi=2.0, unit="m")
     cone_r_top: float = field(0.04, lo=0.0, hi=2.0, unit="m")
+    learn_cone_size: bool = True             # learn height/radius from full views (cone_size.py)
     edge_offset_px: float = field(0.5, lo=-2.0, hi=2.0, unit="px")
     refine: bool = True
     camera_info_adopt_after: float = field(5.0, lo=0.0, hi=60.0, unit="s",
@@ -123,10 +124,7 @@ def _check_color_order(p, where: str) -> None:
 
 
 def _check_homography(p: HomographyNodeParams, where: str) -> None:
-    """The close-range cone geometry needs the camera above the cone's top."""
-    if not p.camera_mount.z > p.cone_height:
-        raise ConfigError(f"{where}: camera_mount/z = {p.camera_mount.z} m must be above "
-                          f"cone_height = {p.cone_height} m")
+    """The cone's radii must make a cone (its height may be anything: it is learned)."""
     if not p.cone_r_top <= p.cone_r_base:
         raise ConfigError(f"{where}: cone_r_top = {p.cone_r_top} m must not exceed "
                           f"cone_r_base = {p.cone_r_base} m")
