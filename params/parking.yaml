@@ -12,6 +12,7 @@ error_topic: /parking_error        # visual_servoing_tesse/parking_error
 odometry_topic: /tesse/odom        # nav_msgs/Odometry, world -> base_link_gt
 heartbeat_topic: /cone_detector/heartbeat   # std_msgs/Header per usable camera frame
 image_timeout: 0.5                 # [s] no usable camera frame this long -> zero speed
+cone_size_topic: /homography_node/cone_size   # learned cone: a larger radius widens the envelope
 target_timeout: 0.5                # [s] line follow: no lookahead point this long -> stop
 odom_timeout: 0.5                  # [s] odometry older than this -> use raw measurements
 measurement_latency: 0.05          # [s] image -> measurement delay assumed without a usable stamp

@@ -176,8 +176,9 @@ class HomographyNode:
             self.learn(state[2], det)
             with self.lock:
                 state = (self.camera, self.homography, self.locator)
-        try:
-            xy = state[2].locate(det)
+        try:   # an unlearned size is not trusted with the base hidden (cone_size.locate)
+            xy = state[2].locate(det) if self.learner is None else self.learner.locate(
+                state[2], det)
         except ValueError as exc:
             rospy.logwarn_throttle(2.0, "homography_node: cone box rejected: %s", exc)
             return

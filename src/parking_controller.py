@@ -33,7 +33,7 @@ import traceback
 
 import rospy
 from ackermann_msgs.msg import AckermannDriveStamped
-from geometry_msgs.msg import PointStamped
+from geometry_msgs.msg import PointStamped, Vector3
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 
@@ -62,6 +62,8 @@ class ParkingControllerNode:
         rospy.Subscriber(node.target_topic, PointStamped, self.on_target, queue_size=1)
         rospy.Subscriber(node.odometry_topic, Odometry, self.on_odom, queue_size=5)
         rospy.Subscriber(node.heartbeat_topic, Header, self.on_heartbeat, queue_size=5)
+        if node.cone_size_topic:
+            rospy.Subscriber(node.cone_size_topic, Vector3, self.on_cone_size, queue_size=1)
         self.reconfigure = self._start_reconfigure()
         self.publish_drive(0.0, 0.0)    # a respawned controller starts by stopping the car
         # reset=True: a clock that jumps back (restarted simulator) must not kill the timer
@@ -157,6 +159,16 @@ class ParkingControllerNode:
             return
         with self.lock:
             self.controller.on_frame(now)
+
+    def on_cone_size(self, msg: Vector3):
+        with self.lock:
+            before = self.controller.safety.cone_radius
+            self.controller.learned_cone(float(msg.y))
+            after = self.controller.safety.cone_radius
+        if after > before:
+            rospy.loginfo("%s: the cone's base radius was measured %.3f m (params %.3f m): "
+                          "the safety envelope keeps its clearance from that", self.name, after,
+                          self.params.safety.cone_radius)
 
     # --- outputs
     def publish_drive(self, speed: float, steer: float) -> None:

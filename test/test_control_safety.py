@@ -213,3 +213,16 @@ def test_commanded_speed_never_exceeds_the_braking_bound(g, cone, noise, drop, s
         x += v * dt * math.cos(yaw)
         y += v * dt * math.sin(yaw)
         yaw += v * dt * k
+
+
+def test_a_learned_larger_cone_widens_the_envelope_and_a_smaller_one_does_not():
+    ctl = Controller(PARAMS)
+    base = ctl.envelope(0.0, None)
+    drive(ctl, 0.0, (4.0, 0.0))
+    before = ctl.envelope(0.0, None)
+    ctl.learned_cone(0.10)                         # smaller: ignored
+    assert ctl.safety.cone_radius == S.cone_radius and ctl.envelope(0.0, None) == before
+    ctl.learned_cone(0.30)
+    assert ctl.safety.cone_radius == 0.30 and ctl.envelope(0.0, None) < before <= base
+    ctl.learned_cone(math.nan)
+    assert ctl.safety.cone_radius == 0.30

@@ -19,6 +19,7 @@ Times are seconds on one clock (ROS time in the node, simulated time offline).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Optional, Tuple
@@ -64,6 +65,7 @@ class Controller:
         self._line_world: Optional[Tuple[float, float, float]] = None   # t, wx, wy
         self._last_step: Optional[float] = None
         self.clock_jumps = 0      # how often time went backwards (the node logs each)
+        self.learned_radius: Optional[float] = None   # [m] from perception (learned_cone)
 
     # ------------------------------------------------------------------ configuration
     def set_params(self, params: ControllerParams) -> None:
@@ -83,6 +85,20 @@ class Controller:
         self.odometry = OdometryHistory(span=self.odometry.span)
         self.images = Watchdog(self.params.node.image_timeout)
         self._last_step = None
+
+    def learned_cone(self, r_base: float) -> None:
+        """Perception measured the cone's base radius: the envelope keeps its clearance from
+        the larger of it and ``cone_radius`` (a measurement can only widen the margin)."""
+        if math.isfinite(r_base) and r_base > self.params.safety.cone_radius:
+            self.learned_radius = r_base
+
+    @property
+    def safety(self):
+        """The envelope's parameters, with a learned larger cone radius."""
+        s = self.params.safety
+        if self.learned_radius is None or self.learned_radius <= s.cone_radius:
+            return s
+        return dataclasses.replace(s, cone_radius=self.learned_radius)
 
     def plausible(self, x: float, y: float) -> bool:
         """A cone/lookahead measurement that can be real: finite and within max_cone_range."""
@@ -163,8 +179,8 @@ class Controller:
         p = self.params
         if p.node.mode == "line_follow":
             free = math.hypot(*target) if target is not None else 0.0
-            return speed_limit((), p.vehicle, p.safety, free_road=free)
-        return speed_limit(self._obstacles(now), p.vehicle, p.safety)
+            return speed_limit((), p.vehicle, self.safety, free_road=free)
+        return speed_limit(self._obstacles(now), p.vehicle, self.safety)
 
     def step(self, now: float) -> ControlOutput:
         """The command for time ``now`` (call at the control rate)."""

@@ -121,6 +121,8 @@ class NodeParams:
     error_topic: str = field()
     odometry_topic: str = field()
     heartbeat_topic: str = field(doc="std_msgs/Header per usable camera frame (the detector's)")
+    cone_size_topic: str = field(doc="geometry_msgs/Vector3 (height, r_base, r_top) the "
+                                     "homography node learned ('' = none)")
     image_timeout: float = field(lo=0.1, hi=2.0, unit="s",
                                  doc="stop when no usable camera frame this long")
     target_timeout: float = field(lo=0.05, hi=2.0, unit="s",

@@ -81,6 +81,8 @@ class EvalConfig:
     lookahead_base: float = 4.0     # [m] line following: lookahead = base + per_speed * v
     lookahead_per_speed: float = 0.5  # [s]
     params_dir: str = PARAMS_DIR
+    cone_shape: Optional[Tuple[float, float, float]] = None   # [m] h, r_base, r_top of the
+                                                              # simulated cone (None: default)
 
     def controller_params(self, mode: str = "parking") -> ControllerParams:
         if mode == "parking":
@@ -148,9 +150,11 @@ class ConePerception:
         det = self.last_detection = self.detector.detect(image)
         if det is None:
             return None
-        if self.learner is not None and self.learner.learned is None:   # as homography_node
+        if self.learner is None:
+            return self.locator.locate(det)
+        if self.learner.learned is None:   # as homography_node
             self.locator = self.learner.adapt(self.locator, det) or self.locator
-        return self.locator.locate(det)
+        return self.learner.locate(self.locator, det)
 
 
 class LanePerception:
@@ -307,6 +311,8 @@ def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
     cfg = cfg or EvalConfig()
     labels = labels or load_labels()
     track = start.make()
+    if cfg.cone_shape is not None:
+        track.world.set_cone_shape(*cfg.cone_shape)
     sim = Simulator(track, camera=cfg.camera, vehicle=cfg.vehicle, labels=labels)
     params = cfg.controller_params("parking")
     controller = Controller(params)
@@ -344,7 +350,8 @@ def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
                                                                                        c0[0])),
         reason=reason, max_speed=params.parking.max_speed,
         cone_world=tuple(track.world.cone_xy), trace=trace,
-        min_clearance=min_clearance(trace, params.target_distance, params))
+        min_clearance=min_clearance(trace, params.target_distance, params,
+                                    cone_radius=track.world.cone_shape[1]))
 
 
 # ------------------------------------------------------------------------------ lines

@@ -22,6 +22,10 @@ import numpy as np
 from .cone_range import ConeDims, ConeLocator
 
 
+#: heights (times the prior's) a cone of unknown size may have, for the conservative place
+PLAUSIBLE_HEIGHT = (1.0, 1.3)
+
+
 def _dims(prior: ConeDims, h: float, r: float) -> ConeDims:
     ratio = prior.r_top / prior.r_base if prior.r_base > 0 else 0.0
     return ConeDims(height=h, r_base=r, r_top=ratio * r)
@@ -117,6 +121,21 @@ class ConeSizeLearner:
                             else _dims(self.prior, float(med[0]), float(med[1])))
             return self.learned
         return None
+
+    def locate(self, locator: ConeLocator, det) -> Optional[Tuple[float, float]]:
+        """``locator.locate`` that does not trust an unlearned size where it matters: with
+        the base hidden and no size learned yet, the nearest of the places that plausible
+        sizes (``PLAUSIBLE_HEIGHT`` times the prior's) give. A cone nearer than thought
+        makes the car back up, which brings the base into view, and the size is learned."""
+        if self.learned is not None or not det.touches_bottom:
+            return locator.locate(det)
+        best = None
+        for factor in PLAUSIBLE_HEIGHT:
+            d = locator.dims
+            xy = locator.with_dims(ConeDims(d.height * factor, d.r_base, d.r_top)).locate(det)
+            if xy is not None and (best is None or math.hypot(*xy) < math.hypot(*best)):
+                best = xy
+        return best
 
     def adapt(self, locator: ConeLocator, det) -> Optional[ConeLocator]:
         """``observe``; a locator for the learned size when it was just adopted, else None."""
