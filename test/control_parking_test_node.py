@@ -8,8 +8,14 @@ front bumper (2.2 m ahead of base_link_gt) and within ``~max_bearing_deg`` of st
 ahead, reached within ``~time_limit`` s of sim time from the first drive command that
 moved the car. Also asserts that every drive command was finite and that
 /parking_error was published. Times are sim time (/clock).
+
+Optional, for a real TESSE's surprises:
+  ~expect_cone_size   "H,R" [m]: /homography_node/cone_size (latched geometry_msgs/Vector3)
+                      must be published, height and base radius within 10 %
+  ~expect_warning     a regex: some WARN on /rosout matches it, and no node says it twice
 """
 import math
+import re
 import sys
 import threading
 import time
@@ -18,8 +24,9 @@ import unittest
 import rospy
 import rostest
 from ackermann_msgs.msg import AckermannDriveStamped
-from geometry_msgs.msg import PointStamped
+from geometry_msgs.msg import PointStamped, Vector3
 from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Log
 
 from visual_servoing_tesse.msg import parking_error
 
@@ -41,6 +48,19 @@ class ParkingTest(unittest.TestCase):
         rospy.Subscriber("/tesse/odom", Odometry, self.on_odom, queue_size=5)
         rospy.Subscriber("/tesse/drive", AckermannDriveStamped, self.on_drive, queue_size=5)
         rospy.Subscriber("/parking_error", parking_error, self.on_error, queue_size=5)
+        self.cone_size = None
+        self.warnings = []           # (node, text) of every WARN on /rosout
+        rospy.Subscriber("/homography_node/cone_size", Vector3, self.on_cone_size, queue_size=1)
+        rospy.Subscriber("/rosout", Log, self.on_log, queue_size=200)
+
+    def on_cone_size(self, msg):
+        with self.lock:
+            self.cone_size = (msg.x, msg.y)
+
+    def on_log(self, msg):
+        if msg.level == Log.WARN:
+            with self.lock:
+                self.warnings.append((msg.name, msg.msg))
 
     def on_cone(self, msg):
         with self.lock:
@@ -106,6 +126,27 @@ class ParkingTest(unittest.TestCase):
                       "start", gap, bearing, self.still_since - started)
         self.assertTrue(0.46 <= gap <= 0.61, f"gap to bumper {gap:.3f} m")
         self.assertLessEqual(abs(bearing), max_bearing, f"bearing {bearing:.2f} deg")
+        self.check_expectations()
+
+    def check_expectations(self):
+        size = rospy.get_param("~expect_cone_size", "")
+        if size:
+            h, r = (float(v) for v in str(size).split(","))
+            with self.lock:
+                got = self.cone_size
+            self.assertIsNotNone(got, "no /homography_node/cone_size: the size was not learned")
+            rospy.loginfo("control_parking_test: learned cone height %.3f m (true %.3f), base "
+                          "radius %.3f m (true %.3f)", got[0], h, got[1], r)
+            self.assertLessEqual(abs(got[0] / h - 1.0), 0.10, f"learned height {got[0]:.3f} m")
+            self.assertLessEqual(abs(got[1] / r - 1.0), 0.10, f"learned radius {got[1]:.3f} m")
+        pattern = rospy.get_param("~expect_warning", "")
+        if pattern:
+            with self.lock:
+                hits = [(n, m) for n, m in self.warnings if re.search(pattern, m)]
+            rospy.loginfo("control_parking_test: warnings matching %r: %s", pattern, hits)
+            self.assertTrue(hits, f"no WARN on /rosout matches {pattern!r}")
+            nodes = [n for n, _ in hits]
+            self.assertEqual(len(nodes), len(set(nodes)), f"repeated warning: {hits}")
 
 
 if __name__ == "__main__":
