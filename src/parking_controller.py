@@ -48,13 +48,16 @@ from visual_servoing_tesse.ros_node import run_node, shutting_down
 
 class ParkingControllerNode:
     def __init__(self):
-        self.params = controller_params(rospy.get_param("~"), where=rospy.get_name())
+        # (dynamic_reconfigure writes its string "refused" into ~ too: a respawned node sees it)
+        self.params = controller_params(rospy.get_param("~"), where=rospy.get_name(),
+                                        ignore=("refused",))
         self.start_params = self.params
         node = self.params.node
         self.lock = threading.Lock()
         self.skew = ClockSkew()     # learned from the heartbeats' (the images') stamps
         self.controller = Controller(self.params)
         self.last_phase = None
+        self.stopping = False       # stop_car ran: no more ticks
         self.name = rospy.get_name()
         self.drive_pub = rospy.Publisher(node.drive_topic, AckermannDriveStamped, queue_size=1)
         self.error_pub = rospy.Publisher(node.error_topic, parking_error, queue_size=10)
@@ -182,8 +185,13 @@ class ParkingControllerNode:
     def stop_car(self) -> None:
         """Zero speed (TESSE keeps executing the last command): on shutdown and fatal errors.
 
-        The publisher sends from its own queue thread: give it a moment before teardown.
+        The control tick is stopped first (it would override the zero), and the publisher,
+        which sends from its own queue thread, is given a moment before teardown.
         """
+        self.stopping = True
+        timer = getattr(self, "timer", None)
+        if timer is not None:
+            timer.shutdown()
         try:
             self.publish_drive(0.0, 0.0)
             time.sleep(0.2)
@@ -192,6 +200,8 @@ class ParkingControllerNode:
 
     # --- the tick
     def tick(self, _event):
+        if self.stopping:
+            return
         try:
             self._tick()
         except rospy.ROSException:
