@@ -39,9 +39,15 @@ def test_parks_from_the_left_and_judges_by_ground_truth(parked):
 
 
 def test_too_close_start_backs_up():
+    """Nearer than the target, base under the hood: the car first backs up (until it sees
+    the base and knows the cone's size), never coming nearer the cone than it started."""
     r = run_parking(ParkingStart("cone_too_close", "cone_too_close"))
     assert r.success, r.reason
-    assert np.all(r.trace.column("cmd_speed") <= 1e-9)
+    speeds = r.trace.column("cmd_speed")
+    moving = speeds[np.abs(speeds) > 1e-9]
+    assert moving[0] < 0.0                                  # backs up first
+    start = r.trace.column("true_distance_error")[0]
+    assert np.nanmin(r.trace.column("true_distance_error")) >= start - 0.01
 
 
 def test_small_camera_near_side_start_maneuvers():
@@ -84,13 +90,17 @@ def test_evaluate_command_line(tmp_path):
     out = tmp_path / "eval"
     cmd = [sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), "--parking", "1",
            "--no-named", "--seed", "5", "--parking-speeds", "2", "--speed-start", "cone_ahead",
-           "--line-speeds", "", "--workers", "1", "--camera", "640x360@60", "--out", str(out)]
+           "--line-speeds", "", "--workers", "1", "--camera", "640x360@60", "--stress", "1",
+           "--out", str(out)]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    assert "[  1/2]" in done.stdout and "[  2/2]" in done.stdout
+    assert "[  1/4]" in done.stdout and "[  4/4]" in done.stdout   # park, speed, 2 stress
+    assert "## Safety stress" in done.stdout and "Closest approach" in done.stdout
     summary = json.loads((out / "summary.json").read_text())
     assert summary["camera"] == {"width": 640, "height": 360, "vfov_deg": pytest.approx(60.0)}
     assert summary["parking"]["table"][-1]["kind"] == "all"
+    assert len(summary["safety_stress"]) == 2
+    assert all(r["min_clearance_m"] > 0.25 for r in summary["safety_stress"])
     assert (out / "parking_errors_speeds.png").exists()
     assert (out / "runs" / "parking_random_005.csv").exists()
     header = (out / "runs" / "parking_random_005.csv").read_text().splitlines()[0]
