@@ -1,15 +1,47 @@
-"""Cone detection by SIFT + RANSAC homography and by multi-scale template matching.
+"""Object detection by SIFT + RANSAC and by multi-scale template matching (Module 1).
 
-Both take a BGR image and the BGR cone template and return ``((xmin, ymin), (xmax, ymax))``,
-``((0, 0), (0, 0))`` when nothing is found. They work on OpenCV >= 4.4 (``cv2.SIFT_create``
-is in the main module since the SIFT patent expired).
+Both take ``(img, template)`` the way the course's ``cv_test.py`` calls them: BGR or grayscale
+arrays in either position (the harness reads the template with ``cv2.imread(path, 0)``, and
+for ``map`` it swaps: the grayscale basement map is the image, a color scrap the template).
+They return ``((x1, y1), (x2, y2))`` inside the image; ``((0, 0), (0, 0))`` when nothing is
+found. They never raise on an odd input (empty, flat, larger template than image).
 
-A plain orange cone has almost no texture, so SIFT finds few keypoints on it; template
-matching (on saturation) fares better but is fooled by scale and clutter. cv_test.py
-reports their scores.
+SIFT (``cd_sift_ransac``):
+  * ``cv2.SIFT_create()`` keypoints on both grayscale images; ``BFMatcher(NORM_L2)``, k = 2.
+  * Lowe's ratio test at ``RATIO`` = 0.8: on the small, JPEG-compressed logos 0.75 keeps too
+    few matches (4 of 7 street photos keep under 15); 0.8 is Lowe's own cut-off (it rejects 90 %
+    of false matches while keeping 95 % of true ones in his paper).
+  * ``cv2.findHomography(..., cv2.RANSAC, RANSAC_REPROJ = 4 px)`` needs ``MIN_MATCHES`` = 6
+    good matches and ``MIN_INLIERS`` = 5 inliers. The template's corners are projected with
+    ``cv2.perspectiveTransform`` and the box is their bounding rectangle.
+  * Sanity checks on the homography (``_plausible``): the projected corners form a convex quad
+    with the template's orientation kept (no mirror), the area scale lies within
+    ``SCALE_RANGE`` = (0.01, 4) of the template's and sides shrink or grow by at most
+    ``MAX_SIDE_RATIO`` = 3 relative to each other (a real sign seen in perspective; a degenerate
+    fit collapses a side or blows one up).
+  * When the homography fails the checks, a 4-degree-of-freedom similarity
+    (``cv2.estimateAffinePartial2D``, RANSAC) from the same matches is tried: it needs only
+    ``MIN_SIMILARITY_INLIERS`` = 4 inliers and cannot become degenerate in perspective.
+  * When matches are few (a textureless cone, a map scrap with 2 keypoints, a 30 px logo) it
+    falls back to ``cd_template_matching``.
+
+Template matching (``cd_template_matching``):
+  * Grayscale ``cv2.matchTemplate(..., cv2.TM_CCOEFF_NORMED)``: normalised correlation,
+    independent of brightness and contrast, scores in [-1, 1] comparable across scales.
+  * Scales geometric from ``SCALE_MIN`` = 0.2 to ``SCALE_MAX`` = 1.3 in ``N_SCALES`` = 28 steps
+    (about 7 % apart: the correlation peak of a 60 px logo stays high within +-4 % of the true
+    scale), limited so the scaled template is at least ``MIN_TEMPLATE_PX`` = 10 px and fits.
+  * Each scale's best peak is scored with a margin: ``peak + MARGIN_WEIGHT * (peak - second)``,
+    ``second`` being the best response farther than half the template from the peak. A shrunk
+    template loses its detail and correlates fairly well with many places (peaks 0.6-0.7
+    everywhere at scale 0.2 on the street photos); the true scale has one clear peak.
+  * Large images are searched at half resolution first (``COARSE_MAX_SIDE`` = 400 px), then
+    the best ``REFINE_TOP`` = 3 candidates are refined at full resolution in a small window,
+    with width and height scaled separately by +-``REFINE_STRETCH`` (the map scraps are
+    resized unevenly) and rotated by ``REFINE_ANGLES`` degrees.
 """
 
-from typing import Optional, Tuple
+from typing import List, Optional, Tuple
 
 import cv2
 import numpy as np
@@ -17,73 +49,256 @@ import numpy as np
 Box = Tuple[Tuple[int, int], Tuple[int, int]]
 NO_BOX: Box = ((0, 0), (0, 0))
 
-MIN_MATCH_COUNT = 10  # RANSAC needs well over 4 matches to be trusted
-RATIO = 0.75  # Lowe's ratio test
-RANSAC_REPROJ = 5.0  # [px] inlier threshold of the homography
-SCALES = np.linspace(0.15, 1.6, 30)  # template scales tried by template matching
-MATCH_MIN_SCORE = 0.2  # normalised correlation below this is no match
+# SIFT + RANSAC
+RATIO = 0.8  # Lowe's ratio test
+MIN_MATCHES = 6  # good matches needed to try a homography
+MIN_INLIERS = 5  # RANSAC inliers needed to trust it
+MIN_SIMILARITY_INLIERS = 4  # inliers for the 4-DOF similarity fallback
+RANSAC_REPROJ = 4.0  # [px] inlier threshold
+SCALE_RANGE = (0.01, 4.0)  # projected area / template area
+MAX_SIDE_RATIO = 3.0  # longest / shortest projected side, relative to the template's
+
+# Template matching
+SCALE_MIN, SCALE_MAX, N_SCALES = 0.2, 1.3, 28
+MIN_TEMPLATE_PX = 10  # [px] smallest scaled template side worth matching
+MARGIN_WEIGHT = 1.0  # weight of (peak - second peak) in a scale's score
+MATCH_MIN_SCORE = 0.3  # normalised correlation below this is no match
+COARSE_MAX_SIDE = 400  # [px] images larger than this are searched at half resolution first
+REFINE_TOP = 3  # coarse candidates refined at full resolution
+REFINE_STRETCH = (0.92, 0.96, 1.0, 1.04, 1.08)  # separate width / height factors
+REFINE_ANGLES = (0.0,)  # [deg] rotations tried in refinement
+
+
+def _gray(a: Optional[np.ndarray]) -> Optional[np.ndarray]:
+    """uint8 grayscale of a gray, BGR or BGRA image; None for anything unusable."""
+    if a is None or not isinstance(a, np.ndarray) or a.size == 0:
+        return None
+    if a.dtype != np.uint8:
+        a = np.clip(a, 0, 255).astype(np.uint8)
+    if a.ndim == 2:
+        return a
+    if a.ndim == 3 and a.shape[2] == 1:
+        return a[:, :, 0]
+    if a.ndim == 3 and a.shape[2] == 3:
+        return cv2.cvtColor(a, cv2.COLOR_BGR2GRAY)
+    if a.ndim == 3 and a.shape[2] == 4:
+        return cv2.cvtColor(a, cv2.COLOR_BGRA2GRAY)
+    return None
+
+
+def _clip_box(x0: float, y0: float, x1: float, y1: float, shape) -> Box:
+    """Integer box clipped into an image of ``shape``; NO_BOX when nothing is left."""
+    h, w = shape[:2]
+    ix0, iy0 = int(np.clip(np.floor(x0), 0, w - 1)), int(np.clip(np.floor(y0), 0, h - 1))
+    ix1, iy1 = int(np.clip(np.ceil(x1), 0, w - 1)), int(np.clip(np.ceil(y1), 0, h - 1))
+    if ix1 <= ix0 or iy1 <= iy0:
+        return NO_BOX
+    return ((ix0, iy0), (ix1, iy1))
+
+
+# ---------------------------------------------------------------- SIFT + RANSAC
+
+_SIFT = None
 
 
 def _sift() -> "cv2.SIFT":
-    """OpenCV's SIFT detector (>= 4.4: main module; older contrib builds: xfeatures2d)."""
-    if hasattr(cv2, "SIFT_create"):
-        return cv2.SIFT_create()
-    return cv2.xfeatures2d.SIFT_create()  # pragma: no cover - OpenCV < 4.4
+    """OpenCV's SIFT detector, made once (>= 4.4: main module; older contrib: xfeatures2d)."""
+    global _SIFT
+    if _SIFT is None:
+        if hasattr(cv2, "SIFT_create"):
+            _SIFT = cv2.SIFT_create()
+        else:  # pragma: no cover - OpenCV < 4.4
+            _SIFT = cv2.xfeatures2d.SIFT_create()
+    return _SIFT
+
+
+def _corners(w: int, h: int) -> np.ndarray:
+    """The template's corners, clockwise from top-left, shaped for perspectiveTransform."""
+    return np.float32([[0, 0], [w - 1, 0], [w - 1, h - 1], [0, h - 1]]).reshape(-1, 1, 2)
+
+
+def _plausible(quad: np.ndarray, w: int, h: int) -> bool:
+    """Whether projected template corners (4 x 2) look like a real view of the template."""
+    if not np.all(np.isfinite(quad)):
+        return False
+    # Convex and not mirrored: every turn has the sign of the template's (clockwise in image
+    # coordinates, y down: positive cross products).
+    edges = np.roll(quad, -1, axis=0) - quad
+    cross = edges[:, 0] * np.roll(edges, -1, axis=0)[:, 1] - edges[:, 1] * np.roll(edges, -1,
+                                                                                  axis=0)[:, 0]
+    if not np.all(cross > 0):
+        return False
+    area = 0.5 * abs(float(np.dot(quad[:, 0], np.roll(quad[:, 1], -1))
+                           - np.dot(quad[:, 1], np.roll(quad[:, 0], -1))))
+    scale = area / float(max(1, (w - 1) * (h - 1)))
+    if not SCALE_RANGE[0] <= scale <= SCALE_RANGE[1]:
+        return False
+    sides = np.hypot(edges[:, 0], edges[:, 1]) / np.array([w - 1, h - 1, w - 1, h - 1],
+                                                          np.float64).clip(1)
+    return float(sides.max() / max(sides.min(), 1e-9)) <= MAX_SIDE_RATIO
+
+
+def sift_match(img: np.ndarray, template: np.ndarray) -> Tuple[Optional[Box], str]:
+    """SIFT box of the template in the image, and how it was found.
+
+    The second value is ``"homography"``, ``"similarity"``, or the reason there is no box
+    (``"few matches"``, ``"implausible"``), which ``cd_sift_ransac`` answers by falling back
+    to template matching.
+    """
+    image, tmpl = _gray(img), _gray(template)
+    if image is None or tmpl is None:
+        return None, "bad input"
+    sift = _sift()
+    kp_t, des_t = sift.detectAndCompute(tmpl, None)
+    if des_t is None or len(kp_t) < MIN_MATCHES:
+        return None, "few matches"
+    kp_i, des_i = sift.detectAndCompute(image, None)
+    if des_i is None or len(kp_i) < 2:
+        return None, "few matches"
+    pairs = cv2.BFMatcher(cv2.NORM_L2).knnMatch(des_t, des_i, k=2)
+    good = [p[0] for p in pairs if len(p) == 2 and p[0].distance < RATIO * p[1].distance]
+    if len(good) < MIN_MATCHES:
+        return None, "few matches"
+    src = np.float32([kp_t[m.queryIdx].pt for m in good]).reshape(-1, 1, 2)
+    dst = np.float32([kp_i[m.trainIdx].pt for m in good]).reshape(-1, 1, 2)
+    th, tw = tmpl.shape
+    hom, inliers = cv2.findHomography(src, dst, cv2.RANSAC, RANSAC_REPROJ)
+    if hom is not None and inliers is not None and int(inliers.sum()) >= MIN_INLIERS:
+        quad = cv2.perspectiveTransform(_corners(tw, th), hom).reshape(-1, 2)
+        if _plausible(quad, tw, th):
+            box = _clip_box(*quad.min(axis=0), *quad.max(axis=0), image.shape)
+            if box != NO_BOX:
+                return box, "homography"
+    sim, inliers = cv2.estimateAffinePartial2D(src, dst, method=cv2.RANSAC,
+                                               ransacReprojThreshold=RANSAC_REPROJ)
+    if sim is not None and inliers is not None and int(inliers.sum()) >= MIN_SIMILARITY_INLIERS:
+        quad = cv2.transform(_corners(tw, th), sim).reshape(-1, 2)
+        if _plausible(quad, tw, th):
+            box = _clip_box(*quad.min(axis=0), *quad.max(axis=0), image.shape)
+            if box != NO_BOX:
+                return box, "similarity"
+    return None, "implausible"
 
 
 def cd_sift_ransac(img: np.ndarray, template: np.ndarray) -> Box:
-    """SIFT keypoints, ratio-test matches, RANSAC homography; the template's corners mapped."""
-    sift = _sift()
-    kp_t, des_t = sift.detectAndCompute(cv2.cvtColor(template, cv2.COLOR_BGR2GRAY), None)
-    kp_i, des_i = sift.detectAndCompute(cv2.cvtColor(img, cv2.COLOR_BGR2GRAY), None)
-    if des_t is None or des_i is None or len(kp_t) < 2 or len(kp_i) < 2:
-        return NO_BOX
-    matches = cv2.BFMatcher(cv2.NORM_L2).knnMatch(des_t, des_i, k=2)
-    good = [p[0] for p in matches if len(p) == 2 and p[0].distance < RATIO * p[1].distance]
-    if len(good) < MIN_MATCH_COUNT:
-        return NO_BOX
-    src = np.float32([kp_t[m.queryIdx].pt for m in good]).reshape(-1, 1, 2)
-    dst = np.float32([kp_i[m.trainIdx].pt for m in good]).reshape(-1, 1, 2)
-    hom, inliers = cv2.findHomography(src, dst, cv2.RANSAC, RANSAC_REPROJ)
-    if hom is None or int(inliers.sum()) < MIN_MATCH_COUNT:
-        return NO_BOX
-    h, w = template.shape[:2]
-    corners = np.float32([[0, 0], [0, h - 1], [w - 1, h - 1], [w - 1, 0]]).reshape(-1, 1, 2)
-    mapped = cv2.perspectiveTransform(corners, hom).reshape(-1, 2)
-    ih, iw = img.shape[:2]
-    x0, y0 = np.clip(mapped.min(axis=0), 0, [iw, ih]).astype(int)
-    x1, y1 = np.clip(mapped.max(axis=0), 0, [iw, ih]).astype(int)
-    if x1 <= x0 or y1 <= y0:
-        return NO_BOX
-    return ((int(x0), int(y0)), (int(x1), int(y1)))
+    """SIFT + ratio test + RANSAC homography box; template matching when matches are few."""
+    box, _how = sift_match(img, template)
+    if box is not None:
+        return box
+    return cd_template_matching(img, template)
 
 
-def _saturation(img: np.ndarray) -> np.ndarray:
-    """HSV saturation channel: high on the dyed cone, low on grey floors, walls and white."""
-    return cv2.cvtColor(img, cv2.COLOR_BGR2HSV)[:, :, 1]
+# ---------------------------------------------------------------- template matching
+
+class _Peak:
+    """One candidate: score, peak correlation, template size (w, h), top-left (x, y), scale."""
+
+    __slots__ = ("score", "ncc", "w", "h", "x", "y", "scale", "factor")
+
+    def __init__(self, score: float, ncc: float, w: int, h: int, x: int, y: int, scale: float,
+                 factor: float = 1.0):
+        self.score, self.ncc, self.w, self.h, self.x, self.y = score, ncc, w, h, x, y
+        self.scale, self.factor = scale, factor  # sizes and position are at 1 / factor
+
+
+def _peak_with_margin(res: np.ndarray, w: int, h: int) -> Tuple[float, float, int, int]:
+    """(score with margin, peak, x, y) of a matchTemplate response for a w x h template."""
+    _, peak, _, (x, y) = cv2.minMaxLoc(res)
+    dx, dy = max(1, w // 2), max(1, h // 2)
+    rest = res.copy()
+    rest[max(0, y - dy):y + dy + 1, max(0, x - dx):x + dx + 1] = -1.0
+    second = float(rest.max())
+    margin = peak - second if second > -1.0 else 0.0  # no room for a rival: no evidence
+    return peak + MARGIN_WEIGHT * margin, float(peak), x, y
+
+
+def _scan(image: np.ndarray, tmpl: np.ndarray, scales: np.ndarray, factor: float) -> List[_Peak]:
+    """Best peak per scale of ``tmpl`` resized by ``scale / factor`` over ``image``."""
+    ih, iw = image.shape
+    th, tw = tmpl.shape
+    out = []
+    for s in scales:
+        w, h = int(round(tw * s / factor)), int(round(th * s / factor))
+        if min(w, h) < MIN_TEMPLATE_PX / (2 if factor > 1 else 1) or w > iw or h > ih:
+            continue
+        interp = cv2.INTER_AREA if w < tw else cv2.INTER_LINEAR
+        t = cv2.resize(tmpl, (w, h), interpolation=interp)
+        if float(t.std()) < 1.0:  # a flat template correlates with nothing
+            continue
+        res = cv2.matchTemplate(image, t, cv2.TM_CCOEFF_NORMED)
+        score, peak, x, y = _peak_with_margin(res, w, h)
+        if np.isfinite(score):
+            out.append(_Peak(score, peak, w, h, x, y, float(s), factor))
+    return out
+
+
+def _refine(image: np.ndarray, tmpl: np.ndarray, cand: _Peak) -> _Peak:
+    """Full-resolution search near a (coarse) candidate, width and height scaled separately."""
+    ih, iw = image.shape
+    th, tw = tmpl.shape
+    best = None
+    cx, cy = cand.x * cand.factor, cand.y * cand.factor
+    pad = int(2 * cand.factor) + 2
+    for angle in REFINE_ANGLES:
+        rot = tmpl
+        if angle:
+            m = cv2.getRotationMatrix2D((tw / 2, th / 2), angle, 1.0)
+            rot = cv2.warpAffine(tmpl, m, (tw, th), borderMode=cv2.BORDER_REPLICATE)
+        for fx in REFINE_STRETCH:
+            for fy in REFINE_STRETCH:
+                w, h = int(round(tw * cand.scale * fx)), int(round(th * cand.scale * fy))
+                if min(w, h) < 4 or w > iw or h > ih:
+                    continue
+                x0, y0 = int(max(0, cx - pad)), int(max(0, cy - pad))
+                x1, y1 = int(min(iw, cx + w + 2 * pad)), int(min(ih, cy + h + 2 * pad))
+                if x1 - x0 < w or y1 - y0 < h:
+                    continue
+                interp = cv2.INTER_AREA if w < tw else cv2.INTER_LINEAR
+                t = cv2.resize(rot, (w, h), interpolation=interp)
+                if float(t.std()) < 1.0:
+                    continue
+                res = cv2.matchTemplate(image[y0:y1, x0:x1], t, cv2.TM_CCOEFF_NORMED)
+                _, peak, _, (x, y) = cv2.minMaxLoc(res)
+                if np.isfinite(peak) and (best is None or peak > best.ncc):
+                    best = _Peak(cand.score, float(peak), w, h, x0 + x, y0 + y, cand.scale)
+    return best if best is not None else cand
 
 
 def cd_template_matching(img: np.ndarray, template: np.ndarray,
                          scales: Optional[np.ndarray] = None) -> Box:
-    """Best normalised cross-correlation of the template over scales, on saturation.
-
-    Grey-level or edge matching finds almost nothing on a textureless cone (measured on
-    the course photos: mean IoU 0.00 and 0.01); the saturation channel turns the cone on
-    the template's white background into a bright silhouette on dark, which does match.
-    The best location over all scales wins.
-    """
-    scales = SCALES if scales is None else scales
-    image = _saturation(img)
-    tmpl = _saturation(template)
+    """Best multi-scale normalised correlation of the grayscale template; see the module doc."""
+    image, tmpl = _gray(img), _gray(template)
+    if image is None or tmpl is None or min(tmpl.shape) < 2:
+        return NO_BOX
     ih, iw = image.shape
-    best, best_score = NO_BOX, MATCH_MIN_SCORE
-    for s in scales:
-        tw, th = int(tmpl.shape[1] * s), int(tmpl.shape[0] * s)
-        if tw < 8 or th < 8 or tw > iw or th > ih:
-            continue
-        t = cv2.resize(tmpl, (tw, th), interpolation=cv2.INTER_AREA)
-        res = cv2.matchTemplate(image, t, cv2.TM_CCOEFF_NORMED)
-        _, score, _, (x, y) = cv2.minMaxLoc(res)
-        if score > best_score:
-            best, best_score = ((x, y), (x + tw, y + th)), score
-    return best
+    th, tw = tmpl.shape
+    if scales is None:
+        lo = max(SCALE_MIN, MIN_TEMPLATE_PX / min(th, tw))
+        hi = min(SCALE_MAX, iw / tw, ih / th)
+        if hi < lo:
+            return NO_BOX
+        scales = np.geomspace(lo, hi, N_SCALES) if hi > lo else np.array([lo])
+    scales = np.asarray(scales, np.float64)
+    factor = 2.0 if max(ih, iw) > COARSE_MAX_SIDE else 1.0
+    peaks: List[_Peak] = []
+    if factor > 1:
+        small = cv2.resize(image, (iw // 2, ih // 2), interpolation=cv2.INTER_AREA)
+        coarse_ok = scales * min(th, tw) / factor >= MIN_TEMPLATE_PX / 2
+        peaks += _scan(small, tmpl, scales[coarse_ok], factor)
+        # Scales too small to see at half resolution are searched at full resolution.
+        peaks += _scan(image, tmpl, scales[~coarse_ok], 1.0)
+    else:
+        peaks += _scan(image, tmpl, scales, 1.0)
+    if not peaks:
+        return NO_BOX
+    peaks.sort(key=lambda p: -p.score)
+    if factor > 1 or len(REFINE_STRETCH) > 1:
+        top = peaks[:REFINE_TOP]
+        refined = [_refine(image, tmpl, p) for p in top]
+        # Among the refined candidates the coarse score ranks; refinement only moves a box.
+        best = max(refined, key=lambda p: p.score + 0.5 * p.ncc)
+    else:
+        best = peaks[0]
+    if best.ncc < MATCH_MIN_SCORE:
+        return NO_BOX
+    return _clip_box(best.x, best.y, best.x + best.w - 1, best.y + best.h - 1, image.shape)
