@@ -459,12 +459,27 @@ def _join_bands(hsv: np.ndarray, cone: np.ndarray, rest: np.ndarray, hue: float,
     return cone, found
 
 
+def _as_bgr(img) -> np.ndarray | None:
+    """The BGR image to segment; None for input with no color (grayscale, empty, tiny)."""
+    if not isinstance(img, np.ndarray) or img.ndim != 3 or min(img.shape[:2]) < 2 * SCALE:
+        return None
+    if img.shape[2] == 4:
+        img = cv2.cvtColor(img, cv2.COLOR_BGRA2BGR)
+    if img.shape[2] != 3:
+        return None
+    return img if img.dtype == np.uint8 else np.clip(img, 0, 255).astype(np.uint8)
+
+
 def cd_color_segmentation(img: np.ndarray, template: np.ndarray | None = None) -> Box:
     """Bounding box ((xmin, ymin), (xmax, ymax)) of the orange cone in a BGR image.
 
-    ``template`` is unused (kept for the course's signature). Returns ``((0, 0), (0, 0))``
-    when no cone-orange region is found. xmax/ymax are exclusive, as ``cv2.boundingRect``.
+    ``template`` is unused (kept for the course's signature; any array or None). Returns
+    ``((0, 0), (0, 0))`` when no cone-orange region is found or the image has no color (the
+    course's ``map`` run passes a grayscale map). xmax/ymax are exclusive, as ``cv2.boundingRect``.
     """
+    img = _as_bgr(img)
+    if img is None:
+        return NO_BOX
     h, w = img.shape[:2]
     small = cv2.resize(img, (w // SCALE, h // SCALE), interpolation=cv2.INTER_AREA)
     hsv = cv2.cvtColor(small, cv2.COLOR_BGR2HSV)

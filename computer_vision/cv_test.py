@@ -1,15 +1,24 @@
-"""The course's IoU harness for Module 1, in Python 3.
+"""The course's IoU harness for Module 1, in Python 3: cone, citgo and map.
 
 From inside computer_vision/ (or anywhere):
 
-    python cv_test.py cone                     # every algorithm -> scores/test_scores_cone.csv
-    python cv_test.py cone color               # one line per image, then mean/median/min
-    python cv_test.py cone sift --data DIR     # DIR/test_images_cone/test_images_cone.csv
-    python cv_test.py cone color --save-overlays overlays/
+    python cv_test.py cone                  # every algorithm -> scores/test_scores_cone.csv
+    python cv_test.py citgo                 # template_matching + SIFT -> scores/test_scores_citgo.csv
+    python cv_test.py map                   # the same on map scraps (localization)
+    python cv_test.py cone color            # one algorithm: one line per image, then the summary
+    python cv_test.py citgo SIFT --data DIR # DIR/test_images_citgo/test_citgo.csv
+    python cv_test.py map --save-overlays ../results/overlays/map --worst 3
 
-With no --data, the project's own rendered dataset is used, generated on first use into
-computer_vision/generated/ (``--regenerate`` to redo it). The template is
-``cone_template.png`` in the dataset's test_images_cone folder.
+Data, in this order: ``--data DIR``; else the course's folder beside this file (e.g.
+``computer_vision/test_images_citgo/``, copied there by the student: it is git-ignored);
+else the project's own generated set for that kind, rendered on first use into
+``computer_vision/generated/<kind>/`` (``--regenerate`` redoes it). The first line says which.
+
+The course's calling convention: the template is read in grayscale (``cv2.imread(path, 0)``)
+and, for ``map``, the roles swap: the basement map is the image, each scrap the template.
+Algorithms take the course's names (``color_segmentation``, ``template_matching``, ``SIFT``)
+or the short ones (``color``, ``template``, ``sift``). Scores files have the course's rows,
+``algorithm,./test_images_x/name,score``, so they diff against the staff's.
 """
 
 import argparse
@@ -19,7 +28,6 @@ import os
 import statistics
 import sys
 import time
-import traceback
 from typing import Callable, Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -36,14 +44,47 @@ from sift_template import cd_sift_ransac, cd_template_matching  # noqa: E402
 Box = Tuple[Tuple[int, int], Tuple[int, int]]
 Detector = Callable[[np.ndarray, np.ndarray], Box]
 
+# The course's names, in the course's order.
 ALGORITHMS: Dict[str, Detector] = {
-    "color": cd_color_segmentation,
-    "template": cd_template_matching,
-    "sift": cd_sift_ransac,
+    "color_segmentation": cd_color_segmentation,
+    "template_matching": cd_template_matching,
+    "SIFT": cd_sift_ransac,
 }
-DEFAULT_DATA = os.path.join(HERE, "generated", "cone")
-DEFAULT_COUNT = 48  # images in the project's own dataset
+ALIASES = {"color": "color_segmentation", "template": "template_matching", "sift": "SIFT"}
+
+
+class Kind(NamedTuple):
+    """One of the course's datasets: its folder, CSV, template, and whether roles swap."""
+
+    folder: str
+    csv: str
+    template: str
+    swap: bool  # True: the template file is the image searched, each CSV image the template
+    algorithms: Tuple[str, ...]  # what ``python cv_test.py <kind>`` scores
+
+
+KINDS: Dict[str, Kind] = {
+    "cone": Kind("test_images_cone", "test_images_cone.csv", "cone_template.png", False,
+                 ("color_segmentation", "template_matching", "SIFT")),
+    "citgo": Kind("test_images_citgo", "test_citgo.csv", "citgo_template.png", False,
+                  ("template_matching", "SIFT")),
+    "map": Kind("test_images_localization", "test_localization.csv", "basement_fixed.png",
+                True, ("template_matching", "SIFT")),
+}
+GENERATED = os.path.join(HERE, "generated")
+DEFAULT_DATA = os.path.join(GENERATED, "cone")
+GENERATED_COUNT = {"cone": 48, "citgo": 24, "map": 16}  # images in the project's own sets
 DEFAULT_SEED = 0
+
+
+def algorithm_name(name: str) -> str:
+    """The course's algorithm name for a course or short name; ValueError otherwise."""
+    if name in ALGORITHMS:
+        return name
+    if name.lower() in ALIASES:
+        return ALIASES[name.lower()]
+    raise ValueError(f"unknown algorithm {name!r}: use one of "
+                     f"{', '.join(list(ALGORITHMS) + list(ALIASES))}")
 
 
 def iou(box_a: Box, box_b: Box) -> float:
@@ -66,13 +107,19 @@ def parse_box(text: str) -> Box:
     return ((int(x1), int(y1)), (int(x2), int(y2)))
 
 
+def csv_path(data_dir: str, kind: str = "cone") -> str:
+    """Where a dataset folder in the course's layout keeps its labels."""
+    k = KINDS[kind]
+    return os.path.join(data_dir, k.folder, k.csv)
+
+
 def load_dataset(data_dir: str, kind: str = "cone") -> List[Tuple[str, Box]]:
-    """(image path, true box) rows of ``data_dir/test_images_<kind>/test_images_<kind>.csv``."""
-    csv_path = os.path.join(data_dir, f"test_images_{kind}", f"test_images_{kind}.csv")
-    if not os.path.isfile(csv_path):
-        raise FileNotFoundError(f"no dataset CSV at {csv_path}")
+    """(image path, true box) rows of the kind's CSV, e.g. ``test_images_cone.csv``."""
+    path = csv_path(data_dir, kind)
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"no dataset CSV at {path}")
     rows = []
-    with open(csv_path, newline="") as f:
+    with open(path, newline="") as f:
         for rec in csv.reader(f):
             if len(rec) < 2 or not rec[0].strip():
                 continue
@@ -81,19 +128,56 @@ def load_dataset(data_dir: str, kind: str = "cone") -> List[Tuple[str, Box]]:
     return rows
 
 
-def ensure_default_dataset(data_dir: str = DEFAULT_DATA, regenerate: bool = False) -> str:
-    """Render the project's own dataset on first use (with a progress line); returns its dir."""
-    csv_path = os.path.join(data_dir, "test_images_cone", "test_images_cone.csv")
-    if os.path.isfile(csv_path) and not regenerate:
+def template_path(data_dir: str, kind: str = "cone") -> str:
+    """The kind's template file (for ``map``: the basement map)."""
+    k = KINDS[kind]
+    return os.path.join(data_dir, k.folder, k.template)
+
+
+def load_template(data_dir: str, kind: str = "cone", color: bool = False) -> np.ndarray:
+    """The kind's template, in grayscale as the course's harness reads it (or in color)."""
+    path = template_path(data_dir, kind)
+    tmpl = cv2.imread(path, cv2.IMREAD_COLOR if color else cv2.IMREAD_GRAYSCALE)
+    if tmpl is None:
+        raise FileNotFoundError(f"no template image at {path}")
+    return tmpl
+
+
+def generate(kind: str, data_dir: str, count: int, seed: int = DEFAULT_SEED,
+             progress: Optional[Callable[[int, int], None]] = None) -> str:
+    """Render the project's own set of a kind into ``data_dir``; returns the CSV path."""
+    if kind == "cone":
+        from visual_servoing_tesse.conegen import generate_dataset
+        return generate_dataset(data_dir, count, seed, progress=progress)
+    from visual_servoing_tesse import templategen
+    if kind == "citgo":
+        return templategen.generate_logo_dataset(data_dir, count, seed, progress=progress)
+    return templategen.generate_map_dataset(data_dir, count, seed, progress=progress)
+
+
+def ensure_default_dataset(kind: str = "cone", regenerate: bool = False,
+                           data_dir: Optional[str] = None) -> str:
+    """The project's own set of a kind, rendered on first use (with a progress line)."""
+    data_dir = data_dir or os.path.join(GENERATED, kind)
+    if os.path.isfile(csv_path(data_dir, kind)) and not regenerate:
         return data_dir
-    from visual_servoing_tesse.conegen import generate_dataset
 
     def show(i: int, n: int) -> None:
-        print(f"\rgenerating the project's cone dataset into {data_dir}: {i}/{n}",
+        print(f"\rgenerating the project's {kind} set into {data_dir}: {i}/{n}",
               end="" if i < n else "\n", file=sys.stderr, flush=True)
 
-    generate_dataset(data_dir, DEFAULT_COUNT, DEFAULT_SEED, progress=show)
+    generate(kind, data_dir, GENERATED_COUNT[kind], DEFAULT_SEED, progress=show)
     return data_dir
+
+
+def resolve_data(kind: str, data: Optional[str] = None, regenerate: bool = False,
+                 here: str = HERE) -> Tuple[str, str]:
+    """(data folder, which it is): ``--data``, the course's folder beside cv_test, or ours."""
+    if data is not None:
+        return data, "the given folder"
+    if os.path.isfile(csv_path(here, kind)):
+        return here, "the course's data beside cv_test.py"
+    return ensure_default_dataset(kind, regenerate), "the project's own generated set"
 
 
 class Result(NamedTuple):
@@ -104,37 +188,53 @@ class Result(NamedTuple):
     pred: Optional[Box]
     score: float
     error: str = ""
+    ms: float = 0.0
 
 
 def run_algorithm(detector: Detector, rows: Sequence[Tuple[str, Box]], template: np.ndarray,
-                  overlay_dir: Optional[str] = None) -> List[Result]:
-    """Score one detector on every row; a failure on an image scores 0 and keeps its reason."""
+                  overlay_dir: Optional[str] = None, swap: bool = False,
+                  backdrop: Optional[np.ndarray] = None) -> List[Result]:
+    """Score one detector on every row; a failure on an image scores 0 and keeps its reason.
+
+    ``swap`` (the course's ``map``): the template is the image searched and each row's image
+    is passed as the template. ``backdrop`` is what overlays are drawn on (default: the
+    image searched).
+    """
     results = []
     for path, truth in rows:
         img = cv2.imread(path)
         pred: Optional[Box] = None
-        error = ""
+        error, ms = "", 0.0
         try:
             if img is None:
                 raise OSError(f"cannot read image {path}")
-            pred = detector(img, template)
+            args = (template, img) if swap else (img, template)
+            t0 = time.perf_counter()
+            pred = detector(*args)
+            ms = (time.perf_counter() - t0) * 1e3
             score = iou(truth, pred)
         except Exception as exc:  # report and go on: one image must not sink the run
             error = f"{type(exc).__name__}: {exc}"
             print(f"  {os.path.basename(path)}: {error}", file=sys.stderr)
             pred, score = None, 0.0
-        results.append(Result(path, truth, pred, score, error))
-        if overlay_dir is not None and img is not None:
-            save_overlay(img, truth, pred, os.path.join(overlay_dir, os.path.basename(path)))
+        results.append(Result(path, truth, pred, score, error, ms))
+    if overlay_dir is not None:
+        run_overlays(results, overlay_dir, template, swap, backdrop)
     return results
 
 
-def save_overlay(img: np.ndarray, truth: Box, pred: Optional[Box], out_path: str) -> None:
-    """Write the image with the true box (green) and the predicted box (magenta)."""
-    vis = img.copy()
+def save_overlay(img: np.ndarray, truth: Box, pred: Optional[Box], out_path: str,
+                 score: Optional[float] = None) -> None:
+    """Write the image with the true box (green), the predicted box (magenta) and the IoU."""
+    vis = cv2.cvtColor(img, cv2.COLOR_GRAY2BGR) if img.ndim == 2 else img.copy()
     cv2.rectangle(vis, truth[0], truth[1], (0, 255, 0), 2)
     if pred is not None and pred != ((0, 0), (0, 0)):
         cv2.rectangle(vis, tuple(pred[0]), tuple(pred[1]), (255, 0, 255), 2)
+    if score is not None:
+        cv2.putText(vis, f"IoU {score:.2f}", (4, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.45,
+                    (0, 0, 0), 3, cv2.LINE_AA)
+        cv2.putText(vis, f"IoU {score:.2f}", (4, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.45,
+                    (255, 255, 255), 1, cv2.LINE_AA)
     os.makedirs(os.path.dirname(out_path) or ".", exist_ok=True)
     cv2.imwrite(out_path, vis)
 
@@ -144,82 +244,119 @@ def summary(scores: Sequence[float]) -> Tuple[float, float, float]:
     return (float(np.mean(scores)), float(statistics.median(scores)), float(np.min(scores)))
 
 
-def load_template(data_dir: str, kind: str = "cone") -> np.ndarray:
-    """The dataset's ``test_images_<kind>/<kind>_template.png``."""
-    path = os.path.join(data_dir, f"test_images_{kind}", f"{kind}_template.png")
-    tmpl = cv2.imread(path)
-    if tmpl is None:
-        raise FileNotFoundError(f"no template image at {path}")
-    return tmpl
+def course_name(path: str, data_dir: str) -> str:
+    """The CSV's own spelling of an image path: ``./test_images_x/name``."""
+    return "./" + os.path.relpath(path, data_dir).replace(os.sep, "/")
 
 
-def score_all(rows, template, out_csv: str, overlay_dir: Optional[str]) -> int:
-    """Run every algorithm, write one CSV row per image with each algorithm's IoU."""
-    columns: Dict[str, List[str]] = {}
-    for name, det in ALGORITHMS.items():
-        t0 = time.perf_counter()
-        try:
-            sub = None if overlay_dir is None else os.path.join(overlay_dir, name)
-            res = run_algorithm(det, rows, template, sub)
-            columns[name] = [f"error: {r.error}" if r.error else f"{r.score:.4f}" for r in res]
-            mean, median, low = summary([r.score for r in res])
-            print(f"{name:9s} mean {mean:.3f}  median {median:.3f}  min {low:.3f}  "
-                  f"({(time.perf_counter() - t0) / len(rows) * 1e3:.1f} ms/image)")
-        except Exception as exc:  # the algorithm stays in the CSV, with the reason
-            reason = f"failed: {type(exc).__name__}: {exc}"
-            traceback.print_exc()
-            print(f"{name:9s} {reason}")
-            columns[name] = [reason] * len(rows)
+def write_scores(out_csv: str, data_dir: str, by_algorithm: Dict[str, List[Result]]) -> None:
+    """The course's scores file: one ``algorithm,./test_images_x/name,score`` row per image."""
     os.makedirs(os.path.dirname(out_csv) or ".", exist_ok=True)
     with open(out_csv, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["image", "truth"] + list(ALGORITHMS))
-        for i, (path, truth) in enumerate(rows):
-            w.writerow([os.path.basename(path), str(truth)] + [columns[n][i] for n in ALGORITHMS])
-    print(f"wrote {out_csv}")
-    return 0
+        for name, results in by_algorithm.items():
+            for r in results:
+                w.writerow([name, course_name(r.path, data_dir), f"{r.score:.6f}"])
+
+
+def summary_line(name: str, results: Sequence[Result]) -> str:
+    """``name mean .. median .. min .. ms/image ..`` (+ how many images failed, and why)."""
+    mean, median, low = summary([r.score for r in results])
+    ms = statistics.median([r.ms for r in results if not r.error] or [0.0])
+    text = (f"{name:18s} mean {mean:.3f}  median {median:.3f}  min {low:.3f}  "
+            f"{ms:.1f} ms/image")
+    failed = [r for r in results if r.error]
+    if failed:
+        text += f"  ({len(failed)} failed: {failed[0].error})"
+    return text
+
+
+def _worst(results: List[Result], n: Optional[int]) -> List[Result]:
+    return results if n is None else sorted(results, key=lambda r: r.score)[:n]
 
 
 def main(argv: Optional[List[str]] = None) -> int:
     """CLI entry point; returns the process exit code."""
-    ap = argparse.ArgumentParser(description="IoU of the cone detectors on a labelled set.")
-    ap.add_argument("kind", choices=["cone"], help="dataset kind (the course's only one here)")
-    ap.add_argument("algorithm", nargs="?", choices=sorted(ALGORITHMS),
-                    help="score one algorithm per image; omit to score all into scores/")
+    ap = argparse.ArgumentParser(description="IoU of the Module 1 detectors on a labelled set.")
+    ap.add_argument("kind", choices=sorted(KINDS), help="which of the course's datasets")
+    ap.add_argument("algorithm", nargs="?", default=None,
+                    help="score one algorithm per image (color_segmentation/color, "
+                         "template_matching/template, SIFT/sift); omit to score the kind's "
+                         "algorithms into scores/")
     ap.add_argument("--data", default=None,
-                    help="folder in the course's layout (default: the project's own, generated)")
+                    help="folder in the course's layout (default: the course's folder beside "
+                         "cv_test.py, else the project's own, generated)")
     ap.add_argument("--save-overlays", metavar="DIR", default=None,
-                    help="write each image with the true (green) and predicted (magenta) box")
+                    help="write images with the true (green) and predicted (magenta) box")
+    ap.add_argument("--worst", type=int, default=None, metavar="N",
+                    help="with --save-overlays: only the N lowest-scoring images")
+    ap.add_argument("--color-template", action="store_true",
+                    help="read the template in color (the course's harness reads it in gray)")
     ap.add_argument("--scores-dir", default=os.path.join(HERE, "scores"),
-                    help="where the all-algorithm CSV goes (default: computer_vision/scores)")
+                    help="where the scores CSV goes (default: computer_vision/scores)")
     ap.add_argument("--regenerate", action="store_true",
-                    help="re-render the project's own dataset before scoring")
+                    help="re-render the project's own set before scoring")
     args = ap.parse_args(argv)
+    try:
+        algos = [algorithm_name(args.algorithm)] if args.algorithm else None
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    kind = KINDS[args.kind]
 
-    data_dir = args.data or ensure_default_dataset(regenerate=args.regenerate)
+    data_dir, which = resolve_data(args.kind, args.data, args.regenerate)
     try:
         rows = load_dataset(data_dir, args.kind)
-        template = load_template(data_dir, args.kind)
+        template = load_template(data_dir, args.kind, color=args.color_template)
     except FileNotFoundError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     if not rows:
-        print(f"error: no rows in the dataset at {data_dir}", file=sys.stderr)
+        print(f"error: no rows in the dataset at {csv_path(data_dir, args.kind)}",
+              file=sys.stderr)
         return 2
+    print(f"data: {which}: {os.path.join(data_dir, kind.folder)} ({len(rows)} images)")
+    backdrop = cv2.imread(template_path(data_dir, args.kind)) if kind.swap else None
 
-    if args.algorithm is None:
+    def run(name: str, overlay_dir: Optional[str]) -> List[Result]:
+        res = run_algorithm(ALGORITHMS[name], rows, template, None, kind.swap)
+        if overlay_dir is not None:  # overlays only of what was asked for
+            run_overlays(_worst(res, args.worst), overlay_dir, template, kind.swap, backdrop)
+        return res
+
+    if algos is None:
+        out: Dict[str, List[Result]] = {}
+        for name in kind.algorithms:
+            sub = None if args.save_overlays is None else os.path.join(args.save_overlays, name)
+            out[name] = run(name, sub)
+            print(summary_line(name, out[name]), flush=True)
         out_csv = os.path.join(args.scores_dir, f"test_scores_{args.kind}.csv")
-        return score_all(rows, template, out_csv, args.save_overlays)
+        write_scores(out_csv, data_dir, out)
+        print(f"wrote {out_csv}")
+        return 0
 
-    res = run_algorithm(ALGORITHMS[args.algorithm], rows, template, args.save_overlays)
+    res = run(algos[0], args.save_overlays)
     for r in res:
         note = f"  (failed: {r.error})" if r.error else ""
-        print(f"{os.path.relpath(r.path, data_dir)} {r.score:.4f}{note}")
+        print(f"{course_name(r.path, data_dir)} {r.score:.4f}{note}")
     mean, median, low = summary([r.score for r in res])
     print(f"mean {mean:.4f}")
     print(f"median {median:.4f}")
     print(f"min {low:.4f}")
+    print(f"ms/image {statistics.median([r.ms for r in res]):.2f}")
     return 0
+
+
+def run_overlays(results: Sequence[Result], overlay_dir: str, template: np.ndarray,
+                 swap: bool, backdrop: Optional[np.ndarray]) -> None:
+    """Overlays of already-scored results (the image searched, both boxes, the IoU)."""
+    for r in results:
+        shown = backdrop if swap else cv2.imread(r.path)
+        if shown is None and swap:
+            shown = template
+        if shown is not None:
+            name = os.path.splitext(os.path.basename(r.path))[0] + ".png"
+            save_overlay(shown, r.truth, r.pred, os.path.join(overlay_dir, name), r.score)
 
 
 if __name__ == "__main__":
