@@ -3,7 +3,7 @@
 From inside computer_vision/ (or anywhere):
 
     python cv_test.py cone                  # every algorithm -> scores/test_scores_cone.csv
-    python cv_test.py citgo                 # template_matching + SIFT -> scores/test_scores_citgo.csv
+    python cv_test.py citgo                 # template_matching + SIFT -> test_scores_citgo.csv
     python cv_test.py map                   # the same on map scraps (localization)
     python cv_test.py cone color            # one algorithm: one line per image, then the summary
     python cv_test.py citgo SIFT --data DIR # DIR/test_images_citgo/test_citgo.csv
@@ -162,9 +162,13 @@ def ensure_default_dataset(kind: str = "cone", regenerate: bool = False,
     if os.path.isfile(csv_path(data_dir, kind)) and not regenerate:
         return data_dir
 
+    tty = sys.stderr.isatty()
+
     def show(i: int, n: int) -> None:
-        print(f"\rgenerating the project's {kind} set into {data_dir}: {i}/{n}",
-              end="" if i < n else "\n", file=sys.stderr, flush=True)
+        if tty or i in (1, n):  # one line per image on a terminal, else first and last
+            print(f"{chr(13) if tty else ''}generating the project's {kind} set into "
+                  f"{data_dir}: {i}/{n}", end="" if tty and i < n else "\n", file=sys.stderr,
+                  flush=True)
 
     generate(kind, data_dir, GENERATED_COUNT[kind], DEFAULT_SEED, progress=show)
     return data_dir

@@ -62,9 +62,11 @@ MAX_SIDE_RATIO = 3.0  # longest / shortest projected side, relative to the templ
 SCALE_MIN, SCALE_MAX, N_SCALES = 0.2, 1.3, 28
 MIN_TEMPLATE_PX = 10  # [px] smallest scaled template side worth matching
 MARGIN_WEIGHT = 1.0  # weight of (peak - second peak) in a scale's score
+FINAL_MARGIN_WEIGHT = 0.0
 MATCH_MIN_SCORE = 0.3  # normalised correlation below this is no match
 COARSE_MAX_SIDE = 400  # [px] images larger than this are searched at half resolution first
-REFINE_TOP = 3  # coarse candidates refined at full resolution
+PEAKS_PER_SCALE = 3  # distinct peaks kept per scale
+REFINE_TOP = 6  # best candidates refined at full resolution
 REFINE_STRETCH = (0.92, 0.96, 1.0, 1.04, 1.08)  # separate width / height factors
 REFINE_ANGLES = (0.0,)  # [deg] rotations tried in refinement
 
@@ -191,49 +193,67 @@ def cd_sift_ransac(img: np.ndarray, template: np.ndarray) -> Box:
 # ---------------------------------------------------------------- template matching
 
 class _Peak:
-    """One candidate: score, peak correlation, template size (w, h), top-left (x, y), scale."""
+    """One candidate: score, peak correlation, margin, template size (w, h), top-left (x, y).
 
-    __slots__ = ("score", "ncc", "w", "h", "x", "y", "scale", "factor")
+    ``w``, ``h``, ``x``, ``y`` are at 1 / ``factor`` of the full resolution; ``scale`` is the
+    template's scale at full resolution.
+    """
 
-    def __init__(self, score: float, ncc: float, w: int, h: int, x: int, y: int, scale: float,
-                 factor: float = 1.0):
-        self.score, self.ncc, self.w, self.h, self.x, self.y = score, ncc, w, h, x, y
-        self.scale, self.factor = scale, factor  # sizes and position are at 1 / factor
+    __slots__ = ("score", "ncc", "margin", "w", "h", "x", "y", "scale", "factor")
+
+    def __init__(self, ncc: float, margin: float, w: int, h: int, x: int, y: int,
+                 scale: float, factor: float = 1.0):
+        self.ncc, self.margin = ncc, margin
+        self.score = ncc + MARGIN_WEIGHT * margin
+        self.w, self.h, self.x, self.y = w, h, x, y
+        self.scale, self.factor = scale, factor
 
 
-def _peak_with_margin(res: np.ndarray, w: int, h: int) -> Tuple[float, float, int, int]:
-    """(score with margin, peak, x, y) of a matchTemplate response for a w x h template."""
-    _, peak, _, (x, y) = cv2.minMaxLoc(res)
-    dx, dy = max(1, w // 2), max(1, h // 2)
+def _peaks(res: np.ndarray, w: int, h: int, k: int) -> List[Tuple[float, float, int, int]]:
+    """Up to ``k`` (peak, margin, x, y) of a w x h template's response, each margin being
+    the peak minus the best response farther than half the template from it."""
     rest = res.copy()
-    rest[max(0, y - dy):y + dy + 1, max(0, x - dx):x + dx + 1] = -1.0
-    second = float(rest.max())
-    margin = peak - second if second > -1.0 else 0.0  # no room for a rival: no evidence
-    return peak + MARGIN_WEIGHT * margin, float(peak), x, y
+    dx, dy = max(1, w // 2), max(1, h // 2)
+    found = []
+    for _ in range(k + 1):
+        _, peak, _, (x, y) = cv2.minMaxLoc(rest)
+        if peak <= -1.0 or not np.isfinite(peak):
+            break
+        found.append((float(peak), x, y))
+        rest[max(0, y - dy):y + dy + 1, max(0, x - dx):x + dx + 1] = -1.0
+    out = []
+    for i, (peak, x, y) in enumerate(found[:k]):
+        rivals = [p for j, (p, _, _) in enumerate(found) if j != i]
+        # No room for a rival (the template nearly fills the image): no evidence either way.
+        out.append((peak, peak - max(rivals) if rivals else 0.0, x, y))
+    return out
 
 
-def _scan(image: np.ndarray, tmpl: np.ndarray, scales: np.ndarray, factor: float) -> List[_Peak]:
-    """Best peak per scale of ``tmpl`` resized by ``scale / factor`` over ``image``."""
+def _scan(image: np.ndarray, tmpl: np.ndarray, scales: np.ndarray, factor: float,
+          k: int) -> List[_Peak]:
+    """The ``k`` best peaks per scale of ``tmpl`` resized by ``scale / factor`` over ``image``."""
     ih, iw = image.shape
     th, tw = tmpl.shape
     out = []
     for s in scales:
         w, h = int(round(tw * s / factor)), int(round(th * s / factor))
-        if min(w, h) < MIN_TEMPLATE_PX / (2 if factor > 1 else 1) or w > iw or h > ih:
+        if min(w, h) < MIN_TEMPLATE_PX / factor or w > iw or h > ih:
             continue
         interp = cv2.INTER_AREA if w < tw else cv2.INTER_LINEAR
         t = cv2.resize(tmpl, (w, h), interpolation=interp)
         if float(t.std()) < 1.0:  # a flat template correlates with nothing
             continue
         res = cv2.matchTemplate(image, t, cv2.TM_CCOEFF_NORMED)
-        score, peak, x, y = _peak_with_margin(res, w, h)
-        if np.isfinite(score):
-            out.append(_Peak(score, peak, w, h, x, y, float(s), factor))
+        out += [_Peak(p, m, w, h, x, y, float(s), factor) for p, m, x, y in _peaks(res, w, h, k)]
     return out
 
 
 def _refine(image: np.ndarray, tmpl: np.ndarray, cand: _Peak) -> _Peak:
-    """Full-resolution search near a (coarse) candidate, width and height scaled separately."""
+    """Full-resolution search near a candidate, width and height scaled separately.
+
+    The candidate keeps its margin (how distinct it was among its scale's peaks); its
+    correlation becomes the best found here.
+    """
     ih, iw = image.shape
     th, tw = tmpl.shape
     best = None
@@ -260,7 +280,7 @@ def _refine(image: np.ndarray, tmpl: np.ndarray, cand: _Peak) -> _Peak:
                 res = cv2.matchTemplate(image[y0:y1, x0:x1], t, cv2.TM_CCOEFF_NORMED)
                 _, peak, _, (x, y) = cv2.minMaxLoc(res)
                 if np.isfinite(peak) and (best is None or peak > best.ncc):
-                    best = _Peak(cand.score, float(peak), w, h, x0 + x, y0 + y, cand.scale)
+                    best = _Peak(float(peak), cand.margin, w, h, x0 + x, y0 + y, cand.scale)
     return best if best is not None else cand
 
 
@@ -280,25 +300,19 @@ def cd_template_matching(img: np.ndarray, template: np.ndarray,
         scales = np.geomspace(lo, hi, N_SCALES) if hi > lo else np.array([lo])
     scales = np.asarray(scales, np.float64)
     factor = 2.0 if max(ih, iw) > COARSE_MAX_SIDE else 1.0
-    peaks: List[_Peak] = []
     if factor > 1:
         small = cv2.resize(image, (iw // 2, ih // 2), interpolation=cv2.INTER_AREA)
-        coarse_ok = scales * min(th, tw) / factor >= MIN_TEMPLATE_PX / 2
-        peaks += _scan(small, tmpl, scales[coarse_ok], factor)
+        coarse_ok = scales * min(th, tw) / factor >= MIN_TEMPLATE_PX / factor
+        peaks = _scan(small, tmpl, scales[coarse_ok], factor, PEAKS_PER_SCALE)
         # Scales too small to see at half resolution are searched at full resolution.
-        peaks += _scan(image, tmpl, scales[~coarse_ok], 1.0)
+        peaks += _scan(image, tmpl, scales[~coarse_ok], 1.0, PEAKS_PER_SCALE)
     else:
-        peaks += _scan(image, tmpl, scales, 1.0)
+        peaks = _scan(image, tmpl, scales, 1.0, PEAKS_PER_SCALE)
     if not peaks:
         return NO_BOX
     peaks.sort(key=lambda p: -p.score)
-    if factor > 1 or len(REFINE_STRETCH) > 1:
-        top = peaks[:REFINE_TOP]
-        refined = [_refine(image, tmpl, p) for p in top]
-        # Among the refined candidates the coarse score ranks; refinement only moves a box.
-        best = max(refined, key=lambda p: p.score + 0.5 * p.ncc)
-    else:
-        best = peaks[0]
+    best = max((_refine(image, tmpl, p) for p in peaks[:REFINE_TOP]),
+               key=lambda p: p.ncc + FINAL_MARGIN_WEIGHT * p.margin)
     if best.ncc < MATCH_MIN_SCORE:
         return NO_BOX
     return _clip_box(best.x, best.y, best.x + best.w - 1, best.y + best.h - 1, image.shape)

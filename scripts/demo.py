@@ -90,20 +90,24 @@ def cv_scores(out_dir: str) -> dict:
     """Module 1: cv_test.py on the project's own cone set; mean/median/min IoU per algorithm."""
     cv_dir = os.path.join(REPO, "computer_vision")
     scores_dir = os.path.join(out_dir, "cv_test")
+    own = cv_test.ensure_default_dataset("cone")  # not the course's photos, even if present
     res = subprocess.run([sys.executable, os.path.join(cv_dir, "cv_test.py"), "cone",
-                          "--scores-dir", scores_dir], cwd=cv_dir, capture_output=True,
-                         text=True)
+                          "--data", own, "--scores-dir", scores_dir], cwd=cv_dir,
+                         capture_output=True, text=True)
     if res.returncode != 0:
         return {"error": (res.stderr or res.stdout).strip()[-2000:]}
     path = os.path.join(scores_dir, "test_scores_cone.csv")
-    with open(path, newline="") as handle:
-        rows = list(csv.DictReader(handle))
-    out = {"csv": os.path.relpath(path, out_dir), "images": len(rows)}
-    for algo in [c for c in rows[0] if c not in ("image", "truth")]:
-        vals = [float(r[algo]) if _is_number(r[algo]) else 0.0 for r in rows]
+    by_algo: dict = {}
+    with open(path, newline="") as handle:  # the course's rows: algorithm, image, score
+        for algo, _image, score in csv.reader(handle):
+            by_algo.setdefault(algo, []).append(score)
+    out = {"csv": os.path.relpath(path, out_dir),
+           "images": max((len(v) for v in by_algo.values()), default=0)}
+    for algo, cells in by_algo.items():
+        vals = [float(c) if _is_number(c) else 0.0 for c in cells]
         mean, median, low = cv_test.summary(vals)
         out[algo] = {"mean_iou": mean, "median_iou": median, "min_iou": low,
-                     "failed": sum(not _is_number(r[algo]) for r in rows)}
+                     "failed": sum(not _is_number(c) for c in cells)}
     return out
 
 

@@ -17,6 +17,8 @@ import cv_test  # noqa: E402
 from color_segmentation import NO_BOX, cd_color_segmentation  # noqa: E402
 from sift_template import cd_sift_ransac, cd_template_matching  # noqa: E402
 from visual_servoing_tesse.conegen import render_scene, render_template  # noqa: E402
+from visual_servoing_tesse.templategen import (cut_scrap, render_logo,  # noqa: E402
+                                               render_logo_scene, render_map)
 
 CONE_DEV = os.path.normpath(os.path.join(REPO, "..", "shared", "datasets", "cone_dev"))
 ORANGE = (0, 110, 255)  # BGR, a fluorescent cone orange
@@ -117,3 +119,113 @@ def test_color_segmentation_on_the_course_photos():
               for p, truth in rows]
     assert np.mean(scores) >= 0.9, scores
     assert min(scores) >= 0.7, scores
+
+
+# ---------------------------------------------------------------- the course's calling convention
+
+DETECTORS = (cd_color_segmentation, cd_template_matching, cd_sift_ransac)
+
+
+def _inside(box, shape):
+    (x0, y0), (x1, y1) = box
+    return all(isinstance(v, int) for v in (x0, y0, x1, y1)) and \
+        0 <= x0 <= x1 < shape[1] + 1 and 0 <= y0 <= y1 < shape[0] + 1
+
+
+def _logo_scene(seed=4):
+    logo = render_logo()
+    img, truth = render_logo_scene(np.random.default_rng(seed), logo)
+    return img, truth, logo
+
+
+def test_template_detectors_take_the_grayscale_template_the_harness_reads():
+    img, truth, logo = _logo_scene()
+    gray = cv2.cvtColor(logo, cv2.COLOR_BGR2GRAY)
+    for det in (cd_template_matching, cd_sift_ransac):
+        for tmpl in (gray, logo):  # the course's gray template, and a color one
+            box = det(img, tmpl)
+            assert _inside(box, img.shape)
+            assert cv_test.iou(truth, box) > 0.6, (det.__name__, tmpl.ndim, box, truth)
+
+
+def test_map_swap_gray_map_and_color_scrap():
+    rng = np.random.default_rng(2)
+    world = render_map(rng)
+    gray_world = cv2.cvtColor(world, cv2.COLOR_BGR2GRAY)
+    scores = []
+    for _ in range(4):
+        scrap, truth = cut_scrap(rng, world)
+        for det in (cd_template_matching, cd_sift_ransac):
+            box = det(gray_world, scrap)  # the course's map call: (gray map, color scrap)
+            assert _inside(box, gray_world.shape)
+            scores.append(cv_test.iou(truth, box))
+        assert cd_color_segmentation(gray_world, scrap) == NO_BOX  # no color, no cone, no raise
+    assert np.median(scores) > 0.8, scores
+
+
+@pytest.mark.parametrize("det", DETECTORS, ids=lambda d: d.__name__)
+def test_odd_inputs_return_a_box_not_an_exception(det):
+    img = np.full((120, 160, 3), 128, np.uint8)
+    tmpl = np.full((30, 20), 200, np.uint8)
+    cases = [
+        (img, tmpl),  # flat template: no features, no correlation
+        (img, np.zeros((0, 0), np.uint8)),  # empty template
+        (img, None),
+        (img, np.full((400, 500), 9, np.uint8)),  # template larger than the image
+        (np.zeros((0, 0, 3), np.uint8), tmpl),  # empty image
+        (img[:, :, 0], tmpl),  # grayscale image
+        (np.dstack([img, img[:, :, :1]]), tmpl),  # BGRA
+        (np.random.default_rng(0).integers(0, 255, (120, 160, 3), dtype=np.uint8),
+         np.random.default_rng(1).integers(0, 255, (30, 20), dtype=np.uint8)),  # noise
+    ]
+    for a, b in cases:
+        box = det(a, b)
+        assert isinstance(box, tuple) and len(box) == 2
+        shape = a.shape if a.size else (1, 1)
+        assert _inside(box, shape) or box == NO_BOX
+
+
+def test_sift_homography_is_sanity_checked():
+    from sift_template import _plausible
+    square = np.float32([[0, 0], [99, 0], [99, 99], [0, 99]])
+    assert _plausible(square * 0.5 + 10, 100, 100)
+    assert _plausible(np.float32([[0, 0], [80, 10], [80, 70], [0, 99]]), 100, 100)  # perspective
+    assert not _plausible(square[[1, 0, 3, 2]], 100, 100)  # mirrored
+    assert not _plausible(np.float32([[0, 0], [99, 99], [99, 0], [0, 99]]), 100, 100)  # bow tie
+    assert not _plausible(square * 0.05, 100, 100)  # a 5 px speck
+    assert not _plausible(np.float32([[0, 0], [99, 0], [60, 5], [40, 5]]), 100, 100)  # collapsed
+
+
+def test_sift_falls_back_to_template_matching_when_matches_are_few(monkeypatch):
+    import sift_template
+    img, truth, logo = _logo_scene()
+    monkeypatch.setattr(sift_template, "MIN_MATCHES", 10 ** 6)  # SIFT can never succeed
+    assert sift_template.sift_match(img, logo) == (None, "few matches")
+    assert cd_sift_ransac(img, logo) == cd_template_matching(img, logo)
+    assert cv_test.iou(truth, cd_sift_ransac(img, logo)) > 0.6
+
+
+def test_sift_finds_a_textured_logo_by_homography():
+    import sift_template
+    logo = render_logo()
+    img = np.full((300, 400, 3), 90, np.uint8)
+    quad = np.float32([[120, 60], [260, 75], [255, 210], [125, 220]])
+    hom = cv2.getPerspectiveTransform(np.float32([[0, 0], [139, 0], [139, 135], [0, 135]]),
+                                      quad)
+    warped = cv2.warpPerspective(logo, hom, (400, 300))
+    mask = cv2.warpPerspective(np.full(logo.shape[:2], 255, np.uint8), hom, (400, 300)) > 0
+    img[mask] = warped[mask]
+    box, how = sift_template.sift_match(img, cv2.cvtColor(logo, cv2.COLOR_BGR2GRAY))
+    assert how == "homography"
+    assert cv_test.iou(((120, 60), (260, 220)), box) > 0.85
+
+
+def test_generated_sets_score_well_with_their_detectors():
+    """The project's own logo and map sets (the data every test can run on)."""
+    rng = np.random.default_rng(7)
+    logo = cv2.cvtColor(render_logo(), cv2.COLOR_BGR2GRAY)
+    logo_scores = []
+    for _ in range(8):
+        img, truth = render_logo_scene(rng, render_logo())
+        logo_scores.append(cv_test.iou(truth, cd_sift_ransac(img, logo)))
+    assert np.median(logo_scores) > 0.75, logo_scores

@@ -2,6 +2,7 @@
 
 import csv
 import os
+import shutil
 import subprocess
 import sys
 
@@ -79,37 +80,147 @@ def test_cli_one_algorithm_prints_each_image_then_stats(tiny_dataset, tmp_path):
                cwd=str(tmp_path))  # not computer_vision/: must work from anywhere
     assert res.returncode == 0, res.stderr
     lines = res.stdout.strip().splitlines()
-    assert len(lines) == 4 + 3
+    assert lines[0].startswith("data: the given folder")
+    lines = lines[1:]
+    assert len(lines) == 4 + 4
     for i, line in enumerate(lines[:4], start=1):
         path, score = line.split()[:2]
-        assert path.endswith(f"test{i}.jpg")
+        assert path == f"./test_images_cone/test{i}.jpg"
         assert 0.0 <= float(score) <= 1.0
-    assert [ln.split()[0] for ln in lines[4:]] == ["mean", "median", "min"]
-    assert sorted(os.listdir(overlays)) == sorted(f"test{i}.jpg" for i in range(1, 5))
+    assert [ln.split()[0] for ln in lines[4:]] == ["mean", "median", "min", "ms/image"]
+    assert sorted(os.listdir(overlays)) == sorted(f"test{i}.png" for i in range(1, 5))
 
 
-def test_cli_all_algorithms_writes_the_scores_csv(tiny_dataset, tmp_path):
+def _score_rows(path):
+    return list(csv.reader(open(path, newline="")))
+
+
+def test_cli_all_algorithms_writes_the_course_scores_csv(tiny_dataset, tmp_path):
     res = _run(["cone", "--data", tiny_dataset, "--scores-dir", str(tmp_path)], cwd=CV_DIR)
     assert res.returncode == 0, res.stderr
-    rows = list(csv.reader(open(tmp_path / "test_scores_cone.csv")))
-    assert rows[0] == ["image", "truth", "color", "template", "sift"]
-    assert len(rows) == 5
-    for row in rows[1:]:
-        for cell in row[2:]:
-            assert 0.0 <= float(cell) <= 1.0
+    rows = _score_rows(tmp_path / "test_scores_cone.csv")
+    # The course's rows: algorithm, the CSV's own image path, score; no header.
+    assert len(rows) == 3 * 4
+    assert [r[0] for r in rows] == ["color_segmentation"] * 4 + ["template_matching"] * 4 + \
+        ["SIFT"] * 4
+    assert [r[1] for r in rows[:4]] == [f"./test_images_cone/test{i}.jpg" for i in range(1, 5)]
+    for row in rows:
+        assert len(row) == 3 and 0.0 <= float(row[2]) <= 1.0
+    summary = [ln for ln in res.stdout.splitlines() if "ms/image" in ln]
+    assert [ln.split()[0] for ln in summary] == ["color_segmentation", "template_matching",
+                                                 "SIFT"]
+    for ln in summary:
+        assert {"mean", "median", "min"} <= set(ln.split())
 
 
-def test_failing_algorithm_stays_in_the_csv_with_its_reason(tiny_dataset, tmp_path,
-                                                            monkeypatch):
+def test_algorithm_names_course_and_short():
+    assert cv_test.algorithm_name("SIFT") == "SIFT"
+    assert cv_test.algorithm_name("sift") == "SIFT"
+    assert cv_test.algorithm_name("color") == "color_segmentation"
+    assert cv_test.algorithm_name("template_matching") == "template_matching"
+    with pytest.raises(ValueError, match="unknown algorithm"):
+        cv_test.algorithm_name("hough")
+
+
+def test_unknown_algorithm_is_a_clear_error(tiny_dataset, capsys):
+    assert cv_test.main(["cone", "hough", "--data", tiny_dataset]) == 2
+    assert "unknown algorithm 'hough'" in capsys.readouterr().err
+
+
+def test_failing_algorithm_scores_zero_and_says_why(tiny_dataset, tmp_path, monkeypatch,
+                                                    capsys):
     def broken(img, template):
         raise RuntimeError("no SIFT here")
 
-    monkeypatch.setitem(cv_test.ALGORITHMS, "sift", broken)
+    monkeypatch.setitem(cv_test.ALGORITHMS, "SIFT", broken)
     assert cv_test.main(["cone", "--data", tiny_dataset, "--scores-dir", str(tmp_path)]) == 0
-    rows = list(csv.reader(open(tmp_path / "test_scores_cone.csv")))
-    col = rows[0].index("sift")
-    assert all("no SIFT here" in r[col] for r in rows[1:])
-    assert all(0.0 <= float(r[rows[0].index("color")]) <= 1.0 for r in rows[1:])
+    rows = _score_rows(tmp_path / "test_scores_cone.csv")
+    sift = [r for r in rows if r[0] == "SIFT"]
+    assert len(sift) == 4 and all(float(r[2]) == 0.0 for r in sift)
+    out = capsys.readouterr()
+    assert "4 failed: RuntimeError: no SIFT here" in out.out
+    assert all(0.0 <= float(r[2]) <= 1.0 for r in rows if r[0] == "color_segmentation")
+
+
+def test_the_harness_passes_a_grayscale_template_and_swaps_for_map(tmp_path, monkeypatch):
+    """What the detectors receive: (image, gray template); for map (gray map, color scrap)."""
+    generate_logo = cv_test.generate("citgo", str(tmp_path / "c"), 2, seed=1)
+    generate_map = cv_test.generate("map", str(tmp_path / "m"), 2, seed=1)
+    assert os.path.isfile(generate_logo) and os.path.isfile(generate_map)
+    seen = []
+
+    def spy(img, template):
+        seen.append((img.shape, template.shape))
+        return ((0, 0), (1, 1))
+
+    monkeypatch.setitem(cv_test.ALGORITHMS, "SIFT", spy)
+    assert cv_test.main(["citgo", "sift", "--data", str(tmp_path / "c")]) == 0
+    assert all(len(i) == 3 and len(t) == 2 for i, t in seen)  # color photo, gray template
+    seen.clear()
+    assert cv_test.main(["map", "SIFT", "--data", str(tmp_path / "m")]) == 0
+    world = cv2.imread(os.path.join(tmp_path, "m", "test_images_localization",
+                                    "basement_fixed.png"))
+    assert all(i == world.shape[:2] and len(t) == 3 for i, t in seen)  # gray map, color scrap
+
+
+def _course_layout(tmp_path, with_data=()):
+    """A computer_vision/ copy beside a link to src/, with the given course folders in it."""
+    cv = tmp_path / "computer_vision"
+    cv.mkdir()
+    for name in ("cv_test.py", "color_segmentation.py", "sift_template.py"):
+        shutil.copy(os.path.join(CV_DIR, name), cv / name)
+    os.symlink(os.path.join(REPO, "src"), tmp_path / "src")
+    for kind_dir, folder in with_data:
+        os.symlink(os.path.join(kind_dir, folder), cv / folder)
+    return cv
+
+
+def test_course_folder_beside_cv_test_is_preferred(tmp_path, tiny_dataset):
+    cv = _course_layout(tmp_path, [(tiny_dataset, "test_images_cone")])
+    res = subprocess.run([sys.executable, "cv_test.py", "cone", "color"], cwd=cv,
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.startswith("data: the course's data beside cv_test.py")
+    assert "(4 images)" in res.stdout.splitlines()[0]
+    assert not (cv / "generated").exists()
+
+
+def test_no_course_folder_falls_back_to_the_generated_set(tmp_path, monkeypatch):
+    monkeypatch.setattr(cv_test, "GENERATED", str(tmp_path / "gen"))
+    monkeypatch.setitem(cv_test.GENERATED_COUNT, "map", 3)
+    data, which = cv_test.resolve_data("map", here=str(tmp_path))
+    assert which == "the project's own generated set"
+    assert data == str(tmp_path / "gen" / "map")
+    assert len(cv_test.load_dataset(data, "map")) == 3
+    # beside cv_test.py wins once the course's folder is there
+    os.symlink(os.path.join(data, "test_images_localization"),
+               tmp_path / "test_images_localization")
+    assert cv_test.resolve_data("map", here=str(tmp_path)) == (
+        str(tmp_path), "the course's data beside cv_test.py")
+    assert cv_test.resolve_data("map", data="/x")[1] == "the given folder"
+
+
+COURSE = {"cone": ("cone_dev", "test_images_cone", 10),
+          "citgo": ("citgo_dev", "test_images_citgo", 7),
+          "map": ("map_dev", "test_images_localization", 5)}
+
+
+@pytest.mark.parametrize("kind", ["citgo", "map"])
+def test_course_way_on_the_dev_data(kind, tmp_path, shared_dir):
+    """`python cv_test.py citgo|map` from a course-layout computer_vision/ writes the scores."""
+    dev, folder, count = COURSE[kind]
+    cv = _course_layout(tmp_path, [(os.path.join(shared_dir, "datasets", dev), folder)])
+    res = subprocess.run([sys.executable, "cv_test.py", kind], cwd=cv, capture_output=True,
+                         text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.startswith("data: the course's data beside cv_test.py")
+    rows = _score_rows(cv / "scores" / f"test_scores_{kind}.csv")
+    assert [r[0] for r in rows] == ["template_matching"] * count + ["SIFT"] * count
+    truth = [r[0] for r in csv.reader(open(os.path.join(cv, folder, cv_test.KINDS[kind].csv)))]
+    assert [r[1] for r in rows[:count]] == truth  # the staff's spelling of each image
+    best = max(np.mean([float(r[2]) for r in rows if r[0] == a])
+               for a in ("template_matching", "SIFT"))
+    assert best > 0.6, rows  # the staff's best: citgo 0.553, map 0.666
 
 
 def test_missing_dataset_is_a_clear_error(tmp_path, capsys):

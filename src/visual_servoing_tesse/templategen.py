@@ -10,7 +10,8 @@ Two stand-ins for the course's data, so every test and ``cv_test.py citgo|map`` 
 * **Map set** (like ``test_images_localization``): a floor plan (grey unknown, white free
   space of rooms and corridors, black walls, some hatching and speckle) and scraps cut from it,
   each resized by 1.0-1.6 with slightly different width and height factors (as the course's
-  scraps are). The true box is the cut region in the map (inclusive pixels).
+  scraps are). Only distinctive scraps are kept (nothing else in the map correlates above
+  0.8 with them). The true box is the cut region in the map (inclusive pixels).
 
 Everything is drawn from ``np.random.default_rng(seed)``: the same seed gives the same files.
 
@@ -32,6 +33,7 @@ Progress = Optional[Callable[[int, int], None]]
 PHOTO_W, PHOTO_H = 300, 168  # [px] the course's street photos
 MAP_W, MAP_H = 865, 650  # [px] the course's basement map
 UNKNOWN, FREE, WALL = 205, 255, 0  # map grey levels
+UNIQUE_NCC = 0.8  # a scrap correlates less than this with anywhere else in its map
 
 
 # ---------------------------------------------------------------- logo set
@@ -171,7 +173,13 @@ def cut_scrap(rng: np.random.Generator, world: np.ndarray) -> Tuple[np.ndarray, 
         w, h = int(rng.integers(25, 70)), int(rng.integers(20, 50))
         x, y = int(rng.integers(0, MAP_W - w)), int(rng.integers(0, MAP_H - h))
         crop = gray[y:y + h, x:x + w]
-        if (crop == WALL).mean() > 0.04 and (crop == FREE).mean() > 0.2:
+        if (crop == WALL).mean() < 0.04 or (crop == FREE).mean() < 0.2:
+            continue
+        # Unique, as a scrap a person would pick to localise: nothing else in the map looks
+        # like it (a plain straight corridor wall is everywhere).
+        res = cv2.matchTemplate(gray, crop, cv2.TM_CCOEFF_NORMED)
+        res[max(0, y - h // 2):y + h // 2 + 1, max(0, x - w // 2):x + w // 2 + 1] = -1
+        if res.max() < UNIQUE_NCC:
             break
     s = rng.uniform(1.0, 1.6)
     sw, sh = s * rng.uniform(0.95, 1.05), s * rng.uniform(0.95, 1.05)
