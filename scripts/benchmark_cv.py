@@ -1,56 +1,115 @@
 #!/usr/bin/env python3
-"""Milliseconds per 640x360 photo (median, p90) of each Module 1 cone detector.
+"""Module 1 figures: IoU (mean, median, min) and ms per image of every detector on every set.
 
-    python scripts/benchmark_cv.py [--data DIR] [--repeat 20]
+    python scripts/benchmark_cv.py                       # course dev data + the project's own sets
+    python scripts/benchmark_cv.py --sets dev --repeat 5
+    python scripts/benchmark_cv.py --overlays results/module1 --worst 3
 
-Images are read once; only the detector call is timed (after one warm-up call per image).
-With no --data, the course's dev photos are used when present beside the repo
-(../shared/datasets/cone_dev), else the project's own generated set.
+Sets: the course's dev data beside the repo (``../shared/datasets/{cone,citgo,map}_dev``,
+skipped when absent) and the project's own generated sets (``computer_vision/generated/``).
+Images are called the course's way (grayscale template; for ``map`` the gray basement map is
+the image and each scrap the template). Timing: OpenCV on one thread (``cv2.setNumThreads(1)``),
+one warm-up call per image, then the median over ``--repeat`` timed calls per image; other jobs
+on the machine inflate the figures (the load average is printed).
+``--overlays DIR`` writes the worst images of each set and algorithm with the true (green) and
+predicted (magenta) boxes: DIR/<set>/<algorithm>/<image>.png (course photos: keep them out of
+git; results/ is ignored).
 """
 
 import argparse
 import os
+import statistics
 import sys
 import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(REPO, "computer_vision"))
+for _p in (os.path.join(REPO, "computer_vision"), os.path.join(REPO, "src")):
+    if _p not in sys.path:
+        sys.path.insert(0, _p)
 
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
 import cv_test  # noqa: E402
 
+SHARED = os.path.normpath(os.path.join(REPO, "..", "shared", "datasets"))
+# The staff's mean IoU per dataset and algorithm (the course's scores files), for comparison.
+STAFF = {("cone", "color_segmentation"): 0.617, ("cone", "template_matching"): 0.185,
+         ("cone", "SIFT"): 0.0, ("citgo", "template_matching"): 0.444,
+         ("citgo", "SIFT"): 0.553, ("map", "template_matching"): 0.666, ("map", "SIFT"): 0.0}
+
+
+def sets(which: str):
+    """(label, kind, data dir) of the sets to measure."""
+    out = []
+    if which in ("all", "dev"):
+        for kind in cv_test.KINDS:
+            d = os.path.join(SHARED, f"{kind}_dev")
+            if os.path.isfile(cv_test.csv_path(d, kind)):
+                out.append((f"{kind}_dev", kind, d))
+            else:
+                print(f"({kind}_dev not found at {d}: skipped)")
+    if which in ("all", "own"):
+        for kind in cv_test.KINDS:
+            out.append((f"{kind}_own", kind, cv_test.ensure_default_dataset(kind)))
+    return out
+
+
+def measure(det, images, template, swap: bool, repeat: int):
+    """Per image: (prediction, median ms over ``repeat`` calls after a warm-up)."""
+    out = []
+    for img in images:
+        args = (template, img) if swap else (img, template)
+        pred = det(*args)  # warm-up, and the prediction scored
+        times = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            det(*args)
+            times.append((time.perf_counter() - t0) * 1e3)
+        out.append((pred, statistics.median(times)))
+    return out
+
 
 def main() -> int:
-    """Time every algorithm of cv_test.ALGORITHMS and print a table."""
+    """Print one line per set and algorithm; optionally write overlays of the worst images."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--data", default=None, help="dataset folder in the course's layout")
-    ap.add_argument("--repeat", type=int, default=20, help="timed calls per image (color)")
+    ap.add_argument("--sets", choices=["all", "dev", "own"], default="all")
+    ap.add_argument("--repeat", type=int, default=5, help="timed calls per image")
+    ap.add_argument("--overlays", metavar="DIR", default=None,
+                    help="write the worst images per set and algorithm here")
+    ap.add_argument("--worst", type=int, default=3, help="how many worst images (--overlays)")
     args = ap.parse_args()
-    data = args.data
-    if data is None:
-        dev = os.path.normpath(os.path.join(REPO, "..", "shared", "datasets", "cone_dev"))
-        data = dev if os.path.isdir(dev) else cv_test.ensure_default_dataset()
-    rows = cv_test.load_dataset(data)
-    template = cv_test.load_template(data)
-    images = [cv2.imread(p) for p, _ in rows]
-    print(f"{len(images)} images from {data}, OpenCV {cv2.__version__}, "
-          f"{cv2.getNumThreads()} threads")
+    cv2.setNumThreads(1)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    print(f"load average {load:.2f} on {os.cpu_count()} CPUs (other jobs inflate the figures)")
-    print(f"{'algorithm':10s} {'median ms':>10s} {'p90 ms':>8s} {'min ms':>8s}")
-    for name, det in cv_test.ALGORITHMS.items():
-        repeat = args.repeat if name == "color" else max(1, args.repeat // 10)
-        times = []
-        for img in images:
-            det(img, template)  # warm-up
-            for _ in range(repeat):
-                t0 = time.perf_counter()
-                det(img, template)
-                times.append((time.perf_counter() - t0) * 1e3)
-        print(f"{name:10s} {np.median(times):10.3f} {np.percentile(times, 90):8.3f} "
-              f"{np.min(times):8.3f}")
+    print(f"OpenCV {cv2.__version__}, {cv2.getNumThreads()} thread; load average {load:.2f} "
+          f"on {os.cpu_count()} CPUs (other jobs inflate the times)")
+    print(f"{'set':10s} {'algorithm':18s} {'n':>3s} {'mean':>6s} {'median':>6s} {'min':>6s} "
+          f"{'ms/img':>7s}  {'staff mean':>10s}  worst images")
+    for label, kind, data in sets(args.sets):
+        k = cv_test.KINDS[kind]
+        rows = cv_test.load_dataset(data, kind)
+        template = cv_test.load_template(data, kind)  # grayscale, as the course reads it
+        images = [cv2.imread(p) for p, _ in rows]
+        backdrop = cv2.imread(cv_test.template_path(data, kind)) if k.swap else None
+        for name in k.algorithms:
+            res = measure(cv_test.ALGORITHMS[name], images, template, k.swap, args.repeat)
+            scores = [cv_test.iou(truth, pred) for (_, truth), (pred, _) in zip(rows, res)]
+            mean, median, low = cv_test.summary(scores)
+            ms = statistics.median(t for _, t in res)
+            order = np.argsort(scores)[:args.worst]
+            worst = ", ".join(f"{os.path.basename(rows[i][0])} {scores[i]:.2f}" for i in order)
+            staff = STAFF.get((kind, name)) if label.endswith("_dev") else None
+            staff_txt = f"{staff:10.3f}" if staff is not None else f"{'':10s}"
+            print(f"{label:10s} {name:18s} {len(rows):3d} {mean:6.3f} {median:6.3f} {low:6.3f} "
+                  f"{ms:7.2f}  {staff_txt}  {worst}", flush=True)
+            if args.overlays:
+                for i in order:
+                    shown = backdrop if k.swap else images[i]
+                    out = os.path.join(args.overlays, label, name,
+                                       os.path.splitext(os.path.basename(rows[i][0]))[0] + ".png")
+                    cv_test.save_overlay(shown, rows[i][1], res[i][0], out, scores[i])
+    if args.overlays:
+        print(f"overlays of the {args.worst} worst images per set and algorithm in {args.overlays}")
     return 0
 
 
