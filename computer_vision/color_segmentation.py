@@ -79,6 +79,8 @@ BAND_WHITE = 0.3  # ... and white at least
 # of the seed's height) above and below it, and this far sideways (fraction of its height:
 # the seed may be only the lit edge of a cone about as wide as tall).
 STACK_ABOVE, STACK_BELOW, ROI_SIDE_H = 1.5, 1.0, 0.6
+NECK_SPAN = 0.4  # a neck (an object on the apex) is looked for in this top fraction of the box
+NECK_WIDER = 1.3  # ... where what is above is this much wider than the cone just below
 LIT_FRAC = 0.75  # a piece just above joins when its lit face is this bright for the seed's
 
 
@@ -521,4 +523,36 @@ def cd_color_segmentation(img: np.ndarray, template: np.ndarray | None = None) -
     if pts is None:
         return ((fx0, fy0), (fx1, fy1))
     rx, ry, rw, rh = cv2.boundingRect(pts)
+    cut = _neck(fine[ry:ry + rh, rx:rx + rw])
+    if cut:  # something wider sits on the apex: keep the cone below the neck
+        pts = cv2.findNonZero(fine[ry + cut:ry + rh, rx:rx + rw])
+        if pts is not None:
+            nx, ny, nw, nh = cv2.boundingRect(pts)
+            rx, ry, rw, rh = rx + nx, ry + cut + ny, nw, nh
     return ((fx0 + rx, fy0 + ry), (fx0 + rx + rw, fy0 + ry + rh))
+
+
+def _neck(mask: np.ndarray) -> int:
+    """Rows to drop from the top of a cone's mask when an orange object touches its apex.
+
+    A cone is narrowest at its apex and widens downward; a white band only removes rows (the
+    tip above it is narrower than the section below). When, in the upper ``NECK_SPAN`` of the
+    mask, some row is narrower than everything above it and what lies above is clearly wider
+    than the cone just below that row (a cabinet or box behind the tip), cut there.
+    """
+    h = mask.shape[0]
+    if h < 8:
+        return 0
+    cols = mask > 0
+    any_row = cols.any(axis=1)
+    first = np.where(any_row, cols.argmax(axis=1), 0)
+    last = np.where(any_row, cols.shape[1] - 1 - cols[:, ::-1].argmax(axis=1), -1)
+    width = np.where(any_row, last - first + 1, 0)
+    span = max(2, int(NECK_SPAN * h))
+    neck = 1 + int(np.argmin(width[1:span]))
+    above = int(width[:neck].max())
+    k = max(2, h // 10)
+    below = float(np.median(width[neck + 1:neck + 1 + k])) if neck + 1 < h else 0.0
+    if below > 0 and above > NECK_WIDER * below + 2:
+        return neck
+    return 0

@@ -229,3 +229,10 @@ def test_generated_sets_score_well_with_their_detectors():
         img, truth = render_logo_scene(rng, render_logo())
         logo_scores.append(cv_test.iou(truth, cd_sift_ransac(img, logo)))
     assert np.median(logo_scores) > 0.75, logo_scores
+
+
+def test_an_orange_bar_touching_the_apex_is_cut_off():
+    """A desk edge or box of the cone's own orange right on its tip: the box stops at the neck."""
+    img, truth = _plain_cone(apex=(320, 150), height=120, half_base=45)
+    cv2.rectangle(img, (250, 138), (400, 149), (10, 100, 235), -1)  # orange bar on the apex
+    assert cv_test.iou(truth, cd_color_segmentation(img, None)) > 0.85
