@@ -79,6 +79,8 @@ BAND_WHITE = 0.3  # ... and white at least
 # of the seed's height) above and below it, and this far sideways (fraction of its height:
 # the seed may be only the lit edge of a cone about as wide as tall).
 STACK_ABOVE, STACK_BELOW, ROI_SIDE_H = 1.5, 1.0, 0.6
+EDGE_PX = 1  # [px] box widening per side; the project's own set (exact boxes): median left and
+# right edges were 1 px inside the cone, tops and bottoms on it
 NECK_SPAN = 0.4  # a neck (an object on the apex) is looked for in this top fraction of the box
 NECK_WIDER = 1.3  # ... where what is above is this much wider than the cone just below
 LIT_FRAC = 0.75  # a piece just above joins when its lit face is this bright for the seed's
@@ -492,7 +494,10 @@ def cd_color_segmentation(img: np.ndarray, template: np.ndarray | None = None) -
     box = best.box
     x, y, bw, bh = box
     pixels = hsv[y:y + bh, x:x + bw][best.mask(x, y, x + bw, y + bh)]
-    lo, hi = _color_model(pixels)
+    # The color model from the dyed pixels only: with highlights in it (glare, an overexposed
+    # photo) its saturation floor drops to the carpet's and the growth runs over the floor.
+    dyed = pixels[pixels[:, 1] >= SAT_SEED]
+    lo, hi = _color_model(dyed if len(dyed) >= 20 else pixels)
     val = float(np.median(pixels[:, 2]))  # the lit face's value, for bands and pieces above
     seed = None
     # Grow the seed into the cone's own color inside a window around it (downscaled). A
@@ -529,7 +534,10 @@ def cd_color_segmentation(img: np.ndarray, template: np.ndarray | None = None) -
         if pts is not None:
             nx, ny, nw, nh = cv2.boundingRect(pts)
             rx, ry, rw, rh = rx + nx, ry + cut + ny, nw, nh
-    return ((fx0 + rx, fy0 + ry), (fx0 + rx + rw, fy0 + ry + rh))
+    # The saturated color stops about a pixel inside the cone's slanted, antialiased sides
+    # (JPEG keeps color at half resolution): widen the box by EDGE_PX on each side.
+    x0, x1 = max(0, fx0 + rx - EDGE_PX), min(w, fx0 + rx + rw + EDGE_PX)
+    return ((x0, fy0 + ry), (x1, fy0 + ry + rh))
 
 
 def _neck(mask: np.ndarray) -> int:
