@@ -4,6 +4,7 @@
     python scripts/benchmark_cv.py                       # course dev data + the project's own sets
     python scripts/benchmark_cv.py --sets dev --repeat 5
     python scripts/benchmark_cv.py --overlays results/module1 --worst 3
+    python scripts/benchmark_cv.py --stress              # color segmentation under photo changes
 
 Sets: the course's dev data beside the repo (``../shared/datasets/{cone,citgo,map}_dev``,
 skipped when absent) and the project's own generated sets (``computer_vision/generated/``).
@@ -11,6 +12,9 @@ Images are called the course's way (grayscale template; for ``map`` the gray bas
 the image and each scrap the template). Timing: OpenCV on one thread (``cv2.setNumThreads(1)``),
 one warm-up call per image, then the median over ``--repeat`` timed calls per image; other jobs
 on the machine inflate the figures (the load average is printed).
+``--stress`` scores color segmentation on the cone sets changed the way other photos differ
+(exposure, gamma, white balance, a farther cone, JPEG, blur, noise, a shadow over half the cone,
+a glare spot on it, an orange box elsewhere), to check its choices beyond the 10 dev photos.
 ``--overlays DIR`` writes the worst images of each set and algorithm with the true (green) and
 predicted (magenta) boxes: DIR/<set>/<algorithm>/<image>.png (course photos: keep them out of
 git; results/ is ignored).
@@ -70,6 +74,86 @@ def measure(det, images, template, swap: bool, repeat: int):
     return out
 
 
+def _scaled(i, k):
+    return np.clip(i.astype(np.float32) * k, 0, 255).astype(np.uint8)
+
+
+def _far(i, t):
+    """The photo at half size in the middle of a frame of its median color: a cone 2x farther."""
+    h, w = i.shape[:2]
+    out = np.empty_like(i)
+    out[:] = np.median(i.reshape(-1, 3), axis=0)
+    out[h // 4:h // 4 + h // 2, w // 4:w // 4 + w // 2] = cv2.resize(i, (w // 2, h // 2),
+                                                                     interpolation=cv2.INTER_AREA)
+    (x0, y0), (x1, y1) = t
+    return out, ((x0 // 2 + w // 4, y0 // 2 + h // 4), (x1 // 2 + w // 4, y1 // 2 + h // 4))
+
+
+def _shadow(i, t):
+    out = i.astype(np.float32)
+    out[:, (t[0][0] + t[1][0]) // 2:] *= 0.5  # the right half of the scene, cone included
+    return out.astype(np.uint8), t
+
+
+def _glare(i, t):
+    (x0, y0), (x1, y1) = t
+    m = np.zeros(i.shape[:2], np.float32)
+    cv2.circle(m, ((x0 + x1) // 2, (y0 + 2 * y1) // 3), max(3, (x1 - x0) // 6), 1.0, -1)
+    m = cv2.GaussianBlur(m, (0, 0), 3)[..., None]
+    return np.clip(i * (1 - m) + 255 * m, 0, 255).astype(np.uint8), t
+
+
+def _orange_box(i, t):
+    (x0, y0), (x1, y1) = t
+    out = i.copy()
+    w, h = max(4, (x1 - x0) // 2), max(4, (y1 - y0) // 3)
+    x = 20 if x0 > i.shape[1] // 2 else i.shape[1] - 20 - w
+    out[60:60 + h, x:x + w] = (10, 100, 240)  # a flat box of cone orange, half its width
+    return out, t
+
+
+def _jpeg(q):
+    return lambda i, t: (cv2.imdecode(cv2.imencode(".jpg", i, [cv2.IMWRITE_JPEG_QUALITY, q])[1],
+                                      cv2.IMREAD_COLOR), t)
+
+
+STRESS = [
+    ("as taken", lambda i, t: (i, t)),
+    ("exposure x0.6", lambda i, t: (_scaled(i, 0.6), t)),
+    ("exposure x1.4", lambda i, t: (_scaled(i, 1.4), t)),
+    ("gamma 1.5", lambda i, t: ((255 * (i / 255.0) ** 1.5).astype(np.uint8), t)),
+    ("gamma 0.7", lambda i, t: ((255 * (i / 255.0) ** 0.7).astype(np.uint8), t)),
+    ("warm white bal.", lambda i, t: (_scaled(i, np.float32([0.8, 1.0, 1.15])), t)),
+    ("cool white bal.", lambda i, t: (_scaled(i, np.float32([1.2, 1.0, 0.85])), t)),
+    ("2x farther", _far),
+    ("JPEG q30", _jpeg(30)),
+    ("blur 1.5 px", lambda i, t: (cv2.GaussianBlur(i, (0, 0), 1.5), t)),
+    ("noise 8", lambda i, t: (np.clip(i + np.random.default_rng(0).normal(0, 8, i.shape), 0,
+                                      255).astype(np.uint8), t)),
+    ("half in shadow", _shadow),
+    ("glare spot", _glare),
+    ("orange box", _orange_box),
+]
+
+
+def stress(data_sets) -> None:
+    """Color segmentation's mean / min IoU on each cone set under each change."""
+    print(f"{'change':16s} " + " ".join(f"{lbl + ' mean':>14s} {'min':>5s}"
+                                        for lbl, _, _ in data_sets))
+    loaded = [[(cv2.imread(p), t) for p, t in cv_test.load_dataset(d, "cone")]
+              for _, _, d in data_sets]
+    for name, change in STRESS:
+        cells = []
+        for rows in loaded:
+            scores = []
+            for img, truth in rows:
+                changed, t = change(img, truth)
+                scores.append(cv_test.iou(t, cv_test.ALGORITHMS["color_segmentation"](changed,
+                                                                                      None)))
+            cells.append(f"{np.mean(scores):14.3f} {np.min(scores):5.3f}")
+        print(f"{name:16s} " + " ".join(cells), flush=True)
+
+
 def main() -> int:
     """Print one line per set and algorithm; optionally write overlays of the worst images."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -78,7 +162,12 @@ def main() -> int:
     ap.add_argument("--overlays", metavar="DIR", default=None,
                     help="write the worst images per set and algorithm here")
     ap.add_argument("--worst", type=int, default=3, help="how many worst images (--overlays)")
+    ap.add_argument("--stress", action="store_true",
+                    help="only color segmentation on the cone sets under photo changes")
     args = ap.parse_args()
+    if args.stress:
+        stress([s for s in sets(args.sets) if s[1] == "cone"])
+        return 0
     cv2.setNumThreads(1)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"OpenCV {cv2.__version__}, {cv2.getNumThreads()} thread; load average {load:.2f} "
