@@ -42,6 +42,9 @@ HUE_HI = 30  # [OpenCV hue] orange-yellow (a brightly lit cone drifts yellow)
 # (S >= 80 %: the blue channel is near zero) and the lit face is at least mid-bright.
 SAT_SEED = 200
 VAL_SEED = 128
+VAL_SEED_FRAC = 0.5  # in a dark photo: this fraction of the brightest saturated orange's value
+VAL_SEED_MIN = 48  # ... but no lower (JPEG noise in black areas has any hue)
+SEED_TOP = 0.01  # "brightest": this top fraction of the saturated-orange pixels
 # Specular highlights: paler but very bright, same hue; they only bridge or extend seeds.
 SAT_HIGHLIGHT = 60
 VAL_HIGHLIGHT = 200
@@ -93,9 +96,26 @@ def seed_mask(hsv: np.ndarray, bridge: int = BRIDGE) -> np.ndarray:
     ``bridge`` pixels (horizontally) of seed pixels join them so the streak does not cut
     the cone in two.
     """
-    seeds = cv2.inRange(hsv, (HUE_LO, SAT_SEED, VAL_SEED), (HUE_HI, 255, 255))
+    seeds = cv2.inRange(hsv, (HUE_LO, SAT_SEED, seed_value(hsv)), (HUE_HI, 255, 255))
     near = cv2.dilate(seeds, np.ones((1, 2 * bridge + 1), np.uint8))
     return seeds | (near & highlight_mask(hsv, HUE_LO, HUE_HI))
+
+
+def seed_value(hsv: np.ndarray) -> int:
+    """The seeds' value threshold: ``VAL_SEED``, lower in a dark photo (exposure invariance).
+
+    In a normally exposed photo the cone's lit face is the brightest saturated orange
+    (V near 255) and ``VAL_SEED`` keeps dark brown wood out. Under-exposed, or with the cone in
+    shadow, everything is darker by one factor: the threshold follows the brightest saturated
+    orange (its ``SEED_TOP`` quantile) times ``VAL_SEED_FRAC``, down to ``VAL_SEED_MIN``.
+    """
+    hs = cv2.inRange(hsv, (HUE_LO, SAT_SEED, 0), (HUE_HI, 255, 255))
+    n = cv2.countNonZero(hs)
+    if n < 16:
+        return VAL_SEED
+    hist = cv2.calcHist([hsv], [2], hs, [256], [0, 256]).ravel()
+    top = int(np.searchsorted(np.cumsum(hist), (1.0 - SEED_TOP) * n))
+    return int(np.clip(VAL_SEED_FRAC * top, VAL_SEED_MIN, VAL_SEED))
 
 
 def highlight_mask(hsv: np.ndarray, hue_lo: int, hue_hi: int) -> np.ndarray:
