@@ -236,3 +236,11 @@ def test_an_orange_bar_touching_the_apex_is_cut_off():
     img, truth = _plain_cone(apex=(320, 150), height=120, half_base=45)
     cv2.rectangle(img, (250, 138), (400, 149), (10, 100, 235), -1)  # orange bar on the apex
     assert cv_test.iou(truth, cd_color_segmentation(img, None)) > 0.85
+
+
+def test_an_underexposed_photo_still_finds_the_cone_not_the_wood():
+    """Everything darker by one factor (V of the cone's face 115 < VAL_SEED): thresholds follow."""
+    img, truth = _plain_cone(apex=(450, 220), height=80, half_base=30)
+    cv2.rectangle(img, (40, 60), (200, 160), (40, 90, 150), -1)  # brown cabinet
+    dark = (img.astype(np.float32) * 0.45).astype(np.uint8)
+    assert cv_test.iou(truth, cd_color_segmentation(dark, None)) > 0.85
