@@ -28,17 +28,25 @@ SIFT (``cd_sift_ransac``):
 Template matching (``cd_template_matching``):
   * Grayscale ``cv2.matchTemplate(..., cv2.TM_CCOEFF_NORMED)``: normalised correlation,
     independent of brightness and contrast, scores in [-1, 1] comparable across scales.
-  * Scales geometric from ``SCALE_MIN`` = 0.2 to ``SCALE_MAX`` = 1.3 in ``N_SCALES`` = 28 steps
-    (about 7 % apart: the correlation peak of a 60 px logo stays high within +-4 % of the true
-    scale), limited so the scaled template is at least ``MIN_TEMPLATE_PX`` = 10 px and fits.
-  * Each scale's best peak is scored with a margin: ``peak + MARGIN_WEIGHT * (peak - second)``,
-    ``second`` being the best response farther than half the template from the peak. A shrunk
-    template loses its detail and correlates fairly well with many places (peaks 0.6-0.7
-    everywhere at scale 0.2 on the street photos); the true scale has one clear peak.
-  * Large images are searched at half resolution first (``COARSE_MAX_SIDE`` = 400 px), then
-    the best ``REFINE_TOP`` = 3 candidates are refined at full resolution in a small window,
-    with width and height scaled separately by +-``REFINE_STRETCH`` (the map scraps are
-    resized unevenly) and rotated by ``REFINE_ANGLES`` degrees.
+  * Scales geometric from ``SCALE_MIN`` = 0.2 to ``SCALE_MAX`` = 1.3 in ``N_SCALES`` = 16 steps
+    (13 % apart; refinement closes the gap), limited so the scaled template is at least
+    ``MIN_TEMPLATE_PX`` = 10 px and fits in the image.
+  * Each scale keeps its ``PEAKS_PER_SCALE`` = 3 best peaks, each scored with a margin:
+    ``peak + MARGIN_WEIGHT * (peak - best rival)``, rivals being the other peaks farther than
+    half the template away. A shrunk template loses its detail and correlates fairly well with
+    many places (peaks 0.6-0.7 everywhere at scale 0.2 on the street photos); the true scale
+    has one clear peak.
+  * Images larger than ``COARSE_MAX_SIDE`` = 400 px (the 865 x 650 map) are scanned at
+    1 / ``COARSE_FACTOR`` = 1/3 resolution (9x fewer pixels per correlation).
+  * The ``REFINE_TOP`` = 5 best distinct candidates are refined at full resolution by
+    coordinate descent over ``REFINE_STRETCH`` (0.88-1.12: scale, then width, then height
+    separately: the map scraps are resized unevenly, up to 12 % between width and height).
+    The winner has the best refined correlation plus ``FINAL_MARGIN_WEIGHT`` = 0.5 x margin.
+  * Part or whole: when a candidate at least ``WHOLE_SCALE`` = 1.25x larger contains the
+    winner's centre and correlates nearly as well (within ``WHOLE_FRAC`` = 0.3 of what the
+    winner lacks to 1.0), the larger one is the object and the winner only a part resembling
+    it shrunk (the CITGO sign's triangle-on-white corner looks like the whole sign, small).
+  * ``MATCH_MIN_SCORE`` = 0.3: a weaker best correlation is no match (``((0, 0), (0, 0))``).
 """
 
 from typing import List, Optional, Tuple
@@ -59,16 +67,19 @@ SCALE_RANGE = (0.01, 4.0)  # projected area / template area
 MAX_SIDE_RATIO = 3.0  # longest / shortest projected side, relative to the template's
 
 # Template matching
-SCALE_MIN, SCALE_MAX, N_SCALES = 0.2, 1.3, 28
+SCALE_MIN, SCALE_MAX, N_SCALES = 0.2, 1.3, 16  # template scales tried (geometric)
 MIN_TEMPLATE_PX = 10  # [px] smallest scaled template side worth matching
 MARGIN_WEIGHT = 1.0  # weight of (peak - second peak) in a scale's score
-FINAL_MARGIN_WEIGHT = 0.0
+FINAL_MARGIN_WEIGHT = 0.5  # weight of the margin when refined candidates compete
+WHOLE_SCALE = 1.25  # a candidate this much larger around the best match ...
+WHOLE_FRAC = 0.3  # ... and lower in correlation by at most this fraction of what best lacks
 MATCH_MIN_SCORE = 0.3  # normalised correlation below this is no match
-COARSE_MAX_SIDE = 400  # [px] images larger than this are searched at half resolution first
+COARSE_MAX_SIDE = 400  # [px] images larger than this are searched at 1 / COARSE_FACTOR first
+COARSE_FACTOR = 3  # coarse scan resolution divisor
+COARSE_MIN_PX = 4  # [px] smaller coarse templates: that scale is scanned at full resolution
 PEAKS_PER_SCALE = 3  # distinct peaks kept per scale
-REFINE_TOP = 6  # best candidates refined at full resolution
-REFINE_STRETCH = (0.92, 0.96, 1.0, 1.04, 1.08)  # separate width / height factors
-REFINE_ANGLES = (0.0,)  # [deg] rotations tried in refinement
+REFINE_TOP = 5  # best distinct candidates refined at full resolution
+REFINE_STRETCH = (0.88, 0.92, 0.96, 1.0, 1.04, 1.08, 1.12)  # scale, then width, height
 
 
 def _gray(a: Optional[np.ndarray]) -> Optional[np.ndarray]:
@@ -199,11 +210,12 @@ class _Peak:
     template's scale at full resolution.
     """
 
-    __slots__ = ("score", "ncc", "margin", "w", "h", "x", "y", "scale", "factor")
+    __slots__ = ("score", "ncc", "margin", "w", "h", "x", "y", "scale", "factor", "scan_ncc")
 
     def __init__(self, ncc: float, margin: float, w: int, h: int, x: int, y: int,
-                 scale: float, factor: float = 1.0):
+                 scale: float, factor: float = 1.0, scan_ncc: Optional[float] = None):
         self.ncc, self.margin = ncc, margin
+        self.scan_ncc = ncc if scan_ncc is None else scan_ncc  # as first found by the scan
         self.score = ncc + MARGIN_WEIGHT * margin
         self.w, self.h, self.x, self.y = w, h, x, y
         self.scale, self.factor = scale, factor
@@ -237,7 +249,7 @@ def _scan(image: np.ndarray, tmpl: np.ndarray, scales: np.ndarray, factor: float
     out = []
     for s in scales:
         w, h = int(round(tw * s / factor)), int(round(th * s / factor))
-        if min(w, h) < MIN_TEMPLATE_PX / factor or w > iw or h > ih:
+        if min(w, h) < (COARSE_MIN_PX if factor > 1 else MIN_TEMPLATE_PX) or w > iw or h > ih:
             continue
         interp = cv2.INTER_AREA if w < tw else cv2.INTER_LINEAR
         t = cv2.resize(tmpl, (w, h), interpolation=interp)
@@ -248,40 +260,91 @@ def _scan(image: np.ndarray, tmpl: np.ndarray, scales: np.ndarray, factor: float
     return out
 
 
-def _refine(image: np.ndarray, tmpl: np.ndarray, cand: _Peak) -> _Peak:
-    """Full-resolution search near a candidate, width and height scaled separately.
-
-    The candidate keeps its margin (how distinct it was among its scale's peaks); its
-    correlation becomes the best found here.
-    """
+def _match_at(image: np.ndarray, tmpl: np.ndarray, w: int, h: int, cx: float, cy: float,
+              pad: int) -> Optional[Tuple[float, int, int]]:
+    """(peak, x, y) of ``tmpl`` resized to w x h within ``pad`` px of top-left (cx, cy)."""
     ih, iw = image.shape
+    if min(w, h) < 4 or w > iw or h > ih:
+        return None
+    x0, y0 = int(max(0, cx - pad)), int(max(0, cy - pad))
+    x1, y1 = int(min(iw, cx + w + pad)), int(min(ih, cy + h + pad))
+    if x1 - x0 < w or y1 - y0 < h:
+        return None
+    t = cv2.resize(tmpl, (w, h), interpolation=cv2.INTER_AREA if w < tmpl.shape[1]
+                   else cv2.INTER_LINEAR)
+    if float(t.std()) < 1.0:
+        return None
+    res = cv2.matchTemplate(image[y0:y1, x0:x1], t, cv2.TM_CCOEFF_NORMED)
+    _, peak, _, (x, y) = cv2.minMaxLoc(res)
+    return (float(peak), x0 + x, y0 + y) if np.isfinite(peak) else None
+
+
+def _refine(image: np.ndarray, tmpl: np.ndarray, cand: _Peak) -> _Peak:
+    """Full-resolution search near a candidate: its scale, then width and height separately.
+
+    Coordinate descent over ``REFINE_STRETCH`` factors (scale, then width, then height), each
+    step searching a few pixels around the current position. The candidate keeps its margin
+    (how distinct it was among its scale's peaks); its correlation becomes the best found.
+    """
     th, tw = tmpl.shape
-    best = None
-    cx, cy = cand.x * cand.factor, cand.y * cand.factor
+    fx = fy = 1.0
+    x, y = cand.x * cand.factor, cand.y * cand.factor
     pad = int(2 * cand.factor) + 2
-    for angle in REFINE_ANGLES:
-        rot = tmpl
-        if angle:
-            m = cv2.getRotationMatrix2D((tw / 2, th / 2), angle, 1.0)
-            rot = cv2.warpAffine(tmpl, m, (tw, th), borderMode=cv2.BORDER_REPLICATE)
-        for fx in REFINE_STRETCH:
-            for fy in REFINE_STRETCH:
-                w, h = int(round(tw * cand.scale * fx)), int(round(th * cand.scale * fy))
-                if min(w, h) < 4 or w > iw or h > ih:
-                    continue
-                x0, y0 = int(max(0, cx - pad)), int(max(0, cy - pad))
-                x1, y1 = int(min(iw, cx + w + 2 * pad)), int(min(ih, cy + h + 2 * pad))
-                if x1 - x0 < w or y1 - y0 < h:
-                    continue
-                interp = cv2.INTER_AREA if w < tw else cv2.INTER_LINEAR
-                t = cv2.resize(rot, (w, h), interpolation=interp)
-                if float(t.std()) < 1.0:
-                    continue
-                res = cv2.matchTemplate(image[y0:y1, x0:x1], t, cv2.TM_CCOEFF_NORMED)
-                _, peak, _, (x, y) = cv2.minMaxLoc(res)
-                if np.isfinite(peak) and (best is None or peak > best.ncc):
-                    best = _Peak(float(peak), cand.margin, w, h, x0 + x, y0 + y, cand.scale)
-    return best if best is not None else cand
+    best: Optional[Tuple[float, int, int, int, int]] = None  # peak, x, y, w, h
+    for step in ("scale", "width", "height"):
+        base = (fx, fy)
+        for f in REFINE_STRETCH:
+            gx, gy = {"scale": (base[0] * f, base[1] * f), "width": (base[0] * f, base[1]),
+                      "height": (base[0], base[1] * f)}[step]
+            w, h = int(round(tw * cand.scale * gx)), int(round(th * cand.scale * gy))
+            found = _match_at(image, tmpl, w, h, x, y, pad)
+            if found is not None and (best is None or found[0] > best[0]):
+                best, fx, fy = (found[0], found[1], found[2], w, h), gx, gy
+        if best is not None:
+            x, y, pad = best[1], best[2], 2  # later steps search around the refined position
+    if best is None:
+        return cand
+    return _Peak(best[0], cand.margin, best[3], best[4], best[1], best[2], cand.scale, 1.0,
+                 cand.scan_ncc)
+
+
+def _distinct(peaks: List[_Peak], n: int) -> List[_Peak]:
+    """The ``n`` best-scoring peaks whose boxes do not mostly overlap a better one's."""
+    kept: List[_Peak] = []
+    for p in peaks:
+        box = _full_box(p)
+        if all(_overlap(box, _full_box(k)) < 0.5 for k in kept):
+            kept.append(p)
+            if len(kept) == n:
+                break
+    return kept
+
+
+def _full_box(p: _Peak) -> Tuple[float, float, float, float]:
+    f = p.factor
+    return (p.x * f, p.y * f, (p.x + p.w) * f, (p.y + p.h) * f)
+
+
+def _overlap(a, b) -> float:
+    """Intersection over union of two (x0, y0, x1, y1) boxes."""
+    iw = min(a[2], b[2]) - max(a[0], b[0])
+    ih = min(a[3], b[3]) - max(a[1], b[1])
+    if iw <= 0 or ih <= 0:
+        return 0.0
+    inter = iw * ih
+    return inter / ((a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter)
+
+
+def _whole(best: _Peak, peaks: List[_Peak]) -> Optional[_Peak]:
+    """A larger match around ``best`` nearly as good: the whole object, of which ``best`` is
+    a part that resembles the whole shrunk (a logo's emblem, a map's corner)."""
+    f = best.factor
+    cx, cy = best.x * f + best.w * f / 2, best.y * f + best.h * f / 2
+    around = [p for p in peaks if p.scale >= WHOLE_SCALE * best.scale
+              and p.ncc >= best.scan_ncc - WHOLE_FRAC * (1.0 - best.scan_ncc)
+              and p.x * p.factor <= cx <= (p.x + p.w) * p.factor
+              and p.y * p.factor <= cy <= (p.y + p.h) * p.factor]
+    return max(around, key=lambda p: p.scale) if around else None
 
 
 def cd_template_matching(img: np.ndarray, template: np.ndarray,
@@ -299,10 +362,11 @@ def cd_template_matching(img: np.ndarray, template: np.ndarray,
             return NO_BOX
         scales = np.geomspace(lo, hi, N_SCALES) if hi > lo else np.array([lo])
     scales = np.asarray(scales, np.float64)
-    factor = 2.0 if max(ih, iw) > COARSE_MAX_SIDE else 1.0
+    factor = float(COARSE_FACTOR) if max(ih, iw) > COARSE_MAX_SIDE else 1.0
     if factor > 1:
-        small = cv2.resize(image, (iw // 2, ih // 2), interpolation=cv2.INTER_AREA)
-        coarse_ok = scales * min(th, tw) / factor >= MIN_TEMPLATE_PX / factor
+        small = cv2.resize(image, (int(iw // factor), int(ih // factor)),
+                           interpolation=cv2.INTER_AREA)
+        coarse_ok = scales * min(th, tw) / factor >= COARSE_MIN_PX
         peaks = _scan(small, tmpl, scales[coarse_ok], factor, PEAKS_PER_SCALE)
         # Scales too small to see at half resolution are searched at full resolution.
         peaks += _scan(image, tmpl, scales[~coarse_ok], 1.0, PEAKS_PER_SCALE)
@@ -311,8 +375,11 @@ def cd_template_matching(img: np.ndarray, template: np.ndarray,
     if not peaks:
         return NO_BOX
     peaks.sort(key=lambda p: -p.score)
-    best = max((_refine(image, tmpl, p) for p in peaks[:REFINE_TOP]),
+    best = max((_refine(image, tmpl, p) for p in _distinct(peaks, REFINE_TOP)),
                key=lambda p: p.ncc + FINAL_MARGIN_WEIGHT * p.margin)
+    whole = _whole(best, peaks)
+    if whole is not None:
+        best = _refine(image, tmpl, whole)
     if best.ncc < MATCH_MIN_SCORE:
         return NO_BOX
     return _clip_box(best.x, best.y, best.x + best.w - 1, best.y + best.h - 1, image.shape)

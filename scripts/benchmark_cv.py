@@ -10,8 +10,9 @@ Sets: the course's dev data beside the repo (``../shared/datasets/{cone,citgo,ma
 skipped when absent) and the project's own generated sets (``computer_vision/generated/``).
 Images are called the course's way (grayscale template; for ``map`` the gray basement map is
 the image and each scrap the template). Timing: OpenCV on one thread (``cv2.setNumThreads(1)``),
-one warm-up call per image, then the median over ``--repeat`` timed calls per image; other jobs
-on the machine inflate the figures (the load average is printed).
+one warm-up call per image, then the median over ``--repeat`` calls per image of the process's
+CPU time (``time.process_time``: on a shared machine the wall clock also counts the time spent
+waiting for a CPU; the load average is printed). ms/img is the median over the images.
 ``--stress`` scores color segmentation on the cone sets changed the way other photos differ
 (exposure, gamma, white balance, a farther cone, JPEG, blur, noise, a shadow over half the cone,
 a glare spot on it, an orange box elsewhere), to check its choices beyond the 10 dev photos.
@@ -67,9 +68,9 @@ def measure(det, images, template, swap: bool, repeat: int):
         pred = det(*args)  # warm-up, and the prediction scored
         times = []
         for _ in range(repeat):
-            t0 = time.perf_counter()
+            t0 = time.process_time()  # CPU time: waiting for a busy machine's CPUs is not ours
             det(*args)
-            times.append((time.perf_counter() - t0) * 1e3)
+            times.append((time.process_time() - t0) * 1e3)
         out.append((pred, statistics.median(times)))
     return out
 
@@ -171,7 +172,7 @@ def main() -> int:
     cv2.setNumThreads(1)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"OpenCV {cv2.__version__}, {cv2.getNumThreads()} thread; load average {load:.2f} "
-          f"on {os.cpu_count()} CPUs (other jobs inflate the times)")
+          f"on {os.cpu_count()} CPUs; ms/img = CPU ms per call, median over images")
     print(f"{'set':10s} {'algorithm':18s} {'n':>3s} {'mean':>6s} {'median':>6s} {'min':>6s} "
           f"{'ms/img':>7s}  {'staff mean':>10s}  worst images")
     for label, kind, data in sets(args.sets):
