@@ -8,9 +8,9 @@ found. They never raise on an odd input (empty, flat, larger template than image
 
 SIFT (``cd_sift_ransac``):
   * ``cv2.SIFT_create()`` keypoints on both grayscale images; ``BFMatcher(NORM_L2)``, k = 2.
-  * Lowe's ratio test at ``RATIO`` = 0.8: on the small, JPEG-compressed logos 0.75 keeps too
-    few matches (4 of 7 street photos keep under 15); 0.8 is Lowe's own cut-off (it rejects 90 %
-    of false matches while keeping 95 % of true ones in his paper).
+  * Lowe's ratio test at ``RATIO`` = 0.8: on the small, JPEG-compressed logos 0.75 keeps few
+    matches (3 of the 7 street photos keep 2-12); 0.8 is Lowe's own cut-off (in his paper it
+    drops 90 % of the false matches and under 5 % of the correct ones).
   * ``cv2.findHomography(..., cv2.RANSAC, RANSAC_REPROJ = 4 px)`` needs ``MIN_MATCHES`` = 6
     good matches and ``MIN_INLIERS`` = 5 inliers. The template's corners are projected with
     ``cv2.perspectiveTransform`` and the box is their bounding rectangle.
@@ -19,9 +19,12 @@ SIFT (``cd_sift_ransac``):
     ``SCALE_RANGE`` = (0.01, 4) of the template's and sides shrink or grow by at most
     ``MAX_SIDE_RATIO`` = 3 relative to each other (a real sign seen in perspective; a degenerate
     fit collapses a side or blows one up).
-  * When the homography fails the checks, a 4-degree-of-freedom similarity
-    (``cv2.estimateAffinePartial2D``, RANSAC) from the same matches is tried: it needs only
-    ``MIN_SIMILARITY_INLIERS`` = 4 inliers and cannot become degenerate in perspective.
+  * A 4-degree-of-freedom similarity (``cv2.estimateAffinePartial2D``, RANSAC, same threshold)
+    is fitted to the same matches too (``MIN_SIMILARITY_INLIERS`` = 4) and checked the same
+    way. The simpler model wins unless the homography has ``HOMOGRAPHY_GAIN`` = 1.25x its
+    inliers: with 10-30 inliers on a small JPEG logo the 8-DOF fit bends the far corners
+    (boxes up to 20 % too tall on the street photos; mean IoU 0.64 with the homography first,
+    0.67 this way), while a sign seen in strong perspective gives the homography clearly more.
   * When matches are few (a textureless cone, a map scrap with 2 keypoints, a 30 px logo) it
     falls back to ``cd_template_matching``.
 
@@ -61,8 +64,9 @@ NO_BOX: Box = ((0, 0), (0, 0))
 RATIO = 0.8  # Lowe's ratio test
 MIN_MATCHES = 6  # good matches needed to try a homography
 MIN_INLIERS = 5  # RANSAC inliers needed to trust it
-MIN_SIMILARITY_INLIERS = 4  # inliers for the 4-DOF similarity fallback
+MIN_SIMILARITY_INLIERS = 4  # inliers for the 4-DOF similarity
 RANSAC_REPROJ = 4.0  # [px] inlier threshold
+HOMOGRAPHY_GAIN = 1.25  # homography used over the similarity with this many times its inliers
 SCALE_RANGE = (0.01, 4.0)  # projected area / template area
 MAX_SIDE_RATIO = 3.0  # longest / shortest projected side, relative to the template's
 
@@ -175,21 +179,27 @@ def sift_match(img: np.ndarray, template: np.ndarray) -> Tuple[Optional[Box], st
     src = np.float32([kp_t[m.queryIdx].pt for m in good]).reshape(-1, 1, 2)
     dst = np.float32([kp_i[m.trainIdx].pt for m in good]).reshape(-1, 1, 2)
     th, tw = tmpl.shape
-    hom, inliers = cv2.findHomography(src, dst, cv2.RANSAC, RANSAC_REPROJ)
-    if hom is not None and inliers is not None and int(inliers.sum()) >= MIN_INLIERS:
+    fits = []  # (inliers, kind, box) of each plausible model
+    hom, inl = cv2.findHomography(src, dst, cv2.RANSAC, RANSAC_REPROJ)
+    if hom is not None and inl is not None and int(inl.sum()) >= MIN_INLIERS:
         quad = cv2.perspectiveTransform(_corners(tw, th), hom).reshape(-1, 2)
         if _plausible(quad, tw, th):
-            box = _clip_box(*quad.min(axis=0), *quad.max(axis=0), image.shape)
-            if box != NO_BOX:
-                return box, "homography"
-    sim, inliers = cv2.estimateAffinePartial2D(src, dst, method=cv2.RANSAC,
-                                               ransacReprojThreshold=RANSAC_REPROJ)
-    if sim is not None and inliers is not None and int(inliers.sum()) >= MIN_SIMILARITY_INLIERS:
+            fits.append((int(inl.sum()), "homography", quad))
+    sim, inl = cv2.estimateAffinePartial2D(src, dst, method=cv2.RANSAC,
+                                           ransacReprojThreshold=RANSAC_REPROJ)
+    if sim is not None and inl is not None and int(inl.sum()) >= MIN_SIMILARITY_INLIERS:
         quad = cv2.transform(_corners(tw, th), sim).reshape(-1, 2)
         if _plausible(quad, tw, th):
-            box = _clip_box(*quad.min(axis=0), *quad.max(axis=0), image.shape)
-            if box != NO_BOX:
-                return box, "similarity"
+            fits.append((int(inl.sum()), "similarity", quad))
+    # The simpler similarity wins unless the homography explains clearly more matches: with
+    # 10-30 inliers on a small JPEG logo, the 8-DOF fit bends the far corners (boxes 20 % too
+    # tall on the street photos) while 4 DOF cannot.
+    fits.sort(key=lambda f: (f[0] * (1.0 if f[1] == "homography" else HOMOGRAPHY_GAIN), f[1]),
+              reverse=True)
+    for _, kind, quad in fits:
+        box = _clip_box(*quad.min(axis=0), *quad.max(axis=0), image.shape)
+        if box != NO_BOX:
+            return box, kind
     return None, "implausible"
 
 
