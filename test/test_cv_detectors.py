@@ -209,15 +209,15 @@ def test_sift_finds_a_textured_logo_by_homography():
     import sift_template
     logo = render_logo()
     img = np.full((300, 400, 3), 90, np.uint8)
-    quad = np.float32([[120, 60], [260, 75], [255, 210], [125, 220]])
+    quad = np.float32([[100, 40], [300, 95], [300, 185], [100, 250]])  # strong perspective
     hom = cv2.getPerspectiveTransform(np.float32([[0, 0], [139, 0], [139, 135], [0, 135]]),
                                       quad)
     warped = cv2.warpPerspective(logo, hom, (400, 300))
     mask = cv2.warpPerspective(np.full(logo.shape[:2], 255, np.uint8), hom, (400, 300)) > 0
     img[mask] = warped[mask]
     box, how = sift_template.sift_match(img, cv2.cvtColor(logo, cv2.COLOR_BGR2GRAY))
-    assert how == "homography"
-    assert cv_test.iou(((120, 60), (260, 220)), box) > 0.85
+    assert how == "homography"  # a similarity cannot fit this view: the homography wins
+    assert cv_test.iou(((100, 40), (300, 250)), box) > 0.85
 
 
 def test_generated_sets_score_well_with_their_detectors():
