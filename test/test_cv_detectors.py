@@ -244,3 +244,20 @@ def test_an_underexposed_photo_still_finds_the_cone_not_the_wood():
     cv2.rectangle(img, (40, 60), (200, 160), (40, 90, 150), -1)  # brown cabinet
     dark = (img.astype(np.float32) * 0.45).astype(np.uint8)
     assert cv_test.iou(truth, cd_color_segmentation(dark, None)) > 0.85
+
+
+def test_a_color_template_is_matched_on_color():
+    """Given a color template (cv_test --color-template), a* lifts the orange cone off the room."""
+    rng = np.random.default_rng(21)
+    tmpl = render_template(0)
+    gray_t = cv2.cvtColor(tmpl, cv2.COLOR_BGR2GRAY)
+    color, gray = [], []
+    for _ in range(8):
+        img, truth = render_scene(rng)
+        color.append(cv_test.iou(truth, cd_template_matching(img, tmpl)))
+        gray.append(cv_test.iou(truth, cd_template_matching(img, gray_t)))
+    assert np.mean(color) > np.mean(gray) + 0.2, (color, gray)
+    world = render_map(np.random.default_rng(3))  # grey map in color: flat a*, gray is used
+    scrap, truth = cut_scrap(np.random.default_rng(4), world)
+    assert cd_template_matching(world, scrap) == cd_template_matching(
+        cv2.cvtColor(world, cv2.COLOR_BGR2GRAY), scrap)
