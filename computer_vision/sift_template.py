@@ -283,7 +283,7 @@ def _scan(image: np.ndarray, tmpl: np.ndarray, scales: np.ndarray, factor: float
             continue
         interp = cv2.INTER_AREA if w < tw else cv2.INTER_LINEAR
         t = cv2.resize(tmpl, (w, h), interpolation=interp)
-        if float(t.std()) < 1.0:  # a flat template correlates with nothing
+        if float(cv2.meanStdDev(t)[1][0, 0]) < 1.0:  # a flat template correlates with nothing
             continue
         res = cv2.matchTemplate(image, t, cv2.TM_CCOEFF_NORMED)
         out += [_Peak(p, m, w, h, x, y, float(s), factor) for p, m, x, y in _peaks(res, w, h, k)]
@@ -302,7 +302,7 @@ def _match_at(image: np.ndarray, tmpl: np.ndarray, w: int, h: int, cx: float, cy
         return None
     t = cv2.resize(tmpl, (w, h), interpolation=cv2.INTER_AREA if w < tmpl.shape[1]
                    else cv2.INTER_LINEAR)
-    if float(t.std()) < 1.0:
+    if float(cv2.meanStdDev(t)[1][0, 0]) < 1.0:
         return None
     res = cv2.matchTemplate(image[y0:y1, x0:x1], t, cv2.TM_CCOEFF_NORMED)
     _, peak, _, (x, y) = cv2.minMaxLoc(res)
