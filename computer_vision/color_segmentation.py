@@ -8,8 +8,10 @@ The pipeline (OpenCV calls; Python only loops over a handful of pieces):
 
 1. Downscale by 2 (``INTER_AREA``): less noise, a quarter of the pixels.
 2. Seeds: HSV hue 3-30 (OpenCV's 0-180: red-orange to orange-yellow) with saturation
-   >= 200 and value >= 128. A fluorescent cone is far more saturated than brown wood or
-   cardboard of the same hue. Bright, paler highlight pixels beside seeds join them.
+   >= 200 and value >= 128 (in a dark photo: half the value of the brightest saturated
+   orange, down to 48, so the threshold follows the exposure). A fluorescent cone is far
+   more saturated than brown wood or cardboard of the same hue. Bright, paler highlight
+   pixels beside seeds join them.
 3. An opening removes specks; outer contours give the pieces.
 4. Pieces are joined when they lie side by side (a highlight or shade streak split them)
    or continue one another vertically (white reflective bands split them): the upper
@@ -19,12 +21,15 @@ The pipeline (OpenCV calls; Python only loops over a handful of pieces):
 5. Every group is scored by area times a shape score (about as tall as wide or taller,
    fills roughly half its box, clearly narrower at the top): slabs, bands and lines lose.
 6. The winner is grown into the cone's *own* color (its median hue +- 6, saturation down
-   to its 5th percentile - 40, any value >= 40): connected pixels within a window beside
-   it (sideways up to its width or 0.6 of its height, little above), which brings in the
+   to its dyed pixels' 5th percentile - 40, any value >= 40): connected pixels within a
+   window beside it (sideways up to its width or 0.6 of its height, little above): the
    shaded side and the base; then pieces of that color stacked on it across white bands
    (the tip, sections between bands, a plate), or just above it and lit like it; again
    from the grown cone while that makes it taller. The box edges are refined at full
    resolution.
+7. An orange object resting on the apex, wider than the cone just below it, is cut at the
+   neck; the box is widened by 1 px on each side (the saturated color stops that far
+   inside the cone's slanted, antialiased sides).
 """
 
 from typing import List, NamedTuple, Tuple
