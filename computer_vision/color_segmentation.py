@@ -22,7 +22,7 @@ The pipeline (OpenCV calls; Python only loops over a handful of pieces):
    fills roughly half its box, clearly narrower at the top): slabs, bands and lines lose.
 6. The winner is grown into the cone's *own* color (its median hue +- 6, saturation down
    to its dyed pixels' 5th percentile - 40, any value >= 40): connected pixels within a
-   window beside it (sideways up to its width or 0.6 of its height, little above): the
+   window beside it (sideways up to its width or 0.6 of its height, little above) for the
    shaded side and the base; then pieces of that color stacked on it across white bands
    (the tip, sections between bands, a plate), or just above it and lit like it; again
    from the grown cone while that makes it taller. The box edges are refined at full
