@@ -8,8 +8,10 @@ The pipeline (OpenCV calls; Python only loops over a handful of pieces):
 
 1. Downscale by 2 (``INTER_AREA``): less noise, a quarter of the pixels.
 2. Seeds: HSV hue 3-30 (OpenCV's 0-180: red-orange to orange-yellow) with saturation
-   >= 200 and value >= 128. A fluorescent cone is far more saturated than brown wood or
-   cardboard of the same hue. Bright, paler highlight pixels beside seeds join them.
+   >= 200 and value >= 128 (in a dark photo: half the value of the brightest saturated
+   orange, down to 48, so the threshold follows the exposure). A fluorescent cone is far
+   more saturated than brown wood or cardboard of the same hue. Bright, paler highlight
+   pixels beside seeds join them.
 3. An opening removes specks; outer contours give the pieces.
 4. Pieces are joined when they lie side by side (a highlight or shade streak split them)
    or continue one another vertically (white reflective bands split them): the upper
@@ -19,12 +21,15 @@ The pipeline (OpenCV calls; Python only loops over a handful of pieces):
 5. Every group is scored by area times a shape score (about as tall as wide or taller,
    fills roughly half its box, clearly narrower at the top): slabs, bands and lines lose.
 6. The winner is grown into the cone's *own* color (its median hue +- 6, saturation down
-   to its 5th percentile - 40, any value >= 40): connected pixels within a window beside
-   it (sideways up to its width or 0.6 of its height, little above), which brings in the
+   to its dyed pixels' 5th percentile - 40, any value >= 40): connected pixels within a
+   window beside it (sideways up to its width or 0.6 of its height, little above) for the
    shaded side and the base; then pieces of that color stacked on it across white bands
    (the tip, sections between bands, a plate), or just above it and lit like it; again
    from the grown cone while that makes it taller. The box edges are refined at full
    resolution.
+7. An orange object resting on the apex, wider than the cone just below it, is cut at the
+   neck; the box is widened by 1 px on each side (the saturated color stops that far
+   inside the cone's slanted, antialiased sides).
 """
 
 from typing import List, NamedTuple, Tuple
@@ -42,6 +47,9 @@ HUE_HI = 30  # [OpenCV hue] orange-yellow (a brightly lit cone drifts yellow)
 # (S >= 80 %: the blue channel is near zero) and the lit face is at least mid-bright.
 SAT_SEED = 200
 VAL_SEED = 128
+VAL_SEED_FRAC = 0.5  # in a dark photo: this fraction of the brightest saturated orange's value
+VAL_SEED_MIN = 48  # ... but no lower (JPEG noise in black areas has any hue)
+SEED_TOP = 0.01  # "brightest": this top fraction of the saturated-orange pixels
 # Specular highlights: paler but very bright, same hue; they only bridge or extend seeds.
 SAT_HIGHLIGHT = 60
 VAL_HIGHLIGHT = 200
@@ -79,6 +87,10 @@ BAND_WHITE = 0.3  # ... and white at least
 # of the seed's height) above and below it, and this far sideways (fraction of its height:
 # the seed may be only the lit edge of a cone about as wide as tall).
 STACK_ABOVE, STACK_BELOW, ROI_SIDE_H = 1.5, 1.0, 0.6
+EDGE_PX = 1  # [px] box widening per side; the project's own set (exact boxes): median left and
+# right edges were 1 px inside the cone, tops and bottoms on it
+NECK_SPAN = 0.4  # a neck (an object on the apex) is looked for in this top fraction of the box
+NECK_WIDER = 1.3  # ... where what is above is this much wider than the cone just below
 LIT_FRAC = 0.75  # a piece just above joins when its lit face is this bright for the seed's
 
 
@@ -89,9 +101,26 @@ def seed_mask(hsv: np.ndarray, bridge: int = BRIDGE) -> np.ndarray:
     ``bridge`` pixels (horizontally) of seed pixels join them so the streak does not cut
     the cone in two.
     """
-    seeds = cv2.inRange(hsv, (HUE_LO, SAT_SEED, VAL_SEED), (HUE_HI, 255, 255))
+    seeds = cv2.inRange(hsv, (HUE_LO, SAT_SEED, seed_value(hsv)), (HUE_HI, 255, 255))
     near = cv2.dilate(seeds, np.ones((1, 2 * bridge + 1), np.uint8))
     return seeds | (near & highlight_mask(hsv, HUE_LO, HUE_HI))
+
+
+def seed_value(hsv: np.ndarray) -> int:
+    """The seeds' value threshold: ``VAL_SEED``, lower in a dark photo (exposure invariance).
+
+    In a normally exposed photo the cone's lit face is the brightest saturated orange
+    (V near 255) and ``VAL_SEED`` keeps dark brown wood out. Under-exposed, or with the cone in
+    shadow, everything is darker by one factor: the threshold follows the brightest saturated
+    orange (its ``SEED_TOP`` quantile) times ``VAL_SEED_FRAC``, down to ``VAL_SEED_MIN``.
+    """
+    hs = cv2.inRange(hsv, (HUE_LO, SAT_SEED, 0), (HUE_HI, 255, 255))
+    n = cv2.countNonZero(hs)
+    if n < 16:
+        return VAL_SEED
+    hist = cv2.calcHist([hsv], [2], hs, [256], [0, 256]).ravel()
+    top = int(np.searchsorted(np.cumsum(hist), (1.0 - SEED_TOP) * n))
+    return int(np.clip(VAL_SEED_FRAC * top, VAL_SEED_MIN, VAL_SEED))
 
 
 def highlight_mask(hsv: np.ndarray, hue_lo: int, hue_hi: int) -> np.ndarray:
@@ -459,12 +488,27 @@ def _join_bands(hsv: np.ndarray, cone: np.ndarray, rest: np.ndarray, hue: float,
     return cone, found
 
 
+def _as_bgr(img) -> np.ndarray | None:
+    """The BGR image to segment; None for input with no color (grayscale, empty, tiny)."""
+    if not isinstance(img, np.ndarray) or img.ndim != 3 or min(img.shape[:2]) < 2 * SCALE:
+        return None
+    if img.shape[2] == 4:
+        img = cv2.cvtColor(img, cv2.COLOR_BGRA2BGR)
+    if img.shape[2] != 3:
+        return None
+    return img if img.dtype == np.uint8 else np.clip(img, 0, 255).astype(np.uint8)
+
+
 def cd_color_segmentation(img: np.ndarray, template: np.ndarray | None = None) -> Box:
     """Bounding box ((xmin, ymin), (xmax, ymax)) of the orange cone in a BGR image.
 
-    ``template`` is unused (kept for the course's signature). Returns ``((0, 0), (0, 0))``
-    when no cone-orange region is found. xmax/ymax are exclusive, as ``cv2.boundingRect``.
+    ``template`` is unused (kept for the course's signature; any array or None). Returns
+    ``((0, 0), (0, 0))`` when no cone-orange region is found or the image has no color (the
+    course's ``map`` run passes a grayscale map). xmax/ymax are exclusive, as ``cv2.boundingRect``.
     """
+    img = _as_bgr(img)
+    if img is None:
+        return NO_BOX
     h, w = img.shape[:2]
     small = cv2.resize(img, (w // SCALE, h // SCALE), interpolation=cv2.INTER_AREA)
     hsv = cv2.cvtColor(small, cv2.COLOR_BGR2HSV)
@@ -475,7 +519,10 @@ def cd_color_segmentation(img: np.ndarray, template: np.ndarray | None = None) -
     box = best.box
     x, y, bw, bh = box
     pixels = hsv[y:y + bh, x:x + bw][best.mask(x, y, x + bw, y + bh)]
-    lo, hi = _color_model(pixels)
+    # The color model from the dyed pixels only: with highlights in it (glare, an overexposed
+    # photo) its saturation floor drops to the carpet's and the growth runs over the floor.
+    dyed = pixels[pixels[:, 1] >= SAT_SEED]
+    lo, hi = _color_model(dyed if len(dyed) >= 20 else pixels)
     val = float(np.median(pixels[:, 2]))  # the lit face's value, for bands and pieces above
     seed = None
     # Grow the seed into the cone's own color inside a window around it (downscaled). A
@@ -506,4 +553,39 @@ def cd_color_segmentation(img: np.ndarray, template: np.ndarray | None = None) -
     if pts is None:
         return ((fx0, fy0), (fx1, fy1))
     rx, ry, rw, rh = cv2.boundingRect(pts)
-    return ((fx0 + rx, fy0 + ry), (fx0 + rx + rw, fy0 + ry + rh))
+    cut = _neck(fine[ry:ry + rh, rx:rx + rw])
+    if cut:  # something wider sits on the apex: keep the cone below the neck
+        pts = cv2.findNonZero(fine[ry + cut:ry + rh, rx:rx + rw])
+        if pts is not None:
+            nx, ny, nw, nh = cv2.boundingRect(pts)
+            rx, ry, rw, rh = rx + nx, ry + cut + ny, nw, nh
+    # The saturated color stops about a pixel inside the cone's slanted, antialiased sides
+    # (JPEG keeps color at half resolution): widen the box by EDGE_PX on each side.
+    x0, x1 = max(0, fx0 + rx - EDGE_PX), min(w, fx0 + rx + rw + EDGE_PX)
+    return ((x0, fy0 + ry), (x1, fy0 + ry + rh))
+
+
+def _neck(mask: np.ndarray) -> int:
+    """Rows to drop from the top of a cone's mask when an orange object touches its apex.
+
+    A cone is narrowest at its apex and widens downward; a white band only removes rows (the
+    tip above it is narrower than the section below). When, in the upper ``NECK_SPAN`` of the
+    mask, some row is narrower than everything above it and what lies above is clearly wider
+    than the cone just below that row (a cabinet or box behind the tip), cut there.
+    """
+    h = mask.shape[0]
+    if h < 8:
+        return 0
+    cols = mask > 0
+    any_row = cols.any(axis=1)
+    first = np.where(any_row, cols.argmax(axis=1), 0)
+    last = np.where(any_row, cols.shape[1] - 1 - cols[:, ::-1].argmax(axis=1), -1)
+    width = np.where(any_row, last - first + 1, 0)
+    span = max(2, int(NECK_SPAN * h))
+    neck = 1 + int(np.argmin(width[1:span]))
+    above = int(width[:neck].max())
+    k = max(2, h // 10)
+    below = float(np.median(width[neck + 1:neck + 1 + k])) if neck + 1 < h else 0.0
+    if below > 0 and above > NECK_WIDER * below + 2:
+        return neck
+    return 0
