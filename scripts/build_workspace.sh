@@ -1,12 +1,23 @@
 #!/usr/bin/env bash
-# Builds the catkin workspace .catkin_ws/ with this repo linked into its src/.
+# Builds the catkin workspace .catkin_ws/ with this repo's package linked into its src/.
 # ackermann_msgs comes from the system where it exists, else from deps/ackermann_msgs.
 set -euo pipefail
 root=${1:-$(cd "$(dirname "$0")/.." && pwd)}
 cd "$root"
 ws=.catkin_ws
 mkdir -p $ws/src
-ln -sfn "$root" $ws/src/visual_servoing_tesse
+# The package in src/ is a folder of links to the repo's top-level entries, not one link to
+# the repo: that would put .catkin_ws inside its own package tree, and rosrun's `find -L`
+# then loops through it and offers every copy of a script. Dot entries (.catkin_ws, .venv,
+# .git) and results/ stay out.
+pkg=$ws/src/visual_servoing_tesse
+[ -L $pkg ] && rm $pkg
+mkdir -p $pkg
+find $pkg -mindepth 1 -maxdepth 1 -type l -delete
+for entry in "$root"/*; do
+  case ${entry##*/} in results) continue ;; esac
+  ln -sfn "$entry" "$pkg/${entry##*/}"
+done
 [ -f /opt/ros/noetic/setup.bash ] && { set +u; source /opt/ros/noetic/setup.bash; set -u; }
 
 # Is there a system ackermann_msgs (outside this workspace)?
