@@ -9,13 +9,17 @@ the same runner as scripts/evaluate.py:
   * Module 1's cv_test scores on the project's own cone set.
 Writes summary.json, summary.md, PNG plots, runs/*.csv traces and a video (MP4 + GIF)
 of the seg camera with the detector's box, the lane line and the target point.
-Ctrl-C stops it; what was finished is kept and the summary says it was interrupted.
+summary.json is rewritten (atomically) after every finished run; the previous demo's files
+are removed first. Ctrl-C stops it: what was finished is kept and the summary says it was
+interrupted; a second Ctrl-C skips the plots and video. No file is ever left half-written.
 """
 import argparse
 import csv
 import json
 import math
 import os
+import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -34,7 +38,7 @@ from visual_servoing_tesse.evaluation.report import (  # noqa: E402
 from visual_servoing_tesse.evaluation.runner import (  # noqa: E402
     EvalConfig, ParkingStart, lookahead_for_speed, run_line_follow, run_parking)
 from visual_servoing_tesse.evaluation.video import VideoSink, annotate  # noqa: E402
-from visual_servoing_tesse.sim.tracks import make_track  # noqa: E402
+from visual_servoing_tesse.sim.tracks import PARKING_TRACK_NAMES, make_track  # noqa: E402
 
 PARKING_STARTS = ("big_cone_parking", "cone_left", "cone_right", "cone_near", "cone_far",
                   "cone_too_close")
@@ -115,30 +119,123 @@ def _is_number(text: str) -> bool:
         return False
 
 
+#: What a demo writes into --out; the previous run's are removed before the first new run,
+#: so the folder never mixes two runs' files.
+OUTPUT_FILES = ("summary.json", "summary.md", "parking_errors.png", "parking_errors_speeds.png",
+                "parking_trajectories.png", "line_cross_track.png", "line_trajectory.png",
+                "seg_camera.mp4", "seg_camera.gif")
+OUTPUT_DIRS = ("runs", "cv_test")
+
+
+def check_names(starts, speeds_text, line_speeds_text):
+    """Problems with the arguments, found before anything runs (a list of messages)."""
+    problems = []
+    unknown = [n for n in starts if n not in PARKING_TRACK_NAMES]
+    if unknown:
+        problems.append(f"--parking: unknown start {', '.join(map(repr, unknown))}; known: "
+                        f"{', '.join(PARKING_TRACK_NAMES)}")
+    if not starts:
+        problems.append("--parking: no start given")
+    for flag, text in (("--parking-speeds", speeds_text), ("--line-speeds", line_speeds_text)):
+        try:
+            values = floats(text)
+        except ValueError:
+            problems.append(f"{flag}: {text!r} is not a comma-separated list of numbers")
+            continue
+        if any(not (math.isfinite(v) and v > 0.0) for v in values):
+            problems.append(f"{flag}: speeds must be positive [m/s], got {text!r}")
+    return problems
+
+
+def temp_name(path: str) -> str:
+    """A hidden name beside ``path`` with the same extension (writers pick formats by it)."""
+    folder, base = os.path.split(path)
+    stem, ext = os.path.splitext(base)
+    return os.path.join(folder, f".{stem}.tmp{ext}")
+
+
+def atomic(path: str, write) -> str:
+    """``write(tmp)`` writes the file under a temporary name, then it is renamed to ``path``:
+    ``path`` is the old file or the whole new one, never a partial one (Ctrl-C, a crash)."""
+    tmp = temp_name(path)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return path
+
+
+def write_text(path: str, text: str) -> str:
+    def write(tmp):
+        with open(tmp, "w") as handle:
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
+    return atomic(path, write)
+
+
+def clear_previous(out: str) -> None:
+    """Remove what an earlier demo left in ``out`` (its files, runs/, cv_test/, temp names)."""
+    names = set(OUTPUT_FILES)
+    try:
+        with open(os.path.join(out, "summary.json")) as handle:
+            names |= {f for f in json.load(handle).get("files", []) if isinstance(f, str)}
+    except (OSError, ValueError, AttributeError):
+        pass
+    root = os.path.realpath(out)
+    for name in names:
+        path = os.path.realpath(os.path.join(out, name))
+        if path.startswith(root + os.sep) and os.path.isfile(path):
+            os.remove(path)
+    for name in OUTPUT_DIRS:
+        shutil.rmtree(os.path.join(out, name), ignore_errors=True)
+    if os.path.isdir(out):
+        for name in os.listdir(out):
+            if name.startswith(".") and ".tmp." in name:
+                os.remove(os.path.join(out, name))
+
+
 def main(argv=None) -> int:
     args = parse_args(argv if argv is not None else sys.argv[1:])
     out = args.out
+    starts = [s.strip() for s in args.parking.split(",") if s.strip()]
+    problems = check_names(starts, args.parking_speeds, args.line_speeds)
+    if problems:
+        for problem in problems:
+            print(f"demo.py: {problem}", file=sys.stderr)
+        return 2
+    clear_previous(out)
     runs_dir = os.path.join(out, "runs")
     os.makedirs(runs_dir, exist_ok=True)
     cfg = EvalConfig()
     params = load_controller_params()
     target_gap = params.parking.target_gap
-    starts = [s.strip() for s in args.parking.split(",") if s.strip()]
     speeds, line_speeds = floats(args.parking_speeds), floats(args.line_speeds)
     n_runs = len(starts) + len(speeds) + len(line_speeds)
-    summary = {"interrupted": False, "camera": {"width": cfg.camera.width,
-                                                "height": cfg.camera.height,
-                                                "vfov_deg": math.degrees(cfg.camera.vfov)},
+    summary = {"interrupted": False, "complete": False,
+               "camera": {"width": cfg.camera.width, "height": cfg.camera.height,
+                          "vfov_deg": math.degrees(cfg.camera.vfov)},
                "parking": [], "parking_speeds": [], "line": [], "files": []}
     parking, by_speed, lines = [], [], []
     video = VideoSink(fps=cfg.image_rate / 2)
     t_start = time.perf_counter()
     i = 0
 
+    def save_summary():
+        """summary.json as it stands, atomically (after every finished run)."""
+        summary["wall_time_s"] = time.perf_counter() - t_start
+        write_text(os.path.join(out, "summary.json"), json.dumps(summary, indent=2))
+
     def progress(text):
         print(f"[demo {i:2d}/{n_runs}] {text}  ({time.perf_counter() - t_start:.0f} s)",
               flush=True)
 
+    def trace(name, r):
+        atomic(os.path.join(runs_dir, name), lambda tmp: write_trace(tmp, r.trace))
+
+    save_summary()
     try:
         for name in starts:
             i += 1
@@ -147,20 +244,24 @@ def main(argv=None) -> int:
                 rec = Recorder(video, cfg.camera.pinhole(), "parking: big_cone_parking", every=2)
             r = run_parking(ParkingStart(name, name), cfg, observer=rec)
             parking.append(r)
+            trace(f"parking_{name}.csv", r)
             summary["parking"].append(parking_run_json(r))
-            write_trace(os.path.join(runs_dir, f"parking_{name}.csv"), r.trace)
+            save_summary()
+            ttp = "-" if math.isnan(r.time_to_park) else f"{r.time_to_park:.1f} s"
             progress(f"parking {name}: {'parked' if r.success else 'FAILED (' + r.reason + ')'}"
                      f", gap {r.gap:.3f} m, bearing {r.bearing_deg:+.2f} deg, "
-                     f"{r.time_to_park:.1f} s to park")
+                     f"time to park {ttp}")
         for v in speeds:
             i += 1
             c = EvalConfig(controller=params.replace(max_speed=v))
             r = run_parking(ParkingStart(f"big_cone_parking@{v:g}mps", "big_cone_parking"), c)
             by_speed.append(r)
+            trace(f"speed_{v:g}mps.csv", r)
             summary["parking_speeds"].append(parking_run_json(r))
-            write_trace(os.path.join(runs_dir, f"speed_{v:g}mps.csv"), r.trace)
+            save_summary()
+            ttp = "-" if math.isnan(r.time_to_park) else f"{r.time_to_park:.1f} s"
             progress(f"parking at max {v:g} m/s: gap {r.gap:.3f} m, "
-                     f"{r.time_to_park:.1f} s to park, {'ok' if r.success else r.reason}")
+                     f"time to park {ttp}, {'ok' if r.success else r.reason}")
         for j, v in enumerate(line_speeds):
             i += 1
             rec = None
@@ -170,8 +271,9 @@ def main(argv=None) -> int:
             r = run_line_follow("line_follower_flat", v, args.line_distance, cfg,
                                 observer=rec)
             lines.append(r)
+            trace(f"line_{v:g}mps.csv", r)
             summary["line"].append(line_run_json(r))
-            write_trace(os.path.join(runs_dir, f"line_{v:g}mps.csv"), r.trace)
+            save_summary()
             progress(f"line following at {v:g} m/s (lookahead "
                      f"{lookahead_for_speed(v):.1f} m): {r.distance:.0f} m, RMS cross-track "
                      f"{r.rms_cross_track:.3f} m, max {r.max_cross_track:.3f} m")
@@ -179,17 +281,26 @@ def main(argv=None) -> int:
             print("[demo] Module 1: cv_test.py cone on the project's own cone set", flush=True)
             summary["cv_test"] = cv_scores(out)
     except KeyboardInterrupt:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)   # the summary first, whole
         summary["interrupted"] = True
-        print("\n[demo] interrupted: writing what is finished", flush=True)
+        save_summary()
+        print("\n[demo] interrupted: writing what is finished (Ctrl-C again skips the plots "
+              "and video; summary.json is already complete)", flush=True)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
 
-    summary["wall_time_s"] = time.perf_counter() - t_start
-    files = write_outputs(out, summary, parking, by_speed, lines, video, target_gap)
+    files = []
+    try:
+        write_outputs(out, parking, by_speed, lines, video, files)
+    except KeyboardInterrupt:
+        summary["interrupted"] = True
+        print("[demo] interrupted again: plots and video not written", flush=True)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)   # the last summary, whole
     summary["files"] = files
-    with open(os.path.join(out, "summary.json"), "w") as handle:
-        json.dump(summary, handle, indent=2)
+    summary["complete"] = not summary["interrupted"]
+    save_summary()
     md = summary_md(summary, parking, by_speed, lines, target_gap)
-    with open(os.path.join(out, "summary.md"), "w") as handle:
-        handle.write(md)
+    write_text(os.path.join(out, "summary.md"), md)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     print()
     print(md)
     print(f"[demo] results in {out}: summary.json, summary.md, " + ", ".join(files))
@@ -199,32 +310,31 @@ def main(argv=None) -> int:
     return 0 if ok else 1
 
 
-def write_outputs(out, summary, parking, by_speed, lines, video, target_gap):
-    """Plots and video of whatever finished; returns the file names written."""
-    files = []
+def write_outputs(out, parking, by_speed, lines, video, files):
+    """Plots and video of whatever finished, each written whole or not at all; the names
+    written go into ``files`` as they are done."""
 
-    def keep(path):
-        files.append(os.path.relpath(path, out))
+    def keep(name, write):
+        atomic(os.path.join(out, name), write)
+        files.append(name)
 
     big = [r for r in parking if r.start.name == "big_cone_parking"]
     if big:
-        keep(plots.plot_parking_errors(big, os.path.join(out, "parking_errors.png"),
-                                       title="big_cone_parking: /parking_error as rqt_plot shows"
-                                             " it (dashed: ground truth)"))
+        keep("parking_errors.png", lambda tmp: plots.plot_parking_errors(
+            big, tmp, title="big_cone_parking: /parking_error as rqt_plot shows it "
+                            "(dashed: ground truth)"))
     if by_speed:
-        keep(plots.plot_parking_errors(by_speed, os.path.join(out,
-                                                              "parking_errors_speeds.png")))
+        keep("parking_errors_speeds.png", lambda tmp: plots.plot_parking_errors(by_speed, tmp))
     if parking:
-        keep(plots.plot_parking_trajectories(parking, os.path.join(out,
-                                                                   "parking_trajectories.png")))
+        keep("parking_trajectories.png",
+             lambda tmp: plots.plot_parking_trajectories(parking, tmp))
     if lines:
-        keep(plots.plot_line_errors(lines, os.path.join(out, "line_cross_track.png")))
+        keep("line_cross_track.png", lambda tmp: plots.plot_line_errors(lines, tmp))
         lane = make_track("line_follower_flat").lane_centerline
-        keep(plots.plot_line_trajectory(lines[0], lane, os.path.join(out,
-                                                                     "line_trajectory.png")))
+        keep("line_trajectory.png", lambda tmp: plots.plot_line_trajectory(lines, lane, tmp))
     if len(video):
-        keep(video.write_mp4(os.path.join(out, "seg_camera.mp4")))
-        keep(video.write_gif(os.path.join(out, "seg_camera.gif")))
+        keep("seg_camera.mp4", video.write_mp4)
+        keep("seg_camera.gif", video.write_gif)
     return files
 
 

@@ -100,6 +100,13 @@ def _speed_start(spec: str, speed: float) -> ParkingStart:
     return ParkingStart(f"{spec}@{speed:g}mps", spec)
 
 
+def _ttp(r) -> str:
+    """Time to park: the first moment the success conditions held (the table's figure)."""
+    if math.isnan(r.time_to_park):
+        return "never parked"
+    return f"{r.time_to_park:.1f} s to park"
+
+
 def _describe(kind, r, wall) -> str:
     if kind == "line":
         return (f"line {r.track} {r.speed:.1f} m/s: {r.distance:.0f} m, RMS "
@@ -108,7 +115,8 @@ def _describe(kind, r, wall) -> str:
     verdict = "OK  " if r.success else "FAIL"
     return (f"{kind} {r.start.name} {verdict} from {r.initial_range:.1f} m "
             f"{r.initial_bearing_deg:+.0f} deg -> gap {r.gap:.3f} m, bearing "
-            f"{r.bearing_deg:+.2f} deg, {r.time:.1f} s sim ({wall:.1f} s wall)"
+            f"{r.bearing_deg:+.2f} deg, {_ttp(r)} (run {r.time:.1f} s sim with "
+            f"the hold, {wall:.1f} s wall)"
             + ("" if r.success else f" [{r.reason}]"))
 
 
@@ -183,7 +191,7 @@ def main(argv=None) -> int:
         summary["line"] = [line_run_json(r) for r in lines]
         plots.plot_line_errors(lines, os.path.join(args.out, "line_cross_track.png"))
         lane = make_track(args.line_track).lane_centerline
-        plots.plot_line_trajectory(lines[0], lane, os.path.join(args.out, "line_trajectory.png"))
+        plots.plot_line_trajectory(lines, lane, os.path.join(args.out, "line_trajectory.png"))
         text += ["## Line following (" + args.line_track + ")", "",
                  "| speed [m/s] | lookahead [m] | distance [m] | RMS cross-track [m] "
                  "| max [m] | lost frames |", "|---|---|---|---|---|---|"]

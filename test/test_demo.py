@@ -57,3 +57,109 @@ def test_ctrl_c_keeps_what_finished(tmp_path):
     assert [r["name"] for r in summary["parking"]] == ["cone_too_close"]
     assert (out / "runs" / "parking_cone_too_close.csv").stat().st_size > 100
     assert "INTERRUPTED" in (out / "summary.md").read_text()
+
+
+def _demo(*args):
+    return [sys.executable, DEMO, *args]
+
+
+def _wait_for(proc, text, timeout=300):
+    seen = ""
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        line = proc.stdout.readline()
+        if not line and proc.poll() is not None:
+            break
+        seen += line
+        if text in line:
+            return seen
+    raise AssertionError(f"{text!r} never printed:\n{seen[-3000:]}")
+
+
+def _no_temp_files(out):
+    return [os.path.join(d, f) for d, _, fs in os.walk(out) for f in fs if ".tmp." in f]
+
+
+def test_unknown_start_or_speed_fails_before_any_run(tmp_path):
+    out = tmp_path / "demo"
+    out.mkdir()
+    (out / "summary.json").write_text('{"old": true}')
+    t0 = time.time()
+    res = subprocess.run(_demo("--out", str(out), "--parking", "big_cone_parking,cone_lfet",
+                               "--line-speeds", "2,fast", "--no-cv"),
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2, res.stdout + res.stderr
+    assert "Traceback" not in res.stderr
+    assert "unknown start 'cone_lfet'" in res.stderr and "cone_left" in res.stderr
+    assert "--line-speeds: '2,fast'" in res.stderr
+    assert "[demo" not in res.stdout          # no run started
+    assert time.time() - t0 < 60
+    assert json.loads((out / "summary.json").read_text()) == {"old": True}   # left alone
+
+
+def test_previous_runs_files_are_removed_first(tmp_path):
+    out = tmp_path / "demo"
+    (out / "runs").mkdir(parents=True)
+    for name in ("line_cross_track.png", "line_trajectory.png", "seg_camera.mp4",
+                 "old_extra.png", ".line_trajectory.tmp.png", "runs/line_9mps.csv"):
+        (out / name).write_text("from an older run")
+    (out / "summary.json").write_text(json.dumps({"files": ["old_extra.png", "../outside"]}))
+    (tmp_path / "outside").write_text("not the demo's")
+    (out / "notes.txt").write_text("the user's own")
+    res = subprocess.run(_demo("--out", str(out), "--parking", "cone_too_close",
+                               "--parking-speeds", "", "--line-speeds", "", "--no-cv",
+                               "--no-video"), capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    left = sorted(str(p.relative_to(out)) for p in out.rglob("*"))
+    assert left == ["notes.txt", "parking_trajectories.png", "runs",
+                    "runs/parking_cone_too_close.csv", "summary.json", "summary.md"], left
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] and summary["files"] == ["parking_trajectories.png"]
+    assert (tmp_path / "outside").exists()
+
+
+def test_summary_is_written_after_each_run(tmp_path):
+    """Killed outright (no chance to clean up) after the first run: summary.json holds it."""
+    out = tmp_path / "demo"
+    proc = subprocess.Popen(_demo("--out", str(out), "--parking", "cone_too_close,cone_far",
+                                  "--no-cv", "--no-video"),
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        _wait_for(proc, "parking cone_too_close")
+    finally:
+        proc.kill()
+        proc.communicate(timeout=60)
+    summary = json.loads((out / "summary.json").read_text())
+    assert [r["name"] for r in summary["parking"]] == ["cone_too_close"]
+    assert summary["complete"] is False
+    assert _no_temp_files(out) == []
+
+
+def test_second_ctrl_c_leaves_valid_summary_and_whole_files(tmp_path):
+    out = tmp_path / "demo"
+    proc = subprocess.Popen(_demo("--out", str(out), "--parking",
+                                  "big_cone_parking,cone_far,cone_far", "--no-cv"),
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    seen = _wait_for(proc, "parking big_cone_parking")
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    time.sleep(0.3)
+    proc.send_signal(signal.SIGINT)
+    rest, _ = proc.communicate(timeout=120)
+    seen += rest
+    assert proc.returncode == 130, seen[-3000:]
+    assert "Traceback" not in seen, seen[-3000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["interrupted"] is True and summary["complete"] is False
+    assert [r["name"] for r in summary["parking"]] == ["big_cone_parking"]
+    assert _no_temp_files(out) == []
+    for name in summary["files"]:
+        assert (out / name).stat().st_size > 500, name
+    video = out / "seg_camera.mp4"
+    if video.exists():               # written whole before the second Ctrl-C, or not at all
+        import cv2
+        cap = cv2.VideoCapture(str(video))
+        n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
+        assert n > 10
+        cap.set(cv2.CAP_PROP_POS_FRAMES, n - 1)
+        assert cap.read()[0]

@@ -61,6 +61,8 @@ _LINE_STARTS = {
 }
 
 TRACK_NAMES: Tuple[str, ...] = tuple(_PARKING_STARTS) + tuple(_LINE_STARTS)
+PARKING_TRACK_NAMES: Tuple[str, ...] = tuple(_PARKING_STARTS)
+LINE_TRACK_NAMES: Tuple[str, ...] = tuple(_LINE_STARTS)
 
 # The line-follower road: (kind, length) or (kind, radius, signed angle); s at the right.
 LINE_SEGMENTS = (
@@ -266,5 +268,6 @@ def make_track(name: str, seed: int | None = None, resolution: float = 0.02) -> 
     raise ValueError(f"unknown track {name!r}; known: {', '.join(TRACK_NAMES)}")
 
 
-__all__ = ["TRACK_NAMES", "Track", "make_track", "random_parking_start", "random_line_start",
+__all__ = ["TRACK_NAMES", "PARKING_TRACK_NAMES", "LINE_TRACK_NAMES", "Track", "make_track",
+           "random_parking_start", "random_line_start",
            "parking_world", "line_world", "as_pose"]
