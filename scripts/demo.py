@@ -293,7 +293,7 @@ def main(argv=None) -> int:
         write_outputs(out, parking, by_speed, lines, video, files)
     except KeyboardInterrupt:
         summary["interrupted"] = True
-        print("[demo] interrupted again: plots and video not written", flush=True)
+        print("[demo] interrupted again: the remaining plots and video skipped", flush=True)
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # the last summary, whole
     summary["files"] = files
     summary["complete"] = not summary["interrupted"]

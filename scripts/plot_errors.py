@@ -10,8 +10,15 @@ import argparse
 import os
 import sys
 import threading
+import time
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "src"))
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(REPO, "src"))
+# Run unsourced (`.venv/bin/python scripts/plot_errors.py`), the workspace's generated
+# messages (visual_servoing_tesse/parking_error) are found in its devel space all the same.
+DEVEL_PY = os.path.join(REPO, ".catkin_ws", "devel", "lib", "python3", "dist-packages")
+if os.path.isdir(DEVEL_PY) and DEVEL_PY not in sys.path:
+    sys.path.append(DEVEL_PY)
 
 from visual_servoing_tesse.evaluation.timeseries import (  # noqa: E402
     SeriesRecorder, numeric_fields, plot_series)
@@ -55,24 +62,69 @@ def from_bag(path, topics):
     return recorders
 
 
+class NoMaster(Exception):
+    """Ctrl-C before any ROS master came up: nothing was recorded."""
+
+
+class Unusable(Exception):
+    """A topic's message type cannot be loaded (one line for the user)."""
+
+
+def wait_for_master():
+    """Block until a ROS master answers (saying so once); Ctrl-C raises NoMaster."""
+    import rosgraph
+    if rosgraph.is_master_online():
+        return
+    print(f"plot_errors: no ROS master at {rosgraph.get_master_uri()} yet; waiting for it "
+          "(start roscore or a launch file; Ctrl-C quits)", file=sys.stderr, flush=True)
+    try:
+        while not rosgraph.is_master_online():
+            time.sleep(0.5)
+    except KeyboardInterrupt:
+        raise NoMaster() from None
+
+
+def sample_time(now: float, use_sim_time: bool):
+    """The time of a sample received at ROS time ``now``, or None to drop it: with
+    use_sim_time, ROS time is 0 until the first /clock message, and such a sample would
+    stretch the time axis from 0 to the simulator's clock."""
+    if use_sim_time and now <= 0.0:
+        return None
+    return now
+
+
 def live(topics, duration):
     import rospy
     import rostopic
-    rospy.init_node("plot_errors", anonymous=True, disable_signals=False)
+    wait_for_master()
+    try:
+        rospy.init_node("plot_errors", anonymous=True, disable_signals=False)
+    except rospy.exceptions.ROSInitException as exc:    # the master went away meanwhile
+        raise Unusable(f"cannot start a ROS node: {exc}") from None
+    use_sim_time = bool(rospy.get_param("/use_sim_time", False))
     recorders = {t: SeriesRecorder() for t in topics}
+    dropped = {"before_clock": 0}
     lock = threading.Lock()
     subs = []
     for topic in topics:
-        cls, real, _ = rostopic.get_topic_class(topic, blocking=False)
-        if cls is None:
-            rospy.loginfo("plot_errors: waiting for %s to be published", topic)
-            cls, real, _ = rostopic.get_topic_class(topic, blocking=True)
+        try:
+            cls, real, _ = rostopic.get_topic_class(topic, blocking=False)
+            if cls is None:
+                rospy.loginfo("plot_errors: waiting for %s to be published", topic)
+                cls, real, _ = rostopic.get_topic_class(topic, blocking=True)
+        except rostopic.ROSTopicException as exc:
+            raise Unusable(f"{topic}: {exc}. Build the workspace (make build) or source it "
+                           "first: source .catkin_ws/devel/setup.bash") from None
         if cls is None:
             break
 
         def callback(msg, topic=topic):
+            t = sample_time(rospy.get_time(), use_sim_time)
             with lock:
-                recorders[topic].add(rospy.get_time(), numeric_fields(msg))
+                if t is None:
+                    dropped["before_clock"] += 1
+                    return
+                recorders[topic].add(t, numeric_fields(msg))
 
         subs.append(rospy.Subscriber(real, cls, callback, queue_size=100))
     rospy.loginfo("plot_errors: recording %s%s", ", ".join(topics),
@@ -82,6 +134,9 @@ def live(topics, duration):
     else:
         rospy.spin()
     with lock:
+        if dropped["before_clock"]:
+            print(f"plot_errors: dropped {dropped['before_clock']} message(s) that came "
+                  "before the first /clock (use_sim_time)", file=sys.stderr)
         return {t: r for t, r in recorders.items()}
 
 
@@ -93,8 +148,12 @@ def main(argv=None):
         return 2
     try:
         recorders = from_bag(args.bag, topics) if args.bag else live(topics, args.duration)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, NoMaster):
+        print("plot_errors: stopped before anything was recorded", file=sys.stderr)
         return 1
+    except Unusable as exc:
+        print(f"plot_errors: {exc}", file=sys.stderr)
+        return 2
     written = write(recorders, args.out, args.ylabel)
     for path in written:
         print(f"plot_errors: wrote {path}")

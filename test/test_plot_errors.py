@@ -68,3 +68,125 @@ def test_missing_bag_is_a_clear_error(tmp_path):
     res = subprocess.run([sys.executable, os.path.join(REPO, "scripts", "plot_errors.py"),
                           "--bag", str(tmp_path / "none.bag")], capture_output=True, text=True)
     assert res.returncode == 2 and "no such bag file" in res.stderr
+
+
+# --- live recording, run unsourced as the README shows (.venv/bin/python scripts/...)
+DEVEL_SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
+PLOT = os.path.join(REPO, "scripts", "plot_errors.py")
+needs_ws = pytest.mark.skipif(not os.path.isfile(DEVEL_SETUP),
+                              reason="catkin workspace not built: make build")
+
+
+def _free_port():
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _unsourced_env(uri):
+    """A shell that never sourced ROS or the workspace: only the master's address."""
+    return {"PATH": "/usr/bin:/bin", "HOME": os.environ.get("HOME", "/tmp"),
+            "ROS_MASTER_URI": uri, "ROS_HOSTNAME": "127.0.0.1"}
+
+
+def _sourced(command):
+    return ["bash", "-c", f"source {DEVEL_SETUP} && exec {command}"]
+
+
+@pytest.fixture
+def master():
+    import time
+    import xmlrpc.client
+    port = _free_port()
+    uri = f"http://127.0.0.1:{port}/"
+    env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOSTNAME="127.0.0.1")
+    proc = subprocess.Popen(_sourced(f"rosmaster --core -p {port}"), env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proxy = xmlrpc.client.ServerProxy(uri)
+    deadline = time.time() + 30.0
+    while True:
+        try:
+            proxy.getPid("/pytest")
+            break
+        except OSError:
+            if time.time() > deadline or proc.poll() is not None:
+                proc.kill()
+                pytest.skip("rosmaster did not come up")
+            time.sleep(0.1)
+    yield proxy, uri, env
+    proc.terminate()
+    proc.wait(timeout=30)
+
+
+@needs_ws
+def test_ctrl_c_before_any_master_is_one_line_not_a_traceback(tmp_path):
+    import signal
+    import time
+    uri = f"http://127.0.0.1:{_free_port()}/"      # nobody listens there
+    proc = subprocess.Popen([sys.executable, PLOT, "--out", str(tmp_path / "e")],
+                            env=_unsourced_env(uri), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    import select
+    ready, _, _ = select.select([proc.stderr], [], [], 30.0)
+    if not ready:
+        proc.kill()
+        pytest.fail("plot_errors said nothing within 30 s with no master up")
+    first = proc.stderr.readline()
+    assert "no ROS master at" in first and "waiting" in first, first
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=30)
+    assert proc.returncode == 1, out + err
+    assert "Traceback" not in out + err and "ROSInitException" not in err, err
+    assert "stopped before anything was recorded" in err
+    assert not os.path.exists(tmp_path / "e.csv")
+
+
+PUBLISHER = r'''
+import time, rospy
+from rosgraph_msgs.msg import Clock
+from visual_servoing_tesse.msg import parking_error
+rospy.init_node("fake_controller")
+clock = rospy.Publisher("/clock", Clock, queue_size=10)
+pub = rospy.Publisher("/parking_error", parking_error, queue_size=100)
+deadline = time.time() + 60
+while pub.get_num_connections() == 0 and time.time() < deadline:
+    time.sleep(0.05)
+time.sleep(0.5)
+for i in range(5):          # before any /clock: ROS time is 0 in the recorder
+    pub.publish(parking_error(9.0, 9.0, 9.0))
+    time.sleep(0.05)
+t = 120.0
+while time.time() < deadline:
+    clock.publish(Clock(clock=rospy.Time.from_sec(t)))
+    pub.publish(parking_error(1.0, 0.5, 1.1))
+    t += 0.05
+    time.sleep(0.02)
+'''
+
+
+@needs_ws
+def test_live_unsourced_with_sim_time_drops_samples_before_clock(master, tmp_path):
+    proxy, uri, env = master
+    proxy.setParam("/pytest", "/use_sim_time", True)
+    out = str(tmp_path / "live")
+    rec = subprocess.Popen([sys.executable, PLOT, "--duration", "3", "--out", out],
+                           env=_unsourced_env(uri), stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True)
+    pub = subprocess.Popen(_sourced(f"python -c '{PUBLISHER}'"), env=env,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        stdout, stderr = rec.communicate(timeout=120)
+    finally:
+        pub.kill()
+        pub.communicate()
+    assert rec.returncode == 0, stdout + stderr
+    assert "Traceback" not in stdout + stderr and "Cannot load message class" not in stderr
+    assert "before the first /clock" in stderr
+    rows = list(csv.reader(open(out + ".csv")))
+    assert rows[0] == ["t", "x_error", "y_error", "distance_error"]
+    times = [float(r[0]) for r in rows[1:]]
+    assert len(times) > 20
+    assert 2.0 <= times[-1] <= 3.5, times[-1]          # 3 s of sim time, not 0-120 s
+    assert all(float(r[1]) == pytest.approx(1.0) for r in rows[1:])   # none from before /clock
