@@ -36,7 +36,7 @@ from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.cone_range import ConeDims, ConeLocator
 from visual_servoing_tesse.geometry.homography import GroundHomography, lane_lookahead
 from visual_servoing_tesse.msg import LaneLine, cone_location
-from visual_servoing_tesse.ros_node import quiet_at_shutdown, run_node
+from visual_servoing_tesse.ros_node import StartupWait, quiet_at_shutdown, run_node
 from visual_servoing_tesse.vision.cone import ConeDetection
 from visual_servoing_tesse.vision.node_params import HomographyNodeParams, read_node_params
 
@@ -77,6 +77,7 @@ class HomographyNode:
                                       where=rospy.get_name() + "/")
         self.dims = ConeDims(p.cone_height, p.cone_r_base, p.cone_r_top)
         self.lock = threading.Lock()
+        self.waiting_info = StartupWait()   # INFO at start-up, WARN if it lasts
         self.camera = None          # PinholeCamera of the last camera_info
         self.homography = None
         self.locator = None
@@ -121,8 +122,8 @@ class HomographyNode:
         with self.lock:
             state = (self.camera, self.homography, self.locator)
         if state[0] is None:
-            rospy.logwarn_throttle(2.0, "homography_node: no camera_info yet on %s; dropping %s",
-                                   self.p.seg_cam_info_topic, what)
+            self.waiting_info.log("homography_node: no camera_info yet on %s; dropping %s",
+                                  self.p.seg_cam_info_topic, what)
             return None
         if self.p.max_age > 0 and not header.stamp.is_zero():
             age = (rospy.Time.now() - header.stamp).to_sec()

@@ -26,7 +26,7 @@ from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import LaneLine
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
-from visual_servoing_tesse.ros_node import quiet_at_shutdown, run_node
+from visual_servoing_tesse.ros_node import StartupWait, quiet_at_shutdown, run_node
 from visual_servoing_tesse.throttle import KeyedThrottle
 from visual_servoing_tesse.vision.lane import LaneFinder
 from visual_servoing_tesse.vision.node_params import LineFinderNodeParams, read_node_params
@@ -56,6 +56,7 @@ class LineFinderNode:
         self.lane_rgb = labels.rgb(p.lane_semantic_label)
         self.hood_rgb = labels.rgb(p.hood_label) if p.hood_label else None
         self.lock = threading.Lock()
+        self.waiting_info = StartupWait()   # INFO at start-up, WARN if it lasts
         self.finder = None
         self.camera_key = None
         self.pub = rospy.Publisher(p.lane_line_topic, LaneLine, queue_size=1)
@@ -85,8 +86,8 @@ class LineFinderNode:
         with self.lock:
             finder = self.finder
         if finder is None:
-            rospy.logwarn_throttle(2.0, "line_finder: no camera_info yet on %s; dropping image",
-                                   self.p.seg_cam_info_topic)
+            self.waiting_info.log("line_finder: no camera_info yet on %s; dropping image",
+                                  self.p.seg_cam_info_topic)
             return
         try:
             image = image_to_numpy(msg, desired="rgb8")

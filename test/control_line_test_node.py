@@ -4,7 +4,9 @@
 Records /tesse_sim/ground_truth/cross_track_error (base_link_gt to the lane centre line)
 while the car covers ``~distance`` m (path length from /tesse_sim/ground_truth/pose),
 then asserts the RMS and max cross-track error against ``~max_rms`` / ``~max_abs`` and
-that every drive command was finite.
+that every drive command was finite. The controller's own estimate on
+/line_follow/cross_track_error, each paired with the latest true value, must agree with
+the truth within ``~max_estimate_rms`` (RMS).
 """
 import math
 import sys
@@ -31,9 +33,19 @@ class LineTest(unittest.TestCase):
         rospy.Subscriber("/tesse_sim/ground_truth/pose", PoseStamped, self.on_pose,
                          queue_size=50)
         rospy.Subscriber("/tesse/drive", AckermannDriveStamped, self.on_drive, queue_size=5)
+        self.true_now = None
+        self.pairs = []                 # (estimate, truth) [m]
+        rospy.Subscriber("/line_follow/cross_track_error", Float32, self.on_estimate,
+                         queue_size=50)
+
+    def on_estimate(self, msg):
+        with self.lock:
+            if self.travelled > 0.0 and self.true_now is not None:
+                self.pairs.append((msg.data, self.true_now))
 
     def on_cte(self, msg):
         with self.lock:
+            self.true_now = msg.data
             if self.travelled > 0.0:
                 self.errors.append(msg.data)
 
@@ -70,6 +82,14 @@ class LineTest(unittest.TestCase):
         rospy.loginfo("control_line_test: %.0f m, RMS %.3f m, max %.3f m", travelled, rms, worst)
         self.assertLessEqual(rms, max_rms, f"RMS cross-track {rms:.3f} m")
         self.assertLessEqual(worst, max_abs, f"max cross-track {worst:.3f} m")
+        with self.lock:
+            pairs = list(self.pairs)
+        self.assertGreater(len(pairs), 100, "too few /line_follow/cross_track_error messages")
+        diff = math.sqrt(sum((e - t) ** 2 for e, t in pairs) / len(pairs))
+        rospy.loginfo("control_line_test: cross-track estimate vs truth RMS %.3f m (%d)",
+                      diff, len(pairs))
+        self.assertLessEqual(diff, float(rospy.get_param("~max_estimate_rms", 0.1)),
+                             f"estimate differs from the truth by {diff:.3f} m RMS")
 
 
 if __name__ == "__main__":

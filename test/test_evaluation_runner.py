@@ -64,6 +64,7 @@ def test_line_follow_short():
     assert r.lookahead == pytest.approx(lookahead_for_speed(4.0)) == pytest.approx(6.0)
     assert r.rms_cross_track < 0.25 and r.max_cross_track < 0.7
     assert np.nanmax(np.abs(r.trace.column("cross_track"))) == pytest.approx(r.max_cross_track)
+    assert r.rms_estimate_error < 0.1     # the controller's own cross-track estimate
 
 
 def test_plots_write_pngs(parked, tmp_path):

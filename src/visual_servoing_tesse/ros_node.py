@@ -12,6 +12,7 @@ the exception expected; the decorator swallows it then and re-raises it otherwis
 from __future__ import annotations
 
 import functools
+import time
 
 
 def shutting_down() -> bool:
@@ -32,6 +33,24 @@ def quiet_at_shutdown(fn):
                 return None
             raise
     return wrapper
+
+
+class StartupWait:
+    """A wait that is normal at start-up (no camera_info yet): INFO once, then a throttled
+    WARN only while it lasts longer than ``grace`` seconds (wall clock)."""
+
+    def __init__(self, grace: float = 5.0):
+        self.grace = grace
+        self.since = None
+
+    def log(self, text: str, *args) -> None:
+        import rospy
+        now = time.monotonic()
+        if self.since is None:
+            self.since = now
+            rospy.loginfo(text + " (normal at start-up)", *args)
+        elif now - self.since > self.grace:
+            rospy.logwarn_throttle(5.0, text + f" for {now - self.since:.0f} s", *args)
 
 
 def run_node(name: str, factory, startup_errors=(ValueError,)) -> None:

@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
+from .line_errors import SeenLane
 from .params import ControllerParams
 from .parking import (DriveCommand, ParkingErrors, ParkingState, Phase, parking_errors,
                       parking_law, search_command)
@@ -51,6 +52,7 @@ class Controller:
         self._raw: Optional[Tuple[float, float, float]] = None          # t, x, y (car frame)
         self._line_world: Optional[Tuple[float, float, float]] = None   # t, wx, wy
         self._last_step: Optional[float] = None
+        self.seen_lane = SeenLane()     # line following: the line as seen, for cross_track()
 
     # ------------------------------------------------------------------ configuration
     def set_params(self, params: ControllerParams) -> None:
@@ -91,6 +93,11 @@ class Controller:
         if pose is None:
             return True
         return self.tracker.update(t, pose, x, y)
+
+    def cross_track(self, now: float) -> Optional[float]:
+        """Line following: the car's signed distance [m] to the lane line it has seen
+        (positive left of it), or None; see ``line_errors``."""
+        return self.seen_lane.update(self._line_world, self._pose_at(now))
 
     # ------------------------------------------------------------------ the tick
     def _target(self, now: float) -> Optional[Tuple[float, float]]:

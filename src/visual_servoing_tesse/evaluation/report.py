@@ -20,7 +20,9 @@ def line_run_json(r) -> dict:
     return {"track": r.track, "speed": r.speed, "lookahead_m": r.lookahead,
             "distance_m": r.distance, "rms_cross_track_m": r.rms_cross_track,
             "max_cross_track_m": r.max_cross_track, "time_s": r.time,
-            "lost_frames": r.lost_frames}
+            "lost_frames": r.lost_frames,
+            "rms_cross_track_estimate_error_m": None if math.isnan(r.rms_estimate_error)
+            else r.rms_estimate_error}
 
 
 def write_trace(path: str, trace) -> None:

@@ -183,7 +183,8 @@ class Trace:
     columns: Tuple[str, ...] = (
         "t", "x", "y", "yaw", "speed", "steer", "cmd_speed", "cmd_steer",
         "x_error", "y_error", "distance_error", "true_x_error", "true_y_error",
-        "true_distance_error", "cross_track", "along_track", "measured", "phase")
+        "true_distance_error", "cross_track", "along_track", "measured", "phase",
+        "est_cross_track")
     rows: List[tuple] = field(default_factory=list)
 
     def column(self, name: str) -> np.ndarray:
@@ -233,7 +234,10 @@ def _closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConf
             continue
         out = controller.step(now)
         sim.set_command(out.command.speed, out.command.steer)
-        trace.rows.append(_sample(sim, out, target_distance, measured_since_tick))
+        est = controller.cross_track(now) if controller.params.node.mode == "line_follow" \
+            else None
+        trace.rows.append(_sample(sim, out, target_distance, measured_since_tick)
+                          + (math.nan if est is None else est,))
         measured_since_tick = False
         next_control += control_dt
         if done(sim, out):
@@ -336,6 +340,8 @@ class LineResult:
     time: float                 # [s] sim time
     lost_frames: int            # images without a lookahead point
     trace: Trace = field(repr=False, default_factory=Trace)
+    #: [m] RMS of (the controller's cross-track estimate - the truth), where it had one
+    rms_estimate_error: float = math.nan
 
 
 def run_line_follow(track: str | Track = "line_follower_flat", speed: float = 2.0,
@@ -373,4 +379,10 @@ def run_line_follow(track: str | Track = "line_follower_flat", speed: float = 2.
     return LineResult(
         track=trk.name, speed=speed, lookahead=lookahead, distance=float(along[-1]),
         rms_cross_track=rms(cte), max_cross_track=float(np.max(np.abs(cte))),
-        time=sim.time - t0, lost_frames=lost[0], trace=trace)
+        time=sim.time - t0, lost_frames=lost[0], trace=trace,
+        rms_estimate_error=_rms_finite(trace.column("est_cross_track") - cte))
+
+
+def _rms_finite(values: np.ndarray) -> float:
+    ok = np.isfinite(values)
+    return float(np.sqrt(np.mean(values[ok] ** 2))) if ok.any() else math.nan
