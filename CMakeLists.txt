@@ -53,6 +53,7 @@ catkin_install_python(PROGRAMS
   scripts/evaluate.py
   scripts/evaluate_perception.py
   scripts/image_republisher.py
+  scripts/launch_note.py
   scripts/plot_errors.py
   scripts/tesse_sim_node.py
   src/cone_detector.py

@@ -26,6 +26,10 @@
     <param name="camera/encoding" value="$(arg encoding)"/>
   </node>
 
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
-        args="-d $(find visual_servoing_tesse)/rviz/tesse_sim.rviz"/>
+  <!-- rviz needs a display: without one, one line says so instead of a dying node -->
+  <node if="$(eval arg('rviz') and optenv('DISPLAY', '') != '')" pkg="rviz" type="rviz"
+        name="rviz" args="-d $(find visual_servoing_tesse)/rviz/tesse_sim.rviz"/>
+  <node if="$(eval arg('rviz') and optenv('DISPLAY', '') == '')" pkg="visual_servoing_tesse"
+        type="launch_note.py" name="rviz_note" output="screen"
+        args="rviz:=true needs a display (DISPLAY is unset): rviz not started. Watch the seg camera headless with: make demo (results/demo/seg_camera.mp4)"/>
 </launch>

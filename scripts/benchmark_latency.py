@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import shutil
 import socket
 import subprocess
 import sys
@@ -98,6 +99,11 @@ def main() -> int:
     ap.add_argument("--frames", type=int, default=300, help="frames per image size")
     ap.add_argument("--rate", type=float, default=20.0, help="[Hz] publish rate (TESSE: 20)")
     args = ap.parse_args()
+    found = subprocess.run(["rospack", "find", "visual_servoing_tesse"], capture_output=True,
+                           stdin=subprocess.DEVNULL) if shutil.which("rospack") else None
+    if found is None or found.returncode != 0:
+        raise SystemExit("benchmark_latency: starts cone_detector with rosrun: source the "
+                         "workspace first (source .catkin_ws/devel/setup.bash)")
 
     procs: list = []
     try:
@@ -118,7 +124,7 @@ def main() -> int:
         rospy.init_node("latency_bench", anonymous=True, disable_signals=True)
         rospy.set_param(f"/{NODE}", ns)
         procs.append(subprocess.Popen(["rosrun", "visual_servoing_tesse", "cone_detector.py",
-                                       f"__name:={NODE}"]))
+                                       f"__name:={NODE}"], stdin=subprocess.DEVNULL))
 
         arrivals = {}
         lock = threading.Lock()

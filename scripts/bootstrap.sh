@@ -18,6 +18,7 @@ DEB_PACKAGES=(
   python3-visualization-msgs python3-rosgraph-msgs python3-tf2-ros python3-tf2-msgs ros-tf2-msgs
   python3-dynamic-reconfigure libdynamic-reconfigure-config-init-mutex-dev
   python3-venv python3-dev
+  rviz
 )
 
 if [ -f /opt/ros/noetic/setup.bash ]; then
