@@ -110,7 +110,8 @@ def _ttp(r) -> str:
 def _describe(kind, r, wall) -> str:
     if kind == "line":
         return (f"line {r.track} {r.speed:.1f} m/s: {r.distance:.0f} m, RMS "
-                f"{r.rms_cross_track:.3f} m, max {r.max_cross_track:.3f} m, lost "
+                f"{r.rms_cross_track:.3f} m, max {r.max_cross_track:.3f} m (controller's "
+                f"estimate off by {r.rms_estimate_error:.3f} m RMS), lost "
                 f"{r.lost_frames} frames ({r.time:.0f} s sim, {wall:.1f} s wall)")
     verdict = "OK  " if r.success else "FAIL"
     return (f"{kind} {r.start.name} {verdict} from {r.initial_range:.1f} m "

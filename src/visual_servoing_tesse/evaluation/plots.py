@@ -139,10 +139,14 @@ def plot_line_errors(results: Sequence, path: str, title: str = "") -> str:
         ax.plot(s, tr.column("cross_track"), color=c, lw=1.2,
                 label=f"{r.speed:.1f} m/s (lookahead {r.lookahead:.1f} m): "
                       f"RMS {r.rms_cross_track:.3f} m, max {r.max_cross_track:.3f} m")
+        if "est_cross_track" in tr.columns:
+            ax.plot(s, tr.column("est_cross_track"), color=c, lw=0.8, ls=":")
     ax.axhline(0.0, color="k", lw=0.5)
     ax.set_xlabel("arc length along the lane [m]")
     ax.set_ylabel("cross-track error [m] (left +)")
-    ax.set_title(title or "Line following: cross-track error of base_link_gt at different speeds")
+    ax.set_title(title or "Line following: cross-track error of base_link_gt at different speeds"
+                 "\n(solid: ground truth; dotted: the controller's estimate, "
+                 "/line_follow/cross_track_error)", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return _save(fig, path)
@@ -203,7 +207,7 @@ def plot_line_trajectory(results, lane_xy: np.ndarray, path: str, title: str = "
 def plot_success_table(rows: Sequence[dict], path: str) -> str:
     """The success table as a figure (for slides)."""
     cols = ["start", "runs", "parked", "rate", "median gap [m]", "median |bearing| [deg]",
-            "median time [s]"]
+            "median time to park [s]"]
 
     def f(v, fmt):
         return "-" if v is None else format(v, fmt)
@@ -211,12 +215,15 @@ def plot_success_table(rows: Sequence[dict], path: str) -> str:
     cells = [[r["kind"], r["runs"], r["successes"], f"{100 * r['rate']:.0f}%",
               f(r["median_gap_m"], ".3f"), f(r["median_abs_bearing_deg"], ".2f"),
               f(r["median_time_to_park_s"], ".1f")] for r in rows]
-    fig, ax = plt.subplots(figsize=(10, 0.32 * (len(rows) + 1) + 0.6))
+    fig, ax = plt.subplots(figsize=(10, 0.3 * (len(rows) + 1) + 0.5))
     ax.axis("off")
-    table = ax.table(cellText=cells, colLabels=cols, loc="center", cellLoc="center")
+    # the table fills the axes (no empty bands); widths follow each column's longest text
+    widths = [max(len(str(c)), *(len(str(row[j])) for row in cells)) + 2
+              for j, c in enumerate(cols)]
+    table = ax.table(cellText=cells, colLabels=cols, cellLoc="center", bbox=[0, 0, 1, 1],
+                     colWidths=[w / sum(widths) for w in widths])
     table.auto_set_font_size(False)
     table.set_fontsize(9)
-    table.auto_set_column_width(list(range(len(cols))))   # no clipped header
     for (i, _), cell in table.get_celld().items():
         if i == 0:
             cell.set_text_props(fontweight="bold")
