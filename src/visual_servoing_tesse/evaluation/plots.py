@@ -52,9 +52,10 @@ def plot_parking_errors(results: Sequence, path: str, title: str = "") -> str:
         ax.set_ylabel(f"{name} [m]")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, loc="upper right")
-    axes[0].set_title(title or "Parking errors at different speeds "
-                      "(solid: /parking_error, dashed: ground truth; green: success window)",
-                      fontsize=10)
+    starts = sorted({r.start.name.split("@")[0] for r in results})
+    axes[0].set_title(title or f"Parking errors from {', '.join(starts)} at different speed "
+                      "caps\n(solid: /parking_error, dashed: ground truth; green: success "
+                      "window)", fontsize=10)
     axes[-1].set_xlabel("time [s]")
     return _save(fig, path)
 
