@@ -53,6 +53,7 @@ catkin_install_python(PROGRAMS
   scripts/evaluate.py
   scripts/evaluate_perception.py
   scripts/image_republisher.py
+  scripts/launch_note.py
   scripts/plot_errors.py
   scripts/tesse_sim_node.py
   src/cone_detector.py
@@ -70,7 +71,7 @@ if(CATKIN_ENABLE_TESTING)
   file(GLOB TEST_NODES CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR} test/*_node.py)
   list(FILTER TEST_NODES EXCLUDE REGEX "^test/test_")
   if(TEST_NODES)
-    catkin_install_python(PROGRAMS ${TEST_NODES}
+    catkin_install_python(PROGRAMS "${TEST_NODES}"
       DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
   endif()
   file(GLOB ROSTESTS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR} test/*.test)

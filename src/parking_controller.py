@@ -23,6 +23,11 @@ roslaunch stop) and on a fatal error in the control tick; the latter also ends t
 process (exit 1) so roslaunch respawns it rather than leave a live, silent node. Sim
 time going backwards (a restarted simulator, a looping bag) restarts the controller's
 state with one warning.
+In mode line_follow /parking_error holds the lookahead point's offsets; the controller's
+estimate of the car's own distance to the lane line goes on ``/line_follow/cross_track_error``
+(std_msgs/Float32 [m], + = left of the line; control.line_errors), to plot against
+the simulator's /tesse_sim/ground_truth/cross_track_error. Start-up waits and a lane's
+end are logged at INFO once; WARN means a problem.
 """
 import math
 import os
@@ -35,7 +40,7 @@ import rospy
 from ackermann_msgs.msg import AckermannDriveStamped
 from geometry_msgs.msg import PointStamped, Vector3
 from nav_msgs.msg import Odometry
-from std_msgs.msg import Header
+from std_msgs.msg import Float32, Header
 
 from visual_servoing_tesse.clock_skew import ClockSkew
 from visual_servoing_tesse.config import ConfigError
@@ -44,6 +49,9 @@ from visual_servoing_tesse.control.params import controller_params
 from visual_servoing_tesse.control.tracker import Pose2D, yaw_from_quaternion
 from visual_servoing_tesse.msg import parking_error
 from visual_servoing_tesse.ros_node import run_node, shutting_down
+
+CROSS_TRACK_TOPIC = "/line_follow/cross_track_error"
+LANE_END_AFTER = 2.0   # [s] no lane line this long (car stopped): the lane has ended
 
 
 class ParkingControllerNode:
@@ -63,6 +71,12 @@ class ParkingControllerNode:
         self.error_pub = rospy.Publisher(node.error_topic, parking_error, queue_size=10)
         rospy.on_shutdown(self.stop_car)
         rospy.Subscriber(node.target_topic, PointStamped, self.on_target, queue_size=1)
+        self.cross_track_pub = None
+        if node.mode == "line_follow":
+            self.cross_track_pub = rospy.Publisher(CROSS_TRACK_TOPIC, Float32, queue_size=10)
+        self.seen = {"image": False, "target": False}   # start-up waits log at INFO, once
+        self.stop_logged = None
+        self.lane_lost_at = None
         rospy.Subscriber(node.odometry_topic, Odometry, self.on_odom, queue_size=5)
         rospy.Subscriber(node.heartbeat_topic, Header, self.on_heartbeat, queue_size=5)
         if node.cone_size_topic:
@@ -72,10 +86,16 @@ class ParkingControllerNode:
         # reset=True: a clock that jumps back (restarted simulator) must not kill the timer
         self.timer = rospy.Timer(rospy.Duration(1.0 / node.rate), self.tick, reset=True)
         p = self.params
-        rospy.loginfo("%s: mode %s, %.0f Hz, target gap %.2f m ahead of the bumper (%.2f m from "
-                      "base_link_gt); never nearer than %.2f m to the cone, braking at %.1f m/s^2",
-                      self.name, node.mode, node.rate, p.parking.target_gap, p.target_distance,
-                      p.safety.min_clearance, p.safety.max_decel)
+        if node.mode == "line_follow":
+            rospy.loginfo("%s: mode line_follow, %.0f Hz, speed %.1f m/s; cross-track "
+                          "estimate on %s", self.name, node.rate, p.line.line_speed,
+                          CROSS_TRACK_TOPIC)
+        else:
+            rospy.loginfo("%s: mode %s, %.0f Hz, target: cone %.2f m ahead of the front bumper "
+                          "(target_gap), %.2f m from base_link_gt; never nearer than %.2f m to "
+                          "the cone, braking at %.1f m/s^2", self.name, node.mode, node.rate,
+                          p.parking.target_gap, p.target_distance, p.safety.min_clearance,
+                          p.safety.max_decel)
 
     # --- live parameters
     def _start_reconfigure(self):
@@ -228,15 +248,61 @@ class ParkingControllerNode:
             e = out.errors
             if all(math.isfinite(v) for v in (e.x_error, e.y_error, e.distance_error)):
                 self.error_pub.publish(parking_error(e.x_error, e.y_error, e.distance_error))
+        if self.cross_track_pub is not None:
+            with self.lock:
+                cte = self.controller.cross_track(now)
+            if cte is not None and math.isfinite(cte):
+                self.cross_track_pub.publish(Float32(cte))
         if out.status == "clock_jump":
             self.skew.reset()
             rospy.logwarn("%s: the clock went back (simulator restarted?): tracker, odometry "
                           "and watchdogs restarted", self.name)
-        elif out.status != "ok":
-            rospy.logwarn_throttle(5.0, f"{self.name}: stopped: {out.status}")
+        else:
+            self.log_status(now, out)
         if out.phase != self.last_phase:
             rospy.loginfo("%s: phase %s", self.name, out.phase)
             self.last_phase = out.phase
+
+    def log_status(self, now, out):
+        """Why the car stands: waiting at start-up and a lane's end are INFO, once; a
+        stop after that (cone lost, camera silent, a lane line lost for less than
+        LANE_END_AFTER) is a WARN."""
+        name, mode = self.name, self.params.node.mode
+        if out.status == "ok":
+            if self.stop_logged == "lane_end":
+                rospy.loginfo("%s: lane line back in view: following again", name)
+            elif self.lane_lost_at is not None:
+                rospy.logwarn("%s: lost the lane line for %.1f s mid-lane (stopped meanwhile)",
+                              name, now - self.lane_lost_at + self.params.node.target_timeout)
+            self.seen["image"] = self.seen["target"] = True
+            self.stop_logged = self.lane_lost_at = None
+            return
+        if out.status == "no_image" and not self.seen["image"]:
+            if self.stop_logged != "wait_image":
+                rospy.loginfo("%s: waiting for the first usable camera frame on %s", name,
+                              self.params.node.heartbeat_topic)
+                self.stop_logged = "wait_image"
+            return
+        self.seen["image"] = True
+        if out.status == "no_target" and not self.seen["target"]:
+            if self.stop_logged != "wait_target":
+                rospy.loginfo("%s: waiting for the first %s on %s", name,
+                              "lane point" if mode == "line_follow" else "cone",
+                              self.params.node.target_topic)
+                self.stop_logged = "wait_target"
+            return
+        if out.status == "no_target" and mode == "line_follow":
+            # a short dropout mid-lane is a problem (WARN once it is over); a lane that
+            # stays out of view has ended (INFO)
+            if self.lane_lost_at is None:
+                self.lane_lost_at = now
+            if self.stop_logged != "lane_end" and now - self.lane_lost_at >= LANE_END_AFTER:
+                rospy.loginfo("%s: lane ended (no lane line in view for %.1f s): stopped "
+                              "until one is seen", name,
+                              now - self.lane_lost_at + self.params.node.target_timeout)
+                self.stop_logged = "lane_end"
+            return
+        rospy.logwarn_throttle(5.0, f"{name}: stopped: {out.status}")
 
 
 def main():
