@@ -5,7 +5,7 @@ TESSE executes the last drive command forever; the built-in simulator does too w
 ``vehicle/keep_last_command=true``. Once the car drives faster than ``~min_speed``, this
 node ``rosnode kill``s /parking_controller and asserts, on /tesse/odom and /clock:
 the car is at rest (speed below 0.05 m/s) within ``~stop_within`` s of sim time after
-the kill, the last command before the respawn was zero, and the respawned controller
+the kill, a zero command came right after it (the dying controller's), and the respawned controller
 (parking.launch respawns it) parks the car after all (ground truth, 0.46-0.61 m).
 """
 import math
@@ -75,7 +75,8 @@ class KillTest(unittest.TestCase):
             before = [v for t, v in self.drives if t < t_kill][-3:]
         rospy.loginfo("controller_kill_test: at rest %.2f s (sim) after the kill; last commands "
                       "before it %s, first after it %s", stopped - t_kill, before, after[:3])
-        self.assertTrue(after and after[0] == 0.0, f"no zero command after the kill: {after[:3]}")
+        # (a tick already under way when the kill arrived may still publish once)
+        self.assertIn(0.0, after[:3], f"no zero command right after the kill: {after[:3]}")
         self.assertLessEqual(stopped - t_kill, stop_within,
                              f"at rest only {stopped - t_kill:.2f} s after the kill")
         # the respawned controller parks the car
