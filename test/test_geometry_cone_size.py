@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from visual_servoing_tesse.evaluation.runner import ConePerception, ParkingStart
+from visual_servoing_tesse.evaluation.runner import ParkingStart, cone_perception
 from visual_servoing_tesse.geometry.cone_size import ConeSizeLearner, fit_view, full_view
 from visual_servoing_tesse.labels import load_labels
 from visual_servoing_tesse.sim.node_core import Simulator
@@ -15,7 +15,7 @@ def view(shape, x, y=0.3):
     track = ParkingStart("t", cone_in_base=(x, y)).make()
     track.world.set_cone_shape(*shape)
     sim = Simulator(track, labels=LABELS)
-    perception = ConePerception(sim, LABELS)
+    perception = cone_perception(sim, LABELS)
     return perception, perception.detector.detect(sim.render())
 
 

@@ -23,33 +23,26 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Tuple
+from typing import List, Optional, Tuple
 
 import numpy as np
 
-from visual_servoing_tesse.config import PARAMS_DIR, load_yaml
+from visual_servoing_tesse.config import PARAMS_DIR
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import (LINE_FOLLOWER_YAML, PARKING_YAML,
                                                   ControllerParams, load_controller_params)
 from visual_servoing_tesse.control.safety import cone_clearance
 from visual_servoing_tesse.control.tracker import Pose2D
-from visual_servoing_tesse.geometry.cone_range import ConeDims, ConeLocator
-from visual_servoing_tesse.geometry.cone_size import ConeSizeLearner
-from visual_servoing_tesse.geometry.homography import GroundHomography, lane_lookahead
 from visual_servoing_tesse.labels import LabelMap, load_labels
+from visual_servoing_tesse.perception import (ConePipeline, LanePipeline, cone_pipeline,
+                                              lane_pipeline, load_perception_params)
 from visual_servoing_tesse.sim.node_core import Simulator
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.scene import CONE_BASE_RADIUS
 from visual_servoing_tesse.sim.scene import Pose2D as WorldPose
 from visual_servoing_tesse.sim.tracks import Track, make_track
 from visual_servoing_tesse.sim.vehicle import VehicleParams
-from visual_servoing_tesse.vision.cone import ConeDetector
-from visual_servoing_tesse.vision.lane import LaneFinder
-from visual_servoing_tesse.vision.node_params import (ConeDetectorNodeParams,
-                                                      HomographyNodeParams,
-                                                      LineFinderNodeParams, read_node_params)
 
 from .metrics import ParkingCriteria, parking_outcome, rms
 
@@ -121,64 +114,16 @@ def parking_starts(n: int, seed: int = 0, named: bool = True) -> List[ParkingSta
 
 
 # ------------------------------------------------------------------------------ perception
-def _node_params(cls, *files: str, params_dir: str, **extra):
-    data: Dict = {}
-    for name in ("params_tesse.yaml",) + files:
-        data.update(load_yaml(os.path.join(params_dir, name)))
-    data.setdefault("csv_path", "")
-    data.update(extra)
-    return read_node_params(cls, data, where="+".join(files))
+def cone_perception(sim: Simulator, labels: LabelMap, params_dir: str = PARAMS_DIR
+                    ) -> ConePipeline:
+    """cone_detector + homography_node on one image (``perception.ConePipeline``)."""
+    return cone_pipeline(labels, sim.camera, load_perception_params(params_dir))
 
 
-class ConePerception:
-    """cone_detector + homography_node on one image: base_link_gt (x, y) of the cone or None."""
-
-    def __init__(self, sim: Simulator, labels: LabelMap, params_dir: str = PARAMS_DIR):
-        det_p = _node_params(ConeDetectorNodeParams, "cone_detector.yaml", params_dir=params_dir)
-        hom_p = _node_params(HomographyNodeParams, "homography.yaml", params_dir=params_dir)
-        hood = labels.rgb(det_p.hood_label) if det_p.hood_label else None
-        self.detector = ConeDetector(labels.rgb(det_p.cone_label), det_p.detector, hood_rgb=hood)
-        cam = dataclasses.replace(sim.camera, mount=hom_p.camera_mount)
-        dims = ConeDims(hom_p.cone_height, hom_p.cone_r_base, hom_p.cone_r_top)
-        self.locator = ConeLocator(cam, dims, refine=hom_p.refine,
-                                   homography=GroundHomography(cam),
-                                   edge_offset_px=hom_p.edge_offset_px)
-        self.learner = ConeSizeLearner(dims) if hom_p.learn_cone_size else None
-        self.last_detection = None   # what the last image gave (the demo draws it)
-
-    def __call__(self, image: np.ndarray) -> Optional[Tuple[float, float]]:
-        det = self.last_detection = self.detector.detect(image)
-        if det is None:
-            return None
-        if self.learner is None:
-            return self.locator.locate(det)
-        if self.learner.learned is None:   # as homography_node
-            self.locator = self.learner.adapt(self.locator, det) or self.locator
-        return self.learner.locate(self.locator, det)
-
-
-class LanePerception:
-    """line_finder + homography_node: the lane's lookahead point in base_link_gt, or None."""
-
-    def __init__(self, sim: Simulator, labels: LabelMap, lookahead: float,
-                 params_dir: str = PARAMS_DIR):
-        lf_p = _node_params(LineFinderNodeParams, "line_finder.yaml", params_dir=params_dir)
-        hom_p = _node_params(HomographyNodeParams, "homography.yaml", params_dir=params_dir)
-        finder_p = dataclasses.replace(lf_p.finder, tangent_at_m=lookahead)
-        cam = dataclasses.replace(sim.camera, mount=lf_p.camera_mount)
-        hood = labels.rgb(lf_p.hood_label) if lf_p.hood_label else None
-        self.finder = LaneFinder(labels.rgb(lf_p.lane_semantic_label), finder_p, camera=cam,
-                                 hood_rgb=hood)
-        self.camera = dataclasses.replace(sim.camera, mount=hom_p.camera_mount)
-        self.homography = GroundHomography(self.camera)
-        self.lookahead = lookahead
-        self.last_line = None        # LaneLine of the last image, or None
-
-    def __call__(self, image: np.ndarray) -> Optional[Tuple[float, float]]:
-        line = self.last_line = self.finder.find(image)
-        if line is None:
-            return None
-        return lane_lookahead(self.homography, self.camera, line.m, line.b, self.lookahead)
+def lane_perception(sim: Simulator, labels: LabelMap, lookahead: float,
+                    params_dir: str = PARAMS_DIR) -> LanePipeline:
+    """line_finder + homography_node on one image (``perception.LanePipeline``)."""
+    return lane_pipeline(labels, sim.camera, lookahead, load_perception_params(params_dir))
 
 
 def _bind(observer, perception):
@@ -320,7 +265,7 @@ def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
     sim = Simulator(track, camera=cfg.camera, vehicle=cfg.vehicle, labels=labels)
     params = cfg.controller_params("parking")
     controller = Controller(params)
-    perceive = ConePerception(sim, labels, cfg.params_dir)
+    perceive = cone_perception(sim, labels, cfg.params_dir)
     crit = cfg.criteria
     c0 = sim.cone_in_base()
     t0 = sim.time
@@ -385,7 +330,7 @@ def run_line_follow(track: str | Track = "line_follower_flat", speed: float = 2.
     lookahead = lookahead_for_speed(speed, cfg.lookahead_base, cfg.lookahead_per_speed)
     params = cfg.controller_params("line_follow").replace(line_speed=speed)
     controller = Controller(params)
-    lane = LanePerception(sim, labels, lookahead, cfg.params_dir)
+    lane = lane_perception(sim, labels, lookahead, cfg.params_dir)
     lost = [0]
 
     def perceive(image):

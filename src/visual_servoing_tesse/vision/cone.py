@@ -104,14 +104,18 @@ class ConeDetector:
         """uint8 0/255 mask of the cone's color (within ``color_tolerance``)."""
         return label_mask(image_rgb, self.rgb, self.params.color_tolerance)
 
+    def _horizon_row(self, height: int) -> int:
+        return 0 if self.horizon_v is None else int(min(height, max(0, self.horizon_v)))
+
     def search_mask(self, image_rgb: np.ndarray) -> np.ndarray:
         """The cone color mask, full size, searched only below ``horizon_v`` when known.
 
-        The camera sits above the cone's top, so every cone pixel is below the horizon;
-        a blob above it (a guard rail, a far building) cannot be the cone.
+        The cone stands on the ground, so part of it is below the horizon; a blob entirely
+        above it (a guard rail, a far building) cannot be the cone. (A cone taller than the
+        camera reaches above the horizon: ``detect`` then looks again at the whole image.)
         """
         height = image_rgb.shape[0]
-        v0 = 0 if self.horizon_v is None else int(min(height, max(0, self.horizon_v)))
+        v0 = self._horizon_row(height)
         if v0 == 0:
             return self.color_mask(image_rgb)
         mask = np.zeros(image_rgb.shape[:2], np.uint8)
@@ -123,7 +127,17 @@ class ConeDetector:
 
         The color mask of this call stays on ``self.mask`` (and ``detection.mask``).
         """
-        mask = self.search_mask(image_rgb)
+        det = self._detect(self.search_mask(image_rgb), image_rgb)
+        v0 = self._horizon_row(image_rgb.shape[0])
+        if det is not None and 0 < v0 and det.bbox[1] <= v0:
+            # cut at the horizon: a cone taller than the camera; the blob that reaches below
+            # the horizon, whole
+            det = self._detect(self.color_mask(image_rgb), image_rgb, min_bottom=v0)
+        return det
+
+    def _detect(self, mask: np.ndarray, image_rgb: np.ndarray,
+                min_bottom: int = 0) -> Optional[ConeDetection]:
+        """The largest plausible blob of ``mask`` whose lowest row is at least ``min_bottom``."""
         self.mask = mask
         # Label only the part of the image that has cone-colored pixels at all.
         x0, y0, cw, ch = cv2.boundingRect(mask)
@@ -138,7 +152,7 @@ class ConeDetector:
             x, y, w, h, area = (int(s) for s in stats[i])
             if area < p.min_area_px:
                 return None
-            if area < p.min_fill * w * h:
+            if area < p.min_fill * w * h or y + y0 + h - 1 < min_bottom:
                 continue
             bottom_cols = np.nonzero(labels[y + h - 1, x:x + w] == i)[0] + x + x0
             u_min, v_min, u_max, v_max = x + x0, y + y0, x + x0 + w - 1, y + y0 + h - 1

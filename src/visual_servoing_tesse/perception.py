@@ -1,0 +1,205 @@
+"""The perception pipelines: one assembly of detector, homography and locator per task.
+
+Every consumer builds its perception here, from the params as the launch files load
+them (``load_perception_params``): the nodes (cone_detector and line_finder use the
+image half, homography_node the ground half), the offline evaluation runner,
+``scripts/evaluate_perception.py`` and ``scripts/benchmark_latency.py``.
+
+* ``ConePipeline``: ``ConeDetector`` (cone label's color, searched below the horizon)
+  -> ``ConeLocator`` (ground homography far away, the cone's box up close) with the
+  ``ConeSizeLearner`` (the cone's size learned from full views).
+* ``LanePipeline``: ``LaneFinder`` (lane label's color, Hough, fit on the ground) ->
+  ``lane_lookahead`` (the point on the line ``lookahead`` metres from base_link_gt).
+
+Either half may be left out (a node that only detects has no homography params). A
+camera (K, size, mount) is given with ``set_camera``, when camera_info's is adopted;
+what was learned (the cone's size) survives a camera change.
+"""
+from __future__ import annotations
+
+import dataclasses
+import os
+from dataclasses import dataclass
+from typing import Any, Dict, Optional, Tuple
+
+import numpy as np
+
+from .config import PARAMS_DIR, load_yaml
+from .geometry.camera import PinholeCamera
+from .geometry.cone_range import ConeDims, ConeLocator
+from .geometry.cone_size import ConeSizeLearner
+from .geometry.homography import GroundHomography, lane_lookahead
+from .labels import LabelMap
+from .vision.cone import ConeDetection, ConeDetector
+from .vision.lane import LaneFinder
+from .vision.node_params import (ConeDetectorNodeParams, HomographyNodeParams,
+                                 LineFinderNodeParams, read_node_params)
+
+XY = Tuple[float, float]
+
+
+@dataclass
+class PerceptionParams:
+    """The three perception nodes' params, as their launch files load them."""
+    cone_detector: ConeDetectorNodeParams
+    homography: HomographyNodeParams
+    line_finder: LineFinderNodeParams
+
+
+def node_namespace(yaml_name: str, params_dir: str = PARAMS_DIR,
+                   **overrides: Any) -> Dict[str, Any]:
+    """A perception node's private namespace as its launch file fills it: the course's
+    params_tesse.yaml, the node's own YAML, ``csv_path`` (the project's label map)."""
+    ns = dict(load_yaml(os.path.join(params_dir, "params_tesse.yaml")))
+    ns.update(load_yaml(os.path.join(params_dir, yaml_name)))
+    ns["csv_path"] = os.path.join(params_dir, "tesse_labels.csv")
+    ns.update(overrides)
+    return ns
+
+
+def load_perception_params(params_dir: str = PARAMS_DIR) -> PerceptionParams:
+    """Typed params of cone_detector, homography_node and line_finder from ``params_dir``."""
+    def read(cls, name):
+        return read_node_params(cls, node_namespace(name, params_dir), where=f"{name}: ")
+    return PerceptionParams(read(ConeDetectorNodeParams, "cone_detector.yaml"),
+                            read(HomographyNodeParams, "homography.yaml"),
+                            read(LineFinderNodeParams, "line_finder.yaml"))
+
+
+class ConePipeline:
+    """Seg image -> the cone's ``ConeDetection`` -> its centre (x, y) in base_link_gt."""
+
+    def __init__(self, labels: LabelMap, detector: Optional[ConeDetectorNodeParams] = None,
+                 homography: Optional[HomographyNodeParams] = None,
+                 camera: Optional[PinholeCamera] = None):
+        self.labels = labels
+        self.det_p, self.hom_p = detector, homography
+        self.detector: Optional[ConeDetector] = None
+        self.locator: Optional[ConeLocator] = None
+        self.homography: Optional[GroundHomography] = None
+        self.camera: Optional[PinholeCamera] = None
+        self.learner = None
+        if homography is not None:
+            self.dims = ConeDims(homography.cone_height, homography.cone_r_base,
+                                 homography.cone_r_top)
+            self.learner = ConeSizeLearner(self.dims) if homography.learn_cone_size else None
+        self.last_detection: Optional[ConeDetection] = None
+        self._reported = False
+        self._build_detector(None)
+        if camera is not None:
+            self.set_camera(camera)
+
+    def _build_detector(self, horizon_v: Optional[float]) -> None:
+        p = self.det_p
+        if p is None:
+            return
+        hood = self.labels.rgb(p.hood_label) if p.hood_label else None
+        self.detector = ConeDetector(self.labels.rgb(p.cone_label), p.detector, hood_rgb=hood,
+                                     horizon_v=horizon_v)
+
+    def set_camera(self, camera: PinholeCamera) -> None:
+        """Use this camera (K and size; the mount from the homography params when given).
+        Raises ValueError when no homography can be made of it."""
+        if self.hom_p is not None:
+            camera = dataclasses.replace(camera, mount=self.hom_p.camera_mount)
+            homography = GroundHomography(camera)
+            self.locator = ConeLocator(camera, self.dims, refine=self.hom_p.refine,
+                                       homography=homography,
+                                       edge_offset_px=self.hom_p.edge_offset_px)
+            self.homography = homography
+        self.camera = camera
+        # Level camera: the horizon is the principal point's row; the cone is below it.
+        self._build_detector(float(np.floor(camera.k[1, 2])))
+
+    # --- the image half
+    def detect(self, image_rgb: np.ndarray) -> Optional[ConeDetection]:
+        self.last_detection = self.detector.detect(image_rgb)
+        return self.last_detection
+
+    # --- the ground half
+    def locate(self, det: ConeDetection) -> Optional[XY]:
+        """The cone's centre from its box, learning the cone's size on the way; it does not
+        trust an unlearned size with the base hidden (``ConeSizeLearner.locate``)."""
+        if self.learner is None:
+            return self.locator.locate(det)
+        if self.learner.learned is None:
+            new = self.learner.adapt(self.locator, det)
+            if new is not None:
+                self.locator, self.dims = new, new.dims
+        return self.learner.locate(self.locator, det)
+
+    def newly_learned(self) -> bool:
+        """True once, right after the cone's size was learned (or the prior confirmed)."""
+        if self.learner is None or self.learner.learned is None or self._reported:
+            return False
+        self._reported = True
+        return True
+
+    def from_ground_contact(self, pixel) -> Optional[XY]:
+        """The course's way: the box's bottom centre through the homography."""
+        return self.locator.from_ground_contact(pixel)
+
+    def __call__(self, image_rgb: np.ndarray) -> Optional[XY]:
+        det = self.detect(image_rgb)
+        return None if det is None else self.locate(det)
+
+
+class LanePipeline:
+    """Seg image -> the lane line (v = m u + b) -> its point ``lookahead`` m ahead."""
+
+    def __init__(self, labels: LabelMap, finder: Optional[LineFinderNodeParams] = None,
+                 homography: Optional[HomographyNodeParams] = None,
+                 camera: Optional[PinholeCamera] = None, lookahead: Optional[float] = None):
+        self.labels = labels
+        self.lf_p, self.hom_p = finder, homography
+        self.lookahead = lookahead if lookahead is not None else (
+            homography.lookahead_distance if homography is not None else None)
+        self.finder: Optional[LaneFinder] = None
+        self.homography: Optional[GroundHomography] = None
+        self.camera: Optional[PinholeCamera] = None
+        self.last_line = None
+        if camera is not None:
+            self.set_camera(camera)
+
+    def set_camera(self, camera: PinholeCamera) -> None:
+        if self.lf_p is not None:
+            p = self.lf_p
+            finder_p = p.finder if self.lookahead is None else dataclasses.replace(
+                p.finder, tangent_at_m=self.lookahead)
+            hood = self.labels.rgb(p.hood_label) if p.hood_label else None
+            self.finder = LaneFinder(self.labels.rgb(p.lane_semantic_label), finder_p,
+                                     camera=dataclasses.replace(camera, mount=p.camera_mount),
+                                     hood_rgb=hood)
+        if self.hom_p is not None:
+            camera = dataclasses.replace(camera, mount=self.hom_p.camera_mount)
+            self.homography = GroundHomography(camera)
+        self.camera = camera
+
+    def find(self, image_rgb: np.ndarray):
+        self.last_line = self.finder.find(image_rgb)
+        return self.last_line
+
+    def lookahead_point(self, m: float, b: float, distance: Optional[float] = None
+                        ) -> Optional[XY]:
+        return lane_lookahead(self.homography, self.camera, m, b,
+                              self.lookahead if distance is None else distance)
+
+    def __call__(self, image_rgb: np.ndarray) -> Optional[XY]:
+        line = self.find(image_rgb)
+        return None if line is None else self.lookahead_point(line.m, line.b)
+
+
+def cone_pipeline(labels: LabelMap, camera: PinholeCamera,
+                  params: Optional[PerceptionParams] = None) -> ConePipeline:
+    """The whole cone pipeline (detector and ground half) for ``camera``, from the
+    package's params unless given: what the offline tools run."""
+    params = params or load_perception_params()
+    return ConePipeline(labels, params.cone_detector, params.homography, camera)
+
+
+def lane_pipeline(labels: LabelMap, camera: PinholeCamera, lookahead: Optional[float] = None,
+                  params: Optional[PerceptionParams] = None) -> LanePipeline:
+    """The whole lane pipeline for ``camera``; ``lookahead`` [m] overrides the params' (as
+    line_follower.launch sets it from the speed, for both nodes)."""
+    params = params or load_perception_params()
+    return LanePipeline(labels, params.line_finder, params.homography, camera, lookahead)
