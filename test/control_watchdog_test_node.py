@@ -1,10 +1,15 @@
 #!/usr/bin/env python3
-"""rostest (wiring): parking_controller alone, fed fake odometry, cone and camera images.
+"""rostest (wiring): parking_controller alone, fed fake odometry, cone and camera heartbeats.
 
-1. cone 8 m ahead, images at 20 Hz: the car is told to drive (speed > 0) and
+The controller hears the camera only through the detector's heartbeat
+(/cone_detector/heartbeat, std_msgs/Header, one per usable frame) and the cone as
+/relative_cone_stamped (geometry_msgs/PointStamped, base_link_gt, the image's stamp).
+
+1. cone 8 m ahead, heartbeats at 20 Hz: the car is told to drive (speed > 0) and
    /parking_error says x_error = 8 - 2.73 m;
-2. images stop: within image_timeout (0.5 s) + a tick the speed is zero and stays zero;
-3. images return: it drives again. Every command is finite.
+2. heartbeats stop (the cone keeps coming): within image_timeout (0.5 s) + a tick the
+   speed is zero and stays zero;
+3. heartbeats return: it drives again. Every command is finite.
 """
 import math
 import sys
@@ -15,10 +20,11 @@ import unittest
 import rospy
 import rostest
 from ackermann_msgs.msg import AckermannDriveStamped
+from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import Image
+from std_msgs.msg import Header
 
-from visual_servoing_tesse.msg import cone_location, parking_error
+from visual_servoing_tesse.msg import parking_error
 
 
 class WatchdogTest(unittest.TestCase):
@@ -29,8 +35,8 @@ class WatchdogTest(unittest.TestCase):
         self.last_error = None
         self.nonfinite = 0
         self.pub_odom = rospy.Publisher("/tesse/odom", Odometry, queue_size=5)
-        self.pub_cone = rospy.Publisher("/relative_cone", cone_location, queue_size=5)
-        self.pub_image = rospy.Publisher("/tesse/seg_cam/rgb/image_raw", Image, queue_size=5)
+        self.pub_cone = rospy.Publisher("/relative_cone_stamped", PointStamped, queue_size=5)
+        self.pub_beat = rospy.Publisher("/cone_detector/heartbeat", Header, queue_size=5)
         rospy.Subscriber("/tesse/drive", AckermannDriveStamped, self.on_drive, queue_size=20)
         rospy.Subscriber("/parking_error", parking_error, self.on_error, queue_size=5)
         self.stop = False
@@ -45,16 +51,19 @@ class WatchdogTest(unittest.TestCase):
         odom = Odometry()
         odom.header.frame_id = "world"
         odom.pose.pose.orientation.w = 1.0
-        img = Image(height=4, width=4, encoding="rgb8", step=12, data=bytes(48))
+        cone = PointStamped()
+        cone.header.frame_id = "base_link_gt"
+        cone.point.x = 8.0
         while not self.stop and not rospy.is_shutdown():
-            odom.header.stamp = rospy.Time.now()
+            now = rospy.Time.now()
+            odom.header.stamp = now
             self.pub_odom.publish(odom)
-            self.pub_cone.publish(cone_location(8.0, 0.0))
+            cone.header.stamp = now
+            self.pub_cone.publish(cone)
             with self.lock:
                 on = self.images_on
             if on:
-                img.header.stamp = rospy.Time.now()
-                self.pub_image.publish(img)
+                self.pub_beat.publish(Header(stamp=now, frame_id="seg_cam"))
             time.sleep(0.05)
 
     def on_drive(self, msg):
@@ -82,7 +91,7 @@ class WatchdogTest(unittest.TestCase):
     def test_watchdog(self):
         t0 = time.time()
         self.assertTrue(self.wait_for(lambda: any(v > 0 for v in self.speeds_since(t0)), 20.0),
-                        "never drove with a cone and images")
+                        "never drove with a cone and camera heartbeats")
         with self.lock:
             err = self.last_error
         self.assertIsNotNone(err)
@@ -94,13 +103,14 @@ class WatchdogTest(unittest.TestCase):
         t_check = time.time()
         time.sleep(1.0)
         late = self.speeds_since(t_check)
-        self.assertTrue(late, "no drive commands while images were missing")
-        self.assertTrue(all(v == 0.0 for v in late), f"still driving without images: {late}")
+        self.assertTrue(late, "no drive commands while heartbeats were missing")
+        self.assertTrue(all(v == 0.0 for v in late),
+                        f"still driving without camera heartbeats: {late}")
         with self.lock:
             self.images_on = True
         t_on = time.time()
         self.assertTrue(self.wait_for(lambda: any(v > 0 for v in self.speeds_since(t_on)), 3.0),
-                        "did not drive again when images returned")
+                        "did not drive again when heartbeats returned")
         with self.lock:
             self.assertEqual(self.nonfinite, 0)
 
