@@ -11,7 +11,8 @@
              truncated data, a wrong step, unknown encodings, zero size, or a size that
              disagrees with camera_info; camera_info with a zero / NaN K or zero size;
              NaN, infinite, off-image and above-horizon cone pixels; cone boxes off the
-             image or from another size; NaN / infinite lane lines and cone locations.
+             image or from another size; NaN / infinite lane lines; NaN, infinite and 1e20 m
+             cone positions on /relative_cone_stamped (the controller's input).
              Perception must keep giving /relative_cone meanwhile. Then
              ``~garbage_duration`` s with the simulator's camera off and only malformed
              images on the topic: that is no camera, and the car must stop as for an outage.
@@ -27,19 +28,14 @@ node but the killed ones restarted (same pid: respawn would hide a crash), no
 warnings the faults cause throttled (at most ``~max_warn_rate`` per sim second per node).
 The measured figures are logged as one 'fault_report:' line.
 """
-import glob
 import math
 import os
-import re
 import sys
 import threading
 import time
 import unittest
-import xmlrpc.client
 
-import rosgraph
 import rosnode
-import rospkg
 import rospy
 import rostest
 from ackermann_msgs.msg import AckermannDriveStamped
@@ -51,10 +47,11 @@ from std_msgs.msg import Bool
 
 from visual_servoing_tesse.msg import ConeObservation, LaneLine, cone_location
 
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from safety_harness import INJECTOR, STACK, pid_of, run_log_files, scan_logs  # noqa: E402
+
 BUMPER = 2.2          # [m] front bumper ahead of base_link_gt
-INJECTOR = "fault_injector"   # frame_id of everything this node injects
 NAN, INF = float("nan"), float("inf")
-STACK = ("/tesse_sim", "/cone_detector", "/homography_node", "/parking_controller")
 
 
 def bad_images(width: int, height: int, with_wrong_size: bool):
@@ -188,42 +185,6 @@ class Monitor:
             return [(t, v) for t, v in self.odom if t0 <= t <= t1]
 
 
-def scan_logs(paths):
-    """Log records with 'Traceback' in the node log files: (ours, rospy's own), each a list
-    of (path, record).
-
-    rospy's own: logged by rospy.internal with every frame inside rospy or rosgraph -- its
-    TCPROS layer reporting a handshake race or a socket closed under a dying node, which
-    it handles (retries, or drops the connection). Anything with a frame of this package
-    (or logged by a node, e.g. rospy's "bad callback") is ours.
-    """
-    ours, noise = [], []
-    for path in paths:
-        with open(path, errors="replace") as handle:
-            text = handle.read()
-        # A record starts with "[logger][LEVEL] date: message"; tracebacks continue it.
-        for record in re.split(r"\n(?=\[[^\]\n]+\]\[[A-Z]+\] )", text):
-            if "Traceback" not in record:
-                continue
-            frames = re.findall(r'File "([^"]+)"', record)
-            internal = record.startswith("[rospy.internal]") and frames and all(
-                "/rospy/" in f or "/rosgraph/" in f for f in frames)
-            (noise if internal else ours).append((path, record))
-    return ours, noise
-
-
-def pid_of(name):
-    """The pid of a running node, or None."""
-    try:
-        uri = rosnode.get_api_uri(rosgraph.Master(rospy.get_name()), name, skip_cache=True)
-        if not uri:
-            return None
-        code, _, pid = xmlrpc.client.ServerProxy(uri).getPid(rospy.get_name())
-        return pid if code == 1 else None
-    except Exception:   # a node that is just dying or starting: no answer yet
-        return None
-
-
 class FaultTest(unittest.TestCase):
     def setUp(self):
         # Subscribe once the stack has registered: subscribing while a node's publishers
@@ -251,8 +212,9 @@ class FaultTest(unittest.TestCase):
         self.pub_px = rospy.Publisher("/relative_cone_px", PointStamped, queue_size=10)
         self.pub_box = rospy.Publisher("/relative_cone_box", ConeObservation, queue_size=10)
         self.pub_line = rospy.Publisher("/lane_line", LaneLine, queue_size=10)
-        self.pub_cone = rospy.Publisher("/relative_cone", cone_location, queue_size=10)
-        subscribers = {self.pub_image: 2, self.pub_info: 2, self.pub_px: 1, self.pub_box: 1,
+        self.pub_cone = rospy.Publisher("/relative_cone_stamped", PointStamped, queue_size=10)
+        # images: cone_detector (the controller no longer watches them); camera_info: both
+        subscribers = {self.pub_image: 1, self.pub_info: 2, self.pub_px: 1, self.pub_box: 1,
                        self.pub_line: 1, self.pub_cone: 1}
         self.assertTrue(self.wait_until(lambda: all(
             p.get_num_connections() >= n for p, n in subscribers.items()), 20.0),
@@ -407,8 +369,8 @@ class FaultTest(unittest.TestCase):
                     (self.pub_box, box(u_max=width + 5)),
                     (self.pub_box, box(v_min=500, v_max=400)),
                     (self.pub_box, box(bottom_u=NAN))]
-            out += [(self.pub_cone, cone_location(NAN, 0.0)),
-                    (self.pub_cone, cone_location(INF, -INF))]
+            out += [(self.pub_cone, pixel(NAN, 0.0)), (self.pub_cone, pixel(INF, -INF)),
+                    (self.pub_cone, pixel(1e20, 0.0))]   # the controller's input, in metres
             return out
 
         def garbage():
@@ -531,9 +493,7 @@ class FaultTest(unittest.TestCase):
         texts = sorted({f"{name}: {first[:110]}" for _, name, first in warns})
         rospy.loginfo("fault_report warnings:\n  %s", "\n  ".join(texts))
         self.assertFalse(bad_logs, f"ERROR/FATAL or Traceback on /rosout: {bad_logs[:3]}")
-        log_dir = os.path.join(rospkg.get_log_dir(), rospy.get_param("/run_id", ""))
-        paths = [p for p in glob.glob(os.path.join(log_dir, "*.log"))
-                 if not os.path.basename(p).startswith(rospy.get_name().strip("/"))]
+        paths = run_log_files()
         tracebacks, noise = scan_logs(paths)
         self.report["log_files_scanned"] = len(paths)
         self.report["rospy_transport_tracebacks"] = len(noise)
