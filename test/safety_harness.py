@@ -306,4 +306,3 @@ def check_logs(tc, rec, report, allow_error=()):
 def log_report(name, report):
     """The one line per test the report is read from."""
     rospy.loginfo("safety_report: %s %s", name, report)
-    print(f"safety_report: {name} {report}", flush=True)
