@@ -87,6 +87,7 @@ class SafetyTest(unittest.TestCase):
         self.exclusive = bool(rospy.get_param("~exclusive", False))
         self.lock = threading.Lock()
         self.hold_info = None        # exclusive camera_info: what to relay instead
+        self.held = 0                # how many times it was relayed
         if self.exclusive:           # the stack sees the camera only through this node
             self.relay_image = rospy.Publisher("/tesse/seg_cam/rgb/image_raw", Image,
                                                queue_size=2)
@@ -113,6 +114,7 @@ class SafetyTest(unittest.TestCase):
         else:
             bad.header.stamp = msg.header.stamp
             self.relay_info.publish(bad)
+            self.held += 1
 
     # ------------------------------------------------------------------ helpers
     def wall_left(self):
@@ -240,6 +242,8 @@ class SafetyTest(unittest.TestCase):
             self.wait_sim(t0 + duration)
             with self.lock:
                 self.hold_info = None
+                n = self.held
+            self.assertGreater(n, 40, "the wrong camera_info was not relayed")
         else:
             pub = rospy.Publisher("/tesse/seg_cam/camera_info", CameraInfo, queue_size=5)
             self.connected(pub, 2)
