@@ -203,7 +203,9 @@ class Recorder:
         """The ground-truth figures every report carries."""
         with self.lock:
             at = self.min_clearance_at
+            ahead = sum(1 for s, a in self.beats if a < s)   # stamp ahead of our /clock
             return {"min_clearance_m": round(self.min_clearance, 3),
+                    "heartbeats": len(self.beats), "heartbeats_ahead_of_clock": ahead,
                     "min_clearance_at_xy": None if at is None else (round(at[1], 2),
                                                                     round(at[2], 2)),
                     "min_bumper_gap_m": round(self.min_gap, 3)}
@@ -211,7 +213,12 @@ class Recorder:
 
 def wait_parked(rec, t_from, wall_timeout, settle=1.5, need_camera=True):
     """Sim time the car came to rest after ``t_from`` (odometry speed < 0.05 m/s and a
-    zero command for ``settle`` s, with the camera on), or None within ``wall_timeout``."""
+    zero command for ``settle`` s, with the camera on), or None within ``wall_timeout``.
+
+    Every fault here leaves the car short of the cone (stopped or still driving), so the
+    rest that counts follows a moving command stamped after ``t_from``: a car still held
+    by the watchdog while the perception catches up is not parked.
+    """
     still = None
     end = time.time() + wall_timeout
     while not rospy.is_shutdown() and time.time() < end:
@@ -221,7 +228,8 @@ def wait_parked(rec, t_from, wall_timeout, settle=1.5, need_camera=True):
             speed = rec.speed
             cmd = rec.drives[-1][2] if rec.drives else None
             fresh = bool(rec.infos) and now - rec.infos[-1] < 0.5
-        if now < t_from + 0.5 or speed is None or (need_camera and not fresh):
+            moved = any(t > t_from and abs(v) > 1e-3 for t, _, v in rec.drives[-400:])
+        if now < t_from + 0.5 or speed is None or not moved or (need_camera and not fresh):
             still = None
             continue
         if speed < 0.05 and cmd is not None and abs(cmd) < 1e-6:

@@ -316,6 +316,11 @@ class SafetyTest(unittest.TestCase):
                         "the camera did not come back")
         self.report.update(rejected_frames=counts, camera_size=f"{w}x{h}")
         self.check_stopped(t_off, t_on)
+        self.assertTrue(wait_until(lambda: any(t > t_on and v > 1e-3 for t, v in
+                                               rec.drives_between(t_on, math.inf)), 30.0),
+                        "did not drive again once the camera was back")
+        self.report["drives_again_s_after_camera_on"] = round(next(
+            t for t, v in rec.drives_between(t_on, math.inf) if v > 1e-3) - t_on, 2)
         self.warn_window = (t_off, t_on)
         return ()
 
