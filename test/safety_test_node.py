@@ -27,7 +27,7 @@ picks what happens ``~fault_after`` s (sim) after the car first moves:
                  non-empty, a WARN from /parking_controller on /rosout).
   sim_restart    ``kill -9`` of the simulator (respawned by the test's launch file): sim
                  time jumps back to the start and the car is back at the spawn. The
-                 controller must warn once about the clock, keep publishing (no gap in
+                 controller must warn exactly once about the clock, keep publishing (no gap in
                  /tesse/drive longer than ``~max_drive_gap`` wall s once the simulator is
                  back) and must not have restarted (same pid).
   absurd_target  ``~duration`` s of /relative_cone_stamped at (1e20, 0) and (NaN, NaN),
@@ -427,7 +427,7 @@ class SafetyTest(unittest.TestCase):
                              "the controller went silent after the simulator restarted")
         jumps = rec.warnings(NODE, "clock went back")
         self.report["clock_jump_warnings"] = len(jumps)
-        self.assertGreaterEqual(len(jumps), 1, "no clock-jump warning from the controller")
+        self.assertEqual(len(jumps), 1, f"one clock jump, one warning: {jumps}")
 
     # --- f. absurd targets --------------------------------------------------------------
     def run_absurd_target(self):
