@@ -190,13 +190,18 @@ class SafetyTest(unittest.TestCase):
         every = float(rospy.get_param("~k_speed_every", 1.0))
         for i, k in enumerate(rospy.get_param("~k_speed")):
             self.wait_sim(self.rec.started + 0.2 + i * every)
-            config = client.update_configuration({"k_speed": float(k)})
+            config = client.update_configuration({"k_speed": float(k)})   # the server's answer
             self.assertEqual(config["k_speed"], float(k), f"k_speed {k} not taken: {config}")
             self.assertEqual(config["refused"], "", f"k_speed {k} refused: {config}")
-            back = client.get_configuration(timeout=10.0)
-            self.assertEqual(back["k_speed"], float(k), "k_speed read back")
+            self.assertTrue(self.read_back(client, "k_speed", float(k)), "k_speed read back")
             self.report[f"k_speed_{i}"] = float(k)
-        self.report["max_speed_param"] = client.get_configuration(timeout=10.0)["max_speed"]
+        self.report["max_speed_param"] = rospy.get_param(f"{NODE}/max_speed")
+
+    def read_back(self, client, key, value, timeout=10.0):
+        """``key`` == ``value`` in the server's published update (the client's cache
+        follows it asynchronously) and on the parameter server."""
+        return wait_until(lambda: client.get_configuration(timeout=timeout).get(key) == value
+                          and rospy.get_param(f"{NODE}/{key}") == value, timeout, step=0.05)
 
     def run_gains(self):
         return ()
@@ -362,7 +367,8 @@ class SafetyTest(unittest.TestCase):
     def run_reconfigure(self):
         rec = self.rec
         client = self.client()
-        before = client.get_configuration(timeout=10.0)
+        keys = ("target_gap", "bumper_offset", "image_timeout", "k_speed")
+        before = {k: rospy.get_param(f"{NODE}/{k}") for k in keys}
         attempts = [("target_gap", 0.0), ("bumper_offset", 0.0), ("image_timeout", 0.0),
                     ("k_speed", math.inf)]
         refused = {}
@@ -373,22 +379,25 @@ class SafetyTest(unittest.TestCase):
                        str(value)]
                 out = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
                 self.assertEqual(out.returncode, 0, f"{cmd}: {out.stderr[-500:]}")
+                # its answer went to dynparam: read the published update
+                self.assertTrue(wait_until(lambda n=name: n in client.get_configuration(
+                    timeout=10.0)["refused"], 10.0), f"{name}={value}: 'refused' does not say")
+                answer = client.get_configuration(timeout=10.0)
             else:
-                client.update_configuration({name: value})
-            after = client.get_configuration(timeout=10.0)
-            for key in ("target_gap", "bumper_offset", "image_timeout", "k_speed"):
-                self.assertEqual(after[key], before[key], f"{key} changed by {name}={value}")
-            self.assertTrue(after["refused"], f"{name}={value}: 'refused' is empty")
-            self.assertIn(name, after["refused"])
+                answer = client.update_configuration({name: value})   # the server's answer
+            for key in keys:
+                self.assertEqual(answer[key], before[key], f"{key} changed by {name}={value}")
+                self.assertEqual(rospy.get_param(f"{NODE}/{key}"), before[key],
+                                 f"{key} on the parameter server changed by {name}={value}")
+            self.assertIn(name, answer["refused"], f"{name}={value}: 'refused' does not say")
             self.assertTrue(wait_until(lambda n=n_warn: len(rec.warnings(NODE, "refused")) > n,
                                        10.0), f"{name}={value}: no WARN on /rosout")
-            refused[name] = after["refused"][:100]
+            refused[name] = answer["refused"][:100]
         out = subprocess.run(["rosrun", "dynamic_reconfigure", "dynparam", "get", NODE],
                              capture_output=True, text=True, timeout=60)
         self.assertIn("refused", out.stdout)
         self.report["refused"] = refused
-        self.report["values_kept"] = {k: before[k] for k in
-                                      ("target_gap", "bumper_offset", "image_timeout", "k_speed")}
+        self.report["values_kept"] = before
         return ()
 
     # --- e. simulator kill -9 and restart ---------------------------------------------------
