@@ -5,6 +5,7 @@
   plot_errors.py --duration 30 --out results/plots/run1
   plot_errors.py --bag run.bag --topics /parking_error
 Live recording keeps what it has on Ctrl-C: the CSV and plot are written on shutdown.
+Several topics: one CSV and PNG per topic, and PREFIX_all.png with all of them.
 """
 import argparse
 import os
@@ -50,6 +51,17 @@ def write(recorders, out, ylabel):
         plot_series(t, {f"{topic}/{f}": rec.column(f) for f in rec.fields()}, stem + ".png",
                     title=f"{topic} ({len(rec)} messages)", ylabel=ylabel)
         written += [stem + ".csv", stem + ".png"]
+    used = {t: r for t, r in recorders.items() if len(r)}
+    if len(used) > 1:   # and all of them on one time axis, e.g. an estimate and its truth
+        t0 = min(r.times[0] for r in used.values())
+        series, times = {}, {}
+        for topic, rec in used.items():
+            for f in rec.fields():
+                series[f"{topic}/{f}"] = rec.column(f)
+                times[f"{topic}/{f}"] = [t - t0 for t in rec.times]
+        plot_series([], series, out + "_all.png", title=", ".join(used), ylabel=ylabel,
+                    series_times=times)
+        written.append(out + "_all.png")
     return written
 
 

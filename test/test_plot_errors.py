@@ -190,3 +190,26 @@ def test_live_unsourced_with_sim_time_drops_samples_before_clock(master, tmp_pat
     assert len(times) > 20
     assert 2.0 <= times[-1] <= 3.5, times[-1]          # 3 s of sim time, not 0-120 s
     assert all(float(r[1]) == pytest.approx(1.0) for r in rows[1:])   # none from before /clock
+
+
+def test_two_topics_from_a_bag_also_share_one_plot(tmp_path):
+    rosbag = pytest.importorskip("rosbag")
+    import rospy
+    from std_msgs.msg import Float32
+    bag_path = str(tmp_path / "line.bag")
+    with rosbag.Bag(bag_path, "w") as bag:
+        for i in range(40):   # the estimate at 20 Hz, the truth at 10 Hz and starting later
+            bag.write("/line_follow/cross_track_error", Float32(0.1), rospy.Time(50 + 0.05 * i))
+            if i % 2 and i > 4:
+                bag.write("/tesse_sim/ground_truth/cross_track_error", Float32(0.12),
+                          rospy.Time(50 + 0.05 * i))
+    out = str(tmp_path / "line")
+    res = subprocess.run([sys.executable, os.path.join(REPO, "scripts", "plot_errors.py"),
+                          "--bag", bag_path, "--out", out, "--topics",
+                          "/line_follow/cross_track_error,/tesse_sim/ground_truth/"
+                          "cross_track_error"], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    for name in ("line_line_follow_cross_track_error.csv",
+                 "line_tesse_sim_ground_truth_cross_track_error.png", "line_all.png"):
+        assert os.path.getsize(tmp_path / name) > 400, name
+    assert "wrote " + out + "_all.png" in res.stdout

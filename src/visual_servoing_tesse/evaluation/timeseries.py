@@ -8,7 +8,7 @@ from __future__ import annotations
 import csv
 import math
 import os
-from typing import Dict, Iterable, List, Sequence
+from typing import Dict, Iterable, List, Optional, Sequence
 
 
 class SeriesRecorder:
@@ -67,15 +67,18 @@ def numeric_fields(msg, prefix: str = "") -> Dict[str, float]:
 
 
 def plot_series(times: Sequence[float], series: Dict[str, Iterable[float]], path: str,
-                title: str = "", ylabel: str = "error [m]", xlabel: str = "time [s]") -> str:
-    """One PNG with every series against time, labelled like rqt_plot's view."""
+                title: str = "", ylabel: str = "error [m]", xlabel: str = "time [s]",
+                series_times: Optional[Dict[str, Sequence[float]]] = None) -> str:
+    """One PNG with every series against time, labelled like rqt_plot's view; a series
+    named in ``series_times`` is drawn against its own times (topics of different rates)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(9, 4.5), dpi=110)
     for name, values in series.items():
-        ax.plot(times, list(values), label=name, linewidth=1.6)
+        ax.plot((series_times or {}).get(name, times), list(values), label=name,
+                linewidth=1.6)
     ax.axhline(0.0, color="0.6", linewidth=0.8)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
