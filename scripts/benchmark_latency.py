@@ -31,13 +31,13 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "src"))
 
-from visual_servoing_tesse.config import PARAMS_DIR, load_yaml  # noqa: E402
 from visual_servoing_tesse.labels import load_labels  # noqa: E402
 from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image  # noqa: E402
 from visual_servoing_tesse.sim.node_core import Simulator  # noqa: E402
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
 from visual_servoing_tesse.sim.scene import Pose2D  # noqa: E402
-from visual_servoing_tesse.vision.cone import ConeDetector  # noqa: E402
+from visual_servoing_tesse.geometry.camera import PinholeCamera  # noqa: E402
+from visual_servoing_tesse.perception import ConePipeline, node_namespace  # noqa: E402
 from visual_servoing_tesse.vision.node_params import (  # noqa: E402
     ConeDetectorNodeParams, read_node_params)
 
@@ -113,13 +113,11 @@ def main() -> int:
         from sensor_msgs.msg import CameraInfo, Image
 
         # The node's params, as its launch file loads them, with the bench's topics.
-        ns = dict(load_yaml(os.path.join(PARAMS_DIR, "params_tesse.yaml")))
-        ns.update(load_yaml(os.path.join(PARAMS_DIR, "cone_detector.yaml")))
-        ns["csv_path"] = os.path.join(PARAMS_DIR, "tesse_labels.csv")
-        ns.update(seg_cam_topic=f"{NS}/image", seg_cam_info_topic=f"{NS}/camera_info",
-                  cone_px_topic=f"{NS}/relative_cone_px",
-                  cone_box_topic=f"{NS}/relative_cone_box",
-                  debug_image_topic=f"{NS}/cone_debug_img")
+        ns = node_namespace("cone_detector.yaml", seg_cam_topic=f"{NS}/image",
+                            seg_cam_info_topic=f"{NS}/camera_info",
+                            cone_px_topic=f"{NS}/relative_cone_px",
+                            cone_box_topic=f"{NS}/relative_cone_box",
+                            debug_image_topic=f"{NS}/cone_debug_img")
         params = read_node_params(ConeDetectorNodeParams, ns)
         rospy.init_node("latency_bench", anonymous=True, disable_signals=True)
         rospy.set_param(f"/{NODE}", ns)
@@ -173,9 +171,8 @@ def main() -> int:
             with lock:
                 lat = [1e3 * (arrivals[s] - s * 1e-9) for s in sent if s in arrivals]
             lat = np.array(lat)
-            cost = in_process_cost(images, ConeDetector(
-                labels.rgb(params.cone_label), params.detector,
-                hood_rgb=labels.rgb(params.hood_label), horizon_v=float(np.floor(k[1, 2]))))
+            cost = in_process_cost(images, ConePipeline(
+                labels, detector=params, camera=PinholeCamera(k, w, h)).detector)
             if len(lat) == 0:
                 print(f"{name:<10}{len(sent):>7}{0:>6}  no /relative_cone_px arrived")
                 failed = True

@@ -5,7 +5,8 @@
     .venv/bin/python scripts/evaluate_perception.py --cone-shape 0.45,0.25   # a squat cone
 
 Renders seg images with the simulator's renderer (``sim.node_core.Simulator``), runs the
-same core the nodes run (``ConeDetector`` + ``ConeLocator``, ``LaneFinder`` +
+same core the nodes run (``perception.ConePipeline``: ``ConeDetector`` + ``ConeLocator``;
+``perception.LanePipeline``: ``LaneFinder`` +
 ``lane_lookahead``, with the shipped params/*.yaml) and prints two tables:
 
 * cone: the car still, the cone at 13 spots 2.5-15 m ahead of base_link_gt (left, right,
@@ -39,20 +40,14 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "src"))
 
-from visual_servoing_tesse.config import PARAMS_DIR, load_yaml  # noqa: E402
-from visual_servoing_tesse.geometry.cone_range import ConeDims, ConeLocator  # noqa: E402
-from visual_servoing_tesse.geometry.cone_size import ConeSizeLearner  # noqa: E402
-from visual_servoing_tesse.geometry.homography import GroundHomography, lane_lookahead  # noqa: E402
 from visual_servoing_tesse.labels import load_labels  # noqa: E402
+from visual_servoing_tesse.perception import (  # noqa: E402
+    cone_pipeline, lane_pipeline, load_perception_params)
 from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image  # noqa: E402
 from visual_servoing_tesse.sim.node_core import Simulator  # noqa: E402
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
 from visual_servoing_tesse.sim.scene import L_CONE, Pose2D  # noqa: E402
 from visual_servoing_tesse.sim.tracks import LINE_SEGMENTS, make_track  # noqa: E402
-from visual_servoing_tesse.vision.cone import ConeDetector  # noqa: E402
-from visual_servoing_tesse.vision.lane import LaneFinder  # noqa: E402
-from visual_servoing_tesse.vision.node_params import (  # noqa: E402
-    ConeDetectorNodeParams, HomographyNodeParams, LineFinderNodeParams, read_node_params)
 
 #: Cone spots (x ahead, y left) [m] in base_link_gt.
 CONE_SPOTS = [(2.5, 0.0), (2.7, 0.3), (3.0, -0.4), (3.5, 0.6), (4.0, -0.3), (5.0, 1.0),
@@ -88,14 +83,6 @@ def parse_shape(text: str):
         raise argparse.ArgumentTypeError(f"cone shape must be H,R_BASE[,R_TOP] > 0, "
                                          f"not {text!r}")
     return tuple(vals)
-
-
-def node_params(cls, yaml_name):
-    """A node's params as its launch file loads them (params_tesse.yaml + the node's file)."""
-    ns = dict(load_yaml(os.path.join(PARAMS_DIR, "params_tesse.yaml")))
-    ns.update(load_yaml(os.path.join(PARAMS_DIR, yaml_name)))
-    ns["csv_path"] = os.path.join(PARAMS_DIR, "tesse_labels.csv")
-    return read_node_params(cls, ns, where=f"params/{yaml_name} ")
 
 
 def through_boundary(image: np.ndarray, encoding: str) -> np.ndarray:
@@ -139,66 +126,54 @@ class ConeRow:
 LEARN_SPOTS = [(10.0 - 0.5 * i, 0.3) for i in range(12)]
 
 
-def learn_size(sim, detector, locator, enc):
-    """The homography node's learning on an approach: the locator for the learned size."""
-    learner = ConeSizeLearner(locator.dims)
+def learn_size(sim, pipeline, enc) -> None:
+    """The homography node's learning on an approach (the pipeline learns as it locates)."""
     cone_world = np.array(sim.track.cone_xy)
     for spot in LEARN_SPOTS:
         car = cone_world - np.array(spot)
         sim.reset(Pose2D(float(car[0]), float(car[1]), 0.0))
-        det = detector.detect(through_boundary(sim.render(), enc))
-        new = None if det is None else learner.adapt(locator, det)
-        if new is not None:
-            return new
-    return locator
+        pipeline(through_boundary(sim.render(), enc))
+        if pipeline.learner is None or pipeline.learner.learned is not None:
+            return
 
 
-def evaluate_cone(labels, det_p, hom_p, shape=None, learned=None) -> list:
+def evaluate_cone(labels, params, shape=None, learned=None) -> list:
     """Cone rows per camera and spot; ``learned`` (a dict) gets each camera's learned size."""
     learned = {} if learned is None else learned
     rows = []
-    dims = ConeDims(hom_p.cone_height, hom_p.cone_r_base, hom_p.cone_r_top)
+    mount = params.homography.camera_mount
     for name, w, h, fov, enc in CAMERAS:
         track = make_track("big_cone_parking")
         if shape is not None:
             track.world.set_cone_shape(*shape)
-        sim = Simulator(track, camera=camera_params(w, h, fov, enc, hom_p.camera_mount),
-                        labels=labels)
-        cam = sim.camera
-        detector = ConeDetector(labels.rgb(det_p.cone_label), det_p.detector,
-                                hood_rgb=labels.rgb(det_p.hood_label))
-        hom = GroundHomography(cam)
-        locator = ConeLocator(cam, dims, refine=hom_p.refine, homography=hom,
-                              edge_offset_px=hom_p.edge_offset_px)
-        if hom_p.learn_cone_size:
-            locator = learn_size(sim, detector, locator, enc)
-        learned[name] = locator.dims
+        sim = Simulator(track, camera=camera_params(w, h, fov, enc, mount), labels=labels)
+        pipeline = cone_pipeline(labels, sim.camera, params)
+        learn_size(sim, pipeline, enc)
+        learned[name] = pipeline.dims
         cone_world = np.array(sim.track.cone_xy)
         for spot in CONE_SPOTS:
             car = cone_world - np.array(spot)
             sim.reset(Pose2D(float(car[0]), float(car[1]), 0.0))
             truth = tuple(float(v) for v in sim.cone_in_base())
-            det = detector.detect(through_boundary(sim.render(), enc))
+            det = pipeline.detect(through_boundary(sim.render(), enc))
             if det is None:
                 in_view = bool((sim.render_labels() == L_CONE).any())
                 rows.append(ConeRow(name, spot, truth, None, None, None if in_view else "out"))
                 continue
-            contact = None if det.touches_bottom else locator.from_ground_contact(
+            contact = None if det.touches_bottom else pipeline.from_ground_contact(
                 det.bottom_center_px)
-            rows.append(ConeRow(name, spot, truth, locator.locate(det), contact,
+            rows.append(ConeRow(name, spot, truth, pipeline.locate(det), contact,
                                 det.touches_bottom))
     return rows
 
 
-def evaluate_lane(labels, line_p, hom_p) -> list:
+def evaluate_lane(labels, params) -> list:
     rows = []
     for name, w, h, fov, enc in CAMERAS:
         sim = Simulator("line_follower_flat",
-                        camera=camera_params(w, h, fov, enc, line_p.camera_mount), labels=labels)
-        cam = sim.camera
-        finder = LaneFinder(labels.rgb(line_p.lane_semantic_label), line_p.finder, camera=cam,
-                            hood_rgb=labels.rgb(line_p.hood_label))
-        hom = GroundHomography(cam)
+                        camera=camera_params(w, h, fov, enc, params.line_finder.camera_mount),
+                        labels=labels)
+        pipeline = lane_pipeline(labels, sim.camera, params=params)
         track = sim.track
         for s, offset, dyaw in LANE_CASES:
             p, yaw = track.lane.interp(s)
@@ -208,11 +183,11 @@ def evaluate_lane(labels, line_p, hom_p) -> list:
             sim.reset(pose)
             style = "double" if 115.0 <= s <= 160.0 else "dashed"
             bend = bend_radius(s)
-            line = finder.find(through_boundary(sim.render(), enc))
+            line = pipeline.find(through_boundary(sim.render(), enc))
             point = None
             if line is not None:
                 m, b = float(np.float32(line.m)), float(np.float32(line.b))   # LaneLine float32
-                point = lane_lookahead(hom, cam, m, b, hom_p.lookahead_distance)
+                point = pipeline.lookahead_point(m, b)
             err = math.inf
             if point is not None:
                 world = pose.to_world([point])[0]
@@ -240,14 +215,13 @@ def main() -> int:
     ap.add_argument("--cone-shape", type=parse_shape, default=None,
                     help="simulated cone H,R_BASE[,R_TOP] [m] (default: the params' cone)")
     args = ap.parse_args()
-    det_p = node_params(ConeDetectorNodeParams, "cone_detector.yaml")
-    hom_p = node_params(HomographyNodeParams, "homography.yaml")
-    line_p = node_params(LineFinderNodeParams, "line_finder.yaml")
-    labels = load_labels(det_p.csv_path)
+    params = load_perception_params()
+    hom_p = params.homography
+    labels = load_labels(params.cone_detector.csv_path)
     failures = []
 
     learned = {}
-    cone_rows = evaluate_cone(labels, det_p, hom_p, args.cone_shape, learned)
+    cone_rows = evaluate_cone(labels, params, args.cone_shape, learned)
     shape = args.cone_shape or (hom_p.cone_height, hom_p.cone_r_base, hom_p.cone_r_top)
     print(f"Cone: /relative_cone vs ground truth (edge_offset_px {hom_p.edge_offset_px}, "
           f"refine {hom_p.refine}); simulated cone height {shape[0]:.3f} m, base radius "
@@ -288,7 +262,7 @@ def main() -> int:
             failures.append(f"{name}: median cone error {median:.3f} m > {MAX_MEDIAN_ERROR} m")
     print()
 
-    lane_rows = evaluate_lane(labels, line_p, hom_p)
+    lane_rows = evaluate_lane(labels, params)
     print(f"Lane: lookahead point at {hom_p.lookahead_distance:.1f} m vs the true centre line")
     print(f"{'camera':<21}{'paint':>7}{'ahead':>12}{'s [m]':>7}{'offset':>7}{'dyaw':>6}"
           f"{'lookahead x,y':>16}{'error':>8}")

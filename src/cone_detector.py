@@ -23,7 +23,6 @@ disagrees with camera_info, and camera_info with an unusable K or size, are drop
 with one throttled warning per kind. Bad params or mapping CSV: it exits at start-up
 (code 2) with one message naming the key or file.
 """
-import numpy as np
 import rospy
 from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import CameraInfo, Image
@@ -36,7 +35,8 @@ from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy
 from visual_servoing_tesse.ros_node import quiet_at_shutdown, run_node
 from visual_servoing_tesse.throttle import KeyedThrottle
 from visual_servoing_tesse.vision.channel_order import ChannelOrderCheck, ChannelOrderWatch
-from visual_servoing_tesse.vision.cone import ConeDetector, draw_debug
+from visual_servoing_tesse.perception import ConePipeline
+from visual_servoing_tesse.vision.cone import draw_debug
 from visual_servoing_tesse.vision.node_params import ConeDetectorNodeParams, read_node_params
 
 try:
@@ -63,12 +63,11 @@ class ConeDetectorNode:
     def __init__(self):
         self.p = p = read_node_params(ConeDetectorNodeParams, rospy.get_param("~", {}),
                                       where=rospy.get_name() + "/")
-        labels = load_labels(p.csv_path or None)
+        self.labels = labels = load_labels(p.csv_path or None)
         self.cone_rgb = labels.rgb(p.cone_label)
-        self.hood_rgb = labels.rgb(p.hood_label) if p.hood_label else None
-        # (detector, (width, height) of the last usable camera_info or None), swapped as one
-        # reference: camera_info and images arrive on different threads.
-        self.current = (ConeDetector(self.cone_rgb, p.detector, hood_rgb=self.hood_rgb), None)
+        # (the image half of the cone pipeline, (width, height) of the last usable camera_info
+        # or None), swapped as one reference: camera_info and images arrive on different threads
+        self.current = (ConePipeline(labels, detector=p), None)
         self.gate = CameraInfoGate(adopt_after=p.camera_info_adopt_after)
         self.pub_heartbeat = rospy.Publisher(p.heartbeat_topic, Header, queue_size=5)
         self.pub_px = rospy.Publisher(p.cone_px_topic, PointStamped, queue_size=1)
@@ -99,10 +98,9 @@ class ConeDetectorNode:
             return
         cam = verdict.camera
         first = self.current[1] is None
-        # Level camera: the horizon is the principal point's row.
-        detector = ConeDetector(self.cone_rgb, self.p.detector, hood_rgb=self.hood_rgb,
-                                horizon_v=float(np.floor(cam.k[1, 2])))
-        self.current = (detector, (cam.width, cam.height))
+        # the detector searches below the horizon (level camera: the principal point's row)
+        self.current = (ConePipeline(self.labels, detector=self.p, camera=cam),
+                        (cam.width, cam.height))
         (rospy.loginfo if first else rospy.logwarn)(
             "cone_detector: %s%dx%d camera, searching below the horizon, row %.1f",
             "" if first else "camera_info changed and persisted: ", cam.width, cam.height,
@@ -124,14 +122,14 @@ class ConeDetectorNode:
         size = (image.shape[1], image.shape[0])
         if self.current[1] is not None and size != self.current[1]:
             self.use(self.gate.corroborate(*size))
-        detector, expected = self.current
+        pipeline, expected = self.current
         if expected is not None and size != expected:
             rospy.logwarn_throttle(2.0, "cone_detector: dropping %dx%d image: camera_info on %s "
                                    "says %dx%d", size[0], size[1], self.p.seg_cam_info_topic,
                                    *expected)
             return
         try:
-            det = detector.detect(image)
+            det = pipeline.detect(image)
         except Exception as exc:   # a bad frame must not kill the node
             rospy.logwarn_throttle(2.0, "cone_detector: detection failed on a %dx%d image: %r",
                                    size[0], size[1], exc)
@@ -146,7 +144,7 @@ class ConeDetectorNode:
             self.pub_px.publish(out)
         self.pub_heartbeat.publish(msg.header)
         if self.pub_debug.get_num_connections() > 0:
-            view = draw_debug(image, det, detector.mask)
+            view = draw_debug(image, det, pipeline.detector.mask)
             self.pub_debug.publish(numpy_to_image(view, "rgb8", header=msg.header))
 
 

@@ -40,10 +40,8 @@ from visual_servoing_tesse.clock_skew import ClockSkew
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
-from visual_servoing_tesse.geometry.cone_range import ConeDims, ConeLocator
-from visual_servoing_tesse.geometry.cone_size import ConeSizeLearner
-from visual_servoing_tesse.geometry.homography import GroundHomography, lane_lookahead
 from visual_servoing_tesse.msg import LaneLine, cone_location
+from visual_servoing_tesse.perception import ConePipeline, LanePipeline
 from visual_servoing_tesse.ros_node import StartupWait, quiet_at_shutdown, run_node
 from visual_servoing_tesse.vision.cone import ConeDetection
 from visual_servoing_tesse.vision.node_params import HomographyNodeParams, read_node_params
@@ -83,14 +81,12 @@ class HomographyNode:
     def __init__(self):
         self.p = p = read_node_params(HomographyNodeParams, rospy.get_param("~", {}),
                                       where=rospy.get_name() + "/")
-        self.dims = ConeDims(p.cone_height, p.cone_r_base, p.cone_r_top)
-        self.learner = ConeSizeLearner(self.dims) if p.learn_cone_size else None
+        # the ground halves of the perception pipelines (perception.py); under self.lock
+        self.cone = ConePipeline(None, homography=p)
+        self.lane = LanePipeline(None, homography=p)
         self.pub_size = rospy.Publisher("~cone_size", Vector3, queue_size=1, latch=True)
         self.lock = threading.Lock()
         self.waiting_info = StartupWait()   # INFO at start-up, WARN if it lasts
-        self.camera = None          # PinholeCamera of the last camera_info
-        self.homography = None
-        self.locator = None
         self.last_box_time = None   # rospy.Time a box last arrived (wall/sim clock)
         self.gate = CameraInfoGate(p.camera_mount, p.camera_info_adopt_after)
         self.skew = ClockSkew()     # learned from the inputs' (the images') stamps
@@ -120,17 +116,15 @@ class HomographyNode:
         if not verdict.adopted:
             return
         cam = verdict.camera
-        try:
-            hom = GroundHomography(cam)
-            loc = ConeLocator(cam, self.dims, refine=self.p.refine, homography=hom,
-                              edge_offset_px=self.p.edge_offset_px)
-        except ValueError as exc:
-            rospy.logwarn_throttle(5.0, "homography_node: no homography from camera_info "
-                                   "(%dx%d): %s", cam.width, cam.height, exc)
-            return
         with self.lock:
-            first = self.camera is None
-            self.camera, self.homography, self.locator = cam, hom, loc
+            first = self.cone.camera is None
+            try:
+                self.cone.set_camera(cam)
+                self.lane.set_camera(cam)
+            except ValueError as exc:
+                rospy.logwarn_throttle(5.0, "homography_node: no homography from camera_info "
+                                       "(%dx%d): %s", cam.width, cam.height, exc)
+                return
         k = cam.k
         log = rospy.loginfo if first else rospy.logwarn
         log("homography_node: %s homography for %dx%d, fx=%.1f fy=%.1f cx=%.1f cy=%.1f",
@@ -138,10 +132,10 @@ class HomographyNode:
             cam.width, cam.height, k[0, 0], k[1, 1], k[0, 2], k[1, 2])
 
     def _ready(self, header, what: str):
-        """(camera, homography, locator) when the input may be used, else None (and a warning)."""
+        """The camera when the input may be used, else None (and a warning)."""
         with self.lock:
-            state = (self.camera, self.homography, self.locator)
-        if state[0] is None:
+            camera = self.cone.camera
+        if camera is None:
             self.waiting_info.log("homography_node: no camera_info yet on %s; dropping %s",
                                   self.p.seg_cam_info_topic, what)
             return None
@@ -160,29 +154,27 @@ class HomographyNode:
                 rospy.logwarn_throttle(2.0, "homography_node: %s is %.2f s old (> max_age %.2f); "
                                        "dropped", what, age, self.p.max_age)
                 return None
-        return state
+        return camera
 
     def on_cone_box(self, msg) -> None:
         self.last_box_time = rospy.Time.now()
         self.use(self.gate.corroborate(int(msg.image_width), int(msg.image_height)))
-        state = self._ready(msg.header, "cone box")
-        if state is None:
+        camera = self._ready(msg.header, "cone box")
+        if camera is None:
             return
-        problem = box_problem(msg, state[0])
+        problem = box_problem(msg, camera)
         if problem is not None:
             rospy.logwarn_throttle(2.0, "homography_node: cone box rejected: %s", problem)
             return
-        det = detection_from_msg(msg)
-        if self.learner is not None and self.learner.learned is None:
-            self.learn(state[2], det)
+        try:   # learns the cone's size on the way; an unlearned one is not trusted up close
             with self.lock:
-                state = (self.camera, self.homography, self.locator)
-        try:   # an unlearned size is not trusted with the base hidden (cone_size.locate)
-            xy = state[2].locate(det) if self.learner is None else self.learner.locate(
-                state[2], det)
+                xy = self.cone.locate(detection_from_msg(msg))
+                learned = self.cone.newly_learned()
         except ValueError as exc:
             rospy.logwarn_throttle(2.0, "homography_node: cone box rejected: %s", exc)
             return
+        if learned:
+            self.report_size()
         if xy is None:
             rospy.logwarn_throttle(2.0, "homography_node: cone box (%d,%d)-(%d,%d) gives no "
                                    "ground point (at/above the horizon?)", msg.u_min, msg.v_min,
@@ -190,23 +182,13 @@ class HomographyNode:
             return
         self.publish(xy, msg.header, Marker.CYLINDER)
 
-    def learn(self, locator, det) -> None:
-        """Learn the cone's size from full views; once it is stable, locate with it."""
-        try:
-            new = self.learner.adapt(locator, det)
-        except ValueError:
-            return
-        if new is None:
-            return
-        with self.lock:
-            if self.locator is locator:
-                self.locator = new
-            self.dims = new.dims
-        d, p = new.dims, self.p
+    def report_size(self) -> None:
+        """The cone's size was learned (or the prior confirmed): log once, publish latched."""
+        d, p, learner = self.cone.dims, self.p, self.cone.learner
         rospy.loginfo("homography_node: %s the cone's size from %d views: height %.3f m, "
                       "base radius %.3f m (the params said %.2f / %.2f m); published on %s",
-                      "confirmed" if self.learner.confirmed else "learned",
-                      self.learner.min_views, d.height, d.r_base, p.cone_height, p.cone_r_base,
+                      "confirmed" if learner.confirmed else "learned",
+                      learner.min_views, d.height, d.r_base, p.cone_height, p.cone_r_base,
                       self.pub_size.resolved_name)
         self.pub_size.publish(Vector3(d.height, d.r_base, d.r_top))
 
@@ -223,38 +205,37 @@ class HomographyNode:
             rospy.Time.now() - self.last_box_time).to_sec() < self.p.box_preferred_for
 
     def on_cone_px(self, msg: PointStamped) -> None:
-        state = self._ready(msg.header, "cone pixel")
-        if state is None:
+        cam = self._ready(msg.header, "cone pixel")
+        if cam is None:
             return
         u, v = msg.point.x, msg.point.y
         if not (np.isfinite(u) and np.isfinite(v)):
             rospy.logwarn_throttle(2.0, "homography_node: cone pixel is not finite (%s, %s)", u, v)
             return
-        cam = state[0]
         if not (-1.0 <= u <= cam.width and -1.0 <= v <= cam.height):
             rospy.logwarn_throttle(2.0, "homography_node: cone pixel (%.1f, %.1f) is outside the "
                                    "%dx%d image; dropped", u, v, cam.width, cam.height)
             return
-        xy = state[2].from_ground_contact((u, v))
+        with self.lock:
+            xy = self.cone.from_ground_contact((u, v))
         if xy is None:
             rospy.logwarn_throttle(2.0, "homography_node: cone pixel (%.1f, %.1f) is at or above "
-                                   "the horizon (row %.1f); dropped", u, v, state[0].horizon_v())
+                                   "the horizon (row %.1f); dropped", u, v, cam.horizon_v())
             return
         if self.boxes_preferred():
             return      # the same cone comes (or came) as a box
         self.publish(xy, msg.header, Marker.CYLINDER)
 
     def on_lane_line(self, msg) -> None:
-        state = self._ready(msg.header, "lane line")
-        if state is None:
+        if self._ready(msg.header, "lane line") is None:
             return
-        cam, hom, _ = state
         m, b = float(msg.m), float(msg.b)
         if not (np.isfinite(m) and np.isfinite(b)):
             rospy.logwarn_throttle(2.0, "homography_node: lane line is not finite (m=%s, b=%s); "
                                    "dropped", m, b)
             return
-        xy = lane_lookahead(hom, cam, m, b, self.p.lookahead_distance)
+        with self.lock:
+            xy = self.lane.lookahead_point(m, b)
         if xy is None:
             rospy.logwarn_throttle(2.0, "homography_node: lane line v = %.3g u + %.3g has no "
                                    "ground point %.1f m ahead", m, b, self.p.lookahead_distance)
@@ -280,10 +261,11 @@ class HomographyNode:
         m.header.frame_id = self.p.base_frame
         m.header.stamp = stamp
         m.ns, m.id, m.type, m.action = "relative_cone", 0, shape, Marker.ADD
-        h = self.dims.height if shape == Marker.CYLINDER else 0.2
+        dims = self.cone.dims
+        h = dims.height if shape == Marker.CYLINDER else 0.2
         m.pose.position.x, m.pose.position.y, m.pose.position.z = xy[0], xy[1], h / 2
         m.pose.orientation.w = 1.0
-        d = 2 * self.dims.r_base if shape == Marker.CYLINDER else 0.3
+        d = 2 * dims.r_base if shape == Marker.CYLINDER else 0.3
         m.scale.x, m.scale.y, m.scale.z = d, d, h
         m.color.r, m.color.g, m.color.b, m.color.a = 1.0, 0.5, 0.0, 0.9
         m.lifetime = rospy.Duration(0.5)

@@ -35,6 +35,7 @@ from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy
 from visual_servoing_tesse.ros_node import StartupWait, quiet_at_shutdown, run_node
 from visual_servoing_tesse.throttle import KeyedThrottle
 from visual_servoing_tesse.vision.channel_order import ChannelOrderCheck, ChannelOrderWatch
+from visual_servoing_tesse.perception import LanePipeline
 from visual_servoing_tesse.vision.lane import LaneFinder
 from visual_servoing_tesse.vision.node_params import LineFinderNodeParams, read_node_params
 
@@ -59,9 +60,8 @@ class LineFinderNode:
     def __init__(self):
         self.p = p = read_node_params(LineFinderNodeParams, rospy.get_param("~", {}),
                                       where=rospy.get_name() + "/")
-        labels = load_labels(p.csv_path or None)
+        self.labels = labels = load_labels(p.csv_path or None)
         self.lane_rgb = labels.rgb(p.lane_semantic_label)
-        self.hood_rgb = labels.rgb(p.hood_label) if p.hood_label else None
         self.lock = threading.Lock()
         self.waiting_info = StartupWait()   # INFO at start-up, WARN if it lasts
         self.finder = None
@@ -88,7 +88,7 @@ class LineFinderNode:
         if not verdict.adopted:
             return
         cam = verdict.camera
-        finder = LaneFinder(self.lane_rgb, self.p.finder, camera=cam, hood_rgb=self.hood_rgb)
+        finder = LanePipeline(self.labels, finder=self.p, camera=cam).finder   # the image half
         with self.lock:
             first, self.finder = self.finder is None, finder
         (rospy.loginfo if first else rospy.logwarn)(

@@ -39,13 +39,11 @@ def test_parks_from_the_left_and_judges_by_ground_truth(parked):
 
 
 def test_too_close_start_backs_up():
-    """Nearer than the target, base under the hood: the car first backs up (until it sees
-    the base and knows the cone's size), never coming nearer the cone than it started."""
+    """Nearer than the target, base under the hood: the car only backs up, never coming
+    nearer the cone than it started."""
     r = run_parking(ParkingStart("cone_too_close", "cone_too_close"))
     assert r.success, r.reason
-    speeds = r.trace.column("cmd_speed")
-    moving = speeds[np.abs(speeds) > 1e-9]
-    assert moving[0] < 0.0                                  # backs up first
+    assert np.all(r.trace.column("cmd_speed") <= 1e-9)
     start = r.trace.column("true_distance_error")[0]
     assert np.nanmin(r.trace.column("true_distance_error")) >= start - 0.01
 

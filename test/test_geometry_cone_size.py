@@ -55,3 +55,21 @@ def test_far_views_are_not_used():
     for _ in range(20):
         assert learner.observe(perception.locator, det) is None
     assert learner.learned is None
+
+
+def test_scale_fit_with_the_base_hidden():
+    """A tall cone of the prior's shape under the hood: its scale from three edges, and the
+    learner's conservative place is near the truth instead of the prior's far one."""
+    from visual_servoing_tesse.geometry.cone_size import fit_scale
+    perception, det = view((0.71 * 1.3, 0.18 * 1.3, 0.04 * 1.3), 3.6, 0.0)
+    assert det.touches_bottom
+    scale, (x, y) = fit_scale(perception.locator, det)
+    assert scale == pytest.approx(1.3, rel=0.05) and math.hypot(x - 3.6, y) < 0.1
+    prior_xy = perception.locator.locate(det)
+    assert prior_xy[0] > 3.9                             # the prior's size: metres too far
+    xy = ConeSizeLearner(perception.locator.dims).locate(perception.locator, det)
+    assert math.hypot(xy[0] - 3.6, xy[1]) < 0.1
+    _, det = view((0.71, 0.18, 0.04), 3.6, 0.0)        # the prior's cone: about its own place
+    learner = ConeSizeLearner(perception.locator.dims)
+    xy = learner.locate(perception.locator, det)
+    assert math.hypot(xy[0] - 3.6, xy[1]) < 0.05

@@ -86,6 +86,55 @@ def fit_view(locator: ConeLocator, det, iterations: int = 15, max_range: float =
     return _dims(prior, float(p[2]), float(p[3])), (float(p[0]), float(p[1]))
 
 
+def fit_scale(locator: ConeLocator, det, iterations: int = 15
+              ) -> Optional[Tuple[float, Tuple[float, float]]]:
+    """(scale, centre) of a cone of the prior's shape but unknown size from a view with the
+    base hidden: its left, top and right edges are three equations for the centre and the
+    scale. None when an edge is cut by the border or the fit fails."""
+    if not det.touches_bottom or det.touches_top or det.touches_left or det.touches_right:
+        return None
+    u_min, v_min, u_max, v_max = det.bbox
+    e = locator.edge_offset_px
+    edges = np.array([u_min - e, v_min - e, u_max + e], dtype=float)
+    v_occ = v_max + 0.5
+    start = locator.locate(det)
+    if start is None:
+        return None
+    prior = locator.dims
+    p = np.array([start[0], start[1], 1.0])
+    x_min = locator.camera.mount.x + 0.1
+
+    def model(q):
+        d = ConeDims(prior.height * q[2], prior.r_base * q[2], prior.r_top * q[2])
+        pred = locator.predicted_edges(q[0], q[1], v_occ, dims=d)
+        return None if pred is None else pred[:3]
+    for _ in range(iterations):
+        pred = model(p)
+        if pred is None:
+            return None
+        jac = np.empty((3, 3))
+        for j, step in enumerate((1e-4, 1e-4, 1e-4)):
+            q = p.copy()
+            q[j] += step
+            pj = model(q)
+            if pj is None:
+                return None
+            jac[:, j] = (pj - pred) / step
+        try:
+            dp = np.linalg.solve(jac, edges - pred)
+        except np.linalg.LinAlgError:
+            return None
+        limit = np.array([0.5 * (p[0] - locator.camera.mount.x)] * 2 + [0.3 * p[2]])
+        p = p + np.clip(dp, -limit, limit)
+        p[0], p[2] = max(p[0], x_min), min(max(p[2], 0.3), 3.0)
+        if np.all(np.abs(dp) < 1e-6):
+            break
+    final = model(p)
+    if final is None or not np.all(np.isfinite(p)) or np.max(np.abs(final - edges)) > 1.0:
+        return None
+    return float(p[2]), (float(p[0]), float(p[1]))
+
+
 class ConeSizeLearner:
     """Median of agreeing single-view fits; ``observe`` returns the size once adopted."""
 
@@ -124,15 +173,23 @@ class ConeSizeLearner:
 
     def locate(self, locator: ConeLocator, det) -> Optional[Tuple[float, float]]:
         """``locator.locate`` that does not trust an unlearned size where it matters: with
-        the base hidden and no size learned yet, the nearest of the places that plausible
-        sizes (``PLAUSIBLE_HEIGHT`` times the prior's) give. A cone nearer than thought
-        makes the car back up, which brings the base into view, and the size is learned."""
+        the base hidden and no size learned yet, the nearer of the prior's place and the
+        place of a cone of the prior's shape at the size the box fits (``fit_scale``; when
+        the box cannot say, a cone ``PLAUSIBLE_HEIGHT`` times the prior's height). A cone
+        nearer than thought makes the car back up, which brings the base into view, and
+        the size is learned; a cone that is the prior gets the prior's place."""
+        prior_xy = locator.locate(det)
         if self.learned is not None or not det.touches_bottom:
-            return locator.locate(det)
-        best = None
-        for factor in PLAUSIBLE_HEIGHT:
-            d = locator.dims
-            xy = locator.with_dims(ConeDims(d.height * factor, d.r_base, d.r_top)).locate(det)
+            return prior_xy
+        scaled = fit_scale(locator, det)
+        if scaled is not None:
+            others = [scaled[1]]
+        else:
+            others = [locator.with_dims(ConeDims(locator.dims.height * f, locator.dims.r_base,
+                                                 locator.dims.r_top)).locate(det)
+                      for f in PLAUSIBLE_HEIGHT if f != 1.0]
+        best = prior_xy
+        for xy in others:
             if xy is not None and (best is None or math.hypot(*xy) < math.hypot(*best)):
                 best = xy
         return best
