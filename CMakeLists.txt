@@ -54,6 +54,7 @@ catkin_install_python(PROGRAMS
   scripts/evaluate_perception.py
   scripts/image_republisher.py
   scripts/plot_errors.py
+  scripts/teleop.py
   scripts/tesse_sim_node.py
   src/cone_detector.py
   src/homography_node.py

@@ -1,0 +1,22 @@
+<!-- Keyboard teleop in this terminal (scripts/teleop.py): w/a/s/d or arrows, space stops, q quits.
+       roslaunch visual_servoing_tesse parking.launch controller:=false    # terminal 1
+       roslaunch visual_servoing_tesse teleop.launch                       # terminal 2
+     Works with sim:=builtin and sim:=tesse alike (it only publishes /tesse/drive).
+     It pauses (publishes nothing) while /parking_controller publishes the drive topic, so
+     roslaunch visual_servoing_tesse parking_controller.launch takes over without a fight. -->
+<launch>
+  <arg name="speed_step" default="0.5"/>     <!-- [m/s] per key press -->
+  <arg name="steer_step" default="0.1"/>     <!-- [rad] per key press -->
+  <arg name="max_speed" default="5.0"/>      <!-- [m/s] -->
+  <arg name="rate" default="20.0"/>          <!-- [Hz] command rate -->
+  <arg name="launch_prefix" default=""/>     <!-- e.g. "xterm -e" for a window of its own -->
+  <node pkg="visual_servoing_tesse" type="teleop.py" name="teleop" output="screen"
+        launch-prefix="$(arg launch_prefix)">
+    <param name="drive_topic" value="/tesse/drive"/>
+    <param name="speed_step" value="$(arg speed_step)"/>
+    <param name="steer_step" value="$(arg steer_step)"/>
+    <param name="max_speed" value="$(arg max_speed)"/>
+    <param name="rate" value="$(arg rate)"/>
+    <rosparam param="yield_to">[/parking_controller]</rosparam>
+  </node>
+</launch>
