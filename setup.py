@@ -11,6 +11,9 @@ setup(**generate_distutils_setup(
         "visual_servoing_tesse.control",
         "visual_servoing_tesse.sim",
         "visual_servoing_tesse.evaluation",
+        "visual_servoing_tesse.dashboard",
     ],
     package_dir={"": "src"},
+    package_data={"visual_servoing_tesse.dashboard": ["web/*.html", "web/*.js", "web/*.css",
+                                                      "web/vendor/*"]},
 ))

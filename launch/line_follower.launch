@@ -2,6 +2,7 @@
      in mode line_follow chasing the lane's lookahead point.
        roslaunch visual_servoing_tesse line_follower.launch [speed:=2.0] [sim:=builtin|tesse|none]
                  [track:=line_follower_flat] [sim_args:="sim/rate_factor=2"]
+                 [controller:=false] [dashboard:=true]
      The lookahead distance grows with the speed, lookahead = lookahead_base +
      lookahead_per_speed * speed (5 m at 2 m/s, 6 m at 4 m/s), and is given to both the
      homography node (lookahead_distance) and the line finder (finder/tangent_at_m: the
@@ -15,6 +16,11 @@
   <arg name="lookahead_per_speed" default="0.5"/>     <!-- [s] -->
   <arg name="lookahead" default="$(eval float(arg('lookahead_base')) + float(arg('lookahead_per_speed')) * float(arg('speed')))"/>
   <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+  <arg name="controller" default="true"/>   <!-- false: sim + perception only (start it later:
+       parking_controller.launch mode:=line_follow speed:=...) -->
+  <arg name="dashboard" default="false"/>   <!-- true: the browser dashboard (dashboard.launch) -->
+  <arg name="dashboard_host" default="127.0.0.1"/>
+  <arg name="dashboard_port" default="8080"/>
 
   <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
     <arg name="sim" value="$(arg sim)"/>
@@ -38,10 +44,15 @@
     <param name="lookahead_distance" value="$(arg lookahead)"/>
   </node>
 
-  <node pkg="visual_servoing_tesse" type="parking_controller.py" name="parking_controller"
-        output="screen">
-    <rosparam command="load" file="$(find visual_servoing_tesse)/params/parking.yaml"/>
-    <rosparam command="load" file="$(find visual_servoing_tesse)/params/line_follower.yaml"/>
-    <param name="line_speed" value="$(arg speed)"/>
-  </node>
+  <include if="$(arg controller)" file="$(find visual_servoing_tesse)/launch/parking_controller.launch">
+    <arg name="mode" value="line_follow"/>
+    <arg name="speed" value="$(arg speed)"/>
+  </include>
+
+  <include if="$(arg dashboard)" file="$(find visual_servoing_tesse)/launch/dashboard.launch">
+    <arg name="host" value="$(arg dashboard_host)"/>
+    <arg name="port" value="$(arg dashboard_port)"/>
+    <arg name="controller_mode" value="line_follow"/>
+    <arg name="controller_speed" value="$(arg speed)"/>
+  </include>
 </launch>

@@ -1,7 +1,7 @@
 <!-- Module 3, everything: the TESSE side, cone_detector, homography_node, parking_controller.
        roslaunch visual_servoing_tesse parking.launch [sim:=builtin|tesse|none] [track:=big_cone_parking]
                  [sim_args:="sim/seed=4 sim/rate_factor=2 camera/width=640 camera/height=360"]
-                 [max_speed:=3.0]
+                 [max_speed:=3.0] [controller:=false] [dashboard:=true]
      rqt_plot /parking_error/x_error /parking_error/y_error /parking_error/distance_error
      The perception nodes respawn if they die; the controller stops the car (zero speed) while
      images stop arriving (> image_timeout) and stays stopped until a cone is seen.
@@ -13,6 +13,11 @@
   <arg name="sim_args" default=""/>
   <arg name="max_speed" default=""/>   <!-- [m/s] "" = params/parking.yaml's -->
   <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+  <arg name="controller" default="true"/>   <!-- false: sim + perception only; start the
+       controller later with parking_controller.launch (drive there first with teleop.launch) -->
+  <arg name="dashboard" default="false"/>   <!-- true: the browser dashboard (dashboard.launch) -->
+  <arg name="dashboard_host" default="127.0.0.1"/>
+  <arg name="dashboard_port" default="8080"/>
 
   <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
     <arg name="sim" value="$(arg sim)"/>
@@ -34,9 +39,14 @@
     <param name="csv_path" value="$(arg csv_path)"/>
   </node>
 
-  <node pkg="visual_servoing_tesse" type="parking_controller.py" name="parking_controller"
-        output="screen">
-    <rosparam command="load" file="$(find visual_servoing_tesse)/params/parking.yaml"/>
-    <param if="$(eval max_speed != '')" name="max_speed" value="$(arg max_speed)"/>
-  </node>
+  <include if="$(arg controller)" file="$(find visual_servoing_tesse)/launch/parking_controller.launch">
+    <arg name="mode" value="parking"/>
+    <arg name="max_speed" value="$(arg max_speed)"/>
+  </include>
+
+  <include if="$(arg dashboard)" file="$(find visual_servoing_tesse)/launch/dashboard.launch">
+    <arg name="host" value="$(arg dashboard_host)"/>
+    <arg name="port" value="$(arg dashboard_port)"/>
+    <arg name="controller_mode" value="parking"/>
+  </include>
 </launch>

@@ -1,0 +1,25 @@
+<!-- The browser dashboard (scripts/dashboard_node.py): camera with the detector's overlay,
+     top-down view, rqt_plot-like plots, the controller's phase, params and start/stop, teleop.
+       roslaunch visual_servoing_tesse parking.launch controller:=false     # or dashboard:=true
+       roslaunch visual_servoing_tesse dashboard.launch                      # open http://127.0.0.1:8080
+     host:=127.0.0.1 by default. Over SSH use a tunnel (ssh -L 8080:127.0.0.1:8080 robot)
+     rather than host:=0.0.0.0, which logs a warning: ROS 1 and this page have no authentication.
+     port:=0 picks a free port (the URL is the param /dashboard/url). See docs/dashboard.md. -->
+<launch>
+  <arg name="host" default="127.0.0.1"/>
+  <arg name="port" default="8080"/>
+  <arg name="fps" default="15"/>                      <!-- [1/s] camera frames to the page, at most -->
+  <arg name="controller_mode" default="parking"/>     <!-- what the Start button launches -->
+  <arg name="controller_speed" default="2.0"/>        <!-- [m/s] line_follow's speed -->
+  <node pkg="visual_servoing_tesse" type="dashboard_node.py" name="dashboard" output="screen">
+    <param name="host" value="$(arg host)"/>
+    <param name="port" value="$(arg port)"/>
+    <param name="fps" value="$(arg fps)"/>
+    <param name="controller_mode" value="$(arg controller_mode)"/>
+    <param name="controller_speed" value="$(arg controller_speed)"/>
+    <param name="image_topic" value="/tesse/seg_cam/rgb/image_raw"/>
+    <param name="camera_info_topic" value="/tesse/seg_cam/camera_info"/>
+    <param name="drive_topic" value="/tesse/drive"/>
+    <param name="odom_topic" value="/tesse/odom"/>
+  </node>
+</launch>

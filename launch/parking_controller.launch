@@ -1,0 +1,27 @@
+<!-- The controller alone, for later: start it once you have driven the car where you want it.
+       roslaunch visual_servoing_tesse parking.launch controller:=false       # sim + perception
+       roslaunch visual_servoing_tesse teleop.launch                          # drive around
+       roslaunch visual_servoing_tesse parking_controller.launch              # then park
+       roslaunch visual_servoing_tesse parking_controller.launch mode:=line_follow speed:=2
+     (for line following start line_follower.launch controller:=false: its line_finder and
+     homography_node get the lookahead of that speed). parking.launch and line_follower.launch
+     include this file when controller:=true (their default). The teleop pauses while this
+     node publishes /tesse/drive, and the dashboard's start/stop button starts this file. -->
+<launch>
+  <arg name="mode" default="parking"/>       <!-- parking | line_follow -->
+  <arg name="max_speed" default=""/>         <!-- [m/s] parking: "" = params/parking.yaml's -->
+  <arg name="speed" default="2.0"/>          <!-- [m/s] line_follow: the line speed -->
+
+  <node pkg="visual_servoing_tesse" type="parking_controller.py" name="parking_controller"
+        output="screen">
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/parking.yaml"/>
+    <rosparam if="$(eval mode == 'line_follow')" command="load"
+              file="$(find visual_servoing_tesse)/params/line_follower.yaml"/>
+    <param if="$(eval mode == 'line_follow')" name="line_speed" value="$(arg speed)"/>
+    <param if="$(eval max_speed != '')" name="max_speed" value="$(arg max_speed)"/>
+  </node>
+  <group unless="$(eval mode in ('parking', 'line_follow'))">
+    <node pkg="visual_servoing_tesse" type="bad_arg.py" name="bad_mode_arg" required="true"
+          args="mode '$(arg mode)' parking line_follow"/>
+  </group>
+</launch>

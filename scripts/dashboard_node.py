@@ -1,0 +1,696 @@
+#!/usr/bin/env python3
+"""dashboard: the lab in a browser, http://127.0.0.1:8080 (roslaunch visual_servoing_tesse
+dashboard.launch, or dashboard:=true on parking.launch / line_follower.launch).
+
+The page (``visual_servoing_tesse.dashboard.server``, aiohttp) shows the seg camera with
+the overlay (the detector's box and ground point, the lane line, the target), a top-down
+view (car and trail, cone estimate, lane line estimate, and the simulator's ground truth
+where it publishes it), rqt_plot-like plots (/parking_error and the cross-track error by
+default; any numeric field of any published topic on demand), the controller's phase and
+the drive command, sliders for the controller's dynamic_reconfigure params, teleop keys and
+buttons, and a start/stop button for the controller.
+
+Cost: with no page open it subscribes only /rosout_agg (the controller's phase lines) and
+asks the master who publishes the drive topic once a second. A page subscribes the small
+topics (odometry, detections, errors, drive, ground truth); the camera topic is subscribed
+only while a camera stream is open, and frames are converted, drawn and JPEG-encoded here,
+at most ``~fps`` a second, never in the perception nodes.
+
+Teleop from the page publishes ``~drive_topic`` at ``~teleop_rate`` from the first key until
+the page releases it (q) or closes; like scripts/teleop.py it publishes nothing while the
+controller (``~controller_node``) publishes the drive topic. Start runs
+``roslaunch visual_servoing_tesse parking_controller.launch mode:=<~controller_mode>`` as a
+child process (its output in the ROS log folder, dashboard_controller.log); stop ends that
+child with SIGINT, or kills the controller node when something else launched it
+(parking.launch), then sends one zero command.
+
+Security: ``~host`` is 127.0.0.1 unless set; any other address logs a warning (ROS 1 and this
+page have no authentication: use an SSH tunnel, ssh -L 8080:127.0.0.1:8080 host).
+``~port`` 0 picks a free port; the URL is set as ``~url`` for scripts and tests.
+"""
+from __future__ import annotations
+
+import asyncio
+import math
+import os
+import re
+import signal
+import subprocess
+import threading
+import time
+from collections import deque
+
+import rosgraph
+import rospkg
+import rospy
+from ackermann_msgs.msg import AckermannDriveStamped
+from aiohttp import web
+from geometry_msgs.msg import PointStamped
+from nav_msgs.msg import Odometry, Path
+from rosgraph_msgs.msg import Log
+from sensor_msgs.msg import CameraInfo, Image
+from std_msgs.msg import Float32
+
+from visual_servoing_tesse.control.tracker import yaw_from_quaternion
+from visual_servoing_tesse.dashboard import overlay as ovl
+from visual_servoing_tesse.dashboard.series import SeriesStore
+from visual_servoing_tesse.dashboard.server import make_app
+from visual_servoing_tesse.dashboard.validate import (RequestError, numeric_fields,
+                                                      param_specs, read_field,
+                                                      validate_action, validate_key,
+                                                      validate_param, validate_series)
+from visual_servoing_tesse.geometry.camera import CameraMount, PinholeCamera, validate_k
+from visual_servoing_tesse.geometry.homography import GroundHomography
+from visual_servoing_tesse.msg import LaneLine, cone_location, parking_error
+from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy
+from visual_servoing_tesse.teleop import Command, TeleopParams, apply_key, yielding_to
+
+try:
+    from visual_servoing_tesse.msg import ConeObservation
+except ImportError:
+    ConeObservation = None
+
+PHASE = re.compile(r"phase (\S+)\s*$")
+DEFAULT_SERIES = [("/parking_error", "x_error"), ("/parking_error", "y_error"),
+                  ("/parking_error", "distance_error"),
+                  ("/tesse_sim/ground_truth/cross_track_error", "data")]
+KNOWN_TYPES = {"/parking_error": parking_error,
+               "/tesse_sim/ground_truth/cross_track_error": Float32}
+LINGER = 5.0       # [s] topics stay subscribed after the last page closes (a reload keeps them)
+
+
+def finite(v):
+    return v if v is None or math.isfinite(v) else None
+
+
+def xy(p):
+    return None if p is None else [finite(float(p[0])), finite(float(p[1]))]
+
+
+class Dashboard:
+    """The backend of ``server.make_app``: ROS in, plain data out."""
+
+    def __init__(self):
+        g = rospy.get_param
+        self.host = str(g("~host", "127.0.0.1"))
+        self.port = int(g("~port", 8080))
+        if not 0 <= self.port <= 65535:
+            raise ValueError(f"~port {self.port} is not a TCP port")
+        self.fps = float(g("~fps", 15.0))
+        if not (math.isfinite(self.fps) and 0.5 <= self.fps <= 60.0):
+            raise ValueError(f"~fps {self.fps} must be in [0.5, 60]")
+        self.quality = int(g("~jpeg_quality", 75))
+        self.topics_p = {k: str(g(f"~{k}", v)) for k, v in {
+            "image_topic": "/tesse/seg_cam/rgb/image_raw",
+            "camera_info_topic": "/tesse/seg_cam/camera_info",
+            "odom_topic": "/tesse/odom", "drive_topic": "/tesse/drive",
+            "cone_topic": "/relative_cone", "cone_box_topic": "/relative_cone_box",
+            "cone_px_topic": "/relative_cone_px", "lane_topic": "/lane_line",
+            "gt_cone_topic": "/tesse_sim/ground_truth/cone",
+            "gt_lane_topic": "/tesse_sim/ground_truth/lane",
+            "rtf_topic": "/tesse_sim/real_time_factor"}.items()}
+        self.drive_topic = rospy.resolve_name(self.topics_p["drive_topic"])
+        self.controller_node = str(g("~controller_node", "/parking_controller"))
+        self.controller_mode = str(g("~controller_mode", "parking"))
+        if self.controller_mode not in ("parking", "line_follow"):
+            raise ValueError(f"~controller_mode {self.controller_mode!r}: parking or line_follow")
+        self.controller_speed = float(g("~controller_speed", 2.0))
+        m = g("~camera_mount", {"x": 1.50, "y": 0.05, "z": 1.03})
+        self.mount = CameraMount(float(m["x"]), float(m["y"]), float(m["z"]))
+        self.teleop_p = TeleopParams(
+            speed_step=float(g("~teleop/speed_step", 0.5)),
+            steer_step=float(g("~teleop/steer_step", 0.1)),
+            max_speed=float(g("~teleop/max_speed", 5.0)))
+        self.teleop_rate = float(g("~teleop/rate", 20.0))
+
+        self.lock = threading.Lock()
+        self.series = SeriesStore()
+        self.series_subs = {}            # topic -> (Subscriber, [fields])
+        self.pages = 0
+        self.viewers = 0
+        self.subs = []
+        self.image_sub = None
+        self.active_until = None         # linger deadline after the last page
+        # latest data (under self.lock)
+        self.pose = None                 # (x, y, yaw) world
+        self.trail = deque(maxlen=400)
+        self.trail_t = 0.0
+        self.cone_est = None             # world (x, y) and wall time
+        self.cone_base = None            # base_link_gt (x, y) and wall time
+        self.cone_gt = None
+        self.box = None                  # (stamp, (u0, v0, u1, v1), ground_px)
+        self.lane = None                 # (stamp, m, b)
+        self.lane_gt = None
+        self.drive = None                # (speed, steer, who, wall)
+        self.phase = None
+        self.rtf = None
+        self.camera = None               # (PinholeCamera, GroundHomography, key)
+        self.image_msg = None
+        self.image_seq = 0
+        self.jpeg = (0, None)
+        self.frame_times = deque(maxlen=30)
+        # controller
+        self.driver = None               # who publishes the drive topic among yield_to
+        self.reconf = None
+        self.reconf_specs = {}
+        self.child = None                # the roslaunch we started
+        self.log_dir = rospkg.get_log_dir()
+        # teleop
+        self.teleop_cmd = Command()
+        self.teleop_active = False
+        self.drive_pub = rospy.Publisher(self.topics_p["drive_topic"], AckermannDriveStamped,
+                                         queue_size=10)
+        self.master = rosgraph.Master(rospy.get_name())
+        self.stop = threading.Event()
+        rospy.Subscriber("/rosout_agg", Log, self.on_log, queue_size=50)
+        threading.Thread(target=self.watch, daemon=True, name="watch").start()
+        threading.Thread(target=self.teleop_loop, daemon=True, name="teleop").start()
+        threading.Thread(target=self.encode_loop, daemon=True, name="jpeg").start()
+
+    # ------------------------------------------------------------------ page lifecycle
+    def page_joined(self):
+        with self.lock:
+            self.pages += 1
+            self.active_until = None
+            start = not self.subs
+        if start:
+            self.subscribe()
+
+    def page_left(self):
+        with self.lock:
+            self.pages = max(0, self.pages - 1)
+            if self.pages == 0:
+                self.active_until = time.time() + LINGER
+                release = self.teleop_active
+            else:
+                release = False
+        if release:
+            self.release_teleop()
+
+    def viewer_joined(self):
+        with self.lock:
+            self.viewers += 1
+            if self.image_sub is None:
+                self.image_sub = rospy.Subscriber(self.topics_p["image_topic"], Image,
+                                                  self.on_image, queue_size=1,
+                                                  buff_size=2 ** 24)
+
+    def viewer_left(self):
+        with self.lock:
+            self.viewers = max(0, self.viewers - 1)
+            if self.viewers == 0 and self.image_sub is not None:
+                self.image_sub.unregister()
+                self.image_sub = None
+                self.image_msg = None
+
+    def subscribe(self):
+        t = self.topics_p
+        subs = [
+            rospy.Subscriber(t["odom_topic"], Odometry, self.on_odom, queue_size=5),
+            rospy.Subscriber(t["drive_topic"], AckermannDriveStamped, self.on_drive,
+                             queue_size=5),
+            rospy.Subscriber(t["cone_topic"], cone_location, self.on_cone, queue_size=5),
+            rospy.Subscriber(t["lane_topic"], LaneLine, self.on_lane, queue_size=5),
+            rospy.Subscriber(t["cone_px_topic"], PointStamped, self.on_cone_px, queue_size=5),
+            rospy.Subscriber(t["gt_cone_topic"], PointStamped, self.on_gt_cone, queue_size=5),
+            rospy.Subscriber(t["gt_lane_topic"], Path, self.on_gt_lane, queue_size=1),
+            rospy.Subscriber(t["rtf_topic"], Float32, self.on_rtf, queue_size=1),
+            rospy.Subscriber(t["camera_info_topic"], CameraInfo, self.on_camera_info,
+                             queue_size=1),
+        ]
+        if ConeObservation is not None:
+            subs.append(rospy.Subscriber(t["cone_box_topic"], ConeObservation, self.on_box,
+                                         queue_size=5))
+        with self.lock:
+            self.subs = subs
+        for topic, field in DEFAULT_SERIES:
+            self._plot(topic, field, KNOWN_TYPES[topic])
+        for topic, field in self.series.keys():
+            if topic not in self.series_subs:
+                self._plot(topic, field, None)
+
+    def unsubscribe(self):
+        with self.lock:
+            subs, self.subs = self.subs, []
+            series, self.series_subs = self.series_subs, {}
+        for s in subs:
+            s.unregister()
+        for s, _ in series.values():
+            s.unregister()
+
+    # ------------------------------------------------------------------ callbacks
+    def on_log(self, msg):
+        if msg.name != self.controller_node:
+            return
+        m = PHASE.search(msg.msg)
+        if m:
+            with self.lock:
+                self.phase = m.group(1)
+
+    def on_odom(self, msg):
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        pose = (p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+        if not all(math.isfinite(v) for v in pose):
+            return
+        now = time.time()
+        with self.lock:
+            self.pose = pose
+            if now - self.trail_t > 0.25:
+                self.trail.append((round(pose[0], 3), round(pose[1], 3)))
+                self.trail_t = now
+
+    def on_drive(self, msg):
+        who = (getattr(msg, "_connection_header", None) or {}).get("callerid", "?")
+        with self.lock:
+            self.drive = (finite(msg.drive.speed), finite(msg.drive.steering_angle), who,
+                          time.time())
+
+    def on_cone(self, msg):
+        c = (float(msg.x_pos), float(msg.y_pos))
+        if not all(math.isfinite(v) for v in c):
+            return
+        with self.lock:
+            self.cone_base = (c, time.time())
+            if self.pose is not None:
+                self.cone_est = (ovl.base_to_world(self.pose, c), time.time())
+
+    def on_cone_px(self, msg):
+        with self.lock:
+            if ConeObservation is not None and self.box is not None \
+                    and self.box[1] is not None and time.time() - self.box[3] < 1.0:
+                return      # boxes arrive: they carry the same point
+            self.box = (msg.header.stamp.to_sec(), None, (msg.point.x, msg.point.y),
+                        time.time())
+
+    def on_box(self, msg):
+        with self.lock:
+            self.box = (msg.header.stamp.to_sec(), (msg.u_min, msg.v_min, msg.u_max, msg.v_max),
+                        (msg.bottom_u, msg.bottom_v), time.time())
+
+    def on_lane(self, msg):
+        with self.lock:
+            self.lane = (msg.header.stamp.to_sec(), float(msg.m), float(msg.b), time.time())
+
+    def on_gt_cone(self, msg):
+        c = (msg.point.x, msg.point.y)
+        with self.lock:
+            if self.pose is not None:
+                self.cone_gt = ovl.base_to_world(self.pose, c)
+
+    def on_gt_lane(self, msg):
+        pts = [(round(p.pose.position.x, 2), round(p.pose.position.y, 2)) for p in msg.poses]
+        with self.lock:
+            self.lane_gt = pts[:5000]
+
+    def on_rtf(self, msg):
+        with self.lock:
+            self.rtf = finite(float(msg.data))
+
+    def on_camera_info(self, msg):
+        key = (msg.width, msg.height, tuple(msg.K))
+        if self.camera is not None and self.camera[2] == key:
+            return
+        try:
+            cam = PinholeCamera(validate_k(msg.K), msg.width, msg.height, self.mount)
+            hom = GroundHomography(cam)
+        except ValueError as exc:
+            rospy.logwarn_throttle(10.0, "dashboard: unusable camera_info: %s", exc)
+            return
+        with self.lock:
+            self.camera = (cam, hom, key)
+
+    def on_image(self, msg):
+        with self.lock:
+            self.image_msg = msg
+            self.image_seq += 1
+
+    # ------------------------------------------------------------------ camera frames
+    def encode_loop(self):
+        period = 1.0 / self.fps
+        done = 0
+        while not self.stop.is_set():
+            t0 = time.time()
+            with self.lock:
+                msg, seq, viewers = self.image_msg, self.image_seq, self.viewers
+            if viewers and msg is not None and seq != done:
+                done = seq
+                try:
+                    self.jpeg = (seq, self.render(msg))
+                    self.frame_times.append(time.time())
+                except ImageConversionError as exc:
+                    rospy.logwarn_throttle(5.0, "dashboard: cannot show the camera image: %s",
+                                           exc)
+                except Exception as exc:     # a bad frame never stops the stream
+                    rospy.logwarn_throttle(5.0, "dashboard: frame failed: %r", exc)
+            self.stop.wait(max(0.005, period - (time.time() - t0)))
+
+    def render(self, msg) -> bytes:
+        rgb = image_to_numpy(msg, desired="rgb8")
+        stamp = msg.header.stamp.to_sec()
+        now = time.time()
+        with self.lock:
+            box, lane, cone, camera = self.box, self.lane, self.cone_base, self.camera
+        ov = ovl.Overlay()
+        if box is not None and abs(box[0] - stamp) < 0.3 and now - box[3] < 1.0:
+            ov.box, ov.ground_px = box[1], box[2]
+        if lane is not None and abs(lane[0] - stamp) < 0.3 and now - lane[3] < 1.0:
+            ov.lane = (lane[1], lane[2])
+        horizon = None
+        if camera is not None and (camera[0].width, camera[0].height) == (rgb.shape[1],
+                                                                           rgb.shape[0]):
+            horizon = camera[0].horizon_v()
+            if cone is not None and now - cone[1] < 1.0:
+                ov.target_px = ovl.target_pixel(camera[0], cone[0])
+        return ovl.encode_jpeg(ovl.draw_overlay(rgb, ov, horizon), self.quality)
+
+    def latest_jpeg(self):
+        return self.jpeg
+
+    # ------------------------------------------------------------------ state
+    def state(self, cursor, full=True):
+        now = time.time()
+        with self.lock:
+            pose, cone_est, cone_gt = self.pose, self.cone_est, self.cone_gt
+            lane, camera, drive = self.lane, self.camera, self.drive
+            trail, lane_gt = list(self.trail), self.lane_gt
+            out = {
+                "wall": now, "ros_time": rospy.get_time(), "pages": self.pages,
+                "viewers": self.viewers, "rtf": self.rtf, "phase": self.phase,
+                "camera_fps": self._fps(now),
+                "controller": {"running": self.driver is not None, "node": self.controller_node,
+                               "started_here": self.child is not None
+                               and self.child.poll() is None,
+                               "mode": self.controller_mode,
+                               "params": self.reconf is not None},
+                "teleop": {"active": self.teleop_active, "speed": self.teleop_cmd.speed,
+                           "steer": self.teleop_cmd.steer,
+                           "paused_by": self.driver},
+            }
+        out["pose"] = None if pose is None else [finite(v) for v in pose]
+        out["trail"] = trail
+        out["cone_est"] = xy(cone_est[0]) if cone_est and now - cone_est[1] < 2.0 else None
+        out["cone_gt"] = xy(cone_gt)
+        out["lane_gt"] = lane_gt if full else None
+        out["lane_est"] = None
+        if lane is not None and camera is not None and pose is not None and now - lane[3] < 1.0:
+            seg = ovl.lane_on_ground(camera[0], camera[1], lane[1], lane[2])
+            if seg is not None:
+                out["lane_est"] = [xy(ovl.base_to_world(pose, p)) for p in seg]
+        out["drive"] = None if drive is None or now - drive[3] > 2.0 else {
+            "speed": drive[0], "steer": drive[1], "from": drive[2]}
+        cur, samples = self.series.since(cursor or 0)
+        out["samples"] = samples if cursor is not None else {}
+        return out, cur
+
+    def _fps(self, now):
+        times = [t for t in self.frame_times if now - t < 3.0]
+        if len(times) < 2:
+            return 0.0
+        return round((len(times) - 1) / (times[-1] - times[0] + 1e-9), 1)
+
+    # ------------------------------------------------------------------ plots
+    def topics(self):
+        out = []
+        try:
+            published = self.master.getPublishedTopics("")
+        except Exception:
+            published = []
+        import roslib.message
+        for topic, kind in sorted(published):
+            cls = roslib.message.get_message_class(kind)
+            if cls is None or kind == "sensor_msgs/Image":
+                continue
+            fields = numeric_fields(cls)
+            if fields:
+                out.append({"topic": topic, "type": kind, "fields": fields})
+        return out
+
+    def add_series(self, body):
+        known = {t["topic"]: t["fields"] for t in self.topics()}
+        for topic, cls in KNOWN_TYPES.items():
+            known.setdefault(topic, numeric_fields(cls))
+        topic, field = validate_series(body, known)
+        if not self.series.ensure((topic, field)):
+            raise RequestError("too many plotted series (12); reload the page to reset", 409)
+        self._plot(topic, field, KNOWN_TYPES.get(topic))
+        return f"{topic}/{field}"
+
+    def _plot(self, topic, field, cls):
+        self.series.ensure((topic, field))
+        with self.lock:
+            entry = self.series_subs.get(topic)
+            if entry is not None:
+                if field not in entry[1]:
+                    entry[1].append(field)
+                return
+            if not self.subs:
+                return          # no page: subscribed when one opens
+        if cls is None:
+            import roslib.message
+            import rostopic
+            kind = rostopic.get_topic_type(topic)[0]
+            cls = roslib.message.get_message_class(kind) if kind else None
+            if cls is None:
+                raise RequestError(f"the type of {topic} is not known")
+        fields = [field]
+        sub = rospy.Subscriber(topic, cls, self.on_series, callback_args=(topic, fields),
+                               queue_size=20)
+        with self.lock:
+            self.series_subs[topic] = (sub, fields)
+
+    def on_series(self, msg, args):
+        topic, fields = args
+        t = rospy.get_time()
+        for f in list(fields):
+            try:
+                v = read_field(msg, f)
+            except (AttributeError, TypeError, ValueError):
+                continue
+            if math.isfinite(v):
+                self.series.add((topic, f), t, v)
+
+    # ------------------------------------------------------------------ teleop
+    def teleop_key(self, body):
+        key = validate_key(body)
+        with self.lock:
+            if self.driver is not None:
+                raise RequestError(f"{self.driver} drives: teleop paused (stop the controller)",
+                                   409)
+            if key == "q":
+                release = True
+            else:
+                self.teleop_cmd, _ = apply_key(self.teleop_cmd, key, self.teleop_p)
+                self.teleop_active = True
+                release = False
+            cmd = self.teleop_cmd
+        if release:
+            self.release_teleop()
+            cmd = Command()
+        return {"speed": cmd.speed, "steer": cmd.steer, "active": not release}
+
+    def release_teleop(self):
+        with self.lock:
+            self.teleop_active = False
+            self.teleop_cmd = Command()
+            driver = self.driver
+        if driver is None:
+            self.publish(Command())
+
+    def publish(self, cmd):
+        msg = AckermannDriveStamped()
+        msg.header.stamp = rospy.Time.now()
+        msg.header.frame_id = "base_link_gt"
+        msg.drive.speed, msg.drive.steering_angle = cmd.speed, cmd.steer
+        try:
+            self.drive_pub.publish(msg)
+        except rospy.ROSException:
+            pass      # shutting down
+
+    def teleop_loop(self):
+        period = 1.0 / self.teleop_rate
+        while not self.stop.wait(period):
+            with self.lock:
+                go = self.teleop_active and self.driver is None
+                cmd = self.teleop_cmd
+            if go:
+                self.publish(cmd)
+
+    # ------------------------------------------------------------------ controller
+    def watch(self):
+        """Once a second: who drives, the reconfigure client, the linger deadline."""
+        while not self.stop.wait(1.0):
+            try:
+                pubs = self.master.getSystemState()[0]
+                driver = yielding_to(pubs, self.drive_topic, [self.controller_node])
+            except Exception:
+                continue
+            with self.lock:
+                if driver is not None and self.driver is None:
+                    self.teleop_active = False
+                    self.teleop_cmd = Command()
+                self.driver = driver
+                linger = self.active_until
+            if linger is not None and time.time() > linger:
+                with self.lock:
+                    self.active_until = None
+                    idle = self.pages == 0
+                if idle:
+                    self.unsubscribe()
+            if driver is not None and self.reconf is None:
+                self.connect_reconfigure()
+            elif driver is None and self.reconf is not None:
+                self.drop_reconfigure()
+
+    def connect_reconfigure(self):
+        try:
+            from dynamic_reconfigure.client import Client
+            client = Client(self.controller_node, timeout=2.0)
+            specs = param_specs(client.get_parameter_descriptions())
+            groups = {}
+
+            def walk(group):
+                for p in group.get("parameters", []):
+                    groups[p["name"]] = group.get("name", "")
+                for sub in group.get("groups", {}).values():
+                    walk(sub)
+            walk(client.get_group_descriptions())
+        except Exception as exc:     # not (yet) up: try again next second
+            rospy.logdebug("dashboard: no dynamic_reconfigure on %s yet: %r",
+                           self.controller_node, exc)
+            return
+        specs = {n: s.__class__(s.name, s.type, s.lo, s.hi, s.doc, groups.get(n, ""))
+                 for n, s in specs.items()}
+        with self.lock:
+            self.reconf, self.reconf_specs = client, specs
+
+    def drop_reconfigure(self):
+        with self.lock:
+            client, self.reconf, self.reconf_specs = self.reconf, None, {}
+        try:
+            client.close()
+        except Exception:
+            pass
+
+    def params(self):
+        with self.lock:
+            client, specs = self.reconf, dict(self.reconf_specs)
+        if client is None:
+            return {"available": False, "params": []}
+        try:
+            values = client.get_configuration(timeout=2.0) or {}
+        except Exception:
+            values = {}
+        return {"available": True, "params": [
+            {"name": s.name, "type": s.type, "min": s.lo, "max": s.hi, "doc": s.doc,
+             "group": s.group, "value": values.get(s.name)} for s in specs.values()]}
+
+    def set_param(self, body):
+        with self.lock:
+            client, specs = self.reconf, dict(self.reconf_specs)
+        if client is None:
+            raise RequestError("the controller is not running", 409)
+        name, value = validate_param(specs, body)
+        try:
+            new = client.update_configuration({name: value})
+        except Exception as exc:
+            raise RequestError(f"the controller did not take {name}: {exc}", 502) from None
+        rospy.loginfo("dashboard: set %s %s = %s", self.controller_node, name, new.get(name))
+        return {"name": name, "value": new.get(name)}
+
+    def controller(self, body):
+        action = validate_action(body, ("start", "stop"))
+        with self.lock:
+            driver, child = self.driver, self.child
+        running_child = child is not None and child.poll() is None
+        if action == "start":
+            if driver is not None or running_child:
+                raise RequestError("the controller is already running", 409)
+            args = ["roslaunch", "visual_servoing_tesse", "parking_controller.launch",
+                    f"mode:={self.controller_mode}"]
+            if self.controller_mode == "line_follow":
+                args.append(f"speed:={self.controller_speed}")
+            os.makedirs(self.log_dir, exist_ok=True)
+            log = open(os.path.join(self.log_dir, "dashboard_controller.log"), "ab")
+            with self.lock:
+                self.teleop_active = False
+                self.teleop_cmd = Command()
+            self.child = subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT,
+                                          stdin=subprocess.DEVNULL, start_new_session=True)
+            log.close()
+            rospy.loginfo("dashboard: started the controller (%s, pid %d)", " ".join(args),
+                          self.child.pid)
+            return {"action": "start", "pid": self.child.pid}
+        if running_child:
+            self.end_child()
+        elif driver is not None:
+            import rosnode
+            rosnode.kill_nodes([self.controller_node])
+        else:
+            raise RequestError("the controller is not running", 409)
+        self.publish(Command())
+        rospy.loginfo("dashboard: stopped the controller")
+        return {"action": "stop"}
+
+    def end_child(self):
+        child = self.child
+        if child is None or child.poll() is not None:
+            return
+        for sig, wait in ((signal.SIGINT, 15.0), (signal.SIGTERM, 5.0), (signal.SIGKILL, 5.0)):
+            try:
+                os.killpg(child.pid, sig)
+            except ProcessLookupError:
+                break
+            try:
+                child.wait(wait)
+                break
+            except subprocess.TimeoutExpired:
+                continue
+
+    def shutdown(self):
+        self.stop.set()
+        self.end_child()
+
+
+async def serve(dash: Dashboard):
+    app = make_app(dash, fps=dash.fps, log_error=rospy.logerr)
+    runner = web.AppRunner(app, access_log=None, handle_signals=False)
+    await runner.setup()
+    site = web.TCPSite(runner, dash.host, dash.port, reuse_address=True)
+    try:
+        await site.start()
+    except OSError as exc:
+        rospy.logfatal("dashboard: cannot listen on %s:%d: %s", dash.host, dash.port, exc)
+        await runner.cleanup()
+        raise SystemExit(2) from None
+    port = site._server.sockets[0].getsockname()[1]
+    host = dash.host if dash.host not in ("0.0.0.0", "::", "") else "127.0.0.1"
+    url = f"http://{host}:{port}/"
+    rospy.set_param("~url", url)
+    rospy.loginfo("dashboard: open %s", url)
+    if dash.host not in ("127.0.0.1", "localhost", "::1"):
+        rospy.logwarn("dashboard: listening on %s: anyone who reaches this address can drive "
+                      "the car and change the controller (ROS 1 and this page have no "
+                      "authentication). Prefer the default 127.0.0.1 and an SSH tunnel: "
+                      "ssh -L %d:127.0.0.1:%d <this host>", dash.host, port, port)
+    while not rospy.is_shutdown():
+        await asyncio.sleep(0.2)
+    await runner.shutdown()
+    await runner.cleanup()
+
+
+def main():
+    rospy.init_node("dashboard")
+    try:
+        dash = Dashboard()
+    except (ValueError, TypeError, KeyError) as exc:
+        rospy.logfatal("dashboard: cannot start: %s", exc)
+        raise SystemExit(2) from None
+    rospy.on_shutdown(dash.shutdown)
+    try:
+        asyncio.run(serve(dash))
+    finally:
+        dash.shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,181 @@
+"""The dashboard's web server (aiohttp), ROS-free: it talks to a ``backend`` object.
+
+Routes:
+  GET  /                 the page (web/index.html); /static/* its JS, CSS and uPlot
+  GET  /camera.mjpg      the camera with the overlay as an MJPEG stream (multipart JPEG),
+                         at most ``fps`` frames/s; the backend subscribes the camera only
+                         while at least one stream is open
+  GET  /ws               websocket: the state (pose, detections, drive, phase, new plot
+                         samples) pushed ``state_rate`` times a second
+  GET  /api/topics       plottable topics and their numeric fields
+  POST /api/series       {"topic", "field"}: start plotting one more field
+  GET  /api/params       the controller's reconfigurable params (bounds, current values)
+  POST /api/param        {"name", "value"}: set one (validated against its bounds)
+  POST /api/teleop       {"key"}: a teleop key (visual_servoing_tesse.teleop.KEYS)
+  POST /api/controller   {"action": "start" | "stop"}
+  GET  /api/state        the same state as the websocket, once (for scripts and tests)
+
+Bad requests get a 4xx with a one-line JSON error; an unexpected exception is logged by
+the backend and answered with a 500 whose body names no internals (never a traceback).
+"""
+from __future__ import annotations
+
+import asyncio
+import json
+import math
+import os
+from typing import Any, Callable, Optional
+
+from aiohttp import WSMsgType, web
+
+from visual_servoing_tesse.dashboard.validate import RequestError
+
+WEB_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "web")
+MAX_BODY = 4096          # [bytes] every POST body is a small JSON object
+
+
+def finite_json(obj: Any) -> Any:
+    """NaN and infinities -> None, all the way down (JSON has no NaN)."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: finite_json(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [finite_json(v) for v in obj]
+    return obj
+
+
+def dumps(obj: Any) -> str:
+    return json.dumps(finite_json(obj), allow_nan=False, separators=(",", ":"))
+
+
+def error(status: int, message: str) -> web.Response:
+    return web.json_response({"error": message}, status=status, dumps=dumps)
+
+
+async def read_json(request: web.Request) -> Any:
+    if request.content_length is not None and request.content_length > MAX_BODY:
+        raise RequestError("request body too large", 413)
+    raw = await request.content.read(MAX_BODY + 1)
+    if len(raw) > MAX_BODY:
+        raise RequestError("request body too large", 413)
+    try:
+        return json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError):
+        raise RequestError("the request body is not JSON") from None
+
+
+def make_app(backend, fps: float = 15.0, state_rate: float = 10.0,
+             log_error: Optional[Callable[[str], None]] = None) -> web.Application:
+    """The aiohttp application around ``backend`` (see scripts/dashboard_node.py)."""
+    log_error = log_error or (lambda _msg: None)
+
+    @web.middleware
+    async def errors(request, handler):
+        try:
+            return await handler(request)
+        except RequestError as exc:
+            return error(exc.status, str(exc))
+        except web.HTTPException:
+            raise
+        except (asyncio.CancelledError, ConnectionResetError):
+            raise
+        except Exception as exc:   # never a traceback to the page
+            log_error(f"dashboard: {request.method} {request.path} failed: {exc!r}")
+            return error(500, "internal error (see the dashboard node's log)")
+
+    app = web.Application(middlewares=[errors], client_max_size=MAX_BODY)
+    loop_run = asyncio.get_running_loop
+
+    async def blocking(fn, *args):
+        return await loop_run().run_in_executor(None, fn, *args)
+
+    async def index(_request):
+        return web.FileResponse(os.path.join(WEB_DIR, "index.html"),
+                                headers={"Cache-Control": "no-store"})
+
+    async def camera(request):
+        resp = web.StreamResponse(headers={
+            "Content-Type": "multipart/x-mixed-replace; boundary=frame",
+            "Cache-Control": "no-store", "Pragma": "no-cache"})
+        await resp.prepare(request)
+        backend.viewer_joined()
+        period = 1.0 / fps
+        last_seq = -1
+        try:
+            while True:
+                seq, jpeg = backend.latest_jpeg()
+                if jpeg is not None and seq != last_seq:
+                    last_seq = seq
+                    await resp.write(b"--frame\r\nContent-Type: image/jpeg\r\nContent-Length: "
+                                     + str(len(jpeg)).encode() + b"\r\n\r\n" + jpeg + b"\r\n")
+                await asyncio.sleep(period)
+        except (ConnectionResetError, asyncio.CancelledError):
+            pass
+        finally:
+            backend.viewer_left()
+        return resp
+
+    async def websocket(request):
+        ws = web.WebSocketResponse(heartbeat=10.0, max_msg_size=MAX_BODY)
+        await ws.prepare(request)
+        backend.page_joined()
+        cursor = 0
+
+        async def pusher():
+            nonlocal cursor
+            pushes = 0
+            while not ws.closed:
+                state, cursor = backend.state(cursor, pushes % 50 == 0)
+                pushes += 1
+                await ws.send_str(dumps(state))
+                await asyncio.sleep(1.0 / state_rate)
+
+        task = asyncio.ensure_future(pusher())
+        try:
+            async for msg in ws:      # the page sends nothing it needs answered here
+                if msg.type in (WSMsgType.ERROR, WSMsgType.CLOSE):
+                    break
+        finally:
+            task.cancel()
+            backend.page_left()
+        return ws
+
+    async def topics(_request):
+        return web.json_response({"topics": await blocking(backend.topics)}, dumps=dumps)
+
+    async def series(request):
+        body = await read_json(request)
+        key = await blocking(backend.add_series, body)
+        return web.json_response({"series": key}, dumps=dumps)
+
+    async def params(_request):
+        return web.json_response(await blocking(backend.params), dumps=dumps)
+
+    async def set_param(request):
+        body = await read_json(request)
+        return web.json_response(await blocking(backend.set_param, body), dumps=dumps)
+
+    async def teleop(request):
+        body = await read_json(request)
+        return web.json_response(backend.teleop_key(body), dumps=dumps)
+
+    async def controller(request):
+        body = await read_json(request)
+        return web.json_response(await blocking(backend.controller, body), dumps=dumps)
+
+    async def state(_request):
+        return web.json_response(backend.state(None, True)[0], dumps=dumps)
+
+    app.router.add_get("/", index)
+    app.router.add_static("/static/", WEB_DIR, show_index=False, follow_symlinks=False)
+    app.router.add_get("/camera.mjpg", camera)
+    app.router.add_get("/ws", websocket)
+    app.router.add_get("/api/topics", topics)
+    app.router.add_post("/api/series", series)
+    app.router.add_get("/api/params", params)
+    app.router.add_post("/api/param", set_param)
+    app.router.add_post("/api/teleop", teleop)
+    app.router.add_post("/api/controller", controller)
+    app.router.add_get("/api/state", state)
+    return app
