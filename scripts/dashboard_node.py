@@ -10,8 +10,9 @@ default; any numeric field of any published topic on demand), the controller's p
 the drive command, sliders for the controller's dynamic_reconfigure params, teleop keys and
 buttons, and a start/stop button for the controller.
 
-Cost: with no page open it subscribes only /rosout_agg (the controller's phase lines) and
-asks the master who publishes the drive topic once a second. A page subscribes the small
+Cost: with no page open it subscribes only /rosout (the controller's phase lines; every
+node publishes it, and rostest runs no /rosout_agg) and asks the master who publishes the
+drive topic once a second. A page subscribes the small
 topics (odometry, detections, errors, drive, ground truth); the camera topic is subscribed
 only while a camera stream is open, and frames are converted, drawn and JPEG-encoded here,
 at most ``~fps`` a second, never in the perception nodes.
@@ -162,7 +163,7 @@ class Dashboard:
                                          queue_size=10)
         self.master = rosgraph.Master(rospy.get_name())
         self.stop = threading.Event()
-        rospy.Subscriber("/rosout_agg", Log, self.on_log, queue_size=50)
+        rospy.Subscriber("/rosout", Log, self.on_log, queue_size=50)
         threading.Thread(target=self.watch, daemon=True, name="watch").start()
         threading.Thread(target=self.teleop_loop, daemon=True, name="teleop").start()
         threading.Thread(target=self.encode_loop, daemon=True, name="jpeg").start()
