@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what `make build|test|demo` need, idempotently, and quickly when already there:
 #   1. ROS 1: an existing /opt/ros/noetic, or Debian's ROS 1 packages (apt);
-#   2. the project venv (.venv) with the pinned PyPI packages, seeing the system's ROS Python.
+#   2. chromium + chromium-driver (apt) for the dashboard's browser test;
+#   3. the project venv (.venv) with the pinned PyPI packages, seeing the system's ROS Python.
 # Usage: scripts/bootstrap.sh <repo-root>
 set -euo pipefail
 root=${1:-$(cd "$(dirname "$0")/.." && pwd)}
@@ -40,6 +41,22 @@ else
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends \
       "${missing[@]}" >/dev/null
   fi
+fi
+
+# Debian packages for the dashboard's headless-browser test (test/dashboard_browser.test):
+# selenium drives them.
+TEST_DEB_PACKAGES=(chromium chromium-driver)
+missing=()
+for p in "${TEST_DEB_PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}\n' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ] && command -v apt-get >/dev/null; then
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  say "installing Debian packages for the dashboard test (apt-get): ${missing[*]}"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends \
+    "${missing[@]}" >/dev/null
 fi
 
 # The venv is made from the interpreter that has rospy (never the shell's pyenv python3).

@@ -1,0 +1,204 @@
+"""The dashboard's ROS-free parts: validation, series, overlay, and the aiohttp server's
+answers to good and bad requests (a fake backend, aiohttp's test client, no ROS)."""
+import asyncio
+import json
+import math
+
+import numpy as np
+import pytest
+from aiohttp.test_utils import TestClient, TestServer
+
+from visual_servoing_tesse.dashboard import overlay as ovl
+from visual_servoing_tesse.dashboard.series import SeriesStore
+from visual_servoing_tesse.dashboard.server import finite_json, make_app
+from visual_servoing_tesse.dashboard.validate import (ParamSpec, RequestError, param_specs,
+                                                      validate_key, validate_param,
+                                                      validate_series)
+from visual_servoing_tesse.geometry.camera import PinholeCamera
+from visual_servoing_tesse.geometry.homography import GroundHomography
+
+SPECS = param_specs([
+    {"name": "k_speed", "type": "double", "min": 0.05, "max": 5.0, "description": "gain"},
+    {"name": "steps", "type": "int", "min": 1, "max": 10},
+    {"name": "mode", "type": "str", "min": "", "max": ""},
+])
+
+
+def test_param_specs_keep_numbers_only():
+    assert set(SPECS) == {"k_speed", "steps"}
+    assert SPECS["k_speed"] == ParamSpec("k_speed", "double", 0.05, 5.0, "gain", "")
+
+
+@pytest.mark.parametrize("body, message", [
+    ({"name": "k_speed", "value": 9.0}, "outside"),
+    ({"name": "k_speed", "value": -1}, "outside"),
+    ({"name": "k_speed", "value": float("nan")}, "finite"),
+    ({"name": "k_speed", "value": "1"}, "number"),
+    ({"name": "k_speed", "value": True}, "number"),
+    ({"name": "steps", "value": 2.5}, "integer"),
+    ({"name": "mode", "value": 1}, "unknown"),
+    ({"name": 3, "value": 1}, "string"),
+    ([1, 2], "JSON object"),
+])
+def test_validate_param_rejects(body, message):
+    with pytest.raises(RequestError, match=message):
+        validate_param(SPECS, body)
+
+
+def test_validate_param_accepts():
+    assert validate_param(SPECS, {"name": "k_speed", "value": 1}) == ("k_speed", 1.0)
+    assert validate_param(SPECS, {"name": "steps", "value": 4.0}) == ("steps", 4)
+
+
+def test_validate_key_and_series():
+    assert validate_key({"key": "space"}) == "space"
+    for bad in ({"key": "x"}, {"key": None}, {}, "w"):
+        with pytest.raises(RequestError):
+            validate_key(bad)
+    topics = {"/parking_error": ["x_error"]}
+    assert validate_series({"topic": "/parking_error", "field": "x_error"}, topics) == \
+        ("/parking_error", "x_error")
+    with pytest.raises(RequestError, match="not published"):
+        validate_series({"topic": "/nope", "field": "x"}, topics)
+    with pytest.raises(RequestError, match="no numeric field"):
+        validate_series({"topic": "/parking_error", "field": "header"}, topics)
+
+
+def test_series_store_cursor_and_limit():
+    store = SeriesStore(max_samples=3, max_series=2)
+    assert store.ensure(("/a", "x")) and store.ensure(("/b", "y"))
+    assert not store.ensure(("/c", "z"))
+    for i in range(5):
+        store.add(("/a", "x"), float(i), float(i * 10))
+    cursor, data = store.since(0)
+    assert data == {"/a/x": [[2.0, 20.0], [3.0, 30.0], [4.0, 40.0]]}
+    store.add(("/b", "y"), 9.0, 1.0)
+    cursor2, data = store.since(cursor)
+    assert data == {"/b/y": [[9.0, 1.0]]} and cursor2 == cursor + 1
+
+
+def test_overlay_draws_box_point_lane_target():
+    rgb = np.zeros((120, 160, 3), np.uint8)
+    out = ovl.draw_overlay(rgb, ovl.Overlay(box=(40, 50, 60, 90), ground_px=(50.0, 90.0),
+                                            lane=(2.0, -100.0), target_px=(120.0, 100.0)), 60.0)
+    assert rgb.max() == 0, "the input is not drawn on"
+    assert tuple(out[50, 45]) == ovl.RED
+    assert tuple(out[90, 50]) == ovl.CYAN
+    assert tuple(out[100, 120]) == ovl.YELLOW
+    assert (out == ovl.MAGENTA).all(axis=2).sum() > 20
+    jpeg = ovl.encode_jpeg(out)
+    assert jpeg[:2] == b"\xff\xd8"
+
+
+def test_ground_helpers_agree_with_the_camera():
+    cam = PinholeCamera.from_fov(720, 480, math.radians(60))
+    hom = GroundHomography(cam)
+    uv = ovl.target_pixel(cam, (8.0, 1.0))
+    np.testing.assert_allclose(hom.pixel_to_ground(uv), (8.0, 1.0), atol=1e-6)
+    # a lane 1 m to the left, parallel to the car: the image line through two of its pixels
+    p0, p1 = ovl.target_pixel(cam, (5.0, 1.0)), ovl.target_pixel(cam, (12.0, 1.0))
+    m = (p1[1] - p0[1]) / (p1[0] - p0[0])
+    seg = ovl.lane_on_ground(cam, hom, m, p0[1] - m * p0[0])
+    np.testing.assert_allclose(np.array(seg)[:, 1], [1.0, 1.0], atol=1e-6)
+    np.testing.assert_allclose(ovl.base_to_world((1.0, 2.0, math.pi / 2), (1.0, 0.0)),
+                               (1.0, 3.0), atol=1e-12)
+
+
+def test_finite_json():
+    assert finite_json({"a": [1.0, float("nan")], "b": (float("inf"),)}) == \
+        {"a": [1.0, None], "b": [None]}
+
+
+class FakeBackend:
+    def __init__(self):
+        self.keys, self.pages, self.viewers = [], 0, 0
+
+    def state(self, cursor, full=True):
+        return {"pose": [0.0, 0.0, float("nan")], "samples": {}}, 0
+
+    def latest_jpeg(self):
+        return 1, ovl.encode_jpeg(np.zeros((8, 8, 3), np.uint8))
+
+    def viewer_joined(self):
+        self.viewers += 1
+
+    def viewer_left(self):
+        self.viewers -= 1
+
+    def page_joined(self):
+        self.pages += 1
+
+    def page_left(self):
+        self.pages -= 1
+
+    def teleop_key(self, body):
+        self.keys.append(validate_key(body))
+        return {"ok": True}
+
+    def params(self):
+        return {"available": True, "params": []}
+
+    def set_param(self, body):
+        return dict(zip(("name", "value"), validate_param(SPECS, body)))
+
+    def controller(self, body):
+        raise RuntimeError("boom: secret internals")
+
+    def topics(self):
+        return []
+
+    def add_series(self, body):
+        return "/".join(validate_series(body, {"/parking_error": ["x_error"]}))
+
+
+def run(coro):
+    return asyncio.run(coro)
+
+
+async def with_client(fn):
+    backend = FakeBackend()
+    logged = []
+    client = TestClient(TestServer(make_app(backend, log_error=logged.append)))
+    await client.start_server()
+    try:
+        return await fn(client, backend, logged)
+    finally:
+        await client.close()
+
+
+def test_server_good_and_bad_requests():
+    async def body(client, backend, logged):
+        r = await client.get("/")
+        assert r.status == 200 and "dashboard" in await r.text()
+        r = await client.get("/static/vendor/uPlot.iife.min.js")
+        assert r.status == 200
+        r = await client.get("/static/../server.py")
+        assert r.status in (403, 404)
+        r = await client.post("/api/teleop", data=json.dumps({"key": "w"}))
+        assert r.status == 200 and backend.keys == ["w"]
+        for path, data in (("/api/teleop", "{bad"), ("/api/teleop", '{"key": "F5"}'),
+                           ("/api/param", '{"name": "k_speed", "value": 1e9}'),
+                           ("/api/series", '{"topic": "/x", "field": "y"}'),
+                           ("/api/teleop", "x" * 10000)):
+            r = await client.post(path, data=data)
+            assert 400 <= r.status < 500, (path, r.status)
+            assert "error" in await r.json()
+        r = await client.post("/api/param", data='{"name": "k_speed", "value": 2}')
+        assert (await r.json()) == {"name": "k_speed", "value": 2.0}
+        r = await client.post("/api/controller", data='{"action": "start"}')
+        assert r.status == 500
+        text = await r.text()
+        assert "boom" not in text and "Traceback" not in text
+        assert logged and "boom" in logged[0]
+        r = await client.get("/api/state")
+        assert (await r.json())["pose"] == [0.0, 0.0, None]
+        ws = await client.ws_connect("/ws")
+        msg = await ws.receive_json(timeout=5)
+        assert "pose" in msg and backend.pages == 1
+        await ws.close()
+        r = await client.get("/camera.mjpg")
+        chunk = await r.content.read(200)
+        assert chunk.startswith(b"--frame") and b"image/jpeg" in chunk
+        assert backend.viewers == 1
+        r.close()
+    run(with_client(body))
