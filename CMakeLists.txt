@@ -47,6 +47,7 @@ catkin_package(CATKIN_DEPENDS
 catkin_install_python(PROGRAMS
   scripts/bad_arg.py
   scripts/benchmark_cv.py
+  scripts/benchmark_dashboard.py
   scripts/benchmark_latency.py
   scripts/benchmark_render.py
   scripts/dashboard_node.py

@@ -34,6 +34,9 @@
   <exec_depend condition="$ROS_PYTHON_VERSION == 3">python3-numpy</exec_depend>
   <exec_depend condition="$ROS_PYTHON_VERSION == 3">python3-opencv</exec_depend>
   <exec_depend condition="$ROS_PYTHON_VERSION == 3">python3-yaml</exec_depend>
+  <exec_depend>rosnode</exec_depend>
+  <exec_depend>rostopic</exec_depend>
+  <exec_depend condition="$ROS_PYTHON_VERSION == 3">python3-aiohttp</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend condition="$ROS_PYTHON_VERSION == 3">python3-pytest</test_depend>

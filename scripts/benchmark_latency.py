@@ -52,6 +52,17 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def node_executable(name: str) -> str:
+    """The devel space's relay of a node script: what ``rosrun`` would start, without its
+    menu (the workspace inside the repo makes rosrun find each script twice)."""
+    from catkin.find_in_workspaces import find_in_workspaces
+    found = find_in_workspaces(["libexec"], project="visual_servoing_tesse", path=name,
+                               first_match_only=True)
+    if not found:
+        raise SystemExit(f"{name} is not in a devel space: source .catkin_ws/devel/setup.bash")
+    return found[0]
+
+
 def ensure_master(procs: list) -> None:
     import rosgraph
     if rosgraph.is_master_online():
@@ -117,8 +128,7 @@ def main() -> int:
         params = read_node_params(ConeDetectorNodeParams, ns)
         rospy.init_node("latency_bench", anonymous=True, disable_signals=True)
         rospy.set_param(f"/{NODE}", ns)
-        procs.append(subprocess.Popen(["rosrun", "visual_servoing_tesse", "cone_detector.py",
-                                       f"__name:={NODE}"]))
+        procs.append(subprocess.Popen([node_executable("cone_detector.py"), f"__name:={NODE}"]))
 
         arrivals = {}
         lock = threading.Lock()

@@ -653,7 +653,8 @@ class Dashboard:
 
 
 async def serve(dash: Dashboard):
-    app = make_app(dash, fps=dash.fps, log_error=rospy.logerr)
+    loopback = dash.host in ("127.0.0.1", "localhost", "::1")
+    app = make_app(dash, fps=dash.fps, log_error=rospy.logerr, loopback_only=loopback)
     runner = web.AppRunner(app, access_log=None, handle_signals=False)
     await runner.setup()
     site = web.TCPSite(runner, dash.host, dash.port, reuse_address=True)
@@ -668,7 +669,7 @@ async def serve(dash: Dashboard):
     url = f"http://{host}:{port}/"
     rospy.set_param("~url", url)
     rospy.loginfo("dashboard: open %s", url)
-    if dash.host not in ("127.0.0.1", "localhost", "::1"):
+    if not loopback:
         rospy.logwarn("dashboard: listening on %s: anyone who reaches this address can drive "
                       "the car and change the controller (ROS 1 and this page have no "
                       "authentication). Prefer the default 127.0.0.1 and an SSH tunnel: "

@@ -151,6 +151,9 @@ class FakeBackend:
         return "/".join(validate_series(body, {"/parking_error": ["x_error"]}))
 
 
+JSON = {"Content-Type": "application/json"}
+
+
 def run(coro):
     return asyncio.run(coro)
 
@@ -174,18 +177,27 @@ def test_server_good_and_bad_requests():
         assert r.status == 200
         r = await client.get("/static/../server.py")
         assert r.status in (403, 404)
-        r = await client.post("/api/teleop", data=json.dumps({"key": "w"}))
+        r = await client.post("/api/teleop", data=json.dumps({"key": "w"}), headers=JSON)
         assert r.status == 200 and backend.keys == ["w"]
+        r = await client.post("/api/teleop", data='{"key": "w"}')        # text/plain: a
+        assert r.status == 415                                            # foreign page's form
+        r = await client.post("/api/teleop", data='{"key": "w"}',
+                              headers={**JSON, "Origin": "http://evil.example"})
+        assert r.status == 403
+        r = await client.get("/api/state", headers={"Host": "evil.example:8080"})
+        assert r.status == 403                                            # DNS rebinding
+        assert backend.keys == ["w"]
         for path, data in (("/api/teleop", "{bad"), ("/api/teleop", '{"key": "F5"}'),
                            ("/api/param", '{"name": "k_speed", "value": 1e9}'),
                            ("/api/series", '{"topic": "/x", "field": "y"}'),
                            ("/api/teleop", "x" * 10000)):
-            r = await client.post(path, data=data)
+            r = await client.post(path, data=data, headers=JSON)
             assert 400 <= r.status < 500, (path, r.status)
             assert "error" in await r.json()
-        r = await client.post("/api/param", data='{"name": "k_speed", "value": 2}')
+        r = await client.post("/api/param", data='{"name": "k_speed", "value": 2}',
+                              headers=JSON)
         assert (await r.json()) == {"name": "k_speed", "value": 2.0}
-        r = await client.post("/api/controller", data='{"action": "start"}')
+        r = await client.post("/api/controller", data='{"action": "start"}', headers=JSON)
         assert r.status == 500
         text = await r.text()
         assert "boom" not in text and "Traceback" not in text

@@ -15,8 +15,12 @@ Routes:
   POST /api/controller   {"action": "start" | "stop"}
   GET  /api/state        the same state as the websocket, once (for scripts and tests)
 
-Bad requests get a 4xx with a one-line JSON error; an unexpected exception is logged by
-the backend and answered with a 500 whose body names no internals (never a traceback).
+Refused: a request whose Host is not a loopback name while the server listens on loopback
+(DNS rebinding), a cross-origin one (Origin is not this host: another web site in the
+user's browser), a POST that is not application/json (which a foreign page could send
+without a CORS preflight). Bad requests get a 4xx with a one-line JSON error; an
+unexpected exception is logged by the backend and answered with a 500 whose body names
+no internals (never a traceback).
 """
 from __future__ import annotations
 
@@ -24,7 +28,7 @@ import asyncio
 import json
 import math
 import os
-from typing import Any, Callable, Optional
+from typing import Any, Callable, Optional, Tuple
 
 from aiohttp import WSMsgType, web
 
@@ -65,13 +69,35 @@ async def read_json(request: web.Request) -> Any:
         raise RequestError("the request body is not JSON") from None
 
 
+LOOPBACK_NAMES = {"127.0.0.1", "localhost", "::1", "[::1]"}
+
+
+def request_problem(request: web.Request, loopback_only: bool) -> Optional[Tuple[int, str]]:
+    """Requests another web site could make from the user's browser, or that come through a
+    name that is not this machine's loopback (DNS rebinding), are refused."""
+    host = request.host or ""
+    hostname = host.rsplit(":", 1)[0] if not host.startswith("[") else host.split("]")[0] + "]"
+    if loopback_only and hostname not in LOOPBACK_NAMES:
+        return 403, f"host {hostname!r} refused: the dashboard serves 127.0.0.1 only"
+    origin = request.headers.get("Origin")
+    if origin is not None and origin not in (f"http://{host}", f"https://{host}"):
+        return 403, "cross-origin request refused"
+    if request.method == "POST" and request.content_type != "application/json":
+        return 415, "POST bodies must be Content-Type: application/json"
+    return None
+
+
 def make_app(backend, fps: float = 15.0, state_rate: float = 10.0,
-             log_error: Optional[Callable[[str], None]] = None) -> web.Application:
+             log_error: Optional[Callable[[str], None]] = None,
+             loopback_only: bool = True) -> web.Application:
     """The aiohttp application around ``backend`` (see scripts/dashboard_node.py)."""
     log_error = log_error or (lambda _msg: None)
 
     @web.middleware
     async def errors(request, handler):
+        problem = request_problem(request, loopback_only)
+        if problem is not None:
+            return error(*problem)
         try:
             return await handler(request)
         except RequestError as exc:
@@ -99,7 +125,7 @@ def make_app(backend, fps: float = 15.0, state_rate: float = 10.0,
             "Content-Type": "multipart/x-mixed-replace; boundary=frame",
             "Cache-Control": "no-store", "Pragma": "no-cache"})
         await resp.prepare(request)
-        backend.viewer_joined()
+        await blocking(backend.viewer_joined)
         period = 1.0 / fps
         last_seq = -1
         try:
@@ -113,13 +139,13 @@ def make_app(backend, fps: float = 15.0, state_rate: float = 10.0,
         except (ConnectionResetError, asyncio.CancelledError):
             pass
         finally:
-            backend.viewer_left()
+            await blocking(backend.viewer_left)
         return resp
 
     async def websocket(request):
         ws = web.WebSocketResponse(heartbeat=10.0, max_msg_size=MAX_BODY)
         await ws.prepare(request)
-        backend.page_joined()
+        await blocking(backend.page_joined)
         cursor = 0
 
         async def pusher():
@@ -138,7 +164,7 @@ def make_app(backend, fps: float = 15.0, state_rate: float = 10.0,
                     break
         finally:
             task.cancel()
-            backend.page_left()
+            await blocking(backend.page_left)
         return ws
 
     async def topics(_request):

@@ -43,7 +43,7 @@ function onState(s) {
   $("ctl-state").className = c.running ? "good" : "";
   $("ctl-start").disabled = c.running;
   $("ctl-stop").disabled = !c.running && !c.started_here;
-  $("phase").textContent = s.phase || "-";
+  $("phase").textContent = c.running ? (s.phase || "-") : (s.phase ? `- (last: ${s.phase})` : "-");
   $("drive").textContent = s.drive
     ? `${fmt(s.drive.speed)} m/s, ${deg(s.drive.steer)}\u00b0 from ${s.drive.from}` : "-";
   $("rtf").textContent = s.rtf === null ? "-" : `x${fmt(s.rtf)} real time`;
@@ -92,7 +92,7 @@ function buildChart() {
     points: { show: false } })));
   const opts = { ...plotSize(), series, legend: { live: true },
                  scales: { x: { time: false } },
-                 axes: [{ label: "ROS time [s]" }, { label: "[m]" }],
+                 axes: [{ label: "ROS time [s]" }, { label: "value (errors in m)" }],
                  cursor: { drag: { x: true, y: false } } };
   plot.chart = new uPlot(opts, joined(), $("plot"));
 }
@@ -112,7 +112,16 @@ function joined() {
 }
 
 function redraw() {
-  if (plot.chart && !plot.paused) plot.chart.setData(joined());
+  if (!plot.chart || plot.paused) return;
+  const data = joined();
+  plot.chart.setData(data);
+  if (plot.chart.cursor.left < 0 && data[0].length) plot.chart.setLegend({ idx: data[0].length - 1 });
+}
+
+function clearPlot() {
+  for (const k of plot.keys) plot.data[k] = { t: [], v: [] };
+  plot.points = 0; $("plot").dataset.points = 0;
+  redraw();
 }
 
 function exportCsv() {
@@ -144,6 +153,7 @@ async function loadTopics() {
   sel.innerHTML = "";
   for (const t of topics) sel.add(new Option(`${t.topic} (${t.type})`, t.topic));
   if (keep) sel.value = keep;
+  else if (topics.some((t) => t.topic === "/parking_error")) sel.value = "/parking_error";
   fillFields();
 }
 
@@ -191,14 +201,14 @@ function drawTop(s) {
   line(laneGt, "#2f9e44", 2, [8, 6]);
   line(s.trail, "#98a2b3", 1.5);
   if (s.lane_est && s.lane_est[0][0] !== null) line(s.lane_est, "#d9480f", 3);
-  const dot = (p, color, r, label) => {
+  const dot = (p, color, r, label, dy) => {
     if (!p || p[0] === null) return;
     const [a, b] = P(p[0], p[1]);
-    g.fillStyle = color; g.beginPath(); g.arc(a, b, r, 0, 2 * Math.PI); g.fill();
-    g.font = "12px system-ui"; g.fillText(label, a + r + 3, b - r);
+    g.fillStyle = color; g.globalAlpha = 0.8; g.beginPath(); g.arc(a, b, r, 0, 2 * Math.PI); g.fill();
+    g.globalAlpha = 1; g.font = "12px system-ui"; g.fillText(label, a + 10, b + dy);
   };
-  dot(s.cone_gt, "#2f9e44", 7, "cone (truth)");
-  dot(s.cone_est, "#d9480f", 5, "cone (estimate)");
+  dot(s.cone_gt, "#2f9e44", 7, "cone (truth)", 16);
+  dot(s.cone_est, "#d9480f", 5, "cone (estimate)", -4);
   // car: 4.5 m x 1.9 m, base_link_gt at its centre
   const [ca, cb] = P(cx, cy);
   g.save(); g.translate(ca, cb); g.rotate(-yaw);
@@ -278,6 +288,7 @@ $("topic-select").addEventListener("focus", loadTopics);
 $("add-series").addEventListener("click", addSeries);
 $("pause").addEventListener("click", () => { plot.paused = !plot.paused; $("pause").textContent = plot.paused ? "Resume" : "Pause"; });
 $("export-csv").addEventListener("click", exportCsv);
+$("clear").addEventListener("click", clearPlot);
 $("export-png").addEventListener("click", exportPng);
 $("window").addEventListener("change", redraw);
 $("param-filter").addEventListener("input", filterParams);

@@ -1,0 +1,202 @@
+#!/usr/bin/env python3
+"""What the dashboard costs: perception latency and the simulator's rate, without the
+dashboard, with it but no page open, and with a page open in headless chromium.
+
+    source .catkin_ws/devel/setup.bash
+    .venv/bin/python scripts/benchmark_dashboard.py [--frames 300] [--repeats 2] [--sim-seconds 20]
+
+Starts its own roscore on a free port. Latency: ``scripts/benchmark_latency.py`` (image
+stamp -> /relative_cone_px through ROS and the real cone_detector, 720x480 at 20 Hz), the
+dashboard watching the benchmark's own camera topic, so an open page's camera stream takes
+the same images as the detector. Simulator: ``parking.launch controller:=false`` with
+``sim/rate_factor=0`` (flat out) and perception, the real-time factor it reports
+(/tesse_sim/real_time_factor) and the seg image rate [wall Hz] over ``--sim-seconds``.
+The variants are interleaved ``--repeats`` times (this machine is shared: look at the
+spread). Prints a table and writes ``--out`` (JSON).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import signal
+import statistics
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+
+from benchmark_latency import free_port, node_executable  # noqa: E402
+
+VARIANTS = ("no dashboard", "dashboard, no page", "dashboard + page")
+BENCH_NS = "/latency_bench"
+
+
+def wait_param(name: str, timeout: float):
+    import rospy
+    end = time.time() + timeout
+    while time.time() < end:
+        if rospy.has_param(name):
+            return rospy.get_param(name)
+        time.sleep(0.2)
+    raise SystemExit(f"{name} did not appear in {timeout:.0f} s")
+
+
+def stop(proc, timeout: float = 20.0) -> None:
+    if proc is None or proc.poll() is not None:
+        return
+    try:
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    except ProcessLookupError:
+        pass
+
+
+def start_dashboard(extra=()):
+    import rospy
+    if rospy.has_param("/dashboard/url"):
+        rospy.delete_param("/dashboard/url")
+    proc = subprocess.Popen([node_executable("dashboard_node.py"), "__name:=dashboard",
+                             "_port:=0", *extra], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    return proc, wait_param("/dashboard/url", 60.0)
+
+
+def open_page(url: str):
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = "/usr/bin/chromium"
+    for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                "--window-size=1600,1100"):
+        opts.add_argument(arg)
+    driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+    driver.get(url)
+    return driver
+
+
+def latency_run(frames: int) -> float:
+    out = subprocess.run([sys.executable, os.path.join(HERE, "benchmark_latency.py"),
+                          "--frames", str(frames)], capture_output=True, text=True,
+                         timeout=900)
+    m = re.search(r"^720x480\s+\d+\s+\d+\s+([\d.]+)", out.stdout, re.M)
+    if not m:
+        raise SystemExit(f"benchmark_latency.py printed no 720x480 line:\n{out.stdout}"
+                         f"\n{out.stderr[-2000:]}")
+    return float(m.group(1))
+
+
+def sim_run(variant: str, seconds: float):
+    import rospy
+    from std_msgs.msg import Float32
+    args = ["roslaunch", "visual_servoing_tesse", "parking.launch", "controller:=false",
+            "sim_args:=sim/rate_factor=0", "dashboard_port:=0",
+            f"dashboard:={'false' if variant == VARIANTS[0] else 'true'}"]
+    if rospy.has_param("/dashboard/url"):
+        rospy.delete_param("/dashboard/url")
+    launch = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              start_new_session=True)
+    driver = None
+    rtf, images = [], []
+    subs = []
+    try:
+        if variant != VARIANTS[0]:
+            url = wait_param("/dashboard/url", 90.0)
+            if variant == VARIANTS[2]:
+                driver = open_page(url)
+        # AnyMsg: count images without deserialising them
+        subs.append(rospy.Subscriber("/tesse/seg_cam/rgb/image_raw", rospy.AnyMsg,
+                                     lambda _m: images.append(time.time()), queue_size=5,
+                                     buff_size=2 ** 24))
+        subs.append(rospy.Subscriber("/tesse_sim/real_time_factor", Float32,
+                                     lambda m: rtf.append((time.time(), m.data)), queue_size=5))
+        time.sleep(8.0)                   # start-up, page load
+        t0 = time.time()
+        time.sleep(seconds)
+        t1 = time.time()
+        r = [v for t, v in rtf if t0 <= t <= t1]
+        n = [t for t in images if t0 <= t <= t1]
+        return (statistics.mean(r) if r else float("nan")), len(n) / (t1 - t0)
+    finally:
+        for s in subs:
+            s.unregister()
+        if driver is not None:
+            driver.quit()
+        stop(launch, 30.0)
+        time.sleep(2.0)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--frames", type=int, default=300)
+    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--sim-seconds", type=float, default=20.0)
+    ap.add_argument("--out", default=os.path.join(HERE, "..", "results", "dashboard",
+                                                  "benchmark.json"))
+    args = ap.parse_args()
+    port = free_port()
+    os.environ["ROS_MASTER_URI"] = f"http://127.0.0.1:{port}"
+    core = subprocess.Popen(["roscore", "-p", str(port)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    results = {v: {"latency_ms": [], "rtf": [], "image_hz": []} for v in VARIANTS}
+    try:
+        import rosgraph
+        import rospy
+        end = time.time() + 30
+        while not rosgraph.is_master_online():
+            if time.time() > end:
+                raise SystemExit("roscore did not come up")
+            time.sleep(0.2)
+        rospy.init_node("dashboard_bench", anonymous=True, disable_signals=True)
+        bench_topics = [f"_image_topic:={BENCH_NS}/image",
+                        f"_camera_info_topic:={BENCH_NS}/camera_info",
+                        f"_cone_box_topic:={BENCH_NS}/relative_cone_box",
+                        f"_cone_px_topic:={BENCH_NS}/relative_cone_px"]
+        for rep in range(args.repeats):
+            for variant in VARIANTS:
+                dash = driver = None
+                try:
+                    if variant != VARIANTS[0]:
+                        dash, url = start_dashboard(bench_topics)
+                        if variant == VARIANTS[2]:
+                            driver = open_page(url)
+                            time.sleep(3.0)
+                    lat = latency_run(args.frames)
+                finally:
+                    if driver is not None:
+                        driver.quit()
+                    stop(dash)
+                results[variant]["latency_ms"].append(lat)
+                print(f"[{rep + 1}/{args.repeats}] latency  {variant:<20} median {lat:.2f} ms",
+                      flush=True)
+            for variant in VARIANTS:
+                rtf, hz = sim_run(variant, args.sim_seconds)
+                results[variant]["rtf"].append(rtf)
+                results[variant]["image_hz"].append(hz)
+                print(f"[{rep + 1}/{args.repeats}] simulator {variant:<20} real-time factor "
+                      f"{rtf:.2f}, seg images {hz:.1f} Hz (flat out)", flush=True)
+    finally:
+        stop(core)
+    print()
+    print(f"{'variant':<22}{'latency median [ms]':>22}{'sim RTF (flat out)':>22}"
+          f"{'images [Hz]':>14}")
+    for v in VARIANTS:
+        r = results[v]
+        print(f"{v:<22}{' / '.join(f'{x:.2f}' for x in r['latency_ms']):>22}"
+              f"{' / '.join(f'{x:.2f}' for x in r['rtf']):>22}"
+              f"{' / '.join(f'{x:.0f}' for x in r['image_hz']):>14}")
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    with open(args.out, "w") as fh:
+        json.dump(results, fh, indent=2)
+    print(f"written {os.path.normpath(args.out)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
