@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """What the dashboard costs: perception latency and the simulator's rate, without the
-dashboard, with it but no page open, and with a page open in headless chromium.
+dashboard, with it but no page open, with only a client of its camera stream (the server's
+side of a page), and with a page open in headless chromium on the same machine.
 
     source .catkin_ws/devel/setup.bash
     .venv/bin/python scripts/benchmark_dashboard.py [--frames 300] [--repeats 2] [--sim-seconds 20]
@@ -31,7 +32,8 @@ sys.path.insert(0, HERE)
 
 from benchmark_latency import free_port, node_executable  # noqa: E402
 
-VARIANTS = ("no dashboard", "dashboard, no page", "dashboard + page")
+VARIANTS = ("no dashboard", "dashboard, no page", "dashboard + stream", "dashboard + page")
+PAGE, STREAM = VARIANTS[3], VARIANTS[2]
 BENCH_NS = "/latency_bench"
 
 
@@ -73,12 +75,42 @@ def open_page(url: str):
     from selenium.webdriver.chrome.service import Service
     opts = webdriver.ChromeOptions()
     opts.binary_location = "/usr/bin/chromium"
+    opts.page_load_strategy = "eager"
     for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
                 "--window-size=1600,1100"):
         opts.add_argument(arg)
     driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
-    driver.get(url)
+    try:
+        driver.get(url)
+    except Exception:
+        driver.quit()
+        raise
     return driver
+
+
+class StreamReader:
+    """A client of the camera stream alone (no browser): what the server side costs."""
+
+    def __init__(self, url: str):
+        import threading
+        self.stop = threading.Event()
+        self.frames = 0
+        self.thread = threading.Thread(target=self.run, args=(url.rstrip("/") + "/camera.mjpg",),
+                                       daemon=True)
+        self.thread.start()
+
+    def run(self, url):
+        import urllib.request
+        with urllib.request.urlopen(url, timeout=30) as r:
+            while not self.stop.is_set():
+                chunk = r.read(65536)
+                if not chunk:
+                    break
+                self.frames += chunk.count(b"--frame")
+
+    def quit(self):
+        self.stop.set()
+        self.thread.join(5.0)
 
 
 def latency_run(frames: int) -> float:
@@ -108,8 +140,10 @@ def sim_run(variant: str, seconds: float):
     try:
         if variant != VARIANTS[0]:
             url = wait_param("/dashboard/url", 90.0)
-            if variant == VARIANTS[2]:
+            if variant == PAGE:
                 driver = open_page(url)
+            elif variant == STREAM:
+                driver = StreamReader(url)
         # AnyMsg: count images without deserialising them
         subs.append(rospy.Subscriber("/tesse/seg_cam/rgb/image_raw", rospy.AnyMsg,
                                      lambda _m: images.append(time.time()), queue_size=5,
@@ -164,9 +198,12 @@ def main() -> int:
                 try:
                     if variant != VARIANTS[0]:
                         dash, url = start_dashboard(bench_topics)
-                        if variant == VARIANTS[2]:
+                        if variant == PAGE:
                             driver = open_page(url)
                             time.sleep(3.0)
+                        elif variant == STREAM:
+                            driver = StreamReader(url)
+                            time.sleep(1.0)
                     lat = latency_run(args.frames)
                 finally:
                     if driver is not None:

@@ -25,6 +25,11 @@ child process (its output in the ROS log folder, dashboard_controller.log); stop
 child with SIGINT, or kills the controller node when something else launched it
 (parking.launch), then sends one zero command.
 
+Priority: the web server, the frame encoder and the subscriptions a page makes run at
+nice ``~nice`` (10; 0 = unchanged), so on a small machine the page's work waits for
+perception and control, never the other way round (the controller it starts runs at the
+normal priority).
+
 Security: ``~host`` is 127.0.0.1 unless set; any other address logs a warning (ROS 1 and this
 page have no authentication: use an SSH tunnel, ssh -L 8080:127.0.0.1:8080 host).
 ``~port`` 0 picks a free port; the URL is set as ``~url`` for scripts and tests.
@@ -34,6 +39,7 @@ from __future__ import annotations
 import asyncio
 import math
 import os
+import queue
 import re
 import signal
 import subprocess
@@ -80,6 +86,17 @@ KNOWN_TYPES = {"/parking_error": parking_error,
 LINGER = 5.0       # [s] topics stay subscribed after the last page closes (a reload keeps them)
 
 
+def lower_priority(nice: int) -> None:
+    """This thread, and the threads it starts from now on, at ``nice`` (Linux: the nice
+    value is per thread): the page's work yields the CPU to perception and control."""
+    if nice <= 0:
+        return
+    try:
+        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), nice)
+    except (AttributeError, OSError) as exc:
+        rospy.logwarn("dashboard: cannot lower the priority of the page's work: %s", exc)
+
+
 def finite(v):
     return v if v is None or math.isfinite(v) else None
 
@@ -123,6 +140,7 @@ class Dashboard:
             steer_step=float(g("~teleop/steer_step", 0.1)),
             max_speed=float(g("~teleop/max_speed", 5.0)))
         self.teleop_rate = float(g("~teleop/rate", 20.0))
+        self.nice = int(g("~nice", 10))
 
         self.lock = threading.Lock()
         self.series = SeriesStore()
@@ -167,6 +185,10 @@ class Dashboard:
         threading.Thread(target=self.watch, daemon=True, name="watch").start()
         threading.Thread(target=self.teleop_loop, daemon=True, name="teleop").start()
         threading.Thread(target=self.encode_loop, daemon=True, name="jpeg").start()
+        # The controller is started from a thread at normal priority: a child inherits
+        # the nice value of the thread that forks it.
+        self.launch_requests = queue.Queue()
+        threading.Thread(target=self.launcher, daemon=True, name="launcher").start()
 
     # ------------------------------------------------------------------ page lifecycle
     def page_joined(self):
@@ -327,6 +349,7 @@ class Dashboard:
 
     # ------------------------------------------------------------------ camera frames
     def encode_loop(self):
+        lower_priority(self.nice)
         period = 1.0 / self.fps
         done = 0
         while not self.stop.is_set():
@@ -615,9 +638,15 @@ class Dashboard:
             with self.lock:
                 self.teleop_active = False
                 self.teleop_cmd = Command()
-            self.child = subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT,
-                                          stdin=subprocess.DEVNULL, start_new_session=True)
-            log.close()
+            reply = queue.Queue()
+            self.launch_requests.put((args, log, reply))
+            try:
+                child = reply.get(timeout=30.0)
+            finally:
+                log.close()
+            if isinstance(child, Exception):
+                raise RequestError(f"cannot start roslaunch: {child}", 500)
+            self.child = child
             rospy.loginfo("dashboard: started the controller (%s, pid %d)", " ".join(args),
                           self.child.pid)
             return {"action": "start", "pid": self.child.pid}
@@ -631,6 +660,19 @@ class Dashboard:
         self.publish(Command())
         rospy.loginfo("dashboard: stopped the controller")
         return {"action": "stop"}
+
+    def launcher(self):
+        """Starts the controller's roslaunch (requests from ``controller``)."""
+        while not self.stop.is_set():
+            try:
+                args, log, reply = self.launch_requests.get(timeout=0.5)
+            except queue.Empty:
+                continue
+            try:
+                reply.put(subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT,
+                                           stdin=subprocess.DEVNULL, start_new_session=True))
+            except OSError as exc:
+                reply.put(exc)
 
     def end_child(self):
         child = self.child
@@ -688,6 +730,7 @@ def main():
         rospy.logfatal("dashboard: cannot start: %s", exc)
         raise SystemExit(2) from None
     rospy.on_shutdown(dash.shutdown)
+    lower_priority(dash.nice)      # the web server and the threads it starts
     try:
         asyncio.run(serve(dash))
     finally:

@@ -10,7 +10,7 @@ dashboard:=true dashboard_port:=0), the test opens the dashboard page and, as a 
 3. clicking a slider sets that dynamic_reconfigure param (read back with dynparam);
 4. Stop controller: the node goes away;
 5. a malformed request gets a 4xx and JSON, never a traceback.
-It saves the page's screenshot to results/dashboard/dashboard_test.png.
+It saves the page's screenshot (controller running) to results/dashboard/dashboard_test.png.
 """
 import json
 import math
@@ -64,6 +64,7 @@ class DashboardBrowserTest(unittest.TestCase):
                              "the dashboard's URL param")
         opts = webdriver.ChromeOptions()
         opts.binary_location = CHROMIUM
+        opts.page_load_strategy = "eager"
         for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
                     "--window-size=1600,1150", "--hide-scrollbars"):
             opts.add_argument(arg)
@@ -74,12 +75,23 @@ class DashboardBrowserTest(unittest.TestCase):
     @classmethod
     def tearDownClass(cls):
         try:
-            out = os.path.join(rospkg.RosPack().get_path("visual_servoing_tesse"), "results",
-                               "dashboard")
-            os.makedirs(out, exist_ok=True)
-            cls.driver.save_screenshot(os.path.join(out, "dashboard_test.png"))
+            if not cls.saved:
+                cls.screenshot()
         finally:
             cls.driver.quit()
+
+    saved = False
+
+    @classmethod
+    def screenshot(cls):
+        """results/dashboard/dashboard_test.png: the page as a person sees it."""
+        out = os.path.join(rospkg.RosPack().get_path("visual_servoing_tesse"), "results",
+                           "dashboard")
+        os.makedirs(out, exist_ok=True)
+        path = os.path.join(out, "dashboard_test.png")
+        cls.driver.execute_script("window.scrollTo(0, 0)")
+        assert cls.driver.save_screenshot(path), f"could not save {path}"
+        cls.saved = True
 
     @classmethod
     def on_odom(cls, msg):
@@ -163,7 +175,8 @@ class DashboardBrowserTest(unittest.TestCase):
                                                            "value": hi + 1.0}).encode())
         self.assertEqual(status, 400, text)
         self.assertIn("outside", text)
-        time.sleep(1.0)     # the page as it is now, for the screenshot
+        time.sleep(1.0)
+        self.screenshot()   # controller running: plots, phase, params
 
     def test_3_controller_stop(self):
         wait_until(lambda: self.driver.find_element("id", "ctl-stop").is_enabled(), 30.0,

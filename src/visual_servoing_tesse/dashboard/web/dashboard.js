@@ -296,6 +296,10 @@ window.addEventListener("resize", () => { if (plot.chart) plot.chart.setSize(plo
 DEFAULT_SERIES.forEach(ensureSeries);
 connect();
 loadTopics();
+// The camera stream starts after the page has loaded: an endless MJPEG response would
+// otherwise keep the page "loading" while no image has arrived yet.
+window.addEventListener("load", () => { $("camera").src = "/camera.mjpg"; });
+$("camera").addEventListener("load", () => { $("camera-wait").style.display = "none"; });
 setInterval(redraw, 200);
 setInterval(loadTopics, 10000);
 window.dashboard = { plot, state: () => last };
