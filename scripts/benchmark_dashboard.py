@@ -100,13 +100,17 @@ class StreamReader:
         self.thread.start()
 
     def run(self, url):
+        import http.client
         import urllib.request
-        with urllib.request.urlopen(url, timeout=30) as r:
-            while not self.stop.is_set():
-                chunk = r.read(65536)
-                if not chunk:
-                    break
-                self.frames += chunk.count(b"--frame")
+        try:
+            with urllib.request.urlopen(url, timeout=30) as r:
+                while not self.stop.is_set():
+                    chunk = r.read(65536)
+                    if not chunk:
+                        break
+                    self.frames += chunk.count(b"--frame")
+        except (OSError, http.client.HTTPException):
+            pass      # the dashboard was stopped under it
 
     def quit(self):
         self.stop.set()

@@ -112,7 +112,7 @@ function joined() {
 }
 
 function redraw() {
-  if (!plot.chart || plot.paused) return;
+  if (!plot.chart || plot.paused || document.hidden) return;
   const data = joined();
   plot.chart.setData(data);
   if (plot.chart.cursor.left < 0 && data[0].length) plot.chart.setLegend({ idx: data[0].length - 1 });
@@ -299,6 +299,10 @@ loadTopics();
 // The camera stream starts after the page has loaded: an endless MJPEG response would
 // otherwise keep the page "loading" while no image has arrived yet.
 window.addEventListener("load", () => { $("camera").src = "/camera.mjpg"; });
+// A hidden tab streams nothing (the dashboard then unsubscribes the camera).
+document.addEventListener("visibilitychange", () => {
+  $("camera").src = document.hidden ? "data:," : "/camera.mjpg";
+});
 $("camera").addEventListener("load", () => { $("camera-wait").style.display = "none"; });
 setInterval(redraw, 200);
 setInterval(loadTopics, 10000);
