@@ -39,10 +39,7 @@ from __future__ import annotations
 import asyncio
 import math
 import os
-import queue
 import re
-import signal
-import subprocess
 import threading
 import time
 from collections import deque
@@ -60,12 +57,12 @@ from std_msgs.msg import Float32
 
 from visual_servoing_tesse.control.tracker import yaw_from_quaternion
 from visual_servoing_tesse.dashboard import overlay as ovl
+from visual_servoing_tesse.dashboard.ros_controller import ControllerLink
 from visual_servoing_tesse.dashboard.series import SeriesStore
 from visual_servoing_tesse.dashboard.server import make_app
 from visual_servoing_tesse.dashboard.validate import (RequestError, numeric_fields,
-                                                      param_specs, read_field,
-                                                      validate_action, validate_key,
-                                                      validate_param, validate_series)
+                                                      read_field, validate_action,
+                                                      validate_key, validate_series)
 from visual_servoing_tesse.geometry.camera import CameraMount, PinholeCamera, validate_k
 from visual_servoing_tesse.geometry.homography import GroundHomography
 from visual_servoing_tesse.msg import LaneLine, cone_location, parking_error
@@ -170,10 +167,6 @@ class Dashboard:
         self.frame_times = deque(maxlen=30)
         # controller
         self.driver = None               # who publishes the drive topic among yield_to
-        self.reconf = None
-        self.reconf_specs = {}
-        self.child = None                # the roslaunch we started
-        self.log_dir = rospkg.get_log_dir()
         # teleop
         self.teleop_cmd = Command()
         self.teleop_active = False
@@ -185,10 +178,10 @@ class Dashboard:
         threading.Thread(target=self.watch, daemon=True, name="watch").start()
         threading.Thread(target=self.teleop_loop, daemon=True, name="teleop").start()
         threading.Thread(target=self.encode_loop, daemon=True, name="jpeg").start()
-        # The controller is started from a thread at normal priority: a child inherits
-        # the nice value of the thread that forks it.
-        self.launch_requests = queue.Queue()
-        threading.Thread(target=self.launcher, daemon=True, name="launcher").start()
+        # created here, before the main thread lowers its priority: the link's launcher
+        # thread (which forks the controller's roslaunch) keeps the normal one
+        self.link = ControllerLink(self.controller_node, self.controller_mode,
+                                   self.controller_speed, rospkg.get_log_dir())
 
     # ------------------------------------------------------------------ page lifecycle
     def page_joined(self):
@@ -402,10 +395,9 @@ class Dashboard:
                 "viewers": self.viewers, "rtf": self.rtf, "phase": self.phase,
                 "camera_fps": self._fps(now),
                 "controller": {"running": self.driver is not None, "node": self.controller_node,
-                               "started_here": self.child is not None
-                               and self.child.poll() is None,
+                               "started_here": self.link.child_running(),
                                "mode": self.controller_mode,
-                               "params": self.reconf is not None},
+                               "params": self.link.has_params()},
                 "teleop": {"active": self.teleop_active, "speed": self.teleop_cmd.speed,
                            "steer": self.teleop_cmd.steer,
                            "paused_by": self.driver},
@@ -560,138 +552,30 @@ class Dashboard:
                     idle = self.pages == 0
                 if idle:
                     self.unsubscribe()
-            if driver is not None and self.reconf is None:
-                self.connect_reconfigure()
-            elif driver is None and self.reconf is not None:
-                self.drop_reconfigure()
-
-    def connect_reconfigure(self):
-        try:
-            from dynamic_reconfigure.client import Client
-            client = Client(self.controller_node, timeout=2.0)
-            specs = param_specs(client.get_parameter_descriptions())
-            groups = {}
-
-            def walk(group):
-                for p in group.get("parameters", []):
-                    groups[p["name"]] = group.get("name", "")
-                for sub in group.get("groups", {}).values():
-                    walk(sub)
-            walk(client.get_group_descriptions())
-        except Exception as exc:     # not (yet) up: try again next second
-            rospy.logdebug("dashboard: no dynamic_reconfigure on %s yet: %r",
-                           self.controller_node, exc)
-            return
-        specs = {n: s.__class__(s.name, s.type, s.lo, s.hi, s.doc, groups.get(n, ""))
-                 for n, s in specs.items()}
-        with self.lock:
-            self.reconf, self.reconf_specs = client, specs
-
-    def drop_reconfigure(self):
-        with self.lock:
-            client, self.reconf, self.reconf_specs = self.reconf, None, {}
-        try:
-            client.close()
-        except Exception:
-            pass
+            self.link.update(driver)
 
     def params(self):
-        with self.lock:
-            client, specs = self.reconf, dict(self.reconf_specs)
-        if client is None:
-            return {"available": False, "params": []}
-        try:
-            values = client.get_configuration(timeout=2.0) or {}
-        except Exception:
-            values = {}
-        return {"available": True, "params": [
-            {"name": s.name, "type": s.type, "min": s.lo, "max": s.hi, "doc": s.doc,
-             "group": s.group, "value": values.get(s.name)} for s in specs.values()]}
+        return self.link.params()
 
     def set_param(self, body):
-        with self.lock:
-            client, specs = self.reconf, dict(self.reconf_specs)
-        if client is None:
-            raise RequestError("the controller is not running", 409)
-        name, value = validate_param(specs, body)
-        try:
-            new = client.update_configuration({name: value})
-        except Exception as exc:
-            raise RequestError(f"the controller did not take {name}: {exc}", 502) from None
-        rospy.loginfo("dashboard: set %s %s = %s", self.controller_node, name, new.get(name))
-        return {"name": name, "value": new.get(name)}
+        return self.link.set_param(body)
 
     def controller(self, body):
         action = validate_action(body, ("start", "stop"))
         with self.lock:
-            driver, child = self.driver, self.child
-        running_child = child is not None and child.poll() is None
+            driver = self.driver
         if action == "start":
-            if driver is not None or running_child:
-                raise RequestError("the controller is already running", 409)
-            args = ["roslaunch", "visual_servoing_tesse", "parking_controller.launch",
-                    f"mode:={self.controller_mode}"]
-            if self.controller_mode == "line_follow":
-                args.append(f"speed:={self.controller_speed}")
-            os.makedirs(self.log_dir, exist_ok=True)
-            log = open(os.path.join(self.log_dir, "dashboard_controller.log"), "ab")
             with self.lock:
                 self.teleop_active = False
                 self.teleop_cmd = Command()
-            reply = queue.Queue()
-            self.launch_requests.put((args, log, reply))
-            try:
-                child = reply.get(timeout=30.0)
-            finally:
-                log.close()
-            if isinstance(child, Exception):
-                raise RequestError(f"cannot start roslaunch: {child}", 500)
-            self.child = child
-            rospy.loginfo("dashboard: started the controller (%s, pid %d)", " ".join(args),
-                          self.child.pid)
-            return {"action": "start", "pid": self.child.pid}
-        if running_child:
-            self.end_child()
-        elif driver is not None:
-            import rosnode
-            rosnode.kill_nodes([self.controller_node])
-        else:
-            raise RequestError("the controller is not running", 409)
-        self.publish(Command())
-        rospy.loginfo("dashboard: stopped the controller")
-        return {"action": "stop"}
-
-    def launcher(self):
-        """Starts the controller's roslaunch (requests from ``controller``)."""
-        while not self.stop.is_set():
-            try:
-                args, log, reply = self.launch_requests.get(timeout=0.5)
-            except queue.Empty:
-                continue
-            try:
-                reply.put(subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT,
-                                           stdin=subprocess.DEVNULL, start_new_session=True))
-            except OSError as exc:
-                reply.put(exc)
-
-    def end_child(self):
-        child = self.child
-        if child is None or child.poll() is not None:
-            return
-        for sig, wait in ((signal.SIGINT, 15.0), (signal.SIGTERM, 5.0), (signal.SIGKILL, 5.0)):
-            try:
-                os.killpg(child.pid, sig)
-            except ProcessLookupError:
-                break
-            try:
-                child.wait(wait)
-                break
-            except subprocess.TimeoutExpired:
-                continue
+            return self.link.start(driver)
+        out = self.link.stop(driver)
+        self.publish(Command())      # TESSE keeps the last command: end with a zero
+        return out
 
     def shutdown(self):
         self.stop.set()
-        self.end_child()
+        self.link.shutdown()
 
 
 async def serve(dash: Dashboard):

@@ -1,2 +1,3 @@
-"""The browser dashboard's ROS-free parts: request validation, plot series, the camera
-overlay and the aiohttp server. The ROS side is scripts/dashboard_node.py."""
+"""The browser dashboard: request validation, plot series, the camera overlay and the
+aiohttp server (ROS-free), and ``ros_controller`` (the link to the controller over ROS).
+The node is scripts/dashboard_node.py."""
