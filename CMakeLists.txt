@@ -47,14 +47,17 @@ catkin_package(CATKIN_DEPENDS
 catkin_install_python(PROGRAMS
   scripts/bad_arg.py
   scripts/benchmark_cv.py
+  scripts/benchmark_dashboard.py
   scripts/benchmark_latency.py
   scripts/benchmark_render.py
+  scripts/dashboard_node.py
   scripts/demo.py
   scripts/evaluate.py
   scripts/evaluate_perception.py
   scripts/image_republisher.py
   scripts/launch_note.py
   scripts/plot_errors.py
+  scripts/teleop.py
   scripts/tesse_sim_node.py
   src/cone_detector.py
   src/homography_node.py

@@ -11,7 +11,7 @@ import dataclasses
 import math
 import os
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Dict, Mapping, Tuple
 
 from ..config import PARAMS_DIR, ConfigError, field, from_mapping, load_yaml
 
@@ -198,6 +198,18 @@ class ControllerParams:
                 raise ConfigError(f"{key} = {flat[key]!r} is below its start-up value {floor} "
                                   f"(a safety floor: it may only be raised while driving)")
         return self.replace(**flat)
+
+
+def live_bounds() -> Dict[str, Tuple[float, float]]:
+    """(lo, hi) of every numeric parameter that may change while driving (not the robot's
+    facts): what a slider may offer (the cfg declares no bounds to dynamic_reconfigure)."""
+    out = {}
+    for _, cls in _PARTS:
+        for f in dataclasses.fields(cls):
+            lo, hi = f.metadata.get("lo"), f.metadata.get("hi")
+            if lo is not None and hi is not None and f.name not in ROBOT_FACTS:
+                out[f.name] = (float(lo), float(hi))
+    return out
 
 
 #: Measured properties of the car and the cone: never changed while driving.
