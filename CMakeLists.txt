@@ -49,6 +49,7 @@ catkin_install_python(PROGRAMS
   scripts/benchmark_cv.py
   scripts/benchmark_latency.py
   scripts/benchmark_render.py
+  scripts/check_tesse.py
   scripts/demo.py
   scripts/evaluate.py
   scripts/evaluate_perception.py
