@@ -6,11 +6,15 @@
 <launch>
   <arg name="sim" default="builtin"/>
   <arg name="track" default="line_follower_flat"/>
+  <arg name="scene" default="1"/>         <!-- sim:=tesse: the bridge's initial_scene (1 = Windridge City) -->
+  <arg name="bridge_args" default=""/>    <!-- sim:=tesse: "client_ip=... self_ip=..." (include/tesse.launch) -->
   <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
 
   <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
     <arg name="sim" value="$(arg sim)"/>
     <arg name="track" value="$(arg track)"/>
+    <arg name="scene" value="$(arg scene)"/>
+    <arg name="bridge_args" value="$(arg bridge_args)"/>
   </include>
 
   <node pkg="visual_servoing_tesse" type="line_finder.py" name="line_finder" output="screen">

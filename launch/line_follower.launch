@@ -9,6 +9,8 @@
 <launch>
   <arg name="sim" default="builtin"/>
   <arg name="track" default="line_follower_flat"/>
+  <arg name="scene" default="1"/>         <!-- sim:=tesse: the bridge's initial_scene (1 = Windridge City) -->
+  <arg name="bridge_args" default=""/>    <!-- sim:=tesse: "client_ip=... self_ip=..." (include/tesse.launch) -->
   <arg name="sim_args" default=""/>
   <arg name="speed" default="2.0"/>                   <!-- [m/s] -->
   <arg name="lookahead_base" default="4.0"/>          <!-- [m] -->
@@ -19,6 +21,8 @@
   <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
     <arg name="sim" value="$(arg sim)"/>
     <arg name="track" value="$(arg track)"/>
+    <arg name="scene" value="$(arg scene)"/>
+    <arg name="bridge_args" value="$(arg bridge_args)"/>
     <arg name="sim_args" value="$(arg sim_args)"/>
   </include>
 

@@ -10,6 +10,8 @@
 <launch>
   <arg name="sim" default="builtin"/>
   <arg name="track" default="big_cone_parking"/>
+  <arg name="scene" default="1"/>         <!-- sim:=tesse: the bridge's initial_scene (1 = Windridge City) -->
+  <arg name="bridge_args" default=""/>    <!-- sim:=tesse: "client_ip=... self_ip=..." (include/tesse.launch) -->
   <arg name="sim_args" default=""/>
   <arg name="max_speed" default=""/>   <!-- [m/s] "" = params/parking.yaml's -->
   <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
@@ -17,6 +19,8 @@
   <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
     <arg name="sim" value="$(arg sim)"/>
     <arg name="track" value="$(arg track)"/>
+    <arg name="scene" value="$(arg scene)"/>
+    <arg name="bridge_args" value="$(arg bridge_args)"/>
     <arg name="sim_args" value="$(arg sim_args)"/>
   </include>
 
