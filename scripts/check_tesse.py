@@ -368,7 +368,7 @@ def run(args) -> int:
     checks.extend(tf_checks(tf_buffer, s, image_info[2] if image_info else "left_cam",
                             args.timeout))
     # --- drive
-    checks.append(drive_check(s["drive"], drive_subs, drive_pub, types, subs,
+    checks.append(drive_check(s["drive"], drive_subs, drive_pub, types, pubs, subs,
                               AckermannDriveStamped))
     for c in checks[1:]:
         print(c.line())
@@ -404,7 +404,7 @@ def tf_checks(buffer, s, camera_frame: str, timeout: float) -> List[Check]:
     return out
 
 
-def drive_check(topic: str, drive_subs, pub, types, subs, cls) -> Check:
+def drive_check(topic: str, drive_subs, pub, types, pubs, subs, cls) -> Check:
     if not drive_subs:
         others = sorted(t for t, nodes in subs.items() if nodes and t != topic
                         and types.get(t) == cls._type)
@@ -414,6 +414,10 @@ def drive_check(topic: str, drive_subs, pub, types, subs, cls) -> Check:
                      "is the bridge (or simulator) up, and is drive_topic in "
                      "params_tesse.yaml its topic?")
     who = ", ".join(drive_subs)
+    if pubs.get(topic):
+        return Check(WARNING, "drive", f"{topic} subscribed by {who}, but "
+                     f"{', '.join(pubs[topic])} already publish(es) on it",
+                     "a controller or teleop left running? Stop it before starting the stack")
     if types.get(topic, cls._type) != cls._type:
         return Check(PROBLEM, "drive", f"{topic} is {types[topic]} (subscriber {who}), not "
                      f"{cls._type}", "the bridge must take AckermannDriveStamped")

@@ -21,6 +21,8 @@ SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
 DOCTOR = os.path.join(REPO, ".catkin_ws", "devel", "lib", "visual_servoing_tesse",
                       "check_tesse.py")
 IMAGE = "/tesse/seg_cam/rgb/image_raw"
+COURSE_CSV = os.path.join(REPO, "..", "shared", "reference",
+                          "tesse_windridge_city_scene_segmentation_mapping.csv")
 UP_TIMEOUT = 60.0      # [s] for the simulator to publish (a loaded CI machine)
 ARGS = "--timeout 4 --duration 1.5"
 LINE = re.compile(r"^(ok|warning|problem)\s+([^:]+): (.*)$")
@@ -63,7 +65,9 @@ def lines(text: str) -> dict:
     return found
 
 
-def run_against_sim(launch_args: str):
+def run_against_sim(launch_args: str, doctor_args=(ARGS,)):
+    """[(exit code, output, lines)] of check_tesse.py with each of ``doctor_args``, against
+    one simulator started with ``launch_args``."""
     port = free_port()
     env = ros_env(port)
     cmd = f"source {SETUP} && exec roslaunch -p {port} visual_servoing_tesse sim.launch " \
@@ -84,7 +88,7 @@ def run_against_sim(launch_args: str):
                 pytest.fail(f"simulator did not come up ({launch_args})")
             time.sleep(0.2)
         time.sleep(1.0)    # a few images, tf and /clock
-        code, text = doctor(env)
+        results = [doctor(env, args) for args in doctor_args]
     finally:
         os.killpg(proc.pid, signal.SIGINT)
         try:
@@ -92,9 +96,12 @@ def run_against_sim(launch_args: str):
         except subprocess.TimeoutExpired:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
-    print(f"--- check_tesse.py with sim.launch {launch_args} (exit {code})\n{text}")
-    assert "Traceback" not in text
-    return code, text, lines(text)
+    out = []
+    for args, (code, text) in zip(doctor_args, results):
+        print(f"--- check_tesse.py {args} with sim.launch {launch_args} (exit {code})\n{text}")
+        assert "Traceback" not in text
+        out.append((code, text, lines(text)))
+    return out
 
 
 # fault name -> (sim.launch args, expected exit, {check: (status, text the line names)})
@@ -115,18 +122,33 @@ FAULTS = {
 }
 
 
-def test_healthy_simulator_every_line_ok():
-    code, text, found = run_against_sim("")
+def assert_all_ok(code, text, found):
     assert code == 0, text
     assert set(found) == ALL_CHECKS, text
     assert all(status == "ok" for status, _ in found.values()), text
     assert "17 ok, 0 warning(s), 0 problem(s)" in text
 
 
+def test_healthy_simulator_every_line_ok():
+    (result,) = run_against_sim("")
+    assert_all_ok(*result)
+
+
+def test_healthy_bgr8_on_wall_time_every_line_ok():
+    """A correctly labelled bgr8 image is no fault, nor is wall time (no /clock); with the
+    course's full mapping CSV as the palette (when ../shared has it) too."""
+    doctor_args = [ARGS] + ([f"{ARGS} --csv {COURSE_CSV}"] if os.path.isfile(COURSE_CSV) else [])
+    results = run_against_sim("encoding:=bgr8 use_sim_time:=false", doctor_args)
+    for result in results:
+        assert_all_ok(*result)
+        assert "bgr8 matches the palette" in result[2]["channel order"][1]
+        assert "no /clock, /use_sim_time false" in result[2]["clock"][1]
+
+
 @pytest.mark.parametrize("fault", sorted(FAULTS))
 def test_fault_is_named(fault):
     launch_args, exit_code, expected = FAULTS[fault]
-    code, text, found = run_against_sim(launch_args)
+    ((code, text, found),) = run_against_sim(launch_args)
     assert code == exit_code, text
     for name, (status, needle) in expected.items():
         assert name in found, text
