@@ -163,7 +163,7 @@ def hint(types: dict, pubs: dict, type_name: str, exclude: str) -> str:
 
 
 def presence(name: str, topic: str, cls, rec: Recorder, pubs, types, timeout: float,
-             param: str) -> Check:
+             param: str, flag: str = "") -> Check:
     """Present, type and md5 of a subscribed topic."""
     publishers = pubs.get(topic, [])
     if rec.count() == 0:
@@ -171,7 +171,7 @@ def presence(name: str, topic: str, cls, rec: Recorder, pubs, types, timeout: fl
             return Check(PROBLEM, name, f"{topic}: no publisher"
                          f"{hint(types, pubs, cls._type, topic)}",
                          f"is the bridge up? Is {param} in params_tesse.yaml the bridge's "
-                         f"topic? (override: --{name.split()[0]}-topic)")
+                         f"topic?" + (f" (override: {flag})" if flag else ""))
         return Check(PROBLEM, name, f"{topic}: publisher(s) {', '.join(publishers)} "
                      f"registered but no message in {timeout:g} s",
                      "a node on another machine that this one cannot reach (ROS_IP or "
@@ -190,9 +190,17 @@ def presence(name: str, topic: str, cls, rec: Recorder, pubs, types, timeout: fl
     return Check(OK, name, f"{topic} {got_type} from {who}, md5 ok, {rec.count()} msgs")
 
 
+class Garbled(Exception):
+    """A message whose bytes do not deserialise as its declared type."""
+
+
 def deserialize(cls, buff: bytes):
+    import genpy
     msg = cls()
-    msg.deserialize(buff)
+    try:
+        msg.deserialize(buff)
+    except (genpy.DeserializationError, ValueError, TypeError) as exc:
+        raise Garbled(f"a {cls._type} message does not deserialise: {exc}") from None
     return msg
 
 
@@ -295,7 +303,7 @@ def run(args) -> int:
     # --- the seg image
     rec = recs["image"]
     c = presence("image topic", s["image"], Image, rec, pubs, types, args.timeout,
-                 "seg_cam_topic")
+                 "seg_cam_topic", "--image-topic")
     checks.append(c)
     image_info = None
     image_stamps: List[Tuple[float, float]] = []
@@ -309,10 +317,10 @@ def run(args) -> int:
                             for t, b in rec.buffs]
     # --- camera_info
     rec = recs["info"]
-    c = presence("info topic", s["info"], CameraInfo, rec, pubs, types, args.timeout,
-                 "seg_cam_info_topic")
+    c = presence("camera_info topic", s["info"], CameraInfo, rec, pubs, types, args.timeout,
+                 "seg_cam_info_topic", "--info-topic")
     if c.status == PROBLEM and rec.count() == 0:
-        c = Check(PROBLEM, "camera_info", c.message, c.fix + "; without camera_info the "
+        c = Check(PROBLEM, c.name, c.message, c.fix + "; without camera_info the "
                   "homography node has no K and publishes nothing")
     checks.append(c)
     if c.status == OK:
@@ -324,7 +332,7 @@ def run(args) -> int:
     # --- odometry
     rec = recs["odom"]
     c = presence("odom topic", s["odom"], Odometry, rec, pubs, types, args.timeout,
-                 "odometry_topic")
+                 "odometry_topic", "--odom-topic")
     checks.append(c)
     odom_stamps: List[Tuple[float, float]] = []
     if c.status == OK:
@@ -444,6 +452,10 @@ def main() -> int:
     except KeyboardInterrupt:
         print("check_tesse: interrupted")
         return 2
+    except Garbled as exc:
+        print(Check(PROBLEM, "messages", str(exc), "the publisher sends malformed "
+                    "messages, or two message definitions share a name and md5").line())
+        return 1
 
 
 if __name__ == "__main__":

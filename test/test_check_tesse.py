@@ -27,7 +27,7 @@ UP_TIMEOUT = 60.0      # [s] for the simulator to publish (a loaded CI machine)
 ARGS = "--timeout 4 --duration 1.5"
 LINE = re.compile(r"^(ok|warning|problem)\s+([^:]+): (.*)$")
 ALL_CHECKS = {"ROS master", "image topic", "image rate", "seg image encoding", "channel order",
-              "cone label", "lane label", "info topic", "camera_info K", "camera_info size",
+              "cone label", "lane label", "camera_info topic", "camera_info K", "camera_info size",
               "odom topic", "odom rate", "clock", "clock skew", "tf world", "tf camera",
               "drive"}
 
@@ -107,7 +107,7 @@ def run_against_sim(launch_args: str, doctor_args=(ARGS,)):
 # fault name -> (sim.launch args, expected exit, {check: (status, text the line names)})
 FAULTS = {
     "missing camera_info": ('sim_args:="ros/camera_info_topic=/nowhere"', 1,
-                            {"camera_info": ("problem", "/tesse/seg_cam/camera_info: no "
+                            {"camera_info topic": ("problem", "/tesse/seg_cam/camera_info: no "
                                              "publisher; published sensor_msgs/CameraInfo "
                                              "topics: /nowhere")}),
     "mislabelled encoding": ('sim_args:="ros/encoding_label=bgr8"', 0,
@@ -130,8 +130,14 @@ def assert_all_ok(code, text, found):
 
 
 def test_healthy_simulator_every_line_ok():
-    (result,) = run_against_sim("")
+    """Every line ok; then, on the same simulator, a topic of the wrong type is named."""
+    result, wrong = run_against_sim("", [ARGS, f"{ARGS} --image-topic /tesse/odom"])
     assert_all_ok(*result)
+    code, text, found = wrong
+    assert code == 1, text
+    assert found["image topic"][0] == "problem", text
+    assert "/tesse/odom is nav_msgs/Odometry (from /tesse_sim), not sensor_msgs/Image" \
+        in found["image topic"][1], text
 
 
 def test_healthy_bgr8_on_wall_time_every_line_ok():

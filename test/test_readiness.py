@@ -90,6 +90,7 @@ def test_median_offset_and_rate():
     assert rd.median_offset([], []) is None
     assert rd.rate_hz([0.0, 0.05, 0.1, 0.15]) == pytest.approx(20.0)
     assert rd.rate_hz([1.0]) == 0.0
+    assert rd.rate_hz([0.0, 0.0, 4.0, 4.05, 4.1]) == pytest.approx(20.0)   # before /clock
     assert rd.check_rate("image rate", "/x", 5.0, 10.0, "20 Hz").status == rd.WARNING
     assert rd.check_rate("image rate", "/x", 0.0, 10.0, "20 Hz").status == rd.PROBLEM
 

@@ -180,7 +180,9 @@ def check_camera_info(k: Sequence[float], width: int, height: int,
 
 # ------------------------------------------------------------------ time
 def rate_hz(times: Sequence[float]) -> float:
-    """Messages per second from receipt times [s] (0 with fewer than 2)."""
+    """Messages per second from receipt times [s] (0 with fewer than 2). Times <= 0 are
+    dropped: on sim time, messages that arrive before the first /clock read time 0."""
+    times = [t for t in times if t > 0]
     if len(times) < 2:
         return 0.0
     span = float(times[-1]) - float(times[0])
