@@ -32,14 +32,16 @@ import threading
 
 import numpy as np
 import rospy
-from geometry_msgs.msg import PointStamped
+from geometry_msgs.msg import PointStamped, Vector3
 from sensor_msgs.msg import CameraInfo
 from visualization_msgs.msg import Marker
 
+from visual_servoing_tesse.clock_skew import ClockSkew
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.geometry.cone_range import ConeDims, ConeLocator
+from visual_servoing_tesse.geometry.cone_size import ConeSizeLearner
 from visual_servoing_tesse.geometry.homography import GroundHomography, lane_lookahead
 from visual_servoing_tesse.msg import LaneLine, cone_location
 from visual_servoing_tesse.ros_node import quiet_at_shutdown, run_node
@@ -82,12 +84,16 @@ class HomographyNode:
         self.p = p = read_node_params(HomographyNodeParams, rospy.get_param("~", {}),
                                       where=rospy.get_name() + "/")
         self.dims = ConeDims(p.cone_height, p.cone_r_base, p.cone_r_top)
+        self.learner = ConeSizeLearner(self.dims) if p.learn_cone_size else None
+        self.pub_size = rospy.Publisher("~cone_size", Vector3, queue_size=1, latch=True)
         self.lock = threading.Lock()
         self.camera = None          # PinholeCamera of the last camera_info
         self.homography = None
         self.locator = None
         self.last_box_time = None   # rospy.Time a box last arrived (wall/sim clock)
         self.gate = CameraInfoGate(p.camera_mount, p.camera_info_adopt_after)
+        self.skew = ClockSkew()     # learned from the inputs' (the images') stamps
+        self.last_now = -1.0
         self.pub_cone = rospy.Publisher(p.cone_topic, cone_location, queue_size=1)
         self.pub_stamped = rospy.Publisher(p.cone_stamped_topic, PointStamped, queue_size=1)
         self.pub_marker = rospy.Publisher(p.marker_topic, Marker, queue_size=1)
@@ -139,8 +145,17 @@ class HomographyNode:
                                    self.p.seg_cam_info_topic, what)
             return None
         if self.p.max_age > 0 and not header.stamp.is_zero():
-            age = (rospy.Time.now() - header.stamp).to_sec()
+            now, stamp = rospy.get_time(), header.stamp.to_sec()
+            if now < self.last_now - 1e-3:
+                self.skew.reset()           # the clock went back (restarted simulator)
+            self.last_now = now
+            note = self.skew.observe(stamp, now)
+            if note:
+                rospy.logwarn("homography_node: %s", note)
+            age = self.skew.age(stamp, now)
             if age > self.p.max_age:
+                if self.skew.learning:
+                    return None     # the first inputs: skew or staleness not told apart yet
                 rospy.logwarn_throttle(2.0, "homography_node: %s is %.2f s old (> max_age %.2f); "
                                        "dropped", what, age, self.p.max_age)
                 return None
@@ -156,8 +171,14 @@ class HomographyNode:
         if problem is not None:
             rospy.logwarn_throttle(2.0, "homography_node: cone box rejected: %s", problem)
             return
-        try:
-            xy = state[2].locate(detection_from_msg(msg))
+        det = detection_from_msg(msg)
+        if self.learner is not None and self.learner.learned is None:
+            self.learn(state[2], det)
+            with self.lock:
+                state = (self.camera, self.homography, self.locator)
+        try:   # an unlearned size is not trusted with the base hidden (cone_size.locate)
+            xy = state[2].locate(det) if self.learner is None else self.learner.locate(
+                state[2], det)
         except ValueError as exc:
             rospy.logwarn_throttle(2.0, "homography_node: cone box rejected: %s", exc)
             return
@@ -167,6 +188,26 @@ class HomographyNode:
                                    msg.u_max, msg.v_max)
             return
         self.publish(xy, msg.header, Marker.CYLINDER)
+
+    def learn(self, locator, det) -> None:
+        """Learn the cone's size from full views; once it is stable, locate with it."""
+        try:
+            new = self.learner.adapt(locator, det)
+        except ValueError:
+            return
+        if new is None:
+            return
+        with self.lock:
+            if self.locator is locator:
+                self.locator = new
+            self.dims = new.dims
+        d, p = new.dims, self.p
+        rospy.loginfo("homography_node: %s the cone's size from %d views: height %.3f m, "
+                      "base radius %.3f m (the params said %.2f / %.2f m); published on %s",
+                      "confirmed" if self.learner.confirmed else "learned",
+                      self.learner.min_views, d.height, d.r_base, p.cone_height, p.cone_r_base,
+                      self.pub_size.resolved_name)
+        self.pub_size.publish(Vector3(d.height, d.r_base, d.r_top))
 
     def boxes_preferred(self) -> bool:
         """Does the cone come as boxes too? A box publisher is connected, or a box was recent.

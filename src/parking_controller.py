@@ -33,10 +33,11 @@ import traceback
 
 import rospy
 from ackermann_msgs.msg import AckermannDriveStamped
-from geometry_msgs.msg import PointStamped
+from geometry_msgs.msg import PointStamped, Vector3
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 
+from visual_servoing_tesse.clock_skew import ClockSkew
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import controller_params
@@ -47,12 +48,16 @@ from visual_servoing_tesse.ros_node import run_node, shutting_down
 
 class ParkingControllerNode:
     def __init__(self):
-        self.params = controller_params(rospy.get_param("~"), where=rospy.get_name())
+        # (dynamic_reconfigure writes its string "refused" into ~ too: a respawned node sees it)
+        self.params = controller_params(rospy.get_param("~"), where=rospy.get_name(),
+                                        ignore=("refused",))
         self.start_params = self.params
         node = self.params.node
         self.lock = threading.Lock()
+        self.skew = ClockSkew()     # learned from the heartbeats' (the images') stamps
         self.controller = Controller(self.params)
         self.last_phase = None
+        self.stopping = False       # stop_car ran: no more ticks
         self.name = rospy.get_name()
         self.drive_pub = rospy.Publisher(node.drive_topic, AckermannDriveStamped, queue_size=1)
         self.error_pub = rospy.Publisher(node.error_topic, parking_error, queue_size=10)
@@ -60,6 +65,8 @@ class ParkingControllerNode:
         rospy.Subscriber(node.target_topic, PointStamped, self.on_target, queue_size=1)
         rospy.Subscriber(node.odometry_topic, Odometry, self.on_odom, queue_size=5)
         rospy.Subscriber(node.heartbeat_topic, Header, self.on_heartbeat, queue_size=5)
+        if node.cone_size_topic:
+            rospy.Subscriber(node.cone_size_topic, Vector3, self.on_cone_size, queue_size=1)
         self.reconfigure = self._start_reconfigure()
         self.publish_drive(0.0, 0.0)    # a respawned controller starts by stopping the car
         # reset=True: a clock that jumps back (restarted simulator) must not kill the timer
@@ -109,8 +116,8 @@ class ParkingControllerNode:
     def stamp_time(self, stamp, now: float) -> float:
         """When the image behind a message arriving ``now`` with this stamp was taken."""
         node = self.params.node
-        t = stamp.to_sec()
-        if not stamp.is_zero() and 0.0 <= now - t <= node.max_stamp_age:
+        t = self.skew.local(stamp.to_sec())
+        if not stamp.is_zero() and not self.skew.learning and 0.0 <= now - t <= node.max_stamp_age:
             return t
         return now - node.measurement_latency
 
@@ -132,22 +139,39 @@ class ParkingControllerNode:
         if not all(math.isfinite(v) for v in (pose.x, pose.y, pose.yaw)):
             return
         now = rospy.get_time()
-        stamp = msg.header.stamp.to_sec()
+        stamp = self.skew.local(msg.header.stamp.to_sec())
         # On the images' clock (their stamps date the measurements) unless it is not ours.
-        t = stamp if 0.0 <= now - stamp <= self.params.node.max_stamp_age else now
+        fresh = not self.skew.learning and 0.0 <= now - stamp <= self.params.node.max_stamp_age
+        t = stamp if fresh else now
         with self.lock:
             self.controller.on_odometry(t, pose)
 
     def on_heartbeat(self, msg: Header):
         now = rospy.get_time()
-        age = now - msg.stamp.to_sec()
+        if not msg.stamp.is_zero():
+            note = self.skew.observe(msg.stamp.to_sec(), now)
+            if note:
+                rospy.logwarn("%s: %s", self.name, note)
+        age = self.skew.age(msg.stamp.to_sec(), now)
         if not msg.stamp.is_zero() and not 0.0 <= age <= self.params.node.max_stamp_age:
+            if self.skew.learning:
+                return      # the first frames: skew or staleness is not told apart yet
             rospy.logwarn_throttle(2.0, f"{self.name}: camera frame {age:.2f} s old on "
                                    f"{self.params.node.heartbeat_topic} does not count "
                                    f"(max_stamp_age {self.params.node.max_stamp_age} s)")
             return
         with self.lock:
             self.controller.on_frame(now)
+
+    def on_cone_size(self, msg: Vector3):
+        with self.lock:
+            before = self.controller.safety.cone_radius
+            self.controller.learned_cone(float(msg.y))
+            after = self.controller.safety.cone_radius
+        if after > before:
+            rospy.loginfo("%s: the cone's base radius was measured %.3f m (params %.3f m): "
+                          "the safety envelope keeps its clearance from that", self.name, after,
+                          self.params.safety.cone_radius)
 
     # --- outputs
     def publish_drive(self, speed: float, steer: float) -> None:
@@ -161,8 +185,13 @@ class ParkingControllerNode:
     def stop_car(self) -> None:
         """Zero speed (TESSE keeps executing the last command): on shutdown and fatal errors.
 
-        The publisher sends from its own queue thread: give it a moment before teardown.
+        The control tick is stopped first (it would override the zero), and the publisher,
+        which sends from its own queue thread, is given a moment before teardown.
         """
+        self.stopping = True
+        timer = getattr(self, "timer", None)
+        if timer is not None:
+            timer.shutdown()
         try:
             self.publish_drive(0.0, 0.0)
             time.sleep(0.2)
@@ -171,6 +200,8 @@ class ParkingControllerNode:
 
     # --- the tick
     def tick(self, _event):
+        if self.stopping:
+            return
         try:
             self._tick()
         except rospy.ROSException:
@@ -198,6 +229,7 @@ class ParkingControllerNode:
             if all(math.isfinite(v) for v in (e.x_error, e.y_error, e.distance_error)):
                 self.error_pub.publish(parking_error(e.x_error, e.y_error, e.distance_error))
         if out.status == "clock_jump":
+            self.skew.reset()
             rospy.logwarn("%s: the clock went back (simulator restarted?): tracker, odometry "
                           "and watchdogs restarted", self.name)
         elif out.status != "ok":
