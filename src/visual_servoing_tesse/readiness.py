@@ -106,8 +106,8 @@ def check_channel_order(order: ChannelOrder, encoding: str, csv_path: str) -> Ch
         return Check(WARNING, "channel order",
                      f"images are labelled {encoding} but their data is {other} ({counts})",
                      "fix the encoding the bridge writes (the public tesse-ros-bridge labels "
-                     "RGB data bgr8); nodes that trust the label see every label color "
-                     "swapped")
+                     "RGB data bgr8); cone_detector and line_finder cope (color_order: auto, "
+                     "one warning), tools that trust the label show every color swapped")
     return Check(WARNING, "channel order",
                  f"cannot tell the channel order ({counts}, {order.sampled} pixels sampled)",
                  f"is this the segmentation camera? If it is, the palette {csv_path} lacks "
