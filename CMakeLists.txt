@@ -50,6 +50,7 @@ catkin_install_python(PROGRAMS
   scripts/benchmark_dashboard.py
   scripts/benchmark_latency.py
   scripts/benchmark_render.py
+  scripts/check_tesse.py
   scripts/dashboard_node.py
   scripts/demo.py
   scripts/evaluate.py
