@@ -51,6 +51,9 @@ from visual_servoing_tesse.msg import parking_error
 from visual_servoing_tesse.ros_node import run_node, shutting_down
 
 CROSS_TRACK_TOPIC = "/line_follow/cross_track_error"
+#: [s] a stamp this far ahead of this node's clock is still fresh (this node's /clock trails
+#: the simulator's by a tick or so)
+STAMP_AHEAD = 0.1
 LANE_END_AFTER = 2.0   # [s] no lane line this long (car stopped): the lane has ended
 
 
@@ -137,7 +140,8 @@ class ParkingControllerNode:
         """When the image behind a message arriving ``now`` with this stamp was taken."""
         node = self.params.node
         t = self.skew.local(stamp.to_sec())
-        if not stamp.is_zero() and not self.skew.learning and 0.0 <= now - t <= node.max_stamp_age:
+        if not stamp.is_zero() and not self.skew.learning and \
+                -STAMP_AHEAD <= now - t <= node.max_stamp_age:
             return t
         return now - node.measurement_latency
 
@@ -161,7 +165,8 @@ class ParkingControllerNode:
         now = rospy.get_time()
         stamp = self.skew.local(msg.header.stamp.to_sec())
         # On the images' clock (their stamps date the measurements) unless it is not ours.
-        fresh = not self.skew.learning and 0.0 <= now - stamp <= self.params.node.max_stamp_age
+        fresh = not self.skew.learning and \
+            -STAMP_AHEAD <= now - stamp <= self.params.node.max_stamp_age
         t = stamp if fresh else now
         with self.lock:
             self.controller.on_odometry(t, pose)
@@ -173,7 +178,9 @@ class ParkingControllerNode:
             if note:
                 rospy.logwarn("%s: %s", self.name, note)
         age = self.skew.age(msg.stamp.to_sec(), now)
-        if not msg.stamp.is_zero() and not 0.0 <= age <= self.params.node.max_stamp_age:
+        if now <= 0.0:
+            return          # no time yet (sim time before the first /clock)
+        if not msg.stamp.is_zero() and not -STAMP_AHEAD <= age <= self.params.node.max_stamp_age:
             if self.skew.learning:
                 return      # the first frames: skew or staleness is not told apart yet
             rospy.logwarn_throttle(2.0, f"{self.name}: camera frame {age:.2f} s old on "
