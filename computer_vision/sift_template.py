@@ -86,6 +86,7 @@ COARSE_MIN_PX = 4  # [px] smaller coarse templates: that scale is scanned at ful
 PEAKS_PER_SCALE = 3  # distinct peaks kept per scale
 REFINE_TOP = 5  # best distinct candidates refined at full resolution
 REFINE_STRETCH = (0.88, 0.92, 0.96, 1.0, 1.04, 1.08, 1.12)  # scale, then width, height
+POLISH_STEPS = 6  # whole-pixel width/height hill-climb steps after the stretch refinement
 
 
 def _gray(a: Optional[np.ndarray]) -> Optional[np.ndarray]:
@@ -334,8 +335,31 @@ def _refine(image: np.ndarray, tmpl: np.ndarray, cand: _Peak) -> _Peak:
             x, y, pad = best[1], best[2], 2  # later steps search around the refined position
     if best is None:
         return cand
+    best = _polish(image, tmpl, best)
     return _Peak(best[0], cand.margin, best[3], best[4], best[1], best[2], cand.scale, 1.0,
                  cand.scan_ncc)
+
+
+def _polish(image: np.ndarray, tmpl: np.ndarray,
+            best: Tuple[float, int, int, int, int]) -> Tuple[float, int, int, int, int]:
+    """Hill-climb the refined (peak, x, y, w, h) over whole pixels of width and height.
+
+    The stretch factors are 4 % apart: 1-2 px on a 30-60 px template, which is 5-10 % of
+    IoU at that size. Each step tries the width and the height one pixel larger or smaller
+    (position searched within 1 px) and keeps the best, until none correlates better or
+    ``POLISH_STEPS`` are spent. A map scrap cut from the map at 1:1 is found at its exact
+    size this way (correlation 1.0: ``map_scrap3``).
+    """
+    for _ in range(POLISH_STEPS):
+        peak, x, y, w, h = best
+        moved = False
+        for dw, dh in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            found = _match_at(image, tmpl, w + dw, h + dh, x, y, 1)
+            if found is not None and found[0] > best[0] + 1e-6:
+                best, moved = (found[0], found[1], found[2], w + dw, h + dh), True
+        if not moved:
+            break
+    return best
 
 
 def _distinct(peaks: List[_Peak], n: int) -> List[_Peak]:
