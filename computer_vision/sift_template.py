@@ -335,7 +335,6 @@ def _refine(image: np.ndarray, tmpl: np.ndarray, cand: _Peak) -> _Peak:
             x, y, pad = best[1], best[2], 2  # later steps search around the refined position
     if best is None:
         return cand
-    best = _polish(image, tmpl, best)
     return _Peak(best[0], cand.margin, best[3], best[4], best[1], best[2], cand.scale, 1.0,
                  cand.scan_ncc)
 
@@ -416,14 +415,19 @@ def cd_template_matching(img: np.ndarray, template: np.ndarray,
             return NO_BOX
         scales = np.geomspace(lo, hi, N_SCALES) if hi > lo else np.array([lo])
     scales = np.asarray(scales, np.float64)
-    factor = float(COARSE_FACTOR) if max(ih, iw) > COARSE_MAX_SIDE else 1.0
-    if factor > 1:
-        small = cv2.resize(image, (int(iw // factor), int(ih // factor)),
-                           interpolation=cv2.INTER_AREA)
-        coarse_ok = scales * min(th, tw) / factor >= COARSE_MIN_PX
-        peaks = _scan(small, tmpl, scales[coarse_ok], factor, PEAKS_PER_SCALE)
-        # Scales too small to see at half resolution are searched at full resolution.
-        peaks += _scan(image, tmpl, scales[~coarse_ok], 1.0, PEAKS_PER_SCALE)
+    if max(ih, iw) > COARSE_MAX_SIDE:
+        # A pyramid: each scale is scanned at the coarsest of 1/3, 1/2 and full resolution
+        # where the scaled template still has COARSE_MIN_PX on its short side (a 10 px
+        # template at full resolution costs 9x the pixels of the same scan at 1/3).
+        peaks = []
+        todo = np.ones(len(scales), bool)
+        for factor in (float(COARSE_FACTOR), 2.0, 1.0):
+            ok = todo & ((scales * min(th, tw) / factor >= COARSE_MIN_PX) | (factor == 1.0))
+            if ok.any():
+                level = image if factor == 1.0 else cv2.resize(
+                    image, (int(iw // factor), int(ih // factor)), interpolation=cv2.INTER_AREA)
+                peaks += _scan(level, tmpl, scales[ok], factor, PEAKS_PER_SCALE)
+            todo &= ~ok
     else:
         peaks = _scan(image, tmpl, scales, 1.0, PEAKS_PER_SCALE)
     if not peaks:
@@ -436,4 +440,6 @@ def cd_template_matching(img: np.ndarray, template: np.ndarray,
         best = _refine(image, tmpl, whole)
     if best.ncc < MATCH_MIN_SCORE:
         return NO_BOX
+    peak, x, y, w, h = _polish(image, tmpl, (best.ncc, best.x, best.y, best.w, best.h))
+    best = _Peak(peak, best.margin, w, h, x, y, best.scale, 1.0, best.scan_ncc)
     return _clip_box(best.x, best.y, best.x + best.w - 1, best.y + best.h - 1, image.shape)
