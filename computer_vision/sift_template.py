@@ -41,11 +41,17 @@ Template matching (``cd_template_matching``):
     many places (peaks 0.6-0.7 everywhere at scale 0.2 on the street photos); the true scale
     has one clear peak.
   * Images larger than ``COARSE_MAX_SIDE`` = 400 px (the 865 x 650 map) are scanned at
-    1 / ``COARSE_FACTOR`` = 1/3 resolution (9x fewer pixels per correlation).
+    1 / ``COARSE_FACTOR`` = 1/3 resolution (9x fewer pixels per correlation); a scale whose
+    template would be under ``COARSE_MIN_PX`` = 4 px there is scanned at 1/2, and only
+    below that at full resolution (map dev: 35 -> 20 ms per scrap).
   * The ``REFINE_TOP`` = 5 best distinct candidates are refined at full resolution by
     coordinate descent over ``REFINE_STRETCH`` (0.88-1.12: scale, then width, then height
     separately: the map scraps are resized unevenly, up to 12 % between width and height).
     The winner has the best refined correlation plus ``FINAL_MARGIN_WEIGHT`` = 0.5 x margin.
+  * The winner's width and height are then polished pixel by pixel (``_polish``: +-1 px
+    hill-climb, up to ``POLISH_STEPS`` = 6): the stretch factors are 4 % apart, 1-2 px on a
+    30-60 px template. ``map_scrap3`` is a 1:1 crop of the map and is found at its exact
+    34 x 22 px (correlation 1.000).
   * Part or whole: when a candidate at least ``WHOLE_SCALE`` = 1.25x larger contains the
     winner's centre and correlates nearly as well (within ``WHOLE_FRAC`` = 0.3 of what the
     winner lacks to 1.0), the larger one is the object and the winner only a part resembling
