@@ -16,6 +16,9 @@ waiting for a CPU; the load average is printed). ms/img is the median over the i
 ``--stress`` scores color segmentation on the cone sets changed the way other photos differ
 (exposure, gamma, white balance, a farther cone, JPEG, blur, noise, a shadow over half the cone,
 a glare spot on it, an orange box elsewhere), to check its choices beyond the 10 dev photos.
+``--map-labels`` checks the map labels against where each scrap really is: an exhaustive
+search (width and height scales 0.40-1.60 in 0.02 steps, aspect within e^0.5, normalised
+correlation over the whole map), the IoU that exact match scores against the label, and ours.
 ``--overlays DIR`` writes the worst images of each set and algorithm with the true (green) and
 predicted (magenta) boxes: DIR/<set>/<algorithm>/<image>.png (course photos: keep them out of
 git; results/ is ignored).
@@ -155,6 +158,42 @@ def stress(data_sets) -> None:
         print(f"{name:16s} " + " ".join(cells), flush=True)
 
 
+def map_labels(data_sets, step: float = 0.02) -> None:
+    """Per map scrap: its exhaustive best match, the label, and the IoU the match scores."""
+    print(f"{'set':8s} {'scrap':16s} {'corr':>5s} {'sx':>4s} {'sy':>4s} {'exact match':>20s} "
+          f"{'label':>20s} {'IoU exact':>9s} {'IoU ours':>8s}")
+    for label, _, data in data_sets:
+        world = cv_test.load_template(data, "map").astype(np.float32)
+        exact, ours = [], []
+        for path, truth in cv_test.load_dataset(data, "map"):
+            scrap = cv2.imread(path, cv2.IMREAD_GRAYSCALE)
+            h, w = scrap.shape
+            best = (-2.0, 1.0, 1.0, (0, 0), w, h)
+            for sx in np.arange(0.40, 1.60 + 1e-9, step):
+                for sy in np.arange(0.40, 1.60 + 1e-9, step):
+                    tw, th = int(round(w * sx)), int(round(h * sy))
+                    if abs(np.log(sx / sy)) > 0.5 or min(tw, th) < 4 \
+                            or tw > world.shape[1] or th > world.shape[0]:
+                        continue
+                    t = cv2.resize(scrap, (tw, th), interpolation=cv2.INTER_AREA if sx < 1
+                                   else cv2.INTER_LINEAR).astype(np.float32)
+                    _, peak, _, loc = cv2.minMaxLoc(cv2.matchTemplate(world, t,
+                                                                      cv2.TM_CCOEFF_NORMED))
+                    if np.isfinite(peak) and peak > best[0]:
+                        best = (float(peak), sx, sy, loc, tw, th)
+            peak, sx, sy, (x, y), tw, th = best
+            box = ((x, y), (x + tw - 1, y + th - 1))
+            pred = cv_test.ALGORITHMS["template_matching"](cv2.imread(cv_test.template_path(
+                data, "map")), scrap)
+            exact.append(cv_test.iou(truth, box))
+            ours.append(cv_test.iou(truth, pred))
+            print(f"{label:8s} {os.path.basename(path):16s} {peak:5.3f} {sx:4.2f} {sy:4.2f} "
+                  f"{str(box):>20s} {str(truth):>20s} {exact[-1]:9.3f} {ours[-1]:8.3f}",
+                  flush=True)
+        print(f"{label:8s} {'mean':16s} {'':5s} {'':4s} {'':4s} {'':20s} {'':20s} "
+              f"{np.mean(exact):9.3f} {np.mean(ours):8.3f}")
+
+
 def main() -> int:
     """Print one line per set and algorithm; optionally write overlays of the worst images."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -165,7 +204,13 @@ def main() -> int:
     ap.add_argument("--worst", type=int, default=3, help="how many worst images (--overlays)")
     ap.add_argument("--stress", action="store_true",
                     help="only color segmentation on the cone sets under photo changes")
+    ap.add_argument("--map-labels", action="store_true",
+                    help="only: where each map scrap really is (exhaustive search) against "
+                         "its label")
     args = ap.parse_args()
+    if args.map_labels:
+        map_labels([s for s in sets(args.sets) if s[1] == "map"])
+        return 0
     if args.stress:
         stress([s for s in sets(args.sets) if s[1] == "cone"])
         return 0

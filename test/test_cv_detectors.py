@@ -261,3 +261,17 @@ def test_a_color_template_is_matched_on_color():
     scrap, truth = cut_scrap(np.random.default_rng(4), world)
     assert cd_template_matching(world, scrap) == cd_template_matching(
         cv2.cvtColor(world, cv2.COLOR_BGR2GRAY), scrap)
+
+
+def test_a_scrap_cut_at_1_to_1_is_found_at_its_exact_size():
+    """A crop of the map at its own size is found to the pixel (the stretch factors alone are
+    4 % apart, 1-2 px on such a crop; the pixel polish closes that: map_scrap3 of the course)."""
+    rng = np.random.default_rng(5)
+    world = render_map(rng)
+    gray_world = cv2.cvtColor(world, cv2.COLOR_BGR2GRAY)
+    exact = []
+    for _ in range(6):
+        _, ((x0, y0), (x1, y1)) = cut_scrap(rng, world)  # a distinctive place in the map
+        crop = gray_world[y0:y1 + 1, x0:x1 + 1]
+        exact.append(cd_template_matching(gray_world, crop) == ((x0, y0), (x1, y1)))
+    assert sum(exact) >= 5, exact
