@@ -41,11 +41,17 @@ Template matching (``cd_template_matching``):
     many places (peaks 0.6-0.7 everywhere at scale 0.2 on the street photos); the true scale
     has one clear peak.
   * Images larger than ``COARSE_MAX_SIDE`` = 400 px (the 865 x 650 map) are scanned at
-    1 / ``COARSE_FACTOR`` = 1/3 resolution (9x fewer pixels per correlation).
+    1 / ``COARSE_FACTOR`` = 1/3 resolution (9x fewer pixels per correlation); a scale whose
+    template would be under ``COARSE_MIN_PX`` = 4 px there is scanned at 1/2, and only
+    below that at full resolution (map dev: 35 -> 20 ms per scrap).
   * The ``REFINE_TOP`` = 5 best distinct candidates are refined at full resolution by
     coordinate descent over ``REFINE_STRETCH`` (0.88-1.12: scale, then width, then height
     separately: the map scraps are resized unevenly, up to 12 % between width and height).
     The winner has the best refined correlation plus ``FINAL_MARGIN_WEIGHT`` = 0.5 x margin.
+  * The winner's width and height are then polished pixel by pixel (``_polish``: +-1 px
+    hill-climb, up to ``POLISH_STEPS`` = 6): the stretch factors are 4 % apart, 1-2 px on a
+    30-60 px template. ``map_scrap3`` is a 1:1 crop of the map and is found at its exact
+    34 x 22 px (correlation 1.000).
   * Part or whole: when a candidate at least ``WHOLE_SCALE`` = 1.25x larger contains the
     winner's centre and correlates nearly as well (within ``WHOLE_FRAC`` = 0.3 of what the
     winner lacks to 1.0), the larger one is the object and the winner only a part resembling
@@ -86,6 +92,7 @@ COARSE_MIN_PX = 4  # [px] smaller coarse templates: that scale is scanned at ful
 PEAKS_PER_SCALE = 3  # distinct peaks kept per scale
 REFINE_TOP = 5  # best distinct candidates refined at full resolution
 REFINE_STRETCH = (0.88, 0.92, 0.96, 1.0, 1.04, 1.08, 1.12)  # scale, then width, height
+POLISH_STEPS = 6  # whole-pixel width/height hill-climb steps after the stretch refinement
 
 
 def _gray(a: Optional[np.ndarray]) -> Optional[np.ndarray]:
@@ -338,6 +345,28 @@ def _refine(image: np.ndarray, tmpl: np.ndarray, cand: _Peak) -> _Peak:
                  cand.scan_ncc)
 
 
+def _polish(image: np.ndarray, tmpl: np.ndarray,
+            best: Tuple[float, int, int, int, int]) -> Tuple[float, int, int, int, int]:
+    """Hill-climb the refined (peak, x, y, w, h) over whole pixels of width and height.
+
+    The stretch factors are 4 % apart: 1-2 px on a 30-60 px template, which is 5-10 % of
+    IoU at that size. Each step tries the width and the height one pixel larger or smaller
+    (position searched within 1 px) and keeps the best, until none correlates better or
+    ``POLISH_STEPS`` are spent. A map scrap cut from the map at 1:1 is found at its exact
+    size this way (correlation 1.0: ``map_scrap3``).
+    """
+    for _ in range(POLISH_STEPS):
+        peak, x, y, w, h = best
+        moved = False
+        for dw, dh in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            found = _match_at(image, tmpl, w + dw, h + dh, x, y, 1)
+            if found is not None and found[0] > best[0] + 1e-6:
+                best, moved = (found[0], found[1], found[2], w + dw, h + dh), True
+        if not moved:
+            break
+    return best
+
+
 def _distinct(peaks: List[_Peak], n: int) -> List[_Peak]:
     """The ``n`` best-scoring peaks whose boxes do not mostly overlap a better one's."""
     kept: List[_Peak] = []
@@ -392,14 +421,19 @@ def cd_template_matching(img: np.ndarray, template: np.ndarray,
             return NO_BOX
         scales = np.geomspace(lo, hi, N_SCALES) if hi > lo else np.array([lo])
     scales = np.asarray(scales, np.float64)
-    factor = float(COARSE_FACTOR) if max(ih, iw) > COARSE_MAX_SIDE else 1.0
-    if factor > 1:
-        small = cv2.resize(image, (int(iw // factor), int(ih // factor)),
-                           interpolation=cv2.INTER_AREA)
-        coarse_ok = scales * min(th, tw) / factor >= COARSE_MIN_PX
-        peaks = _scan(small, tmpl, scales[coarse_ok], factor, PEAKS_PER_SCALE)
-        # Scales too small to see at half resolution are searched at full resolution.
-        peaks += _scan(image, tmpl, scales[~coarse_ok], 1.0, PEAKS_PER_SCALE)
+    if max(ih, iw) > COARSE_MAX_SIDE:
+        # A pyramid: each scale is scanned at the coarsest of 1/3, 1/2 and full resolution
+        # where the scaled template still has COARSE_MIN_PX on its short side (a 10 px
+        # template at full resolution costs 9x the pixels of the same scan at 1/3).
+        peaks = []
+        todo = np.ones(len(scales), bool)
+        for factor in (float(COARSE_FACTOR), 2.0, 1.0):
+            ok = todo & ((scales * min(th, tw) / factor >= COARSE_MIN_PX) | (factor == 1.0))
+            if ok.any():
+                level = image if factor == 1.0 else cv2.resize(
+                    image, (int(iw // factor), int(ih // factor)), interpolation=cv2.INTER_AREA)
+                peaks += _scan(level, tmpl, scales[ok], factor, PEAKS_PER_SCALE)
+            todo &= ~ok
     else:
         peaks = _scan(image, tmpl, scales, 1.0, PEAKS_PER_SCALE)
     if not peaks:
@@ -412,4 +446,6 @@ def cd_template_matching(img: np.ndarray, template: np.ndarray,
         best = _refine(image, tmpl, whole)
     if best.ncc < MATCH_MIN_SCORE:
         return NO_BOX
+    peak, x, y, w, h = _polish(image, tmpl, (best.ncc, best.x, best.y, best.w, best.h))
+    best = _Peak(peak, best.margin, w, h, x, y, best.scale, 1.0, best.scan_ncc)
     return _clip_box(best.x, best.y, best.x + best.w - 1, best.y + best.h - 1, image.shape)
