@@ -77,7 +77,9 @@ def test_cone_detect_never_raises_and_boxes_lie_inside(image, params, hood, hori
     u0, v0, u1, v1 = out.bbox
     assert 0 <= u0 <= u1 <= w - 1 and 0 <= v0 <= v1 <= h - 1
     if horizon is not None:
-        assert v0 >= min(h, max(0, int(horizon)))
+        # the cone stands on the ground: its blob reaches below the horizon (a cone taller
+        # than the camera may reach above it)
+        assert v1 >= min(h, max(0, int(horizon)))
     assert out.image_size == (w, h)
     bu, bv = out.bottom_center_px
     assert u0 <= bu <= u1 and bv == v1 + 0.5
