@@ -9,12 +9,12 @@ scripts/check_tesse.py, and stops the launch. Skipped when the workspace is not 
 import os
 import re
 import signal
-import socket
 import subprocess
 import time
 import xmlrpc.client
 
 import pytest
+from ros_helpers import free_port
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
@@ -33,12 +33,6 @@ ALL_CHECKS = {"ROS master", "image topic", "image rate", "seg image encoding", "
 
 pytestmark = pytest.mark.skipif(not os.path.isfile(DOCTOR),
                                 reason=f"catkin workspace not built ({DOCTOR}): make build")
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def ros_env(port: int) -> dict:

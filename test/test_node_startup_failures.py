@@ -8,12 +8,11 @@ workspace is not built.
 """
 import copy
 import os
-import socket
 import subprocess
 import time
-import xmlrpc.client
 
 import pytest
+import ros_helpers
 
 from visual_servoing_tesse.config import PARAMS_DIR, load_yaml
 
@@ -29,40 +28,13 @@ pytestmark = pytest.mark.skipif(not os.path.isfile(SETUP) or not os.path.isdir(R
 
 
 def sourced(command: str) -> list:
-    return ["bash", "-c", f"source {SETUP} && exec {command}"]
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    return ros_helpers.sourced(SETUP, command)
 
 
 @pytest.fixture(scope="module")
 def master():
-    port = free_port()
-    uri = f"http://127.0.0.1:{port}/"
-    env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOSTNAME="127.0.0.1")
-    env.pop("ROS_IP", None)
-    proc = subprocess.Popen(sourced(f"rosmaster --core -p {port}"), env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    proxy = xmlrpc.client.ServerProxy(uri)
-    deadline = time.time() + 30.0
-    while True:
-        try:
-            proxy.getPid("/pytest")
-            break
-        except OSError:
-            if time.time() > deadline or proc.poll() is not None:
-                proc.kill()
-                pytest.skip("rosmaster did not come up")
-            time.sleep(0.1)
-    yield proxy, env
-    proc.terminate()
-    try:
-        proc.wait(10.0)
-    except subprocess.TimeoutExpired:
-        proc.kill()
+    with ros_helpers.own_rosmaster(SETUP) as (proxy, _uri, env):
+        yield proxy, env
 
 
 def yaml_of(*names):

@@ -6,6 +6,8 @@ import sys
 
 import pytest
 
+from ros_helpers import free_port, own_rosmaster, sourced
+
 from visual_servoing_tesse.evaluation.timeseries import SeriesRecorder, numeric_fields, plot_series
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -77,13 +79,6 @@ needs_ws = pytest.mark.skipif(not os.path.isfile(DEVEL_SETUP),
                               reason="catkin workspace not built: make build")
 
 
-def _free_port():
-    import socket
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _unsourced_env(uri):
     """A shell that never sourced ROS or the workspace: only the master's address."""
     return {"PATH": "/usr/bin:/bin", "HOME": os.environ.get("HOME", "/tmp"),
@@ -91,39 +86,20 @@ def _unsourced_env(uri):
 
 
 def _sourced(command):
-    return ["bash", "-c", f"source {DEVEL_SETUP} && exec {command}"]
+    return sourced(DEVEL_SETUP, command)
 
 
 @pytest.fixture
 def master():
-    import time
-    import xmlrpc.client
-    port = _free_port()
-    uri = f"http://127.0.0.1:{port}/"
-    env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOSTNAME="127.0.0.1")
-    proc = subprocess.Popen(_sourced(f"rosmaster --core -p {port}"), env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    proxy = xmlrpc.client.ServerProxy(uri)
-    deadline = time.time() + 30.0
-    while True:
-        try:
-            proxy.getPid("/pytest")
-            break
-        except OSError:
-            if time.time() > deadline or proc.poll() is not None:
-                proc.kill()
-                pytest.skip("rosmaster did not come up")
-            time.sleep(0.1)
-    yield proxy, uri, env
-    proc.terminate()
-    proc.wait(timeout=30)
+    with own_rosmaster(DEVEL_SETUP) as m:
+        yield m
 
 
 @needs_ws
 def test_ctrl_c_before_any_master_is_one_line_not_a_traceback(tmp_path):
     import signal
     import time
-    uri = f"http://127.0.0.1:{_free_port()}/"      # nobody listens there
+    uri = f"http://127.0.0.1:{free_port()}/"      # nobody listens there
     proc = subprocess.Popen([sys.executable, PLOT, "--out", str(tmp_path / "e")],
                             env=_unsourced_env(uri), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
