@@ -8,13 +8,15 @@
 <launch>
   <arg name="host" default="127.0.0.1"/>
   <arg name="port" default="8080"/>
-  <arg name="fps" default="15"/>                      <!-- [1/s] camera frames to the page, at most -->
+  <arg name="fps" default="10"/>                      <!-- [1/s] camera frames to the page, at most -->
+  <arg name="scale" default="0.5"/>                   <!-- the stream's size / the camera's (1 = full size) -->
   <arg name="controller_mode" default="parking"/>     <!-- what the Start button launches -->
   <arg name="controller_speed" default="2.0"/>        <!-- [m/s] line_follow's speed -->
   <node pkg="visual_servoing_tesse" type="dashboard_node.py" name="dashboard" output="screen">
     <param name="host" value="$(arg host)"/>
     <param name="port" value="$(arg port)"/>
     <param name="fps" value="$(arg fps)"/>
+    <param name="scale" value="$(arg scale)"/>
     <param name="controller_mode" value="$(arg controller_mode)"/>
     <param name="controller_speed" value="$(arg controller_speed)"/>
     <param name="image_topic" value="/tesse/seg_cam/rgb/image_raw"/>

@@ -13,7 +13,10 @@ the same images as the detector. Simulator: ``parking.launch controller:=false``
 ``sim/rate_factor=0`` (flat out) and perception, the real-time factor it reports
 (/tesse_sim/real_time_factor) and the seg image rate [wall Hz] over ``--sim-seconds``.
 The variants are interleaved ``--repeats`` times (this machine is shared: look at the
-spread). Prints a table and writes ``--out`` (JSON).
+spread). During each latency run it also takes the CPU time of the dashboard's process and
+of the browser's processes (chromedriver's tree) from /proc, as a share of one core: where
+an open page's cost lies. ``--no-sim`` skips the simulator runs, ``--variants`` picks some.
+Prints a table and writes ``--out`` (JSON).
 """
 from __future__ import annotations
 
@@ -35,6 +38,40 @@ from benchmark_latency import free_port, node_executable  # noqa: E402
 VARIANTS = ("no dashboard", "dashboard, no page", "dashboard + stream", "dashboard + page")
 PAGE, STREAM = VARIANTS[3], VARIANTS[2]
 BENCH_NS = "/latency_bench"
+
+
+def cpu_seconds(pids) -> float:
+    """utime + stime of these processes [s] (0 for one that is gone)."""
+    tick = os.sysconf("SC_CLK_TCK")
+    total = 0.0
+    for pid in pids:
+        try:
+            with open(f"/proc/{pid}/stat") as fh:
+                fields = fh.read().rsplit(")", 1)[1].split()
+            total += (int(fields[11]) + int(fields[12])) / tick
+        except (OSError, IndexError, ValueError):
+            pass
+    return total
+
+
+def descendants(root: int):
+    """``root`` and every process below it."""
+    children = {}
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            with open(f"/proc/{d}/stat") as fh:
+                ppid = int(fh.read().rsplit(")", 1)[1].split()[1])
+        except (OSError, IndexError, ValueError):
+            continue
+        children.setdefault(ppid, []).append(int(d))
+    out, todo = [], [root]
+    while todo:
+        p = todo.pop()
+        out.append(p)
+        todo.extend(children.get(p, []))
+    return out
 
 
 def wait_param(name: str, timeout: float):
@@ -117,7 +154,13 @@ class StreamReader:
         self.thread.join(5.0)
 
 
-def latency_run(frames: int) -> float:
+def latency_run(frames: int, watch=None):
+    """The 720x480 median latency [ms], and the CPU share [% of one core] each of ``watch``
+    ({name: root pid}, with its descendants) took meanwhile."""
+    watch = watch or {}
+    pids = {k: descendants(v) for k, v in watch.items()}
+    c0 = {k: cpu_seconds(p) for k, p in pids.items()}
+    t0 = time.time()
     out = subprocess.run([sys.executable, os.path.join(HERE, "benchmark_latency.py"),
                           "--frames", str(frames)], capture_output=True, text=True,
                          timeout=900)
@@ -125,7 +168,9 @@ def latency_run(frames: int) -> float:
     if not m:
         raise SystemExit(f"benchmark_latency.py printed no 720x480 line:\n{out.stdout}"
                          f"\n{out.stderr[-2000:]}")
-    return float(m.group(1))
+    wall = time.time() - t0
+    cpu = {k: 100.0 * (cpu_seconds(pids[k]) - c0[k]) / wall for k in pids}
+    return float(m.group(1)), cpu
 
 
 def sim_run(variant: str, seconds: float):
@@ -175,14 +220,22 @@ def main() -> int:
     ap.add_argument("--frames", type=int, default=300)
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--sim-seconds", type=float, default=20.0)
+    ap.add_argument("--no-sim", action="store_true", help="latency runs only")
+    ap.add_argument("--variants", default="0,1,2,3",
+                    help="which variants, by index: " + ", ".join(
+                        f"{i} = {v}" for i, v in enumerate(VARIANTS)))
+    ap.add_argument("--dashboard-args", default="",
+                    help="extra private params for the dashboard, e.g. '_fps:=15 _scale:=1'")
     ap.add_argument("--out", default=os.path.join(HERE, "..", "results", "dashboard",
                                                   "benchmark.json"))
     args = ap.parse_args()
+    chosen = [VARIANTS[int(i)] for i in args.variants.split(",")]
     port = free_port()
     os.environ["ROS_MASTER_URI"] = f"http://127.0.0.1:{port}"
     core = subprocess.Popen(["roscore", "-p", str(port)], stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)
-    results = {v: {"latency_ms": [], "rtf": [], "image_hz": []} for v in VARIANTS}
+    results = {v: {"latency_ms": [], "rtf": [], "image_hz": [], "dashboard_cpu_pct": [],
+                   "browser_cpu_pct": []} for v in chosen}
     try:
         import rosgraph
         import rospy
@@ -195,28 +248,34 @@ def main() -> int:
         bench_topics = [f"_image_topic:={BENCH_NS}/image",
                         f"_camera_info_topic:={BENCH_NS}/camera_info",
                         f"_cone_box_topic:={BENCH_NS}/relative_cone_box",
-                        f"_cone_px_topic:={BENCH_NS}/relative_cone_px"]
+                        f"_cone_px_topic:={BENCH_NS}/relative_cone_px",
+                        *args.dashboard_args.split()]
         for rep in range(args.repeats):
-            for variant in VARIANTS:
+            for variant in chosen:
                 dash = driver = None
+                watch = {}
                 try:
                     if variant != VARIANTS[0]:
                         dash, url = start_dashboard(bench_topics)
+                        watch["dashboard"] = dash.pid
                         if variant == PAGE:
                             driver = open_page(url)
+                            watch["browser"] = driver.service.process.pid
                             time.sleep(3.0)
                         elif variant == STREAM:
                             driver = StreamReader(url)
                             time.sleep(1.0)
-                    lat = latency_run(args.frames)
+                    lat, cpu = latency_run(args.frames, watch)
                 finally:
                     if driver is not None:
                         driver.quit()
                     stop(dash)
                 results[variant]["latency_ms"].append(lat)
-                print(f"[{rep + 1}/{args.repeats}] latency  {variant:<20} median {lat:.2f} ms",
-                      flush=True)
-            for variant in VARIANTS:
+                results[variant]["dashboard_cpu_pct"].append(cpu.get("dashboard"))
+                results[variant]["browser_cpu_pct"].append(cpu.get("browser"))
+                print(f"[{rep + 1}/{args.repeats}] latency  {variant:<20} median {lat:.2f} ms"
+                      + "".join(f", {k} {v:.1f} % CPU" for k, v in cpu.items()), flush=True)
+            for variant in ([] if args.no_sim else chosen):
                 rtf, hz = sim_run(variant, args.sim_seconds)
                 results[variant]["rtf"].append(rtf)
                 results[variant]["image_hz"].append(hz)
@@ -225,11 +284,15 @@ def main() -> int:
     finally:
         stop(core)
     print()
-    print(f"{'variant':<22}{'latency median [ms]':>22}{'sim RTF (flat out)':>22}"
-          f"{'images [Hz]':>14}")
-    for v in VARIANTS:
+    def cpu(xs):
+        return " / ".join("-" if x is None else f"{x:.0f}" for x in xs)
+
+    print(f"{'variant':<22}{'latency median [ms]':>22}{'dashboard %CPU':>16}{'browser %CPU':>14}"
+          f"{'sim RTF (flat out)':>22}{'images [Hz]':>14}")
+    for v in chosen:
         r = results[v]
         print(f"{v:<22}{' / '.join(f'{x:.2f}' for x in r['latency_ms']):>22}"
+              f"{cpu(r['dashboard_cpu_pct']):>16}{cpu(r['browser_cpu_pct']):>14}"
               f"{' / '.join(f'{x:.2f}' for x in r['rtf']):>22}"
               f"{' / '.join(f'{x:.0f}' for x in r['image_hz']):>14}")
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)

@@ -44,6 +44,7 @@ import threading
 import time
 from collections import deque
 
+import cv2
 import rosgraph
 import rospkg
 import rospy
@@ -80,6 +81,7 @@ DEFAULT_SERIES = [("/parking_error", "x_error"), ("/parking_error", "y_error"),
                   ("/tesse_sim/ground_truth/cross_track_error", "data")]
 KNOWN_TYPES = {"/parking_error": parking_error,
                "/tesse_sim/ground_truth/cross_track_error": Float32}
+STATE_RATE = 5.0   # [1/s] state pushes to a page (the plots and the top-down view redraw at it)
 LINGER = 5.0       # [s] topics stay subscribed after the last page closes (a reload keeps them)
 
 
@@ -111,10 +113,15 @@ class Dashboard:
         self.port = int(g("~port", 8080))
         if not 0 <= self.port <= 65535:
             raise ValueError(f"~port {self.port} is not a TCP port")
-        self.fps = float(g("~fps", 15.0))
+        self.fps = float(g("~fps", 10.0))
         if not (math.isfinite(self.fps) and 0.5 <= self.fps <= 60.0):
             raise ValueError(f"~fps {self.fps} must be in [0.5, 60]")
-        self.quality = int(g("~jpeg_quality", 75))
+        self.quality = int(g("~jpeg_quality", 70))
+        if not 10 <= self.quality <= 100:
+            raise ValueError(f"~jpeg_quality {self.quality} must be in [10, 100]")
+        self.scale = float(g("~scale", 0.5))
+        if not (math.isfinite(self.scale) and 0.1 <= self.scale <= 1.0):
+            raise ValueError(f"~scale {self.scale} must be in [0.1, 1]")
         self.topics_p = {k: str(g(f"~{k}", v)) for k, v in {
             "image_topic": "/tesse/seg_cam/rgb/image_raw",
             "camera_info_topic": "/tesse/seg_cam/camera_info",
@@ -362,7 +369,9 @@ class Dashboard:
             self.stop.wait(max(0.005, period - (time.time() - t0)))
 
     def render(self, msg) -> bytes:
-        rgb = image_to_numpy(msg, desired="rgb8")
+        full = image_to_numpy(msg, desired="rgb8")
+        rgb = ovl.shrink(full, self.scale)
+        sx = rgb.shape[1] / full.shape[1]
         stamp = msg.header.stamp.to_sec()
         now = time.time()
         with self.lock:
@@ -373,12 +382,12 @@ class Dashboard:
         if lane is not None and abs(lane[0] - stamp) < 0.3 and now - lane[3] < 1.0:
             ov.lane = (lane[1], lane[2])
         horizon = None
-        if camera is not None and (camera[0].width, camera[0].height) == (rgb.shape[1],
-                                                                           rgb.shape[0]):
-            horizon = camera[0].horizon_v()
+        if camera is not None and (camera[0].width, camera[0].height) == (full.shape[1],
+                                                                           full.shape[0]):
+            horizon = camera[0].horizon_v() * sx
             if cone is not None and now - cone[1] < 1.0:
                 ov.target_px = ovl.target_pixel(camera[0], cone[0])
-        return ovl.encode_jpeg(ovl.draw_overlay(rgb, ov, horizon), self.quality)
+        return ovl.encode_jpeg(ovl.draw_overlay(rgb, ov.scaled(sx), horizon), self.quality)
 
     def latest_jpeg(self):
         return self.jpeg
@@ -580,7 +589,8 @@ class Dashboard:
 
 async def serve(dash: Dashboard):
     loopback = dash.host in ("127.0.0.1", "localhost", "::1")
-    app = make_app(dash, fps=dash.fps, log_error=rospy.logerr, loopback_only=loopback)
+    app = make_app(dash, fps=dash.fps, state_rate=STATE_RATE, log_error=rospy.logerr,
+                   loopback_only=loopback)
     runner = web.AppRunner(app, access_log=None, handle_signals=False)
     await runner.setup()
     site = web.TCPSite(runner, dash.host, dash.port, reuse_address=True)
@@ -608,6 +618,9 @@ async def serve(dash: Dashboard):
 
 def main():
     rospy.init_node("dashboard")
+    # one thread for OpenCV's resize/convert/encode: a parallel one would take both cores of
+    # a small machine at once, each frame, from perception
+    cv2.setNumThreads(1)
     try:
         dash = Dashboard()
     except (ValueError, TypeError, KeyError) as exc:

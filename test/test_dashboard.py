@@ -90,6 +90,28 @@ def test_overlay_draws_box_point_lane_target():
     assert jpeg[:2] == b"\xff\xd8"
 
 
+def test_half_size_stream_draws_the_overlay_where_the_full_size_one_does():
+    rgb = np.zeros((480, 720, 3), np.uint8)
+    rgb[200:300, 300:340] = (255, 128, 0)          # a cone-coloured block
+    ov = ovl.Overlay(box=(300, 200, 340, 300), ground_px=(320.0, 300.0), lane=(2.0, -400.0),
+                     target_px=(600.0, 400.0))
+    small = ovl.shrink(rgb, 0.5)
+    assert small.shape == (240, 360, 3)
+    assert tuple(small[125, 160]) == (255, 128, 0), "the block is still there, half size"
+    half = ov.scaled(0.5)
+    assert half.box == (150, 100, 170, 150)
+    assert half.ground_px == (160.0, 150.0) and half.target_px == (300.0, 200.0)
+    # the lane's pixels halve: a point of v = 2 u - 400 at full size lies on the scaled line
+    u, v = 350.0, 2 * 350.0 - 400
+    assert half.lane[0] * (u / 2) + half.lane[1] == pytest.approx(v / 2)
+    out = ovl.draw_overlay(small, half, 120.0)
+    assert tuple(out[100, 160]) == ovl.RED
+    assert tuple(out[150, 160]) == ovl.CYAN
+    assert tuple(out[200, 300]) == ovl.YELLOW
+    assert (out == ovl.MAGENTA).all(axis=2).sum() > 20
+    assert ovl.shrink(rgb, 1.0) is rgb
+
+
 def test_ground_helpers_agree_with_the_camera():
     cam = PinholeCamera.from_fov(720, 480, math.radians(60))
     hom = GroundHomography(cam)

@@ -27,6 +27,17 @@ class Overlay:
     lane: Optional[Tuple[float, float]] = None               # (m, b): v = m u + b [px]
     target_px: Optional[Tuple[float, float]] = None          # the controller's target [px]
 
+    def scaled(self, s: float) -> Overlay:
+        """The same overlay on the image resized by ``s`` (pixel (u, v) -> (s u, s v); the
+        lane v = m u + b keeps its slope m and gets s b)."""
+        def pt(p):
+            return None if p is None else (p[0] * s, p[1] * s)
+        return Overlay(
+            box=None if self.box is None else tuple(int(round(x * s)) for x in self.box),
+            ground_px=pt(self.ground_px),
+            lane=None if self.lane is None else (self.lane[0], self.lane[1] * s),
+            target_px=pt(self.target_px))
+
 
 def lane_segment(m: float, b: float, width: int, height: int,
                  top_v: float) -> Optional[Tuple[Tuple[int, int], Tuple[int, int]]]:
@@ -43,10 +54,22 @@ def lane_segment(m: float, b: float, width: int, height: int,
                                                              int(round(pts[1, 1])))
 
 
+def shrink(rgb: np.ndarray, scale: float) -> np.ndarray:
+    """The image resized by ``scale`` (<= 1; area averaging, so thin edges stay visible)."""
+    if scale >= 1.0:
+        return rgb
+    h, w = rgb.shape[:2]
+    size = (max(1, int(round(w * scale))), max(1, int(round(h * scale))))
+    return cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
+
+
 def draw_overlay(rgb: np.ndarray, ov: Overlay, horizon_v: Optional[float] = None) -> np.ndarray:
-    """A copy of the RGB image with the overlay drawn on it."""
+    """A copy of the RGB image with the overlay drawn on it (the dot and the cross sized for
+    the image's width, never too small to see on a downscaled stream)."""
     out = np.ascontiguousarray(rgb).copy()
     h, w = out.shape[:2]
+    dot = max(3, int(round(w / 144.0)))          # 5 px at 720 px wide
+    cross = max(10, int(round(w / 40.0)))        # 18 px at 720 px wide
     if ov.lane is not None:
         seg = lane_segment(ov.lane[0], ov.lane[1], w, h, (horizon_v or 0.0) + 2.0)
         if seg is not None:
@@ -55,11 +78,12 @@ def draw_overlay(rgb: np.ndarray, ov: Overlay, horizon_v: Optional[float] = None
         u0, v0, u1, v1 = (int(x) for x in ov.box)
         cv2.rectangle(out, (u0, v0), (u1, v1), RED, 2)
     if ov.ground_px is not None and all(math.isfinite(x) for x in ov.ground_px):
-        cv2.circle(out, (int(round(ov.ground_px[0])), int(round(ov.ground_px[1]))), 5, CYAN, -1)
+        centre = (int(round(ov.ground_px[0])), int(round(ov.ground_px[1])))
+        cv2.circle(out, centre, dot, CYAN, -1)
     if ov.target_px is not None and all(math.isfinite(x) for x in ov.target_px):
         u, v = int(round(ov.target_px[0])), int(round(ov.target_px[1]))
         if -w < u < 2 * w and -h < v < 2 * h:
-            cv2.drawMarker(out, (u, v), YELLOW, cv2.MARKER_CROSS, 18, 2)
+            cv2.drawMarker(out, (u, v), YELLOW, cv2.MARKER_CROSS, cross, 2)
     return out
 
 

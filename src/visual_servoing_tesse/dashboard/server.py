@@ -126,7 +126,7 @@ def make_app(backend, fps: float = 15.0, state_rate: float = 10.0,
             "Cache-Control": "no-store", "Pragma": "no-cache"})
         await resp.prepare(request)
         await blocking(backend.viewer_joined)
-        period = 1.0 / fps
+        period = 0.5 / fps      # look twice a frame: a new frame waits half a period at most
         last_seq = -1
         try:
             while True:

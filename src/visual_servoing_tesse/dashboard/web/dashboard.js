@@ -9,7 +9,7 @@ const DEFAULT_SERIES = ["/parking_error/x_error", "/parking_error/y_error",
                         "/tesse_sim/ground_truth/cross_track_error/data"];
 const MAX_POINTS = 6000;
 
-const plot = { keys: [], data: {}, chart: null, paused: false, points: 0, t0: null };
+const plot = { keys: [], data: {}, chart: null, paused: false, points: 0, t0: null, dirty: true };
 let laneGt = null;
 let last = null;
 
@@ -36,26 +36,34 @@ function connect() {
 function fmt(v, d = 2) { return v === null || v === undefined ? "-" : Number(v).toFixed(d); }
 function deg(r) { return r === null || r === undefined ? "-" : (r * 180 / Math.PI).toFixed(1); }
 
+// Text and classes are written only when they change: each write of the DOM costs the
+// browser a style, layout and paint pass, several a second for a page left open.
+function setText(id, text, cls) {
+  const el = $(id);
+  if (el.textContent !== text) el.textContent = text;
+  if (cls !== undefined && el.className !== cls) el.className = cls;
+}
+function setDisabled(id, v) { if ($(id).disabled !== v) $(id).disabled = v; }
+
 function onState(s) {
   last = s;
   const c = s.controller;
-  $("ctl-state").textContent = c.running ? `running (${c.mode})` : "stopped";
-  $("ctl-state").className = c.running ? "good" : "";
-  $("ctl-start").disabled = c.running;
-  $("ctl-stop").disabled = !c.running && !c.started_here;
-  $("phase").textContent = c.running ? (s.phase || "-") : (s.phase ? `- (last: ${s.phase})` : "-");
-  $("drive").textContent = s.drive
-    ? `${fmt(s.drive.speed)} m/s, ${deg(s.drive.steer)}\u00b0 from ${s.drive.from}` : "-";
-  $("rtf").textContent = s.rtf === null ? "-" : `x${fmt(s.rtf)} real time`;
-  $("fps").textContent = `${fmt(s.camera_fps, 1)} fps`;
+  setText("ctl-state", c.running ? `running (${c.mode})` : "stopped", c.running ? "good" : "");
+  setDisabled("ctl-start", c.running);
+  setDisabled("ctl-stop", !c.running && !c.started_here);
+  setText("phase", c.running ? (s.phase || "-") : (s.phase ? `- (last: ${s.phase})` : "-"));
+  setText("drive", s.drive
+    ? `${fmt(s.drive.speed)} m/s, ${deg(s.drive.steer)}\u00b0 from ${s.drive.from}` : "-");
+  setText("rtf", s.rtf === null ? "-" : `x${fmt(s.rtf)} real time`);
+  setText("fps", `${fmt(s.camera_fps, 0)} fps`);
   const t = s.teleop;
-  $("teleop-state").textContent = t.paused_by ? `paused: ${t.paused_by} drives`
-    : t.active ? `teleop: ${fmt(t.speed)} m/s, ${deg(t.steer)}\u00b0` : "teleop idle (press a key)";
+  setText("teleop-state", t.paused_by ? `paused: ${t.paused_by} drives`
+    : t.active ? `teleop: ${fmt(t.speed)} m/s, ${deg(t.steer)}\u00b0` : "teleop idle (press a key)");
   if (s.lane_gt) laneGt = s.lane_gt;
   if (c.params && !paramsShown) loadParams();
   if (!c.params && paramsShown) { paramsShown = false; $("params").innerHTML = '<p class="msg">the controller is not running</p>'; }
   addSamples(s.samples || {});
-  drawTop(s);
+  if (!document.hidden) drawTop(s);
 }
 
 // ------------------------------------------------------------------ plots
@@ -73,7 +81,7 @@ function addSamples(samples) {
     for (const [t, v] of rows) {
       if (plot.t0 === null) plot.t0 = t;
       if (d.t.length && t < d.t[d.t.length - 1]) continue;   // sim time went back: skip
-      d.t.push(t); d.v.push(v); plot.points++;
+      d.t.push(t); d.v.push(v); plot.points++; plot.dirty = true;
     }
     if (d.t.length > MAX_POINTS) { d.t.splice(0, d.t.length - MAX_POINTS); d.v.splice(0, d.v.length - MAX_POINTS); }
   }
@@ -111,8 +119,10 @@ function joined() {
   return uPlot.join(tables);
 }
 
-function redraw() {
+function redraw(force) {
   if (!plot.chart || plot.paused || document.hidden) return;
+  if (!plot.dirty && force !== true) return;     // nothing new: the plot stays as drawn
+  plot.dirty = false;
   const data = joined();
   plot.chart.setData(data);
   if (plot.chart.cursor.left < 0 && data[0].length) plot.chart.setLegend({ idx: data[0].length - 1 });
@@ -121,7 +131,7 @@ function redraw() {
 function clearPlot() {
   for (const k of plot.keys) plot.data[k] = { t: [], v: [] };
   plot.points = 0; $("plot").dataset.points = 0;
-  redraw();
+  redraw(true);
 }
 
 function exportCsv() {
@@ -290,7 +300,7 @@ $("pause").addEventListener("click", () => { plot.paused = !plot.paused; $("paus
 $("export-csv").addEventListener("click", exportCsv);
 $("clear").addEventListener("click", clearPlot);
 $("export-png").addEventListener("click", exportPng);
-$("window").addEventListener("change", redraw);
+$("window").addEventListener("change", () => redraw(true));
 $("param-filter").addEventListener("input", filterParams);
 window.addEventListener("resize", () => { if (plot.chart) plot.chart.setSize(plotSize()); });
 DEFAULT_SERIES.forEach(ensureSeries);
@@ -304,6 +314,6 @@ document.addEventListener("visibilitychange", () => {
   $("camera").src = document.hidden ? "data:," : "/camera.mjpg";
 });
 $("camera").addEventListener("load", () => { $("camera-wait").style.display = "none"; });
-setInterval(redraw, 200);
+setInterval(redraw, 250);
 setInterval(loadTopics, 10000);
 window.dashboard = { plot, state: () => last };
