@@ -33,7 +33,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
-from benchmark_latency import free_port, node_executable  # noqa: E402
+from benchmark_latency import free_port  # noqa: E402
 
 VARIANTS = ("no dashboard", "dashboard, no page", "dashboard + stream", "dashboard + page")
 PAGE, STREAM = VARIANTS[3], VARIANTS[2]
@@ -101,7 +101,8 @@ def start_dashboard(extra=()):
     import rospy
     if rospy.has_param("/dashboard/url"):
         rospy.delete_param("/dashboard/url")
-    proc = subprocess.Popen([node_executable("dashboard_node.py"), "__name:=dashboard",
+    proc = subprocess.Popen(["rosrun", "visual_servoing_tesse", "dashboard_node.py",
+                             "__name:=dashboard",
                              "_port:=0", *extra], stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)
     return proc, wait_param("/dashboard/url", 60.0)
