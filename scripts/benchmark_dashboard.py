@@ -245,7 +245,8 @@ def main() -> int:
             if time.time() > end:
                 raise SystemExit("roscore did not come up")
             time.sleep(0.2)
-        rospy.init_node("dashboard_bench", anonymous=True, disable_signals=True)
+        rospy.init_node("dashboard_bench", argv=sys.argv[:1], anonymous=True,
+                        disable_signals=True)   # --dashboard-args are not ours
         bench_topics = [f"_image_topic:={BENCH_NS}/image",
                         f"_camera_info_topic:={BENCH_NS}/camera_info",
                         f"_cone_box_topic:={BENCH_NS}/relative_cone_box",
