@@ -14,8 +14,9 @@ Cost: with no page open it subscribes only /rosout (the controller's phase lines
 node publishes it, and rostest runs no /rosout_agg) and asks the master who publishes the
 drive topic once a second. A page subscribes the small
 topics (odometry, detections, errors, drive, ground truth); the camera topic is subscribed
-only while a camera stream is open, and frames are converted, drawn and JPEG-encoded here,
-at most ``~fps`` a second, never in the perception nodes.
+only while a camera stream is open, and frames are converted, shrunk to ``~scale`` (0.5)
+of the camera's size, drawn on and JPEG-encoded (``~jpeg_quality`` 70) here, at most
+``~fps`` (10) a second, never in the perception nodes.
 
 Teleop from the page publishes ``~drive_topic`` at ``~teleop_rate`` from the first key until
 the page releases it (q) or closes; like scripts/teleop.py it publishes nothing while the
