@@ -33,12 +33,12 @@ sys.path.insert(0, os.path.join(HERE, "..", "src"))
 
 from visual_servoing_tesse.labels import load_labels  # noqa: E402
 from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image  # noqa: E402
-from visual_servoing_tesse.sim.node_core import Simulator  # noqa: E402
+from visual_servoing_tesse.sim.simulator import Simulator  # noqa: E402
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
 from visual_servoing_tesse.sim.scene import Pose2D  # noqa: E402
 from visual_servoing_tesse.geometry.camera import PinholeCamera  # noqa: E402
 from visual_servoing_tesse.perception import ConePipeline, node_namespace  # noqa: E402
-from visual_servoing_tesse.vision.node_params import (  # noqa: E402
+from visual_servoing_tesse.node_params import (  # noqa: E402
     ConeDetectorNodeParams, read_node_params)
 
 NODE = "latency_bench_cone_detector"

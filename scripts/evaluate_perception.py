@@ -4,7 +4,7 @@
     .venv/bin/python scripts/evaluate_perception.py [--csv results/perception.csv]
     .venv/bin/python scripts/evaluate_perception.py --cone-shape 0.45,0.25   # a squat cone
 
-Renders seg images with the simulator's renderer (``sim.node_core.Simulator``), runs the
+Renders seg images with the simulator's renderer (``sim.simulator.Simulator``), runs the
 same core the nodes run (``perception.ConePipeline``: ``ConeDetector`` + ``ConeLocator``;
 ``perception.LanePipeline``: ``LaneFinder`` +
 ``lane_lookahead``, with the shipped params/*.yaml) and prints two tables:
@@ -44,7 +44,7 @@ from visual_servoing_tesse.labels import load_labels  # noqa: E402
 from visual_servoing_tesse.perception import (  # noqa: E402
     cone_pipeline, lane_pipeline, load_perception_params)
 from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image  # noqa: E402
-from visual_servoing_tesse.sim.node_core import Simulator  # noqa: E402
+from visual_servoing_tesse.sim.simulator import Simulator  # noqa: E402
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
 from visual_servoing_tesse.sim.scene import L_CONE, Pose2D  # noqa: E402
 from visual_servoing_tesse.sim.tracks import LINE_SEGMENTS, make_track  # noqa: E402

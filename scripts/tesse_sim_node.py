@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Headless TESSE stand-in: the ROS shell around ``visual_servoing_tesse.sim.node_core.Simulator``.
+"""Headless TESSE stand-in: the ROS shell around ``visual_servoing_tesse.sim.simulator.Simulator``.
 
 Speaks TESSE's interface:
   publishes  /tesse/seg_cam/rgb/image_raw  sensor_msgs/Image (rgb8, frame left_cam, 20 Hz)
@@ -60,7 +60,7 @@ from visual_servoing_tesse import config
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.ros_image import numpy_to_image
 from visual_servoing_tesse.ros_node import shutting_down
-from visual_servoing_tesse.sim.node_core import SimParams, Simulator, TopicParams
+from visual_servoing_tesse.sim.simulator import SimParams, Simulator, TopicParams
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.tracks import make_track
 from visual_servoing_tesse.sim.vehicle import FRONT_BUMPER, VehicleParams

@@ -31,18 +31,15 @@ from std_msgs.msg import Header
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.labels import LabelError, load_labels
+from visual_servoing_tesse.msg import ConeObservation
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
 from visual_servoing_tesse.ros_node import quiet_at_shutdown, run_node
 from visual_servoing_tesse.throttle import KeyedThrottle
 from visual_servoing_tesse.vision.channel_order import ChannelOrderCheck, ChannelOrderWatch
 from visual_servoing_tesse.perception import ConePipeline
 from visual_servoing_tesse.vision.cone import draw_debug
-from visual_servoing_tesse.vision.node_params import ConeDetectorNodeParams, read_node_params
+from visual_servoing_tesse.node_params import ConeDetectorNodeParams, read_node_params
 
-try:
-    from visual_servoing_tesse.msg import ConeObservation
-except ImportError:   # the workspace was built before the message existed
-    ConeObservation = None
 
 
 def observation_msg(det, header):
@@ -71,12 +68,7 @@ class ConeDetectorNode:
         self.gate = CameraInfoGate(adopt_after=p.camera_info_adopt_after)
         self.pub_heartbeat = rospy.Publisher(p.heartbeat_topic, Header, queue_size=5)
         self.pub_px = rospy.Publisher(p.cone_px_topic, PointStamped, queue_size=1)
-        self.pub_box = (rospy.Publisher(p.cone_box_topic, ConeObservation, queue_size=1)
-                        if ConeObservation is not None else None)
-        if self.pub_box is None:
-            rospy.logwarn("cone_detector: visual_servoing_tesse/ConeObservation is not built; "
-                          "publishing %s only (no close-range estimate downstream)",
-                          p.cone_px_topic)
+        self.pub_box = rospy.Publisher(p.cone_box_topic, ConeObservation, queue_size=1)
         self.pub_debug = rospy.Publisher(p.debug_image_topic, Image, queue_size=1)
         self.warn = KeyedThrottle(2.0)    # [s] per kind of bad image
         self.order = (ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
@@ -136,8 +128,8 @@ class ConeDetectorNode:
             return
         self.found_last = det is not None
         if det is not None:
-            if self.pub_box is not None:    # the box first: homography_node prefers it
-                self.pub_box.publish(observation_msg(det, msg.header))
+            # the box first: homography_node prefers it
+            self.pub_box.publish(observation_msg(det, msg.header))
             out = PointStamped()
             out.header = msg.header
             out.point.x, out.point.y = det.bottom_center_px

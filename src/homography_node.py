@@ -40,16 +40,12 @@ from visual_servoing_tesse.clock_skew import ClockSkew
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
-from visual_servoing_tesse.msg import LaneLine, cone_location
+from visual_servoing_tesse.msg import ConeObservation, LaneLine, cone_location
 from visual_servoing_tesse.perception import ConePipeline, LanePipeline
 from visual_servoing_tesse.ros_node import StartupWait, quiet_at_shutdown, run_node
 from visual_servoing_tesse.vision.cone import ConeDetection
-from visual_servoing_tesse.vision.node_params import HomographyNodeParams, read_node_params
+from visual_servoing_tesse.node_params import HomographyNodeParams, read_node_params
 
-try:
-    from visual_servoing_tesse.msg import ConeObservation
-except ImportError:   # the workspace was built before the message existed
-    ConeObservation = None
 
 
 def detection_from_msg(msg) -> ConeDetection:
@@ -96,13 +92,8 @@ class HomographyNode:
         self.pub_marker = rospy.Publisher(p.marker_topic, Marker, queue_size=1)
         rospy.Subscriber(p.seg_cam_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.cone_px_topic, PointStamped, self.on_cone_px, queue_size=1)
-        self.box_sub = None
-        if ConeObservation is not None:
-            self.box_sub = rospy.Subscriber(p.cone_box_topic, ConeObservation, self.on_cone_box,
-                                            queue_size=1)
-        else:
-            rospy.logwarn("homography_node: ConeObservation is not built; using %s only",
-                          p.cone_px_topic)
+        self.box_sub = rospy.Subscriber(p.cone_box_topic, ConeObservation, self.on_cone_box,
+                                        queue_size=1)
         rospy.Subscriber(p.lane_line_topic, LaneLine, self.on_lane_line, queue_size=1)
 
     # ------------------------------------------------------------------ inputs
@@ -199,7 +190,7 @@ class HomographyNode:
         either order; with the cone's base under the hood the pixel alone is wrong by
         metres, so it is used only when no detector publishes boxes.
         """
-        if self.box_sub is not None and self.box_sub.get_num_connections() > 0:
+        if self.box_sub.get_num_connections() > 0:
             return True
         return self.last_box_time is not None and self.p.box_preferred_for > 0 and (
             rospy.Time.now() - self.last_box_time).to_sec() < self.p.box_preferred_for

@@ -37,7 +37,7 @@ from visual_servoing_tesse.throttle import KeyedThrottle
 from visual_servoing_tesse.vision.channel_order import ChannelOrderCheck, ChannelOrderWatch
 from visual_servoing_tesse.perception import LanePipeline
 from visual_servoing_tesse.vision.lane import LaneFinder
-from visual_servoing_tesse.vision.node_params import LineFinderNodeParams, read_node_params
+from visual_servoing_tesse.node_params import LineFinderNodeParams, read_node_params
 
 
 def draw_debug(image_rgb: np.ndarray, finder: LaneFinder, line) -> np.ndarray:

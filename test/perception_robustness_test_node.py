@@ -21,7 +21,7 @@ from sensor_msgs.msg import CameraInfo, Image
 
 from visual_servoing_tesse.msg import LaneLine, cone_location
 from visual_servoing_tesse.ros_image import numpy_to_image
-from visual_servoing_tesse.sim.node_core import Simulator
+from visual_servoing_tesse.sim.simulator import Simulator
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.scene import Pose2D
 

@@ -16,7 +16,8 @@ from hypothesis import strategies as st
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import load_controller_params
 from visual_servoing_tesse.control.parking import (
-    ParkingState, Phase, parking_errors, parking_law, plan_aligns, steer_for_curvature)
+    ParkingState, Phase, line_follow_errors, parking_errors, parking_law, plan_aligns,
+    steer_for_curvature)
 from visual_servoing_tesse.control.tracker import Pose2D
 
 PARAMS = load_controller_params()
@@ -195,6 +196,17 @@ def test_errors_definition():
     e = parking_errors(3.0, 0.4, D_GOAL)
     np.testing.assert_allclose([e.x_error, e.y_error, e.distance_error],
                                [3.0 - D_GOAL, 0.4, math.hypot(3.0, 0.4) - D_GOAL])
+
+
+def test_line_follow_errors_definition():
+    """The lookahead point against the point straight ahead at the same distance."""
+    ld = math.hypot(3.0, -0.8)
+    e = line_follow_errors(3.0, -0.8)
+    np.testing.assert_allclose([e.x_error, e.y_error, e.distance_error],
+                               [3.0 - ld, -0.8, math.hypot(3.0 - ld, -0.8)])
+    assert e.x_error < 0.0 and e.distance_error > 0.0
+    straight = line_follow_errors(4.0, 0.0)
+    assert (straight.x_error, straight.y_error, straight.distance_error) == (0.0, 0.0, 0.0)
 
 
 @pytest.mark.parametrize("speed", [1.0, 3.0])

@@ -6,7 +6,7 @@ import pytest
 from visual_servoing_tesse.evaluation.runner import ParkingStart, cone_perception
 from visual_servoing_tesse.geometry.cone_size import ConeSizeLearner, fit_view, full_view
 from visual_servoing_tesse.labels import load_labels
-from visual_servoing_tesse.sim.node_core import Simulator
+from visual_servoing_tesse.sim.simulator import Simulator
 
 LABELS = load_labels()
 

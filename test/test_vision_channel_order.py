@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from visual_servoing_tesse.labels import load_labels
-from visual_servoing_tesse.sim.node_core import Simulator
+from visual_servoing_tesse.sim.simulator import Simulator
 from visual_servoing_tesse.vision.channel_order import ChannelOrderCheck, ChannelOrderWatch
 
 LABELS = load_labels()

@@ -32,7 +32,7 @@ from .geometry.homography import GroundHomography, lane_lookahead
 from .labels import LabelMap
 from .vision.cone import ConeDetection, ConeDetector
 from .vision.lane import LaneFinder
-from .vision.node_params import (ConeDetectorNodeParams, HomographyNodeParams,
+from .node_params import (ConeDetectorNodeParams, HomographyNodeParams,
                                  LineFinderNodeParams, read_node_params)
 
 XY = Tuple[float, float]

@@ -24,9 +24,10 @@ import math
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
+from .command import DriveCommand
 from .line_errors import SeenLane
 from .params import ControllerParams
-from .parking import (DriveCommand, ParkingErrors, ParkingState, Phase, parking_errors,
+from .parking import (ControlErrors, ParkingState, Phase, line_follow_errors, parking_errors,
                       parking_law, search_command)
 from .pure_pursuit import line_follow_law
 from .safety import limit_speed, speed_limit
@@ -41,7 +42,7 @@ CLOCK_JUMP = 1e-3
 class ControlOutput:
     """One tick's result: the command, the errors to publish and why (for logs/plots)."""
     command: DriveCommand
-    errors: Optional[ParkingErrors]
+    errors: Optional[ControlErrors]
     phase: str
     status: str                                # "ok", "no_image", "no_target", ...
     target: Optional[Tuple[float, float]]      # the point the law used, base_link_gt [m]
@@ -210,9 +211,7 @@ class Controller:
         errors = None
         if target is not None:
             if p.node.mode == "line_follow":
-                ld = math.hypot(*target)
-                errors = ParkingErrors(target[0] - ld, target[1], math.hypot(target[0] - ld,
-                                                                             target[1]))
+                errors = line_follow_errors(target[0], target[1])
             else:
                 errors = parking_errors(target[0], target[1], p.target_distance)
         if not self.images.alive(now):

@@ -14,7 +14,7 @@ import math
 from typing import Optional
 
 from .params import LineFollowParams, VehicleParams
-from .parking import DriveCommand
+from .command import DriveCommand
 
 
 def pursuit_curvature(x: float, y: float) -> float:

@@ -9,7 +9,7 @@ One run wires exactly what the launch files wire, minus the message passing:
 
 The perception objects are built from the same YAML files the perception nodes load
 (params/cone_detector.yaml, homography.yaml, line_finder.yaml via
-``vision.node_params``), the controller from params/parking.yaml (+ line_follower.yaml).
+``node_params``), the controller from params/parking.yaml (+ line_follower.yaml).
 Time is simulated: images, control ticks and the delivery of each measurement
 (``latency`` after its image) are events on one clock, so a run is deterministic and
 runs as fast as the CPU allows.
@@ -37,7 +37,7 @@ from visual_servoing_tesse.control.tracker import Pose2D
 from visual_servoing_tesse.labels import LabelMap, load_labels
 from visual_servoing_tesse.perception import (ConePipeline, LanePipeline, cone_pipeline,
                                               lane_pipeline, load_perception_params)
-from visual_servoing_tesse.sim.node_core import Simulator
+from visual_servoing_tesse.sim.simulator import Simulator
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.scene import CONE_BASE_RADIUS
 from visual_servoing_tesse.sim.scene import Pose2D as WorldPose

@@ -7,7 +7,7 @@ from visual_servoing_tesse.config import PARAMS_DIR, ConfigError, load_yaml
 from visual_servoing_tesse.geometry.camera import CameraMount
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
 from visual_servoing_tesse.vision.lane import LaneFinderParams
-from visual_servoing_tesse.vision.node_params import (ConeDetectorNodeParams,
+from visual_servoing_tesse.node_params import (ConeDetectorNodeParams,
                                                       HomographyNodeParams,
                                                       LineFinderNodeParams, read_node_params)
 

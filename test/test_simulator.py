@@ -7,7 +7,7 @@ import pytest
 
 from visual_servoing_tesse import config
 from visual_servoing_tesse.labels import LabelMap
-from visual_servoing_tesse.sim.node_core import SimParams, Simulator, TopicParams
+from visual_servoing_tesse.sim.simulator import SimParams, Simulator, TopicParams
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.vehicle import VehicleParams
 

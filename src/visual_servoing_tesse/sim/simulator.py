@@ -3,7 +3,7 @@
 The ROS node (``scripts/tesse_sim_node.py``) is a thin shell around this class; an
 evaluation runner can drive it directly, deterministically::
 
-    from visual_servoing_tesse.sim.node_core import Simulator
+    from visual_servoing_tesse.sim.simulator import Simulator
     sim = Simulator("big_cone_parking", seed=3)      # or a Track from sim.tracks.make_track
     k = sim.camera.k                                 # 3x3 intrinsics (what camera_info carries)
     while sim.time < 20.0:
