@@ -1,5 +1,8 @@
 # cone_detector node, loaded into its private namespace by launch/cone_detector.launch
-# (with params/params_tesse.yaml and csv_path). Every key is checked at start-up.
+# (with params/params_tesse.yaml and csv_path). Unknown keys, wrong types and out-of-range
+# values fail at start-up; a key left out takes its default. Defaults and bounds are declared
+# once, in node_params.ConeDetectorNodeParams and vision/cone.py ConeDetectorParams (detector:);
+# this file lists every key at that default (test/test_config.py keeps the two equal).
 cone_label: model                     # the cone's label in the mapping CSV (194, 253, 94)
 hood_label: body                      # the ego car's hood; "" = only the image bottom hides the base
 cone_px_topic: /relative_cone_px      # PointStamped: the box's bottom centre [px], the course's

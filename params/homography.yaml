@@ -1,5 +1,8 @@
 # homography_node, loaded into its private namespace by launch/homography_node.launch
-# (with params/params_tesse.yaml). Every key is checked at start-up.
+# (with params/params_tesse.yaml). Unknown keys, wrong types and out-of-range values fail at
+# start-up; a key left out takes its default. Defaults and bounds are declared once, in
+# node_params.HomographyNodeParams and geometry/camera.py CameraMount (camera_mount:);
+# this file lists every key at that default (test/test_config.py keeps the two equal).
 cone_px_topic: /relative_cone_px      # in: PointStamped ground contact [px]
 cone_box_topic: /relative_cone_box    # in: ConeObservation (preferred when it arrives)
 cone_topic: /relative_cone            # out: cone_location [m] in base_frame (the course's)

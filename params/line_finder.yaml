@@ -1,5 +1,9 @@
 # line_finder node, loaded into its private namespace by launch/line_finder.launch
-# (with params/params_tesse.yaml: lane_semantic_label, topics; and csv_path).
+# (with params/params_tesse.yaml: lane_semantic_label, topics; and csv_path). Unknown keys,
+# wrong types and out-of-range values fail at start-up; a key left out takes its default.
+# Defaults and bounds are declared once, in node_params.LineFinderNodeParams, vision/lane.py
+# LaneFinderParams (finder:) and geometry/camera.py CameraMount (camera_mount:); this file
+# lists every key at that default (test/test_config.py keeps the two equal).
 hood_label: body                      # the ego car's hood, masked out ("" = none)
 debug_image_topic: /lane_debug_img    # rgb8 mask, Hough segments and the line
 heartbeat_topic: ~heartbeat           # std_msgs/Header per usable frame: the controller's camera watchdog

@@ -1,5 +1,9 @@
 # Built-in TESSE stand-in (scripts/tesse_sim_node.py), loaded into the node's private
-# namespace by launch/sim.launch. Every key is checked: unknown or missing ones fail.
+# namespace by launch/sim.launch. Unknown keys, wrong types and out-of-range values fail; a
+# key left out takes its default. Defaults and bounds are declared once, in the dataclasses:
+# sim/simulator.py SimParams (sim:) and TopicParams (ros:), sim/renderer.py CameraParams
+# (camera:), sim/vehicle.py VehicleParams (vehicle:); this file lists every key at that
+# default (test/test_config.py keeps the two equal).
 # The spawn comes from the global /track param (sim.launch sets it from its track arg).
 sim:
   image_rate: 20.0          # [Hz] seg-cam images (sim time), as TESSE's bridge

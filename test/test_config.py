@@ -4,8 +4,14 @@ import os
 
 import pytest
 
-from visual_servoing_tesse import config
+from visual_servoing_tesse import config, node_params
 from visual_servoing_tesse.config import ConfigError, from_mapping, load_params, load_yaml
+from visual_servoing_tesse.geometry.camera import CameraMount
+from visual_servoing_tesse.sim.renderer import CameraParams
+from visual_servoing_tesse.sim.simulator import SimParams, TopicParams
+from visual_servoing_tesse.sim.vehicle import VehicleParams
+from visual_servoing_tesse.vision.cone import ConeDetectorParams
+from visual_servoing_tesse.vision.lane import LaneFinderParams
 
 
 @dataclasses.dataclass(frozen=True)
@@ -69,9 +75,54 @@ def test_yaml_files(tmp_path):
         load_yaml(str(lst))
 
 
-def test_course_params_file_has_the_course_keys():
-    data = config.load_tesse_params()
-    assert data.seg_cam_topic == "/tesse/seg_cam/rgb/image_raw"
-    assert data.lane_semantic_label == "Decal_Road_Border_left(Clone)"
-    assert data.drive_topic == "/tesse/drive"
-    assert os.path.isfile(os.path.join(config.PARAMS_DIR, "params_tesse.yaml"))
+def test_course_params_file_has_the_keys_the_nodes_read():
+    """params_tesse.yaml holds exactly the shared keys node_params lets through, and the
+    line finder (the one node using them all) reads its topics and lane label from it."""
+    path = os.path.join(config.PARAMS_DIR, "params_tesse.yaml")
+    course = load_yaml(path)
+    assert set(course) == set(node_params.COMMON_KEYS) - {"csv_path"}
+    assert course["seg_cam_topic"] == "/tesse/seg_cam/rgb/image_raw"
+    assert course["drive_topic"] == "/tesse/drive"
+    private = {**load_yaml(os.path.join(config.PARAMS_DIR, "line_finder.yaml")), **course,
+               "csv_path": "labels.csv"}
+    p = node_params.read_node_params(node_params.LineFinderNodeParams, private)
+    assert p.lane_semantic_label == "Decal_Road_Border_left(Clone)"
+    assert (p.seg_cam_topic, p.lane_line_topic) == (course["seg_cam_topic"], "/lane_line")
+
+
+#: YAML file (section) -> the dataclass declaring its keys' defaults and bounds.
+DEFAULTS_DECLARED_IN = [
+    ("cone_detector.yaml", None, node_params.ConeDetectorNodeParams),
+    ("cone_detector.yaml", "detector", ConeDetectorParams),
+    ("homography.yaml", None, node_params.HomographyNodeParams),
+    ("homography.yaml", "camera_mount", CameraMount),
+    ("line_finder.yaml", None, node_params.LineFinderNodeParams),
+    ("line_finder.yaml", "finder", LaneFinderParams),
+    ("line_finder.yaml", "camera_mount", CameraMount),
+    ("sim.yaml", "sim", SimParams),
+    ("sim.yaml", "camera", CameraParams),
+    ("sim.yaml", "vehicle", VehicleParams),
+    ("sim.yaml", "ros", TopicParams),
+]
+
+
+@pytest.mark.parametrize("name, section, cls", DEFAULTS_DECLARED_IN,
+                         ids=[f"{n}:{s or '-'}" for n, s, _ in DEFAULTS_DECLARED_IN])
+def test_yaml_values_are_the_declared_defaults(name, section, cls):
+    """These files list every key with its field's default: the dataclass is where a
+    default is declared, and this keeps the YAML copy from drifting away from it."""
+    data = load_yaml(os.path.join(config.PARAMS_DIR, name))
+    if section is not None:
+        data = data[section]
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    for key, value in data.items():
+        if isinstance(value, dict):
+            continue                          # a nested section: its own row
+        assert key in fields, f"{name}: {key} is no field of {cls.__name__}"
+        default = fields[key].default
+        assert default is not dataclasses.MISSING, f"{name}: {key} has no default"
+        assert value == default, f"{name}: {key} = {value!r}, {cls.__name__} says {default!r}"
+    missing = [k for k, f in fields.items()
+               if f.default is not dataclasses.MISSING and f.default is not None
+               and k not in data]
+    assert not missing, f"{name}: keys left to their default: {missing}"

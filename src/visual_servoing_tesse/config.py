@@ -118,25 +118,3 @@ def load_params(cls: Type[T], path: str, section: str | None = None) -> T:
             raise ConfigError(f"{path}: missing section '{section}'")
         data, where = data[section], f"{path}:{section}"
     return from_mapping(cls, data, where=where)
-
-
-@dataclasses.dataclass(frozen=True)
-class TesseParams:
-    """The course's params_tesse.yaml: the TESSE bridge's topic names and the lane label."""
-    scan_topic: str = "/tesse/front_lidar/scan"
-    drive_topic: str = "/tesse/drive"
-    odometry_topic: str = "/tesse/odom"
-    seg_cam_topic: str = "/tesse/seg_cam/rgb/image_raw"
-    seg_cam_info_topic: str = "/tesse/seg_cam/camera_info"
-    lane_line_topic: str = "/lane_line"
-    lane_semantic_label: str = "Decal_Road_Border_left(Clone)"
-
-
-def load_tesse_params(path: str | None = None) -> TesseParams:
-    """params/params_tesse.yaml (or ``path``) as a TesseParams; every key is required."""
-    path = path or os.path.join(PARAMS_DIR, "params_tesse.yaml")
-    data = load_yaml(path)
-    missing = [f.name for f in dataclasses.fields(TesseParams) if f.name not in data]
-    if missing:
-        raise ConfigError(f"{path}: missing required parameter(s) {missing}")
-    return from_mapping(TesseParams, data, where=path)
