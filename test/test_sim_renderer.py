@@ -7,9 +7,9 @@ import pytest
 
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.labels import UNLABELED_RGB, LabelMap, load_labels
-from visual_servoing_tesse.sim import renderer, scene
-from visual_servoing_tesse.sim.renderer import (
-    CameraParams, Renderer, fill_convex, make_palette, span_fills)
+from visual_servoing_tesse.sim import raster, scene
+from visual_servoing_tesse.sim.raster import fill_convex, span_fills
+from visual_servoing_tesse.sim.renderer import CameraParams, Renderer, make_palette
 from visual_servoing_tesse.sim.scene import (
     CONE_BASE_RADIUS, CONE_HEIGHT, CONE_TOP_RADIUS, GroundPatch, GuardRail, Polyline, Pose2D,
     World, cone_solid, disk_polygon, rail_solids, rect_polygon)
@@ -188,7 +188,7 @@ def test_fill_convex_labels_exactly_the_pixel_centres_inside(monkeypatch):
         forms.extend(type(f).__name__ for f in out)
         return out
 
-    monkeypatch.setattr(renderer, "span_fills", recording_span_fills)
+    monkeypatch.setattr(raster, "span_fills", recording_span_fills)
     rng = np.random.default_rng(2)
     h, w = 60, 80
     for _ in range(400):
