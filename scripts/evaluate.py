@@ -30,17 +30,16 @@ import sys
 import time
 import traceback
 
-import numpy as np
-
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "src"))
 
 from visual_servoing_tesse.control.params import load_controller_params  # noqa: E402
 from visual_servoing_tesse.control.safety import cone_clearance  # noqa: E402
 from visual_servoing_tesse.evaluation import plots  # noqa: E402
-from visual_servoing_tesse.evaluation.metrics import format_table, success_table  # noqa: E402
+from visual_servoing_tesse.evaluation.metrics import success_table  # noqa: E402
 from visual_servoing_tesse.evaluation.report import (  # noqa: E402
-    line_run_json, parking_run_json, write_trace)
+    format_table, line_run_json, line_table_md, parking_run_json, speeds_table_md,
+    stress_table_md, write_trace)
 from visual_servoing_tesse.evaluation.runner import (  # noqa: E402
     EvalConfig, ParkingStart, parking_starts, run_line_follow, run_parking)
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
@@ -219,36 +218,18 @@ def main(argv=None) -> int:
         summary["parking_speeds"] = [parking_run_json(r) for r in speeds]
         plots.plot_parking_errors(speeds, os.path.join(args.out, "parking_errors_speeds.png"))
         text += ["## Parking at different speeds (" + speeds[0].start.name.split("@")[0] + ")",
-                 "",
-                 "| max speed [m/s] | parked | gap [m] | bearing [deg] | time to park [s] |",
-                 "|---|---|---|---|---|"]
-        text += [f"| {r.max_speed:g} | {r.success} | {r.gap:.3f} | {r.bearing_deg:+.2f} | "
-                 f"{r.time_to_park:.1f} |" for r in speeds] + [""]
+                 ""] + speeds_table_md(speeds) + [""]
     if lines:
         summary["line"] = [line_run_json(r) for r in lines]
         plots.plot_line_errors(lines, os.path.join(args.out, "line_cross_track.png"))
         lane = make_track(args.line_track).lane_centerline
         plots.plot_line_trajectory(lines, lane, os.path.join(args.out, "line_trajectory.png"))
-        text += ["## Line following (" + args.line_track + ")", "",
-                 "| speed [m/s] | lookahead [m] | distance [m] | RMS cross-track [m] "
-                 "| max [m] | lost frames |", "|---|---|---|---|---|---|"]
-        text += [f"| {r.speed:g} | {r.lookahead:.1f} | {r.distance:.0f} | "
-                 f"{r.rms_cross_track:.3f} | {r.max_cross_track:.3f} | {r.lost_frames} |"
-                 for r in lines] + [""]
+        text += ["## Line following (" + args.line_track + ")", ""] + line_table_md(lines) + [""]
     if stressed:
         summary["safety_stress"] = [parking_run_json(r) for r in stressed]
         text += [f"## Safety stress (max_speed {STRESS_MAX_SPEED:g} m/s, gains raised; "
-                 f"{args.stress} random starts each)", "",
-                 "| k_speed [1/s] | parked | min clearance to the cone [m] | "
-                 "median time to park [s] | top speed [m/s] |", "|---|---|---|---|---|"]
-        for k_speed in STRESS_K_SPEED:
-            rs = [r for r in stressed if r.start.name.endswith(f"@k{k_speed:g}")]
-            times = [r.time_to_park for r in rs if math.isfinite(r.time_to_park)]
-            top = max(float(np.nanmax(r.trace.column("speed"))) for r in rs)
-            text.append(f"| {k_speed:g} | {sum(r.success for r in rs)}/{len(rs)} | "
-                        f"{min(r.min_clearance for r in rs):.3f} | "
-                        f"{np.median(times) if times else math.nan:.1f} | {top:.1f} |")
-        text.append("")
+                 f"{args.stress} random starts each)", ""]
+        text += stress_table_md(stressed, STRESS_K_SPEED) + [""]
     with open(os.path.join(args.out, "summary.json"), "w") as handle:
         json.dump(summary, handle, indent=2)
     with open(os.path.join(args.out, "summary.md"), "w") as handle:
@@ -259,10 +240,6 @@ def main(argv=None) -> int:
         print(f"evaluate: {len(errors)} run(s) raised an error (see above)", file=sys.stderr)
         return 1
     return 0
-
-
-
-
 
 
 if __name__ == "__main__":

@@ -5,9 +5,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from visual_servoing_tesse.evaluation.metrics import (ParkingCriteria, format_table,
-                                                      parking_outcome, rms, start_kind,
-                                                      success_table)
+from visual_servoing_tesse.evaluation.metrics import (ParkingCriteria, parking_outcome, rms,
+                                                      start_kind, success_table)
+from visual_servoing_tesse.evaluation.report import format_table
 
 CRIT = ParkingCriteria()
 

@@ -83,21 +83,3 @@ def _row(kind: str, rs: list) -> Dict:
         "max_abs_bearing_deg": max((abs(r.bearing_deg) for r in rs), default=None),
         "median_time_to_park_s": _median(r.time_to_park for r in rs),
     }
-
-
-def format_table(rows: List[Dict]) -> str:
-    """A Markdown table of ``success_table`` rows."""
-    head = ("| start | runs | parked | rate | median gap [m] | median gap error (to 0.53) [m] "
-            "| median abs bearing [deg] | max abs bearing [deg] | median time to park [s] |")
-    lines = [head, "|" + "---|" * 9]
-
-    def f(v, fmt):
-        return "-" if v is None else format(v, fmt)
-
-    for r in rows:
-        lines.append(f"| {r['kind']} | {r['runs']} | {r['successes']} | {100 * r['rate']:.0f}% "
-                     f"| {f(r['median_gap_m'], '.3f')} | {f(r['median_gap_error_m'], '.3f')} "
-                     f"| {f(r['median_abs_bearing_deg'], '.2f')} "
-                     f"| {f(r['max_abs_bearing_deg'], '.2f')} "
-                     f"| {f(r['median_time_to_park_s'], '.1f')} |")
-    return "\n".join(lines)

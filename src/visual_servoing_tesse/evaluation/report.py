@@ -1,8 +1,11 @@
-"""Rows for summary.json / CSV files from run results (shared by evaluate.py and the demo)."""
+"""Run results -> summary.json rows, CSV traces and Markdown tables (evaluate.py, the demo)."""
 from __future__ import annotations
 
 import csv
 import math
+from typing import Dict, List, Sequence
+
+import numpy as np
 
 
 def parking_run_json(r) -> dict:
@@ -54,4 +57,45 @@ def line_table_md(results) -> list:
              "| lost frames |", "|---|---|---|---|---|---|"]
     lines += [f"| {r.speed:g} | {r.lookahead:.1f} | {r.distance:.0f} | {r.rms_cross_track:.3f} "
               f"| {r.max_cross_track:.3f} | {r.lost_frames} |" for r in results]
+    return lines
+
+
+def format_table(rows: List[Dict]) -> str:
+    """A Markdown table of ``success_table`` rows."""
+    head = ("| start | runs | parked | rate | median gap [m] | median gap error (to 0.53) [m] "
+            "| median abs bearing [deg] | max abs bearing [deg] | median time to park [s] |")
+    lines = [head, "|" + "---|" * 9]
+
+    def f(v, fmt):
+        return "-" if v is None else format(v, fmt)
+
+    for r in rows:
+        lines.append(f"| {r['kind']} | {r['runs']} | {r['successes']} | {100 * r['rate']:.0f}% "
+                     f"| {f(r['median_gap_m'], '.3f')} | {f(r['median_gap_error_m'], '.3f')} "
+                     f"| {f(r['median_abs_bearing_deg'], '.2f')} "
+                     f"| {f(r['max_abs_bearing_deg'], '.2f')} "
+                     f"| {f(r['median_time_to_park_s'], '.1f')} |")
+    return "\n".join(lines)
+
+
+def speeds_table_md(results) -> list:
+    """Markdown lines: one row per parking run at a different max speed."""
+    lines = ["| max speed [m/s] | parked | gap [m] | bearing [deg] | time to park [s] |",
+             "|---|---|---|---|---|"]
+    lines += [f"| {r.max_speed:g} | {r.success} | {r.gap:.3f} | {r.bearing_deg:+.2f} | "
+              f"{r.time_to_park:.1f} |" for r in results]
+    return lines
+
+
+def stress_table_md(results, k_speeds: Sequence[float]) -> list:
+    """Markdown lines: one row per k_speed of the safety stress runs (named ``...@k<k>``)."""
+    lines = ["| k_speed [1/s] | parked | min clearance to the cone [m] | "
+             "median time to park [s] | top speed [m/s] |", "|---|---|---|---|---|"]
+    for k_speed in k_speeds:
+        rs = [r for r in results if r.start.name.endswith(f"@k{k_speed:g}")]
+        times = [r.time_to_park for r in rs if math.isfinite(r.time_to_park)]
+        top = max(float(np.nanmax(r.trace.column("speed"))) for r in rs)
+        lines.append(f"| {k_speed:g} | {sum(r.success for r in rs)}/{len(rs)} | "
+                     f"{min(r.min_clearance for r in rs):.3f} | "
+                     f"{np.median(times) if times else math.nan:.1f} | {top:.1f} |")
     return lines

@@ -1,0 +1,40 @@
+"""The Markdown tables evaluate.py and the demo print (evaluation/report.py)."""
+import math
+from types import SimpleNamespace
+
+import numpy as np
+
+from visual_servoing_tesse.evaluation.report import (line_table_md, speeds_table_md,
+                                                     stress_table_md)
+
+
+def _trace(speeds):
+    return SimpleNamespace(column=lambda name: np.asarray(speeds) if name == "speed" else None)
+
+
+def _run(name, success, clearance, ttp, speeds):
+    return SimpleNamespace(start=SimpleNamespace(name=name), success=success,
+                           min_clearance=clearance, time_to_park=ttp, trace=_trace(speeds))
+
+
+def test_stress_table_groups_runs_by_k_speed():
+    runs = [_run("random_000@k5", True, 0.40, 3.0, [0.0, 7.4, np.nan]),
+            _run("random_001@k5", False, 0.36, math.nan, [6.0]),
+            _run("random_000@k20", True, 0.33, 3.2, [7.0]),
+            _run("random_001@k20", True, 0.35, 3.6, [7.3])]
+    lines = stress_table_md(runs, (5.0, 20.0))
+    assert lines[0].startswith("| k_speed [1/s] | parked |") and lines[1] == "|---|---|---|---|---|"
+    # parked count, the worst clearance, the median over parked runs only, the top speed
+    assert lines[2] == "| 5 | 1/2 | 0.360 | 3.0 | 7.4 |"
+    assert lines[3] == "| 20 | 2/2 | 0.330 | 3.4 | 7.3 |"
+
+
+def test_speeds_and_line_tables_one_row_per_run():
+    speeds = [SimpleNamespace(max_speed=2.0, success=True, gap=0.5351, bearing_deg=-0.004,
+                              time_to_park=9.24)]
+    assert speeds_table_md(speeds)[2] == "| 2 | True | 0.535 | -0.00 | 9.2 |"
+    line = SimpleNamespace(speed=3.0, lookahead=5.5, distance=175.2, rms_cross_track=0.0764,
+                           max_cross_track=0.185, lost_frames=0)
+    lines = line_table_md([line])
+    assert lines[0].startswith("| speed [m/s] | lookahead [m] |") and len(lines) == 3
+    assert lines[2] == "| 3 | 5.5 | 175 | 0.076 | 0.185 | 0 |"
