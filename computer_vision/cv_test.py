@@ -147,9 +147,9 @@ def generate(kind: str, data_dir: str, count: int, seed: int = DEFAULT_SEED,
              progress: Optional[Callable[[int, int], None]] = None) -> str:
     """Render the project's own set of a kind into ``data_dir``; returns the CSV path."""
     if kind == "cone":
-        from visual_servoing_tesse.conegen import generate_dataset
+        from conegen import generate_dataset
         return generate_dataset(data_dir, count, seed, progress=progress)
-    from visual_servoing_tesse import templategen
+    import templategen
     if kind == "citgo":
         return templategen.generate_logo_dataset(data_dir, count, seed, progress=progress)
     return templategen.generate_map_dataset(data_dir, count, seed, progress=progress)

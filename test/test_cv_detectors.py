@@ -16,8 +16,8 @@ for _p in (CV_DIR, os.path.join(REPO, "src")):
 import cv_test  # noqa: E402
 from color_segmentation import NO_BOX, cd_color_segmentation  # noqa: E402
 from sift_template import cd_sift_ransac, cd_template_matching  # noqa: E402
-from visual_servoing_tesse.conegen import render_scene, render_template  # noqa: E402
-from visual_servoing_tesse.templategen import (cut_scrap, render_logo,  # noqa: E402
+from conegen import render_scene, render_template  # noqa: E402
+from templategen import (cut_scrap, render_logo,  # noqa: E402
                                                render_logo_scene, render_map)
 
 CONE_DEV = os.path.normpath(os.path.join(REPO, "..", "shared", "datasets", "cone_dev"))

@@ -17,7 +17,7 @@ for _p in (CV_DIR, os.path.join(REPO, "src")):
         sys.path.insert(0, _p)
 
 import cv_test  # noqa: E402
-from visual_servoing_tesse.conegen import generate_dataset  # noqa: E402
+from conegen import generate_dataset  # noqa: E402
 
 
 def test_iou_identical_boxes_is_one():

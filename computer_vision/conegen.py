@@ -10,7 +10,7 @@ and JPEG compression. The true box is the bounding rectangle of the cone's visib
 Everything is drawn from ``np.random.default_rng(seed)``: the same seed gives the same
 images. numpy and OpenCV only.
 
-    python -m visual_servoing_tesse.conegen OUT_DIR [--count 48] [--seed 0]
+    python computer_vision/conegen.py OUT_DIR [--count 48] [--seed 0]
 """
 
 import argparse

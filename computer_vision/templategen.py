@@ -15,8 +15,8 @@ Two stand-ins for the course's data, so every test and ``cv_test.py citgo|map`` 
 
 Everything is drawn from ``np.random.default_rng(seed)``: the same seed gives the same files.
 
-    python -m visual_servoing_tesse.templategen logo OUT_DIR [--count 24] [--seed 0]
-    python -m visual_servoing_tesse.templategen map OUT_DIR [--count 16] [--seed 0]
+    python computer_vision/templategen.py logo OUT_DIR [--count 24] [--seed 0]
+    python computer_vision/templategen.py map OUT_DIR [--count 16] [--seed 0]
 """
 
 import argparse
