@@ -16,8 +16,8 @@ from hypothesis import strategies as st
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import load_controller_params
 from visual_servoing_tesse.control.parking import (
-    ParkingState, Phase, line_follow_errors, parking_errors, parking_law, plan_aligns,
-    steer_for_curvature)
+    ParkingState, Phase, parking_errors, parking_law, plan_aligns, steer_for_curvature)
+from visual_servoing_tesse.control.pure_pursuit import line_follow_errors
 from visual_servoing_tesse.control.tracker import Pose2D
 
 PARAMS = load_controller_params()

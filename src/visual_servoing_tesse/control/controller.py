@@ -24,12 +24,11 @@ import math
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
-from .command import DriveCommand
+from .command import ControlErrors, DriveCommand
 from .line_errors import SeenLane
 from .params import ControllerParams
-from .parking import (ControlErrors, ParkingState, Phase, line_follow_errors, parking_errors,
-                      parking_law, search_command)
-from .pure_pursuit import line_follow_law
+from .parking import ParkingState, Phase, parking_errors, parking_law, search_command
+from .pure_pursuit import line_follow_errors, line_follow_law
 from .safety import limit_speed, speed_limit
 from .tracker import ConeTracker, OdometryHistory, Pose2D
 from .watchdog import Watchdog

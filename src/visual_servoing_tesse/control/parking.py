@@ -32,7 +32,7 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import Tuple
 
-from .command import STOP, DriveCommand
+from .command import STOP, ControlErrors, DriveCommand
 from .params import ParkingParams, VehicleParams
 
 #: The forward plan must end with |bearing| below this fraction of angle_tolerance.
@@ -53,34 +53,10 @@ class Phase(Enum):
     PARKED = "parked"
 
 
-@dataclass(frozen=True)
-class ControlErrors:
-    """What /parking_error carries [m] (the message keeps its course name in both modes).
-
-    The target is a point (x, y) in base_link_gt: the cone when parking, the lookahead
-    point on the lane line when line following.
-
-    * parking: ``x_error`` = x - d* (d* = target_distance from base_link_gt),
-      ``y_error`` = y, ``distance_error`` = hypot(x, y) - d* (signed: positive = too far).
-    * line_follow: with ld = hypot(x, y) the lookahead distance, ``x_error`` = x - ld
-      (<= 0: how far the point lies off the car's axis, along it), ``y_error`` = y (the
-      point's lateral offset, positive left), ``distance_error`` = hypot(x - ld, y)
-      (the distance from the point straight ahead at ld to the lookahead point, >= 0).
-    """
-    x_error: float
-    y_error: float
-    distance_error: float
-
-
 def parking_errors(x: float, y: float, target_distance: float) -> ControlErrors:
     """Errors of the cone at (x, y) in base_link_gt against the goal (target_distance, 0)."""
     return ControlErrors(x - target_distance, y, math.hypot(x, y) - target_distance)
 
-
-def line_follow_errors(x: float, y: float) -> ControlErrors:
-    """Errors of the lookahead point (x, y) against the point straight ahead at its distance."""
-    ld = math.hypot(x, y)
-    return ControlErrors(x - ld, y, math.hypot(x - ld, y))
 
 
 def steer_for_curvature(curvature: float, vehicle: VehicleParams) -> float:

@@ -14,7 +14,7 @@ import math
 from typing import Optional
 
 from .params import LineFollowParams, VehicleParams
-from .command import DriveCommand
+from .command import ControlErrors, DriveCommand
 
 
 def pursuit_curvature(x: float, y: float) -> float:
@@ -38,3 +38,9 @@ def line_follow_law(x: float, y: float, vehicle: VehicleParams,
     steer = max(-vehicle.max_steer, min(vehicle.max_steer, steer))
     speed = params.line_speed / (1.0 + params.curvature_slowdown * abs(k_rear))
     return DriveCommand(speed, steer)
+
+
+def line_follow_errors(x: float, y: float) -> ControlErrors:
+    """Errors of the lookahead point (x, y) against the point straight ahead at its distance."""
+    ld = math.hypot(x, y)
+    return ControlErrors(x - ld, y, math.hypot(x - ld, y))
