@@ -297,9 +297,11 @@ class FaultTest(unittest.TestCase):
         self.assertIsNotNone(zero, f"{label}: never commanded zero speed between the last "
                              f"image {last_img:.2f} and {t_on:.2f}: {drives[-8:]}")
         latency = zero - last_img
+        # (the message is built eagerly: with no moving command at all there is no last one)
+        last_moving = f"{moving[-1] - last_img:.2f} s after it" if moving else "none"
         self.assertLessEqual(latency, timeout + 2.0 / rate + slack,
                              f"{label}: zero speed only {latency:.2f} s after the last image "
-                             f"(last moving command {moving[-1] - last_img:.2f} s after it)")
+                             f"(last moving command {last_moving})")
         odom = m.odom_between(zero, back)
         rest = next((t for t, v in odom if v < 0.05), None)
         self.assertIsNotNone(rest, f"{label}: the car never came to rest")
