@@ -32,6 +32,7 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import Tuple
 
+from .command import STOP, ControlErrors, DriveCommand
 from .params import ParkingParams, VehicleParams
 
 #: The forward plan must end with |bearing| below this fraction of angle_tolerance.
@@ -52,26 +53,10 @@ class Phase(Enum):
     PARKED = "parked"
 
 
-@dataclass(frozen=True)
-class DriveCommand:
-    speed: float   # [m/s] signed, forward positive
-    steer: float   # [rad] positive left
-
-
-STOP = DriveCommand(0.0, 0.0)
-
-
-@dataclass(frozen=True)
-class ParkingErrors:
-    """What /parking_error carries [m]: distance_error is range minus target range (signed)."""
-    x_error: float
-    y_error: float
-    distance_error: float
-
-
-def parking_errors(x: float, y: float, target_distance: float) -> ParkingErrors:
+def parking_errors(x: float, y: float, target_distance: float) -> ControlErrors:
     """Errors of the cone at (x, y) in base_link_gt against the goal (target_distance, 0)."""
-    return ParkingErrors(x - target_distance, y, math.hypot(x, y) - target_distance)
+    return ControlErrors(x - target_distance, y, math.hypot(x, y) - target_distance)
+
 
 
 def steer_for_curvature(curvature: float, vehicle: VehicleParams) -> float:
