@@ -192,6 +192,7 @@ def main(argv=None) -> int:
     parking.sort(key=lambda r: order[r.start.name])
     speeds.sort(key=lambda r: r.max_speed)
     lines.sort(key=lambda r: r.speed)
+    stressed.sort(key=lambda r: r.start.name)
     summary = {"camera": {"width": cam.width, "height": cam.height,
                           "vfov_deg": math.degrees(cam.vfov)},
                "wall_time_s": wall, "workers": workers, "errors": errors}
