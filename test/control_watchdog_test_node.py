@@ -92,9 +92,11 @@ class WatchdogTest(unittest.TestCase):
         t0 = time.time()
         self.assertTrue(self.wait_for(lambda: any(v > 0 for v in self.speeds_since(t0)), 20.0),
                         "never drove with a cone and camera heartbeats")
+        # /parking_error of that tick travels on its own connection: it may come just after
+        self.assertTrue(self.wait_for(lambda: self.last_error is not None, 2.0),
+                        "no /parking_error while driving")
         with self.lock:
             err = self.last_error
-        self.assertIsNotNone(err)
         self.assertAlmostEqual(err.x_error, 8.0 - 2.73, places=3)
         self.assertAlmostEqual(err.y_error, 0.0, places=3)
         with self.lock:
