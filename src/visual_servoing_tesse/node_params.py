@@ -27,6 +27,12 @@ COMMON_KEYS = ("scan_topic", "drive_topic", "odometry_topic", "seg_cam_topic",
                "seg_cam_info_topic", "lane_line_topic", "lane_semantic_label", "csv_path")
 
 
+def adopt_after_field():
+    """``camera_info_adopt_after`` of every perception node (geometry/camera_info.py)."""
+    return field(5.0, lo=0.0, hi=60.0, unit="s",
+                 doc="a changed camera_info is used once it persisted this long")
+
+
 @dataclass
 class ConeDetectorNodeParams:
     seg_cam_topic: str
@@ -39,9 +45,7 @@ class ConeDetectorNodeParams:
     debug_image_topic: str = "/cone_debug_img"
     heartbeat_topic: str = "~heartbeat"      # std_msgs/Header per usable frame (the watchdog's)
     color_order: str = "auto"                # auto: check RGB/BGR against the palette; as_labelled
-    camera_info_adopt_after: float = field(5.0, lo=0.0, hi=60.0, unit="s",
-                                           doc="a changed camera_info is used once it "
-                                               "persisted this long")
+    camera_info_adopt_after: float = adopt_after_field()
     detector: Dict[str, Any] = None          # ConeDetectorParams fields
 
 
@@ -67,9 +71,7 @@ class HomographyNodeParams:
     learn_cone_size: bool = True             # learn height/radius from full views (cone_size.py)
     edge_offset_px: float = field(0.5, lo=-2.0, hi=2.0, unit="px")
     refine: bool = True
-    camera_info_adopt_after: float = field(5.0, lo=0.0, hi=60.0, unit="s",
-                                           doc="a changed camera_info is used once it "
-                                               "persisted this long")
+    camera_info_adopt_after: float = adopt_after_field()
     camera_mount: Dict[str, Any] = None      # CameraMount fields: x, y, z [m]
 
 
@@ -84,9 +86,7 @@ class LineFinderNodeParams:
     debug_image_topic: str = "/lane_debug_img"
     heartbeat_topic: str = "~heartbeat"      # std_msgs/Header per usable frame (the watchdog's)
     color_order: str = "auto"                # auto: check RGB/BGR against the palette; as_labelled
-    camera_info_adopt_after: float = field(5.0, lo=0.0, hi=60.0, unit="s",
-                                           doc="a changed camera_info is used once it "
-                                               "persisted this long")
+    camera_info_adopt_after: float = adopt_after_field()
     camera_mount: Dict[str, Any] = None      # CameraMount fields: x, y, z [m]
     finder: Dict[str, Any] = None            # LaneFinderParams fields
 
