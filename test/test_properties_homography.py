@@ -18,6 +18,7 @@ from visual_servoing_tesse.geometry.homography import GroundHomography
 
 #: cv2.findHomography's fit is good to about 1e-6 of the coordinates: [px] and [-].
 PX_TOL, REL_TOL = 1e-3, 1e-5
+NEAREST_CALIBRATION_M = 2.0   # [m] ahead of the camera: ground_calibration_points' first row
 
 
 def assert_pixels_close(uv, expected):
@@ -27,12 +28,18 @@ def assert_pixels_close(uv, expected):
     assert err <= PX_TOL + REL_TOL * float(np.hypot(*expected)), (uv, expected, err)
 
 
-def ground_tolerance(cam: PinholeCamera, depth: float) -> float:
-    """[m] PX_TOL on the ground (near the horizon a pixel spans depth^2 / (f z) metres),
-    plus REL_TOL of the distance (at most 1.5 depth within +-45 deg)."""
-    return 1e-6 + 2 * REL_TOL * depth + PX_TOL * depth ** 2 / (cam.k[1, 1] * cam.mount.z)
-
-
+def ground_tolerance(cam: PinholeCamera, xy) -> float:
+    """[m] PX_TOL on the ground (near the horizon a pixel spans depth^2 / (f z) metres,
+    depth = the point's distance ahead of the camera), plus REL_TOL of the coordinates
+    the fit works in: the larger of the point's range from the camera and its distance
+    from base_link_gt's origin (a point just ahead of the camera but far to the side of a
+    wide camera, or a camera mounted far forward, carries the fit's relative error of that
+    size, not of its small forward depth). The fit is never better than REL_TOL of its
+    calibration grid's nearest row (2 m ahead): points nearer are extrapolated."""
+    x, y = float(xy[0]), float(xy[1])
+    depth = x - cam.mount.x
+    scale = max(math.hypot(depth, y - cam.mount.y), math.hypot(x, y), NEAREST_CALIBRATION_M)
+    return 2 * REL_TOL * scale + PX_TOL * depth ** 2 / (cam.k[1, 1] * cam.mount.z)
 
 
 @settings(max_examples=300, deadline=None)
@@ -48,7 +55,7 @@ def test_ground_pixel_ground_round_trip(cam, depth, side):
     assume(uv[1] - cam.horizon_v() > hom.horizon_margin_px + PX_TOL)
     back = hom.pixel_to_ground(uv)
     assert back is not None
-    tol = ground_tolerance(cam, depth)
+    tol = ground_tolerance(cam, xy)
     np.testing.assert_allclose(back, xy, atol=tol)
     np.testing.assert_allclose(back, cam.intersect_plane([uv])[0, :2], atol=tol)
 
@@ -64,7 +71,7 @@ def test_pixel_ground_pixel_round_trip_below_the_horizon(cam, fu, fv):
     assert xy is not None
     assert xy[0] > cam.mount.x                # in front of the camera
     truth = cam.intersect_plane([uv])[0, :2]
-    np.testing.assert_allclose(xy, truth, atol=ground_tolerance(cam, truth[0] - cam.mount.x))
+    np.testing.assert_allclose(xy, truth, atol=ground_tolerance(cam, truth))
     assert_pixels_close(hom.ground_to_pixel(xy), uv)
 
 
