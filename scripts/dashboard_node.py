@@ -10,8 +10,8 @@ default; any numeric field of any published topic on demand), the controller's p
 the drive command, sliders for the controller's dynamic_reconfigure params, teleop keys and
 buttons, and a start/stop button for the controller.
 
-Cost: with no page open it subscribes only /rosout (the controller's phase lines; every
-node publishes it, and rostest runs no /rosout_agg) and asks the master who publishes the
+Cost: with no page open it subscribes only the controller's latched ``<controller>/phase``
+(std_msgs/String, a message per phase change) and asks the master who publishes the
 drive topic once a second. A page subscribes the small
 topics (odometry, detections, errors, drive, ground truth); the camera topic is subscribed
 only while a camera stream is open, and frames are converted, shrunk to ``~scale`` (0.5)
@@ -40,7 +40,6 @@ from __future__ import annotations
 import asyncio
 import math
 import os
-import re
 import threading
 import time
 from collections import deque
@@ -53,9 +52,8 @@ from ackermann_msgs.msg import AckermannDriveStamped
 from aiohttp import web
 from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry, Path
-from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import CameraInfo, Image
-from std_msgs.msg import Float32
+from std_msgs.msg import Float32, String
 
 from visual_servoing_tesse.control.tracker import yaw_from_quaternion
 from visual_servoing_tesse.dashboard import overlay as ovl
@@ -76,7 +74,6 @@ try:
 except ImportError:
     ConeObservation = None
 
-PHASE = re.compile(r"phase (\S+)\s*$")
 DEFAULT_SERIES = [("/parking_error", "x_error"), ("/parking_error", "y_error"),
                   ("/parking_error", "distance_error"),
                   ("/tesse_sim/ground_truth/cross_track_error", "data")]
@@ -182,7 +179,7 @@ class Dashboard:
                                          queue_size=10)
         self.master = rosgraph.Master(rospy.get_name())
         self.stop = threading.Event()
-        rospy.Subscriber("/rosout", Log, self.on_log, queue_size=50)
+        rospy.Subscriber(self.controller_node + "/phase", String, self.on_phase, queue_size=5)
         threading.Thread(target=self.watch, daemon=True, name="watch").start()
         threading.Thread(target=self.teleop_loop, daemon=True, name="teleop").start()
         threading.Thread(target=self.encode_loop, daemon=True, name="jpeg").start()
@@ -263,13 +260,9 @@ class Dashboard:
             s.unregister()
 
     # ------------------------------------------------------------------ callbacks
-    def on_log(self, msg):
-        if msg.name != self.controller_node:
-            return
-        m = PHASE.search(msg.msg)
-        if m:
-            with self.lock:
-                self.phase = m.group(1)
+    def on_phase(self, msg):
+        with self.lock:
+            self.phase = msg.data
 
     def on_odom(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation

@@ -9,7 +9,8 @@ image's, so the tracker looks the car's pose up at the moment the image was take
 camera watchdog alive, so rejected or garbage frames stop the car like an outage).
 Publishes ``drive_topic`` (ackermann_msgs/AckermannDriveStamped) from a steady
 rospy.Timer at ``rate`` and ``error_topic`` (visual_servoing_tesse/parking_error) on
-every tick with a target, for rqt_plot.
+every tick with a target, for rqt_plot, and ``~phase`` (std_msgs/String, latched: the
+control law's phase, e.g. approach / align / parked / stopped, on every change).
 
 Everything else is ``control.controller.Controller``, under the safety envelope of
 ``control.safety``. Private params: params/parking.yaml (mode line_follow: plus
@@ -40,7 +41,7 @@ import rospy
 from ackermann_msgs.msg import AckermannDriveStamped
 from geometry_msgs.msg import PointStamped, Vector3
 from nav_msgs.msg import Odometry
-from std_msgs.msg import Float32, Header
+from std_msgs.msg import Float32, Header, String
 
 from visual_servoing_tesse.clock_skew import ClockSkew
 from visual_servoing_tesse.config import ConfigError
@@ -72,6 +73,8 @@ class ParkingControllerNode:
         self.name = rospy.get_name()
         self.drive_pub = rospy.Publisher(node.drive_topic, AckermannDriveStamped, queue_size=1)
         self.error_pub = rospy.Publisher(node.error_topic, parking_error, queue_size=10)
+        # Latched: a dashboard or `rostopic echo` that comes later still gets the current phase.
+        self.phase_pub = rospy.Publisher("~phase", String, queue_size=1, latch=True)
         rospy.on_shutdown(self.stop_car)
         rospy.Subscriber(node.target_topic, PointStamped, self.on_target, queue_size=1)
         self.cross_track_pub = None
@@ -268,6 +271,7 @@ class ParkingControllerNode:
             self.log_status(now, out)
         if out.phase != self.last_phase:
             rospy.loginfo("%s: phase %s", self.name, out.phase)
+            self.phase_pub.publish(String(str(out.phase)))
             self.last_phase = out.phase
 
     def log_status(self, now, out):

@@ -27,6 +27,7 @@ from ackermann_msgs.msg import AckermannDriveStamped
 from geometry_msgs.msg import PointStamped, Vector3
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Log
+from std_msgs.msg import String
 
 from visual_servoing_tesse.msg import parking_error
 
@@ -126,6 +127,9 @@ class ParkingTest(unittest.TestCase):
                       "start", gap, bearing, self.still_since - started)
         self.assertTrue(0.46 <= gap <= 0.61, f"gap to bumper {gap:.3f} m")
         self.assertLessEqual(abs(bearing), max_bearing, f"bearing {bearing:.2f} deg")
+        # A late subscriber (a dashboard opened now) gets the latched phase at once.
+        phase = rospy.wait_for_message("/parking_controller/phase", String, timeout=5.0)
+        self.assertEqual(phase.data, "parked", "the controller's latched ~phase")
         self.check_expectations()
 
     def check_expectations(self):
