@@ -20,6 +20,8 @@
               file="$(find visual_servoing_tesse)/params/line_follower.yaml"/>
     <param if="$(eval mode == 'line_follow')" name="line_speed" value="$(arg speed)"/>
     <param if="$(eval max_speed != '')" name="max_speed" value="$(arg max_speed)"/>
+    <!-- a new launch starts controlling (a pause, dynparam enabled false, outlives a respawn) -->
+    <param name="enabled" value="true"/>
   </node>
   <group unless="$(eval mode in ('parking', 'line_follow'))">
     <node pkg="visual_servoing_tesse" type="bad_arg.py" name="bad_mode_arg" required="true"

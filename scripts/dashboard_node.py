@@ -23,8 +23,9 @@ the page releases it (q) or closes; like scripts/teleop.py it publishes nothing 
 controller (``~controller_node``) publishes the drive topic. Start runs
 ``roslaunch visual_servoing_tesse parking_controller.launch mode:=<~controller_mode>`` as a
 child process (its output in the ROS log folder, dashboard_controller.log); stop ends that
-child with SIGINT, or kills the controller node when something else launched it
-(parking.launch), then sends one zero command.
+child with SIGINT, or pauses the controller when something else launched it (parking.launch
+respawns a killed one: dynamic_reconfigure ``enabled`` false stops the car and releases the
+drive topic; Start resumes it), then sends one zero command.
 
 Priority: the web server, the frame encoder and the subscriptions a page makes run at
 nice ``~nice`` (10; 0 = unchanged), so on a small machine the page's work waits for
@@ -172,6 +173,7 @@ class Dashboard:
         self.frame_times = deque(maxlen=30)
         # controller
         self.driver = None               # who publishes the drive topic among yield_to
+        self.present = None              # the controller node, driving or paused
         # teleop
         self.teleop_cmd = Command()
         self.teleop_active = False
@@ -398,6 +400,7 @@ class Dashboard:
                 "viewers": self.viewers, "rtf": self.rtf, "phase": self.phase,
                 "camera_fps": self._fps(now),
                 "controller": {"running": self.driver is not None, "node": self.controller_node,
+                               "paused": self.driver is None and self.present is not None,
                                "started_here": self.link.child_running(),
                                "mode": self.controller_mode,
                                "params": self.link.has_params()},
@@ -541,13 +544,16 @@ class Dashboard:
             try:
                 pubs = self.master.getSystemState()[0]
                 driver = yielding_to(pubs, self.drive_topic, [self.controller_node])
+                # up, driving or paused: it publishes its latched phase either way
+                present = yielding_to(pubs, self.controller_node + "/phase",
+                                      [self.controller_node])
             except Exception:
                 continue
             with self.lock:
                 if driver is not None and self.driver is None:
                     self.teleop_active = False
                     self.teleop_cmd = Command()
-                self.driver = driver
+                self.driver, self.present = driver, present
                 linger = self.active_until
             if linger is not None and time.time() > linger:
                 with self.lock:
@@ -555,7 +561,7 @@ class Dashboard:
                     idle = self.pages == 0
                 if idle:
                     self.unsubscribe()
-            self.link.update(driver)
+            self.link.update(present)
 
     def params(self):
         return self.link.params()
@@ -566,13 +572,13 @@ class Dashboard:
     def controller(self, body):
         action = validate_action(body, ("start", "stop"))
         with self.lock:
-            driver = self.driver
+            driver, present = self.driver, self.present
         if action == "start":
             with self.lock:
                 self.teleop_active = False
                 self.teleop_cmd = Command()
-            return self.link.start(driver)
-        out = self.link.stop(driver)
+            return self.link.start(driver, present)
+        out = self.link.stop(driver, present)
         self.publish(Command())      # TESSE keeps the last command: end with a zero
         return out
 

@@ -10,7 +10,9 @@ camera watchdog alive, so rejected or garbage frames stop the car like an outage
 Publishes ``drive_topic`` (ackermann_msgs/AckermannDriveStamped) from a steady
 rospy.Timer at ``rate`` and ``error_topic`` (visual_servoing_tesse/parking_error) on
 every tick with a target, for rqt_plot, and ``~phase`` (std_msgs/String, latched: the
-control law's phase, e.g. approach / align / parked / stopped, on every change).
+control law's phase, idle / search / approach / backup / turn / parked, or paused, on
+every change). dynamic_reconfigure ``enabled`` false pauses the node: the car is stopped
+and the drive topic released (``set_enabled``); true resumes.
 
 Everything else is ``control.controller.Controller``, under the safety envelope of
 ``control.safety``. Private params: params/parking.yaml (mode line_follow: plus
@@ -62,7 +64,7 @@ class ParkingControllerNode:
     def __init__(self):
         # (dynamic_reconfigure writes its string "refused" into ~ too: a respawned node sees it)
         self.params = controller_params(rospy.get_param("~"), where=rospy.get_name(),
-                                        ignore=("refused",))
+                                        ignore=("refused", "enabled"))
         self.start_params = self.params
         node = self.params.node
         self.lock = threading.Lock()
@@ -70,6 +72,8 @@ class ParkingControllerNode:
         self.controller = Controller(self.params)
         self.last_phase = None
         self.stopping = False       # stop_car ran: no more ticks
+        self.enabled = True         # dynamic_reconfigure ``enabled``: false = paused
+        self.drive_lock = threading.Lock()   # the drive publisher is swapped while pausing
         self.name = rospy.get_name()
         self.drive_pub = rospy.Publisher(node.drive_topic, AckermannDriveStamped, queue_size=1)
         self.error_pub = rospy.Publisher(node.error_topic, parking_error, queue_size=10)
@@ -116,6 +120,8 @@ class ParkingControllerNode:
         return Server(ParkingConfig, self.on_reconfigure)
 
     def on_reconfigure(self, config, _level):
+        if "enabled" in config:
+            self.set_enabled(bool(config["enabled"]))
         flat = self.params.as_flat()
         changes = {k: config[k] for k in flat if k in config and config[k] != flat[k]}
         if not changes:
@@ -137,6 +143,36 @@ class ParkingControllerNode:
             config["refused"] = ""
         rospy.loginfo("%s: reconfigured %s", self.name, changes)
         return config
+
+    def set_enabled(self, enabled: bool) -> None:
+        """``enabled`` false pauses: one zero command (TESSE keeps the last one), then the
+        drive topic is released (the publisher unregistered), so a teleop or the dashboard
+        may drive while the node stays up (a kill would only make roslaunch respawn it).
+        True takes the car back with a fresh tracker and phase (the car may have moved)."""
+        if enabled == self.enabled:
+            return
+        node = self.params.node
+        if enabled:
+            with self.lock:
+                self.controller.reset()
+            with self.drive_lock:
+                self.drive_pub = rospy.Publisher(node.drive_topic, AckermannDriveStamped,
+                                                 queue_size=1)
+                self.enabled = True
+            rospy.loginfo("%s: enabled: controlling the car again", self.name)
+            return
+        with self.drive_lock:
+            self.enabled = False
+            self.publish_drive(0.0, 0.0)
+        time.sleep(0.2)                 # the zero leaves from the publisher's queue thread
+        with self.drive_lock:
+            if not self.enabled:
+                self.drive_pub.unregister()
+        self.last_phase = "paused"
+        self.phase_pub.publish(String("paused"))
+        rospy.loginfo("%s: paused (enabled false): car stopped, %s released; resume with "
+                      "rosrun dynamic_reconfigure dynparam set %s enabled true", self.name,
+                      node.drive_topic, self.name)
 
     # --- inputs: convert and hand over
     def stamp_time(self, stamp, now: float) -> float:
@@ -250,10 +286,15 @@ class ParkingControllerNode:
         os._exit(1)
 
     def _tick(self):
+        if not self.enabled:
+            return
         now = rospy.get_time()
         with self.lock:
             out = self.controller.step(now)
-        self.publish_drive(out.command.speed, out.command.steer)
+        with self.drive_lock:
+            if not self.enabled:
+                return
+            self.publish_drive(out.command.speed, out.command.steer)
         if out.errors is not None:
             e = out.errors
             if all(math.isfinite(v) for v in (e.x_error, e.y_error, e.distance_error)):

@@ -56,8 +56,9 @@ def test_reconfigure_cfg_matches_the_yaml(tmp_path):
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     flat = load_controller_params().as_flat()
-    numeric = {k: v for k, v in mod.defaults.items() if k != "refused"}
+    numeric = {k: v for k, v in mod.defaults.items() if k not in ("refused", "enabled")}
     assert mod.defaults["refused"] == ""        # the node's report of a refused change
+    assert mod.defaults["enabled"] is True      # false pauses the node (set_enabled)
     assert set(numeric) <= set(flat)
     for name, value in numeric.items():
         assert value == pytest.approx(flat[name]), name

@@ -7,7 +7,9 @@ child process in its own session, forked from a launcher thread made at construc
 nice value is per thread on Linux and inherited by a child: the dashboard lowers its own
 priority after building this, the controller keeps the normal one). Output goes to
 ``<ROS log dir>/dashboard_controller.log``. Stop ends that child (SIGINT to its process
-group, then SIGTERM, SIGKILL), or kills the controller node when something else launched it.
+group, then SIGTERM, SIGKILL); a controller something else launched (parking.launch, which
+respawns it) is paused instead, through its dynamic_reconfigure ``enabled`` (false: the car
+stopped, the drive topic released), and Start resumes a paused one.
 """
 from __future__ import annotations
 
@@ -35,11 +37,12 @@ class ControllerLink:
         threading.Thread(target=self._launcher, daemon=True, name="launcher").start()
 
     # --- dynamic_reconfigure
-    def update(self, driver: Optional[str]) -> None:
-        """Called once a second with who drives: connect to or drop the reconfigure server."""
-        if driver is not None and self.client is None:
+    def update(self, present: Optional[str]) -> None:
+        """Called once a second with the controller node when it is up (driving or paused):
+        connect to or drop its reconfigure server."""
+        if present is not None and self.client is None:
             self._connect()
-        elif driver is None and self.client is not None:
+        elif present is None and self.client is not None:
             self._drop()
 
     def has_params(self) -> bool:
@@ -105,8 +108,14 @@ class ControllerLink:
         child = self.child
         return child is not None and child.poll() is None
 
-    def start(self, driver: Optional[str]) -> dict:
-        if driver is not None or self.child_running():
+    def start(self, driver: Optional[str], present: Optional[str] = None) -> dict:
+        if driver is not None:
+            raise RequestError("the controller is already running", 409)
+        if present is not None:
+            self._set_enabled(True)
+            rospy.loginfo("dashboard: resumed the controller %s", self.node)
+            return {"action": "resume"}
+        if self.child_running():
             raise RequestError("the controller is already running", 409)
         args = ["roslaunch", "visual_servoing_tesse", "parking_controller.launch",
                 f"mode:={self.mode}"]
@@ -126,16 +135,29 @@ class ControllerLink:
         rospy.loginfo("dashboard: started the controller (%s, pid %d)", " ".join(args), child.pid)
         return {"action": "start", "pid": child.pid}
 
-    def stop(self, driver: Optional[str]) -> dict:
+    def stop(self, driver: Optional[str], present: Optional[str] = None) -> dict:
         if self.child_running():
             self.end_child()
         elif driver is not None:
-            import rosnode
-            rosnode.kill_nodes([self.node])
+            # Started by someone else (parking.launch respawns it): pause, don't kill.
+            self._set_enabled(False)
+            rospy.loginfo("dashboard: paused the controller %s", self.node)
+            return {"action": "pause"}
         else:
             raise RequestError("the controller is not running", 409)
         rospy.loginfo("dashboard: stopped the controller")
         return {"action": "stop"}
+
+    def _set_enabled(self, enabled: bool) -> None:
+        with self.lock:
+            client = self.client
+        if client is None:
+            raise RequestError("the controller's dynamic_reconfigure is not up yet: retry", 503)
+        try:
+            client.update_configuration({"enabled": enabled})
+        except Exception as exc:
+            raise RequestError(f"the controller did not take enabled={enabled}: {exc}",
+                               502) from None
 
     def _launcher(self) -> None:
         while not self.stopping.is_set():

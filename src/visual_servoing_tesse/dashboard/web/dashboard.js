@@ -48,7 +48,8 @@ function setDisabled(id, v) { if ($(id).disabled !== v) $(id).disabled = v; }
 function onState(s) {
   last = s;
   const c = s.controller;
-  setText("ctl-state", c.running ? `running (${c.mode})` : "stopped", c.running ? "good" : "");
+  setText("ctl-state", c.running ? `running (${c.mode})` : (c.paused ? "paused" : "stopped"),
+          c.running ? "good" : "");
   setDisabled("ctl-start", c.running);
   setDisabled("ctl-stop", !c.running && !c.started_here);
   setText("phase", c.running ? (s.phase || "-") : (s.phase ? `- (last: ${s.phase})` : "-"));
