@@ -27,10 +27,11 @@ child with SIGINT, or pauses the controller when something else launched it (par
 respawns a killed one: dynamic_reconfigure ``enabled`` false stops the car and releases the
 drive topic; Start resumes it), then sends one zero command.
 
-Priority: the web server, the frame encoder and the subscriptions a page makes run at
-nice ``~nice`` (10; 0 = unchanged), so on a small machine the page's work waits for
-perception and control, never the other way round (the controller it starts runs at the
-normal priority).
+Priority: the web server and the subscriptions a page makes run at nice ``~nice`` (10;
+0 = unchanged), and the camera path (receiving frames, shrinking and encoding them) in
+Linux's SCHED_IDLE class (``~camera_idle`` true; false: at the nice value), so on a small
+machine the page's work waits for perception and control, never the other way round (the
+controller it starts runs at the normal priority).
 
 Security: ``~host`` is 127.0.0.1 unless set; any other address logs a warning (ROS 1 and this
 page have no authentication: use an SSH tunnel, ssh -L 8080:127.0.0.1:8080 host).
@@ -95,6 +96,18 @@ def lower_priority(nice: int) -> None:
         rospy.logwarn("dashboard: cannot lower the priority of the page's work: %s", exc)
 
 
+def idle_priority() -> bool:
+    """This thread in Linux's SCHED_IDLE class: it runs only on CPU time nothing else wants,
+    and a waking perception node preempts it at once (a nice value only weighs the share).
+    For the camera path (each 1 MB frame received, 10 a second shrunk and encoded), which
+    arrives at the very moment the detector's copy does. False where it is not available."""
+    try:
+        os.sched_setscheduler(threading.get_native_id(), os.SCHED_IDLE, os.sched_param(0))
+        return True
+    except (AttributeError, OSError):
+        return False
+
+
 def finite(v):
     return v if v is None or math.isfinite(v) else None
 
@@ -144,6 +157,8 @@ class Dashboard:
             max_speed=float(g("~teleop/max_speed", 5.0)))
         self.teleop_rate = float(g("~teleop/rate", 20.0))
         self.nice = int(g("~nice", 10))
+        self.camera_idle = bool(g("~camera_idle", True)) and self.nice > 0
+        self.camera_thread = threading.local()   # .idle: this receive thread is SCHED_IDLE
 
         self.lock = threading.Lock()
         self.series = SeriesStore()
@@ -339,6 +354,9 @@ class Dashboard:
             self.camera = (cam, hom, key)
 
     def on_image(self, msg):
+        if self.camera_idle and not getattr(self.camera_thread, "idle", False):
+            # rospy's receive thread of this connection: idle class from its first frame
+            self.camera_thread.idle = idle_priority()
         with self.lock:
             self.image_msg = msg
             self.image_seq += 1
@@ -346,6 +364,9 @@ class Dashboard:
     # ------------------------------------------------------------------ camera frames
     def encode_loop(self):
         lower_priority(self.nice)
+        if self.camera_idle and not idle_priority():
+            rospy.logwarn("dashboard: no SCHED_IDLE here: the camera stream runs at nice %d",
+                          self.nice)
         period = 1.0 / self.fps
         done = 0
         while not self.stop.is_set():
