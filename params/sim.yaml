@@ -2,7 +2,8 @@
 # namespace by launch/sim.launch. Unknown keys, wrong types and out-of-range values fail; a
 # key left out takes its default. Defaults and bounds are declared once, in the dataclasses:
 # sim/simulator.py SimParams (sim:) and TopicParams (ros:), sim/renderer.py CameraParams
-# (camera:), sim/vehicle.py VehicleParams (vehicle:); this file lists every key at that
+# (camera:), sim/rgb_renderer.py RgbCameraParams (rgb_camera:), sim/vehicle.py VehicleParams
+# (vehicle:); this file lists every key at that
 # default (test/test_config.py keeps the two equal).
 # The spawn comes from the global /track param (sim.launch sets it from its track arg).
 sim:
@@ -30,6 +31,18 @@ camera:
   hood_curve: 0.061         # [-] hood edge curvature: y_n = hood_top + hood_curve * x_n^2
   encoding: rgb8            # rgb8 (TESSE) or bgr8
 
+# The RGB camera (left_cam, docs/rgb_camera.md): on the seg camera's mount, with its hood.
+rgb_camera:
+  width: 0                  # [px] 0 = the seg camera's
+  height: 0                 # [px] 0 = the seg camera's
+  vfov: 0.0                 # [rad] vertical field of view; 0 = the seg camera's
+  lighting_seed: 0          # [-] 0-5 presets (bright: 0 5, dark: 3 4; sim/lighting.py), else random
+  centre_line: auto         # auto (yellow for even lighting seeds, white for odd), white or yellow
+  paint_wear: 0.25          # [-] fraction of the lane paint worn away (crosswalks: 0.4 of it)
+  paint_contrast: 0.8       # [-] paint's contrast over the asphalt, 1 = fresh paint
+  noise: 1.0                # [-] scale of the lighting's sensor noise; 0 = none
+  jpeg_quality: 0           # [-] JPEG round trip at this quality (1-100); 0 = off
+
 vehicle:
   wheelbase: 2.7            # [m]
   cg_to_rear: 1.35          # [m] base_link_gt ahead of the rear axle
@@ -46,6 +59,8 @@ vehicle:
 ros:
   image_topic: /tesse/seg_cam/rgb/image_raw
   camera_info_topic: /tesse/seg_cam/camera_info
+  rgb_image_topic: /tesse/left_cam/rgb/image_raw      # the RGB camera, published while subscribed
+  rgb_camera_info_topic: /tesse/left_cam/camera_info
   odom_topic: /tesse/odom
   drive_topic: /tesse/drive
   gt_cone_topic: /tesse_sim/ground_truth/cone

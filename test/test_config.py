@@ -8,6 +8,7 @@ from visual_servoing_tesse import config, node_params
 from visual_servoing_tesse.config import ConfigError, from_mapping, load_params, load_yaml
 from visual_servoing_tesse.geometry.camera import CameraMount
 from visual_servoing_tesse.sim.renderer import CameraParams
+from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
 from visual_servoing_tesse.sim.simulator import SimParams, TopicParams
 from visual_servoing_tesse.sim.vehicle import VehicleParams
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
@@ -101,6 +102,7 @@ DEFAULTS_DECLARED_IN = [
     ("line_finder.yaml", "camera_mount", CameraMount),
     ("sim.yaml", "sim", SimParams),
     ("sim.yaml", "camera", CameraParams),
+    ("sim.yaml", "rgb_camera", RgbCameraParams),
     ("sim.yaml", "vehicle", VehicleParams),
     ("sim.yaml", "ros", TopicParams),
 ]

@@ -180,16 +180,31 @@ class Renderer:
         four = self._rgba.view(np.uint8).reshape(self.height, self.width, 4)
         return cv2.cvtColor(four, cv2.COLOR_RGBA2RGB)
 
+    def ground_cells(self, pose, x0: float | None = None, y0: float | None = None,
+                     cell: float | None = None) -> tuple:
+        """(col, row) float32 arrays (rows v0..v1, all columns): each ground pixel's ground
+        point for car ``pose`` as cells of a grid with origin (x0, y0) [m] and ``cell`` [m]
+        (cell centres at integers; default: the world raster). For texturing in world
+        coordinates (``sim.rgb_renderer``) the same fixed ground points the labels use."""
+        p = as_pose(pose)
+        r = self.raster
+        x0 = r.x0 if x0 is None else x0
+        y0 = r.y0 if y0 is None else y0
+        cell = r.resolution if cell is None else cell
+        c, s = math.cos(p.yaw), math.sin(p.yaw)
+        k = r.resolution / cell          # _gx, _gy are in world raster cells
+        # Grid column/row (cell centres at integers) are affine in the base-frame point.
+        tx = (p.x - x0) / cell - 0.5
+        ty = (p.y - y0) / cell - 0.5
+        col = cv2.addWeighted(self._gx, c * k, self._gy, -s * k, tx)
+        row = cv2.addWeighted(self._gx, s * k, self._gy, c * k, ty)
+        return col, row
+
     def _ground_labels(self, p) -> np.ndarray:
         """Labels of the ground rows v0..v1: the fixed ground points moved by the pose, looked
         up in the world raster (nearest cell; outside it, the raster's border label)."""
         r = self.raster
-        c, s = math.cos(p.yaw), math.sin(p.yaw)
-        # Raster column/row (cell centres at integers) are affine in the base-frame point.
-        tx = (p.x - r.x0) / r.resolution - 0.5
-        ty = (p.y - r.y0) / r.resolution - 0.5
-        col = cv2.addWeighted(self._gx, c, self._gy, -s, tx)
-        row = cv2.addWeighted(self._gx, s, self._gy, c, ty)
+        col, row = self.ground_cells(p)
         if self._use_remap:
             return cv2.remap(r.grid, col, row, cv2.INTER_NEAREST,
                              borderMode=cv2.BORDER_REPLICATE)

@@ -8,6 +8,7 @@ evaluation runner can drive it directly, deterministically::
     k = sim.camera.k                                 # 3x3 intrinsics (what camera_info carries)
     while sim.time < 20.0:
         image = sim.render()                         # (H, W, 3) uint8, rgb8 (or bgr8)
+    photo = sim.render_rgb()                     # the RGB camera (left_cam), rgb8
         speed, steer = my_controller(image)          # [m/s], [rad] positive left
         sim.set_command(speed, steer)                # stamped with sim.time
         sim.step(1.0 / 20)                           # physics in 0.01 s sub-steps
@@ -28,7 +29,9 @@ import numpy as np
 
 from visual_servoing_tesse import config
 from visual_servoing_tesse.labels import LabelMap, load_labels
+from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.sim.renderer import CameraParams, Renderer
+from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams, RgbRenderer
 from visual_servoing_tesse.sim.scene import Pose2D
 from visual_servoing_tesse.sim.tracks import Track, make_track
 from visual_servoing_tesse.sim.vehicle import (
@@ -61,6 +64,8 @@ class TopicParams:
     """Topic and frame names the node speaks (``ros:`` section of params/sim.yaml)."""
     image_topic: str = "/tesse/seg_cam/rgb/image_raw"
     camera_info_topic: str = "/tesse/seg_cam/camera_info"
+    rgb_image_topic: str = "/tesse/left_cam/rgb/image_raw"       # the RGB camera (rgb8)
+    rgb_camera_info_topic: str = "/tesse/left_cam/camera_info"
     odom_topic: str = "/tesse/odom"
     drive_topic: str = "/tesse/drive"
     gt_cone_topic: str = "/tesse_sim/ground_truth/cone"
@@ -94,10 +99,12 @@ class GroundTruth:
 
 
 class Simulator:
-    """A track, the car on it, and the seg camera. Not thread-safe: lock around it in a node."""
+    """A track, the car on it, the seg camera and the RGB camera. Not thread-safe: lock
+    around it in a node. The RGB renderer is built on the first ``render_rgb`` call."""
 
     def __init__(self, track: Track | str = "big_cone_parking", *, seed: int | None = None,
                  camera: CameraParams | None = None, vehicle: VehicleParams | None = None,
+                 rgb_camera: RgbCameraParams | None = None,
                  labels: LabelMap | None = None, physics_rate: float = 100.0,
                  start_time: float = 0.0, raster_resolution: float = 0.02):
         if isinstance(track, str):
@@ -108,6 +115,10 @@ class Simulator:
         self.labels = labels or load_labels()
         self.renderer = Renderer(track.world, self.camera_params, self.labels)
         self.camera = self.renderer.camera          # PinholeCamera: K, mount, projection
+        self.rgb_camera_params = rgb_camera or RgbCameraParams()
+        self.rgb_camera: PinholeCamera = \
+            self.rgb_camera_params.camera_params(self.camera_params).pinhole()
+        self._rgb_renderer: RgbRenderer | None = None
         self.physics_dt = 1.0 / physics_rate
         self.start_time = float(start_time)
         st = track.start
@@ -166,6 +177,19 @@ class Simulator:
     def render(self) -> np.ndarray:
         """The seg-cam image now: (H, W, 3) uint8 in ``encoding`` (rgb8 by default)."""
         return self.renderer.render(self.pose)
+
+    @property
+    def rgb_renderer(self) -> RgbRenderer:
+        """The RGB camera's renderer (built on first use: textures take a moment)."""
+        if self._rgb_renderer is None:
+            self._rgb_renderer = RgbRenderer(self.track.world, self.camera_params,
+                                             self.rgb_camera_params, self.labels)
+        return self._rgb_renderer
+
+    def render_rgb(self) -> np.ndarray:
+        """The RGB camera's image now: (H, W, 3) uint8 rgb8 at ``rgb_camera``'s size. Its
+        sensor noise is keyed by the sim time (same seed, pose and time -> same bytes)."""
+        return self.rgb_renderer.render(self.pose, frame=int(round(self.time * 1e3)))
 
     def render_labels(self) -> np.ndarray:
         """The label-index image now (see ``scene.L_*``)."""

@@ -1,0 +1,434 @@
+"""The simulated RGB camera (TESSE's left_cam): a photo-like image of the same World.
+
+Built on the label :class:`~visual_servoing_tesse.sim.renderer.Renderer` (its label image and
+its fixed per-pixel ground points; nothing is projected twice). Per frame, vectorised:
+
+1. labels of the RGB camera (its own size) from ``Renderer.render_labels``;
+2. ground pixels: the world-fixed textures (``sim.textures``) sampled at each pixel's ground
+   point (``Renderer.ground_cells`` + ``cv2.remap``): asphalt grain and stains (faded with
+   the pixel's ground footprint, so far road does not sparkle), tyre tracks, repairs, grime
+   at the kerbs, worn paint (paint pixels whose wear value is under the threshold show the
+   asphalt), the cone's shadow;
+3. the cone: each cone pixel's ray met with the cone's surface gives its height (white
+   reflective bands at ``CONE_BANDS``) and its normal (Lambert shading by the sun: a lit and a
+   shaded side), the top cap lit from above;
+4. buildings: each visible wall drawn with its own colour and sun shading;
+5. irradiance per label (sun and sky), vignetting, exposure and white balance, the sky
+   gradient, the car's hood (dark paint, a sky highlight that follows the sun), sensor noise
+   (a seeded noise field shifted per frame) and optional JPEG artifacts.
+
+Same lighting seed, pose and frame key -> the same bytes.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Optional
+
+import cv2
+import numpy as np
+
+from visual_servoing_tesse import config
+from visual_servoing_tesse.geometry.camera import PinholeCamera
+from visual_servoing_tesse.labels import LabelMap
+from visual_servoing_tesse.sim import textures
+from visual_servoing_tesse.sim.lighting import Lighting
+from visual_servoing_tesse.sim.renderer import CameraParams, Renderer
+from visual_servoing_tesse.sim.scene import (
+    L_BUILDING, L_CONE, L_CROSSWALK, L_CURB, L_GUARD, L_LANE, L_POLE, L_ROAD,
+    L_ROUNDABOUT, L_SIDEWALK, L_SKY, L_TERRAIN, World, as_pose)
+
+CENTRE_LINE_COLOURS = ("auto", "white", "yellow")
+
+
+@dataclass
+class RgbCameraParams:
+    """The RGB camera (``rgb_camera:`` section of params/sim.yaml). It sits on the seg
+    camera's mount with its hood; size and FOV default to the seg camera's."""
+    width: int = config.field(0, lo=0, hi=4096, unit="px", doc="0 = the seg camera's")
+    height: int = config.field(0, lo=0, hi=4096, unit="px", doc="0 = the seg camera's")
+    vfov: float = config.field(0.0, lo=0.0, hi=3.0, unit="rad", doc="0 = the seg camera's")
+    lighting_seed: int = config.field(0, lo=0, hi=2**31 - 1, unit="-",
+                                      doc="0-5 named presets (sim/lighting.py), else random")
+    centre_line: str = "auto"      # auto (yellow for even lighting seeds), white or yellow
+    paint_wear: float = config.field(0.25, lo=0.0, hi=0.95, unit="-",
+                                     doc="fraction of the lane paint worn away")
+    paint_contrast: float = config.field(0.8, lo=0.1, hi=1.0, unit="-",
+                                         doc="paint's contrast over asphalt, 1 = fresh")
+    noise: float = config.field(1.0, lo=0.0, hi=10.0, unit="-",
+                                doc="scale of the lighting's sensor noise; 0 = none")
+    jpeg_quality: int = config.field(0, lo=0, hi=100, unit="-",
+                                     doc="JPEG round trip at this quality; 0 = off")
+
+    def __post_init__(self):
+        if self.centre_line not in CENTRE_LINE_COLOURS:
+            raise config.ConfigError(f"rgb_camera centre_line must be one of "
+                                     f"{CENTRE_LINE_COLOURS}, not {self.centre_line!r}")
+
+    def camera_params(self, seg: CameraParams) -> CameraParams:
+        """The label renderer's params for this camera: the seg camera's mount and hood."""
+        return replace(seg, width=self.width or seg.width, height=self.height or seg.height,
+                       vfov=self.vfov or seg.vfov, encoding="rgb8")
+
+    def centre_line_yellow(self) -> bool:
+        if self.centre_line == "auto":
+            return self.lighting_seed % 2 == 0
+        return self.centre_line == "yellow"
+
+
+# ------------------------------------------------------------------ looks (display 0-255)
+#: Albedo of each label at irradiance 1, before exposure and white balance.
+ALBEDO = {
+    L_ROAD: (92, 92, 96), L_CURB: (178, 175, 168), L_SIDEWALK: (160, 156, 148),
+    L_TERRAIN: (86, 100, 58), L_BUILDING: (150, 128, 110), L_CONE: (255, 92, 20),
+    L_GUARD: (172, 175, 178), L_POLE: (118, 108, 98), L_ROUNDABOUT: (146, 132, 114),
+    L_LANE: (232, 232, 226), L_CROSSWALK: (236, 236, 230),
+}
+YELLOW_PAINT = (232, 180, 38)
+CONE_BAND = (246, 246, 242)          # retroreflective white collar
+#: Bands of the cone as fractions of its height (a 28-inch cone's 4-inch and 6-inch collars).
+CONE_BANDS = ((0.44, 0.58), (0.66, 0.86))
+BUILDING_COLOURS = ((158, 120, 96), (182, 172, 150), (128, 128, 132), (170, 150, 120),
+                    (110, 92, 80), (196, 190, 180))
+HOOD_PAINT = (26, 30, 38)            # dark blue-grey
+HOOD_HIGHLIGHT = (170, 180, 195)     # colour of the sky's reflection on the hood
+#: Texture contrast per label: (grain, stains, tyre tracks, repairs, kerb grime), [-].
+TEXTURE = {
+    L_ROAD: (0.16, 0.10, 0.22, 0.30, 0.16), L_LANE: (0.06, 0.04, 0.15, 0.0, 0.0),
+    L_CROSSWALK: (0.06, 0.04, 0.15, 0.0, 0.0), L_SIDEWALK: (0.10, 0.08, 0.0, 0.0, 0.0),
+    L_CURB: (0.08, 0.06, 0.0, 0.0, 0.0), L_ROUNDABOUT: (0.12, 0.08, 0.0, 0.0, 0.0),
+    L_TERRAIN: (0.22, 0.30, 0.0, 0.0, 0.0),
+}
+GROUND_LABELS = tuple(TEXTURE)
+CROSSWALK_WEAR = 0.4       # [-] a crosswalk wears this fraction as fast as the lane paint
+SHADOW_DEPTH = 1.0         # [-] fraction of the direct sun a shadow takes away
+GROUND_BOUNCE = 0.25       # [-] light reflected by the ground onto vertical surfaces
+GRAIN_SCALE = 0.05         # [m] ground footprint of a pixel at which grain fades to 1/sqrt 2
+STAIN_SCALE = 1.2          # [m] ... stains fade
+VIGNETTE = 0.25            # [-] light lost at the image corners
+NOISE_PAD = 64             # [px] of slack in the noise field for the per-frame shift
+HOOD_EDGE_GLOW = 0.035     # [-] normalised rows over which the hood's edge highlight fades
+
+
+def _lut(values: dict, default, dtype) -> np.ndarray:
+    lut = np.full((256,) + np.shape(default), default, dtype=dtype)
+    for k, v in values.items():
+        lut[k] = v
+    return lut
+
+
+class RgbRenderer:
+    """Draws RGB images of a World from a car pose (one camera, one lighting)."""
+
+    def __init__(self, world: World, seg_camera: CameraParams, params: RgbCameraParams,
+                 labels: LabelMap, lighting: Optional[Lighting] = None):
+        self.params = params
+        self.lighting = lighting or Lighting.from_seed(params.lighting_seed)
+        self.world = world
+        self.base = Renderer(world, params.camera_params(seg_camera), labels)
+        self.camera: PinholeCamera = self.base.camera
+        self.width, self.height = self.base.width, self.base.height
+        self._labels = np.empty((self.height, self.width), np.uint8)
+        raster = world.raster
+        self._tile = textures.tile_texture()
+        ny, nx = raster.grid.shape
+        self._overlay = textures.world_overlay(world, raster.x0, raster.y0,
+                                               raster.x0 + nx * raster.resolution,
+                                               raster.y0 + ny * raster.resolution)
+        self._shadow = None
+        if world.cone_xy is not None and self.lighting.sun > 0:
+            h, r0, r1 = world.cone_shape
+            self._shadow = textures.cone_shadow(world.cone_xy, h, r0, r1,
+                                                self.lighting.sun_azimuth,
+                                                self.lighting.sun_elevation, raster.resolution)
+        self._precompute_pixels()
+        self._precompute_looks()
+        self._precompute_walls()
+
+    # ---------------------------------------------------------------- fixed per camera
+    def _precompute_pixels(self) -> None:
+        cam, b = self.camera, self.base
+        h, w = self.height, self.width
+        vv, uu = np.mgrid[0:h, 0:w]
+        pix = np.stack([uu.ravel(), vv.ravel()], axis=1).astype(float)
+        rays = cam.rays_base(pix)
+        self._rays = (rays / np.linalg.norm(rays, axis=1, keepdims=True)).astype(np.float64)
+        # Ground footprint of each ground pixel along the view [m]: how much texture it spans.
+        f, zc = cam.k[1, 1], cam.center_base[2]
+        gx = b._gx.astype(np.float64) * b.raster.resolution - cam.center_base[0]
+        gy = b._gy.astype(np.float64) * b.raster.resolution - cam.center_base[1]
+        d2 = gx ** 2 + gy ** 2
+        foot = (d2 + zc ** 2) / (f * zc)
+        self._fade_grain = (1.0 / np.sqrt(1.0 + (foot / GRAIN_SCALE) ** 2)).astype(np.float32)
+        self._fade_stain = (1.0 / np.sqrt(1.0 + (foot / STAIN_SCALE) ** 2)).astype(np.float32)
+        # Elevation of each ray (sky gradient), vignetting.
+        xn = (np.arange(w) - cam.k[0, 2]) / cam.k[0, 0]
+        yn = (np.arange(h) - cam.k[1, 2]) / cam.k[1, 1]
+        self._elevation = np.arctan2(-yn[:, None], np.sqrt(1.0 + xn[None, :] ** 2))
+        r2 = (xn[None, :] ** 2 + yn[:, None] ** 2) / (xn[0] ** 2 + yn[0] ** 2)
+        self._vignette = (1.0 - VIGNETTE * r2 ** 2).astype(np.float32)
+        # Hood: dark paint, brighter toward its edge (grazing reflection of the sky) and a
+        # broad highlight across the middle.
+        hp = b.params
+        edge = hp.hood_top + hp.hood_curve * xn[None, :] ** 2
+        below = np.maximum(yn[b.h0:, None] - edge, 0.0)
+        glow = np.exp(-below / HOOD_EDGE_GLOW) * 0.7
+        glow += 0.5 * np.exp(-((xn[None, :] / 0.45) ** 2) - ((below - 0.06) / 0.05) ** 2)
+        self._hood_glow = glow.astype(np.float32)
+        self._hood_mask3 = np.ascontiguousarray(
+            np.repeat(b._hood_sub[:, :, None], 3, axis=2))
+
+    def _precompute_looks(self) -> None:
+        lt, p = self.lighting, self.params
+        gain = lt.exposure * np.array(lt.white_balance, np.float32)
+        self._gain = gain.astype(np.float32)
+        albedo = dict(ALBEDO)
+        asphalt = np.array(ALBEDO[L_ROAD], float)
+        lane = np.array(YELLOW_PAINT if p.centre_line_yellow() else ALBEDO[L_LANE], float)
+        albedo[L_LANE] = tuple(asphalt + p.paint_contrast * (lane - asphalt))
+        cross_contrast = 1.0 - 0.5 * (1.0 - p.paint_contrast)
+        albedo[L_CROSSWALK] = tuple(asphalt + cross_contrast *
+                                    (np.array(ALBEDO[L_CROSSWALK], float) - asphalt))
+        self._albedo_lut = _lut(albedo, (0.0, 0.0, 0.0), np.float32)
+        # Irradiance per label: the ground in the sun; vertical things get sky, bounce and
+        # (on average over their faces) half the sun's horizontal component.
+        e_ground = lt.ground_irradiance
+        e_vert = (0.5 * lt.ambient + GROUND_BOUNCE * e_ground
+                  + 0.5 * lt.sun * math.cos(lt.sun_elevation))
+        irr = {k: e_ground for k in GROUND_LABELS}
+        irr.update({L_GUARD: e_vert, L_POLE: e_vert, L_BUILDING: e_vert, L_CONE: e_vert})
+        self._irr_lut = _lut(irr, 0.0, np.float32)
+        tex = np.zeros((256, 5), np.float32)
+        for k, v in TEXTURE.items():
+            tex[k] = v
+        self._tex_luts = [np.ascontiguousarray(tex[:, i]) for i in range(5)]
+        thr = np.zeros(256, np.uint8)
+        thr[L_LANE] = round(255 * p.paint_wear)
+        thr[L_CROSSWALK] = round(255 * p.paint_wear * CROSSWALK_WEAR)
+        self._wear_lut = thr
+        self._shadowable = _lut({k: SHADOW_DEPTH * lt.sun * math.sin(lt.sun_elevation)
+                                 / max(e_ground, 1e-6) for k in GROUND_LABELS}, 0.0, np.float32)
+        # Sky gradient (already exposed and white balanced).
+        t = np.sqrt(np.clip(self._elevation / (math.pi / 2), 0.0, 1.0))[..., None]
+        sky = (np.array(lt.sky_horizon) * (1 - t) + np.array(lt.sky_zenith) * t) * gain
+        self._sky = np.clip(sky, 0, 255).astype(np.float32)
+        # Cone: sun direction, ambient; hood base colour.
+        self._sun = lt.sun_direction
+        b = self.base
+        hood = np.array(HOOD_PAINT, np.float32) * (0.6 * lt.ambient + 0.4 * e_ground)
+        self._hood_base = np.broadcast_to(hood * gain, (self.height - b.h0, self.width, 3))
+        self._hood_hl = (np.array(HOOD_HIGHLIGHT, np.float32) * gain).astype(np.float32)
+        # Sensor noise: one seeded field, shifted per frame.
+        rng = np.random.default_rng([0x5EED, p.lighting_seed])
+        self._noise_sigma = lt.noise_sigma * p.noise
+        self._noise = (rng.standard_normal((self.height + NOISE_PAD, self.width + NOISE_PAD, 3))
+                       .astype(np.float32) * self._noise_sigma)
+
+    def _precompute_walls(self) -> None:
+        """Each building's four walls (world quads), its colour and each wall's irradiance."""
+        lt = self.lighting
+        walls, colours = [], []
+        rng = np.random.default_rng(1234)
+        for solid in self.world.solids:
+            if solid.label != L_BUILDING or len(solid.vertices) != 8:
+                continue
+            v = solid.vertices
+            colour = np.array(BUILDING_COLOURS[rng.integers(len(BUILDING_COLOURS))], float)
+            center = v[:, :2].mean(axis=0)
+            for i in range(4):
+                j = (i + 1) % 4
+                quad = v[[i, j, j + 4, i + 4]]
+                mid = quad[:, :2].mean(axis=0)
+                n = mid - center
+                n = np.array([n[0], n[1], 0.0]) / max(np.hypot(*n), 1e-9)
+                e = (0.5 * lt.ambient + GROUND_BOUNCE * lt.ground_irradiance
+                     + lt.sun * max(0.0, float(n @ self._sun)))
+                walls.append((quad, n))
+                colours.append(colour * e)
+        self._walls = walls
+        self._wall_colours = colours
+
+    # ---------------------------------------------------------------- per frame
+    def render_labels(self, pose) -> np.ndarray:
+        """The RGB camera's label image (a view of an internal buffer; copy to keep)."""
+        return self.base.render_labels(pose, out=self._labels)
+
+    def render(self, pose, frame: int = 0) -> np.ndarray:
+        """(H, W, 3) uint8 rgb8 image from car ``pose``; ``frame`` keys the sensor noise."""
+        p = as_pose(pose)
+        b = self.base
+        lab = self.base.render_labels(p, out=self._labels)
+        v0, v1 = b.v0, b.v1
+        ground = None
+        if v1 > v0:
+            ground = self._ground_shade(p, lab[v0:v1])   # also wears the paint in lab
+        albedo = cv2.LUT(cv2.merge([lab, lab, lab]), self._albedo_lut.reshape(256, 1, 3))
+        shade = cv2.LUT(lab, self._irr_lut)
+        if ground is not None:
+            shade[v0:v1] *= ground
+        self._draw_walls(p, lab, albedo, shade)
+        self._shade_cone(p, lab, albedo, shade)
+        shade *= self._vignette
+        img = albedo * shade[:, :, None]
+        img *= self._gain
+        np.copyto(img, self._sky, where=(lab == L_SKY)[:, :, None])
+        self._draw_hood(p, img)
+        if self._noise_sigma > 0:
+            rng = np.random.default_rng([0x0F1E, int(frame) & 0xFFFFFFFF])
+            dy, dx = rng.integers(0, NOISE_PAD, size=2)
+            img += self._noise[dy:dy + self.height, dx:dx + self.width]
+        out = np.clip(img, 0, 255, out=img).astype(np.uint8)
+        q = self.params.jpeg_quality
+        if q > 0:
+            ok, buf = cv2.imencode(".jpg", cv2.cvtColor(out, cv2.COLOR_RGB2BGR),
+                                   [cv2.IMWRITE_JPEG_QUALITY, int(q)])
+            out = cv2.cvtColor(cv2.imdecode(buf, cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
+        return out
+
+    def _ground_shade(self, p, g: np.ndarray) -> np.ndarray:
+        """Texture and shadow factor (n, W) of the ground rows; paint worn off in ``g``."""
+        b = self.base
+        col, row = b.ground_cells(p)
+        tex = cv2.remap(self._tile, col, row, cv2.INTER_LINEAR, borderMode=cv2.BORDER_WRAP)
+        ov = self._overlay
+        ocol, orow = b.ground_cells(p, ov.x0, ov.y0, ov.cell)
+        over = cv2.remap(ov.grid, ocol, orow, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
+                         borderValue=(0, 128, 0))
+        worn = tex[:, :, textures.WEAR] < cv2.LUT(g, self._wear_lut)
+        np.copyto(g, L_ROAD, where=worn)
+        t = self._tex_luts
+        f = np.float32
+        grain = (tex[:, :, textures.GRAIN].astype(f) - 128) * (1 / 128) * self._fade_grain
+        stain = (tex[:, :, textures.PATCH].astype(f) - 128) * (1 / 128) * self._fade_stain
+        out = 1.0 + cv2.LUT(g, t[0]) * grain
+        out += cv2.LUT(g, t[1]) * stain
+        out -= cv2.LUT(g, t[2]) * (over[:, :, textures.TYRE].astype(f) * (1 / 255))
+        out += cv2.LUT(g, t[3]) * ((over[:, :, textures.REPAIR].astype(f) - 128) * (1 / 128))
+        out -= cv2.LUT(g, t[4]) * (over[:, :, textures.EDGE].astype(f) * (1 / 255))
+        sh = self._shadow
+        if sh is not None:
+            scol, srow = b.ground_cells(p, sh.x0, sh.y0, sh.cell)
+            s = cv2.remap(sh.grid, scol, srow, cv2.INTER_LINEAR,
+                          borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+            out *= 1.0 - cv2.LUT(g, self._shadowable) * (s.astype(f) * (1 / 255))
+        return out
+
+    def _shade_cone(self, p, lab: np.ndarray, albedo: np.ndarray, shade: np.ndarray) -> None:
+        """Cone pixels: white bands by height on the cone, Lambert shading by the normal."""
+        if self.world.cone_xy is None:
+            return
+        idx = np.flatnonzero(lab == L_CONE)
+        if not len(idx):
+            return
+        h, r0, r1 = self.world.cone_shape
+        axis = p.to_base([self.world.cone_xy])[0]
+        c = self.camera.center_base
+        d = self._rays[idx]
+        o = c[:2] - axis
+        k = (r1 - r0) / h                      # radius change per metre of height
+        rc = r0 + k * c[2]                     # radius at the camera's height
+        qa = d[:, 0] ** 2 + d[:, 1] ** 2 - (k * d[:, 2]) ** 2
+        qb = 2.0 * (o @ d[:, :2].T - k * d[:, 2] * rc)
+        qc = float(o @ o) - rc ** 2
+        disc = qb ** 2 - 4 * qa * qc
+        sq = np.sqrt(np.maximum(disc, 0.0))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t1 = (-qb - sq) / (2 * qa)
+            t2 = (-qb + sq) / (2 * qa)
+        z1, z2 = c[2] + t1 * d[:, 2], c[2] + t2 * d[:, 2]
+        ok1 = (t1 > 0) & (z1 >= 0) & (z1 <= h)
+        ok2 = (t2 > 0) & (z2 >= 0) & (z2 <= h)
+        # Fallback (rasterised edge pixels whose ray just misses): the ray's closest approach.
+        dxy2 = np.maximum(d[:, 0] ** 2 + d[:, 1] ** 2, 1e-12)
+        t0 = -(d[:, :2] @ o) / dxy2
+        t = np.where(ok1, t1, np.where(ok2, t2, t0))
+        # The top cap, seen from above.
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tcap = (h - c[2]) / d[:, 2]
+        pc = o + tcap[:, None] * d[:, :2]
+        cap = (tcap > 0) & (np.einsum("ij,ij->i", pc, pc) <= r1 ** 2) & ~(ok1 & (t1 < tcap))
+        t = np.where(cap, tcap, t)
+        pt = c + t[:, None] * d
+        z = np.clip(pt[:, 2], 0.0, h)
+        rel = pt[:, :2] - axis
+        rel /= np.maximum(np.linalg.norm(rel, axis=1, keepdims=True), 1e-9)
+        slope = (r0 - r1) / h                  # outward tilt of the side's normal
+        n = np.column_stack([rel, np.full(len(rel), slope)]) / math.hypot(1.0, slope)
+        n[cap] = (0.0, 0.0, 1.0)
+        # Sun and normal in the base frame.
+        cy, sy = math.cos(p.yaw), math.sin(p.yaw)
+        s = self._sun
+        sun = np.array([cy * s[0] + sy * s[1], -sy * s[0] + cy * s[1], s[2]])
+        lt = self.lighting
+        lit = lt.sun * np.maximum(n @ sun, 0.0)
+        if self._shadow is None:
+            lit[:] = 0.0
+        e = lt.ambient * (0.5 + 0.5 * n[:, 2]) + GROUND_BOUNCE * lt.ground_irradiance * (
+            0.5 - 0.5 * n[:, 2]) + lit
+        shade.ravel()[idx] = e
+        frac = z / h
+        band = np.zeros(len(idx), bool)
+        for lo, hi in CONE_BANDS:
+            band |= (frac >= lo) & (frac <= hi)
+        band &= ~cap
+        albedo.reshape(-1, 3)[idx[band]] = CONE_BAND
+
+    def _draw_walls(self, p, lab: np.ndarray, albedo: np.ndarray, shade: np.ndarray) -> None:
+        """Building pixels: the colour of the nearest visible wall under them (far to near)."""
+        if not self._walls:
+            return
+        mask = lab == L_BUILDING
+        if not mask.any():
+            return
+        m = self.base.world_to_optical(p)
+        k = self.camera.k
+        cam_world = p.to_world([self.camera.center_base[:2]])[0]
+        walls = np.empty(albedo.shape, np.float32)
+        walls[:] = self._wall_colours[0] if self._wall_colours else 0
+        order = []
+        for i, (quad, n) in enumerate(self._walls):
+            to_cam = cam_world - quad[:, :2].mean(axis=0)
+            if to_cam @ n[:2] <= 0:
+                continue                   # faces away
+            order.append((-float(to_cam @ to_cam), i))
+        near = Renderer.NEAR
+        for _, i in sorted(order):
+            quad = self._walls[i][0]
+            cam = quad @ m[:, :3].T + m[:, 3]
+            if (cam[:, 2] < near).all():
+                continue
+            cam = _clip_near(cam, near)
+            uv = np.stack([k[0, 0] * cam[:, 0] / cam[:, 2] + k[0, 2],
+                           k[1, 1] * cam[:, 1] / cam[:, 2] + k[1, 2]], axis=1)
+            if (uv[:, 0].max() < 0 or uv[:, 0].min() > self.width or uv[:, 1].max() < 0
+                    or uv[:, 1].min() > self.height):
+                continue
+            uv = np.clip(uv, -4 * self.width, 4 * self.width)
+            cv2.fillConvexPoly(walls, np.round(uv * 16).astype(np.int32),
+                               tuple(float(v) for v in self._wall_colours[i]), cv2.LINE_8, 4)
+        np.copyto(albedo, walls, where=mask[:, :, None])
+        np.copyto(shade, 1.0, where=mask)
+
+    def _draw_hood(self, p, img: np.ndarray) -> None:
+        """The hood: its dark paint plus the sky's reflection, stronger with the sun ahead."""
+        b, lt = self.base, self.lighting
+        rel = lt.sun_azimuth - p.yaw
+        strength = 0.35 * lt.ambient + lt.sun * (0.3 + 0.3 * math.cos(rel)) * (
+            1.0 - math.sin(lt.sun_elevation) * 0.5)
+        hood = self._hood_base + self._hood_glow[:, :, None] * (self._hood_hl * strength)
+        np.copyto(img[b.h0:], hood, where=self._hood_mask3)
+
+
+def _clip_near(cam: np.ndarray, near: float) -> np.ndarray:
+    """A convex polygon (K, 3) in the optical frame cut to z >= near (Sutherland-Hodgman)."""
+    out = []
+    n = len(cam)
+    for i in range(n):
+        a, b = cam[i], cam[(i + 1) % n]
+        ina, inb = a[2] >= near, b[2] >= near
+        if ina:
+            out.append(a)
+        if ina != inb:
+            t = (near - a[2]) / (b[2] - a[2])
+            out.append(a + t * (b - a))
+    return np.array(out)
