@@ -1,7 +1,9 @@
 <!-- The built-in headless TESSE stand-in (scripts/tesse_sim_node.py).
        roslaunch visual_servoing_tesse sim.launch track:=line_follower_flat
      Publishes /tesse/seg_cam/rgb/image_raw, /tesse/seg_cam/camera_info, /tesse/odom, tf,
-     /clock (sim time) and /tesse_sim/ground_truth/*; listens to /tesse/drive.
+     /clock (sim time) and /tesse_sim/ground_truth/*; listens to /tesse/drive. The RGB camera
+     (/tesse/left_cam/rgb/image_raw, /tesse/left_cam/camera_info) while subscribed:
+     sim_args:="rgb_camera/lighting_seed=3" (docs/rgb_camera.md).
      Included by launch/include/tesse.launch (which passes all its args, hence `sim`). -->
 <launch>
   <arg name="track" default="big_cone_parking"/>   <!-- spawn: see sim/tracks.py TRACK_NAMES -->

@@ -4,12 +4,16 @@
 Speaks TESSE's interface:
   publishes  /tesse/seg_cam/rgb/image_raw  sensor_msgs/Image (rgb8, frame left_cam, 20 Hz)
              /tesse/seg_cam/camera_info    sensor_msgs/CameraInfo (same stamps, K from the FOV)
+             /tesse/left_cam/rgb/image_raw sensor_msgs/Image, the RGB camera (rgb8, frame left_cam,
+                                           the seg image's stamps; rendered only while this
+                                           topic has a subscriber; docs/rgb_camera.md)
+             /tesse/left_cam/camera_info   sensor_msgs/CameraInfo of the RGB camera (with it)
              /tesse/odom                   nav_msgs/Odometry world -> base_link_gt
              tf world -> base_link_gt; static base_link_gt -> left_cam (optical frame)
   subscribes /tesse/drive                  ackermann_msgs/AckermannDriveStamped (last one holds;
                                            the car brakes after 0.5 s of sim time without one)
              /tesse_sim/camera_enabled     std_msgs/Bool, fault injection: false stops the seg
-                                           image and camera_info (a camera outage) while
+                                           and RGB images and camera_infos (an outage) while
                                            odometry, tf, physics and ground truth go on;
                                            true resumes them (default on)
 and, for scoring and rviz:
@@ -23,8 +27,9 @@ and, for scoring and rviz:
              /clock                        rosgraph_msgs/Clock when /use_sim_time is true
 
 The spawn is the global /track param; params (params/sim.yaml) sit in ~sim, ~camera,
-~vehicle and ~ros. Extra node arguments ``section/key=value`` (sim.launch's
-``sim_args``) override them, e.g. ``sim/rate_factor=5 camera/encoding=bgr8``.
+~rgb_camera, ~vehicle and ~ros. Extra node arguments ``section/key=value`` (sim.launch's
+``sim_args``) override them, e.g. ``sim/rate_factor=5 camera/encoding=bgr8`` or
+``rgb_camera/lighting_seed=3``.
 
 Faults of a real TESSE setup, for the tests (and for trying check_tesse.py):
 ``sim/cone_height=0.45 sim/cone_r_base=0.25`` (a cone other than the params say),
@@ -62,11 +67,12 @@ from visual_servoing_tesse.ros_image import numpy_to_image
 from visual_servoing_tesse.ros_node import shutting_down
 from visual_servoing_tesse.sim.simulator import SimParams, Simulator, TopicParams
 from visual_servoing_tesse.sim.renderer import CameraParams
+from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
 from visual_servoing_tesse.sim.tracks import make_track
 from visual_servoing_tesse.sim.vehicle import FRONT_BUMPER, VehicleParams
 
-SECTIONS = {"sim": SimParams, "camera": CameraParams, "vehicle": VehicleParams,
-            "ros": TopicParams}
+SECTIONS = {"sim": SimParams, "camera": CameraParams, "rgb_camera": RgbCameraParams,
+            "vehicle": VehicleParams, "ros": TopicParams}
 
 
 def yaw_quaternion(yaw: float) -> Quaternion:
@@ -102,8 +108,10 @@ class SimNode:
         track = make_track(track_name, seed=seed, resolution=self.p.raster_resolution)
         track.world.set_cone_shape(self.p.cone_height, self.p.cone_r_base, self.p.cone_r_top)
         self.sim = Simulator(track, camera=params["camera"], vehicle=params["vehicle"],
-                             labels=labels, physics_rate=self.p.physics_rate,
-                             start_time=self.p.start_time)
+                             rgb_camera=params["rgb_camera"], labels=labels,
+                             physics_rate=self.p.physics_rate, start_time=self.p.start_time)
+        # Built now (its textures take a moment), not in the loop at the first subscriber.
+        rgb = self.sim.rgb_renderer
         self.use_sim_time = bool(rospy.get_param("/use_sim_time", False))
         if not self.use_sim_time and self.p.rate_factor != 1.0:
             rospy.logwarn("tesse_sim: rate_factor %.2f needs /use_sim_time true; running at 1.0",
@@ -123,6 +131,8 @@ class SimNode:
         t = self.topics
         self.pub_image = rospy.Publisher(t.image_topic, Image, queue_size=2)
         self.pub_info = rospy.Publisher(t.camera_info_topic, CameraInfo, queue_size=2)
+        self.pub_rgb = rospy.Publisher(t.rgb_image_topic, Image, queue_size=2)
+        self.pub_rgb_info = rospy.Publisher(t.rgb_camera_info_topic, CameraInfo, queue_size=2)
         self.pub_odom = rospy.Publisher(t.odom_topic, Odometry, queue_size=10)
         self.pub_cone = rospy.Publisher(t.gt_cone_topic, PointStamped, queue_size=10)
         self.pub_pose = rospy.Publisher(t.gt_pose_topic, PoseStamped, queue_size=10)
@@ -138,10 +148,14 @@ class SimNode:
         self.camera_enabled = True
         rospy.Subscriber(t.camera_enabled_topic, Bool, self.on_camera_enabled, queue_size=10)
         self.info = self.camera_info()
+        self.rgb_info = self.camera_info(self.sim.rgb_camera)
         rospy.loginfo("tesse_sim: track %s%s, start %s, %dx%d %s at %.0f Hz, rate_factor %.2f",
                       track_name, "" if seed is None else f" (seed {seed})", track.start,
                       self.sim.camera.width, self.sim.camera.height, self.sim.encoding,
                       self.p.image_rate, self.p.rate_factor)
+        rospy.loginfo("tesse_sim: RGB camera %dx%d on %s, lighting seed %d (%s, %s)",
+                      rgb.width, rgb.height, t.rgb_image_topic, rgb.params.lighting_seed,
+                      rgb.lighting.name, rgb.lighting.kind)
 
     # ------------------------------------------------------------ inputs
     def on_drive(self, msg) -> None:
@@ -173,8 +187,9 @@ class SimNode:
         now = self.sim.time if self.use_sim_time else rospy.get_time()
         return rospy.Time.from_sec(max(1e-3, now + self.topics.stamp_offset))
 
-    def camera_info(self) -> CameraInfo:
-        cam = self.sim.camera
+    def camera_info(self, cam=None) -> CameraInfo:
+        """CameraInfo of the seg camera (or of ``cam``, a PinholeCamera) in the camera frame."""
+        cam = cam or self.sim.camera
         k = cam.k
         info = CameraInfo()
         info.header.frame_id = self.topics.camera_frame
@@ -282,6 +297,12 @@ class SimNode:
             self.pub_image.publish(msg)
             self.info.header.stamp = stamp
             self.pub_info.publish(self.info)
+            if self.pub_rgb.get_num_connections() > 0:
+                rgb = numpy_to_image(self.sim.render_rgb(), "rgb8",
+                                     header=Header(stamp=stamp, frame_id=t.camera_frame))
+                self.pub_rgb.publish(rgb)
+                self.rgb_info.header.stamp = stamp
+                self.pub_rgb_info.publish(self.rgb_info)
         cone = self.sim.cone_in_base()
         if cone is not None:
             pt = PointStamped(header=Header(stamp=stamp, frame_id=t.base_frame))

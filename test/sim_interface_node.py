@@ -4,8 +4,10 @@
 Checks, for the track in ~track (~expect: cone | lane): rgb8 seg images in frame
 left_cam at >= 18 Hz with the expected label visible and the hood on the bottom rows;
 camera_info with the images' stamps and a sane K; odometry and tf world -> base_link_gt
-plus the static camera frame; the ground-truth topics; and that 3 s of
-/tesse/drive at 1.5 m/s moves the car more than 1 m.
+plus the static camera frame; the ground-truth topics; that 3 s of
+/tesse/drive at 1.5 m/s moves the car more than 1 m; and the RGB camera (subscribed
+last, so the seg rate is measured without it): rgb8 left_cam images and camera_info with
+the seg images' stamps.
 """
 import math
 import threading
@@ -157,6 +159,30 @@ class SimInterfaceTest(unittest.TestCase):
         p1 = self.odom.last().pose.pose.position
         moved = math.hypot(p1.x - p0.x, p1.y - p0.y)
         self.assertGreater(moved, 1.0, f"car moved only {moved:.2f} m in 3 s at 1.5 m/s")
+
+    def test_6_rgb_camera(self):
+        images = Recorder("/tesse/left_cam/rgb/image_raw", Image, keep=50)
+        infos = Recorder("/tesse/left_cam/camera_info", CameraInfo, keep=50)
+        self.assertTrue(images.wait(10), "fewer than 10 images on /tesse/left_cam/rgb/image_raw")
+        self.assertTrue(infos.wait(10), "fewer than 10 on /tesse/left_cam/camera_info")
+        msg = images.last()
+        self.assertEqual((msg.encoding, msg.header.frame_id), ("rgb8", "left_cam"))
+        self.assertEqual((msg.width, msg.height), (720, 480))
+        img = image_to_numpy(msg)
+        # A photo, not a label image: many distinct colours.
+        colours = np.unique(img.reshape(-1, 3)[::7], axis=0)
+        self.assertGreater(len(colours), 500, "the RGB image has few colours")
+        info = infos.last()
+        self.assertEqual(info.header.frame_id, "left_cam")
+        self.assertEqual((info.width, info.height), (720, 480))
+        seg_k = np.array(self.infos.last().K)
+        np.testing.assert_allclose(info.K, seg_k, atol=1e-9)
+        with self.images.lock:
+            seg_stamps = {m.header.stamp for m in self.images.msgs}
+        rgb_stamps = {m.header.stamp for m in images.msgs}
+        self.assertGreater(len(rgb_stamps & seg_stamps), 5, "RGB stamps are not the seg images'")
+        self.assertGreater(len(rgb_stamps & {m.header.stamp for m in infos.msgs}), 5,
+                           "RGB camera_info stamps != the RGB images'")
 
 
 if __name__ == "__main__":

@@ -44,13 +44,15 @@ STAIN_DENSITY = 0.004        # [1/m^2] oil stains on a lot (road ground patches)
 SHADOW_BLUR = 0.03           # [m] Gaussian sigma of the shadow's edge (penumbra)
 
 
-def _band_noise(rng: np.random.Generator, n: int, sigma: float) -> np.ndarray:
-    """(n, n) float32 periodic noise of unit std: white noise low-passed by a Gaussian of
-    ``sigma`` cells (in the Fourier domain, so the tile wraps seamlessly)."""
+def _band_noise(rng: np.random.Generator, n: int, bands) -> np.ndarray:
+    """(n, n) float32 periodic noise of unit std: white noise low-passed by a sum of
+    Gaussians ``bands`` = ((weight, sigma [cells]), ...), in the Fourier domain (so the
+    tile wraps seamlessly)."""
     white = rng.standard_normal((n, n)).astype(np.float32)
-    fy = np.fft.fftfreq(n)[:, None]
-    fx = np.fft.rfftfreq(n)[None, :]
-    gain = np.exp(-2.0 * (math.pi * sigma) ** 2 * (fx ** 2 + fy ** 2)).astype(np.float32)
+    fy = np.fft.fftfreq(n).astype(np.float32)[:, None]
+    fx = np.fft.rfftfreq(n).astype(np.float32)[None, :]
+    f2 = fx ** 2 + fy ** 2
+    gain = sum(w * s * np.exp(-2.0 * (math.pi * s) ** 2 * f2) for w, s in bands)
     out = np.fft.irfft2(np.fft.rfft2(white) * gain, s=(n, n)).astype(np.float32)
     return out / max(float(out.std()), 1e-12)
 
@@ -71,11 +73,12 @@ def _uniform_u8(z: np.ndarray) -> np.ndarray:
 def tile_texture(cells: int = TILE_CELLS, seed: int = TILE_SEED) -> np.ndarray:
     """(cells, cells, 3) uint8 periodic tile: GRAIN, PATCH, WEAR channels (read-only)."""
     rng = np.random.default_rng(seed)
-    grain = 0.7 * _band_noise(rng, cells, 0.7) + 0.5 * _band_noise(rng, cells, 2.5)
-    patch = _band_noise(rng, cells, 25.0) + 0.6 * _band_noise(rng, cells, 80.0)
-    wear = 0.45 * _band_noise(rng, cells, 1.5) + _band_noise(rng, cells, 10.0)
-    tile = np.dstack([_to_u8(grain / grain.std(), 42.0), _to_u8(patch / patch.std(), 45.0),
-                      _uniform_u8(wear)])
+    # A Gaussian low-pass of sigma s leaves white noise a std ~ 1/s: times s, the weights
+    # are the bands' std shares.
+    grain = _band_noise(rng, cells, ((0.7, 0.7), (0.5, 2.5)))
+    patch = _band_noise(rng, cells, ((1.0, 25.0), (0.6, 80.0)))
+    wear = _band_noise(rng, cells, ((0.45, 1.5), (1.0, 10.0)))
+    tile = np.dstack([_to_u8(grain, 42.0), _to_u8(patch, 45.0), _uniform_u8(wear)])
     tile.setflags(write=False)
     return tile
 
