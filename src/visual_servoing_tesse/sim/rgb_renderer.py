@@ -34,6 +34,7 @@ from visual_servoing_tesse.labels import LabelMap
 from visual_servoing_tesse.sim import textures
 from visual_servoing_tesse.sim.lighting import Lighting
 from visual_servoing_tesse.sim.renderer import CameraParams, Renderer
+from visual_servoing_tesse.sim.shading import BuildingWalls, cone_hits
 from visual_servoing_tesse.sim.scene import (
     L_BUILDING, L_CONE, L_CROSSWALK, L_CURB, L_GUARD, L_LANE, L_POLE, L_ROAD,
     L_ROUNDABOUT, L_SIDEWALK, L_SKY, L_TERRAIN, World, as_pose)
@@ -108,6 +109,7 @@ STAIN_SCALE = 1.2          # [m] ... stains fade
 VIGNETTE = 0.25            # [-] light lost at the image corners
 NOISE_PAD = 64             # [px] of slack in the noise field for the per-frame shift
 HOOD_EDGE_GLOW = 0.035     # [-] normalised rows over which the hood's edge highlight fades
+HOOD_LEVELS = 32           # hood images cached per frame-dependent highlight strength
 
 
 def _lut(values: dict, default, dtype) -> np.ndarray:
@@ -129,21 +131,26 @@ class RgbRenderer:
         self.camera: PinholeCamera = self.base.camera
         self.width, self.height = self.base.width, self.base.height
         self._labels = np.empty((self.height, self.width), np.uint8)
+        self._wall_ids = np.empty((self.height, self.width), np.uint8)
         raster = world.raster
-        self._tile = textures.tile_texture()
+        tile = textures.tile_texture()
+        self._tile = np.concatenate([tile, tile[:1]], axis=0)
+        self._tile = np.ascontiguousarray(np.concatenate([self._tile, self._tile[:, :1]], axis=1))
+        self._tile_mask = np.int16(len(tile) - 1)
         ny, nx = raster.grid.shape
         self._overlay = textures.world_overlay(world, raster.x0, raster.y0,
                                                raster.x0 + nx * raster.resolution,
                                                raster.y0 + ny * raster.resolution)
+        lt = self.lighting
         self._shadow = None
-        if world.cone_xy is not None and self.lighting.sun > 0:
+        if world.cone_xy is not None and lt.sun > 0:
             h, r0, r1 = world.cone_shape
-            self._shadow = textures.cone_shadow(world.cone_xy, h, r0, r1,
-                                                self.lighting.sun_azimuth,
-                                                self.lighting.sun_elevation, raster.resolution)
+            self._shadow = textures.cone_shadow(world.cone_xy, h, r0, r1, lt.sun_azimuth,
+                                                lt.sun_elevation, raster.resolution)
+        self._walls = BuildingWalls(world.solids, BUILDING_COLOURS, lt.sun_direction,
+                                    lt.ambient, GROUND_BOUNCE * lt.ground_irradiance, lt.sun)
         self._precompute_pixels()
         self._precompute_looks()
-        self._precompute_walls()
 
     # ---------------------------------------------------------------- fixed per camera
     def _precompute_pixels(self) -> None:
@@ -152,13 +159,12 @@ class RgbRenderer:
         vv, uu = np.mgrid[0:h, 0:w]
         pix = np.stack([uu.ravel(), vv.ravel()], axis=1).astype(float)
         rays = cam.rays_base(pix)
-        self._rays = (rays / np.linalg.norm(rays, axis=1, keepdims=True)).astype(np.float64)
+        self._rays = (rays / np.linalg.norm(rays, axis=1, keepdims=True)).astype(np.float32)
         # Ground footprint of each ground pixel along the view [m]: how much texture it spans.
         f, zc = cam.k[1, 1], cam.center_base[2]
         gx = b._gx.astype(np.float64) * b.raster.resolution - cam.center_base[0]
         gy = b._gy.astype(np.float64) * b.raster.resolution - cam.center_base[1]
-        d2 = gx ** 2 + gy ** 2
-        foot = (d2 + zc ** 2) / (f * zc)
+        foot = (gx ** 2 + gy ** 2 + zc ** 2) / (f * zc)
         self._fade_grain = (1.0 / np.sqrt(1.0 + (foot / GRAIN_SCALE) ** 2)).astype(np.float32)
         self._fade_stain = (1.0 / np.sqrt(1.0 + (foot / STAIN_SCALE) ** 2)).astype(np.float32)
         # Elevation of each ray (sky gradient), vignetting.
@@ -172,16 +178,15 @@ class RgbRenderer:
         hp = b.params
         edge = hp.hood_top + hp.hood_curve * xn[None, :] ** 2
         below = np.maximum(yn[b.h0:, None] - edge, 0.0)
-        glow = np.exp(-below / HOOD_EDGE_GLOW) * 0.7
+        glow = 0.7 * np.exp(-below / HOOD_EDGE_GLOW)
         glow += 0.5 * np.exp(-((xn[None, :] / 0.45) ** 2) - ((below - 0.06) / 0.05) ** 2)
         self._hood_glow = glow.astype(np.float32)
-        self._hood_mask3 = np.ascontiguousarray(
-            np.repeat(b._hood_sub[:, :, None], 3, axis=2))
+        self._hood_mask = b._hood_sub.astype(np.uint8)
+        self._hood_cache: dict = {}
 
     def _precompute_looks(self) -> None:
         lt, p = self.lighting, self.params
-        gain = lt.exposure * np.array(lt.white_balance, np.float32)
-        self._gain = gain.astype(np.float32)
+        self._gain = (lt.exposure * np.array(lt.white_balance)).astype(np.float32)
         albedo = dict(ALBEDO)
         asphalt = np.array(ALBEDO[L_ROAD], float)
         lane = np.array(YELLOW_PAINT if p.centre_line_yellow() else ALBEDO[L_LANE], float)
@@ -189,7 +194,8 @@ class RgbRenderer:
         cross_contrast = 1.0 - 0.5 * (1.0 - p.paint_contrast)
         albedo[L_CROSSWALK] = tuple(asphalt + cross_contrast *
                                     (np.array(ALBEDO[L_CROSSWALK], float) - asphalt))
-        self._albedo_lut = _lut(albedo, (0.0, 0.0, 0.0), np.float32)
+        lut = _lut({k: np.round(v) for k, v in albedo.items()}, (0, 0, 0), np.uint8)
+        self._albedo_lut = lut.reshape(256, 1, 3)
         # Irradiance per label: the ground in the sun; vertical things get sky, bounce and
         # (on average over their faces) half the sun's horizontal component.
         e_ground = lt.ground_irradiance
@@ -206,51 +212,22 @@ class RgbRenderer:
         thr[L_LANE] = round(255 * p.paint_wear)
         thr[L_CROSSWALK] = round(255 * p.paint_wear * CROSSWALK_WEAR)
         self._wear_lut = thr
-        self._shadowable = _lut({k: SHADOW_DEPTH * lt.sun * math.sin(lt.sun_elevation)
-                                 / max(e_ground, 1e-6) for k in GROUND_LABELS}, 0.0, np.float32)
-        # Sky gradient (already exposed and white balanced).
+        direct = SHADOW_DEPTH * lt.sun * math.sin(lt.sun_elevation) / max(e_ground, 1e-6)
+        self._shadowable = _lut({k: direct for k in GROUND_LABELS}, 0.0, np.float32)
+        # Sky gradient, exposed and white balanced.
         t = np.sqrt(np.clip(self._elevation / (math.pi / 2), 0.0, 1.0))[..., None]
-        sky = (np.array(lt.sky_horizon) * (1 - t) + np.array(lt.sky_zenith) * t) * gain
-        self._sky = np.clip(sky, 0, 255).astype(np.float32)
-        # Cone: sun direction, ambient; hood base colour.
+        sky = (np.array(lt.sky_horizon) * (1 - t) + np.array(lt.sky_zenith) * t) * self._gain
+        self._sky = np.clip(np.round(sky), 0, 255).astype(np.uint8)
         self._sun = lt.sun_direction
-        b = self.base
-        hood = np.array(HOOD_PAINT, np.float32) * (0.6 * lt.ambient + 0.4 * e_ground)
-        self._hood_base = np.broadcast_to(hood * gain, (self.height - b.h0, self.width, 3))
-        self._hood_hl = (np.array(HOOD_HIGHLIGHT, np.float32) * gain).astype(np.float32)
-        # Sensor noise: one seeded field, shifted per frame.
+        # Sensor noise: one seeded field (int16 DN), shifted per frame.
         rng = np.random.default_rng([0x5EED, p.lighting_seed])
         self._noise_sigma = lt.noise_sigma * p.noise
-        self._noise = (rng.standard_normal((self.height + NOISE_PAD, self.width + NOISE_PAD, 3))
-                       .astype(np.float32) * self._noise_sigma)
-
-    def _precompute_walls(self) -> None:
-        """Each building's four walls (world quads), its colour and each wall's irradiance."""
-        lt = self.lighting
-        walls, colours = [], []
-        rng = np.random.default_rng(1234)
-        for solid in self.world.solids:
-            if solid.label != L_BUILDING or len(solid.vertices) != 8:
-                continue
-            v = solid.vertices
-            colour = np.array(BUILDING_COLOURS[rng.integers(len(BUILDING_COLOURS))], float)
-            center = v[:, :2].mean(axis=0)
-            for i in range(4):
-                j = (i + 1) % 4
-                quad = v[[i, j, j + 4, i + 4]]
-                mid = quad[:, :2].mean(axis=0)
-                n = mid - center
-                n = np.array([n[0], n[1], 0.0]) / max(np.hypot(*n), 1e-9)
-                e = (0.5 * lt.ambient + GROUND_BOUNCE * lt.ground_irradiance
-                     + lt.sun * max(0.0, float(n @ self._sun)))
-                walls.append((quad, n))
-                colours.append(colour * e)
-        self._walls = walls
-        self._wall_colours = colours
+        noise = rng.standard_normal((self.height + NOISE_PAD, self.width + NOISE_PAD, 3))
+        self._noise = np.round(noise * self._noise_sigma).astype(np.int16)
 
     # ---------------------------------------------------------------- per frame
     def render_labels(self, pose) -> np.ndarray:
-        """The RGB camera's label image (a view of an internal buffer; copy to keep)."""
+        """The RGB camera's label image (an internal buffer: copy it to keep it)."""
         return self.base.render_labels(pose, out=self._labels)
 
     def render(self, pose, frame: int = 0) -> np.ndarray:
@@ -259,58 +236,67 @@ class RgbRenderer:
         b = self.base
         lab = self.base.render_labels(p, out=self._labels)
         v0, v1 = b.v0, b.v1
-        ground = None
-        if v1 > v0:
-            ground = self._ground_shade(p, lab[v0:v1])   # also wears the paint in lab
-        albedo = cv2.LUT(cv2.merge([lab, lab, lab]), self._albedo_lut.reshape(256, 1, 3))
+        ground = self._ground_shade(p, lab[v0:v1]) if v1 > v0 else None   # wears the paint
+        albedo = cv2.LUT(cv2.merge([lab, lab, lab]), self._albedo_lut)
         shade = cv2.LUT(lab, self._irr_lut)
         if ground is not None:
             shade[v0:v1] *= ground
-        self._draw_walls(p, lab, albedo, shade)
+        self._shade_walls(p, lab, albedo, shade)
         self._shade_cone(p, lab, albedo, shade)
         shade *= self._vignette
-        img = albedo * shade[:, :, None]
-        img *= self._gain
-        np.copyto(img, self._sky, where=(lab == L_SKY)[:, :, None])
-        self._draw_hood(p, img)
+        g = self._gain
+        img = cv2.multiply(albedo, cv2.merge([shade * g[0], shade * g[1], shade * g[2]]),
+                           dtype=cv2.CV_8U)
+        cv2.copyTo(self._sky, (lab == L_SKY).view(np.uint8), img)
+        cv2.copyTo(self._hood(p), self._hood_mask, img[b.h0:])
         if self._noise_sigma > 0:
             rng = np.random.default_rng([0x0F1E, int(frame) & 0xFFFFFFFF])
-            dy, dx = rng.integers(0, NOISE_PAD, size=2)
-            img += self._noise[dy:dy + self.height, dx:dx + self.width]
-        out = np.clip(img, 0, 255, out=img).astype(np.uint8)
+            dy, dx = (int(v) for v in rng.integers(0, NOISE_PAD, size=2))
+            img = cv2.add(img, self._noise[dy:dy + self.height, dx:dx + self.width],
+                          dtype=cv2.CV_8U)
         q = self.params.jpeg_quality
         if q > 0:
-            ok, buf = cv2.imencode(".jpg", cv2.cvtColor(out, cv2.COLOR_RGB2BGR),
+            ok, buf = cv2.imencode(".jpg", cv2.cvtColor(img, cv2.COLOR_RGB2BGR),
                                    [cv2.IMWRITE_JPEG_QUALITY, int(q)])
-            out = cv2.cvtColor(cv2.imdecode(buf, cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
-        return out
+            img = cv2.cvtColor(cv2.imdecode(buf, cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
+        return img
 
     def _ground_shade(self, p, g: np.ndarray) -> np.ndarray:
         """Texture and shadow factor (n, W) of the ground rows; paint worn off in ``g``."""
         b = self.base
-        col, row = b.ground_cells(p)
-        tex = cv2.remap(self._tile, col, row, cv2.INTER_LINEAR, borderMode=cv2.BORDER_WRAP)
+        m1, m2 = cv2.convertMaps(*b.ground_cells(p), cv2.CV_16SC2)
+        # Wrapped here (two's complement: & keeps a power-of-two period for negative cells
+        # too) into the tile padded by one cell: remap's own BORDER_WRAP is 5x slower.
+        np.bitwise_and(m1, self._tile_mask, out=m1)
+        tex = cv2.remap(self._tile, m1, m2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
         ov = self._overlay
-        ocol, orow = b.ground_cells(p, ov.x0, ov.y0, ov.cell)
-        over = cv2.remap(ov.grid, ocol, orow, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
+        m1, m2 = cv2.convertMaps(*b.ground_cells(p, ov.x0, ov.y0, ov.cell), cv2.CV_16SC2)
+        over = cv2.remap(ov.grid, m1, m2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
                          borderValue=(0, 128, 0))
         worn = tex[:, :, textures.WEAR] < cv2.LUT(g, self._wear_lut)
         np.copyto(g, L_ROAD, where=worn)
         t = self._tex_luts
         f = np.float32
-        grain = (tex[:, :, textures.GRAIN].astype(f) - 128) * (1 / 128) * self._fade_grain
-        stain = (tex[:, :, textures.PATCH].astype(f) - 128) * (1 / 128) * self._fade_stain
-        out = 1.0 + cv2.LUT(g, t[0]) * grain
-        out += cv2.LUT(g, t[1]) * stain
-        out -= cv2.LUT(g, t[2]) * (over[:, :, textures.TYRE].astype(f) * (1 / 255))
-        out += cv2.LUT(g, t[3]) * ((over[:, :, textures.REPAIR].astype(f) - 128) * (1 / 128))
-        out -= cv2.LUT(g, t[4]) * (over[:, :, textures.EDGE].astype(f) * (1 / 255))
+        grain = tex[:, :, textures.GRAIN].astype(f)
+        grain -= 128.0
+        grain *= self._fade_grain
+        stain = tex[:, :, textures.PATCH].astype(f)
+        stain -= 128.0
+        stain *= self._fade_stain
+        repair = over[:, :, textures.REPAIR].astype(f)
+        repair -= 128.0
+        out = cv2.LUT(g, t[0] * (1 / 128)) * grain
+        out += cv2.LUT(g, t[1] * (1 / 128)) * stain
+        out -= cv2.LUT(g, t[2] * (1 / 255)) * over[:, :, textures.TYRE]
+        out += cv2.LUT(g, t[3] * (1 / 128)) * repair
+        out -= cv2.LUT(g, t[4] * (1 / 255)) * over[:, :, textures.EDGE]
+        out += 1.0
         sh = self._shadow
         if sh is not None:
-            scol, srow = b.ground_cells(p, sh.x0, sh.y0, sh.cell)
-            s = cv2.remap(sh.grid, scol, srow, cv2.INTER_LINEAR,
-                          borderMode=cv2.BORDER_CONSTANT, borderValue=0)
-            out *= 1.0 - cv2.LUT(g, self._shadowable) * (s.astype(f) * (1 / 255))
+            m1, m2 = cv2.convertMaps(*b.ground_cells(p, sh.x0, sh.y0, sh.cell), cv2.CV_16SC2)
+            s = cv2.remap(sh.grid, m1, m2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
+                          borderValue=0)
+            out *= 1.0 - cv2.LUT(g, self._shadowable * (1 / 255)) * s
         return out
 
     def _shade_cone(self, p, lab: np.ndarray, albedo: np.ndarray, shade: np.ndarray) -> None:
@@ -322,113 +308,56 @@ class RgbRenderer:
             return
         h, r0, r1 = self.world.cone_shape
         axis = p.to_base([self.world.cone_xy])[0]
-        c = self.camera.center_base
-        d = self._rays[idx]
-        o = c[:2] - axis
-        k = (r1 - r0) / h                      # radius change per metre of height
-        rc = r0 + k * c[2]                     # radius at the camera's height
-        qa = d[:, 0] ** 2 + d[:, 1] ** 2 - (k * d[:, 2]) ** 2
-        qb = 2.0 * (o @ d[:, :2].T - k * d[:, 2] * rc)
-        qc = float(o @ o) - rc ** 2
-        disc = qb ** 2 - 4 * qa * qc
-        sq = np.sqrt(np.maximum(disc, 0.0))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t1 = (-qb - sq) / (2 * qa)
-            t2 = (-qb + sq) / (2 * qa)
-        z1, z2 = c[2] + t1 * d[:, 2], c[2] + t2 * d[:, 2]
-        ok1 = (t1 > 0) & (z1 >= 0) & (z1 <= h)
-        ok2 = (t2 > 0) & (z2 >= 0) & (z2 <= h)
-        # Fallback (rasterised edge pixels whose ray just misses): the ray's closest approach.
-        dxy2 = np.maximum(d[:, 0] ** 2 + d[:, 1] ** 2, 1e-12)
-        t0 = -(d[:, :2] @ o) / dxy2
-        t = np.where(ok1, t1, np.where(ok2, t2, t0))
-        # The top cap, seen from above.
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tcap = (h - c[2]) / d[:, 2]
-        pc = o + tcap[:, None] * d[:, :2]
-        cap = (tcap > 0) & (np.einsum("ij,ij->i", pc, pc) <= r1 ** 2) & ~(ok1 & (t1 < tcap))
-        t = np.where(cap, tcap, t)
-        pt = c + t[:, None] * d
-        z = np.clip(pt[:, 2], 0.0, h)
-        rel = pt[:, :2] - axis
-        rel /= np.maximum(np.linalg.norm(rel, axis=1, keepdims=True), 1e-9)
-        slope = (r0 - r1) / h                  # outward tilt of the side's normal
-        n = np.column_stack([rel, np.full(len(rel), slope)]) / math.hypot(1.0, slope)
-        n[cap] = (0.0, 0.0, 1.0)
-        # Sun and normal in the base frame.
+        z, n, cap = cone_hits(self._rays[idx], self.camera.center_base, axis, h, r0, r1)
         cy, sy = math.cos(p.yaw), math.sin(p.yaw)
-        s = self._sun
+        s = self._sun                                    # world -> base frame
         sun = np.array([cy * s[0] + sy * s[1], -sy * s[0] + cy * s[1], s[2]])
         lt = self.lighting
         lit = lt.sun * np.maximum(n @ sun, 0.0)
-        if self._shadow is None:
-            lit[:] = 0.0
-        e = lt.ambient * (0.5 + 0.5 * n[:, 2]) + GROUND_BOUNCE * lt.ground_irradiance * (
-            0.5 - 0.5 * n[:, 2]) + lit
-        shade.ravel()[idx] = e
+        up = n[:, 2]
+        shade.ravel()[idx] = (lt.ambient * (0.5 + 0.5 * up)
+                              + GROUND_BOUNCE * lt.ground_irradiance * (0.5 - 0.5 * up) + lit)
         frac = z / h
         band = np.zeros(len(idx), bool)
         for lo, hi in CONE_BANDS:
             band |= (frac >= lo) & (frac <= hi)
-        band &= ~cap
-        albedo.reshape(-1, 3)[idx[band]] = CONE_BAND
+        albedo.reshape(-1, 3)[idx[band & ~cap]] = CONE_BAND
 
-    def _draw_walls(self, p, lab: np.ndarray, albedo: np.ndarray, shade: np.ndarray) -> None:
-        """Building pixels: the colour of the nearest visible wall under them (far to near)."""
-        if not self._walls:
+    def _shade_walls(self, p, lab: np.ndarray, albedo: np.ndarray, shade: np.ndarray) -> None:
+        """Building pixels: the colour and sun of the wall they show."""
+        walls = self._walls
+        if not len(walls):
             return
-        mask = lab == L_BUILDING
-        if not mask.any():
+        idx = np.flatnonzero(lab == L_BUILDING)
+        if not len(idx):
             return
-        m = self.base.world_to_optical(p)
-        k = self.camera.k
-        cam_world = p.to_world([self.camera.center_base[:2]])[0]
-        walls = np.empty(albedo.shape, np.float32)
-        walls[:] = self._wall_colours[0] if self._wall_colours else 0
-        order = []
-        for i, (quad, n) in enumerate(self._walls):
-            to_cam = cam_world - quad[:, :2].mean(axis=0)
-            if to_cam @ n[:2] <= 0:
-                continue                   # faces away
-            order.append((-float(to_cam @ to_cam), i))
-        near = Renderer.NEAR
-        for _, i in sorted(order):
-            quad = self._walls[i][0]
-            cam = quad @ m[:, :3].T + m[:, 3]
-            if (cam[:, 2] < near).all():
-                continue
-            cam = _clip_near(cam, near)
-            uv = np.stack([k[0, 0] * cam[:, 0] / cam[:, 2] + k[0, 2],
-                           k[1, 1] * cam[:, 1] / cam[:, 2] + k[1, 2]], axis=1)
-            if (uv[:, 0].max() < 0 or uv[:, 0].min() > self.width or uv[:, 1].max() < 0
-                    or uv[:, 1].min() > self.height):
-                continue
-            uv = np.clip(uv, -4 * self.width, 4 * self.width)
-            cv2.fillConvexPoly(walls, np.round(uv * 16).astype(np.int32),
-                               tuple(float(v) for v in self._wall_colours[i]), cv2.LINE_8, 4)
-        np.copyto(albedo, walls, where=mask[:, :, None])
-        np.copyto(shade, 1.0, where=mask)
+        cam_xy = p.to_world([self.camera.center_base[:2]])[0]
+        shown = walls.draw(self.base.world_to_optical(p), self.camera.k, self.width,
+                           self.height, cam_xy, self._wall_ids)
+        which = self._wall_ids.ravel()[idx]
+        colour = np.zeros((len(shown) + 1, 3), np.uint8)
+        colour[0] = ALBEDO[L_BUILDING]              # an edge pixel no wall covers
+        colour[1:] = walls.albedo[shown]
+        irr = np.empty(len(shown) + 1, np.float32)
+        irr[0] = self._irr_lut[L_BUILDING]
+        irr[1:] = walls.irradiance[shown]
+        albedo.reshape(-1, 3)[idx] = colour[which]
+        shade.ravel()[idx] = irr[which]
 
-    def _draw_hood(self, p, img: np.ndarray) -> None:
-        """The hood: its dark paint plus the sky's reflection, stronger with the sun ahead."""
-        b, lt = self.base, self.lighting
+    def _hood(self, p) -> np.ndarray:
+        """The hood's image: dark paint plus the sky's reflection, stronger with the sun
+        ahead (strength quantised to HOOD_LEVELS, images cached)."""
+        lt = self.lighting
         rel = lt.sun_azimuth - p.yaw
         strength = 0.35 * lt.ambient + lt.sun * (0.3 + 0.3 * math.cos(rel)) * (
-            1.0 - math.sin(lt.sun_elevation) * 0.5)
-        hood = self._hood_base + self._hood_glow[:, :, None] * (self._hood_hl * strength)
-        np.copyto(img[b.h0:], hood, where=self._hood_mask3)
-
-
-def _clip_near(cam: np.ndarray, near: float) -> np.ndarray:
-    """A convex polygon (K, 3) in the optical frame cut to z >= near (Sutherland-Hodgman)."""
-    out = []
-    n = len(cam)
-    for i in range(n):
-        a, b = cam[i], cam[(i + 1) % n]
-        ina, inb = a[2] >= near, b[2] >= near
-        if ina:
-            out.append(a)
-        if ina != inb:
-            t = (near - a[2]) / (b[2] - a[2])
-            out.append(a + t * (b - a))
-    return np.array(out)
+            1.0 - 0.5 * math.sin(lt.sun_elevation))
+        level = int(round(strength * HOOD_LEVELS))
+        hood = self._hood_cache.get(level)
+        if hood is None:
+            e = 0.6 * lt.ambient + 0.4 * lt.ground_irradiance
+            base = np.array(HOOD_PAINT, np.float32) * e
+            hl = np.array(HOOD_HIGHLIGHT, np.float32) * (level / HOOD_LEVELS)
+            hood = (base + self._hood_glow[:, :, None] * hl) * self._gain
+            hood = np.clip(np.round(hood), 0, 255).astype(np.uint8)
+            self._hood_cache[level] = hood
+        return hood

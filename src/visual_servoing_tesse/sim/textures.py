@@ -30,7 +30,8 @@ from visual_servoing_tesse.sim.scene import L_ROAD, World, disk_polygon, strip_p
 GRAIN, PATCH, WEAR = 0, 1, 2
 TYRE, REPAIR, EDGE = 0, 1, 2
 
-TILE_CELLS = 1024            # [cells] a side of the periodic tile (20.5 m at 0.02 m cells)
+TILE_CELLS = 1024            # [cells] a side of the periodic tile (20.5 m at 0.02 m cells);
+                             # a power of two (the renderer wraps cells with a bit mask)
 TILE_SEED = 20141            # fixed: the texture is part of the world, not of the lighting
 OVERLAY_CELL = 0.10          # [m] cell of the world overlay
 OVERLAY_SEED = 5077
@@ -72,6 +73,8 @@ def _uniform_u8(z: np.ndarray) -> np.ndarray:
 @functools.lru_cache(maxsize=2)
 def tile_texture(cells: int = TILE_CELLS, seed: int = TILE_SEED) -> np.ndarray:
     """(cells, cells, 3) uint8 periodic tile: GRAIN, PATCH, WEAR channels (read-only)."""
+    if cells < 2 or cells & (cells - 1):
+        raise ValueError(f"tile size {cells} must be a power of two")
     rng = np.random.default_rng(seed)
     # A Gaussian low-pass of sigma s leaves white noise a std ~ 1/s: times s, the weights
     # are the bands' std shares.
