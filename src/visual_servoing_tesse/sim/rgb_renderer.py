@@ -92,10 +92,10 @@ CONE_BANDS = ((0.44, 0.58), (0.66, 0.86))
 BUILDING_COLOURS = ((158, 120, 96), (182, 172, 150), (128, 128, 132), (170, 150, 120),
                     (110, 92, 80), (196, 190, 180))
 HOOD_PAINT = (26, 30, 38)            # dark blue-grey
-HOOD_HIGHLIGHT = (170, 180, 195)     # colour of the sky's reflection on the hood
+HOOD_HIGHLIGHT = (190, 200, 215)     # colour of the sky's reflection on the hood
 #: Texture contrast per label: (grain, stains, tyre tracks, repairs, kerb grime), [-].
 TEXTURE = {
-    L_ROAD: (0.16, 0.10, 0.22, 0.30, 0.16), L_LANE: (0.06, 0.04, 0.15, 0.0, 0.0),
+    L_ROAD: (0.16, 0.14, 0.22, 0.30, 0.16), L_LANE: (0.06, 0.04, 0.15, 0.0, 0.0),
     L_CROSSWALK: (0.06, 0.04, 0.15, 0.0, 0.0), L_SIDEWALK: (0.10, 0.08, 0.0, 0.0, 0.0),
     L_CURB: (0.08, 0.06, 0.0, 0.0, 0.0), L_ROUNDABOUT: (0.12, 0.08, 0.0, 0.0, 0.0),
     L_TERRAIN: (0.22, 0.30, 0.0, 0.0, 0.0),
@@ -178,7 +178,7 @@ class RgbRenderer:
         hp = b.params
         edge = hp.hood_top + hp.hood_curve * xn[None, :] ** 2
         below = np.maximum(yn[b.h0:, None] - edge, 0.0)
-        glow = 0.7 * np.exp(-below / HOOD_EDGE_GLOW)
+        glow = np.exp(-below / HOOD_EDGE_GLOW)
         glow += 0.5 * np.exp(-((xn[None, :] / 0.45) ** 2) - ((below - 0.06) / 0.05) ** 2)
         self._hood_glow = glow.astype(np.float32)
         self._hood_mask = b._hood_sub.astype(np.uint8)
@@ -349,7 +349,7 @@ class RgbRenderer:
         ahead (strength quantised to HOOD_LEVELS, images cached)."""
         lt = self.lighting
         rel = lt.sun_azimuth - p.yaw
-        strength = 0.35 * lt.ambient + lt.sun * (0.3 + 0.3 * math.cos(rel)) * (
+        strength = 0.6 * lt.ambient + lt.sun * (0.25 + 0.25 * math.cos(rel)) * (
             1.0 - 0.5 * math.sin(lt.sun_elevation))
         level = int(round(strength * HOOD_LEVELS))
         hood = self._hood_cache.get(level)
