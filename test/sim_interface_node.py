@@ -165,18 +165,22 @@ class SimInterfaceTest(unittest.TestCase):
         infos = Recorder("/tesse/left_cam/camera_info", CameraInfo, keep=50)
         self.assertTrue(images.wait(10), "fewer than 10 images on /tesse/left_cam/rgb/image_raw")
         self.assertTrue(infos.wait(10), "fewer than 10 on /tesse/left_cam/camera_info")
+        size = tuple(int(v) for v in rospy.get_param("~rgb_size", "720x480").split("x"))
         msg = images.last()
         self.assertEqual((msg.encoding, msg.header.frame_id), ("rgb8", "left_cam"))
-        self.assertEqual((msg.width, msg.height), (720, 480))
+        self.assertEqual((msg.width, msg.height), size)
         img = image_to_numpy(msg)
         # A photo, not a label image: many distinct colours.
         colours = np.unique(img.reshape(-1, 3)[::7], axis=0)
         self.assertGreater(len(colours), 500, "the RGB image has few colours")
         info = infos.last()
         self.assertEqual(info.header.frame_id, "left_cam")
-        self.assertEqual((info.width, info.height), (720, 480))
-        seg_k = np.array(self.infos.last().K)
-        np.testing.assert_allclose(info.K, seg_k, atol=1e-9)
+        self.assertEqual((info.width, info.height), size)
+        k = np.array(info.K).reshape(3, 3)
+        seg_k = np.array(self.infos.last().K).reshape(3, 3)      # same FOV, maybe scaled
+        self.assertAlmostEqual(k[0, 0], seg_k[0, 0] * size[1] / 480.0, delta=1e-6)
+        self.assertAlmostEqual(k[0, 2], (size[0] - 1) / 2.0, delta=1e-6)
+        self.assertAlmostEqual(k[1, 2], (size[1] - 1) / 2.0, delta=1e-6)
         with self.images.lock:
             seg_stamps = {m.header.stamp for m in self.images.msgs}
         rgb_stamps = {m.header.stamp for m in images.msgs}
