@@ -9,6 +9,7 @@ from visual_servoing_tesse import config
 from visual_servoing_tesse.labels import LabelMap
 from visual_servoing_tesse.sim.simulator import SimParams, Simulator, TopicParams
 from visual_servoing_tesse.sim.renderer import CameraParams
+from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
 from visual_servoing_tesse.sim.vehicle import VehicleParams
 
 
@@ -72,7 +73,7 @@ def test_course_csv_works(shared_dir):
 
 def test_params_file_matches_the_dataclasses(repo_root):
     data = config.load_yaml(os.path.join(repo_root, "params", "sim.yaml"))
-    assert set(data) == {"sim", "camera", "vehicle", "ros"}
+    assert set(data) == {"sim", "camera", "rgb_camera", "vehicle", "ros"}
     sim = config.from_mapping(SimParams, data["sim"], "sim.yaml:sim")
     cam = config.from_mapping(CameraParams, data["camera"], "sim.yaml:camera")
     veh = config.from_mapping(VehicleParams, data["vehicle"], "sim.yaml:vehicle")
@@ -82,6 +83,10 @@ def test_params_file_matches_the_dataclasses(repo_root):
     assert veh.wheelbase == 2.7 and veh.command_timeout == 0.5
     assert sim.image_rate == 20.0
     assert ros.image_topic == "/tesse/seg_cam/rgb/image_raw"
+    assert ros.rgb_image_topic == "/tesse/left_cam/rgb/image_raw"
+    assert ros.rgb_camera_info_topic == "/tesse/left_cam/camera_info"
+    rgb = config.from_mapping(RgbCameraParams, data["rgb_camera"], "sim.yaml:rgb_camera")
+    assert rgb.camera_params(cam) == CameraParams()       # the seg camera's size and mount
     with pytest.raises(config.ConfigError):
         config.from_mapping(CameraParams, {"encoding": "mono8"})
 
