@@ -328,21 +328,24 @@ class RgbRenderer:
         walls = self._walls
         if not len(walls):
             return
-        idx = np.flatnonzero(lab == L_BUILDING)
-        if not len(idx):
+        mask = (lab == L_BUILDING).view(np.uint8)
+        rows = np.flatnonzero(mask.any(axis=1))
+        if not len(rows):
             return
         cam_xy = p.to_world([self.camera.center_base[:2]])[0]
         shown = walls.draw(self.base.world_to_optical(p), self.camera.k, self.width,
                            self.height, cam_xy, self._wall_ids)
-        which = self._wall_ids.ravel()[idx]
-        colour = np.zeros((len(shown) + 1, 3), np.uint8)
-        colour[0] = ALBEDO[L_BUILDING]              # an edge pixel no wall covers
-        colour[1:] = walls.albedo[shown]
-        irr = np.empty(len(shown) + 1, np.float32)
+        n = len(shown) + 1
+        colour = np.zeros((256, 1, 3), np.uint8)
+        colour[0, 0] = ALBEDO[L_BUILDING]           # an edge pixel no wall covers
+        colour[1:n, 0] = walls.albedo[shown]
+        irr = np.zeros(256, np.float32)
         irr[0] = self._irr_lut[L_BUILDING]
-        irr[1:] = walls.irradiance[shown]
-        albedo.reshape(-1, 3)[idx] = colour[which]
-        shade.ravel()[idx] = irr[which]
+        irr[1:n] = walls.irradiance[shown]
+        r0, r1 = int(rows[0]), int(rows[-1]) + 1    # only the rows with buildings
+        ids, m = self._wall_ids[r0:r1], mask[r0:r1]
+        cv2.copyTo(cv2.LUT(cv2.merge([ids, ids, ids]), colour), m, albedo[r0:r1])
+        cv2.copyTo(cv2.LUT(ids, irr), m, shade[r0:r1])
 
     def _hood(self, p) -> np.ndarray:
         """The hood's image: dark paint plus the sky's reflection, stronger with the sun
