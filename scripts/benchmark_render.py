@@ -48,14 +48,14 @@ def poses_along(track, n: int):
     return out
 
 
-def best(fn, poses, repeats=3):
+def best(fn, poses, repeats=3, clock=time.perf_counter):
     """Fastest of a few passes over ``poses`` (s per frame): the machine may be shared."""
     times = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = clock()
         for i, p in enumerate(poses):
             fn(p, i)
-        times.append((time.perf_counter() - t0) / len(poses))
+        times.append((clock() - t0) / len(poses))
     return min(times)
 
 
@@ -92,8 +92,10 @@ def bench_rgb(track, width: int, height: int, frames: int, labels, seed: int,
     for i, p in enumerate(poses[:10]):   # warm up
         renderer.render(p, i)
     total = best(renderer.render, poses)
+    cpu = best(renderer.render, poses, clock=time.process_time)
     t_labels = best(lambda p, i: renderer.render_labels(p), poses)
-    return {"fps": 1.0 / total, "ms": 1e3 * total, "labels_ms": 1e3 * t_labels,
+    return {"fps": 1.0 / total, "ms": 1e3 * total, "cpu_ms": 1e3 * cpu,
+            "labels_ms": 1e3 * t_labels,
             "rest_ms": 1e3 * max(0.0, total - t_labels), "lighting": renderer.lighting}
 
 
@@ -143,15 +145,17 @@ def main(argv=None) -> int:
     if not args.rgb_sizes:
         return 0
     print(f"\nRGB camera (lighting seed {args.lighting_seed}, jpeg {args.jpeg or 'off'})")
-    cols = ("fps", "ms", "labels", "rest", "x20Hz")
+    cols = ("fps", "ms", "cpu ms", "labels", "rest", "x20Hz")
     print(f"{'track':<20} {'size':>9} " + " ".join(f"{c:>7}" for c in cols))
     for name in args.tracks.split(","):
         track = make_track(name)
         for size in args.rgb_sizes.split(","):
             w, h = (int(v) for v in size.lower().split("x"))
             r = bench_rgb(track, w, h, args.frames, labels, args.lighting_seed, args.jpeg)
+            # cpu ms: process time (less sensitive to a loaded machine than wall ms);
             # x20Hz: how many times faster than a 20 Hz camera needs (the RGB render alone).
-            print(f"{name:<20} {size:>9} {r['fps']:7.0f} {r['ms']:7.2f} {r['labels_ms']:7.2f}"
+            print(f"{name:<20} {size:>9} {r['fps']:7.0f} {r['ms']:7.2f} {r['cpu_ms']:7.2f}"
+                  f" {r['labels_ms']:7.2f}"
                   f" {r['rest_ms']:7.2f} {r['fps'] / 20.0:7.1f}")
     if args.loop_seconds > 0:
         w, h = (int(v) for v in args.rgb_sizes.split(",")[0].lower().split("x"))
