@@ -87,16 +87,15 @@ class Lighting:
         sun = rng.uniform(*r["sun"])
         wb = rng.uniform(*r["white_balance"], size=2)
         # Low sun: warmer light and a redder horizon; a weak sun: a greyer sky.
-        warm = 1.0 - min(1.0, elevation / math.radians(35.0))
-        clear = min(1.0, sun / 0.6)
-        zenith = _mix((150.0, 155.0, 165.0), (70.0, 125.0, 205.0), clear)
-        horizon = _mix(_mix((200.0, 205.0, 212.0), (190.0, 210.0, 235.0), clear),
-                       (235.0, 170.0, 120.0), warm * clear)
+        warm = 1.0 - min(1.0, elevation / WARM_BELOW)
+        clear = min(1.0, sun / CLEAR_SUN)
+        zenith = _mix(GREY_ZENITH, BLUE_ZENITH, clear)
+        horizon = _mix(_mix(GREY_HORIZON, BLUE_HORIZON, clear), RED_HORIZON, warm * clear)
         return cls(name=f"random-{seed}", sun_azimuth=rng.uniform(-math.pi, math.pi),
                    sun_elevation=elevation, sun=sun, ambient=rng.uniform(*r["ambient"]),
                    exposure=rng.uniform(*r["exposure"]),
-                   white_balance=(float(wb[0]) * (1 + 0.08 * warm), 1.0,
-                                  float(wb[1]) * (1 - 0.08 * warm)),
+                   white_balance=(float(wb[0]) * (1 + WARM_TINT * warm), 1.0,
+                                  float(wb[1]) * (1 - WARM_TINT * warm)),
                    sky_zenith=zenith, sky_horizon=horizon,
                    noise_sigma=rng.uniform(*r["noise_sigma"]))
 
@@ -108,6 +107,14 @@ class Lighting:
 def _mix(a: RGB, b: RGB, t: float) -> RGB:
     return tuple(float(x + (y - x) * t) for x, y in zip(a, b))
 
+
+# Random lightings' sky colours [0-255] and how the sun's height and strength pick them.
+WARM_BELOW = math.radians(35.0)    # [rad] a sun below this warms the light and the horizon
+CLEAR_SUN = 0.6                    # [-] a sun this strong (or more) has a clear blue sky
+WARM_TINT = 0.08                   # [-] red gain up, blue down, with the sun on the horizon
+GREY_ZENITH, BLUE_ZENITH = (150.0, 155.0, 165.0), (70.0, 125.0, 205.0)
+GREY_HORIZON, BLUE_HORIZON = (200.0, 205.0, 212.0), (190.0, 210.0, 235.0)
+RED_HORIZON = (235.0, 170.0, 120.0)
 
 #: Ranges of the random lightings (seeds >= len(PRESETS)), each (low, high).
 RANDOM_RANGES: Dict[str, Tuple[float, float]] = {

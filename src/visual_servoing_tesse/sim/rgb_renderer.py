@@ -110,6 +110,13 @@ VIGNETTE = 0.25            # [-] light lost at the image corners
 NOISE_PAD = 64             # [px] of slack in the noise field for the per-frame shift
 HOOD_EDGE_GLOW = 0.035     # [-] normalised rows over which the hood's edge highlight fades
 HOOD_LEVELS = 32           # hood images cached per frame-dependent highlight strength
+HOOD_SHEEN = (0.5, 0.45, 0.06, 0.05)   # [-] the hood's middle highlight: strength, half width,
+                                       # rows below the edge and half height (normalised image)
+HOOD_SKY = 0.6             # [-] share of the ambient light the hood's paint reflects as sheen
+HOOD_SUN = 0.5             # [-] share of the sun it reflects with the sun straight ahead
+HOOD_LIT = 0.4             # [-] the hood paint's share of direct ground irradiance (it tilts)
+CROSSWALK_FADE = 0.5       # [-] crosswalks lose contrast this much slower than lane paint
+SKY_VIEW_VERTICAL = 0.5    # [-] share of the sky a vertical surface sees
 
 
 def _lut(values: dict, default, dtype) -> np.ndarray:
@@ -179,7 +186,8 @@ class RgbRenderer:
         edge = hp.hood_top + hp.hood_curve * xn[None, :] ** 2
         below = np.maximum(yn[b.h0:, None] - edge, 0.0)
         glow = np.exp(-below / HOOD_EDGE_GLOW)
-        glow += 0.5 * np.exp(-((xn[None, :] / 0.45) ** 2) - ((below - 0.06) / 0.05) ** 2)
+        k, half_w, drop, half_h = HOOD_SHEEN
+        glow += k * np.exp(-((xn[None, :] / half_w) ** 2) - ((below - drop) / half_h) ** 2)
         self._hood_glow = glow.astype(np.float32)
         self._hood_mask = b._hood_sub.astype(np.uint8)
         self._hood_cache: dict = {}
@@ -191,7 +199,7 @@ class RgbRenderer:
         asphalt = np.array(ALBEDO[L_ROAD], float)
         lane = np.array(YELLOW_PAINT if p.centre_line_yellow() else ALBEDO[L_LANE], float)
         albedo[L_LANE] = tuple(asphalt + p.paint_contrast * (lane - asphalt))
-        cross_contrast = 1.0 - 0.5 * (1.0 - p.paint_contrast)
+        cross_contrast = 1.0 - CROSSWALK_FADE * (1.0 - p.paint_contrast)
         albedo[L_CROSSWALK] = tuple(asphalt + cross_contrast *
                                     (np.array(ALBEDO[L_CROSSWALK], float) - asphalt))
         lut = _lut({k: np.round(v) for k, v in albedo.items()}, (0, 0, 0), np.uint8)
@@ -199,8 +207,8 @@ class RgbRenderer:
         # Irradiance per label: the ground in the sun; vertical things get sky, bounce and
         # (on average over their faces) half the sun's horizontal component.
         e_ground = lt.ground_irradiance
-        e_vert = (0.5 * lt.ambient + GROUND_BOUNCE * e_ground
-                  + 0.5 * lt.sun * math.cos(lt.sun_elevation))
+        e_vert = (SKY_VIEW_VERTICAL * lt.ambient + GROUND_BOUNCE * e_ground
+                  + SKY_VIEW_VERTICAL * lt.sun * math.cos(lt.sun_elevation))
         irr = {k: e_ground for k in GROUND_LABELS}
         irr.update({L_GUARD: e_vert, L_POLE: e_vert, L_BUILDING: e_vert, L_CONE: e_vert})
         self._irr_lut = _lut(irr, 0.0, np.float32)
@@ -315,6 +323,7 @@ class RgbRenderer:
         lt = self.lighting
         lit = lt.sun * np.maximum(n @ sun, 0.0)
         up = n[:, 2]
+        # Sky seen by a surface tilted up by asin(up): (1 + up) / 2; the ground: the rest.
         shade.ravel()[idx] = (lt.ambient * (0.5 + 0.5 * up)
                               + GROUND_BOUNCE * lt.ground_irradiance * (0.5 - 0.5 * up) + lit)
         frac = z / h
@@ -352,12 +361,13 @@ class RgbRenderer:
         ahead (strength quantised to HOOD_LEVELS, images cached)."""
         lt = self.lighting
         rel = lt.sun_azimuth - p.yaw
-        strength = 0.6 * lt.ambient + lt.sun * (0.25 + 0.25 * math.cos(rel)) * (
+        # The sun's share: most with the sun ahead and low (a grazing reflection).
+        strength = HOOD_SKY * lt.ambient + HOOD_SUN * lt.sun * 0.5 * (1.0 + math.cos(rel)) * (
             1.0 - 0.5 * math.sin(lt.sun_elevation))
         level = int(round(strength * HOOD_LEVELS))
         hood = self._hood_cache.get(level)
         if hood is None:
-            e = 0.6 * lt.ambient + 0.4 * lt.ground_irradiance
+            e = (1.0 - HOOD_LIT) * lt.ambient + HOOD_LIT * lt.ground_irradiance
             base = np.array(HOOD_PAINT, np.float32) * e
             hl = np.array(HOOD_HIGHLIGHT, np.float32) * (level / HOOD_LEVELS)
             hood = (base + self._hood_glow[:, :, None] * hl) * self._gain

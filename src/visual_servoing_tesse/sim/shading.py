@@ -88,7 +88,8 @@ class BuildingWalls:
         self.centres = self.quads.mean(axis=1)
         self.albedo = np.array(albedo, np.uint8).reshape(-1, 3)
         lit = np.maximum(self.normals @ np.asarray(sun_direction, float), 0.0)
-        self.irradiance = (0.5 * ambient + bounce + sun * lit).astype(np.float32)
+        sky_view = 0.5                                   # [-] of the sky a wall sees
+        self.irradiance = (sky_view * ambient + bounce + sun * lit).astype(np.float32)
 
     def __len__(self) -> int:
         return len(self.quads)

@@ -41,7 +41,12 @@ TYRE_BLUR = 0.15             # [m] Gaussian sigma of the tracks' edges
 EDGE_WIDTH = 0.6             # [m] of the grime band along each kerb
 REPAIR_SPACING = 12.0        # [m] along a road between possible repairs
 REPAIR_CHANCE = 0.45         # [-] that a repair is there
+REPAIR_LENGTH = (1.0, 4.0)   # [m] range of a repair's length along the road
+REPAIR_WIDTH = (0.8, 3.0)    # [m] ... and across it
+REPAIR_TONES = (70, 95, 165) # overlay values of repairs: fresh (dark) to faded (light)
 STAIN_DENSITY = 0.004        # [1/m^2] oil stains on a lot (road ground patches)
+STAIN_RADIUS = (0.2, 0.7)    # [m]
+STAIN_TONE = 80              # overlay value of an oil stain (darker than the asphalt)
 SHADOW_BLUR = 0.03           # [m] Gaussian sigma of the shadow's edge (penumbra)
 
 
@@ -123,9 +128,10 @@ def world_overlay(world: World, x0: float, y0: float, x1: float, y1: float,
         for s in np.arange(rng.uniform(0.0, REPAIR_SPACING), path.length, REPAIR_SPACING):
             if rng.uniform() > REPAIR_CHANCE:
                 continue
-            length, d0 = rng.uniform(1.0, 4.0), rng.uniform(-hw, hw - 1.0)
-            width = rng.uniform(0.8, min(3.0, hw - d0))
-            value = int(rng.choice([70, 95, 165]))       # fresh (dark) or faded (light)
+            length = rng.uniform(*REPAIR_LENGTH)
+            d0 = rng.uniform(-hw, hw - REPAIR_WIDTH[0])
+            width = rng.uniform(REPAIR_WIDTH[0], min(REPAIR_WIDTH[1], hw - d0))
+            value = int(rng.choice(REPAIR_TONES))
             _fill(repair, strip_polygon(path, s, s + length, d0, d0 + width), value, x0, y0, cell)
     for patch in world.patches:
         if patch.label != L_ROAD:
@@ -135,11 +141,12 @@ def world_overlay(world: World, x0: float, y0: float, x1: float, y1: float,
         n = int(STAIN_DENSITY * np.prod(hi - lo))
         for _ in range(n):
             c = rng.uniform(lo, hi)
-            _fill(repair, disk_polygon(c, rng.uniform(0.2, 0.7), 16), 80, x0, y0, cell)
+            _fill(repair, disk_polygon(c, rng.uniform(*STAIN_RADIUS), 16), STAIN_TONE, x0, y0,
+                  cell)
     sigma = TYRE_BLUR / cell
     tyre = cv2.GaussianBlur(tyre, (0, 0), sigma)
-    edge = cv2.GaussianBlur(edge, (0, 0), 2 * sigma)
-    repair = cv2.GaussianBlur(repair, (0, 0), 0.5)
+    edge = cv2.GaussianBlur(edge, (0, 0), 2 * sigma)          # grime fades out more softly
+    repair = cv2.GaussianBlur(repair, (0, 0), 0.5)             # [cells] just anti-aliased
     return WorldOverlay(np.dstack([tyre, repair, edge]), x0, y0, cell)
 
 
