@@ -42,6 +42,7 @@ rgb_camera:
   paint_contrast: 0.8       # [-] paint's contrast over the asphalt, 1 = fresh paint
   noise: 1.0                # [-] scale of the lighting's sensor noise; 0 = none
   jpeg_quality: 0           # [-] JPEG round trip at this quality (1-100); 0 = off
+  solid_shadows: false      # true: buildings, rails and poles shade the ground too (harder)
 
 vehicle:
   wheelbase: 2.7            # [m]

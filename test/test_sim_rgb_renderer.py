@@ -323,3 +323,28 @@ def test_ground_texture_stays_on_the_ground(labels):
         means.append(vals[0])
     assert np.ptp(means) > 2.0                       # the points differ: there is texture
     assert max(diffs) < 0.25 * np.ptp(means)         # ... which stays with each point
+
+
+def test_solid_shadows_shade_the_ground_behind_a_building(labels):
+    """With ``solid_shadows`` a building shades the ground away from the sun (and the cone
+    standing there loses its direct sun); without it, nothing but the cone casts shadows."""
+    building = scene.box_solid(scene.L_BUILDING, (10.0, 5.0), (4.0, 4.0), 0.0, 0.0, 6.0)
+    world = World(patches=[GroundPatch(scene.L_ROAD, rect_polygon(-5, -15, 40, 15))],
+                  solids=[building], cone_xy=(11.0, -1.0), margin=3.0)
+    track = type(make_track("cone_ahead"))("lot", "parking", world, Pose2D(0.0, 0.0, 0.0))
+    lt = PRESETS[0].with_(sun_azimuth=math.pi / 2, sun_elevation=math.radians(30.0),
+                          noise_sigma=0.0)          # sun from +y: the shadow reaches y = -7.4
+    pose = Pose2D(0.0, 0.0, 0.0)
+    plain, shaded = (rgb(track, labels, lighting=lt, width=640, height=360, solid_shadows=on)
+                     for on in (False, True))
+    a, b = (hsv(r.render(pose))[..., 2].astype(float) for r in (plain, shaded))
+
+    def at(img, x, y):
+        u, v = np.round(plain.camera.project([[x, y, 0.0]])[0]).astype(int)
+        return img[v - 1:v + 2, u - 2:u + 3].mean()
+
+    assert at(b, 9.0, 0.5) < 0.7 * at(a, 9.0, 0.5)              # in the building's shadow
+    assert at(b, 20.0, 0.0) == pytest.approx(at(a, 20.0, 0.0), abs=1.0)   # in the sun
+    assert shaded._cone_in_shade and not plain._cone_in_shade
+    cone = plain.render_labels(pose) == scene.L_CONE
+    assert b[cone].mean() < 0.8 * a[cone].mean()

@@ -60,6 +60,7 @@ class RgbCameraParams:
                                 doc="scale of the lighting's sensor noise; 0 = none")
     jpeg_quality: int = config.field(0, lo=0, hi=100, unit="-",
                                      doc="JPEG round trip at this quality; 0 = off")
+    solid_shadows: bool = False    # buildings, rails and poles shade the ground too (harder)
 
     def __post_init__(self):
         if self.centre_line not in CENTRE_LINE_COLOURS:
@@ -149,6 +150,16 @@ class RgbRenderer:
                                                raster.x0 + nx * raster.resolution,
                                                raster.y0 + ny * raster.resolution)
         lt = self.lighting
+        self._cone_in_shade = False
+        if params.solid_shadows and lt.sun > 0:
+            ov = self._overlay
+            shade = textures.solid_shadows(world, ov, lt.sun_azimuth, lt.sun_elevation)
+            self._overlay = replace(ov, grid=np.ascontiguousarray(np.dstack([ov.grid, shade])))
+            if world.cone_xy is not None:
+                col, row = ((np.array(world.cone_xy) - (ov.x0, ov.y0)) / ov.cell - 0.5)
+                r_, c_ = int(round(row)), int(round(col))
+                inside = 0 <= r_ < shade.shape[0] and 0 <= c_ < shade.shape[1]
+                self._cone_in_shade = inside and shade[r_, c_] >= 128
         self._shadow = None
         if world.cone_xy is not None and lt.sun > 0:
             h, r0, r1 = world.cone_shape
@@ -280,7 +291,7 @@ class RgbRenderer:
         ov = self._overlay
         m1, m2 = cv2.convertMaps(*b.ground_cells(p, ov.x0, ov.y0, ov.cell), cv2.CV_16SC2)
         over = cv2.remap(ov.grid, m1, m2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
-                         borderValue=(0, 128, 0))
+                         borderValue=(0, 128, 0, 0))
         worn = tex[:, :, textures.WEAR] < cv2.LUT(g, self._wear_lut)
         np.copyto(g, L_ROAD, where=worn)
         t = self._tex_luts
@@ -300,11 +311,16 @@ class RgbRenderer:
         out -= cv2.LUT(g, t[4] * (1 / 255)) * over[:, :, textures.EDGE]
         out += 1.0
         sh = self._shadow
+        shadow = None
         if sh is not None:
             m1, m2 = cv2.convertMaps(*b.ground_cells(p, sh.x0, sh.y0, sh.cell), cv2.CV_16SC2)
-            s = cv2.remap(sh.grid, m1, m2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
-                          borderValue=0)
-            out *= 1.0 - cv2.LUT(g, self._shadowable * (1 / 255)) * s
+            shadow = cv2.remap(sh.grid, m1, m2, cv2.INTER_LINEAR,
+                               borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+        if over.shape[2] > textures.SHADOW:
+            solid = over[:, :, textures.SHADOW]
+            shadow = solid if shadow is None else np.maximum(shadow, solid)
+        if shadow is not None:
+            out *= 1.0 - cv2.LUT(g, self._shadowable * (1 / 255)) * shadow
         return out
 
     def _shade_cone(self, p, lab: np.ndarray, albedo: np.ndarray, shade: np.ndarray) -> None:
@@ -321,7 +337,7 @@ class RgbRenderer:
         s = self._sun                                    # world -> base frame
         sun = np.array([cy * s[0] + sy * s[1], -sy * s[0] + cy * s[1], s[2]])
         lt = self.lighting
-        lit = lt.sun * np.maximum(n @ sun, 0.0)
+        lit = lt.sun * np.maximum(n @ sun, 0.0) * (0.0 if self._cone_in_shade else 1.0)
         up = n[:, 2]
         # Sky seen by a surface tilted up by asin(up): (1 + up) / 2; the ground: the rest.
         shade.ravel()[idx] = (lt.ambient * (0.5 + 0.5 * up)

@@ -11,7 +11,8 @@ cells ``Renderer.ground_cells`` gives):
   features that follow the roads: ``TYRE`` (darker tyre tracks in each lane), ``REPAIR``
   (asphalt repairs, 128 = none, below darker, above lighter) and ``EDGE`` (grime near the kerbs);
 * :class:`ShadowMap` the cone's shadow on the ground for one sun direction (fine cells around
-  the cone, 255 = full shadow, soft edge).
+  the cone, 255 = full shadow, soft edge); :func:`solid_shadows` the other solids' shadows
+  (buildings, rails, poles) on the overlay's cells, its optional ``SHADOW`` channel.
 
 All are uint8 and deterministic (fixed seeds); built once per world / lighting.
 """
@@ -24,11 +25,11 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from visual_servoing_tesse.sim.scene import L_ROAD, World, disk_polygon, strip_polygon
+from visual_servoing_tesse.sim.scene import L_CONE, L_ROAD, World, disk_polygon, strip_polygon
 
 # Tile channels and overlay channels.
 GRAIN, PATCH, WEAR = 0, 1, 2
-TYRE, REPAIR, EDGE = 0, 1, 2
+TYRE, REPAIR, EDGE, SHADOW = 0, 1, 2, 3
 
 TILE_CELLS = 1024            # [cells] a side of the periodic tile (20.5 m at 0.02 m cells);
                              # a power of two (the renderer wraps cells with a bit mask)
@@ -95,7 +96,7 @@ def tile_texture(cells: int = TILE_CELLS, seed: int = TILE_SEED) -> np.ndarray:
 class WorldOverlay:
     """A coarse raster of road features over a world; cell (row, col) centred at
     (x0 + (col + 0.5) * cell, y0 + (row + 0.5) * cell)."""
-    grid: np.ndarray      # (rows, cols, 3) uint8: TYRE, REPAIR, EDGE
+    grid: np.ndarray      # (rows, cols, 3 or 4) uint8: TYRE, REPAIR, EDGE (and SHADOW)
     x0: float             # [m]
     y0: float             # [m]
     cell: float           # [m]
@@ -175,3 +176,22 @@ def cone_shadow(center, height: float, r_base: float, r_top: float, sun_azimuth:
     _fill(grid, hull, 255, lo[0], lo[1], cell)
     grid = cv2.GaussianBlur(grid, (0, 0), SHADOW_BLUR / cell)
     return ShadowMap(grid, float(lo[0]), float(lo[1]), cell)
+
+
+def solid_shadows(world: World, overlay: WorldOverlay, sun_azimuth: float,
+                  sun_elevation: float, skip_labels=(L_CONE,)) -> np.ndarray:
+    """(rows, cols) uint8 on ``overlay``'s cells: 255 where a solid of ``world`` (not in
+    ``skip_labels``) shades the ground from the sun. A convex solid's shadow is the hull of
+    its vertices projected along the sun's rays onto the ground."""
+    rows, cols = overlay.grid.shape[:2]
+    out = np.zeros((rows, cols), np.uint8)
+    away = -np.array([math.cos(sun_azimuth), math.sin(sun_azimuth)]) / math.tan(sun_elevation)
+    for solid in world.solids:
+        if solid.label in skip_labels:
+            continue
+        v = solid.vertices
+        pts = v[:, :2] + v[:, 2:3] * away
+        hull = cv2.convexHull(pts.astype(np.float32))[:, 0, :]
+        if len(hull) >= 3:
+            _fill(out, hull, 255, overlay.x0, overlay.y0, overlay.cell)
+    return cv2.GaussianBlur(out, (0, 0), SHADOW_BLUR / overlay.cell + 0.5)
