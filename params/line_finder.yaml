@@ -9,6 +9,9 @@ debug_image_topic: /lane_debug_img    # rgb8 mask, Hough segments and the line
 heartbeat_topic: ~heartbeat           # std_msgs/Header per usable frame: the controller's camera watchdog
 color_order: auto                     # auto: RGB or BGR data checked against the CSV's colors; as_labelled
 camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long
+mask: label                           # label: lane_semantic_label's color in the seg image;
+                                      # paint: white/yellow road paint in an RGB image
+                                      # (paint: section below; docs/rgb_lane.md)
 camera_mount:                         # seg camera in base_link_gt (keep = homography.yaml)
   x: 1.50                             # [m] forward
   y: 0.05                             # [m] left
@@ -29,3 +32,19 @@ finder:
   tangent_at_m: 6.0                   # [m] output the tangent here (= homography lookahead_distance)
   fit_sigma_m: 5.0                    # [m] points weigh exp(-((range - tangent_at_m)/sigma)^2/2)
   min_rows: 4                         # [rows] fewer lane rows: no line
+paint:                                # mask: paint only (vision/paint.py)
+  near_m: 4.5                         # [m] nearest ground x used; the hood covers nearer rows
+  blur_px: 3                          # [px] smoothing against sensor noise (odd)
+  background_m: 1.0                   # [m] asphalt background window, wider than any stripe
+  min_contrast: 0.3                   # [-] paint is this much brighter than the asphalt (ratio)
+  min_contrast_dn: 15                 # [DN] and at least this many 8-bit units brighter
+  white_max_saturation: 0.30          # [-] white paint: saturation at most this
+  yellow_hue_lo_deg: 30.0             # [deg] yellow paint: hue in lo..hi
+  yellow_hue_hi_deg: 70.0             # [deg]
+  yellow_min_saturation: 0.25         # [-] and saturation at least this
+  hole_m: 0.12                        # [m] worn gaps bridged when measuring a stripe's width
+  min_width_m: 0.03                   # [m] narrower paint runs are noise
+  max_width_m: 0.42                   # [m] wider runs are no painted line (crosswalk: 0.5)
+  corridor_m: 1.2                     # [m] tracking gate: half-width about the last fit
+  acquire_m: 2.0                      # [m] half-width about the car's axis with no recent fit
+  forget_after: 20                    # [frames] without a line before the last fit is dropped

@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
-"""line_finder: the road's centre marker in the seg image -> /lane_line (Module 4).
+"""line_finder: the road's centre marker in the camera image -> /lane_line (Module 4).
 
-Subscribes the seg camera (rgb8 or bgr8) and its camera_info (K: the fit works on the
-ground, so it needs the camera), masks ``lane_semantic_label``'s color from the CSV,
-and reduces it to one ``LaneLine`` (``vision.lane.LaneFinder``): y = m x + b in image
+Subscribes the camera on ``seg_cam_topic`` (rgb8 or bgr8) and its camera_info (K: the
+fit works on the ground, so it needs the camera), masks the lane (``mask: label``, the
+default: ``lane_semantic_label``'s color from the CSV in the seg image; ``mask: paint``:
+white or yellow road paint in an RGB image, ``vision.paint``) and reduces it to one
+``LaneLine`` (``vision.lane.LaneFinder``): y = m x + b in image
 pixels, the header the image's. The line is the centre marker's tangent at the
 lookahead range; a near-vertical line has a large |m| (evaluate it by row,
 x = (y - b) / m, see ``geometry.homography``). ``/lane_debug_img`` (with subscribers)
@@ -70,13 +72,19 @@ class LineFinderNode:
         self.pub = rospy.Publisher(p.lane_line_topic, LaneLine, queue_size=1)
         self.pub_debug = rospy.Publisher(p.debug_image_topic, Image, queue_size=1)
         self.warn = KeyedThrottle(2.0)    # [s] per kind of bad image
+        # The palette check needs label colors: a color camera's image has none (paint mode
+        # trusts the encoding).
         self.order = (ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
-                      if p.color_order == "auto" else None)
+                      if p.color_order == "auto" and p.mask == "label" else None)
         self.found_last = None            # did the last image hold the target label
         rospy.Subscriber(p.seg_cam_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.seg_cam_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
-        rospy.loginfo("line_finder: label %r %s on %s -> %s", p.lane_semantic_label,
-                      self.lane_rgb, p.seg_cam_topic, p.lane_line_topic)
+        if p.mask == "paint":
+            rospy.loginfo("line_finder: white/yellow road paint on %s -> %s", p.seg_cam_topic,
+                          p.lane_line_topic)
+        else:
+            rospy.loginfo("line_finder: label %r %s on %s -> %s", p.lane_semantic_label,
+                          self.lane_rgb, p.seg_cam_topic, p.lane_line_topic)
 
     def on_camera_info(self, msg: CameraInfo) -> None:
         self.use(self.gate.offer(msg.K, msg.width, msg.height, rospy.get_time()))

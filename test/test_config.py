@@ -12,6 +12,7 @@ from visual_servoing_tesse.sim.simulator import SimParams, TopicParams
 from visual_servoing_tesse.sim.vehicle import VehicleParams
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
 from visual_servoing_tesse.vision.lane import LaneFinderParams
+from visual_servoing_tesse.vision.paint import PaintMaskParams
 
 
 @dataclasses.dataclass(frozen=True)
@@ -98,6 +99,7 @@ DEFAULTS_DECLARED_IN = [
     ("homography.yaml", "camera_mount", CameraMount),
     ("line_finder.yaml", None, node_params.LineFinderNodeParams),
     ("line_finder.yaml", "finder", LaneFinderParams),
+    ("line_finder.yaml", "paint", PaintMaskParams),
     ("line_finder.yaml", "camera_mount", CameraMount),
     ("sim.yaml", "sim", SimParams),
     ("sim.yaml", "camera", CameraParams),

@@ -15,8 +15,12 @@ from visual_servoing_tesse.config import ConfigError, field, from_mapping
 from visual_servoing_tesse.geometry.camera import CameraMount
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
 from visual_servoing_tesse.vision.lane import LaneFinderParams
+from visual_servoing_tesse.vision.paint import PaintMaskParams
 
 T = TypeVar("T")
+
+#: ``mask`` values of the line finder: the seg camera's lane label, or road paint in color
+LANE_MASKS = ("label", "paint")
 
 #: ``color_order`` values: check the channel order against the palette, or trust the label
 COLOR_ORDERS = ("auto", "as_labelled")
@@ -88,12 +92,15 @@ class LineFinderNodeParams:
     color_order: str = "auto"                # auto: check RGB/BGR against the palette; as_labelled
     camera_info_adopt_after: float = adopt_after_field()
     camera_mount: Dict[str, Any] = None      # CameraMount fields: x, y, z [m]
+    mask: str = "label"                      # label: lane_semantic_label's color (seg camera);
+                                             # paint: white/yellow road paint (RGB camera)
     finder: Dict[str, Any] = None            # LaneFinderParams fields
+    paint: Dict[str, Any] = None             # PaintMaskParams fields (mask: paint)
 
 
 #: Nested sections -> their dataclass.
 SECTIONS = {"detector": ConeDetectorParams, "finder": LaneFinderParams,
-            "camera_mount": CameraMount}
+            "paint": PaintMaskParams, "camera_mount": CameraMount}
 
 
 def read_node_params(cls: Type[T], private: Mapping[str, Any], where: str = "~") -> T:
@@ -123,6 +130,19 @@ def _check_color_order(p, where: str) -> None:
                           f"got {p.color_order!r}")
 
 
+def _check_line_finder(p: LineFinderNodeParams, where: str) -> None:
+    _check_color_order(p, where)
+    if p.mask not in LANE_MASKS:
+        raise ConfigError(f"{where}: mask must be one of {LANE_MASKS}, got {p.mask!r}")
+    q = p.paint
+    if not q.yellow_hue_lo_deg <= q.yellow_hue_hi_deg:
+        raise ConfigError(f"{where}paint: yellow_hue_lo_deg = {q.yellow_hue_lo_deg} must not "
+                          f"exceed yellow_hue_hi_deg = {q.yellow_hue_hi_deg}")
+    if not q.min_width_m < q.max_width_m:
+        raise ConfigError(f"{where}paint: min_width_m = {q.min_width_m} m must be below "
+                          f"max_width_m = {q.max_width_m} m")
+
+
 def _check_homography(p: HomographyNodeParams, where: str) -> None:
     """The cone's radii must make a cone (its height may be anything: it is learned)."""
     if not p.cone_r_top <= p.cone_r_base:
@@ -132,4 +152,4 @@ def _check_homography(p: HomographyNodeParams, where: str) -> None:
 
 #: Cross-key checks per params class (single keys are bounded by their fields).
 CHECKS = {HomographyNodeParams: _check_homography, ConeDetectorNodeParams: _check_color_order,
-          LineFinderNodeParams: _check_color_order}
+          LineFinderNodeParams: _check_line_finder}

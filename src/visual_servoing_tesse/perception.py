@@ -8,8 +8,11 @@ image half, homography_node the ground half), the offline evaluation runner,
 * ``ConePipeline``: ``ConeDetector`` (cone label's color, searched below the horizon)
   -> ``ConeLocator`` (ground homography far away, the cone's box up close) with the
   ``ConeSizeLearner`` (the cone's size learned from full views).
-* ``LanePipeline``: ``LaneFinder`` (lane label's color, Hough, fit on the ground) ->
+* ``LanePipeline``: ``LaneFinder`` (a lane mask, Hough, fit on the ground) ->
   ``lane_lookahead`` (the point on the line ``lookahead`` metres from base_link_gt).
+  The mask comes from the line finder's ``mask`` param: ``label`` (the lane label's
+  color in the seg image, the default) or ``paint`` (white / yellow road paint in an
+  RGB image, ``vision.paint.PaintMask``, with the finder's tracking corridor).
 
 Either half may be left out (a node that only detects has no homography params). A
 camera (K, size, mount) is given with ``set_camera``, when camera_info's is adopted;
@@ -31,7 +34,8 @@ from .geometry.cone_size import ConeSizeLearner
 from .geometry.homography import GroundHomography, lane_lookahead
 from .labels import LabelMap
 from .vision.cone import ConeDetection, ConeDetector
-from .vision.lane import LaneFinder
+from .vision.lane import LabelMask, LaneFinder
+from .vision.paint import PaintMask
 from .node_params import (ConeDetectorNodeParams, HomographyNodeParams,
                                  LineFinderNodeParams, read_node_params)
 
@@ -145,7 +149,7 @@ class ConePipeline:
 
 
 class LanePipeline:
-    """Seg image -> the lane line (v = m u + b) -> its point ``lookahead`` m ahead."""
+    """Camera image (seg, or RGB with ``mask: paint``) -> the lane line (v = m u + b) -> its point ``lookahead`` m ahead."""
 
     def __init__(self, labels: LabelMap, finder: Optional[LineFinderNodeParams] = None,
                  homography: Optional[HomographyNodeParams] = None,
@@ -166,10 +170,15 @@ class LanePipeline:
             p = self.lf_p
             finder_p = p.finder if self.lookahead is None else dataclasses.replace(
                 p.finder, tangent_at_m=self.lookahead)
-            hood = self.labels.rgb(p.hood_label) if p.hood_label else None
-            self.finder = LaneFinder(self.labels.rgb(p.lane_semantic_label), finder_p,
-                                     camera=dataclasses.replace(camera, mount=p.camera_mount),
-                                     hood_rgb=hood)
+            if p.mask == "paint":
+                source, corridor = PaintMask(p.paint), p.paint.corridor()
+            else:
+                hood = self.labels.rgb(p.hood_label) if p.hood_label else None
+                source = LabelMask(self.labels.rgb(p.lane_semantic_label),
+                                   finder_p.color_tolerance, hood)
+                corridor = None
+            self.finder = LaneFinder(source, finder_p, corridor=corridor,
+                                     camera=dataclasses.replace(camera, mount=p.camera_mount))
         if self.hom_p is not None:
             camera = dataclasses.replace(camera, mount=self.hom_p.camera_mount)
             self.homography = GroundHomography(camera)

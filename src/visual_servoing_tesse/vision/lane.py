@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import Optional, Protocol, Tuple
 
 import cv2
 import numpy as np
@@ -85,18 +85,65 @@ class LaneLine:
         return (np.asarray(v, dtype=float) - self.b) / self.m
 
 
-class LaneFinder:
-    """Lane label color -> one LaneLine on the road's centre marker (see the module docstring)."""
+class LabelMask:
+    """The seg camera's mask source: the lane label's exact color, hood pixels dropped."""
 
-    def __init__(self, rgb_color: RGB, params: LaneFinderParams,
-                 camera: Optional[PinholeCamera] = None, hood_rgb: Optional[RGB] = None):
+    def __init__(self, rgb_color: RGB, tolerance: int, hood_rgb: Optional[RGB] = None):
         self.rgb = tuple(int(c) for c in rgb_color)
+        self.tolerance = int(tolerance)
+        self.hood_rgb = None if hood_rgb is None else tuple(int(c) for c in hood_rgb)
+
+    def mask(self, image_rgb: np.ndarray, cam: PinholeCamera, v0: int, v1: int) -> np.ndarray:
+        """Lane-color pixels of rows v0..v1-1 (uint8 0/255, full size)."""
+        band = image_rgb[v0:v1]
+        mask = np.zeros(image_rgb.shape[:2], np.uint8)
+        mask[v0:v1] = label_mask(band, self.rgb, self.tolerance)
+        if self.hood_rgb is not None:
+            mask[v0:v1][label_mask(band, self.hood_rgb, self.tolerance) > 0] = 0
+        return mask
+
+
+class MaskSource(Protocol):
+    """What ``LaneFinder`` needs of a mask source (``LabelMask``, ``vision.paint.PaintMask``)."""
+
+    def mask(self, image_rgb: np.ndarray, cam: PinholeCamera, v0: int, v1: int) -> np.ndarray:
+        """uint8 0/255 mask (full image size) of the lane's pixels in rows v0..v1-1."""
+
+
+@dataclass(frozen=True)
+class Corridor:
+    """Tracking gate of a mask source that is not exact (paint): pixels farther than
+    ``half_width_m`` on the ground from the last frame's fitted curve are not the lane;
+    with no recent fit (none yet, or none for ``forget_after`` frames), pixels farther
+    than ``acquire_m`` to either side of the car's x axis are not (then ``grow`` more
+    passes, each about the last pass's fit)."""
+    half_width_m: float
+    acquire_m: float
+    forget_after: int
+    grow: int = 2
+
+
+class LaneFinder:
+    """A lane mask -> one LaneLine on the road's centre marker (see the module docstring).
+
+    ``source``: a mask source, or the lane label's RGB color (then ``LabelMask`` with
+    ``params.color_tolerance`` and ``hood_rgb``). ``corridor``: a tracking gate (None:
+    every frame on its own, as for the exact label mask).
+    """
+
+    def __init__(self, source, params: LaneFinderParams,
+                 camera: Optional[PinholeCamera] = None, hood_rgb: Optional[RGB] = None,
+                 corridor: Optional[Corridor] = None):
+        if not hasattr(source, "mask"):
+            source = LabelMask(source, params.color_tolerance, hood_rgb)
+        self.source = source
         self.params = params
         self.camera = camera
-        self.hood_rgb = None if hood_rgb is None else tuple(int(c) for c in hood_rgb)
+        self.corridor = corridor
         self.mask: Optional[np.ndarray] = None       # last dilated mask, for debug views
         self.segments: Optional[np.ndarray] = None   # last Hough segments (N, 4)
         self.curve: Optional[GroundCurve] = None     # last fitted centre line (ground)
+        self.misses = 0                              # frames since the last fit
         self.kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE,
                                                 (params.dilate_px, params.dilate_px))
 
@@ -120,22 +167,55 @@ class LaneFinder:
         return int(min(cam.height, max(0, math.ceil(v_far)))), cam.height
 
     def lane_mask(self, image_rgb: np.ndarray, cam: PinholeCamera) -> np.ndarray:
-        """Lane-color pixels of the fit band, sky and hood masked out (uint8 0/255, full size)."""
+        """The source's lane pixels of the fit band (uint8 0/255, full size)."""
         v0, v1 = self.band_rows(cam)
-        tol = self.params.color_tolerance
-        band = image_rgb[v0:v1]
-        mask = np.zeros(image_rgb.shape[:2], np.uint8)
-        mask[v0:v1] = label_mask(band, self.rgb, tol)
-        if self.hood_rgb is not None:
-            mask[v0:v1][label_mask(band, self.hood_rgb, tol) > 0] = 0
-        return mask
+        return self.source.mask(image_rgb, cam, v0, v1)
+
+    def _gated(self, mask: np.ndarray, cam: PinholeCamera,
+               curve: Optional[GroundCurve]) -> np.ndarray:
+        """The mask without its pixels outside the corridor about ``curve`` (None: about
+        the car's x axis, ``acquire_m``); see ``Corridor``."""
+        c = self.corridor
+        out = mask.copy()
+        vs, us = np.nonzero(mask)
+        if len(vs) == 0:
+            return out
+        gx, gy = self._to_ground(cam, us.astype(float), vs.astype(float))
+        with np.errstate(invalid="ignore"):
+            if curve is not None:
+                drop = ~(np.abs(curve.distance(gx, gy)) <= c.half_width_m)
+            else:
+                drop = ~(np.abs(gy) <= c.acquire_m)
+        out[vs[drop], us[drop]] = 0
+        return out
 
     def find(self, image_rgb: np.ndarray) -> Optional[LaneLine]:
-        """One LaneLine on the centre marker of an RGB seg image, or None when none is seen."""
+        """One LaneLine on the centre marker of an RGB image, or None when none is seen.
+
+        With a corridor: about the last fit while tracking; else (acquiring) about the
+        car's axis, then ``Corridor.grow`` more passes about each new fit, so a lane that
+        bends out of the first corridor is followed out to ``fit_far_m``.
+        """
         height, width = image_rgb.shape[:2]
         cam = self._camera_for(width, height)
-        p = self.params
         mask = self.lane_mask(image_rgb, cam)
+        c = self.corridor
+        if c is None:
+            return self._find(mask, cam)
+        tracking = self.curve is not None and self.misses < c.forget_after
+        line = self._find(self._gated(mask, cam, self.curve if tracking else None), cam)
+        if not tracking:
+            for _ in range(c.grow if line is not None else 0):
+                last = (line, self.curve, self.mask, self.segments)
+                line = self._find(self._gated(mask, cam, self.curve), cam)
+                if line is None:
+                    line, self.curve, self.mask, self.segments = last
+                    break
+        self.misses = 0 if line is not None else self.misses + 1
+        return line
+
+    def _find(self, mask: np.ndarray, cam: PinholeCamera) -> Optional[LaneLine]:
+        p = self.params
         dilated = cv2.dilate(mask, self.kernel)
         self.mask = dilated
         segs = cv2.HoughLinesP(dilated, 1.0, math.pi / 180.0, p.hough_threshold,
