@@ -149,7 +149,8 @@ class ConePipeline:
 
 
 class LanePipeline:
-    """Camera image (seg, or RGB with ``mask: paint``) -> the lane line (v = m u + b) -> its point ``lookahead`` m ahead."""
+    """Camera image (seg, or RGB with ``mask: paint``) -> the lane line (v = m u + b) ->
+    its point ``lookahead`` m ahead."""
 
     def __init__(self, labels: LabelMap, finder: Optional[LineFinderNodeParams] = None,
                  homography: Optional[HomographyNodeParams] = None,

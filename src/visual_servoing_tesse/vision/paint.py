@@ -13,13 +13,14 @@ camera's size do not matter:
    shadow's border included). A pixel is paint when it is
    brighter than that background by ``min_contrast`` (a ratio: a shadow darkens paint
    and asphalt alike) and by ``min_contrast_dn`` (sensor noise in dark frames).
-2. **Color.** White (saturation at most ``white_max_saturation``) or yellow (hue in
-   ``yellow_hue_deg`` with saturation at least ``yellow_min_saturation``). Cones,
-   grass and painted cars are neither.
+2. **Color.** White (saturation at most ``white_max_saturation``) or yellow (hue
+   between ``yellow_hue_lo_deg`` and ``yellow_hue_hi_deg``, saturation at least
+   ``yellow_min_saturation``). Cones, grass and painted cars are neither.
 3. **Width on the ground.** A level camera sees one ground depth per image row, so a
    run of paint pixels along a row has a lateral width in metres (``run_px * depth /
-   fx``), measured after bridging worn gaps up to ``hole_m``. Runs wider than ``max_width_m`` are not a painted line (crosswalk stripes are
-   0.5 m wide, a double line's two stripes and their gap together about 0.4 m); runs
+   fx``), measured after bridging worn gaps up to ``hole_m``. Runs wider than
+   ``max_width_m`` are not a painted line (crosswalk stripes are 0.5 m wide, a double
+   line's two stripes and their gap together about 0.4 m); runs
    narrower than ``min_width_m`` (and than one pixel) are noise, and so is a pixel with
    fewer than two paint pixels around it.
 
