@@ -45,6 +45,8 @@ paint:                                # mask: paint only (vision/paint.py)
   hole_m: 0.12                        # [m] worn gaps bridged when measuring a stripe's width
   min_width_m: 0.03                   # [m] narrower paint runs are noise
   max_width_m: 0.42                   # [m] wider runs are no painted line (crosswalk: 0.5)
+  crosswalk_paint_m: 1.5              # [m] a row with more paint side by side crosses a crosswalk
+  crosswalk_window_m: 3.5             # [m] counted within this of the camera, either side
   corridor_m: 1.2                     # [m] tracking gate: half-width about the last fit
   acquire_m: 2.0                      # [m] half-width about the car's axis with no recent fit
   forget_after: 20                    # [frames] without a line before the last fit is dropped

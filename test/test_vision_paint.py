@@ -66,6 +66,22 @@ def test_crosswalk_stripes_are_not_the_lane():
     assert finder().find(sr.render(CAM, dataclasses.replace(scene, lane=None))) is None
 
 
+@pytest.mark.parametrize("wear", [0.0, 0.5])
+def test_worn_crosswalk_alone_gives_no_line(wear):
+    """Worn stripes break into fragments as narrow as a line: the row test still knows
+    them (many stripes side by side)."""
+    scene = sr.Scene(lane=None, paint="white", crosswalk=(6.0, 9.0), wear=wear, seed=7,
+                     kerb_y=(-30.0, 30.0))
+    image = sr.render(CAM, scene)
+    f = finder()
+    v0, v1 = f.band_rows(CAM)
+    assert not PaintMask(PaintMaskParams()).mask(image, CAM, v0, v1).any()
+    wide_open = PaintMaskParams(crosswalk_paint_m=50.0)   # the row test off
+    if wear > 0:
+        assert PaintMask(wide_open).mask(image, CAM, v0, v1).any()
+    assert f.find(image) is None
+
+
 def test_kerb_alone_is_not_the_lane():
     scene = sr.Scene(lane=None, kerb_y=(-1.8, 3.5), seed=4)
     image = sr.render(CAM, scene)

@@ -39,12 +39,16 @@ from visual_servoing_tesse.perception import (ConePipeline, LanePipeline, cone_p
                                               lane_pipeline, load_perception_params)
 from visual_servoing_tesse.sim.simulator import Simulator
 from visual_servoing_tesse.sim.renderer import CameraParams
+from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
 from visual_servoing_tesse.sim.scene import CONE_BASE_RADIUS
 from visual_servoing_tesse.sim.scene import Pose2D as WorldPose
 from visual_servoing_tesse.sim.tracks import Track, make_track
 from visual_servoing_tesse.sim.vehicle import VehicleParams
 
 from .metrics import ParkingCriteria, parking_outcome, rms
+
+#: ``EvalConfig.camera_kind`` values
+CAMERA_KINDS = ("seg", "rgb")
 
 #: The named parking starts, by the kind of start they test.
 NAMED_PARKING = ("big_cone_parking", "cone_ahead", "cone_left", "cone_right", "cone_near",
@@ -76,6 +80,23 @@ class EvalConfig:
     params_dir: str = PARAMS_DIR
     cone_shape: Optional[Tuple[float, float, float]] = None   # [m] h, r_base, r_top of the
                                                               # simulated cone (None: default)
+    camera_kind: str = "seg"        # "seg": the seg camera and label masks; "rgb": the RGB
+                                    # camera (render_rgb) and the color modes (lane: paint)
+    rgb_camera: Optional[RgbCameraParams] = None   # camera_kind "rgb": None = sim defaults
+
+    def __post_init__(self):
+        if self.camera_kind not in CAMERA_KINDS:
+            raise ValueError(f"camera_kind must be one of {CAMERA_KINDS}, "
+                             f"not {self.camera_kind!r}")
+
+    def simulator(self, track, labels: LabelMap) -> Simulator:
+        """The simulator of a run: its track, cameras, vehicle."""
+        return Simulator(track, camera=self.camera, vehicle=self.vehicle, labels=labels,
+                         rgb_camera=self.rgb_camera)
+
+    def renders(self, sim: Simulator):
+        """The camera image function the perception sees."""
+        return sim.render_rgb if self.camera_kind == "rgb" else sim.render
 
     def controller_params(self, mode: str = "parking") -> ControllerParams:
         if mode == "parking":
@@ -121,9 +142,15 @@ def cone_perception(sim: Simulator, labels: LabelMap, params_dir: str = PARAMS_D
 
 
 def lane_perception(sim: Simulator, labels: LabelMap, lookahead: float,
-                    params_dir: str = PARAMS_DIR) -> LanePipeline:
-    """line_finder + homography_node on one image (``perception.LanePipeline``)."""
-    return lane_pipeline(labels, sim.camera, lookahead, load_perception_params(params_dir))
+                    params_dir: str = PARAMS_DIR, camera_kind: str = "seg") -> LanePipeline:
+    """line_finder + homography_node on one image (``perception.LanePipeline``); on the
+    RGB camera with the paint mask."""
+    params = load_perception_params(params_dir)
+    if camera_kind == "rgb":
+        params = dataclasses.replace(
+            params, line_finder=dataclasses.replace(params.line_finder, mask="paint"))
+        return lane_pipeline(labels, sim.rgb_camera, lookahead, params)
+    return lane_pipeline(labels, sim.camera, lookahead, params)
 
 
 def _bind(observer, perception):
@@ -157,6 +184,7 @@ def _closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConf
     (the demo's video).
     """
     trace = Trace()
+    render = cfg.renders(sim)
     t0 = sim.time
     next_image, next_control = t0, t0 + cfg.control_phase
     pending: List[Tuple[float, float, Tuple[float, float]]] = []   # (deliver, t_image, xy)
@@ -180,7 +208,7 @@ def _closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConf
             continue
         if next_image <= now + eps:
             if not any(a <= now - t0 < a + d for a, d in cfg.outages):
-                image = sim.render()
+                image = render()
                 xy = perceive(image)
                 if observer is not None:
                     observer(now, image, xy)
@@ -258,6 +286,9 @@ def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
     ``observer(t, image, xy, perception)`` sees every image (see ``_closed_loop``).
     """
     cfg = cfg or EvalConfig()
+    if cfg.camera_kind != "seg":
+        raise NotImplementedError("parking runs on the seg camera only (RGB: the cone "
+                                  "detector's color mode)")
     labels = labels or load_labels()
     track = start.make()
     if cfg.cone_shape is not None:
@@ -326,11 +357,11 @@ def run_line_follow(track: str | Track = "line_follower_flat", speed: float = 2.
     cfg = cfg or EvalConfig()
     labels = labels or load_labels()
     trk = make_track(track) if isinstance(track, str) else track
-    sim = Simulator(trk, camera=cfg.camera, vehicle=cfg.vehicle, labels=labels)
+    sim = cfg.simulator(trk, labels)
     lookahead = lookahead_for_speed(speed, cfg.lookahead_base, cfg.lookahead_per_speed)
     params = cfg.controller_params("line_follow").replace(line_speed=speed)
     controller = Controller(params)
-    lane = lane_perception(sim, labels, lookahead, cfg.params_dir)
+    lane = lane_perception(sim, labels, lookahead, cfg.params_dir, cfg.camera_kind)
     lost = [0]
 
     def perceive(image):

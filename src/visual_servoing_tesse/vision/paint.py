@@ -23,6 +23,10 @@ camera's size do not matter:
    line's two stripes and their gap together about 0.4 m); runs
    narrower than ``min_width_m`` (and than one pixel) are noise, and so is a pixel with
    fewer than two paint pixels around it.
+4. **Crosswalks.** A crosswalk is many stripes side by side: a row holding more than
+   ``crosswalk_paint_m`` of paint within ``crosswalk_window_m`` of the camera (a lane
+   line and both kerbs hold well under a metre) crosses one, and none of its paint is
+   the lane, however worn its stripes are (worn fragments would pass the width test).
 
 Rows nearer than ``near_m`` (base_link_gt x) are left out: on the built-in simulator
 and on TESSE the car's hood covers them, and an RGB camera has no hood label to mask.
@@ -67,6 +71,11 @@ class PaintMaskParams:
                                doc="narrower paint runs are noise")
     max_width_m: float = field(0.42, lo=0.05, hi=5.0, unit="m",
                                doc="wider paint runs are not a painted line (crosswalks)")
+    crosswalk_paint_m: float = field(1.5, lo=0.1, hi=50.0, unit="m",
+                                     doc="a row with more paint than this (side by side) "
+                                         "crosses a crosswalk")
+    crosswalk_window_m: float = field(3.5, lo=0.5, hi=50.0, unit="m",
+                                      doc="half-width about the camera where that is counted")
     corridor_m: float = field(1.2, lo=0.1, hi=10.0, unit="m",
                               doc="half-width of the tracking gate about the last fit")
     acquire_m: float = field(2.0, lo=0.1, hi=20.0, unit="m",
@@ -124,6 +133,22 @@ class PaintMask:
         v = cam.k[1, 2] + cam.k[1, 1] * cam.mount.z / depth
         return int(min(cam.height, max(0, math.floor(v) + 1)))
 
+    def _crosswalk_rows(self, paint: np.ndarray, cam: PinholeCamera,
+                        px_per_m: np.ndarray) -> np.ndarray:
+        """Rows (of the band) that cross a crosswalk: more than ``crosswalk_paint_m`` of
+        paint within ``crosswalk_window_m`` to either side of the camera, and the rows next
+        to them (a stripe's blurred ends)."""
+        p = self.params
+        half = p.crosswalk_window_m * px_per_m              # [px] per row
+        cols = np.arange(paint.shape[1], dtype=float) - cam.k[0, 2]
+        inside = np.abs(cols)[None, :] <= half[:, None]
+        metres = (paint.astype(bool) & inside).sum(axis=1) / px_per_m
+        rows = metres > p.crosswalk_paint_m
+        if rows.any():
+            grown = cv2.dilate(rows.astype(np.uint8)[:, None], np.ones((5, 1), np.uint8))
+            rows = grown[:, 0] > 0
+        return rows
+
     def mask(self, image_rgb: np.ndarray, cam: PinholeCamera, v0: int, v1: int) -> np.ndarray:
         """Paint pixels of rows v0..v1-1 (uint8 0/255, full size); ValueError on a non-image."""
         _check_image(image_rgb)
@@ -155,6 +180,7 @@ class PaintMask:
         yellow = ((hue >= p.yellow_hue_lo_deg) & (hue <= p.yellow_hue_hi_deg)
                   & (sat >= p.yellow_min_saturation))
         paint = (bright & (white | yellow)).astype(np.uint8)
+        paint[self._crosswalk_rows(paint, cam, px_per_m)] = 0
         # Stripe extents: paint runs with worn holes up to hole_m closed.
         closed = paint.copy()
         for a, b in row_groups(px_per_m):
