@@ -3,17 +3,20 @@
 
     scripts/evaluate.py --parking 50 --seed 0 --line-speeds 2,3,4 --out results/eval
     scripts/evaluate.py --parking 50 --camera 640x360@60 --out results/eval_640
+    scripts/evaluate.py --parking 0 --parking-speeds "" --stress 0 --rgb-line-seeds 0,1,2,3,4,5
 
 Runs the named parking starts (unless --no-named) plus N random ones (cone 3-18 m,
 inside the camera's view), the parking speed comparison (one start at each of
---parking-speeds) and line following on --line-track at each of --line-speeds, on
+--parking-speeds) and line following on --line-track at each of --line-speeds (on the
+seg camera, and on the RGB camera under each of --rgb-line-seeds' lightings), on
 --workers processes; prints one progress line per run. Writes to --out:
 
   runs/*.csv                  per-run traces (t, pose, commands, published and true errors)
   parking_errors_speeds.png   x/y/distance errors over time at several speeds
   parking_trajectories.png    top-down paths around the cone
-  line_cross_track.png        cross-track error along the lane at each speed
-  line_trajectory.png         lane and path at the first line speed
+  line_cross_track.png        cross-track error along the lane at each speed (seg camera)
+  line_trajectory.png         lane and path at the first line speed (seg camera)
+  line_cross_track_rgb_seedN.png   the same on the RGB camera under lighting seed N
   parking_success.png         the success table as a figure
   (safety stress)             --stress N random starts at max_speed 10 with k_speed 5 and 20:
                               parked, and the closest the car came to the cone (ground truth)
@@ -43,6 +46,7 @@ from visual_servoing_tesse.evaluation.report import (  # noqa: E402
 from visual_servoing_tesse.evaluation.runner import (  # noqa: E402
     EvalConfig, ParkingStart, parking_starts, run_line_follow, run_parking)
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
+from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams  # noqa: E402
 from visual_servoing_tesse.sim.tracks import make_track  # noqa: E402
 
 
@@ -67,6 +71,13 @@ def parse_speeds(text: str):
         raise argparse.ArgumentTypeError(f"speeds must be like 2,3,4, not {text!r}") from None
 
 
+def parse_seeds(text: str):
+    try:
+        return [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"seeds must be like 0,4, not {text!r}") from None
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--parking", type=int, default=50, help="random parking starts (default 50)")
@@ -81,6 +92,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="line-following speeds [m/s] (default 2,3,4; empty: none)")
     ap.add_argument("--line-track", default="line_follower_flat")
     ap.add_argument("--line-distance", type=float, default=175.0, help="[m] along the lane")
+    ap.add_argument("--rgb-line-seeds", type=parse_seeds, default=[0, 4],
+                    help="lighting seeds of the RGB camera's line runs, each at every line "
+                         "speed (default 0,4: noon and dusk; empty: none)")
     ap.add_argument("--camera", type=parse_camera, default=CameraParams(),
                     help="seg camera WxH@VFOV_DEG (default 720x480@60)")
     ap.add_argument("--stress", type=int, default=10,
@@ -129,10 +143,11 @@ def _ttp(r) -> str:
 
 def _describe(kind, r, wall) -> str:
     if kind == "line":
-        return (f"line {r.track} {r.speed:.1f} m/s: {r.distance:.0f} m, RMS "
+        return (f"line {r.track} {r.speed:.1f} m/s {r.camera}: {r.distance:.0f} m, RMS "
                 f"{r.rms_cross_track:.3f} m, max {r.max_cross_track:.3f} m (controller's "
                 f"estimate off by {r.rms_estimate_error:.3f} m RMS), lost "
-                f"{r.lost_frames} frames ({r.time:.0f} s sim, {wall:.1f} s wall)")
+                f"{r.lost_frames} frames, longest {r.longest_lost:.2f} s ({r.time:.0f} s sim, "
+                f"{wall:.1f} s wall)")
     verdict = "OK  " if r.success else "FAIL"
     return (f"{kind} {r.start.name} {verdict} from {r.initial_range:.1f} m "
             f"{r.initial_bearing_deg:+.0f} deg -> gap {r.gap:.3f} m, bearing "
@@ -156,6 +171,11 @@ def main(argv=None) -> int:
         jobs.append(("speed", start, EvalConfig(camera=args.camera,
                                                 controller=base.replace(max_speed=v))))
     jobs += [("line", (args.line_track, v, args.line_distance), cfg) for v in args.line_speeds]
+    for seed in args.rgb_line_seeds:
+        rgb = dataclasses.replace(cfg, camera_kind="rgb",
+                                  rgb_camera=RgbCameraParams(lighting_seed=seed))
+        jobs += [("line", (args.line_track, v, args.line_distance), rgb)
+                 for v in args.line_speeds]
     for k_speed in STRESS_K_SPEED if args.stress > 0 else ():
         stress = EvalConfig(camera=args.camera, controller=base.replace(
             max_speed=STRESS_MAX_SPEED, k_speed=k_speed))
@@ -179,7 +199,9 @@ def main(argv=None) -> int:
         print(f"[{i:3d}/{len(jobs)}] {_describe(kind, r, wall)}", flush=True)
         if kind == "line":
             lines.append(r)
-            write_trace(os.path.join(runs_dir, f"line_{r.track}_{r.speed:g}mps.csv"), r.trace)
+            tag = "" if r.camera == "seg" else "_rgb" + r.camera.split("seed ")[1].rstrip(")")
+            write_trace(os.path.join(runs_dir, f"line_{r.track}_{r.speed:g}mps{tag}.csv"),
+                        r.trace)
         else:
             {"parking": parking, "speed": speeds, "stress": stressed}[kind].append(r)
             write_trace(os.path.join(runs_dir, f"{kind}_{r.start.name}.csv"), r.trace)
@@ -191,7 +213,7 @@ def main(argv=None) -> int:
     order = {s.name: i for i, s in enumerate(j[1] for j in jobs if j[0] == "parking")}
     parking.sort(key=lambda r: order[r.start.name])
     speeds.sort(key=lambda r: r.max_speed)
-    lines.sort(key=lambda r: r.speed)
+    lines.sort(key=lambda r: (r.camera != "seg", r.camera, r.speed))
     stressed.sort(key=lambda r: r.start.name)
     summary = {"camera": {"width": cam.width, "height": cam.height,
                           "vfov_deg": math.degrees(cam.vfov)},
@@ -222,9 +244,19 @@ def main(argv=None) -> int:
                  ""] + speeds_table_md(speeds) + [""]
     if lines:
         summary["line"] = [line_run_json(r) for r in lines]
-        plots.plot_line_errors(lines, os.path.join(args.out, "line_cross_track.png"))
+        seg = [r for r in lines if r.camera == "seg"]
         lane = make_track(args.line_track).lane_centerline
-        plots.plot_line_trajectory(lines, lane, os.path.join(args.out, "line_trajectory.png"))
+        if seg:
+            plots.plot_line_errors(seg, os.path.join(args.out, "line_cross_track.png"))
+            plots.plot_line_trajectory(seg, lane, os.path.join(args.out, "line_trajectory.png"))
+        for seed in args.rgb_line_seeds:
+            rgb = [r for r in lines if r.camera.endswith(f"(seed {seed})")]
+            if rgb:
+                plots.plot_line_errors(rgb, os.path.join(
+                    args.out, f"line_cross_track_rgb_seed{seed}.png"), title=(
+                    f"Line following on the RGB camera, lighting {rgb[0].camera[4:]}: "
+                    "cross-track error of base_link_gt\n(solid: ground truth; dotted: the "
+                    "controller's estimate)"))
         text += ["## Line following (" + args.line_track + ")", ""] + line_table_md(lines) + [""]
     if stressed:
         summary["safety_stress"] = [parking_run_json(r) for r in stressed]

@@ -6,7 +6,11 @@ while the car covers ``~distance`` m (path length from /tesse_sim/ground_truth/p
 then asserts the RMS and max cross-track error against ``~max_rms`` / ``~max_abs`` and
 that every drive command was finite. The controller's own estimate on
 /line_follow/cross_track_error, each paired with the latest true value, must agree with
-the truth within ``~max_estimate_rms`` (RMS).
+the truth within ``~max_estimate_rms`` (RMS), counted from ``~estimate_from`` m travelled
+(default 0: the controller's estimate extends the first seen lane segment back to the
+car, which measurement noise at the very start can tilt). With ``~max_lane_gap`` > 0 [s],
+/lane_line must never pause longer than that while the car drives (no lost track, e.g.
+at a crosswalk).
 """
 import math
 import sys
@@ -19,6 +23,8 @@ import rostest
 from ackermann_msgs.msg import AckermannDriveStamped
 from geometry_msgs.msg import PoseStamped
 from std_msgs.msg import Float32
+
+from visual_servoing_tesse.msg import LaneLine
 
 
 class LineTest(unittest.TestCase):
@@ -37,10 +43,22 @@ class LineTest(unittest.TestCase):
         self.pairs = []                 # (estimate, truth) [m]
         rospy.Subscriber("/line_follow/cross_track_error", Float32, self.on_estimate,
                          queue_size=50)
+        self.estimate_from = float(rospy.get_param("~estimate_from", 0.0))
+        self.last_lane = None           # [s] ROS time of the last /lane_line while driving
+        self.lane_gap = 0.0             # [s] longest pause of /lane_line while driving
+        rospy.Subscriber("/lane_line", LaneLine, self.on_lane, queue_size=50)
+
+    def on_lane(self, msg):
+        now = rospy.get_time()
+        with self.lock:
+            if self.travelled > 0.0:
+                if self.last_lane is not None:
+                    self.lane_gap = max(self.lane_gap, now - self.last_lane)
+                self.last_lane = now
 
     def on_estimate(self, msg):
         with self.lock:
-            if self.travelled > 0.0 and self.true_now is not None:
+            if self.travelled > self.estimate_from and self.true_now is not None:
                 self.pairs.append((msg.data, self.true_now))
 
     def on_cte(self, msg):
@@ -90,6 +108,12 @@ class LineTest(unittest.TestCase):
                       diff, len(pairs))
         self.assertLessEqual(diff, float(rospy.get_param("~max_estimate_rms", 0.1)),
                              f"estimate differs from the truth by {diff:.3f} m RMS")
+        max_gap = float(rospy.get_param("~max_lane_gap", 0.0))
+        if max_gap > 0.0:
+            with self.lock:
+                gap = self.lane_gap
+            rospy.loginfo("control_line_test: longest /lane_line pause %.2f s", gap)
+            self.assertLessEqual(gap, max_gap, f"/lane_line paused {gap:.2f} s (lost track)")
 
 
 if __name__ == "__main__":

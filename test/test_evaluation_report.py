@@ -36,5 +36,9 @@ def test_speeds_and_line_tables_one_row_per_run():
     line = SimpleNamespace(speed=3.0, lookahead=5.5, distance=175.2, rms_cross_track=0.0764,
                            max_cross_track=0.185, lost_frames=0)
     lines = line_table_md([line])
-    assert lines[0].startswith("| speed [m/s] | lookahead [m] |") and len(lines) == 3
-    assert lines[2] == "| 3 | 5.5 | 175 | 0.076 | 0.185 | 0 |"
+    assert lines[0].startswith("| camera | speed [m/s] | lookahead [m] |") and len(lines) == 3
+    assert lines[2] == "| seg | 3 | 5.5 | 175 | 0.076 | 0.185 | 0 | 0.00 |"
+    rgb = SimpleNamespace(**{**vars(line), "lost_frames": 3}, camera="rgb dusk (seed 4)",
+                          longest_lost=0.1)
+    assert line_table_md([rgb])[2] == ("| rgb dusk (seed 4) | 3 | 5.5 | 175 | 0.076 | 0.185 "
+                                       "| 3 | 0.10 |")

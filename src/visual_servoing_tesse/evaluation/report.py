@@ -26,7 +26,9 @@ def line_run_json(r) -> dict:
             "max_cross_track_m": r.max_cross_track, "time_s": r.time,
             "lost_frames": r.lost_frames,
             "rms_cross_track_estimate_error_m": None if math.isnan(r.rms_estimate_error)
-            else r.rms_estimate_error}
+            else r.rms_estimate_error,
+            "camera": r.camera, "longest_lost_s": r.longest_lost,
+            "lost_along_m": [round(s, 2) for s in r.lost_along]}
 
 
 def write_trace(path: str, trace) -> None:
@@ -53,10 +55,11 @@ def parking_table_md(results, target_gap: float) -> list:
 
 def line_table_md(results) -> list:
     """Markdown lines: one row per line-following run."""
-    lines = ["| speed [m/s] | lookahead [m] | distance [m] | RMS cross-track [m] | max [m] "
-             "| lost frames |", "|---|---|---|---|---|---|"]
-    lines += [f"| {r.speed:g} | {r.lookahead:.1f} | {r.distance:.0f} | {r.rms_cross_track:.3f} "
-              f"| {r.max_cross_track:.3f} | {r.lost_frames} |" for r in results]
+    lines = ["| camera | speed [m/s] | lookahead [m] | distance [m] | RMS cross-track [m] "
+             "| max [m] | lost frames | longest lost [s] |", "|---|---|---|---|---|---|---|---|"]
+    lines += [f"| {getattr(r, 'camera', 'seg')} | {r.speed:g} | {r.lookahead:.1f} "
+              f"| {r.distance:.0f} | {r.rms_cross_track:.3f} | {r.max_cross_track:.3f} "
+              f"| {r.lost_frames} | {getattr(r, 'longest_lost', 0.0):.2f} |" for r in results]
     return lines
 
 

@@ -39,6 +39,7 @@ from visual_servoing_tesse.perception import (ConePipeline, LanePipeline, cone_p
                                               lane_pipeline, load_perception_params)
 from visual_servoing_tesse.sim.simulator import Simulator
 from visual_servoing_tesse.sim.renderer import CameraParams
+from visual_servoing_tesse.sim.lighting import Lighting
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
 from visual_servoing_tesse.sim.scene import CONE_BASE_RADIUS
 from visual_servoing_tesse.sim.scene import Pose2D as WorldPose
@@ -348,6 +349,11 @@ class LineResult:
     trace: Trace = field(repr=False, default_factory=Trace)
     #: [m] RMS of (the controller's cross-track estimate - the truth), where it had one
     rms_estimate_error: float = math.nan
+    camera: str = "seg"         # the camera the perception saw: "seg" or "rgb <lighting>"
+    #: [s] longest stretch of consecutive images without a lookahead point
+    longest_lost: float = 0.0
+    #: [m] along the lane (from the run's start) of each image without a lookahead point
+    lost_along: Tuple[float, ...] = ()
 
 
 def run_line_follow(track: str | Track = "line_follower_flat", speed: float = 2.0,
@@ -362,14 +368,19 @@ def run_line_follow(track: str | Track = "line_follower_flat", speed: float = 2.
     params = cfg.controller_params("line_follow").replace(line_speed=speed)
     controller = Controller(params)
     lane = lane_perception(sim, labels, lookahead, cfg.params_dir, cfg.camera_kind)
-    lost = [0]
+    s0 = sim.ground_truth().along_track
+    lost, run = [], [0, 0]    # along-track of lost images; current and longest lost streak
 
     def perceive(image):
         xy = lane(image)
-        lost[0] += xy is None
+        if xy is None:
+            lost.append(sim.ground_truth().along_track - s0)
+            run[0] += 1
+            run[1] = max(run)
+        else:
+            run[0] = 0
         return xy
 
-    s0 = sim.ground_truth().along_track
     t0 = sim.time
     t_limit = 3.0 * distance / max(speed, 0.1) + 20.0
 
@@ -385,8 +396,17 @@ def run_line_follow(track: str | Track = "line_follower_flat", speed: float = 2.
     return LineResult(
         track=trk.name, speed=speed, lookahead=lookahead, distance=float(along[-1]),
         rms_cross_track=rms(cte), max_cross_track=float(np.max(np.abs(cte))),
-        time=sim.time - t0, lost_frames=lost[0], trace=trace,
-        rms_estimate_error=_rms_finite(trace.column("est_cross_track") - cte))
+        time=sim.time - t0, lost_frames=len(lost), trace=trace,
+        rms_estimate_error=_rms_finite(trace.column("est_cross_track") - cte),
+        camera=_camera_name(sim, cfg), longest_lost=run[1] / cfg.image_rate,
+        lost_along=tuple(lost))
+
+
+def _camera_name(sim: Simulator, cfg: EvalConfig) -> str:
+    if cfg.camera_kind == "seg":
+        return "seg"
+    p = sim.rgb_camera_params
+    return f"rgb {Lighting.from_seed(p.lighting_seed).name} (seed {p.lighting_seed})"
 
 
 def _rms_finite(values: np.ndarray) -> float:

@@ -190,9 +190,11 @@ class PaintMask:
                                                np.ones((1, k), np.uint8))
         lo = np.maximum(1.0, p.min_width_m * px_per_m)
         hi = p.max_width_m * px_per_m
-        kept = (keep_runs(closed > 0, lo, hi) & (paint > 0)).astype(np.uint8)
-        # Specks: a pixel of a painted line has paint neighbours (3 of its 3x3 at least).
-        support = cv2.boxFilter(kept, -1, (3, 3), normalize=False,
+        # The stripes as painted (worn gaps bridged: a row's centre is the stripe's, not
+        # that of its surviving paint), without specks (a painted line's pixel has at
+        # least two paint pixels about it).
+        kept = keep_runs(closed > 0, lo, hi).astype(np.uint8)
+        support = cv2.boxFilter(kept & paint, -1, (3, 3), normalize=False,
                                 borderType=cv2.BORDER_CONSTANT)
         out[v0:v1] = ((kept > 0) & (support >= 3)).astype(np.uint8) * 255
         return out
