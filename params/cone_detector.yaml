@@ -1,19 +1,28 @@
 # cone_detector node, loaded into its private namespace by launch/cone_detector.launch
 # (with params/params_tesse.yaml and csv_path). Unknown keys, wrong types and out-of-range
 # values fail at start-up; a key left out takes its default. Defaults and bounds are declared
-# once, in node_params.ConeDetectorNodeParams and vision/cone.py ConeDetectorParams (detector:);
-# this file lists every key at that default (test/test_config.py keeps the two equal).
+# once, in node_params.ConeDetectorNodeParams, vision/cone.py ConeDetectorParams (detector:) and
+# vision/cone_rgb.py ColorConeParams (color_detector:); this file lists every key at that default
+# (test/test_config.py keeps the two equal). The launch files' camera:=seg|rgb|zed loads
+# params/camera_<camera>.yaml after this file: its topics and detector_mode win.
 cone_label: model                     # the cone's label in the mapping CSV (194, 253, 94)
 hood_label: body                      # the ego car's hood; "" = only the image bottom hides the base
 cone_px_topic: /relative_cone_px      # PointStamped: the box's bottom centre [px], the course's
 cone_box_topic: /relative_cone_box    # ConeObservation: box + flags for the close-range estimate
 debug_image_topic: /cone_debug_img    # rgb8 mask, box and point (rqt_image_view)
 heartbeat_topic: ~heartbeat           # std_msgs/Header per usable frame: the controller's camera watchdog
-color_order: auto                     # auto: RGB or BGR data checked against the CSV's colors; as_labelled
+color_order: auto                     # auto: RGB or BGR data checked against the CSV's colors (seg mode); as_labelled
 camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long
-detector:
+detector_mode: seg                    # seg: the cone label's exact color; color: Module 1's color
+                                      # segmentation (vision/cone_color.py) on an RGB camera
+detector:                             # seg mode
   color_tolerance: 3                  # [RGB units] max |channel - label color|; Guard is 22 away
   min_area_px: 6                      # [px] smaller blobs are specks
   min_fill: 0.35                      # [-] blob pixels / box pixels (a cone fills ~0.6)
   max_width_over_height: 3.0          # [-] wider boxes are not a whole cone (unless hood-cut)
   edge_margin_px: 1                   # [px] this close to the border/hood counts as touching
+color_detector:                       # color mode
+  hood_top: 0.3592                    # [-] hood edge, tan below the optical axis at the centre column (10: no hood)
+  hood_curve: 0.061                   # [-] hood edge curvature: y_n = hood_top + hood_curve * x_n^2
+  edge_margin_px: 1                   # [px] this close to the border/hood counts as touching
+  box_grow_px: 0                      # [px] added to the cone pixels' extent on every side

@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
-"""cone_detector: the cone in the seg image -> /relative_cone_px (and /relative_cone_box).
+"""cone_detector: the cone in the camera image -> /relative_cone_px (and /relative_cone_box).
 
-Subscribes the seg camera (``~seg_cam_topic``, rgb8 or bgr8) and finds the cone by
-its label's exact color (``vision.cone.ConeDetector``). camera_info's K gives the
-horizon row: the cone (lower than the camera) is searched below it only; until
-camera_info arrives the whole image is searched. Per image with a cone:
+Subscribes the camera (``~seg_cam_topic``, rgb8, bgr8, rgba8 or bgra8) and finds the cone
+by ``~detector_mode``: ``seg`` (default), the cone label's exact color in the seg image
+(``vision.cone.ConeDetector``); ``color``, Module 1's color segmentation on an RGB camera
+(``vision.cone_rgb.ColorConeDetector``, the code of computer_vision/color_segmentation.py;
+the hood is placed from K). camera_info's K gives the horizon row: the cone (lower than the
+camera) is searched below it only; until camera_info arrives the whole image is searched.
+Per image with a cone:
 
   /relative_cone_px   geometry_msgs/PointStamped  the box's bottom centre (u, v) in
                       x, y: the cone's ground contact, as the course defines it; header
@@ -71,13 +74,18 @@ class ConeDetectorNode:
         self.pub_box = rospy.Publisher(p.cone_box_topic, ConeObservation, queue_size=1)
         self.pub_debug = rospy.Publisher(p.debug_image_topic, Image, queue_size=1)
         self.warn = KeyedThrottle(2.0)    # [s] per kind of bad image
+        # the channel-order check compares against the label palette: seg images only
         self.order = (ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
-                      if p.color_order == "auto" else None)
+                      if p.color_order == "auto" and p.detector_mode == "seg" else None)
         self.found_last = None            # did the last image hold the target label
         rospy.Subscriber(p.seg_cam_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.seg_cam_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
-        rospy.loginfo("cone_detector: label %r %s on %s -> %s", p.cone_label,
-                      labels.rgb(p.cone_label), p.seg_cam_topic, p.cone_px_topic)
+        if p.detector_mode == "color":
+            rospy.loginfo("cone_detector: color segmentation (Module 1) on %s -> %s",
+                          p.seg_cam_topic, p.cone_px_topic)
+        else:
+            rospy.loginfo("cone_detector: label %r %s on %s -> %s", p.cone_label,
+                          labels.rgb(p.cone_label), p.seg_cam_topic, p.cone_px_topic)
 
     def on_camera_info(self, msg: CameraInfo) -> None:
         self.use(self.gate.offer(msg.K, msg.width, msg.height, rospy.get_time()))

@@ -11,6 +11,7 @@ from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.simulator import SimParams, TopicParams
 from visual_servoing_tesse.sim.vehicle import VehicleParams
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
+from visual_servoing_tesse.vision.cone_rgb import ColorConeParams
 from visual_servoing_tesse.vision.lane import LaneFinderParams
 
 
@@ -94,6 +95,7 @@ def test_course_params_file_has_the_keys_the_nodes_read():
 DEFAULTS_DECLARED_IN = [
     ("cone_detector.yaml", None, node_params.ConeDetectorNodeParams),
     ("cone_detector.yaml", "detector", ConeDetectorParams),
+    ("cone_detector.yaml", "color_detector", ColorConeParams),
     ("homography.yaml", None, node_params.HomographyNodeParams),
     ("homography.yaml", "camera_mount", CameraMount),
     ("line_finder.yaml", None, node_params.LineFinderNodeParams),

@@ -14,6 +14,7 @@ from typing import Any, Dict, Mapping, Type, TypeVar
 from visual_servoing_tesse.config import ConfigError, field, from_mapping
 from visual_servoing_tesse.geometry.camera import CameraMount
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
+from visual_servoing_tesse.vision.cone_rgb import ColorConeParams
 from visual_servoing_tesse.vision.lane import LaneFinderParams
 
 T = TypeVar("T")
@@ -25,6 +26,14 @@ COLOR_ORDERS = ("auto", "as_labelled")
 #: (all three launch files pass it, whether the node needs the label map or not).
 COMMON_KEYS = ("scan_topic", "drive_topic", "odometry_topic", "seg_cam_topic",
                "seg_cam_info_topic", "lane_line_topic", "lane_semantic_label", "csv_path")
+
+#: Keys of the camera files (params/camera_<seg|rgb|zed>.yaml), which the launch files load
+#: into every perception node after its own YAML: each node takes those it has.
+CAMERA_KEYS = ("camera_mount", "detector_mode", "color_detector")
+
+#: ``detector_mode`` values of cone_detector: the seg label's color, or Module 1's color
+#: segmentation on a color camera
+DETECTOR_MODES = ("seg", "color")
 
 
 def adopt_after_field():
@@ -46,7 +55,9 @@ class ConeDetectorNodeParams:
     heartbeat_topic: str = "~heartbeat"      # std_msgs/Header per usable frame (the watchdog's)
     color_order: str = "auto"                # auto: check RGB/BGR against the palette; as_labelled
     camera_info_adopt_after: float = adopt_after_field()
-    detector: Dict[str, Any] = None          # ConeDetectorParams fields
+    detector_mode: str = "seg"               # seg: the label's color; color: Module 1's on RGB
+    detector: Dict[str, Any] = None          # ConeDetectorParams fields (seg)
+    color_detector: Dict[str, Any] = None    # ColorConeParams fields (color)
 
 
 @dataclass
@@ -93,7 +104,7 @@ class LineFinderNodeParams:
 
 #: Nested sections -> their dataclass.
 SECTIONS = {"detector": ConeDetectorParams, "finder": LaneFinderParams,
-            "camera_mount": CameraMount}
+            "camera_mount": CameraMount, "color_detector": ColorConeParams}
 
 
 def read_node_params(cls: Type[T], private: Mapping[str, Any], where: str = "~") -> T:
@@ -105,7 +116,8 @@ def read_node_params(cls: Type[T], private: Mapping[str, Any], where: str = "~")
     if not isinstance(private, Mapping):
         raise ConfigError(f"{where}: expected a mapping, got {type(private).__name__}")
     params = from_mapping(cls, private, where=where,
-                          ignore=tuple(k for k in COMMON_KEYS if k not in cls.__annotations__))
+                          ignore=tuple(k for k in COMMON_KEYS + CAMERA_KEYS
+                                       if k not in cls.__annotations__))
     for name, section_cls in SECTIONS.items():
         if name in cls.__annotations__:
             value = getattr(params, name)
@@ -123,6 +135,13 @@ def _check_color_order(p, where: str) -> None:
                           f"got {p.color_order!r}")
 
 
+def _check_cone_detector(p: ConeDetectorNodeParams, where: str) -> None:
+    _check_color_order(p, where)
+    if p.detector_mode not in DETECTOR_MODES:
+        raise ConfigError(f"{where}: detector_mode must be one of {DETECTOR_MODES}, "
+                          f"got {p.detector_mode!r}")
+
+
 def _check_homography(p: HomographyNodeParams, where: str) -> None:
     """The cone's radii must make a cone (its height may be anything: it is learned)."""
     if not p.cone_r_top <= p.cone_r_base:
@@ -131,5 +150,5 @@ def _check_homography(p: HomographyNodeParams, where: str) -> None:
 
 
 #: Cross-key checks per params class (single keys are bounded by their fields).
-CHECKS = {HomographyNodeParams: _check_homography, ConeDetectorNodeParams: _check_color_order,
+CHECKS = {HomographyNodeParams: _check_homography, ConeDetectorNodeParams: _check_cone_detector,
           LineFinderNodeParams: _check_color_order}

@@ -5,9 +5,10 @@ them (``load_perception_params``): the nodes (cone_detector and line_finder use 
 image half, homography_node the ground half), the offline evaluation runner,
 ``scripts/evaluate_perception.py`` and ``scripts/benchmark_latency.py``.
 
-* ``ConePipeline``: ``ConeDetector`` (cone label's color, searched below the horizon)
-  -> ``ConeLocator`` (ground homography far away, the cone's box up close) with the
-  ``ConeSizeLearner`` (the cone's size learned from full views).
+* ``ConePipeline``: ``ConeDetector`` (cone label's color, searched below the horizon) or,
+  with ``detector_mode: color``, ``ColorConeDetector`` (Module 1's color segmentation on an
+  RGB camera, below the horizon too) -> ``ConeLocator`` (ground homography far away, the
+  cone's box up close) with the ``ConeSizeLearner`` (the cone's size learned from full views).
 * ``LanePipeline``: ``LaneFinder`` (lane label's color, Hough, fit on the ground) ->
   ``lane_lookahead`` (the point on the line ``lookahead`` metres from base_link_gt).
 
@@ -31,6 +32,7 @@ from .geometry.cone_size import ConeSizeLearner
 from .geometry.homography import GroundHomography, lane_lookahead
 from .labels import LabelMap
 from .vision.cone import ConeDetection, ConeDetector
+from .vision.cone_rgb import ColorConeDetector
 from .vision.lane import LaneFinder
 from .node_params import (ConeDetectorNodeParams, HomographyNodeParams,
                                  LineFinderNodeParams, read_node_params)
@@ -67,14 +69,17 @@ def load_perception_params(params_dir: str = PARAMS_DIR) -> PerceptionParams:
 
 
 class ConePipeline:
-    """Seg image -> the cone's ``ConeDetection`` -> its centre (x, y) in base_link_gt."""
+    """Camera image -> the cone's ``ConeDetection`` -> its centre (x, y) in base_link_gt.
+
+    The detector is the params' ``detector_mode``: ``seg`` (the label's color) or ``color``.
+    """
 
     def __init__(self, labels: LabelMap, detector: Optional[ConeDetectorNodeParams] = None,
                  homography: Optional[HomographyNodeParams] = None,
                  camera: Optional[PinholeCamera] = None):
         self.labels = labels
         self.det_p, self.hom_p = detector, homography
-        self.detector: Optional[ConeDetector] = None
+        self.detector: Optional[ConeDetector | ColorConeDetector] = None
         self.locator: Optional[ConeLocator] = None
         self.homography: Optional[GroundHomography] = None
         self.camera: Optional[PinholeCamera] = None
@@ -89,9 +94,14 @@ class ConePipeline:
         if camera is not None:
             self.set_camera(camera)
 
-    def _build_detector(self, horizon_v: Optional[float]) -> None:
+    def _build_detector(self, horizon_v: Optional[float],
+                        camera: Optional[PinholeCamera] = None) -> None:
         p = self.det_p
         if p is None:
+            return
+        if p.detector_mode == "color":
+            self.detector = ColorConeDetector(p.color_detector, horizon_v=horizon_v,
+                                              k=None if camera is None else camera.k)
             return
         hood = self.labels.rgb(p.hood_label) if p.hood_label else None
         self.detector = ConeDetector(self.labels.rgb(p.cone_label), p.detector, hood_rgb=hood,
@@ -109,7 +119,7 @@ class ConePipeline:
             self.homography = homography
         self.camera = camera
         # Level camera: the horizon is the principal point's row; the cone is below it.
-        self._build_detector(float(np.floor(camera.k[1, 2])))
+        self._build_detector(float(np.floor(camera.k[1, 2])), camera)
 
     # --- the image half
     def detect(self, image_rgb: np.ndarray) -> Optional[ConeDetection]:

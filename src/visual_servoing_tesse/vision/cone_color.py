@@ -344,14 +344,16 @@ class Candidate(NamedTuple):
         return np.isin(self.labels[y0:y1, x0:x1], self.ids)
 
 
-def candidates(hsv: np.ndarray) -> List[Candidate]:
-    """Every merged group of seed pixels of an HSV image, best score first."""
-    seeds = seed_mask(hsv, max(1, BRIDGE // SCALE))
-    if SCALE <= 2:  # coarser images are already despeckled by the area-averaging resize
+def candidates(hsv: np.ndarray, scale: int = SCALE,
+               min_area_frac: float = MIN_AREA_FRAC) -> List[Candidate]:
+    """Every merged group of seed pixels of an HSV image (downscaled by ``scale``), best
+    score first; groups smaller than ``min_area_frac`` of the pixels are no cone."""
+    seeds = seed_mask(hsv, max(1, BRIDGE // scale))
+    if scale <= 2:  # coarser images are already despeckled by the area-averaging resize
         seeds = cv2.morphologyEx(seeds, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
     # Pieces by their outer contours (cheaper than labelling every pixel); holes are filled.
     contours, _ = cv2.findContours(seeds, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
-    min_area = MIN_AREA_FRAC * seeds.size
+    min_area = min_area_frac * seeds.size
     labels = np.zeros(seeds.shape, np.int32)
     rows = []
     for c in contours:
@@ -496,10 +498,10 @@ def _join_bands(hsv: np.ndarray, cone: np.ndarray, rest: np.ndarray, hue: float,
     return cone, found
 
 
-def _as_color(img) -> np.ndarray | None:
+def _as_color(img, scale: int = SCALE) -> np.ndarray | None:
     """The 3-channel uint8 image to segment (alpha dropped); None for input with no color
     (grayscale, empty, tiny)."""
-    if not isinstance(img, np.ndarray) or img.ndim != 3 or min(img.shape[:2]) < 2 * SCALE:
+    if not isinstance(img, np.ndarray) or img.ndim != 3 or min(img.shape[:2]) < 2 * scale:
         return None
     if img.shape[2] == 4:
         img = img[:, :, :3]
@@ -527,22 +529,26 @@ def find_box(img: np.ndarray, rgb: bool = False) -> Box:
     return NO_BOX if found is None else found.box
 
 
-def segment(img: np.ndarray, rgb: bool = False, min_bottom: int = 0) -> Segmentation | None:
+def segment(img: np.ndarray, rgb: bool = False, min_bottom: int = 0, scale: int = SCALE,
+            min_area_frac: float = MIN_AREA_FRAC) -> Segmentation | None:
     """The orange cone in a BGR image (RGB with ``rgb``), or None.
 
     ``min_bottom`` [px, full resolution]: only pieces reaching below this row can be the
-    cone (a camera frame's horizon: a cone stands on the ground). Input with no color
-    (grayscale, empty, tiny) has no cone.
+    cone (a camera frame's horizon: a cone stands on the ground). ``scale``: the downscale
+    factor the cone is looked for at (photos: 2; a small camera frame with far cones: 1);
+    ``min_area_frac``: the smallest cone, as a fraction of the downscaled image's pixels.
+    Input with no color (grayscale, empty, tiny) has no cone.
     """
-    img = _as_color(img)
+    img = _as_color(img, scale)
     if img is None:
         return None
     h, w = img.shape[:2]
-    small = cv2.resize(img, (w // SCALE, h // SCALE), interpolation=cv2.INTER_AREA)
+    small = img if scale == 1 else cv2.resize(img, (w // scale, h // scale),
+                                              interpolation=cv2.INTER_AREA)
     hsv = to_hsv(small, rgb)
-    found = candidates(hsv)
+    found = candidates(hsv, scale, min_area_frac)
     if min_bottom > 0:
-        found = [c for c in found if (c.box[1] + c.box[3]) * SCALE > min_bottom]
+        found = [c for c in found if (c.box[1] + c.box[3]) * scale > min_bottom]
     if not found:
         return None
     best = found[0]
@@ -563,7 +569,7 @@ def segment(img: np.ndarray, rgb: bool = False, min_bottom: int = 0) -> Segmenta
         (x0, y0, x1, y1), core_rows = _window(box, hsv.shape, ROI_ABOVE if rounds == 0 else 0)
         inside = best.mask(x0, y0, x1, y1) if seed is None else seed[y0:y1, x0:x1]
         cone, banded = _grow(hsv[y0:y1, x0:x1], inside, lo, hi, val,
-                             max(1, BRIDGE // SCALE), core_rows)
+                             max(1, BRIDGE // scale), core_rows)
         bx, by, bw, bh = cv2.boundingRect(cone.astype(np.uint8))
         bx, by = x0 + bx, y0 + by
         box = (bx, by, bw, bh)
@@ -574,9 +580,9 @@ def segment(img: np.ndarray, rgb: bool = False, min_bottom: int = 0) -> Segmenta
     # Refine the edges at full resolution: cone-colored pixels under the (dilated) blob.
     blob = cv2.dilate(cone[by - y0:by - y0 + bh, bx - x0:bx - x0 + bw].astype(np.uint8),
                       np.ones((3, 3), np.uint8))
-    fx0, fy0 = bx * SCALE, by * SCALE
-    fx1, fy1 = min(w, (bx + bw) * SCALE), min(h, (by + bh) * SCALE)
-    under = np.repeat(np.repeat(blob, SCALE, axis=0), SCALE, axis=1)[: fy1 - fy0, : fx1 - fx0]
+    fx0, fy0 = bx * scale, by * scale
+    fx1, fy1 = min(w, (bx + bw) * scale), min(h, (by + bh) * scale)
+    under = np.repeat(np.repeat(blob, scale, axis=0), scale, axis=1)[: fy1 - fy0, : fx1 - fx0]
     roi = to_hsv(img[fy0:fy1, fx0:fx1], rgb)
     fine = (cv2.inRange(roi, lo, hi) | highlight_mask(roi, lo[0], hi[0])) & (under * 255)
     pts = cv2.findNonZero(fine)

@@ -1,0 +1,160 @@
+"""Cone detection on a color camera: Module 1's color segmentation as a ``ConeDetector``.
+
+``ColorConeDetector.detect(image_rgb)`` runs ``vision.cone_color.segment`` (the code behind
+the course's ``cd_color_segmentation``) on an rgb8 frame and returns the same
+``ConeDetection`` the seg detector does, so homography_node, the close-range locator and the
+size learner take it unchanged:
+
+* the search is limited to pieces reaching below the horizon row (``horizon_v``, from K): a
+  cone stands on the ground, an orange sign or building above the horizon is no cone;
+* the box is the cone's own-colored pixels' extent (inclusive), grown by ``box_grow_px``
+  on every side (0: the pixels, as the seg detector's box);
+* ``touches_bottom`` says the base is hidden: the lowest row is at the image bottom, or
+  right above the ego car's hood, which a color camera cannot tell by a label color: the
+  hood's top edge is a curve in normalised image coordinates, ``y_n = hood_top +
+  hood_curve * x_n**2`` (as the simulator draws it; a camera that sees no hood sets
+  ``hood_top`` beyond the image, e.g. 10), placed with the camera's K. A white reflective
+  band between the lowest orange row and the hood is the cone too (``band_gap``): the box
+  then reaches down to the hood, and the base is hidden;
+* ``touches_left/right/top``: the box within ``edge_margin_px`` of the border.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from visual_servoing_tesse.config import field
+
+from .cone import ConeDetection
+from .cone_color import band_gap, segment, to_hsv
+
+
+@dataclass
+class ColorConeParams:
+    """Tunables of ``ColorConeDetector`` (``color:`` section of params/cone_detector.yaml)."""
+    hood_top: float = field(0.3592, lo=0.0, hi=10.0, unit="-",
+                            doc="hood edge at the centre column, tan below the optical axis; "
+                                "beyond the image (e.g. 10) = no hood in view")
+    hood_curve: float = field(0.061, lo=-1.0, hi=1.0, unit="-",
+                              doc="hood edge curvature: y_n = hood_top + hood_curve * x_n^2")
+    edge_margin_px: int = field(1, lo=0, hi=20, unit="px",
+                                doc="a box this close to the border or hood touches it")
+    box_grow_px: int = field(0, lo=-2, hi=4, unit="px",
+                             doc="added to the cone pixels' extent on every side")
+    downscale: int = field(1, lo=1, hi=4, unit="-",
+                           doc="look for the cone at 1/downscale of the frame (photos: 2)")
+    min_area_frac: float = field(5e-5, lo=0.0, hi=0.1, unit="-",
+                                 doc="smallest cone, fraction of the (downscaled) frame's pixels")
+
+
+class ColorConeDetector:
+    """Finds the orange cone by color: ``detect(image_rgb) -> ConeDetection | None``.
+
+    ``k`` (3x3 intrinsics), when given, places the hood curve; ``horizon_v`` (a row) limits
+    the search to pieces reaching below it. ``rgb=False`` takes BGR frames instead.
+    """
+
+    def __init__(self, params: ColorConeParams, horizon_v: Optional[float] = None,
+                 k: Optional[np.ndarray] = None, rgb: bool = True):
+        self.params = params
+        self.horizon_v = horizon_v
+        self.k = None if k is None else np.asarray(k, float)
+        self.rgb = rgb
+        self.mask: Optional[np.ndarray] = None
+        self._hood_rows: Optional[np.ndarray] = None
+        self._hood_size = None
+
+    def hood_rows(self, width: int, height: int) -> Optional[np.ndarray]:
+        """Per column, the first row of the hood (``height`` where none); None without K."""
+        if self.k is None:
+            return None
+        if self._hood_size != (width, height):
+            k, p = self.k, self.params
+            xn = (np.arange(width) - k[0, 2]) / k[0, 0]
+            yn = p.hood_top + p.hood_curve * xn ** 2
+            rows = np.ceil(k[1, 2] + k[1, 1] * yn)       # first row centre at or below the edge
+            self._hood_rows = np.clip(rows, 0, height).astype(np.int64)
+            self._hood_size = (width, height)
+        return self._hood_rows
+
+    def detect(self, image_rgb: np.ndarray) -> Optional[ConeDetection]:
+        """The cone in an RGB frame, or None. The cone's pixels stay on ``self.mask``."""
+        if image_rgb.ndim != 3 or image_rgb.shape[2] < 3 or image_rgb.dtype != np.uint8:
+            raise ValueError(f"expected an HxWx3 uint8 RGB image, got {image_rgb.shape} "
+                             f"{image_rgb.dtype}")
+        height, width = image_rgb.shape[:2]
+        v0 = 0 if self.horizon_v is None else int(min(height, max(0, self.horizon_v)))
+        self.mask = None
+        p = self.params
+        found = segment(image_rgb, rgb=self.rgb, min_bottom=v0, scale=p.downscale,
+                        min_area_frac=p.min_area_frac)
+        if found is None:
+            return None
+        x0, y0, x1, y1 = found.roi
+        piece = found.mask
+        area = int(np.count_nonzero(piece))
+        if area == 0:
+            return None
+        mask = np.zeros((height, width), np.uint8)
+        mask[y0:y1, x0:x1] = piece
+        self.mask = mask
+        vs, us = np.nonzero(piece)
+        bottom_cols = np.nonzero(piece[-1])[0] + x0
+        v_last = y1 - 1
+        touches = self._touches_bottom(bottom_cols, v_last, width, height)
+        if not touches:
+            band_to = self._band_above_hood(image_rgb, piece, (x0, y0, x1, y1))
+            if band_to is not None:
+                v_last, touches = band_to, True
+        g, m = p.box_grow_px, p.edge_margin_px
+        u_min, v_min = max(0, x0 - g), max(0, y0 - g)
+        u_max, v_max = min(width - 1, x1 - 1 + g), min(height - 1, v_last + g)
+        return ConeDetection(
+            bbox=(u_min, v_min, u_max, v_max),
+            bottom_center_px=(0.5 * (u_min + u_max), v_max + 0.5),
+            area_px=area,
+            centroid_px=(float(us.mean()) + x0, float(vs.mean()) + y0),
+            image_size=(width, height),
+            touches_bottom=touches,
+            touches_left=u_min <= m,
+            touches_right=u_max >= width - 1 - m,
+            touches_top=v_min <= m,
+            mask=mask,
+        )
+
+    def _touches_bottom(self, bottom_cols: np.ndarray, v_last: int, width: int,
+                        height: int) -> bool:
+        """Is the lowest cone row at the image bottom or right above the hood?"""
+        m = self.params.edge_margin_px
+        if v_last >= height - 1 - m:
+            return True
+        hood = self.hood_rows(width, height)
+        if hood is None or bottom_cols.size == 0:
+            return False
+        return bool(np.mean(v_last + 1 >= hood[bottom_cols] - m) > 0.5)
+
+    def _band_above_hood(self, image_rgb: np.ndarray, piece: np.ndarray, roi) -> Optional[int]:
+        """The last row above the hood when the rows between the cone's lowest orange row
+        and the hood look like its white band (the band rests on the hood); else None."""
+        height, width = image_rgb.shape[:2]
+        hood = self.hood_rows(width, height)
+        if hood is None:
+            return None
+        x0, y0, x1, y1 = roi
+        cols = np.nonzero(piece[-1])[0] + x0
+        if cols.size == 0:
+            return None
+        end = int(np.min(hood[cols]))           # the hood's first row under the cone
+        # a band is about a fifth of a cone: at most half the orange part's height
+        if end <= y1 or end - y1 > 0.5 * (y1 - y0) + 1:
+            return None
+        hsv = to_hsv(image_rgb[y0:end, x0:x1], self.rgb)
+        own = hsv[:y1 - y0][piece > 0]
+        # white as lit as the cone's shaded side (the band is shaded like the orange is)
+        hue, val = np.median(own[:, 0]), np.percentile(own[:, 2], 10)
+        c0, c1 = int(cols.min()) - x0, int(cols.max()) - x0 + 1
+        if band_gap(hsv, (y1 - y0, end - y0), (c0, c1), float(hue), float(val)):
+            return end - 1
+        return None
