@@ -25,4 +25,12 @@ color_detector:                       # color mode
   hood_top: 0.3592                    # [-] hood edge, tan below the optical axis at the centre column (10: no hood)
   hood_curve: 0.061                   # [-] hood edge curvature: y_n = hood_top + hood_curve * x_n^2
   edge_margin_px: 1                   # [px] this close to the border/hood counts as touching
+  min_cone_height: 0.6                # [m] a box shorter than such a cone standing on its lowest row is hood-cut
   box_grow_px: 0                      # [px] added to the cone pixels' extent on every side
+  downscale: 1                        # [-] look for the cone at 1/downscale of the frame (photos: 2)
+  min_area_frac: 5.0e-5               # [-] smallest cone, fraction of the frame's pixels
+  seed_top_px: 24                     # [px] the lit face's value: at least this many brightest orange pixels
+camera_mount:                         # the camera in base_link_gt (color mode: the box-height check)
+  x: 1.50                             # [m] forward
+  y: 0.05                             # [m] left
+  z: 1.03                             # [m] up

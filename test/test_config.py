@@ -97,6 +97,7 @@ DEFAULTS_DECLARED_IN = [
     ("cone_detector.yaml", None, node_params.ConeDetectorNodeParams),
     ("cone_detector.yaml", "detector", ConeDetectorParams),
     ("cone_detector.yaml", "color_detector", ColorConeParams),
+    ("cone_detector.yaml", "camera_mount", CameraMount),
     ("homography.yaml", None, node_params.HomographyNodeParams),
     ("homography.yaml", "camera_mount", CameraMount),
     ("line_finder.yaml", None, node_params.LineFinderNodeParams),

@@ -18,7 +18,7 @@ HORIZON = math.floor(CAM.k[1, 2])
 
 
 def detector(**kw) -> ColorConeDetector:
-    return ColorConeDetector(ColorConeParams(**kw), horizon_v=HORIZON, k=CAM.k)
+    return ColorConeDetector(ColorConeParams(**kw), horizon_v=HORIZON, camera=CAM)
 
 
 def truth_box(x, y):
@@ -49,10 +49,10 @@ def test_hood_hides_the_base(x):
 
 def test_without_hood_model_only_the_image_bottom_hides_the_base():
     det = ColorConeDetector(ColorConeParams(hood_top=10.0), horizon_v=HORIZON,
-                            k=CAM.k).detect(render(CAM, (3.0, 0.3), hood=False))
+                            camera=CAM).detect(render(CAM, (3.0, 0.3), hood=False))
     assert det is not None and det.touches_bottom   # the image bottom cuts it
     det = ColorConeDetector(ColorConeParams(hood_top=10.0), horizon_v=HORIZON,
-                            k=CAM.k).detect(render(CAM, (8.0, 0.3), hood=False))
+                            camera=CAM).detect(render(CAM, (8.0, 0.3), hood=False))
     assert det is not None and not det.touches_bottom
 
 
@@ -87,7 +87,7 @@ def test_channel_order_is_the_conversion_only():
                   min_area_frac=5e-5)
     assert rgb.box == bgr.box
     assert find_box(frame, rgb=True) == find_box(np.ascontiguousarray(frame[:, :, ::-1]))
-    det = ColorConeDetector(ColorConeParams(), horizon_v=HORIZON, k=CAM.k, rgb=False)
+    det = ColorConeDetector(ColorConeParams(), horizon_v=HORIZON, camera=CAM, rgb=False)
     np.testing.assert_array_equal(det.detect(frame[:, :, ::-1].copy()).bbox,
                                   detector().detect(frame).bbox)
 

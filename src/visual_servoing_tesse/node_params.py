@@ -58,6 +58,7 @@ class ConeDetectorNodeParams:
     detector_mode: str = "seg"               # seg: the label's color; color: Module 1's on RGB
     detector: Dict[str, Any] = None          # ConeDetectorParams fields (seg)
     color_detector: Dict[str, Any] = None    # ColorConeParams fields (color)
+    camera_mount: Dict[str, Any] = None      # CameraMount fields: x, y, z [m] (color mode)
 
 
 @dataclass

@@ -100,8 +100,10 @@ class ConePipeline:
         if p is None:
             return
         if p.detector_mode == "color":
+            if camera is not None and p.camera_mount is not None:
+                camera = dataclasses.replace(camera, mount=p.camera_mount)
             self.detector = ColorConeDetector(p.color_detector, horizon_v=horizon_v,
-                                              k=None if camera is None else camera.k)
+                                              camera=camera)
             return
         hood = self.labels.rgb(p.hood_label) if p.hood_label else None
         self.detector = ConeDetector(self.labels.rgb(p.cone_label), p.detector, hood_rgb=hood,

@@ -80,7 +80,7 @@ SIDE_GAP_FRAC = 0.25  # ... and are at most this fraction of the wider one's wid
 # A longer gap between stacked pieces is bridged only when it looks like a reflective band:
 # its pixels are white (low saturation, at least this bright relative to the orange) or
 # the same orange (a shaded, unseeded bit of the cone).
-BAND_GAP_FRAC = 0.5  # max gap, fraction of the two pieces' summed height (a band is ~0.2 of a cone)
+BAND_GAP_FRAC = 1.0  # max gap, fraction of the two pieces' summed height (a band is ~0.2 of a cone)
 SAT_WHITE = 90  # a white band's saturation is at most this
 VAL_WHITE_FRAC = 0.6  # ... and its value at least this fraction of the orange's median value
 SAT_GAP_ORANGE = 100  # gap pixels this saturated and of the pieces' hue count as cone
@@ -97,32 +97,34 @@ NECK_WIDER = 1.3  # ... where what is above is this much wider than the cone jus
 LIT_FRAC = 0.75  # a piece just above joins when its lit face is this bright for the seed's
 
 
-def seed_mask(hsv: np.ndarray, bridge: int = BRIDGE) -> np.ndarray:
+def seed_mask(hsv: np.ndarray, bridge: int = BRIDGE, top_px: int = 0) -> np.ndarray:
     """Mask (uint8, 0/255) of confidently cone-orange pixels of an HSV image.
 
     A glossy cone's specular streak is bright but paler; highlight pixels lying within
     ``bridge`` pixels (horizontally) of seed pixels join them so the streak does not cut
-    the cone in two.
+    the cone in two. ``top_px``: see ``seed_value``.
     """
-    seeds = cv2.inRange(hsv, (HUE_LO, SAT_SEED, seed_value(hsv)), (HUE_HI, 255, 255))
+    seeds = cv2.inRange(hsv, (HUE_LO, SAT_SEED, seed_value(hsv, top_px)), (HUE_HI, 255, 255))
     near = cv2.dilate(seeds, np.ones((1, 2 * bridge + 1), np.uint8))
     return seeds | (near & highlight_mask(hsv, HUE_LO, HUE_HI))
 
 
-def seed_value(hsv: np.ndarray) -> int:
+def seed_value(hsv: np.ndarray, top_px: int = 0) -> int:
     """The seeds' value threshold: ``VAL_SEED``, lower in a dark photo (exposure invariance).
 
     In a normally exposed photo the cone's lit face is the brightest saturated orange
     (V near 255) and ``VAL_SEED`` keeps dark brown wood out. Under-exposed, or with the cone in
     shadow, everything is darker by one factor: the threshold follows the brightest saturated
-    orange (its ``SEED_TOP`` quantile) times ``VAL_SEED_FRAC``, down to ``VAL_SEED_MIN``.
+    orange (its ``SEED_TOP`` quantile, or its ``top_px`` brightest pixels when more: in a
+    camera frame a far cone's sunlit cap is a few pixels and no lit face) times
+    ``VAL_SEED_FRAC``, down to ``VAL_SEED_MIN``.
     """
     hs = cv2.inRange(hsv, (HUE_LO, SAT_SEED, 0), (HUE_HI, 255, 255))
     n = cv2.countNonZero(hs)
     if n < 16:
         return VAL_SEED
     hist = cv2.calcHist([hsv], [2], hs, [256], [0, 256]).ravel()
-    top = int(np.searchsorted(np.cumsum(hist), (1.0 - SEED_TOP) * n))
+    top = int(np.searchsorted(np.cumsum(hist), n - max(SEED_TOP * n, top_px)))
     return int(np.clip(VAL_SEED_FRAC * top, VAL_SEED_MIN, VAL_SEED))
 
 
@@ -148,7 +150,7 @@ def _ends(piece: np.ndarray) -> np.ndarray:
     (antialiasing, JPEG) does not make a flat cut look like a point.
     """
     h = piece.shape[0]
-    k = max(2, h // 6)
+    k = max(2, h // 3)
     cols = np.arange(piece.shape[1])
     out = []
     for band in (piece[:k], piece[-k:]):
@@ -344,11 +346,11 @@ class Candidate(NamedTuple):
         return np.isin(self.labels[y0:y1, x0:x1], self.ids)
 
 
-def candidates(hsv: np.ndarray, scale: int = SCALE,
-               min_area_frac: float = MIN_AREA_FRAC) -> List[Candidate]:
+def candidates(hsv: np.ndarray, scale: int = SCALE, min_area_frac: float = MIN_AREA_FRAC,
+               seed_top_px: int = 0) -> List[Candidate]:
     """Every merged group of seed pixels of an HSV image (downscaled by ``scale``), best
     score first; groups smaller than ``min_area_frac`` of the pixels are no cone."""
-    seeds = seed_mask(hsv, max(1, BRIDGE // scale))
+    seeds = seed_mask(hsv, max(1, BRIDGE // scale), seed_top_px)
     if scale <= 2:  # coarser images are already despeckled by the area-averaging resize
         seeds = cv2.morphologyEx(seeds, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
     # Pieces by their outer contours (cheaper than labelling every pixel); holes are filled.
@@ -438,6 +440,9 @@ def _grow(hsv: np.ndarray, seed: np.ndarray, lo, hi, val: float, bridge: int,
     cone = seed.copy()
     cone[r0:r1] |= lut[labels]
     color[cone] = 0
+    # A band is lit like the orange beside it: with the seed only a sunlit sliver of a
+    # cone in shade, that is the grown cone's (shaded) value, not the seed's.
+    val = min(val, float(np.median(hsv[..., 2][cone])))
     return _join_bands(hsv, cone, color, 0.5 * (lo[0] + hi[0]), val)
 
 
@@ -530,13 +535,14 @@ def find_box(img: np.ndarray, rgb: bool = False) -> Box:
 
 
 def segment(img: np.ndarray, rgb: bool = False, min_bottom: int = 0, scale: int = SCALE,
-            min_area_frac: float = MIN_AREA_FRAC) -> Segmentation | None:
+            min_area_frac: float = MIN_AREA_FRAC, seed_top_px: int = 0) -> Segmentation | None:
     """The orange cone in a BGR image (RGB with ``rgb``), or None.
 
     ``min_bottom`` [px, full resolution]: only pieces reaching below this row can be the
     cone (a camera frame's horizon: a cone stands on the ground). ``scale``: the downscale
     factor the cone is looked for at (photos: 2; a small camera frame with far cones: 1);
-    ``min_area_frac``: the smallest cone, as a fraction of the downscaled image's pixels.
+    ``min_area_frac``: the smallest cone, as a fraction of the downscaled image's pixels;
+    ``seed_top_px``: see ``seed_value`` (photos: 0).
     Input with no color (grayscale, empty, tiny) has no cone.
     """
     img = _as_color(img, scale)
@@ -546,7 +552,7 @@ def segment(img: np.ndarray, rgb: bool = False, min_bottom: int = 0, scale: int 
     small = img if scale == 1 else cv2.resize(img, (w // scale, h // scale),
                                               interpolation=cv2.INTER_AREA)
     hsv = to_hsv(small, rgb)
-    found = candidates(hsv, scale, min_area_frac)
+    found = candidates(hsv, scale, min_area_frac, seed_top_px)
     if min_bottom > 0:
         found = [c for c in found if (c.box[1] + c.box[3]) * scale > min_bottom]
     if not found:

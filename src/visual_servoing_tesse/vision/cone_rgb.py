@@ -27,8 +27,14 @@ import numpy as np
 
 from visual_servoing_tesse.config import field
 
+from ..geometry.camera import PinholeCamera
 from .cone import ConeDetection
-from .cone_color import band_gap, segment, to_hsv
+from .cone_color import (BAND_WHITE, GROW_HUE_TOL, SAT_GAP_ORANGE, SAT_WHITE, VAL_WHITE_FRAC,
+                         segment, to_hsv)
+
+
+#: a band's run of white ends where a pixel is darker than this fraction of its centre's
+BAND_RUN_FRAC = 0.6
 
 
 @dataclass
@@ -41,26 +47,34 @@ class ColorConeParams:
                               doc="hood edge curvature: y_n = hood_top + hood_curve * x_n^2")
     edge_margin_px: int = field(1, lo=0, hi=20, unit="px",
                                 doc="a box this close to the border or hood touches it")
+    min_cone_height: float = field(0.6, lo=0.0, hi=5.0, unit="m",
+                                   doc="a box shorter than a cone this tall standing on its "
+                                       "lowest row is cut there (by the hood); 0 = no check")
     box_grow_px: int = field(0, lo=-2, hi=4, unit="px",
                              doc="added to the cone pixels' extent on every side")
     downscale: int = field(1, lo=1, hi=4, unit="-",
                            doc="look for the cone at 1/downscale of the frame (photos: 2)")
     min_area_frac: float = field(5e-5, lo=0.0, hi=0.1, unit="-",
                                  doc="smallest cone, fraction of the (downscaled) frame's pixels")
+    seed_top_px: int = field(24, lo=0, hi=10000, unit="px",
+                             doc="the lit face's value is that of at least this many of the "
+                                 "brightest orange pixels (not a sunlit cap's few)")
 
 
 class ColorConeDetector:
     """Finds the orange cone by color: ``detect(image_rgb) -> ConeDetection | None``.
 
-    ``k`` (3x3 intrinsics), when given, places the hood curve; ``horizon_v`` (a row) limits
-    the search to pieces reaching below it. ``rgb=False`` takes BGR frames instead.
+    ``camera`` (K and mount), when given, places the hood curve and checks a box's height
+    against a cone standing on its lowest row; ``horizon_v`` (a row) limits the search to
+    pieces reaching below it. ``rgb=False`` takes BGR frames instead.
     """
 
     def __init__(self, params: ColorConeParams, horizon_v: Optional[float] = None,
-                 k: Optional[np.ndarray] = None, rgb: bool = True):
+                 camera: Optional[PinholeCamera] = None, rgb: bool = True):
         self.params = params
         self.horizon_v = horizon_v
-        self.k = None if k is None else np.asarray(k, float)
+        self.camera = camera
+        self.k = None if camera is None else np.asarray(camera.k, float)
         self.rgb = rgb
         self.mask: Optional[np.ndarray] = None
         self._hood_rows: Optional[np.ndarray] = None
@@ -89,7 +103,7 @@ class ColorConeDetector:
         self.mask = None
         p = self.params
         found = segment(image_rgb, rgb=self.rgb, min_bottom=v0, scale=p.downscale,
-                        min_area_frac=p.min_area_frac)
+                        min_area_frac=p.min_area_frac, seed_top_px=p.seed_top_px)
         if found is None:
             return None
         x0, y0, x1, y1 = found.roi
@@ -104,13 +118,20 @@ class ColorConeDetector:
         bottom_cols = np.nonzero(piece[-1])[0] + x0
         v_last = y1 - 1
         touches = self._touches_bottom(bottom_cols, v_last, width, height)
+        u_first, u_last = x0, x1 - 1
         if not touches:
-            band_to = self._band_above_hood(image_rgb, piece, (x0, y0, x1, y1))
-            if band_to is not None:
-                v_last, touches = band_to, True
+            band = self._band_above_hood(image_rgb, piece, (x0, y0, x1, y1))
+            if band is not None:
+                v_last, touches = band[0], True
+                u_first, u_last = min(u_first, band[1]), max(u_last, band[2])
+        if not touches and self._too_short(x0, y0, x1, y1):
+            touches = True                      # the rest is hidden: down to the hood
+            hood = self.hood_rows(width, height)
+            if hood is not None and bottom_cols.size:
+                v_last = max(v_last, int(np.min(hood[bottom_cols])) - 1)
         g, m = p.box_grow_px, p.edge_margin_px
-        u_min, v_min = max(0, x0 - g), max(0, y0 - g)
-        u_max, v_max = min(width - 1, x1 - 1 + g), min(height - 1, v_last + g)
+        u_min, v_min = max(0, u_first - g), max(0, y0 - g)
+        u_max, v_max = min(width - 1, u_last + g), min(height - 1, v_last + g)
         return ConeDetection(
             bbox=(u_min, v_min, u_max, v_max),
             bottom_center_px=(0.5 * (u_min + u_max), v_max + 0.5),
@@ -135,9 +156,30 @@ class ColorConeDetector:
             return False
         return bool(np.mean(v_last + 1 >= hood[bottom_cols] - m) > 0.5)
 
-    def _band_above_hood(self, image_rgb: np.ndarray, piece: np.ndarray, roi) -> Optional[int]:
-        """The last row above the hood when the rows between the cone's lowest orange row
-        and the hood look like its white band (the band rests on the hood); else None."""
+    def _too_short(self, x0: int, y0: int, x1: int, y1: int) -> bool:
+        """Is the box (x0, y0, x1, y1, max exclusive) shorter than a ``min_cone_height`` cone
+        standing on the ground at its lowest row? Then that row is no base: the cone goes on
+        behind something (the hood), its lower band unseen."""
+        h_min = self.params.min_cone_height
+        if self.camera is None or h_min <= 0:
+            return False
+        ground = self.camera.intersect_plane(np.array([[0.5 * (x0 + x1 - 1), float(y1)]]), 0.0)
+        if not np.all(np.isfinite(ground)):
+            return False
+        top = self.camera.project(np.array([[ground[0, 0], ground[0, 1], h_min]]))
+        if not np.all(np.isfinite(top)):
+            return False
+        return (y1 - y0) < y1 - float(top[0, 1])
+
+    def _band_above_hood(self, image_rgb: np.ndarray, piece: np.ndarray, roi):
+        """(last row, first column, last column) of the cone when a white reflective band
+        lies between its lowest orange row and the hood (the band rests on the hood), else
+        None.
+
+        Per row between the two, the run of white (or cone-orange) pixels through the cone's
+        centre must end on both sides within a window a little wider than the cone (a band
+        has the cone's width; pale asphalt or concrete runs on past it), in most rows.
+        """
         height, width = image_rgb.shape[:2]
         hood = self.hood_rows(width, height)
         if hood is None:
@@ -147,14 +189,38 @@ class ColorConeDetector:
         if cols.size == 0:
             return None
         end = int(np.min(hood[cols]))           # the hood's first row under the cone
-        # a band is about a fifth of a cone: at most half the orange part's height
-        if end <= y1 or end - y1 > 0.5 * (y1 - y0) + 1:
+        # a band is about a fifth of a cone: at most as tall as the orange seen above it
+        if end <= y1 or end - y1 > (y1 - y0) + 1:
             return None
-        hsv = to_hsv(image_rgb[y0:end, x0:x1], self.rgb)
-        own = hsv[:y1 - y0][piece > 0]
+        pad = max(4, end - y1)                  # the cone widens downward
+        wx0, wx1 = max(0, x0 - pad), min(width, x1 + pad)
+        hsv = to_hsv(image_rgb[y0:end, wx0:wx1], self.rgb).astype(np.int16)
+        own = hsv[:y1 - y0, x0 - wx0:x1 - wx0][piece > 0]
         # white as lit as the cone's shaded side (the band is shaded like the orange is)
         hue, val = np.median(own[:, 0]), np.percentile(own[:, 2], 10)
-        c0, c1 = int(cols.min()) - x0, int(cols.max()) - x0 + 1
-        if band_gap(hsv, (y1 - y0, end - y0), (c0, c1), float(hue), float(val)):
-            return end - 1
-        return None
+        gap = hsv[y1 - y0:]
+        sat, value = gap[..., 1], gap[..., 2]
+        orange = (np.abs(gap[..., 0] - hue) <= GROW_HUE_TOL) & (sat >= SAT_GAP_ORANGE)
+        centre = int(round(0.5 * (cols.min() + cols.max()))) - wx0
+        lo, hi = [], []
+        white_rows = 0
+        for r in range(len(gap)):
+            c = int(np.median(value[r, max(0, centre - 1):centre + 2]))
+            if sat[r, centre] > SAT_WHITE or c < VAL_WHITE_FRAC * val:
+                continue                        # not white where the cone is
+            white_rows += 1
+            # the band's run: as bright as its centre (asphalt beside it is darker)
+            run = ((sat[r] <= SAT_WHITE) & (value[r] >= BAND_RUN_FRAC * c)) | orange[r]
+            run[1:-1] |= run[:-2] & run[2:]     # one noisy pixel does not end it
+            left = np.flatnonzero(~run[:centre])
+            right = np.flatnonzero(~run[centre:])
+            if left.size == 0 or right.size == 0:
+                continue                        # runs on to the window's edge: no band
+            lo.append(left[-1] + 1)
+            hi.append(centre + right[0] - 1)
+        if white_rows < BAND_WHITE * len(gap):
+            return None
+        run = np.array(hi) - np.array(lo) + 1 if lo else np.zeros(0)
+        if len(lo) < 0.7 * len(gap) or np.median(run) < 0.7 * (cols.max() - cols.min() + 1):
+            return None
+        return end - 1, wx0 + int(np.min(lo)), wx0 + int(np.max(hi))
