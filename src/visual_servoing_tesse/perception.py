@@ -59,10 +59,37 @@ def node_namespace(yaml_name: str, params_dir: str = PARAMS_DIR,
     return ns
 
 
-def load_perception_params(params_dir: str = PARAMS_DIR) -> PerceptionParams:
-    """Typed params of cone_detector, homography_node and line_finder from ``params_dir``."""
+#: The launch files' ``camera:=`` values: params/camera_<camera>.yaml per camera.
+CAMERAS = ("seg", "rgb", "zed")
+
+
+def camera_file(camera: str, params_dir: str = PARAMS_DIR) -> str:
+    """params/camera_<camera>.yaml; ValueError for a camera the launch files do not know."""
+    if camera not in CAMERAS:
+        raise ValueError(f"camera must be one of {CAMERAS}, got {camera!r}")
+    return os.path.join(params_dir, f"camera_{camera}.yaml")
+
+
+def _merge(base: Dict[str, Any], over: Dict[str, Any]) -> Dict[str, Any]:
+    """``base`` updated by ``over``, nested mappings key by key (as rosparam load does)."""
+    out = dict(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def load_perception_params(params_dir: str = PARAMS_DIR, camera: str = "seg"
+                           ) -> PerceptionParams:
+    """Typed params of cone_detector, homography_node and line_finder from ``params_dir``,
+    with the camera file of ``camera`` over each node's own, as the launch files load them."""
+    cam = load_yaml(camera_file(camera, params_dir))
+
     def read(cls, name):
-        return read_node_params(cls, node_namespace(name, params_dir), where=f"{name}: ")
+        ns = _merge(node_namespace(name, params_dir), cam)
+        return read_node_params(cls, ns, where=f"{name} (camera {camera}): ")
     return PerceptionParams(read(ConeDetectorNodeParams, "cone_detector.yaml"),
                             read(HomographyNodeParams, "homography.yaml"),
                             read(LineFinderNodeParams, "line_finder.yaml"))

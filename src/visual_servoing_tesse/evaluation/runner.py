@@ -4,6 +4,8 @@ One run wires exactly what the launch files wire, minus the message passing:
 
     sim.Simulator.render() --20 Hz--> ConeDetector -> ConeLocator        (parking)
                                       LaneFinder -> lane_lookahead       (line following)
+    (``EvalConfig.camera_mode = "rgb"``: ``Simulator.render_rgb()`` and the params of
+    camera:=rgb, params/camera_rgb.yaml: the color cone detector)
         --> Controller.on_target (with the image's time) --> Controller.step --20 Hz-->
         Simulator.set_command ... Simulator.step
 
@@ -39,6 +41,7 @@ from visual_servoing_tesse.perception import (ConePipeline, LanePipeline, cone_p
                                               lane_pipeline, load_perception_params)
 from visual_servoing_tesse.sim.simulator import Simulator
 from visual_servoing_tesse.sim.renderer import CameraParams
+from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
 from visual_servoing_tesse.sim.scene import CONE_BASE_RADIUS
 from visual_servoing_tesse.sim.scene import Pose2D as WorldPose
 from visual_servoing_tesse.sim.tracks import Track, make_track
@@ -51,6 +54,10 @@ NAMED_PARKING = ("big_cone_parking", "cone_ahead", "cone_left", "cone_right", "c
                  "cone_far", "cone_too_close")
 
 
+#: EvalConfig.camera_mode values
+CAMERA_MODES = ("seg", "rgb")
+
+
 def lookahead_for_speed(speed: float, base: float = 4.0, per_speed: float = 0.5) -> float:
     """[m] lookahead distance for a line-following speed (what line_follower.launch computes)."""
     return base + per_speed * max(0.0, speed)
@@ -60,6 +67,8 @@ def lookahead_for_speed(speed: float, base: float = 4.0, per_speed: float = 0.5)
 class EvalConfig:
     """Everything a run depends on besides its start."""
     camera: CameraParams = field(default_factory=CameraParams)
+    camera_mode: str = "seg"        # "seg" | "rgb": the camera perception sees (launch camera:=)
+    rgb_camera: RgbCameraParams = field(default_factory=RgbCameraParams)   # camera_mode rgb
     controller: Optional[ControllerParams] = None    # None: params/parking.yaml
     vehicle: Optional[VehicleParams] = None          # the simulated car; None: sim defaults
     image_rate: float = 20.0        # [Hz] seg images (TESSE bridge: ~20)
@@ -76,6 +85,15 @@ class EvalConfig:
     params_dir: str = PARAMS_DIR
     cone_shape: Optional[Tuple[float, float, float]] = None   # [m] h, r_base, r_top of the
                                                               # simulated cone (None: default)
+
+    def __post_init__(self):
+        if self.camera_mode not in CAMERA_MODES:
+            raise ValueError(f"camera_mode must be one of {CAMERA_MODES}, "
+                             f"got {self.camera_mode!r}")
+
+    def make_sim(self, track: Track, labels: LabelMap) -> Simulator:
+        return Simulator(track, camera=self.camera, vehicle=self.vehicle, labels=labels,
+                         rgb_camera=self.rgb_camera)
 
     def controller_params(self, mode: str = "parking") -> ControllerParams:
         if mode == "parking":
@@ -114,16 +132,25 @@ def parking_starts(n: int, seed: int = 0, named: bool = True) -> List[ParkingSta
 
 
 # ------------------------------------------------------------------------------ perception
-def cone_perception(sim: Simulator, labels: LabelMap, params_dir: str = PARAMS_DIR
-                    ) -> ConePipeline:
-    """cone_detector + homography_node on one image (``perception.ConePipeline``)."""
-    return cone_pipeline(labels, sim.camera, load_perception_params(params_dir))
+def cone_perception(sim: Simulator, labels: LabelMap, params_dir: str = PARAMS_DIR,
+                    camera_mode: str = "seg") -> ConePipeline:
+    """cone_detector + homography_node on one image (``perception.ConePipeline``), for the
+    seg or the RGB camera."""
+    cam = sim.rgb_camera if camera_mode == "rgb" else sim.camera
+    return cone_pipeline(labels, cam, load_perception_params(params_dir, camera_mode))
 
 
 def lane_perception(sim: Simulator, labels: LabelMap, lookahead: float,
-                    params_dir: str = PARAMS_DIR) -> LanePipeline:
+                    params_dir: str = PARAMS_DIR, camera_mode: str = "seg") -> LanePipeline:
     """line_finder + homography_node on one image (``perception.LanePipeline``)."""
-    return lane_pipeline(labels, sim.camera, lookahead, load_perception_params(params_dir))
+    cam = sim.rgb_camera if camera_mode == "rgb" else sim.camera
+    return lane_pipeline(labels, cam, lookahead,
+                         load_perception_params(params_dir, camera_mode))
+
+
+def render_for(sim: Simulator, camera_mode: str):
+    """The image source of ``camera_mode``: ``sim.render`` (seg) or ``sim.render_rgb``."""
+    return sim.render_rgb if camera_mode == "rgb" else sim.render
 
 
 def _bind(observer, perception):
@@ -157,6 +184,7 @@ def _closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConf
     (the demo's video).
     """
     trace = Trace()
+    render = render_for(sim, cfg.camera_mode)
     t0 = sim.time
     next_image, next_control = t0, t0 + cfg.control_phase
     pending: List[Tuple[float, float, Tuple[float, float]]] = []   # (deliver, t_image, xy)
@@ -180,7 +208,7 @@ def _closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConf
             continue
         if next_image <= now + eps:
             if not any(a <= now - t0 < a + d for a, d in cfg.outages):
-                image = sim.render()
+                image = render()
                 xy = perceive(image)
                 if observer is not None:
                     observer(now, image, xy)
@@ -262,10 +290,10 @@ def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
     track = start.make()
     if cfg.cone_shape is not None:
         track.world.set_cone_shape(*cfg.cone_shape)
-    sim = Simulator(track, camera=cfg.camera, vehicle=cfg.vehicle, labels=labels)
+    sim = cfg.make_sim(track, labels)
     params = cfg.controller_params("parking")
     controller = Controller(params)
-    perceive = cone_perception(sim, labels, cfg.params_dir)
+    perceive = cone_perception(sim, labels, cfg.params_dir, cfg.camera_mode)
     crit = cfg.criteria
     c0 = sim.cone_in_base()
     t0 = sim.time
@@ -326,11 +354,11 @@ def run_line_follow(track: str | Track = "line_follower_flat", speed: float = 2.
     cfg = cfg or EvalConfig()
     labels = labels or load_labels()
     trk = make_track(track) if isinstance(track, str) else track
-    sim = Simulator(trk, camera=cfg.camera, vehicle=cfg.vehicle, labels=labels)
+    sim = cfg.make_sim(trk, labels)
     lookahead = lookahead_for_speed(speed, cfg.lookahead_base, cfg.lookahead_per_speed)
     params = cfg.controller_params("line_follow").replace(line_speed=speed)
     controller = Controller(params)
-    lane = lane_perception(sim, labels, lookahead, cfg.params_dir)
+    lane = lane_perception(sim, labels, lookahead, cfg.params_dir, cfg.camera_mode)
     lost = [0]
 
     def perceive(image):

@@ -1,0 +1,12 @@
+# camera:=rgb: TESSE's left RGB camera (the built-in simulator publishes it too; lighting by
+# sim_args:="rgb_camera/lighting_seed=3"). Loaded by the launch files into every perception
+# node after its own YAML; each node takes the keys it has (node_params.COMMON_KEYS,
+# CAMERA_KEYS). Same mount and hood as the seg camera.
+seg_cam_topic: /tesse/left_cam/rgb/image_raw     # the image topic (the course's key name)
+seg_cam_info_topic: /tesse/left_cam/camera_info
+detector_mode: color                             # cone_detector: Module 1's color segmentation
+# line_finder's paint mode: its key is added here by issue-14-lane (H23)
+camera_mount:                                    # homography_node, line_finder, cone_detector
+  x: 1.50                                        # [m] forward of base_link_gt
+  y: 0.05                                        # [m] left
+  z: 1.03                                        # [m] above the ground
