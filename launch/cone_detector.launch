@@ -1,14 +1,21 @@
 <!-- Cone detection (Module 3): seg image -> /relative_cone_px, /relative_cone_box, /cone_debug_img.
-       roslaunch visual_servoing_tesse cone_detector.launch [sim:=builtin|tesse|none] [track:=big_cone_parking]
+       roslaunch visual_servoing_tesse cone_detector.launch [camera:=seg|rgb|zed] [sim:=builtin|tesse|none] [track:=big_cone_parking]
      The TESSE side comes up through include/tesse.launch (sim:=none: someone else's).
      Params: params/params_tesse.yaml (the course's keys), params/cone_detector.yaml and csv_path,
      all in the node's private namespace. -->
 <launch>
-  <arg name="sim" default="builtin"/>
+  <arg name="camera" default="seg"/>       <!-- seg | rgb | zed (include/camera.launch) -->
+  <arg name="camera_file" default="$(eval find('visual_servoing_tesse') + '/params/camera_' + (camera if camera in ('seg', 'rgb', 'zed') else 'seg') + '.yaml')"/>
+  <arg name="sim" default="$(eval 'none' if camera == 'zed' else 'builtin')"/>
   <arg name="track" default="big_cone_parking"/>
   <arg name="scene" default="1"/>         <!-- sim:=tesse: the bridge's initial_scene (1 = Windridge City) -->
   <arg name="bridge_args" default=""/>    <!-- sim:=tesse: "client_ip=... self_ip=..." (include/tesse.launch) -->
   <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+
+  <include file="$(find visual_servoing_tesse)/launch/include/camera.launch">
+    <arg name="camera" value="$(arg camera)"/>
+    <arg name="sim" value="$(arg sim)"/>
+  </include>
 
   <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
     <arg name="sim" value="$(arg sim)"/>
@@ -20,6 +27,7 @@
   <node pkg="visual_servoing_tesse" type="cone_detector.py" name="cone_detector" output="screen">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/cone_detector.yaml"/>
+    <rosparam command="load" file="$(arg camera_file)"/>
     <param name="csv_path" value="$(arg csv_path)"/>
   </node>
 </launch>

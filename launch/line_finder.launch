@@ -1,14 +1,21 @@
 <!-- Line finder (Module 4): seg image -> /lane_line, /lane_debug_img.
-       roslaunch visual_servoing_tesse line_finder.launch [sim:=builtin|tesse|none] [track:=line_follower_flat]
+       roslaunch visual_servoing_tesse line_finder.launch [camera:=seg|rgb|zed] [sim:=builtin|tesse|none] [track:=line_follower_flat]
      The TESSE side comes up through include/tesse.launch (sim:=none: someone else's).
      Params: params/params_tesse.yaml (the course's keys), params/line_finder.yaml and csv_path,
      all in the node's private namespace. -->
 <launch>
-  <arg name="sim" default="builtin"/>
+  <arg name="camera" default="seg"/>       <!-- seg | rgb | zed (include/camera.launch) -->
+  <arg name="camera_file" default="$(eval find('visual_servoing_tesse') + '/params/camera_' + (camera if camera in ('seg', 'rgb', 'zed') else 'seg') + '.yaml')"/>
+  <arg name="sim" default="$(eval 'none' if camera == 'zed' else 'builtin')"/>
   <arg name="track" default="line_follower_flat"/>
   <arg name="scene" default="1"/>         <!-- sim:=tesse: the bridge's initial_scene (1 = Windridge City) -->
   <arg name="bridge_args" default=""/>    <!-- sim:=tesse: "client_ip=... self_ip=..." (include/tesse.launch) -->
   <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+
+  <include file="$(find visual_servoing_tesse)/launch/include/camera.launch">
+    <arg name="camera" value="$(arg camera)"/>
+    <arg name="sim" value="$(arg sim)"/>
+  </include>
 
   <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
     <arg name="sim" value="$(arg sim)"/>
@@ -20,6 +27,7 @@
   <node pkg="visual_servoing_tesse" type="line_finder.py" name="line_finder" output="screen">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/line_finder.yaml"/>
+    <rosparam command="load" file="$(arg camera_file)"/>
     <param name="csv_path" value="$(arg csv_path)"/>
   </node>
 </launch>

@@ -1,6 +1,6 @@
 <!-- Module 4, everything: the TESSE side, line_finder, homography_node, and parking_controller
      in mode line_follow chasing the lane's lookahead point.
-       roslaunch visual_servoing_tesse line_follower.launch [speed:=2.0] [sim:=builtin|tesse|none]
+       roslaunch visual_servoing_tesse line_follower.launch [speed:=2.0] [camera:=seg|rgb|zed] [sim:=builtin|tesse|none]
                  [track:=line_follower_flat] [sim_args:="sim/rate_factor=2"]
                  [controller:=false] [dashboard:=true]
      The lookahead distance grows with the speed, lookahead = lookahead_base +
@@ -8,7 +8,9 @@
      homography node (lookahead_distance) and the line finder (finder/tangent_at_m: the
      tangent of the fitted lane curve is output at that range). Perception nodes respawn. -->
 <launch>
-  <arg name="sim" default="builtin"/>
+  <arg name="camera" default="seg"/>       <!-- seg | rgb | zed (include/camera.launch) -->
+  <arg name="camera_file" default="$(eval find('visual_servoing_tesse') + '/params/camera_' + (camera if camera in ('seg', 'rgb', 'zed') else 'seg') + '.yaml')"/>
+  <arg name="sim" default="$(eval 'none' if camera == 'zed' else 'builtin')"/>
   <arg name="track" default="line_follower_flat"/>
   <arg name="scene" default="1"/>         <!-- sim:=tesse: the bridge's initial_scene (1 = Windridge City) -->
   <arg name="bridge_args" default=""/>    <!-- sim:=tesse: "client_ip=... self_ip=..." (include/tesse.launch) -->
@@ -18,11 +20,19 @@
   <arg name="lookahead_per_speed" default="0.5"/>     <!-- [s] -->
   <arg name="lookahead" default="$(eval float(arg('lookahead_base')) + float(arg('lookahead_per_speed')) * float(arg('speed')))"/>
   <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+  <!-- the controller's drive topic: "" = params/parking.yaml's (/tesse/drive); camera:=zed:
+       the racecar's navigation input of its ackermann_cmd_mux -->
+  <arg name="drive_topic" default="$(eval '/vesc/ackermann_cmd_mux/input/navigation' if camera == 'zed' else '')"/>
   <arg name="controller" default="true"/>   <!-- false: sim + perception only (start it later:
        parking_controller.launch mode:=line_follow speed:=...) -->
   <arg name="dashboard" default="false"/>   <!-- true: the browser dashboard (dashboard.launch) -->
   <arg name="dashboard_host" default="127.0.0.1"/>
   <arg name="dashboard_port" default="8080"/>
+
+  <include file="$(find visual_servoing_tesse)/launch/include/camera.launch">
+    <arg name="camera" value="$(arg camera)"/>
+    <arg name="sim" value="$(arg sim)"/>
+  </include>
 
   <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
     <arg name="sim" value="$(arg sim)"/>
@@ -36,6 +46,7 @@
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/line_finder.yaml"/>
+    <rosparam command="load" file="$(arg camera_file)"/>
     <param name="csv_path" value="$(arg csv_path)"/>
     <param name="finder/tangent_at_m" value="$(arg lookahead)"/>
   </node>
@@ -44,11 +55,13 @@
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/homography.yaml"/>
+    <rosparam command="load" file="$(arg camera_file)"/>
     <param name="csv_path" value="$(arg csv_path)"/>
     <param name="lookahead_distance" value="$(arg lookahead)"/>
   </node>
 
   <include if="$(arg controller)" file="$(find visual_servoing_tesse)/launch/parking_controller.launch">
+    <arg name="drive_topic" value="$(arg drive_topic)"/>
     <arg name="mode" value="line_follow"/>
     <arg name="speed" value="$(arg speed)"/>
   </include>

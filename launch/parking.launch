@@ -1,5 +1,5 @@
 <!-- Module 3, everything: the TESSE side, cone_detector, homography_node, parking_controller.
-       roslaunch visual_servoing_tesse parking.launch [sim:=builtin|tesse|none] [track:=big_cone_parking]
+       roslaunch visual_servoing_tesse parking.launch [camera:=seg|rgb|zed] [sim:=builtin|tesse|none] [track:=big_cone_parking]
                  [sim_args:="sim/seed=4 sim/rate_factor=2 camera/width=640 camera/height=360"]
                  [max_speed:=3.0] [controller:=false] [dashboard:=true]
      rqt_plot /parking_error/x_error /parking_error/y_error /parking_error/distance_error
@@ -8,18 +8,28 @@
      Gains: params/parking.yaml, live with rosrun rqt_reconfigure rqt_reconfigure (or
      rosrun dynamic_reconfigure dynparam set /parking_controller k_speed 1.0). -->
 <launch>
-  <arg name="sim" default="builtin"/>
+  <arg name="camera" default="seg"/>       <!-- seg | rgb | zed (include/camera.launch) -->
+  <arg name="camera_file" default="$(eval find('visual_servoing_tesse') + '/params/camera_' + (camera if camera in ('seg', 'rgb', 'zed') else 'seg') + '.yaml')"/>
+  <arg name="sim" default="$(eval 'none' if camera == 'zed' else 'builtin')"/>
   <arg name="track" default="big_cone_parking"/>
   <arg name="scene" default="1"/>         <!-- sim:=tesse: the bridge's initial_scene (1 = Windridge City) -->
   <arg name="bridge_args" default=""/>    <!-- sim:=tesse: "client_ip=... self_ip=..." (include/tesse.launch) -->
   <arg name="sim_args" default=""/>
   <arg name="max_speed" default=""/>   <!-- [m/s] "" = params/parking.yaml's -->
   <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+  <!-- the controller's drive topic: "" = params/parking.yaml's (/tesse/drive); camera:=zed:
+       the racecar's navigation input of its ackermann_cmd_mux -->
+  <arg name="drive_topic" default="$(eval '/vesc/ackermann_cmd_mux/input/navigation' if camera == 'zed' else '')"/>
   <arg name="controller" default="true"/>   <!-- false: sim + perception only; start the
        controller later with parking_controller.launch (drive there first with teleop.launch) -->
   <arg name="dashboard" default="false"/>   <!-- true: the browser dashboard (dashboard.launch) -->
   <arg name="dashboard_host" default="127.0.0.1"/>
   <arg name="dashboard_port" default="8080"/>
+
+  <include file="$(find visual_servoing_tesse)/launch/include/camera.launch">
+    <arg name="camera" value="$(arg camera)"/>
+    <arg name="sim" value="$(arg sim)"/>
+  </include>
 
   <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
     <arg name="sim" value="$(arg sim)"/>
@@ -33,6 +43,7 @@
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/cone_detector.yaml"/>
+    <rosparam command="load" file="$(arg camera_file)"/>
     <param name="csv_path" value="$(arg csv_path)"/>
   </node>
 
@@ -40,10 +51,12 @@
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/homography.yaml"/>
+    <rosparam command="load" file="$(arg camera_file)"/>
     <param name="csv_path" value="$(arg csv_path)"/>
   </node>
 
   <include if="$(arg controller)" file="$(find visual_servoing_tesse)/launch/parking_controller.launch">
+    <arg name="drive_topic" value="$(arg drive_topic)"/>
     <arg name="mode" value="parking"/>
     <arg name="max_speed" value="$(arg max_speed)"/>
   </include>

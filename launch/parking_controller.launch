@@ -11,6 +11,7 @@
   <arg name="mode" default="parking"/>       <!-- parking | line_follow -->
   <arg name="max_speed" default=""/>         <!-- [m/s] parking: "" = params/parking.yaml's -->
   <arg name="speed" default="2.0"/>          <!-- [m/s] line_follow: the line speed -->
+  <arg name="drive_topic" default=""/>       <!-- "" = params/parking.yaml's (/tesse/drive) -->
 
   <!-- respawn: a controller that died (it stops the car first) comes back and starts stopped -->
   <node pkg="visual_servoing_tesse" type="parking_controller.py" name="parking_controller"
@@ -20,6 +21,7 @@
               file="$(find visual_servoing_tesse)/params/line_follower.yaml"/>
     <param if="$(eval mode == 'line_follow')" name="line_speed" value="$(arg speed)"/>
     <param if="$(eval max_speed != '')" name="max_speed" value="$(arg max_speed)"/>
+    <param if="$(eval drive_topic != '')" name="drive_topic" value="$(arg drive_topic)"/>
   </node>
   <group unless="$(eval mode in ('parking', 'line_follow'))">
     <node pkg="visual_servoing_tesse" type="bad_arg.py" name="bad_mode_arg" required="true"

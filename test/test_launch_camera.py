@@ -1,0 +1,94 @@
+"""``camera:=seg|rgb|zed`` on the task launch files: every file parses with every camera and
+its perception nodes get that camera's topics and detector mode (``roslaunch --dump-params``
+and ``--nodes``, offline, no master). Skipped when the workspace is not built."""
+import os
+import subprocess
+
+import pytest
+import yaml
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
+
+#: launch file -> its perception nodes
+TASKS = {"parking.launch": ("cone_detector", "homography_node"),
+         "line_follower.launch": ("line_finder", "homography_node"),
+         "cone_detector.launch": ("cone_detector",),
+         "homography_node.launch": ("homography_node",),
+         "line_finder.launch": ("line_finder",)}
+#: camera -> (image topic, camera_info topic, cone detector mode)
+CAMERAS = {"seg": ("/tesse/seg_cam/rgb/image_raw", "/tesse/seg_cam/camera_info", "seg"),
+           "rgb": ("/tesse/left_cam/rgb/image_raw", "/tesse/left_cam/camera_info", "color"),
+           "zed": ("/zed/zed_node/rgb/image_rect_color", "/zed/zed_node/rgb/camera_info",
+                   "color")}
+
+pytestmark = pytest.mark.skipif(not os.path.isfile(SETUP),
+                                reason=f"catkin workspace not built ({SETUP}): make build")
+
+
+def roslaunch(*args):
+    cmd = f"source {SETUP} && exec roslaunch " + " ".join(args)
+    out = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
+def params(launch_file, *args):
+    return yaml.safe_load(roslaunch("--dump-params", "visual_servoing_tesse", launch_file,
+                                    *args))
+
+
+def nodes(launch_file, *args):
+    return set(roslaunch("--nodes", "visual_servoing_tesse", launch_file, *args).split())
+
+
+@pytest.mark.parametrize("camera", CAMERAS)
+@pytest.mark.parametrize("launch_file", TASKS)
+def test_camera_sets_the_perception_topics(launch_file, camera):
+    image, info, mode = CAMERAS[camera]
+    p = params(launch_file, f"camera:={camera}")
+    for node in TASKS[launch_file]:
+        assert p[f"/{node}/seg_cam_info_topic"] == info, node
+        if node != "homography_node":
+            assert p[f"/{node}/seg_cam_topic"] == image, node
+    if "cone_detector" in TASKS[launch_file]:
+        assert p["/cone_detector/detector_mode"] == mode
+    started = nodes(launch_file, f"camera:={camera}")
+    assert set(f"/{n}" for n in TASKS[launch_file]) <= started
+    # the built-in simulator for seg and rgb; the real car (sim:=none) for the ZED
+    assert ("/tesse_sim" in started) == (camera != "zed")
+    assert not any(n.startswith("/bad_") for n in started)
+
+
+def test_seg_is_the_default_and_unchanged():
+    """No camera arg = camera:=seg = the course's topics and the seg detector."""
+    p = params("parking.launch")
+    assert p == params("parking.launch", "camera:=seg")
+    assert p["/cone_detector/seg_cam_topic"] == "/tesse/seg_cam/rgb/image_raw"
+    assert p["/cone_detector/detector_mode"] == "seg"
+    assert p["/parking_controller/drive_topic"] == "/tesse/drive"
+
+
+@pytest.mark.parametrize("launch_file", ["parking.launch", "line_follower.launch"])
+def test_zed_drives_the_racecar(launch_file):
+    p = params(launch_file, "camera:=zed")
+    assert p["/parking_controller/drive_topic"] == "/vesc/ackermann_cmd_mux/input/navigation"
+    key = f"/{TASKS[launch_file][-1]}/camera_mount/z"
+    assert p[key] != params(launch_file)[key]
+    p = params(launch_file, "camera:=zed", "drive_topic:=/my_car/drive")
+    assert p["/parking_controller/drive_topic"] == "/my_car/drive"
+
+
+def test_zed_with_a_simulator_fails_clearly():
+    assert "/bad_sim_for_zed" in nodes("parking.launch", "camera:=zed", "sim:=builtin")
+    assert "/bad_camera_arg" in nodes("cone_detector.launch", "camera:=mono")
+
+
+def test_camera_file_overrides(tmp_path):
+    """camera_file:= points the nodes at a measured copy of the ZED file."""
+    mine = tmp_path / "my_zed.yaml"
+    data = yaml.safe_load(open(os.path.join(REPO, "params", "camera_zed.yaml")))
+    data["camera_mount"]["z"] = 0.21
+    mine.write_text(yaml.safe_dump(data))
+    p = params("homography_node.launch", "camera:=zed", f"camera_file:={mine}")
+    assert p["/homography_node/camera_mount/z"] == 0.21
