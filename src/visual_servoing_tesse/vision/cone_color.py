@@ -74,6 +74,7 @@ MERGE_GAP_FRAC = 0.35  # max vertical gap between stacked pieces, fraction of th
 MERGE_GAP_WIDTH = 1.5  # ... or this fraction of the lower piece's top width
 MERGE_WIDEN = 1.2  # an upper piece's bottom may be at most this much wider than the lower's top
 MERGE_NARROW = 0.4  # ... and at least this fraction of it (a thin line is no cone tip)
+MERGE_OFFSET = 1.0  # ... and centred within this fraction of the wider (seeds may be one lit side)
 PLATE_FLAT = 0.5  # a base plate is at most this tall for its width, seen from a low camera
 SIDE_OVERLAP = 0.5  # side-by-side pieces share this fraction of the shorter one's height
 SIDE_GAP_FRAC = 0.25  # ... and are at most this fraction of the wider one's width apart
@@ -233,7 +234,7 @@ def _stack_gap(upper: np.ndarray, u_ends: np.ndarray, lower: np.ndarray, l_ends:
     y1 = int(upper[1] + upper[3])
     gap = int(lower[1]) - y1
     if gap < -1 or bot_w < MERGE_NARROW * top_w - 1 \
-            or abs(bot_c - top_c) > 0.5 * max(top_w, bot_w) + 1:
+            or abs(bot_c - top_c) > MERGE_OFFSET * max(top_w, bot_w) + 1:
         return None
     short = gap <= max(MERGE_GAP_FRAC * max(upper[3], lower[3]), MERGE_GAP_WIDTH * top_w) + 1
     plate = short and lower[3] <= PLATE_FLAT * lower[2]

@@ -35,6 +35,8 @@ from .cone_color import (BAND_WHITE, GROW_HUE_TOL, SAT_GAP_ORANGE, SAT_WHITE, VA
 
 #: a band's run of white ends where a pixel is darker than this fraction of its centre's
 BAND_RUN_FRAC = 0.6
+#: [px per row] how fast the band may widen below the orange above it (a cone's side)
+BAND_SPREAD = 0.5
 
 
 @dataclass
@@ -216,8 +218,13 @@ class ColorConeDetector:
             right = np.flatnonzero(~run[centre:])
             if left.size == 0 or right.size == 0:
                 continue                        # runs on to the window's edge: no band
-            lo.append(left[-1] + 1)
-            hi.append(centre + right[0] - 1)
+            first, last = left[-1] + 1, centre + right[0] - 1
+            # a cone's sides spread slowly: wider runs are the band plus paint beside it
+            spread = 1 + BAND_SPREAD * (r + 1)
+            if first < cols.min() - wx0 - spread or last > cols.max() - wx0 + spread:
+                continue
+            lo.append(first)
+            hi.append(last)
         if white_rows < BAND_WHITE * len(gap):
             return None
         run = np.array(hi) - np.array(lo) + 1 if lo else np.zeros(0)
