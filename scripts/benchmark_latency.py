@@ -2,7 +2,7 @@
 """Latency from image stamp to /relative_cone_px arrival, through ROS and the real node.
 
     source .catkin_ws/devel/setup.bash
-    .venv/bin/python scripts/benchmark_latency.py [--frames 300] [--rate 20]
+    .venv/bin/python scripts/benchmark_latency.py [--frames 300] [--rate 20] [--camera rgb]
 
 Uses the ROS master at ROS_MASTER_URI when one is up, else starts its own ``roscore``
 on a free port (and stops it at the end). Starts ``cone_detector.py`` (rosrun, the
@@ -12,6 +12,8 @@ before ``publish``, and times each /relative_cone_px on arrival: image serialisa
 two TCP hops, conversion, detection and the point's way back. Prints median / p90 /
 p99 / max per image size and the in-process cost of conversion + detection, and
 exits 1 when a median is over its bound (5 ms at 720x480, 15 ms at 1280x720).
+``--camera rgb``: the RGB camera's frames (``Simulator.render_rgb``, lighting seed 0) at
+640x360 and the node with the params of camera:=rgb (the color cone detector); bound 10 ms.
 """
 from __future__ import annotations
 
@@ -35,15 +37,19 @@ from visual_servoing_tesse.labels import load_labels  # noqa: E402
 from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image  # noqa: E402
 from visual_servoing_tesse.sim.simulator import Simulator  # noqa: E402
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
+from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams  # noqa: E402
 from visual_servoing_tesse.sim.scene import Pose2D  # noqa: E402
 from visual_servoing_tesse.geometry.camera import PinholeCamera  # noqa: E402
-from visual_servoing_tesse.perception import ConePipeline, node_namespace  # noqa: E402
+from visual_servoing_tesse.config import load_yaml  # noqa: E402
+from visual_servoing_tesse.perception import (  # noqa: E402
+    ConePipeline, camera_file, node_namespace)
 from visual_servoing_tesse.node_params import (  # noqa: E402
     ConeDetectorNodeParams, read_node_params)
 
 NODE = "latency_bench_cone_detector"
 NS = "/latency_bench"
 SIZES = [("720x480", 720, 480, 60.0, 5.0), ("1280x720", 1280, 720, 50.0, 15.0)]
+RGB_SIZES = [("640x360", 640, 360, 60.0, 10.0)]
 SPOTS = [(3.0, 0.2), (5.0, -1.0), (7.0, 0.0), (10.0, 1.5), (15.0, -1.0)]
 
 
@@ -70,17 +76,19 @@ def ensure_master(procs: list) -> None:
         time.sleep(0.2)
 
 
-def frames(w: int, h: int, fov: float, labels) -> list:
-    """RGB images of the cone at each spot, rendered by the simulator, and the camera's K."""
+def frames(w: int, h: int, fov: float, labels, rgb: bool = False) -> list:
+    """rgb8 images of the cone at each spot, rendered by the simulator (the seg camera's, or
+    the RGB camera's), and the camera's K."""
     sim = Simulator("big_cone_parking", labels=labels,
-                    camera=CameraParams(width=w, height=h, vfov=math.radians(fov)))
+                    camera=CameraParams(width=w, height=h, vfov=math.radians(fov)),
+                    rgb_camera=RgbCameraParams(lighting_seed=0))
     cone = np.array(sim.track.cone_xy)
     out = []
     for spot in SPOTS:
         car = cone - np.array(spot)
         sim.reset(Pose2D(float(car[0]), float(car[1]), 0.0))
-        out.append(sim.render())
-    return out, sim.camera.k
+        out.append(sim.render_rgb() if rgb else sim.render())
+    return out, (sim.rgb_camera if rgb else sim.camera).k
 
 
 def in_process_cost(images, detector, repeats: int = 50) -> float:
@@ -98,7 +106,10 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--frames", type=int, default=300, help="frames per image size")
     ap.add_argument("--rate", type=float, default=20.0, help="[Hz] publish rate (TESSE: 20)")
+    ap.add_argument("--camera", choices=("seg", "rgb"), default="seg",
+                    help="seg camera frames and params (default) or the RGB camera's")
     args = ap.parse_args()
+    rgb = args.camera == "rgb"
     found = subprocess.run(["rospack", "find", "visual_servoing_tesse"], capture_output=True,
                            stdin=subprocess.DEVNULL) if shutil.which("rospack") else None
     if found is None or found.returncode != 0:
@@ -118,6 +129,11 @@ def main() -> int:
                             cone_px_topic=f"{NS}/relative_cone_px",
                             cone_box_topic=f"{NS}/relative_cone_box",
                             debug_image_topic=f"{NS}/cone_debug_img")
+        if rgb:   # camera:=rgb's file over the node's YAML, as the launch files load it
+            cam = load_yaml(camera_file("rgb"))
+            cam.pop("seg_cam_topic")
+            cam.pop("seg_cam_info_topic")
+            ns.update(cam)
         params = read_node_params(ConeDetectorNodeParams, ns)
         rospy.init_node("latency_bench", anonymous=True, disable_signals=True)
         rospy.set_param(f"/{NODE}", ns)
@@ -147,8 +163,8 @@ def main() -> int:
         failed = False
         print(f"{'image':<10}{'frames':>7}{'got':>6}{'median':>9}{'p90':>8}{'p99':>8}"
               f"{'max':>8}{'bound':>8}{'compute':>9}   [ms]")
-        for name, w, h, fov, bound in SIZES:
-            images, k = frames(w, h, fov, labels)
+        for name, w, h, fov, bound in RGB_SIZES if rgb else SIZES:
+            images, k = frames(w, h, fov, labels, rgb)
             info = CameraInfo(width=w, height=h, K=[float(v) for v in k.ravel()])
             info.header.frame_id = "left_cam"
             pub_info.publish(info)

@@ -3,6 +3,7 @@
 
     .venv/bin/python scripts/evaluate_perception.py [--csv results/perception.csv]
     .venv/bin/python scripts/evaluate_perception.py --cone-shape 0.45,0.25   # a squat cone
+    .venv/bin/python scripts/evaluate_perception.py --camera rgb   # the RGB camera, color detector
 
 Renders seg images with the simulator's renderer (``sim.simulator.Simulator``), runs the
 same core the nodes run (``perception.ConePipeline``: ``ConeDetector`` + ``ConeLocator``;
@@ -22,6 +23,11 @@ same core the nodes run (``perception.ConePipeline``: ``ConeDetector`` + ``ConeL
 * lane: the car on dashed and double lines, straight and on 25 m bends, on and beside
   the line and turned a little; the lookahead point's distance to the true centre line.
   Asserts: every case found, every distance <= 0.15 m.
+
+``--camera rgb``: the simulator's RGB camera (``Simulator.render_rgb``) at 640x360 / 60 deg
+under lighting seeds 0-5 and three random ones (``--lighting``), with the params of
+camera:=rgb (params/camera_rgb.yaml: Module 1's color cone detector); the cone table only
+(the lane on RGB is the paint line finder's, issue-14-lane).
 
 Exits 1 when any assertion fails, 0 otherwise.
 """
@@ -46,6 +52,7 @@ from visual_servoing_tesse.perception import (  # noqa: E402
 from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image  # noqa: E402
 from visual_servoing_tesse.sim.simulator import Simulator  # noqa: E402
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
+from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams  # noqa: E402
 from visual_servoing_tesse.sim.scene import L_CONE, Pose2D  # noqa: E402
 from visual_servoing_tesse.sim.tracks import LINE_SEGMENTS, make_track  # noqa: E402
 
@@ -64,6 +71,10 @@ CAMERAS = [("720x480 60deg rgb8", 720, 480, 60.0, "rgb8"),
            ("640x360 60deg rgb8", 640, 360, 60.0, "rgb8"),
            ("1280x720 50deg rgb8", 1280, 720, 50.0, "rgb8"),
            ("720x480 60deg bgr8", 720, 480, 60.0, "bgr8")]
+
+#: --camera rgb: (name, width, height, vfov [deg], lighting seed)
+RGB_SIZE = (640, 360, 60.0)
+RGB_LIGHTING = (0, 1, 2, 3, 4, 5, 11, 23, 42)
 
 MAX_REL_ERROR = 0.05       # [-] of the range, every spot
 MAX_MEDIAN_ERROR = 0.05    # [m]
@@ -126,36 +137,51 @@ class ConeRow:
 LEARN_SPOTS = [(10.0 - 0.5 * i, 0.3) for i in range(12)]
 
 
-def learn_size(sim, pipeline, enc) -> None:
+def frame(sim, enc, rgb: bool = False) -> np.ndarray:
+    """What the node gets now: the seg (or RGB) camera's image through the ros_image boundary."""
+    return through_boundary(sim.render_rgb() if rgb else sim.render(), enc)
+
+
+def learn_size(sim, pipeline, enc, rgb: bool = False) -> None:
     """The homography node's learning on an approach (the pipeline learns as it locates)."""
     cone_world = np.array(sim.track.cone_xy)
     for spot in LEARN_SPOTS:
         car = cone_world - np.array(spot)
         sim.reset(Pose2D(float(car[0]), float(car[1]), 0.0))
-        pipeline(through_boundary(sim.render(), enc))
+        pipeline(frame(sim, enc, rgb))
         if pipeline.learner is None or pipeline.learner.learned is not None:
             return
 
 
-def evaluate_cone(labels, params, shape=None, learned=None) -> list:
-    """Cone rows per camera and spot; ``learned`` (a dict) gets each camera's learned size."""
+def rgb_cameras(lighting) -> list:
+    """``CAMERAS``-like rows of the RGB camera, one per lighting seed (+ the seed)."""
+    w, h, fov = RGB_SIZE
+    return [(f"{w}x{h} rgb light {ls}", w, h, fov, "rgb8", ls) for ls in lighting]
+
+
+def evaluate_cone(labels, params, shape=None, learned=None, cameras=None) -> list:
+    """Cone rows per camera and spot; ``learned`` (a dict) gets each camera's learned size.
+    ``cameras``: ``CAMERAS`` (seg) or ``rgb_cameras(...)`` (rows with a lighting seed)."""
     learned = {} if learned is None else learned
     rows = []
     mount = params.homography.camera_mount
-    for name, w, h, fov, enc in CAMERAS:
+    for name, w, h, fov, enc, *light in cameras or CAMERAS:
         track = make_track("big_cone_parking")
         if shape is not None:
             track.world.set_cone_shape(*shape)
-        sim = Simulator(track, camera=camera_params(w, h, fov, enc, mount), labels=labels)
-        pipeline = cone_pipeline(labels, sim.camera, params)
-        learn_size(sim, pipeline, enc)
+        rgb = bool(light)
+        cam = camera_params(w, h, fov, enc, mount)
+        sim = Simulator(track, camera=cam, labels=labels, rgb_camera=RgbCameraParams(
+            lighting_seed=light[0]) if rgb else None)
+        pipeline = cone_pipeline(labels, sim.rgb_camera if rgb else sim.camera, params)
+        learn_size(sim, pipeline, enc, rgb)
         learned[name] = pipeline.dims
         cone_world = np.array(sim.track.cone_xy)
         for spot in CONE_SPOTS:
             car = cone_world - np.array(spot)
             sim.reset(Pose2D(float(car[0]), float(car[1]), 0.0))
             truth = tuple(float(v) for v in sim.cone_in_base())
-            det = pipeline.detect(through_boundary(sim.render(), enc))
+            det = pipeline.detect(frame(sim, enc, rgb))
             if det is None:
                 in_view = bool((sim.render_labels() == L_CONE).any())
                 rows.append(ConeRow(name, spot, truth, None, None, None if in_view else "out"))
@@ -209,19 +235,41 @@ def bend_radius(s: float) -> str:
     return "straight"
 
 
+def print_lane(lane_rows, hom_p, failures) -> None:
+    """The lane table; failures appended to ``failures``."""
+    print(f"Lane: lookahead point at {hom_p.lookahead_distance:.1f} m vs the true centre line")
+    print(f"{'camera':<21}{'paint':>7}{'ahead':>12}{'s [m]':>7}{'offset':>7}{'dyaw':>6}"
+          f"{'lookahead x,y':>16}{'error':>8}")
+    for name, style, bend, s, off, dyaw, point, err in lane_rows:
+        pt = "none" if point is None else f"{point[0]:.2f},{point[1]:.2f}"
+        print(f"{name:<21}{style:>7}{bend:>12}{s:>7.0f}{off:>7.2f}{dyaw:>6.0f}{pt:>16}{err:>8.3f}")
+        if not err <= MAX_LANE_ERROR:
+            failures.append(f"{name}: lane at s={s}, offset {off}, dyaw {dyaw}: error {err:.3f}")
+    for name, *_ in CAMERAS:
+        errs = [r[-1] for r in lane_rows if r[0] == name]
+        print(f"{name:<21} lane error median {np.median(errs):.3f} m, max {max(errs):.3f} m")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--csv", help="also write the cone and lane rows to this CSV file")
     ap.add_argument("--cone-shape", type=parse_shape, default=None,
                     help="simulated cone H,R_BASE[,R_TOP] [m] (default: the params' cone)")
+    ap.add_argument("--camera", choices=("seg", "rgb"), default="seg",
+                    help="seg: the seg camera at four sizes (default); rgb: the RGB camera "
+                         "with the color cone detector, one row per lighting seed")
+    ap.add_argument("--lighting", default=",".join(str(v) for v in RGB_LIGHTING),
+                    help="--camera rgb: lighting seeds (default %(default)s)")
     args = ap.parse_args()
-    params = load_perception_params()
+    params = load_perception_params(camera=args.camera)
+    cameras = CAMERAS if args.camera == "seg" else rgb_cameras(
+        [int(v) for v in args.lighting.split(",") if v.strip()])
     hom_p = params.homography
     labels = load_labels(params.cone_detector.csv_path)
     failures = []
 
     learned = {}
-    cone_rows = evaluate_cone(labels, params, args.cone_shape, learned)
+    cone_rows = evaluate_cone(labels, params, args.cone_shape, learned, cameras)
     shape = args.cone_shape or (hom_p.cone_height, hom_p.cone_r_base, hom_p.cone_r_top)
     print(f"Cone: /relative_cone vs ground truth (edge_offset_px {hom_p.edge_offset_px}, "
           f"refine {hom_p.refine}); simulated cone height {shape[0]:.3f} m, base radius "
@@ -235,7 +283,7 @@ def main() -> int:
                             f"{100 * MAX_SIZE_ERROR:.0f}%")
     print(f"{'camera':<21}{'spot x,y [m]':>14}{'range':>7}{'base':>8}{'estimate x,y':>16}"
           f"{'error':>8}{'%':>6}{'contact':>9}")
-    for name, *_ in CAMERAS:
+    for name, *_ in cameras:
         rows = [r for r in cone_rows if r.camera == name]
         for r in rows:
             if r.hidden == "out":
@@ -262,18 +310,11 @@ def main() -> int:
             failures.append(f"{name}: median cone error {median:.3f} m > {MAX_MEDIAN_ERROR} m")
     print()
 
-    lane_rows = evaluate_lane(labels, params)
-    print(f"Lane: lookahead point at {hom_p.lookahead_distance:.1f} m vs the true centre line")
-    print(f"{'camera':<21}{'paint':>7}{'ahead':>12}{'s [m]':>7}{'offset':>7}{'dyaw':>6}"
-          f"{'lookahead x,y':>16}{'error':>8}")
-    for name, style, bend, s, off, dyaw, point, err in lane_rows:
-        pt = "none" if point is None else f"{point[0]:.2f},{point[1]:.2f}"
-        print(f"{name:<21}{style:>7}{bend:>12}{s:>7.0f}{off:>7.2f}{dyaw:>6.0f}{pt:>16}{err:>8.3f}")
-        if not err <= MAX_LANE_ERROR:
-            failures.append(f"{name}: lane at s={s}, offset {off}, dyaw {dyaw}: error {err:.3f}")
-    for name, *_ in CAMERAS:
-        errs = [r[-1] for r in lane_rows if r[0] == name]
-        print(f"{name:<21} lane error median {np.median(errs):.3f} m, max {max(errs):.3f} m")
+    lane_rows = evaluate_lane(labels, params) if args.camera == "seg" else []
+    if lane_rows:
+        print_lane(lane_rows, hom_p, failures)
+    else:
+        print("Lane: not evaluated with --camera rgb (the paint line finder's, issue-14-lane)")
     print()
 
     if args.csv:
