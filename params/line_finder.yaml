@@ -9,7 +9,7 @@ debug_image_topic: /lane_debug_img    # rgb8 mask, Hough segments and the line
 heartbeat_topic: ~heartbeat           # std_msgs/Header per usable frame: the controller's camera watchdog
 color_order: auto                     # auto: RGB or BGR data checked against the CSV's colors; as_labelled
 camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long
-mask: label                           # label: lane_semantic_label's color in the seg image;
+lane_mask: label                      # label: lane_semantic_label's color in the seg image;
                                       # paint: white/yellow road paint in an RGB image
                                       # (paint: section below; docs/rgb_lane.md)
 camera_mount:                         # seg camera in base_link_gt (keep = homography.yaml)
@@ -32,7 +32,7 @@ finder:
   tangent_at_m: 6.0                   # [m] output the tangent here (= homography lookahead_distance)
   fit_sigma_m: 5.0                    # [m] points weigh exp(-((range - tangent_at_m)/sigma)^2/2)
   min_rows: 4                         # [rows] fewer lane rows: no line
-paint:                                # mask: paint only (vision/paint.py)
+paint:                                # lane_mask: paint only (vision/paint.py)
   near_m: 4.5                         # [m] nearest ground x used; the hood covers nearer rows
   blur_px: 3                          # [px] smoothing against sensor noise (odd)
   background_m: 1.0                   # [m] asphalt background window, wider than any stripe

@@ -45,8 +45,7 @@ def frames(sim: Simulator, n: int, render) -> list:
 
 def pipeline(mask: str, camera, labels) -> LanePipeline:
     params = load_perception_params()
-    lf = dataclasses.replace(params.line_finder, mask=mask) if mask != "label" else \
-        params.line_finder
+    lf = dataclasses.replace(params.line_finder, lane_mask=mask)
     return LanePipeline(labels, lf, params.homography, camera)
 
 

@@ -172,7 +172,7 @@ def main(argv=None) -> int:
                                                 controller=base.replace(max_speed=v))))
     jobs += [("line", (args.line_track, v, args.line_distance), cfg) for v in args.line_speeds]
     for seed in args.rgb_line_seeds:
-        rgb = dataclasses.replace(cfg, camera_kind="rgb",
+        rgb = dataclasses.replace(cfg, camera_mode="rgb",
                                   rgb_camera=RgbCameraParams(lighting_seed=seed))
         jobs += [("line", (args.line_track, v, args.line_distance), rgb)
                  for v in args.line_speeds]

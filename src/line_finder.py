@@ -2,8 +2,8 @@
 """line_finder: the road's centre marker in the camera image -> /lane_line (Module 4).
 
 Subscribes the camera on ``seg_cam_topic`` (rgb8 or bgr8) and its camera_info (K: the
-fit works on the ground, so it needs the camera), masks the lane (``mask: label``, the
-default: ``lane_semantic_label``'s color from the CSV in the seg image; ``mask: paint``:
+fit works on the ground, so it needs the camera), masks the lane (``lane_mask: label``, the
+default: ``lane_semantic_label``'s color from the CSV in the seg image; ``lane_mask: paint``:
 white or yellow road paint in an RGB image, ``vision.paint``) and reduces it to one
 ``LaneLine`` (``vision.lane.LaneFinder``): y = m x + b in image
 pixels, the header the image's. The line is the centre marker's tangent at the
@@ -75,11 +75,11 @@ class LineFinderNode:
         # The palette check needs label colors: a color camera's image has none (paint mode
         # trusts the encoding).
         self.order = (ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
-                      if p.color_order == "auto" and p.mask == "label" else None)
+                      if p.color_order == "auto" and p.lane_mask == "label" else None)
         self.found_last = None            # did the last image hold the target label
         rospy.Subscriber(p.seg_cam_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.seg_cam_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
-        if p.mask == "paint":
+        if p.lane_mask == "paint":
             rospy.loginfo("line_finder: white/yellow road paint on %s -> %s", p.seg_cam_topic,
                           p.lane_line_topic)
         else:

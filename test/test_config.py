@@ -12,6 +12,7 @@ from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
 from visual_servoing_tesse.sim.simulator import SimParams, TopicParams
 from visual_servoing_tesse.sim.vehicle import VehicleParams
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
+from visual_servoing_tesse.vision.cone_rgb import ColorConeParams
 from visual_servoing_tesse.vision.lane import LaneFinderParams
 from visual_servoing_tesse.vision.paint import PaintMaskParams
 
@@ -96,6 +97,8 @@ def test_course_params_file_has_the_keys_the_nodes_read():
 DEFAULTS_DECLARED_IN = [
     ("cone_detector.yaml", None, node_params.ConeDetectorNodeParams),
     ("cone_detector.yaml", "detector", ConeDetectorParams),
+    ("cone_detector.yaml", "color_detector", ColorConeParams),
+    ("cone_detector.yaml", "camera_mount", CameraMount),
     ("homography.yaml", None, node_params.HomographyNodeParams),
     ("homography.yaml", "camera_mount", CameraMount),
     ("line_finder.yaml", None, node_params.LineFinderNodeParams),

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-import synthetic_rgb as sr
+import synthetic_road as sr
 import synthetic_seg as ss
 
 from visual_servoing_tesse.geometry.camera import PinholeCamera

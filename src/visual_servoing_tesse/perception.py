@@ -5,12 +5,13 @@ them (``load_perception_params``): the nodes (cone_detector and line_finder use 
 image half, homography_node the ground half), the offline evaluation runner,
 ``scripts/evaluate_perception.py`` and ``scripts/benchmark_latency.py``.
 
-* ``ConePipeline``: ``ConeDetector`` (cone label's color, searched below the horizon)
-  -> ``ConeLocator`` (ground homography far away, the cone's box up close) with the
-  ``ConeSizeLearner`` (the cone's size learned from full views).
+* ``ConePipeline``: ``ConeDetector`` (cone label's color, searched below the horizon) or,
+  with ``detector_mode: color``, ``ColorConeDetector`` (Module 1's color segmentation on an
+  RGB camera, below the horizon too) -> ``ConeLocator`` (ground homography far away, the
+  cone's box up close) with the ``ConeSizeLearner`` (the cone's size learned from full views).
 * ``LanePipeline``: ``LaneFinder`` (a lane mask, Hough, fit on the ground) ->
   ``lane_lookahead`` (the point on the line ``lookahead`` metres from base_link_gt).
-  The mask comes from the line finder's ``mask`` param: ``label`` (the lane label's
+  The mask comes from the line finder's ``lane_mask`` param: ``label`` (the lane label's
   color in the seg image, the default) or ``paint`` (white / yellow road paint in an
   RGB image, ``vision.paint.PaintMask``, with the finder's tracking corridor).
 
@@ -34,6 +35,7 @@ from .geometry.cone_size import ConeSizeLearner
 from .geometry.homography import GroundHomography, lane_lookahead
 from .labels import LabelMap
 from .vision.cone import ConeDetection, ConeDetector
+from .vision.cone_rgb import ColorConeDetector
 from .vision.lane import LabelMask, LaneFinder
 from .vision.paint import PaintMask
 from .node_params import (ConeDetectorNodeParams, HomographyNodeParams,
@@ -61,24 +63,54 @@ def node_namespace(yaml_name: str, params_dir: str = PARAMS_DIR,
     return ns
 
 
-def load_perception_params(params_dir: str = PARAMS_DIR) -> PerceptionParams:
-    """Typed params of cone_detector, homography_node and line_finder from ``params_dir``."""
+#: The launch files' ``camera:=`` values: params/camera_<camera>.yaml per camera.
+CAMERAS = ("seg", "rgb", "zed")
+
+
+def camera_file(camera: str, params_dir: str = PARAMS_DIR) -> str:
+    """params/camera_<camera>.yaml; ValueError for a camera the launch files do not know."""
+    if camera not in CAMERAS:
+        raise ValueError(f"camera must be one of {CAMERAS}, got {camera!r}")
+    return os.path.join(params_dir, f"camera_{camera}.yaml")
+
+
+def _merge(base: Dict[str, Any], over: Dict[str, Any]) -> Dict[str, Any]:
+    """``base`` updated by ``over``, nested mappings key by key (as rosparam load does)."""
+    out = dict(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def load_perception_params(params_dir: str = PARAMS_DIR, camera: str = "seg"
+                           ) -> PerceptionParams:
+    """Typed params of cone_detector, homography_node and line_finder from ``params_dir``,
+    with the camera file of ``camera`` over each node's own, as the launch files load them."""
+    cam = load_yaml(camera_file(camera, params_dir))
+
     def read(cls, name):
-        return read_node_params(cls, node_namespace(name, params_dir), where=f"{name}: ")
+        ns = _merge(node_namespace(name, params_dir), cam)
+        return read_node_params(cls, ns, where=f"{name} (camera {camera}): ")
     return PerceptionParams(read(ConeDetectorNodeParams, "cone_detector.yaml"),
                             read(HomographyNodeParams, "homography.yaml"),
                             read(LineFinderNodeParams, "line_finder.yaml"))
 
 
 class ConePipeline:
-    """Seg image -> the cone's ``ConeDetection`` -> its centre (x, y) in base_link_gt."""
+    """Camera image -> the cone's ``ConeDetection`` -> its centre (x, y) in base_link_gt.
+
+    The detector is the params' ``detector_mode``: ``seg`` (the label's color) or ``color``.
+    """
 
     def __init__(self, labels: LabelMap, detector: Optional[ConeDetectorNodeParams] = None,
                  homography: Optional[HomographyNodeParams] = None,
                  camera: Optional[PinholeCamera] = None):
         self.labels = labels
         self.det_p, self.hom_p = detector, homography
-        self.detector: Optional[ConeDetector] = None
+        self.detector: Optional[ConeDetector | ColorConeDetector] = None
         self.locator: Optional[ConeLocator] = None
         self.homography: Optional[GroundHomography] = None
         self.camera: Optional[PinholeCamera] = None
@@ -93,9 +125,16 @@ class ConePipeline:
         if camera is not None:
             self.set_camera(camera)
 
-    def _build_detector(self, horizon_v: Optional[float]) -> None:
+    def _build_detector(self, horizon_v: Optional[float],
+                        camera: Optional[PinholeCamera] = None) -> None:
         p = self.det_p
         if p is None:
+            return
+        if p.detector_mode == "color":
+            if camera is not None and p.camera_mount is not None:
+                camera = dataclasses.replace(camera, mount=p.camera_mount)
+            self.detector = ColorConeDetector(p.color_detector, horizon_v=horizon_v,
+                                              camera=camera)
             return
         hood = self.labels.rgb(p.hood_label) if p.hood_label else None
         self.detector = ConeDetector(self.labels.rgb(p.cone_label), p.detector, hood_rgb=hood,
@@ -113,7 +152,7 @@ class ConePipeline:
             self.homography = homography
         self.camera = camera
         # Level camera: the horizon is the principal point's row; the cone is below it.
-        self._build_detector(float(np.floor(camera.k[1, 2])))
+        self._build_detector(float(np.floor(camera.k[1, 2])), camera)
 
     # --- the image half
     def detect(self, image_rgb: np.ndarray) -> Optional[ConeDetection]:
@@ -149,7 +188,7 @@ class ConePipeline:
 
 
 class LanePipeline:
-    """Camera image (seg, or RGB with ``mask: paint``) -> the lane line (v = m u + b) ->
+    """Camera image (seg, or RGB with ``lane_mask: paint``) -> the lane line (v = m u + b) ->
     its point ``lookahead`` m ahead."""
 
     def __init__(self, labels: LabelMap, finder: Optional[LineFinderNodeParams] = None,
@@ -171,7 +210,7 @@ class LanePipeline:
             p = self.lf_p
             finder_p = p.finder if self.lookahead is None else dataclasses.replace(
                 p.finder, tangent_at_m=self.lookahead)
-            if p.mask == "paint":
+            if p.lane_mask == "paint":
                 source, corridor = PaintMask(p.paint), p.paint.corridor()
             else:
                 hood = self.labels.rgb(p.hood_label) if p.hood_label else None

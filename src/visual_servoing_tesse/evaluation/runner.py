@@ -4,6 +4,8 @@ One run wires exactly what the launch files wire, minus the message passing:
 
     sim.Simulator.render() --20 Hz--> ConeDetector -> ConeLocator        (parking)
                                       LaneFinder -> lane_lookahead       (line following)
+    (``EvalConfig.camera_mode = "rgb"``: ``Simulator.render_rgb()`` and the params of
+    camera:=rgb, params/camera_rgb.yaml: the color cone detector)
         --> Controller.on_target (with the image's time) --> Controller.step --20 Hz-->
         Simulator.set_command ... Simulator.step
 
@@ -48,12 +50,13 @@ from visual_servoing_tesse.sim.vehicle import VehicleParams
 
 from .metrics import ParkingCriteria, parking_outcome, rms
 
-#: ``EvalConfig.camera_kind`` values
-CAMERA_KINDS = ("seg", "rgb")
-
 #: The named parking starts, by the kind of start they test.
 NAMED_PARKING = ("big_cone_parking", "cone_ahead", "cone_left", "cone_right", "cone_near",
                  "cone_far", "cone_too_close")
+
+
+#: EvalConfig.camera_mode values
+CAMERA_MODES = ("seg", "rgb")
 
 
 def lookahead_for_speed(speed: float, base: float = 4.0, per_speed: float = 0.5) -> float:
@@ -65,6 +68,8 @@ def lookahead_for_speed(speed: float, base: float = 4.0, per_speed: float = 0.5)
 class EvalConfig:
     """Everything a run depends on besides its start."""
     camera: CameraParams = field(default_factory=CameraParams)
+    camera_mode: str = "seg"        # "seg" | "rgb": the camera perception sees (launch camera:=)
+    rgb_camera: RgbCameraParams = field(default_factory=RgbCameraParams)   # camera_mode rgb
     controller: Optional[ControllerParams] = None    # None: params/parking.yaml
     vehicle: Optional[VehicleParams] = None          # the simulated car; None: sim defaults
     image_rate: float = 20.0        # [Hz] seg images (TESSE bridge: ~20)
@@ -81,23 +86,15 @@ class EvalConfig:
     params_dir: str = PARAMS_DIR
     cone_shape: Optional[Tuple[float, float, float]] = None   # [m] h, r_base, r_top of the
                                                               # simulated cone (None: default)
-    camera_kind: str = "seg"        # "seg": the seg camera and label masks; "rgb": the RGB
-                                    # camera (render_rgb) and the color modes (lane: paint)
-    rgb_camera: Optional[RgbCameraParams] = None   # camera_kind "rgb": None = sim defaults
 
     def __post_init__(self):
-        if self.camera_kind not in CAMERA_KINDS:
-            raise ValueError(f"camera_kind must be one of {CAMERA_KINDS}, "
-                             f"not {self.camera_kind!r}")
+        if self.camera_mode not in CAMERA_MODES:
+            raise ValueError(f"camera_mode must be one of {CAMERA_MODES}, "
+                             f"got {self.camera_mode!r}")
 
-    def simulator(self, track, labels: LabelMap) -> Simulator:
-        """The simulator of a run: its track, cameras, vehicle."""
+    def make_sim(self, track: Track, labels: LabelMap) -> Simulator:
         return Simulator(track, camera=self.camera, vehicle=self.vehicle, labels=labels,
                          rgb_camera=self.rgb_camera)
-
-    def renders(self, sim: Simulator):
-        """The camera image function the perception sees."""
-        return sim.render_rgb if self.camera_kind == "rgb" else sim.render
 
     def controller_params(self, mode: str = "parking") -> ControllerParams:
         if mode == "parking":
@@ -136,22 +133,25 @@ def parking_starts(n: int, seed: int = 0, named: bool = True) -> List[ParkingSta
 
 
 # ------------------------------------------------------------------------------ perception
-def cone_perception(sim: Simulator, labels: LabelMap, params_dir: str = PARAMS_DIR
-                    ) -> ConePipeline:
-    """cone_detector + homography_node on one image (``perception.ConePipeline``)."""
-    return cone_pipeline(labels, sim.camera, load_perception_params(params_dir))
+def cone_perception(sim: Simulator, labels: LabelMap, params_dir: str = PARAMS_DIR,
+                    camera_mode: str = "seg") -> ConePipeline:
+    """cone_detector + homography_node on one image (``perception.ConePipeline``), for the
+    seg or the RGB camera."""
+    cam = sim.rgb_camera if camera_mode == "rgb" else sim.camera
+    return cone_pipeline(labels, cam, load_perception_params(params_dir, camera_mode))
 
 
 def lane_perception(sim: Simulator, labels: LabelMap, lookahead: float,
-                    params_dir: str = PARAMS_DIR, camera_kind: str = "seg") -> LanePipeline:
-    """line_finder + homography_node on one image (``perception.LanePipeline``); on the
-    RGB camera with the paint mask."""
-    params = load_perception_params(params_dir)
-    if camera_kind == "rgb":
-        params = dataclasses.replace(
-            params, line_finder=dataclasses.replace(params.line_finder, mask="paint"))
-        return lane_pipeline(labels, sim.rgb_camera, lookahead, params)
-    return lane_pipeline(labels, sim.camera, lookahead, params)
+                    params_dir: str = PARAMS_DIR, camera_mode: str = "seg") -> LanePipeline:
+    """line_finder + homography_node on one image (``perception.LanePipeline``)."""
+    cam = sim.rgb_camera if camera_mode == "rgb" else sim.camera
+    return lane_pipeline(labels, cam, lookahead,
+                         load_perception_params(params_dir, camera_mode))
+
+
+def render_for(sim: Simulator, camera_mode: str):
+    """The image source of ``camera_mode``: ``sim.render`` (seg) or ``sim.render_rgb``."""
+    return sim.render_rgb if camera_mode == "rgb" else sim.render
 
 
 def _bind(observer, perception):
@@ -185,7 +185,7 @@ def _closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConf
     (the demo's video).
     """
     trace = Trace()
-    render = cfg.renders(sim)
+    render = render_for(sim, cfg.camera_mode)
     t0 = sim.time
     next_image, next_control = t0, t0 + cfg.control_phase
     pending: List[Tuple[float, float, Tuple[float, float]]] = []   # (deliver, t_image, xy)
@@ -287,17 +287,14 @@ def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
     ``observer(t, image, xy, perception)`` sees every image (see ``_closed_loop``).
     """
     cfg = cfg or EvalConfig()
-    if cfg.camera_kind != "seg":
-        raise NotImplementedError("parking runs on the seg camera only (RGB: the cone "
-                                  "detector's color mode)")
     labels = labels or load_labels()
     track = start.make()
     if cfg.cone_shape is not None:
         track.world.set_cone_shape(*cfg.cone_shape)
-    sim = Simulator(track, camera=cfg.camera, vehicle=cfg.vehicle, labels=labels)
+    sim = cfg.make_sim(track, labels)
     params = cfg.controller_params("parking")
     controller = Controller(params)
-    perceive = cone_perception(sim, labels, cfg.params_dir)
+    perceive = cone_perception(sim, labels, cfg.params_dir, cfg.camera_mode)
     crit = cfg.criteria
     c0 = sim.cone_in_base()
     t0 = sim.time
@@ -363,11 +360,11 @@ def run_line_follow(track: str | Track = "line_follower_flat", speed: float = 2.
     cfg = cfg or EvalConfig()
     labels = labels or load_labels()
     trk = make_track(track) if isinstance(track, str) else track
-    sim = cfg.simulator(trk, labels)
+    sim = cfg.make_sim(trk, labels)
     lookahead = lookahead_for_speed(speed, cfg.lookahead_base, cfg.lookahead_per_speed)
     params = cfg.controller_params("line_follow").replace(line_speed=speed)
     controller = Controller(params)
-    lane = lane_perception(sim, labels, lookahead, cfg.params_dir, cfg.camera_kind)
+    lane = lane_perception(sim, labels, lookahead, cfg.params_dir, cfg.camera_mode)
     s0 = sim.ground_truth().along_track
     lost, run = [], [0, 0]    # along-track of lost images; current and longest lost streak
 
@@ -398,15 +395,15 @@ def run_line_follow(track: str | Track = "line_follower_flat", speed: float = 2.
         rms_cross_track=rms(cte), max_cross_track=float(np.max(np.abs(cte))),
         time=sim.time - t0, lost_frames=len(lost), trace=trace,
         rms_estimate_error=_rms_finite(trace.column("est_cross_track") - cte),
-        camera=_camera_name(sim, cfg), longest_lost=run[1] / cfg.image_rate,
+        camera=_camera_name(cfg), longest_lost=run[1] / cfg.image_rate,
         lost_along=tuple(lost))
 
 
-def _camera_name(sim: Simulator, cfg: EvalConfig) -> str:
-    if cfg.camera_kind == "seg":
+def _camera_name(cfg: EvalConfig) -> str:
+    if cfg.camera_mode == "seg":
         return "seg"
-    p = sim.rgb_camera_params
-    return f"rgb {Lighting.from_seed(p.lighting_seed).name} (seed {p.lighting_seed})"
+    seed = cfg.rgb_camera.lighting_seed
+    return f"rgb {Lighting.from_seed(seed).name} (seed {seed})"
 
 
 def _rms_finite(values: np.ndarray) -> float:
