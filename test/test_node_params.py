@@ -80,3 +80,21 @@ def test_negative_distance_and_non_mapping_section_fail():
 def test_a_camera_below_the_cone_top_is_accepted():
     ns = {**private_namespace("homography.yaml"), "camera_mount": {"x": 1.5, "y": 0.05, "z": 0.5}}
     assert read_node_params(HomographyNodeParams, ns).camera_mount.z == 0.5
+
+
+def test_line_finder_lane_mask_and_paint_section():
+    ns = private_namespace("line_finder.yaml")
+    p = read_node_params(LineFinderNodeParams, ns)
+    assert p.lane_mask == "label" and p.paint.max_width_m == pytest.approx(0.42)
+    p = read_node_params(LineFinderNodeParams, {**ns, "lane_mask": "paint",
+                                                "paint": {"near_m": 0.0}})
+    assert p.lane_mask == "paint" and p.paint.near_m == 0.0 and p.paint.corridor_m == 1.2
+    with pytest.raises(ConfigError, match="lane_mask must be one of"):
+        read_node_params(LineFinderNodeParams, {**ns, "lane_mask": "rgb"}, where="/lf/")
+    with pytest.raises(ConfigError, match="paint: unknown parameter"):
+        read_node_params(LineFinderNodeParams, {**ns, "paint": {"max_widht_m": 0.3}})
+    with pytest.raises(ConfigError, match="min_width_m"):
+        read_node_params(LineFinderNodeParams, {**ns, "paint": {"min_width_m": 0.5,
+                                                                "max_width_m": 0.4}})
+    with pytest.raises(ConfigError, match="yellow_hue_lo_deg"):
+        read_node_params(LineFinderNodeParams, {**ns, "paint": {"yellow_hue_lo_deg": 80.0}})

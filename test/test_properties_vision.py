@@ -17,6 +17,7 @@ from strategies import cameras
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.vision.cone import ConeDetector, ConeDetectorParams
 from visual_servoing_tesse.vision.lane import LaneFinder, LaneFinderParams
+from visual_servoing_tesse.vision.paint import PaintMask, PaintMaskParams
 
 CONE = (194, 253, 94)
 LANE = (22, 20, 182)
@@ -147,3 +148,20 @@ def test_lane_find_on_drawn_stripes_gives_finite_lines(seed, h, w, n):
     line = LaneFinder(LANE, LaneFinderParams(), camera=cam).find(img)
     if line is not None:
         assert math.isfinite(line.m) and math.isfinite(line.b)
+
+
+@settings(max_examples=100, deadline=None)
+@given(data=st.data(), image=images, with_camera=st.booleans(), frames=st.integers(1, 3))
+def test_paint_find_never_raises_and_lines_are_finite(data, image, with_camera, frames):
+    """The paint mask source (RGB camera) on any image, a few frames in a row (it tracks)."""
+    h, w = image.shape[:2]
+    cam = data.draw(cameras(w, h)) if with_camera else None
+    p = PaintMaskParams(near_m=data.draw(st.floats(0.0, 10.0)),
+                        max_width_m=data.draw(st.floats(0.1, 2.0)))
+    finder = LaneFinder(PaintMask(p), LaneFinderParams(), camera=cam, corridor=p.corridor())
+    for _ in range(frames):
+        line = finder.find(image)
+        if line is not None:
+            assert math.isfinite(line.m) and math.isfinite(line.b)
+        if finder.mask is not None:
+            assert finder.mask.shape == (h, w)

@@ -10,7 +10,9 @@ import synthetic_seg as ss
 
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.homography import GroundHomography, lane_lookahead
-from visual_servoing_tesse.vision.lane import LaneFinder, LaneFinderParams
+from visual_servoing_tesse.labels import load_labels
+from visual_servoing_tesse.perception import LanePipeline, load_perception_params
+from visual_servoing_tesse.vision.lane import LabelMask, LaneFinder, LaneFinderParams
 from visual_servoing_tesse.vision.paint import PaintMask, PaintMaskParams, keep_runs, row_groups
 
 LOOK = 6.0
@@ -135,3 +137,15 @@ def test_row_groups_cover_the_rows_in_order():
     assert groups[0][0] == 0 and groups[-1][1] == 50
     assert all(a[1] == b[0] for a, b in zip(groups, groups[1:]))
     assert all(scale[b - 1] <= 1.2 * scale[a] for a, b in groups)
+
+
+def test_lane_pipeline_picks_the_mask_from_the_params():
+    """Seg (default): the label mask, no tracking; the rgb and zed camera files: paint."""
+    labels = load_labels()
+    seg = LanePipeline(labels, load_perception_params().line_finder, camera=CAM)
+    assert isinstance(seg.finder.source, LabelMask) and seg.finder.corridor is None
+    for camera in ("rgb", "zed"):
+        lf = load_perception_params(camera=camera).line_finder
+        pipe = LanePipeline(labels, lf, camera=CAM)
+        assert isinstance(pipe.finder.source, PaintMask) and pipe.finder.corridor is not None
+    assert load_perception_params(camera="zed").line_finder.paint.near_m == 0.0

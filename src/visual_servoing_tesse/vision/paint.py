@@ -131,7 +131,9 @@ class PaintMask:
         if depth <= 0:
             return cam.height
         v = cam.k[1, 2] + cam.k[1, 1] * cam.mount.z / depth
-        return int(min(cam.height, max(0, math.floor(v) + 1)))
+        if not v < cam.height:
+            return cam.height
+        return int(max(0, math.floor(v) + 1))
 
     def _crosswalk_rows(self, paint: np.ndarray, cam: PinholeCamera,
                         px_per_m: np.ndarray) -> np.ndarray:
