@@ -37,6 +37,7 @@ paint:                                # lane_mask: paint only (vision/paint.py)
   blur_px: 3                          # [px] smoothing against sensor noise (odd)
   background_m: 1.0                   # [m] asphalt background window, wider than any stripe
   min_contrast: 0.3                   # [-] paint is this much brighter than the asphalt (ratio)
+  strong_contrast: 0.6                # [-] each patch of paint has a pixel this much brighter
   min_contrast_dn: 15                 # [DN] and at least this many 8-bit units brighter
   white_max_saturation: 0.30          # [-] white paint: saturation at most this
   yellow_hue_lo_deg: 30.0             # [deg] yellow paint: hue in lo..hi

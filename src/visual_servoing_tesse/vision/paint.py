@@ -12,7 +12,9 @@ camera's size do not matter:
    any stripe: it removes them and keeps the asphalt's level, step edges such as a
    shadow's border included). A pixel is paint when it is
    brighter than that background by ``min_contrast`` (a ratio: a shadow darkens paint
-   and asphalt alike) and by ``min_contrast_dn`` (sensor noise in dark frames).
+   and asphalt alike) and by ``min_contrast_dn`` (sensor noise in dark frames); each
+   connected patch of such pixels needs one pixel of ``strong_contrast`` (hysteresis:
+   the grain and stains of asphalt seldom reach it, paint does, its worn edges need not).
 2. **Color.** White (saturation at most ``white_max_saturation``) or yellow (hue
    between ``yellow_hue_lo_deg`` and ``yellow_hue_hi_deg``, saturation at least
    ``yellow_min_saturation``). Cones, grass and painted cars are neither.
@@ -59,6 +61,8 @@ class PaintMaskParams:
                                 doc="width on the ground of the asphalt background window")
     min_contrast: float = field(0.3, lo=0.0, hi=10.0, unit="-",
                                 doc="paint is this much brighter than the background (ratio)")
+    strong_contrast: float = field(0.6, lo=0.0, hi=10.0, unit="-",
+                                   doc="each patch of paint has a pixel this much brighter")
     min_contrast_dn: int = field(15, lo=0, hi=255, unit="DN",
                                  doc="and at least this many 8-bit units brighter")
     white_max_saturation: float = field(0.30, lo=0.0, hi=1.0, unit="-")
@@ -182,6 +186,15 @@ class PaintMask:
         yellow = ((hue >= p.yellow_hue_lo_deg) & (hue <= p.yellow_hue_hi_deg)
                   & (sat >= p.yellow_min_saturation))
         paint = (bright & (white | yellow)).astype(np.uint8)
+        # Hysteresis: a patch of paint needs a pixel of ``strong_contrast``; asphalt grain
+        # and stains rarely get there, paint mostly does (its worn edges need not).
+        strong = paint.astype(bool) & (lift >= p.strong_contrast * background)
+        if p.strong_contrast > p.min_contrast:
+            n, comp = cv2.connectedComponents(paint, connectivity=8)
+            seeded = np.zeros(n, bool)
+            seeded[comp[strong]] = True
+            seeded[0] = False
+            paint = seeded[comp].astype(np.uint8)
         paint[self._crosswalk_rows(paint, cam, px_per_m)] = 0
         # Stripe extents: paint runs with worn holes up to hole_m closed.
         closed = paint.copy()
