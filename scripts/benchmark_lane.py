@@ -13,7 +13,6 @@ Rendering is not timed.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
 import os
 import sys
@@ -44,9 +43,10 @@ def frames(sim: Simulator, n: int, render) -> list:
 
 
 def pipeline(mask: str, camera, labels) -> LanePipeline:
-    params = load_perception_params()
-    lf = dataclasses.replace(params.line_finder, lane_mask=mask)
-    return LanePipeline(labels, lf, params.homography, camera)
+    """The line finder of ``mask``: label on the seg camera's params, paint on camera:=rgb's."""
+    params = load_perception_params() if mask == "label" else load_perception_params(
+        camera="rgb")
+    return LanePipeline(labels, params.line_finder, params.homography, camera)
 
 
 def main(argv=None) -> int:

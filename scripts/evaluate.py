@@ -120,6 +120,11 @@ def _task(job):
     return kind, result, time.perf_counter() - t0
 
 
+def _seed_of(camera: str) -> int:
+    """The lighting seed in a LineResult's camera name ("rgb noon (seed 0)"); -1 for seg."""
+    return int(camera.split("seed ")[1].rstrip(")")) if "seed " in camera else -1
+
+
 def _speed_start(spec: str, speed: float) -> ParkingStart:
     if spec.isdigit():
         return ParkingStart(f"random_{int(spec):03d}@{speed:g}mps", "big_cone_parking",
@@ -199,7 +204,7 @@ def main(argv=None) -> int:
         print(f"[{i:3d}/{len(jobs)}] {_describe(kind, r, wall)}", flush=True)
         if kind == "line":
             lines.append(r)
-            tag = "" if r.camera == "seg" else "_rgb" + r.camera.split("seed ")[1].rstrip(")")
+            tag = "" if r.camera == "seg" else f"_rgb{_seed_of(r.camera)}"
             write_trace(os.path.join(runs_dir, f"line_{r.track}_{r.speed:g}mps{tag}.csv"),
                         r.trace)
         else:
@@ -213,7 +218,7 @@ def main(argv=None) -> int:
     order = {s.name: i for i, s in enumerate(j[1] for j in jobs if j[0] == "parking")}
     parking.sort(key=lambda r: order[r.start.name])
     speeds.sort(key=lambda r: r.max_speed)
-    lines.sort(key=lambda r: (r.camera != "seg", r.camera, r.speed))
+    lines.sort(key=lambda r: (r.camera != "seg", _seed_of(r.camera), r.speed))
     stressed.sort(key=lambda r: r.start.name)
     summary = {"camera": {"width": cam.width, "height": cam.height,
                           "vfov_deg": math.degrees(cam.vfov)},
