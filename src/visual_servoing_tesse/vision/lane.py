@@ -1,12 +1,16 @@
-"""Lane-line finding on the segmentation camera (Module 4, vision side).
+"""Lane-line finding on the camera image (Module 4, vision side).
 
 ``LaneFinder.find(image_rgb) -> LaneLine(m, b) | None`` reduces the road's centre
 marker (dashed, double, straight or on a bend) to the one image line the
 homography node samples for its lookahead point:
 
-1. mask the lane label's exact color (a few units of tolerance: the crosswalk
-   paint 13,18,230 is 48 units away from the lane's 22,20,182 on blue), keep the
-   rows between the far end of the fit band and the hood, drop hood pixels;
+1. the mask, from the finder's mask source, in the rows between the far end of the
+   fit band and the image bottom. ``LabelMask`` (the seg camera): the lane label's
+   exact color (a few units of tolerance: the crosswalk paint 13,18,230 is 48 units
+   away from the lane's 22,20,182 on blue), hood pixels dropped. ``vision.paint.
+   PaintMask`` (an RGB camera): white or yellow paint of a painted line's width; it
+   comes with a ``Corridor``, a tracking gate about the last fit (kerbs and other
+   paint far from the lane are dropped);
 2. dilate, so dashes and thin far stripes survive, and run ``cv2.HoughLinesP``;
 3. seed: points along the Hough segments, on the ground (x forward, y left in
    base_link_gt), fitted by a trimmed least-squares curve ``y = p(x)``;
