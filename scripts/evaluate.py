@@ -3,6 +3,7 @@
 
     scripts/evaluate.py --parking 50 --seed 0 --line-speeds 2,3,4 --out results/eval
     scripts/evaluate.py --parking 50 --camera 640x360@60 --out results/eval_640
+    scripts/evaluate.py --parking 0 --line-speeds "" --stress 0 --rgb 50   # RGB parking only
 
 Runs the named parking starts (unless --no-named) plus N random ones (cone 3-18 m,
 inside the camera's view), the parking speed comparison (one start at each of
@@ -17,6 +18,10 @@ inside the camera's view), the parking speed comparison (one start at each of
   parking_success.png         the success table as a figure
   (safety stress)             --stress N random starts at max_speed 10 with k_speed 5 and 20:
                               parked, and the closest the car came to the cone (ground truth)
+  (RGB parking)               --rgb N random starts (the same seeds as --parking's) with the
+                              RGB camera (--rgb-camera, 640x360@60) and the color cone
+                              detector, the lighting seeds of --rgb-lighting taken in turn:
+                              parked per lighting seed and overall
   summary.md, summary.json    success table (per kind of start), medians, line metrics
 """
 import argparse
@@ -43,8 +48,13 @@ from visual_servoing_tesse.evaluation.report import (  # noqa: E402
 from visual_servoing_tesse.evaluation.runner import (  # noqa: E402
     EvalConfig, ParkingStart, parking_starts, run_line_follow, run_parking)
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
+from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams  # noqa: E402
 from visual_servoing_tesse.sim.tracks import make_track  # noqa: E402
 
+
+#: RGB parking: the lighting presets 0-5 (sim/lighting.py: bright 0 5, dark 3 4) and four
+#: random lightings
+RGB_LIGHTING = (0, 1, 2, 3, 4, 5, 11, 23, 42, 77)
 
 #: the safety stress test: a speed cap and gains far above the defaults, inside their bounds
 STRESS_MAX_SPEED = 10.0
@@ -86,6 +96,13 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--stress", type=int, default=10,
                     help="random starts of the safety stress test, run at max_speed 10 m/s "
                          "with k_speed 5 and 20 (default 10; 0: none)")
+    ap.add_argument("--rgb", type=int, default=50,
+                    help="random parking starts with the RGB camera (default 50; 0: none)")
+    ap.add_argument("--rgb-camera", type=parse_camera, default=CameraParams(width=640, height=360),
+                    help="RGB camera WxH@VFOV_DEG (default 640x360@60)")
+    ap.add_argument("--rgb-lighting", default=",".join(str(v) for v in RGB_LIGHTING),
+                    help="lighting seeds the RGB starts take in turn (default %(default)s: "
+                         "the six presets and four random lightings)")
     ap.add_argument("--out", default="results/eval", help="output folder")
     ap.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     return ap
@@ -143,6 +160,19 @@ def _describe(kind, r, wall) -> str:
 
 
 
+def rgb_table(results) -> list:
+    """Success rows per lighting seed of the RGB starts (``...@lightN``), then all of them."""
+    by_light = {}
+    for r in results:
+        by_light.setdefault(int(r.start.name.split("@light")[1]), []).append(r)
+    rows = []
+    for light in sorted(by_light):
+        row = success_table(by_light[light])[-1]
+        rows.append(dict(row, kind=f"lighting {light}"))
+    rows.append(success_table(results)[-1])
+    return rows
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     runs_dir = os.path.join(args.out, "runs")
@@ -162,11 +192,19 @@ def main(argv=None) -> int:
         jobs += [("stress", dataclasses.replace(s, name=f"{s.name}@k{k_speed:g}"), stress)
                  for s in parking_starts(args.stress, args.seed, named=False)]
 
+    lighting = [int(v) for v in args.rgb_lighting.split(",") if v.strip()]
+    rc = args.rgb_camera
+    for i, s in enumerate(parking_starts(args.rgb, args.seed, named=False)):
+        light = lighting[i % len(lighting)]
+        rgb_cfg = EvalConfig(camera=args.camera, camera_mode="rgb", rgb_camera=RgbCameraParams(
+            width=rc.width, height=rc.height, vfov=rc.vfov, lighting_seed=light))
+        jobs.append(("rgb", dataclasses.replace(s, name=f"{s.name}@light{light}"), rgb_cfg))
+
     cam = args.camera
     print(f"evaluate: {len(jobs)} runs on {args.workers} workers, camera {cam.width}x{cam.height}"
           f" @ {math.degrees(cam.vfov):.0f} deg, -> {args.out}", flush=True)
     t_start = time.perf_counter()
-    parking, speeds, lines, stressed = [], [], [], []
+    parking, speeds, lines, stressed, rgb = [], [], [], [], []
     workers = max(1, args.workers)
     pool = multiprocessing.Pool(workers) if workers > 1 else None
     results = pool.imap_unordered(_task, jobs) if pool else map(_task, jobs)
@@ -181,7 +219,7 @@ def main(argv=None) -> int:
             lines.append(r)
             write_trace(os.path.join(runs_dir, f"line_{r.track}_{r.speed:g}mps.csv"), r.trace)
         else:
-            {"parking": parking, "speed": speeds, "stress": stressed}[kind].append(r)
+            {"parking": parking, "speed": speeds, "stress": stressed, "rgb": rgb}[kind].append(r)
             write_trace(os.path.join(runs_dir, f"{kind}_{r.start.name}.csv"), r.trace)
     if pool:
         pool.close()
@@ -193,6 +231,7 @@ def main(argv=None) -> int:
     speeds.sort(key=lambda r: r.max_speed)
     lines.sort(key=lambda r: r.speed)
     stressed.sort(key=lambda r: r.start.name)
+    rgb.sort(key=lambda r: r.start.name)
     summary = {"camera": {"width": cam.width, "height": cam.height,
                           "vfov_deg": math.degrees(cam.vfov)},
                "wall_time_s": wall, "workers": workers, "errors": errors}
@@ -231,6 +270,15 @@ def main(argv=None) -> int:
         text += [f"## Safety stress (max_speed {STRESS_MAX_SPEED:g} m/s, gains raised; "
                  f"{args.stress} random starts each)", ""]
         text += stress_table_md(stressed, STRESS_K_SPEED) + [""]
+    if rgb:
+        rows = rgb_table(rgb)
+        summary["rgb_parking"] = {"camera": {"width": rc.width, "height": rc.height,
+                                             "vfov_deg": math.degrees(rc.vfov)},
+                                  "table": rows, "runs": [parking_run_json(r) for r in rgb]}
+        text += [f"## RGB parking ({rc.width}x{rc.height}, {math.degrees(rc.vfov):.0f} deg; "
+                 f"color cone detector; {len(rgb)} random starts over "
+                 f"{len({r.start.name.split('@light')[1] for r in rgb})} lighting seeds)", "",
+                 format_table(rows), ""]
     with open(os.path.join(args.out, "summary.json"), "w") as handle:
         json.dump(summary, handle, indent=2)
     with open(os.path.join(args.out, "summary.md"), "w") as handle:
