@@ -30,7 +30,8 @@ from visual_servoing_tesse.sim.scene import L_ROAD, World, disk_polygon, strip_p
 GRAIN, PATCH, WEAR = 0, 1, 2
 TYRE, REPAIR, EDGE = 0, 1, 2
 
-TILE_CELLS = 1024            # [cells] a side of the periodic tile (20.5 m at 0.02 m cells)
+TILE_CELLS = 1024            # [cells] a side of the periodic tile (20.5 m at 0.02 m cells);
+                             # a power of two (the renderer wraps cells with a bit mask)
 TILE_SEED = 20141            # fixed: the texture is part of the world, not of the lighting
 OVERLAY_CELL = 0.10          # [m] cell of the world overlay
 OVERLAY_SEED = 5077
@@ -44,13 +45,15 @@ STAIN_DENSITY = 0.004        # [1/m^2] oil stains on a lot (road ground patches)
 SHADOW_BLUR = 0.03           # [m] Gaussian sigma of the shadow's edge (penumbra)
 
 
-def _band_noise(rng: np.random.Generator, n: int, sigma: float) -> np.ndarray:
-    """(n, n) float32 periodic noise of unit std: white noise low-passed by a Gaussian of
-    ``sigma`` cells (in the Fourier domain, so the tile wraps seamlessly)."""
+def _band_noise(rng: np.random.Generator, n: int, bands) -> np.ndarray:
+    """(n, n) float32 periodic noise of unit std: white noise low-passed by a sum of
+    Gaussians ``bands`` = ((weight, sigma [cells]), ...), in the Fourier domain (so the
+    tile wraps seamlessly)."""
     white = rng.standard_normal((n, n)).astype(np.float32)
-    fy = np.fft.fftfreq(n)[:, None]
-    fx = np.fft.rfftfreq(n)[None, :]
-    gain = np.exp(-2.0 * (math.pi * sigma) ** 2 * (fx ** 2 + fy ** 2)).astype(np.float32)
+    fy = np.fft.fftfreq(n).astype(np.float32)[:, None]
+    fx = np.fft.rfftfreq(n).astype(np.float32)[None, :]
+    f2 = fx ** 2 + fy ** 2
+    gain = sum(w * s * np.exp(-2.0 * (math.pi * s) ** 2 * f2) for w, s in bands)
     out = np.fft.irfft2(np.fft.rfft2(white) * gain, s=(n, n)).astype(np.float32)
     return out / max(float(out.std()), 1e-12)
 
@@ -70,12 +73,15 @@ def _uniform_u8(z: np.ndarray) -> np.ndarray:
 @functools.lru_cache(maxsize=2)
 def tile_texture(cells: int = TILE_CELLS, seed: int = TILE_SEED) -> np.ndarray:
     """(cells, cells, 3) uint8 periodic tile: GRAIN, PATCH, WEAR channels (read-only)."""
+    if cells < 2 or cells & (cells - 1):
+        raise ValueError(f"tile size {cells} must be a power of two")
     rng = np.random.default_rng(seed)
-    grain = 0.7 * _band_noise(rng, cells, 0.7) + 0.5 * _band_noise(rng, cells, 2.5)
-    patch = _band_noise(rng, cells, 25.0) + 0.6 * _band_noise(rng, cells, 80.0)
-    wear = 0.45 * _band_noise(rng, cells, 1.5) + _band_noise(rng, cells, 10.0)
-    tile = np.dstack([_to_u8(grain / grain.std(), 42.0), _to_u8(patch / patch.std(), 45.0),
-                      _uniform_u8(wear)])
+    # A Gaussian low-pass of sigma s leaves white noise a std ~ 1/s: times s, the weights
+    # are the bands' std shares.
+    grain = _band_noise(rng, cells, ((0.7, 0.7), (0.5, 2.5)))
+    patch = _band_noise(rng, cells, ((1.0, 25.0), (0.6, 80.0)))
+    wear = _band_noise(rng, cells, ((0.45, 1.5), (1.0, 10.0)))
+    tile = np.dstack([_to_u8(grain, 42.0), _to_u8(patch, 45.0), _uniform_u8(wear)])
     tile.setflags(write=False)
     return tile
 
