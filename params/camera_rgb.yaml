@@ -5,7 +5,7 @@
 seg_cam_topic: /tesse/left_cam/rgb/image_raw     # the image topic (the course's key name)
 seg_cam_info_topic: /tesse/left_cam/camera_info
 detector_mode: color                             # cone_detector: Module 1's color segmentation
-# line_finder's paint mode: its key is added here by issue-14-lane (H23)
+mask: paint                                      # line_finder: white/yellow road paint (issue-14-lane)
 camera_mount:                                    # homography_node, line_finder, cone_detector
   x: 1.50                                        # [m] forward of base_link_gt
   y: 0.05                                        # [m] left

@@ -5,3 +5,4 @@
 seg_cam_topic: /tesse/seg_cam/rgb/image_raw      # the image topic (the course's key name)
 seg_cam_info_topic: /tesse/seg_cam/camera_info
 detector_mode: seg                               # cone_detector: the cone label's color
+mask: label                                      # line_finder: the lane label's color

@@ -5,7 +5,7 @@
 seg_cam_topic: /zed/zed_node/rgb/image_rect_color   # zed_wrapper's rectified left color (bgra8 is fine)
 seg_cam_info_topic: /zed/zed_node/rgb/camera_info
 detector_mode: color                                # cone_detector: Module 1's color segmentation
-# line_finder's paint mode: its key is added here by issue-14-lane (H23)
+mask: paint                                      # line_finder: white/yellow road paint (issue-14-lane)
 color_detector:
   hood_top: 10.0                                    # [-] the ZED sees no hood: only the image bottom hides the base
 camera_mount:

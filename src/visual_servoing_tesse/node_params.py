@@ -29,7 +29,7 @@ COMMON_KEYS = ("scan_topic", "drive_topic", "odometry_topic", "seg_cam_topic",
 
 #: Keys of the camera files (params/camera_<seg|rgb|zed>.yaml), which the launch files load
 #: into every perception node after its own YAML: each node takes those it has.
-CAMERA_KEYS = ("camera_mount", "detector_mode", "color_detector")
+CAMERA_KEYS = ("camera_mount", "detector_mode", "color_detector", "mask")
 
 #: ``detector_mode`` values of cone_detector: the seg label's color, or Module 1's color
 #: segmentation on a color camera
