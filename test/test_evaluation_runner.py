@@ -13,6 +13,7 @@ from visual_servoing_tesse.evaluation.runner import (EvalConfig, ParkingStart,
                                                      lookahead_for_speed, parking_starts,
                                                      run_line_follow, run_parking)
 from visual_servoing_tesse.sim.renderer import CameraParams
+from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -90,15 +91,19 @@ def test_evaluate_command_line(tmp_path):
     cmd = [sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), "--parking", "1",
            "--no-named", "--seed", "5", "--parking-speeds", "2", "--speed-start", "cone_ahead",
            "--line-speeds", "", "--workers", "1", "--camera", "640x360@60", "--stress", "1",
-           "--out", str(out)]
+           "--rgb", "1", "--rgb-lighting", "3", "--out", str(out)]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    assert "[  1/4]" in done.stdout and "[  4/4]" in done.stdout   # park, speed, 2 stress
+    assert "[  1/5]" in done.stdout and "[  5/5]" in done.stdout   # park, speed, 2 stress, rgb
+    assert "## RGB parking (640x360" in done.stdout and "| lighting 3 | 1 |" in done.stdout
     assert "## Safety stress" in done.stdout and "Closest approach" in done.stdout
     summary = json.loads((out / "summary.json").read_text())
     assert summary["camera"] == {"width": 640, "height": 360, "vfov_deg": pytest.approx(60.0)}
     assert summary["parking"]["table"][-1]["kind"] == "all"
     assert len(summary["safety_stress"]) == 2
+    assert summary["rgb_parking"]["table"][-1]["kind"] == "all"
+    assert summary["rgb_parking"]["runs"][0]["name"] == "random_005@light3"
+    assert (out / "runs" / "rgb_random_005@light3.csv").exists()
     assert all(r["min_clearance_m"] > 0.25 for r in summary["safety_stress"])
     assert (out / "parking_errors_speeds.png").exists()
     assert (out / "runs" / "parking_random_005.csv").exists()
@@ -137,3 +142,22 @@ def test_camera_outage_stops_then_parks():
     blind = (t > 2.0 + 0.5 + 0.05 + 0.06) & (t < 4.0)   # image_timeout after the last image
     assert blind.any() and np.all(cmd[blind] == 0.0)
     assert np.any(cmd[(t > 2.0) & (t < 2.5)] > 0.5)     # still driving until the timeout
+
+
+@pytest.mark.parametrize("start, lighting", [("cone_right", 4), ("cone_near", 0)])
+def test_rgb_camera_parks(start, lighting):
+    """camera_mode rgb: the RGB camera's frames and the color cone detector close the loop
+    (a dark and a bright lighting seed)."""
+    cfg = EvalConfig(camera_mode="rgb", rgb_camera=RgbCameraParams(
+        width=640, height=360, lighting_seed=lighting))
+    seen = []
+    r = run_parking(ParkingStart(start, start), cfg,
+                    observer=lambda t, image, xy, perception: seen.append(image.shape))
+    assert r.success, r.reason
+    assert 0.46 <= r.gap <= 0.61 and abs(r.bearing_deg) <= 5.0
+    assert seen[0] == (360, 640, 3)          # the RGB camera's size, not the seg camera's
+
+
+def test_unknown_camera_mode_is_refused():
+    with pytest.raises(ValueError, match="camera_mode"):
+        EvalConfig(camera_mode="thermal")

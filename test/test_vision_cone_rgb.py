@@ -130,3 +130,20 @@ def test_pipeline_color_mode_close_up_after_learning_the_size():
         xy = pipe(render(CAM, (x, 0.2)))
         assert pipe.last_detection.touches_bottom
         assert math.hypot(xy[0] - x, xy[1] - 0.2) <= 0.05 * x
+
+
+def test_camera_files_as_the_launch_files_load_them():
+    """camera seg changes nothing; rgb and zed pick the color detector and their topics."""
+    seg = load_perception_params(camera="seg")
+    assert seg.cone_detector.detector_mode == "seg"
+    assert seg.cone_detector.seg_cam_topic == "/tesse/seg_cam/rgb/image_raw"
+    rgb = load_perception_params(camera="rgb")
+    assert rgb.cone_detector.detector_mode == "color"
+    assert rgb.homography.seg_cam_info_topic == "/tesse/left_cam/camera_info"
+    zed = load_perception_params(camera="zed")
+    assert zed.cone_detector.seg_cam_topic == "/zed/zed_node/rgb/image_rect_color"
+    assert zed.cone_detector.color_detector.hood_top == 10.0      # no hood in view
+    assert zed.homography.camera_mount == zed.cone_detector.camera_mount
+    assert zed.homography.camera_mount.z < 0.5                    # a 1/10 car
+    with pytest.raises(ValueError, match="camera must be one of"):
+        load_perception_params(camera="thermal")
