@@ -30,6 +30,7 @@ color_detector:                       # color mode
   downscale: 1                        # [-] look for the cone at 1/downscale of the frame (photos: 2)
   min_area_frac: 5.0e-5               # [-] smallest cone, fraction of the frame's pixels
   seed_top_px: 24                     # [px] the lit face's value: at least this many brightest orange pixels
+  seed_top: 0.5                       # [-] ... and this top fraction of them (the median: not a sunlit rim)
 camera_mount:                         # the camera in base_link_gt (color mode: the box-height check)
   x: 1.50                             # [m] forward
   y: 0.05                             # [m] left

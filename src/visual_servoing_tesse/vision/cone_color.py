@@ -98,26 +98,29 @@ NECK_WIDER = 1.3  # ... where what is above is this much wider than the cone jus
 LIT_FRAC = 0.75  # a piece just above joins when its lit face is this bright for the seed's
 
 
-def seed_mask(hsv: np.ndarray, bridge: int = BRIDGE, top_px: int = 0) -> np.ndarray:
+def seed_mask(hsv: np.ndarray, bridge: int = BRIDGE, top_px: int = 0,
+              top: float = SEED_TOP) -> np.ndarray:
     """Mask (uint8, 0/255) of confidently cone-orange pixels of an HSV image.
 
     A glossy cone's specular streak is bright but paler; highlight pixels lying within
     ``bridge`` pixels (horizontally) of seed pixels join them so the streak does not cut
-    the cone in two. ``top_px``: see ``seed_value``.
+    the cone in two. ``top_px``, ``top``: see ``seed_value``.
     """
-    seeds = cv2.inRange(hsv, (HUE_LO, SAT_SEED, seed_value(hsv, top_px)), (HUE_HI, 255, 255))
+    seeds = cv2.inRange(hsv, (HUE_LO, SAT_SEED, seed_value(hsv, top_px, top)),
+                        (HUE_HI, 255, 255))
     near = cv2.dilate(seeds, np.ones((1, 2 * bridge + 1), np.uint8))
     return seeds | (near & highlight_mask(hsv, HUE_LO, HUE_HI))
 
 
-def seed_value(hsv: np.ndarray, top_px: int = 0) -> int:
+def seed_value(hsv: np.ndarray, top_px: int = 0, top: float = SEED_TOP) -> int:
     """The seeds' value threshold: ``VAL_SEED``, lower in a dark photo (exposure invariance).
 
     In a normally exposed photo the cone's lit face is the brightest saturated orange
     (V near 255) and ``VAL_SEED`` keeps dark brown wood out. Under-exposed, or with the cone in
     shadow, everything is darker by one factor: the threshold follows the brightest saturated
-    orange (its ``SEED_TOP`` quantile, or its ``top_px`` brightest pixels when more: in a
-    camera frame a far cone's sunlit cap is a few pixels and no lit face) times
+    orange (its ``top`` quantile, ``SEED_TOP``, or its ``top_px`` brightest pixels when more:
+    in a camera frame a far cone's sunlit cap is a few pixels and no lit face; a cone lit
+    from behind shows only a sunlit rim, and ``top`` 0.5 takes its face instead) times
     ``VAL_SEED_FRAC``, down to ``VAL_SEED_MIN``.
     """
     hs = cv2.inRange(hsv, (HUE_LO, SAT_SEED, 0), (HUE_HI, 255, 255))
@@ -125,8 +128,8 @@ def seed_value(hsv: np.ndarray, top_px: int = 0) -> int:
     if n < 16:
         return VAL_SEED
     hist = cv2.calcHist([hsv], [2], hs, [256], [0, 256]).ravel()
-    top = int(np.searchsorted(np.cumsum(hist), n - max(SEED_TOP * n, top_px)))
-    return int(np.clip(VAL_SEED_FRAC * top, VAL_SEED_MIN, VAL_SEED))
+    lit = int(np.searchsorted(np.cumsum(hist), n - max(top * n, top_px)))
+    return int(np.clip(VAL_SEED_FRAC * lit, VAL_SEED_MIN, VAL_SEED))
 
 
 def highlight_mask(hsv: np.ndarray, hue_lo: int, hue_hi: int) -> np.ndarray:
@@ -348,10 +351,10 @@ class Candidate(NamedTuple):
 
 
 def candidates(hsv: np.ndarray, scale: int = SCALE, min_area_frac: float = MIN_AREA_FRAC,
-               seed_top_px: int = 0) -> List[Candidate]:
+               seed_top_px: int = 0, seed_top: float = SEED_TOP) -> List[Candidate]:
     """Every merged group of seed pixels of an HSV image (downscaled by ``scale``), best
     score first; groups smaller than ``min_area_frac`` of the pixels are no cone."""
-    seeds = seed_mask(hsv, max(1, BRIDGE // scale), seed_top_px)
+    seeds = seed_mask(hsv, max(1, BRIDGE // scale), seed_top_px, seed_top)
     if scale <= 2:  # coarser images are already despeckled by the area-averaging resize
         seeds = cv2.morphologyEx(seeds, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
     # Pieces by their outer contours (cheaper than labelling every pixel); holes are filled.
@@ -536,14 +539,15 @@ def find_box(img: np.ndarray, rgb: bool = False) -> Box:
 
 
 def segment(img: np.ndarray, rgb: bool = False, min_bottom: int = 0, scale: int = SCALE,
-            min_area_frac: float = MIN_AREA_FRAC, seed_top_px: int = 0) -> Segmentation | None:
+            min_area_frac: float = MIN_AREA_FRAC, seed_top_px: int = 0,
+            seed_top: float = SEED_TOP) -> Segmentation | None:
     """The orange cone in a BGR image (RGB with ``rgb``), or None.
 
     ``min_bottom`` [px, full resolution]: only pieces reaching below this row can be the
     cone (a camera frame's horizon: a cone stands on the ground). ``scale``: the downscale
     factor the cone is looked for at (photos: 2; a small camera frame with far cones: 1);
     ``min_area_frac``: the smallest cone, as a fraction of the downscaled image's pixels;
-    ``seed_top_px``: see ``seed_value`` (photos: 0).
+    ``seed_top_px``, ``seed_top``: see ``seed_value`` (photos: 0, ``SEED_TOP``).
     Input with no color (grayscale, empty, tiny) has no cone.
     """
     img = _as_color(img, scale)
@@ -553,7 +557,7 @@ def segment(img: np.ndarray, rgb: bool = False, min_bottom: int = 0, scale: int 
     small = img if scale == 1 else cv2.resize(img, (w // scale, h // scale),
                                               interpolation=cv2.INTER_AREA)
     hsv = to_hsv(small, rgb)
-    found = candidates(hsv, scale, min_area_frac, seed_top_px)
+    found = candidates(hsv, scale, min_area_frac, seed_top_px, seed_top)
     if min_bottom > 0:
         found = [c for c in found if (c.box[1] + c.box[3]) * scale > min_bottom]
     if not found:

@@ -61,6 +61,9 @@ class ColorConeParams:
     seed_top_px: int = field(24, lo=0, hi=10000, unit="px",
                              doc="the lit face's value is that of at least this many of the "
                                  "brightest orange pixels (not a sunlit cap's few)")
+    seed_top: float = field(0.5, lo=0.0, hi=1.0, unit="-",
+                            doc="... and of this top fraction of them (0.5: the median; a "
+                                "cone lit from behind shows only a sunlit rim)")
 
 
 class ColorConeDetector:
@@ -105,7 +108,8 @@ class ColorConeDetector:
         self.mask = None
         p = self.params
         found = segment(image_rgb, rgb=self.rgb, min_bottom=v0, scale=p.downscale,
-                        min_area_frac=p.min_area_frac, seed_top_px=p.seed_top_px)
+                        min_area_frac=p.min_area_frac, seed_top_px=p.seed_top_px,
+                        seed_top=p.seed_top)
         if found is None:
             return None
         x0, y0, x1, y1 = found.roi
@@ -126,11 +130,13 @@ class ColorConeDetector:
             if band is not None:
                 v_last, touches = band[0], True
                 u_first, u_last = min(u_first, band[1]), max(u_last, band[2])
-        if not touches and self._too_short(x0, y0, x1, y1):
-            touches = True                      # the rest is hidden: down to the hood
-            hood = self.hood_rows(width, height)
-            if hood is not None and bottom_cols.size:
-                v_last = max(v_last, int(np.min(hood[bottom_cols])) - 1)
+        hood = self.hood_rows(width, height)
+        if not touches and hood is not None and bottom_cols.size \
+                and self._too_short(x0, y0, x1, y1):
+            # the rest is hidden, a band down to the hood: no taller than the orange above it
+            end = int(np.min(hood[bottom_cols]))
+            if end - y1 <= y1 - y0:
+                v_last, touches = max(v_last, end - 1), True
         g, m = p.box_grow_px, p.edge_margin_px
         u_min, v_min = max(0, u_first - g), max(0, y0 - g)
         u_max, v_max = min(width - 1, u_last + g), min(height - 1, v_last + g)
@@ -191,6 +197,9 @@ class ColorConeDetector:
         if cols.size == 0:
             return None
         end = int(np.min(hood[cols]))           # the hood's first row under the cone
+        # the orange's width at its bottom: its lowest rows (a band's edge is a curve)
+        low = np.nonzero(piece[-max(2, piece.shape[0] // 4):].any(axis=0))[0] + x0
+        ref0, ref1 = int(low.min()), int(low.max())
         # a band is about a fifth of a cone: at most as tall as the orange seen above it
         if end <= y1 or end - y1 > (y1 - y0) + 1:
             return None
@@ -221,13 +230,13 @@ class ColorConeDetector:
             first, last = left[-1] + 1, centre + right[0] - 1
             # a cone's sides spread slowly: wider runs are the band plus paint beside it
             spread = 1 + BAND_SPREAD * (r + 1)
-            if first < cols.min() - wx0 - spread or last > cols.max() - wx0 + spread:
+            if first < ref0 - wx0 - spread or last > ref1 - wx0 + spread:
                 continue
             lo.append(first)
             hi.append(last)
         if white_rows < BAND_WHITE * len(gap):
             return None
         run = np.array(hi) - np.array(lo) + 1 if lo else np.zeros(0)
-        if len(lo) < 0.7 * len(gap) or np.median(run) < 0.7 * (cols.max() - cols.min() + 1):
+        if len(lo) < 0.7 * len(gap) or np.median(run) < 0.7 * (ref1 - ref0 + 1):
             return None
         return end - 1, wx0 + int(np.min(lo)), wx0 + int(np.max(hi))
