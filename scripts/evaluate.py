@@ -201,8 +201,9 @@ def main(argv=None) -> int:
         jobs.append(("rgb", dataclasses.replace(s, name=f"{s.name}@light{light}"), rgb_cfg))
 
     cam = args.camera
+    rgb_note = f", RGB camera {rc.width}x{rc.height} for the rgb runs" if args.rgb > 0 else ""
     print(f"evaluate: {len(jobs)} runs on {args.workers} workers, camera {cam.width}x{cam.height}"
-          f" @ {math.degrees(cam.vfov):.0f} deg, -> {args.out}", flush=True)
+          f" @ {math.degrees(cam.vfov):.0f} deg{rgb_note}, -> {args.out}", flush=True)
     t_start = time.perf_counter()
     parking, speeds, lines, stressed, rgb = [], [], [], [], []
     workers = max(1, args.workers)
