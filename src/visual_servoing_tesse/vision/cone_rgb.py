@@ -14,8 +14,10 @@ size learner take it unchanged:
   hood's top edge is a curve in normalised image coordinates, ``y_n = hood_top +
   hood_curve * x_n**2`` (as the simulator draws it; a camera that sees no hood sets
   ``hood_top`` beyond the image, e.g. 10), placed with the camera's K. A white reflective
-  band between the lowest orange row and the hood is the cone too (``band_gap``): the box
-  then reaches down to the hood, and the base is hidden;
+  band between the lowest orange row and the hood is the cone too (``_band_above_hood``):
+  the box then reaches down to the hood and takes the band's width, and the base is hidden.
+  So does a box shorter than a ``min_cone_height`` cone standing on its lowest row would be
+  (``_too_short``: that row is a band's edge, not the base), when the hood is near below it;
 * ``touches_left/right/top``: the box within ``edge_margin_px`` of the border.
 """
 from __future__ import annotations
@@ -41,7 +43,7 @@ BAND_SPREAD = 0.5
 
 @dataclass
 class ColorConeParams:
-    """Tunables of ``ColorConeDetector`` (``color:`` section of params/cone_detector.yaml)."""
+    """Tunables of ``ColorConeDetector`` (``color_detector:`` of params/cone_detector.yaml)."""
     hood_top: float = field(0.3592, lo=0.0, hi=10.0, unit="-",
                             doc="hood edge at the centre column, tan below the optical axis; "
                                 "beyond the image (e.g. 10) = no hood in view")
