@@ -39,6 +39,8 @@ from .cone_color import (BAND_WHITE, GROW_HUE_TOL, SAT_GAP_ORANGE, SAT_WHITE, VA
 BAND_RUN_FRAC = 0.6
 #: [px per row] how fast the band may widen below the orange above it (a cone's side)
 BAND_SPREAD = 0.5
+#: a too-short box is cut by the hood when the hood is at most this many box heights below
+HIDDEN_RATIO = 2.0
 
 
 @dataclass
@@ -135,9 +137,10 @@ class ColorConeDetector:
         hood = self.hood_rows(width, height)
         if not touches and hood is not None and bottom_cols.size \
                 and self._too_short(x0, y0, x1, y1):
-            # the rest is hidden, a band down to the hood: no taller than the orange above it
+            # the rest is hidden down to the hood: the part of a cone below its upper band is
+            # at most ~1.4 times the part above, so a hood farther below is no such cut
             end = int(np.min(hood[bottom_cols]))
-            if end - y1 <= y1 - y0:
+            if end - y1 <= HIDDEN_RATIO * (y1 - y0):
                 v_last, touches = max(v_last, end - 1), True
         g, m = p.box_grow_px, p.edge_margin_px
         u_min, v_min = max(0, u_first - g), max(0, y0 - g)
