@@ -207,9 +207,9 @@ def main(argv=None) -> int:
                                                 controller=base.replace(max_speed=v))))
     jobs += [("line", (args.line_track, v, args.line_distance), cfg) for v in args.line_speeds]
     for seed in args.rgb_line_seeds:
-        rgb = dataclasses.replace(cfg, camera_mode="rgb",
-                                  rgb_camera=RgbCameraParams(lighting_seed=seed))
-        jobs += [("line", (args.line_track, v, args.line_distance), rgb)
+        line_rgb = dataclasses.replace(cfg, camera_mode="rgb",
+                                       rgb_camera=RgbCameraParams(lighting_seed=seed))
+        jobs += [("line", (args.line_track, v, args.line_distance), line_rgb)
                  for v in args.line_speeds]
     for k_speed in STRESS_K_SPEED if args.stress > 0 else ():
         stress = EvalConfig(camera=args.camera, controller=base.replace(
@@ -295,11 +295,11 @@ def main(argv=None) -> int:
             plots.plot_line_errors(seg, os.path.join(args.out, "line_cross_track.png"))
             plots.plot_line_trajectory(seg, lane, os.path.join(args.out, "line_trajectory.png"))
         for seed in args.rgb_line_seeds:
-            rgb = [r for r in lines if r.camera.endswith(f"(seed {seed})")]
-            if rgb:
-                plots.plot_line_errors(rgb, os.path.join(
+            lit = [r for r in lines if _seed_of(r.camera) == seed]
+            if lit:
+                plots.plot_line_errors(lit, os.path.join(
                     args.out, f"line_cross_track_rgb_seed{seed}.png"), title=(
-                    f"Line following on the RGB camera, lighting {rgb[0].camera[4:]}: "
+                    f"Line following on the RGB camera, lighting {lit[0].camera[4:]}: "
                     "cross-track error of base_link_gt\n(solid: ground truth; dotted: the "
                     "controller's estimate)"))
         text += ["## Line following (" + args.line_track + ")", ""] + line_table_md(lines) + [""]
