@@ -3,20 +3,29 @@
 
     scripts/evaluate.py --parking 50 --seed 0 --line-speeds 2,3,4 --out results/eval
     scripts/evaluate.py --parking 50 --camera 640x360@60 --out results/eval_640
+    scripts/evaluate.py --parking 0 --line-speeds "" --stress 0 --rgb 50   # RGB parking only
+    scripts/evaluate.py --parking 0 --parking-speeds "" --stress 0 --rgb 0 \
+        --rgb-line-seeds 0,1,2,3,4,5                                      # RGB lines only
 
 Runs the named parking starts (unless --no-named) plus N random ones (cone 3-18 m,
 inside the camera's view), the parking speed comparison (one start at each of
---parking-speeds) and line following on --line-track at each of --line-speeds, on
+--parking-speeds) and line following on --line-track at each of --line-speeds (on the
+seg camera, and on the RGB camera under each of --rgb-line-seeds' lightings), on
 --workers processes; prints one progress line per run. Writes to --out:
 
   runs/*.csv                  per-run traces (t, pose, commands, published and true errors)
   parking_errors_speeds.png   x/y/distance errors over time at several speeds
   parking_trajectories.png    top-down paths around the cone
-  line_cross_track.png        cross-track error along the lane at each speed
-  line_trajectory.png         lane and path at the first line speed
+  line_cross_track.png        cross-track error along the lane at each speed (seg camera)
+  line_trajectory.png         lane and path at the first line speed (seg camera)
+  line_cross_track_rgb_seedN.png   the same on the RGB camera under lighting seed N
   parking_success.png         the success table as a figure
   (safety stress)             --stress N random starts at max_speed 10 with k_speed 5 and 20:
                               parked, and the closest the car came to the cone (ground truth)
+  (RGB parking)               --rgb N random starts (the same seeds as --parking's) with the
+                              RGB camera (--rgb-camera, 640x360@60) and the color cone
+                              detector, the lighting seeds of --rgb-lighting taken in turn:
+                              parked per lighting seed and overall
   summary.md, summary.json    success table (per kind of start), medians, line metrics
 """
 import argparse
@@ -43,8 +52,13 @@ from visual_servoing_tesse.evaluation.report import (  # noqa: E402
 from visual_servoing_tesse.evaluation.runner import (  # noqa: E402
     EvalConfig, ParkingStart, parking_starts, run_line_follow, run_parking)
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
+from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams  # noqa: E402
 from visual_servoing_tesse.sim.tracks import make_track  # noqa: E402
 
+
+#: RGB parking: the lighting presets 0-5 (sim/lighting.py: bright 0 5, dark 3 4) and four
+#: random lightings
+RGB_LIGHTING = (0, 1, 2, 3, 4, 5, 11, 23, 42, 77)
 
 #: the safety stress test: a speed cap and gains far above the defaults, inside their bounds
 STRESS_MAX_SPEED = 10.0
@@ -67,6 +81,13 @@ def parse_speeds(text: str):
         raise argparse.ArgumentTypeError(f"speeds must be like 2,3,4, not {text!r}") from None
 
 
+def parse_seeds(text: str):
+    try:
+        return [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"seeds must be like 0,4, not {text!r}") from None
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--parking", type=int, default=50, help="random parking starts (default 50)")
@@ -81,11 +102,21 @@ def build_parser() -> argparse.ArgumentParser:
                     help="line-following speeds [m/s] (default 2,3,4; empty: none)")
     ap.add_argument("--line-track", default="line_follower_flat")
     ap.add_argument("--line-distance", type=float, default=175.0, help="[m] along the lane")
+    ap.add_argument("--rgb-line-seeds", type=parse_seeds, default=[0, 4],
+                    help="lighting seeds of the RGB camera's line runs, each at every line "
+                         "speed (default 0,4: noon and dusk; empty: none)")
     ap.add_argument("--camera", type=parse_camera, default=CameraParams(),
                     help="seg camera WxH@VFOV_DEG (default 720x480@60)")
     ap.add_argument("--stress", type=int, default=10,
                     help="random starts of the safety stress test, run at max_speed 10 m/s "
                          "with k_speed 5 and 20 (default 10; 0: none)")
+    ap.add_argument("--rgb", type=int, default=50,
+                    help="random parking starts with the RGB camera (default 50; 0: none)")
+    ap.add_argument("--rgb-camera", type=parse_camera, default=CameraParams(width=640, height=360),
+                    help="RGB camera WxH@VFOV_DEG (default 640x360@60)")
+    ap.add_argument("--rgb-lighting", default=",".join(str(v) for v in RGB_LIGHTING),
+                    help="lighting seeds the RGB starts take in turn (default %(default)s: "
+                         "the six presets and four random lightings)")
     ap.add_argument("--out", default="results/eval", help="output folder")
     ap.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     return ap
@@ -104,6 +135,11 @@ def _task(job):
         name = f"{arg[0]} {arg[1]:g} m/s" if kind == "line" else arg.name
         return "error", f"{kind} {name}: {traceback.format_exc()}", time.perf_counter() - t0
     return kind, result, time.perf_counter() - t0
+
+
+def _seed_of(camera: str) -> int:
+    """The lighting seed in a LineResult's camera name ("rgb noon (seed 0)"); -1 for seg."""
+    return int(camera.split("seed ")[1].rstrip(")")) if "seed " in camera else -1
 
 
 def _speed_start(spec: str, speed: float) -> ParkingStart:
@@ -129,10 +165,11 @@ def _ttp(r) -> str:
 
 def _describe(kind, r, wall) -> str:
     if kind == "line":
-        return (f"line {r.track} {r.speed:.1f} m/s: {r.distance:.0f} m, RMS "
+        return (f"line {r.track} {r.speed:.1f} m/s {r.camera}: {r.distance:.0f} m, RMS "
                 f"{r.rms_cross_track:.3f} m, max {r.max_cross_track:.3f} m (controller's "
                 f"estimate off by {r.rms_estimate_error:.3f} m RMS), lost "
-                f"{r.lost_frames} frames ({r.time:.0f} s sim, {wall:.1f} s wall)")
+                f"{r.lost_frames} frames, longest {r.longest_lost:.2f} s ({r.time:.0f} s sim, "
+                f"{wall:.1f} s wall)")
     verdict = "OK  " if r.success else "FAIL"
     return (f"{kind} {r.start.name} {verdict} from {r.initial_range:.1f} m "
             f"{r.initial_bearing_deg:+.0f} deg -> gap {r.gap:.3f} m, bearing "
@@ -141,6 +178,19 @@ def _describe(kind, r, wall) -> str:
             + ("" if r.success else f" [{r.reason}]"))
 
 
+
+
+def rgb_table(results) -> list:
+    """Success rows per lighting seed of the RGB starts (``...@lightN``), then all of them."""
+    by_light = {}
+    for r in results:
+        by_light.setdefault(int(r.start.name.split("@light")[1]), []).append(r)
+    rows = []
+    for light in sorted(by_light):
+        row = success_table(by_light[light])[-1]
+        rows.append(dict(row, kind=f"lighting {light}"))
+    rows.append(success_table(results)[-1])
+    return rows
 
 
 def main(argv=None) -> int:
@@ -156,17 +206,31 @@ def main(argv=None) -> int:
         jobs.append(("speed", start, EvalConfig(camera=args.camera,
                                                 controller=base.replace(max_speed=v))))
     jobs += [("line", (args.line_track, v, args.line_distance), cfg) for v in args.line_speeds]
+    for seed in args.rgb_line_seeds:
+        line_rgb = dataclasses.replace(cfg, camera_mode="rgb",
+                                       rgb_camera=RgbCameraParams(lighting_seed=seed))
+        jobs += [("line", (args.line_track, v, args.line_distance), line_rgb)
+                 for v in args.line_speeds]
     for k_speed in STRESS_K_SPEED if args.stress > 0 else ():
         stress = EvalConfig(camera=args.camera, controller=base.replace(
             max_speed=STRESS_MAX_SPEED, k_speed=k_speed))
         jobs += [("stress", dataclasses.replace(s, name=f"{s.name}@k{k_speed:g}"), stress)
                  for s in parking_starts(args.stress, args.seed, named=False)]
 
+    lighting = [int(v) for v in args.rgb_lighting.split(",") if v.strip()]
+    rc = args.rgb_camera
+    for i, s in enumerate(parking_starts(args.rgb, args.seed, named=False)):
+        light = lighting[i % len(lighting)]
+        rgb_cfg = EvalConfig(camera=args.camera, camera_mode="rgb", rgb_camera=RgbCameraParams(
+            width=rc.width, height=rc.height, vfov=rc.vfov, lighting_seed=light))
+        jobs.append(("rgb", dataclasses.replace(s, name=f"{s.name}@light{light}"), rgb_cfg))
+
     cam = args.camera
+    rgb_note = f", RGB camera {rc.width}x{rc.height} for the rgb runs" if args.rgb > 0 else ""
     print(f"evaluate: {len(jobs)} runs on {args.workers} workers, camera {cam.width}x{cam.height}"
-          f" @ {math.degrees(cam.vfov):.0f} deg, -> {args.out}", flush=True)
+          f" @ {math.degrees(cam.vfov):.0f} deg{rgb_note}, -> {args.out}", flush=True)
     t_start = time.perf_counter()
-    parking, speeds, lines, stressed = [], [], [], []
+    parking, speeds, lines, stressed, rgb = [], [], [], [], []
     workers = max(1, args.workers)
     pool = multiprocessing.Pool(workers) if workers > 1 else None
     results = pool.imap_unordered(_task, jobs) if pool else map(_task, jobs)
@@ -179,9 +243,11 @@ def main(argv=None) -> int:
         print(f"[{i:3d}/{len(jobs)}] {_describe(kind, r, wall)}", flush=True)
         if kind == "line":
             lines.append(r)
-            write_trace(os.path.join(runs_dir, f"line_{r.track}_{r.speed:g}mps.csv"), r.trace)
+            tag = "" if r.camera == "seg" else f"_rgb{_seed_of(r.camera)}"
+            write_trace(os.path.join(runs_dir, f"line_{r.track}_{r.speed:g}mps{tag}.csv"),
+                        r.trace)
         else:
-            {"parking": parking, "speed": speeds, "stress": stressed}[kind].append(r)
+            {"parking": parking, "speed": speeds, "stress": stressed, "rgb": rgb}[kind].append(r)
             write_trace(os.path.join(runs_dir, f"{kind}_{r.start.name}.csv"), r.trace)
     if pool:
         pool.close()
@@ -191,8 +257,9 @@ def main(argv=None) -> int:
     order = {s.name: i for i, s in enumerate(j[1] for j in jobs if j[0] == "parking")}
     parking.sort(key=lambda r: order[r.start.name])
     speeds.sort(key=lambda r: r.max_speed)
-    lines.sort(key=lambda r: r.speed)
+    lines.sort(key=lambda r: (r.camera != "seg", _seed_of(r.camera), r.speed))
     stressed.sort(key=lambda r: r.start.name)
+    rgb.sort(key=lambda r: r.start.name)
     summary = {"camera": {"width": cam.width, "height": cam.height,
                           "vfov_deg": math.degrees(cam.vfov)},
                "wall_time_s": wall, "workers": workers, "errors": errors}
@@ -222,15 +289,34 @@ def main(argv=None) -> int:
                  ""] + speeds_table_md(speeds) + [""]
     if lines:
         summary["line"] = [line_run_json(r) for r in lines]
-        plots.plot_line_errors(lines, os.path.join(args.out, "line_cross_track.png"))
+        seg = [r for r in lines if r.camera == "seg"]
         lane = make_track(args.line_track).lane_centerline
-        plots.plot_line_trajectory(lines, lane, os.path.join(args.out, "line_trajectory.png"))
+        if seg:
+            plots.plot_line_errors(seg, os.path.join(args.out, "line_cross_track.png"))
+            plots.plot_line_trajectory(seg, lane, os.path.join(args.out, "line_trajectory.png"))
+        for seed in args.rgb_line_seeds:
+            lit = [r for r in lines if _seed_of(r.camera) == seed]
+            if lit:
+                plots.plot_line_errors(lit, os.path.join(
+                    args.out, f"line_cross_track_rgb_seed{seed}.png"), title=(
+                    f"Line following on the RGB camera, lighting {lit[0].camera[4:]}: "
+                    "cross-track error of base_link_gt\n(solid: ground truth; dotted: the "
+                    "controller's estimate)"))
         text += ["## Line following (" + args.line_track + ")", ""] + line_table_md(lines) + [""]
     if stressed:
         summary["safety_stress"] = [parking_run_json(r) for r in stressed]
         text += [f"## Safety stress (max_speed {STRESS_MAX_SPEED:g} m/s, gains raised; "
                  f"{args.stress} random starts each)", ""]
         text += stress_table_md(stressed, STRESS_K_SPEED) + [""]
+    if rgb:
+        rows = rgb_table(rgb)
+        summary["rgb_parking"] = {"camera": {"width": rc.width, "height": rc.height,
+                                             "vfov_deg": math.degrees(rc.vfov)},
+                                  "table": rows, "runs": [parking_run_json(r) for r in rgb]}
+        text += [f"## RGB parking ({rc.width}x{rc.height}, {math.degrees(rc.vfov):.0f} deg; "
+                 f"color cone detector; {len(rgb)} random starts over "
+                 f"{len({r.start.name.split('@light')[1] for r in rgb})} lighting seeds)", "",
+                 format_table(rows), ""]
     with open(os.path.join(args.out, "summary.json"), "w") as handle:
         json.dump(summary, handle, indent=2)
     with open(os.path.join(args.out, "summary.md"), "w") as handle:
