@@ -132,6 +132,10 @@ class HomographyNode:
             return None
         if self.p.max_age > 0 and not header.stamp.is_zero():
             now, stamp = rospy.get_time(), header.stamp.to_sec()
+            if now <= 0.0:
+                # use_sim_time before the first /clock: no time to judge the stamp by (and
+                # learning the clock skew from it would latch a wrong offset)
+                return None
             if now < self.last_now - 1e-3:
                 self.skew.reset()           # the clock went back (restarted simulator)
             self.last_now = now
