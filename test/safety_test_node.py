@@ -93,7 +93,7 @@ class SafetyTest(unittest.TestCase):
                                                queue_size=2)
             self.relay_info = rospy.Publisher("/tesse/seg_cam/camera_info", CameraInfo,
                                               queue_size=2)
-            rospy.Subscriber("/tesse_sim/raw/image", Image, self.relay_image.publish,
+            rospy.Subscriber("/tesse_sim/raw/image", Image, self.on_raw_image,
                              queue_size=2, buff_size=2 ** 24)
             rospy.Subscriber("/tesse_sim/raw/camera_info", CameraInfo, self.on_raw_info,
                              queue_size=2)
@@ -106,14 +106,27 @@ class SafetyTest(unittest.TestCase):
         self.pub_enable = rospy.Publisher("/tesse_sim/camera_enabled", Bool, queue_size=1,
                                           latch=True)
 
+    @staticmethod
+    def _relay(pub, msg) -> None:
+        """Publish, except once this node's topics are closed at shutdown (a message may
+        still arrive then: relaying it is no longer needed, and no traceback)."""
+        try:
+            pub.publish(msg)
+        except rospy.ROSException:
+            if not rospy.is_shutdown() and not getattr(pub.impl, "closed", True):
+                raise
+
+    def on_raw_image(self, msg):
+        self._relay(self.relay_image, msg)
+
     def on_raw_info(self, msg):
         with self.lock:
             bad = self.hold_info
         if bad is None:
-            self.relay_info.publish(msg)
+            self._relay(self.relay_info, msg)
         else:
             bad.header.stamp = msg.header.stamp
-            self.relay_info.publish(bad)
+            self._relay(self.relay_info, bad)
             self.held += 1
 
     # ------------------------------------------------------------------ helpers
