@@ -108,7 +108,8 @@ FAULTS = {
                              {"channel order": ("warning", "labelled bgr8 but their data "
                                                 "is rgb8")}),
     "clock skew": ('sim_args:="ros/stamp_offset=-1.5"', 0,
-                   {"clock skew": ("warning", "images are 1.5 s behind this node's clock")}),
+                   {"clock skew": ("warning",
+                                    "images and odom are 1.5 s behind this node's clock")}),
     "no drive subscriber": ('sim_args:="ros/drive_topic=/elsewhere"', 1,
                             {"drive": ("problem", "nobody subscribes /tesse/drive")}),
     "no cone in view": ("track:=line_follower_flat", 0,

@@ -78,7 +78,12 @@ def test_skew():
     assert ok.status == rd.OK
     behind = rd.check_skew([("images", 1.5), ("odom", 1.5)], 0.3, False)
     assert behind.status == rd.WARNING
-    assert "images are 1.5 s behind this node's clock" in behind.message
+    assert "images and odom are 1.5 s behind this node's clock" in behind.message
+    # a tie is not broken by noise: both named either way round
+    assert "images and odom are" in rd.check_skew([("images", 1.5), ("odom", 1.5001)], 0.3,
+                                                  False).message
+    one = rd.check_skew([("images", 1.5), ("odom", 0.01)], 0.3, False)
+    assert "images are 1.5 s behind" in one.message
     assert "use_sim_time on one side only" in behind.fix
     ahead = rd.check_skew([("images", None), ("odom", -2.0)], 0.3, False)
     assert "odom are 2.0 s ahead of" in ahead.message

@@ -205,12 +205,15 @@ def check_skew(offsets: Sequence[Tuple[str, Optional[float]]], threshold: float,
     clock = "this node's clock (sim time from /clock)" if use_sim_time \
         else "this node's clock (wall time)"
     parts = ", ".join(f"{w} {o:+.3f} s" for w, o in known)
-    worst_what, worst = max(known, key=lambda wo: abs(wo[1]))
+    worst = max((o for _, o in known), key=abs)
     if abs(worst) <= threshold:
         return Check(OK, "clock skew", f"receipt time - stamp: {parts} (within {threshold:g} s)")
     side = "behind" if worst > 0 else "ahead of"
+    # Every stream off by about the worst one is named (one clock apart: all of them are).
+    alike = [w for w, o in known if abs(o - worst) <= threshold]
+    what = " and ".join(alike) if len(alike) <= 2 else ", ".join(alike)
     return Check(WARNING, "clock skew",
-                 f"{worst_what} are {abs(worst):.1f} s {side} {clock} ({parts})",
+                 f"{what} are {abs(worst):.1f} s {side} {clock} ({parts})",
                  "clocks of two machines apart (sync them: chrony/ntp), or use_sim_time on "
                  "one side only? (rosparam get /use_sim_time on both, and the bridge's "
                  "use_sim_time arg)")
