@@ -6,9 +6,12 @@ the same runner as scripts/evaluate.py:
   * parking from the course's big_cone_parking spawn and a few other kinds of start;
   * the same start at several speed caps (the handout's "compare plots at different speeds");
   * line following on line_follower_flat at a few speeds;
+  * the course's spawn parked from the RGB camera (``--rgb-lighting``: the color cone
+    detector, as ``camera:=rgb``), recorded with the detector's box into rgb_camera.mp4;
   * Module 1's cv_test scores on the project's own cone set.
 Writes summary.json, summary.md, PNG plots, runs/*.csv traces and a video (MP4 + GIF)
-of the seg camera with the detector's box, the lane line and the target point.
+of the seg camera with the detector's box, the lane line and the target point, and one of
+the RGB camera (rgb_camera.mp4 + GIF) with the color detector's box.
 summary.json is rewritten (atomically) after every finished run; the previous demo's files
 are removed first. Ctrl-C stops it: what was finished is kept and the summary says it was
 interrupted; a second Ctrl-C skips the plots and video. No file is ever left half-written.
@@ -38,6 +41,7 @@ from visual_servoing_tesse.evaluation.report import (  # noqa: E402
 from visual_servoing_tesse.evaluation.runner import (  # noqa: E402
     EvalConfig, ParkingStart, lookahead_for_speed, run_line_follow, run_parking)
 from visual_servoing_tesse.evaluation.video import VideoSink, annotate  # noqa: E402
+from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams  # noqa: E402
 from visual_servoing_tesse.sim.tracks import PARKING_TRACK_NAMES, make_track  # noqa: E402
 
 PARKING_STARTS = ("big_cone_parking", "cone_left", "cone_right", "cone_near", "cone_far",
@@ -53,6 +57,9 @@ def parse_args(argv):
                     help="speed caps [m/s] compared from big_cone_parking")
     ap.add_argument("--line-speeds", default="2,3,4", help="line-following speeds [m/s]")
     ap.add_argument("--line-distance", type=float, default=175.0, help="[m] along the lane")
+    ap.add_argument("--rgb-lighting", default="1",
+                    help="lighting seeds of the RGB-camera parking runs from big_cone_parking "
+                         "(sim/lighting.py; comma-separated, '' = none)")
     ap.add_argument("--no-cv", action="store_true", help="skip Module 1's cv_test scores")
     ap.add_argument("--no-video", action="store_true")
     return ap.parse_args(argv)
@@ -127,7 +134,7 @@ def _is_number(text: str) -> bool:
 #: so the folder never mixes two runs' files.
 OUTPUT_FILES = ("summary.json", "summary.md", "parking_errors.png", "parking_errors_speeds.png",
                 "parking_trajectories.png", "line_cross_track.png", "line_trajectory.png",
-                "seg_camera.mp4", "seg_camera.gif")
+                "seg_camera.mp4", "seg_camera.gif", "rgb_camera.mp4", "rgb_camera.gif")
 OUTPUT_DIRS = ("runs", "cv_test")
 
 
@@ -217,13 +224,20 @@ def main(argv=None) -> int:
     params = load_controller_params()
     target_gap = params.parking.target_gap
     speeds, line_speeds = floats(args.parking_speeds), floats(args.line_speeds)
-    n_runs = len(starts) + len(speeds) + len(line_speeds)
+    try:
+        lightings = [int(v) for v in args.rgb_lighting.split(",") if v.strip()]
+    except ValueError:
+        print(f"demo.py: --rgb-lighting: {args.rgb_lighting!r} is not a comma-separated list "
+              "of integers", file=sys.stderr)
+        return 2
+    n_runs = len(starts) + len(speeds) + len(line_speeds) + len(lightings)
     summary = {"interrupted": False, "complete": False,
                "camera": {"width": cfg.camera.width, "height": cfg.camera.height,
                           "vfov_deg": math.degrees(cfg.camera.vfov)},
-               "parking": [], "parking_speeds": [], "line": [], "files": []}
-    parking, by_speed, lines = [], [], []
+               "parking": [], "parking_speeds": [], "line": [], "rgb_parking": [], "files": []}
+    parking, by_speed, lines, rgb_parking = [], [], [], []
     video = VideoSink(fps=cfg.image_rate / 2)
+    rgb_video = VideoSink(fps=cfg.image_rate / 2)
     t_start = time.perf_counter()
     i = 0
 
@@ -281,6 +295,24 @@ def main(argv=None) -> int:
             progress(f"line following at {v:g} m/s (lookahead "
                      f"{lookahead_for_speed(v):.1f} m): {r.distance:.0f} m, RMS cross-track "
                      f"{r.rms_cross_track:.3f} m, max {r.max_cross_track:.3f} m")
+        for light in lightings:
+            i += 1
+            c = EvalConfig(camera_mode="rgb", rgb_camera=RgbCameraParams(lighting_seed=light))
+            rec = None
+            if not args.no_video and not len(rgb_video):
+                sim_cam = c.rgb_camera.camera_params(c.camera).pinhole()
+                rec = Recorder(rgb_video, sim_cam, f"RGB camera, lighting {light}: color "
+                               "cone detector", every=2)
+            r = run_parking(ParkingStart(f"big_cone_parking@rgb_light{light}",
+                                         "big_cone_parking"), c, observer=rec)
+            rgb_parking.append(r)
+            trace(f"rgb_parking_light{light}.csv", r)
+            summary["rgb_parking"].append(dict(parking_run_json(r), lighting_seed=light))
+            save_summary()
+            ttp = "-" if math.isnan(r.time_to_park) else f"{r.time_to_park:.1f} s"
+            progress(f"RGB parking (lighting {light}): "
+                     f"{'parked' if r.success else 'FAILED (' + r.reason + ')'}, gap "
+                     f"{r.gap:.3f} m, bearing {r.bearing_deg:+.2f} deg, time to park {ttp}")
         if not args.no_cv:
             print("[demo] Module 1: cv_test.py cone on the project's own cone set", flush=True)
             summary["cv_test"] = cv_scores(out)
@@ -294,7 +326,7 @@ def main(argv=None) -> int:
 
     files = []
     try:
-        write_outputs(out, parking, by_speed, lines, video, files)
+        write_outputs(out, parking, by_speed, lines, video, files, rgb_video)
     except KeyboardInterrupt:
         summary["interrupted"] = True
         print("[demo] interrupted again: the remaining plots and video skipped", flush=True)
@@ -302,7 +334,7 @@ def main(argv=None) -> int:
     summary["files"] = files
     summary["complete"] = not summary["interrupted"]
     save_summary()
-    md = summary_md(summary, parking, by_speed, lines, target_gap)
+    md = summary_md(summary, parking, by_speed, lines, target_gap, rgb_parking)
     write_text(os.path.join(out, "summary.md"), md)
     signal.signal(signal.SIGINT, signal.default_int_handler)
     print()
@@ -310,11 +342,12 @@ def main(argv=None) -> int:
     print(f"[demo] results in {out}: summary.json, summary.md, " + ", ".join(files))
     if summary["interrupted"]:
         return 130
-    ok = all(r.success for r in parking) and "error" not in summary.get("cv_test", {})
+    ok = all(r.success for r in parking + rgb_parking) and \
+        "error" not in summary.get("cv_test", {})
     return 0 if ok else 1
 
 
-def write_outputs(out, parking, by_speed, lines, video, files):
+def write_outputs(out, parking, by_speed, lines, video, files, rgb_video=None):
     """Plots and video of whatever finished, each written whole or not at all; the names
     written go into ``files`` as they are done."""
 
@@ -339,10 +372,13 @@ def write_outputs(out, parking, by_speed, lines, video, files):
     if len(video):
         keep("seg_camera.mp4", video.write_mp4)
         keep("seg_camera.gif", video.write_gif)
+    if rgb_video is not None and len(rgb_video):
+        keep("rgb_camera.mp4", rgb_video.write_mp4)
+        keep("rgb_camera.gif", rgb_video.write_gif)
     return files
 
 
-def summary_md(summary, parking, by_speed, lines, target_gap) -> str:
+def summary_md(summary, parking, by_speed, lines, target_gap, rgb_parking=()) -> str:
     text = ["# visual_servoing_tesse demo", "",
             f"Built-in TESSE stand-in, camera {summary['camera']['width']}x"
             f"{summary['camera']['height']} @ {summary['camera']['vfov_deg']:.0f} deg; "
@@ -358,6 +394,9 @@ def summary_md(summary, parking, by_speed, lines, target_gap) -> str:
     if lines:
         text += ["## Line following (line_follower_flat: dashed line, R25/R30 bends)", ""]
         text += line_table_md(lines) + [""]
+    if rgb_parking:
+        text += ["## Parking from the RGB camera (color cone detector, camera:=rgb)", ""]
+        text += parking_table_md(list(rgb_parking), target_gap) + [""]
     cv = summary.get("cv_test")
     if cv and "error" not in cv:
         text += [f"## Module 1: cv_test.py cone on the project's own set ({cv['images']} images)",

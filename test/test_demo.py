@@ -17,7 +17,7 @@ def test_short_demo_writes_summary_plots_and_video(tmp_path):
                           "--line-distance", "15", "--no-cv"],
                          capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
-    assert "[demo  1/4] parking cone_too_close: parked" in res.stdout
+    assert "[demo  1/5] parking cone_too_close: parked" in res.stdout   # 5th: RGB parking
     summary = json.loads((out / "summary.json").read_text())
     assert not summary["interrupted"]
     park = {r["name"]: r for r in summary["parking"]}
@@ -26,11 +26,15 @@ def test_short_demo_writes_summary_plots_and_video(tmp_path):
     assert summary["line"][0]["distance_m"] >= 15 and summary["line"][0]["rms_cross_track_m"] < 0.3
     for name in ("parking_errors.png", "parking_errors_speeds.png", "parking_trajectories.png",
                  "line_cross_track.png", "line_trajectory.png", "seg_camera.mp4",
-                 "seg_camera.gif", "summary.md"):
+                 "seg_camera.gif", "rgb_camera.mp4", "rgb_camera.gif", "summary.md"):
         assert (out / name).stat().st_size > 500, name
         if name != "summary.md":
             assert name in summary["files"]
     assert "| big_cone_parking |" in (out / "summary.md").read_text()
+    rgb = summary["rgb_parking"]
+    assert len(rgb) == 1 and rgb[0]["lighting_seed"] == 1 and rgb[0]["success"], rgb
+    assert 0.46 <= rgb[0]["gap_m"] <= 0.61
+    assert "| big_cone_parking@rgb_light1 |" in (out / "summary.md").read_text()
 
 
 def test_ctrl_c_keeps_what_finished(tmp_path):
