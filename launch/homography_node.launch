@@ -20,6 +20,7 @@
   <node pkg="visual_servoing_tesse" type="homography_node.py" name="homography_node" output="screen">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/homography.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <param name="csv_path" value="$(arg csv_path)"/>
   </node>
 </launch>

@@ -20,6 +20,7 @@
   <node pkg="visual_servoing_tesse" type="line_finder.py" name="line_finder" output="screen">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/line_finder.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <param name="csv_path" value="$(arg csv_path)"/>
   </node>
 </launch>

@@ -36,6 +36,7 @@
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/line_finder.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <param name="csv_path" value="$(arg csv_path)"/>
     <param name="finder/tangent_at_m" value="$(arg lookahead)"/>
   </node>
@@ -44,6 +45,7 @@
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/homography.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <param name="csv_path" value="$(arg csv_path)"/>
     <param name="lookahead_distance" value="$(arg lookahead)"/>
   </node>

@@ -40,6 +40,7 @@
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/homography.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <param name="csv_path" value="$(arg csv_path)"/>
   </node>
 

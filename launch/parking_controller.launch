@@ -16,6 +16,7 @@
   <node pkg="visual_servoing_tesse" type="parking_controller.py" name="parking_controller"
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/parking.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <rosparam if="$(eval mode == 'line_follow')" command="load"
               file="$(find visual_servoing_tesse)/params/line_follower.yaml"/>
     <param if="$(eval mode == 'line_follow')" name="line_speed" value="$(arg speed)"/>

@@ -20,6 +20,7 @@
   <node pkg="visual_servoing_tesse" type="tesse_sim_node.py" name="tesse_sim" output="screen"
         required="true" args="$(arg sim_args)">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/sim.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <param name="sim/seed" value="$(arg seed)"/>
     <param name="sim/rate_factor" value="$(arg rate_factor)"/>
     <param name="sim/csv_path" value="$(arg csv_path)"/>

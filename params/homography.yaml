@@ -1,8 +1,9 @@
 # homography_node, loaded into its private namespace by launch/homography_node.launch
-# (with params/params_tesse.yaml). Unknown keys, wrong types and out-of-range values fail at
-# start-up; a key left out takes its default. Defaults and bounds are declared once, in
-# node_params.HomographyNodeParams and geometry/camera.py CameraMount (camera_mount:);
-# this file lists every key at that default (test/test_config.py keeps the two equal).
+# (with params/params_tesse.yaml, and params/robot.yaml into ~robot: the camera's mount and
+# the cone prior). Unknown keys, wrong types and out-of-range values fail at start-up; a key
+# left out takes its default. Defaults and bounds are declared once, in
+# node_params.HomographyNodeParams; this file lists every key at that default
+# (test/test_config.py keeps the two equal).
 cone_px_topic: /relative_cone_px      # in: PointStamped ground contact [px]
 cone_box_topic: /relative_cone_box    # in: ConeObservation (preferred when it arrives)
 cone_topic: /relative_cone            # out: cone_location [m] in base_frame (the course's)
@@ -12,14 +13,8 @@ base_frame: base_link_gt
 lookahead_distance: 6.0               # [m] from base_link_gt; keep = line_finder's finder.tangent_at_m
 max_age: 0.5                          # [s] older inputs are dropped (0 = no check)
 box_preferred_for: 1.0                # [s] ignore /relative_cone_px this long after a box
-cone_height: 0.71                     # [m] the 28-inch traffic cone: a prior, the size is learned
-cone_r_base: 0.18                     # [m]
-cone_r_top: 0.04                      # [m]
-learn_cone_size: true                 # learn height and radius from full views, publish ~cone_size
+learn_cone_size: true                 # learn the cone's size (prior: robot.yaml's) from full views, publish ~cone_size
 edge_offset_px: 0.5                   # [px] box edge = last cone pixel +- this (pixel-centre fill)
 refine: true                          # fit every visible box edge (false: ground contact only)
 camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long
-camera_mount:                         # seg camera in base_link_gt (handout; keep = line_finder.yaml)
-  x: 1.50                             # [m] forward
-  y: 0.05                             # [m] left
-  z: 1.03                             # [m] up
+camera: seg_cam                       # whose mount (robot.yaml cameras:) the homography uses

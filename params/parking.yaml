@@ -1,7 +1,9 @@
 # parking_controller: parking on /relative_cone (mode parking) or chasing the lane
 # lookahead point (mode line_follow; launch/line_follower.launch loads this file, then
 # params/line_follower.yaml over it). One flat mapping: dynamic_reconfigure
-# (cfg/Parking.cfg) updates the same names live. Every key is required.
+# (cfg/Parking.cfg) updates the same names live. Every key is required. The car (wheelbase,
+# steering, bumper, width) and the cone's base radius are the robot's: params/robot.yaml,
+# which launch/parking_controller.launch loads into ~robot.
 
 # --- node wiring, rates, watchdogs
 mode: parking                      # parking | line_follow
@@ -18,14 +20,6 @@ odom_timeout: 0.5                  # [s] odometry older than this -> use raw mea
 measurement_latency: 0.05          # [s] image -> measurement delay assumed without a usable stamp
 max_stamp_age: 0.5                 # [s] older stamps (or ones ahead of now) are not used
 frame_id: base_link_gt             # header.frame_id of the drive command
-
-# --- the car as the law assumes it
-wheelbase: 2.7                     # [m]
-cg_to_rear: 1.35                   # [m] base_link_gt (body centre) ahead of the rear axle
-max_steer: 0.6981                  # [rad] 2*pi/9 = 40 deg
-bumper_offset: 2.2                 # [m] front bumper ahead of base_link_gt
-steer_rate: 3.0                    # [rad/s] wheels' slew rate (speed waits for the wheels)
-half_width: 0.95                   # [m] half the car's width (the footprint the envelope keeps clear)
 
 # --- parking law (control/parking.py)
 target_gap: 0.53                   # [m] cone centre ahead of the front bumper (0.46-0.61 ok)
@@ -61,11 +55,11 @@ reset_after: 10                    # [-] ... and re-initialise after this many i
 lost_timeout: 3.0                  # [s] forget the cone after this long unmeasured (then stop)
 
 # --- safety envelope (control/safety.py): under every law, whatever the gains.
-# Robot facts (max_decel, reaction_time, cone_radius, top_speed, and the car's geometry
-# above) are refused live; min_clearance may only be raised live.
+# Robot facts (max_decel, reaction_time, top_speed, and robot.yaml's car and cone) are
+# refused live; min_clearance may only be raised live. The cone's radius: robot.yaml's
+# cone r_base (a larger one learned by homography_node widens the envelope).
 max_decel: 4.0                     # [m/s^2] braking the envelope plans with (sim brakes at 8)
 reaction_time: 0.15                # [s] measurement age + a control tick before braking
 min_clearance: 0.25                # [m] car footprint to the cone's surface, never less
-cone_radius: 0.18                  # [m] the cone's base radius
 top_speed: 10.0                    # [m/s] no command beyond this, forward or back
 max_cone_range: 100.0              # [m] cone measurements farther than this are absurd

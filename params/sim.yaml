@@ -2,8 +2,10 @@
 # namespace by launch/sim.launch. Unknown keys, wrong types and out-of-range values fail; a
 # key left out takes its default. Defaults and bounds are declared once, in the dataclasses:
 # sim/simulator.py SimParams (sim:) and TopicParams (ros:), sim/renderer.py CameraParams
-# (camera:), sim/vehicle.py VehicleParams (vehicle:); this file lists every key at that
-# default (test/test_config.py keeps the two equal).
+# (camera:), sim/vehicle.py VehicleSimParams (vehicle:); this file lists every key at that
+# default (test/test_config.py keeps the two equal). The car (geometry, limits), the seg
+# camera's mount and the cone are the robot's: params/robot.yaml, which sim.launch loads
+# into ~robot.
 # The spawn comes from the global /track param (sim.launch sets it from its track arg).
 sim:
   image_rate: 20.0          # [Hz] seg-cam images (sim time), as TESSE's bridge
@@ -15,30 +17,19 @@ sim:
   csv_path: ""              # segmentation mapping CSV; "" = params/tesse_labels.csv
   raster_resolution: 0.02   # [m] cell of the world's ground-label raster
   start_time: 1.0           # [s] sim time at start (0 means "no time yet" to rospy)
-  cone_height: 0.71         # [m] the simulated cone (perception is not told: tests of other cones)
-  cone_r_base: 0.18         # [m]
-  cone_r_top: 0.04          # [m]
+  cone_height: -1.0         # [m] the simulated cone; -1 = robot.yaml's (tests draw others,
+  cone_r_base: -1.0         # [m]   e.g. sim/cone_height=0.45: perception is not told)
+  cone_r_top: -1.0          # [m]
 
 camera:
   width: 720                # [px]
   height: 480               # [px]
   vfov: 1.0471975511965976  # [rad] vertical field of view (60 deg)
-  mount_x: 1.50             # [m] forward of base_link_gt
-  mount_y: 0.05             # [m] left of base_link_gt
-  mount_z: 1.03             # [m] above the ground
   hood_top: 0.3592          # [-] tan of the angle below the axis of the hood edge, centre column
   hood_curve: 0.061         # [-] hood edge curvature: y_n = hood_top + hood_curve * x_n^2
   encoding: rgb8            # rgb8 (TESSE) or bgr8
 
-vehicle:
-  wheelbase: 2.7            # [m]
-  cg_to_rear: 1.35          # [m] base_link_gt ahead of the rear axle
-  max_steer: 0.6981317007977318  # [rad] 2*pi/9 (40 deg), positive = left
-  max_steer_rate: 3.0       # [rad/s]
-  max_accel: 4.0            # [m/s^2]
-  max_decel: 8.0            # [m/s^2]
-  max_speed: 15.0           # [m/s]
-  max_reverse_speed: 5.0    # [m/s]
+vehicle:                    # how the stand-in runs the car (the car: robot.yaml vehicle:)
   command_timeout: 0.5      # [s] of sim time without /tesse/drive -> brake to a stop
   keep_last_command: false  # true: TESSE's way, the last command holds forever (no timeout)
   max_substep: 0.01         # [s] integration sub-step

@@ -35,7 +35,7 @@ from visual_servoing_tesse.labels import load_labels  # noqa: E402
 from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image  # noqa: E402
 from visual_servoing_tesse.sim.simulator import Simulator  # noqa: E402
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
-from visual_servoing_tesse.sim.scene import Pose2D  # noqa: E402
+from visual_servoing_tesse.geometry.pose import Pose2D  # noqa: E402
 from visual_servoing_tesse.geometry.camera import PinholeCamera  # noqa: E402
 from visual_servoing_tesse.perception import ConePipeline, node_namespace  # noqa: E402
 from visual_servoing_tesse.node_params import (  # noqa: E402

@@ -15,7 +15,7 @@ It listens for a few seconds and prints one line per check, ``ok`` / ``warning``
   * whether the cone label (cone_detector.yaml's cone_label) and the lane label
     (params_tesse.yaml's lane_semantic_label) are in view;
   * clock skew: header stamps vs this node's clock (ROS time: sim time when /use_sim_time);
-  * tf world -> base_link_gt -> the image's camera frame (and the mount vs homography.yaml);
+  * tf world -> base_link_gt -> the image's camera frame (and the mount vs robot.yaml);
   * the drive topic has a subscriber (the bridge) that accepts our message type.
 
 Exit code: 0 all ok or warnings only, 1 a problem, 2 no ROS master or a bad argument.
@@ -50,8 +50,8 @@ def parse_args(argv) -> argparse.Namespace:
                     "camera_info, labels in view, clock skew, tf, the drive subscriber. "
                     "Exit 0: ready (warnings allowed), 1: a problem, 2: no master.",
         epilog="Topic names default to params/params_tesse.yaml (the course's keys); labels "
-               "to cone_detector.yaml and params_tesse.yaml; frames and the camera mount to "
-               "homography.yaml.")
+               "to cone_detector.yaml and params_tesse.yaml; frames to homography.yaml, the camera "
+               "mount to robot.yaml (homography.yaml's camera).")
     p.add_argument("--params-dir", default=PARAMS_DIR, help="folder of the params/*.yaml")
     p.add_argument("--image-topic", help="seg image (default: seg_cam_topic)")
     p.add_argument("--info-topic", help="its camera_info (default: seg_cam_info_topic)")
@@ -80,8 +80,9 @@ def settings(args) -> dict:
     tesse = load_yaml(os.path.join(args.params_dir, "params_tesse.yaml"))
     cone = load_yaml(os.path.join(args.params_dir, "cone_detector.yaml"))
     hom = load_yaml(os.path.join(args.params_dir, "homography.yaml"))
+    robot = load_yaml(os.path.join(args.params_dir, "robot.yaml"))
     try:
-        mount = hom["camera_mount"]
+        mount = robot["cameras"][hom["camera"]]
         return {
             "image": args.image_topic or tesse["seg_cam_topic"],
             "info": args.info_topic or tesse["seg_cam_info_topic"],
@@ -408,7 +409,7 @@ def tf_checks(buffer, s, camera_frame: str, timeout: float) -> List[Check]:
     except errors as exc:
         out.append(Check(WARNING, "tf camera", f"no {base} -> {camera_frame} "
                          f"({str(exc).splitlines()[0][:120]})",
-                         "the nodes use homography.yaml's camera_mount, not tf; rviz needs it"))
+                         "the nodes use robot.yaml's camera mount, not tf; rviz needs it"))
     return out
 
 

@@ -57,7 +57,6 @@ from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Float32
 
-from visual_servoing_tesse.control.tracker import yaw_from_quaternion
 from visual_servoing_tesse.dashboard import overlay as ovl
 from visual_servoing_tesse.dashboard.ros_controller import ControllerLink
 from visual_servoing_tesse.dashboard.series import SeriesStore
@@ -65,8 +64,10 @@ from visual_servoing_tesse.dashboard.server import make_app
 from visual_servoing_tesse.dashboard.validate import (RequestError, numeric_fields,
                                                       read_field, validate_action,
                                                       validate_key, validate_series)
-from visual_servoing_tesse.geometry.camera import CameraMount, PinholeCamera, validate_k
+from visual_servoing_tesse.geometry.camera import (CameraMount, PinholeCamera, seg_cam_mount,
+                                                   validate_k)
 from visual_servoing_tesse.geometry.homography import GroundHomography
+from visual_servoing_tesse.geometry.pose import yaw_from_quaternion
 from visual_servoing_tesse.msg import LaneLine, cone_location, parking_error
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy
 from visual_servoing_tesse.teleop import Command, TeleopParams, apply_key, yielding_to
@@ -138,8 +139,9 @@ class Dashboard:
         if self.controller_mode not in ("parking", "line_follow"):
             raise ValueError(f"~controller_mode {self.controller_mode!r}: parking or line_follow")
         self.controller_speed = float(g("~controller_speed", 2.0))
-        m = g("~camera_mount", {"x": 1.50, "y": 0.05, "z": 1.03})
-        self.mount = CameraMount(float(m["x"]), float(m["y"]), float(m["z"]))
+        m = g("~camera_mount", None)     # default: the robot's seg camera (robot.yaml)
+        self.mount = seg_cam_mount() if m is None else CameraMount(float(m["x"]), float(m["y"]),
+                                                                   float(m["z"]))
         self.teleop_p = TeleopParams(
             speed_step=float(g("~teleop/speed_step", 0.5)),
             steer_step=float(g("~teleop/steer_step", 0.1)),

@@ -46,7 +46,8 @@ from visual_servoing_tesse.perception import (  # noqa: E402
 from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image  # noqa: E402
 from visual_servoing_tesse.sim.simulator import Simulator  # noqa: E402
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
-from visual_servoing_tesse.sim.scene import L_CONE, Pose2D  # noqa: E402
+from visual_servoing_tesse.geometry.pose import Pose2D  # noqa: E402
+from visual_servoing_tesse.sim.scene import L_CONE  # noqa: E402
 from visual_servoing_tesse.sim.tracks import LINE_SEGMENTS, make_track  # noqa: E402
 
 #: Cone spots (x ahead, y left) [m] in base_link_gt.
@@ -91,9 +92,8 @@ def through_boundary(image: np.ndarray, encoding: str) -> np.ndarray:
     return image_to_numpy(msg, desired="rgb8")
 
 
-def camera_params(w, h, fov_deg, encoding, mount) -> CameraParams:
-    return CameraParams(width=w, height=h, vfov=math.radians(fov_deg), mount_x=mount.x,
-                        mount_y=mount.y, mount_z=mount.z, encoding=encoding)
+def camera_params(w, h, fov_deg, encoding) -> CameraParams:
+    return CameraParams(width=w, height=h, vfov=math.radians(fov_deg), encoding=encoding)
 
 
 @dataclass
@@ -146,7 +146,7 @@ def evaluate_cone(labels, params, shape=None, learned=None) -> list:
         track = make_track("big_cone_parking")
         if shape is not None:
             track.world.set_cone_shape(*shape)
-        sim = Simulator(track, camera=camera_params(w, h, fov, enc, mount), labels=labels)
+        sim = Simulator(track, camera=camera_params(w, h, fov, enc), mount=mount, labels=labels)
         pipeline = cone_pipeline(labels, sim.camera, params)
         learn_size(sim, pipeline, enc)
         learned[name] = pipeline.dims
@@ -170,9 +170,8 @@ def evaluate_cone(labels, params, shape=None, learned=None) -> list:
 def evaluate_lane(labels, params) -> list:
     rows = []
     for name, w, h, fov, enc in CAMERAS:
-        sim = Simulator("line_follower_flat",
-                        camera=camera_params(w, h, fov, enc, params.line_finder.camera_mount),
-                        labels=labels)
+        sim = Simulator("line_follower_flat", camera=camera_params(w, h, fov, enc),
+                        mount=params.line_finder.camera_mount, labels=labels)
         pipeline = lane_pipeline(labels, sim.camera, params=params)
         track = sim.track
         for s, offset, dyaw in LANE_CASES:
@@ -222,10 +221,11 @@ def main() -> int:
 
     learned = {}
     cone_rows = evaluate_cone(labels, params, args.cone_shape, learned)
-    shape = args.cone_shape or (hom_p.cone_height, hom_p.cone_r_base, hom_p.cone_r_top)
+    prior = hom_p.cone_prior
+    shape = args.cone_shape or (prior.height, prior.r_base, prior.r_top)
     print(f"Cone: /relative_cone vs ground truth (edge_offset_px {hom_p.edge_offset_px}, "
           f"refine {hom_p.refine}); simulated cone height {shape[0]:.3f} m, base radius "
-          f"{shape[1]:.3f} m; params' prior {hom_p.cone_height:.3f} / {hom_p.cone_r_base:.3f} m")
+          f"{shape[1]:.3f} m; params' prior {prior.height:.3f} / {prior.r_base:.3f} m")
     for name, d in learned.items():
         eh, er = d.height / shape[0] - 1.0, d.r_base / shape[1] - 1.0
         print(f"  {name:<21} learned height {d.height:.3f} m ({100 * eh:+.1f}%), base radius "

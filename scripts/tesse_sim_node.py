@@ -23,8 +23,9 @@ and, for scoring and rviz:
              /clock                        rosgraph_msgs/Clock when /use_sim_time is true
 
 The spawn is the global /track param; params (params/sim.yaml) sit in ~sim, ~camera,
-~vehicle and ~ros. Extra node arguments ``section/key=value`` (sim.launch's
-``sim_args``) override them, e.g. ``sim/rate_factor=5 camera/encoding=bgr8``.
+~vehicle and ~ros, the robot (params/robot.yaml: the car, the seg camera's mount, the
+cone) in ~robot. Extra node arguments ``section/key=value`` (sim.launch's
+``sim_args``) override the first four, e.g. ``sim/rate_factor=5 camera/encoding=bgr8``.
 
 Faults of a real TESSE setup, for the tests (and for trying check_tesse.py):
 ``sim/cone_height=0.45 sim/cone_r_base=0.25`` (a cone other than the params say),
@@ -59,13 +60,14 @@ from visualization_msgs.msg import Marker, MarkerArray
 from visual_servoing_tesse import config
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.ros_image import numpy_to_image
+from visual_servoing_tesse.robot import robot_from_mapping
 from visual_servoing_tesse.ros_node import shutting_down
 from visual_servoing_tesse.sim.simulator import SimParams, Simulator, TopicParams
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.tracks import make_track
-from visual_servoing_tesse.sim.vehicle import FRONT_BUMPER, VehicleParams
+from visual_servoing_tesse.sim.vehicle import VehicleSimParams
 
-SECTIONS = {"sim": SimParams, "camera": CameraParams, "vehicle": VehicleParams,
+SECTIONS = {"sim": SimParams, "camera": CameraParams, "vehicle": VehicleSimParams,
             "ros": TopicParams}
 
 
@@ -76,10 +78,14 @@ def yaw_quaternion(yaw: float) -> Quaternion:
 def read_params(private: dict, overrides) -> dict:
     """Typed params per section from the private namespace plus ``section/key=value`` args."""
     data = {k: dict(v) if isinstance(v, dict) else v for k, v in private.items()}
+    if "robot" not in data:
+        raise config.ConfigError("~robot: missing (the launch file loads params/robot.yaml "
+                                 "into the node's ~robot)")
+    robot = robot_from_mapping(data.pop("robot"), where="~robot")
     unknown = sorted(set(data) - set(SECTIONS))
     if unknown:
         raise config.ConfigError(f"~: unknown parameter section(s) {unknown}; "
-                                 f"known: {sorted(SECTIONS)}")
+                                 f"known: {sorted(SECTIONS) + ['robot']}")
     for arg in overrides:
         key, sep, value = arg.partition("=")
         section, _, name = key.partition("/")
@@ -87,8 +93,10 @@ def read_params(private: dict, overrides) -> dict:
             raise config.ConfigError(f"node argument {arg!r} is not section/key=value "
                                      f"with a section in {sorted(SECTIONS)}")
         data.setdefault(section, {})[name] = yaml.safe_load(value) if value else ""
-    return {name: config.from_mapping(cls, data.get(name, {}), where=f"~{name}")
-            for name, cls in SECTIONS.items()}
+    out = {name: config.from_mapping(cls, data.get(name, {}), where=f"~{name}")
+           for name, cls in SECTIONS.items()}
+    out["robot"] = robot
+    return out
 
 
 class SimNode:
@@ -100,10 +108,12 @@ class SimNode:
         seed = None if self.p.seed < 0 else self.p.seed
         labels = load_labels(self.p.csv_path or None)
         track = make_track(track_name, seed=seed, resolution=self.p.raster_resolution)
-        track.world.set_cone_shape(self.p.cone_height, self.p.cone_r_base, self.p.cone_r_top)
-        self.sim = Simulator(track, camera=params["camera"], vehicle=params["vehicle"],
-                             labels=labels, physics_rate=self.p.physics_rate,
-                             start_time=self.p.start_time)
+        robot = params["robot"]
+        cone = self.p.cone(robot.cone)
+        track.world.set_cone_shape(cone.height, cone.r_base, cone.r_top)
+        self.sim = Simulator(track, camera=params["camera"], robot=robot,
+                             vehicle_sim=params["vehicle"], labels=labels,
+                             physics_rate=self.p.physics_rate, start_time=self.p.start_time)
         self.use_sim_time = bool(rospy.get_param("/use_sim_time", False))
         if not self.use_sim_time and self.p.rate_factor != 1.0:
             rospy.logwarn("tesse_sim: rate_factor %.2f needs /use_sim_time true; running at 1.0",
@@ -215,7 +225,9 @@ class SimNode:
         car = Marker(type=Marker.CUBE, ns="tesse_sim/car", id=0, action=Marker.ADD,
                      frame_locked=True)
         car.header.frame_id = t.base_frame
-        car.scale.x, car.scale.y, car.scale.z = 2 * FRONT_BUMPER, 1.9, 1.3
+        vehicle = self.sim.vehicle_params
+        car.scale.x, car.scale.y = 2 * vehicle.bumper_offset, 2 * vehicle.half_width
+        car.scale.z = 1.3
         car.pose.position.z = 0.65
         car.pose.orientation.w = 1.0
         car.color.r, car.color.g, car.color.b, car.color.a = 0.87, 0.82, 0.66, 0.8
@@ -225,10 +237,11 @@ class SimNode:
                           action=Marker.ADD)
             cone.header.frame_id = t.world_frame
             cone.pose.position.x, cone.pose.position.y = track.world.cone_xy
-            cone.pose.position.z = 0.355
+            height, r_base, _ = track.world.cone_shape
+            cone.pose.position.z = height / 2
             cone.pose.orientation.w = 1.0
-            cone.scale.x = cone.scale.y = 0.36
-            cone.scale.z = 0.71
+            cone.scale.x = cone.scale.y = 2 * r_base
+            cone.scale.z = height
             cone.color.r, cone.color.g, cone.color.b, cone.color.a = 0.76, 0.99, 0.37, 1.0
             out.markers.append(cone)
         for i, road in enumerate(track.world.roads):

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """homography_node: image pixels -> points on the ground in base_link_gt (Module 2).
 
-Builds ``GroundHomography`` from camera_info's K and the camera mount (``~camera_mount``,
-the handout's 1.50 / 0.05 / 1.03 m) by projecting ground points and
+Builds ``GroundHomography`` from camera_info's K and the camera mount (``~robot``'s
+camera ``~camera``: params/robot.yaml, the handout's mount) by projecting ground points and
 ``cv2.findHomography``. A camera_info whose K or size differs from the accepted one is
 held back and reported (``geometry.camera_info.CameraInfoGate``) until it persists for
 ``~camera_info_adopt_after`` seconds (or cone boxes arrive from images of its size),
@@ -177,9 +177,10 @@ class HomographyNode:
         """The cone's size was learned (or the prior confirmed): log once, publish latched."""
         d, p, learner = self.cone.dims, self.p, self.cone.learner
         rospy.loginfo("homography_node: %s the cone's size from %d views: height %.3f m, "
-                      "base radius %.3f m (the params said %.2f / %.2f m); published on %s",
+                      "base radius %.3f m (robot.yaml said %.2f / %.2f m); published on %s",
                       "confirmed" if learner.confirmed else "learned",
-                      learner.min_views, d.height, d.r_base, p.cone_height, p.cone_r_base,
+                      learner.min_views, d.height, d.r_base, p.cone_prior.height,
+                      p.cone_prior.r_base,
                       self.pub_size.resolved_name)
         self.pub_size.publish(Vector3(d.height, d.r_base, d.r_top))
 

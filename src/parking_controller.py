@@ -13,7 +13,8 @@ every tick with a target, for rqt_plot.
 
 Everything else is ``control.controller.Controller``, under the safety envelope of
 ``control.safety``. Private params: params/parking.yaml (mode line_follow: plus
-params/line_follower.yaml); numeric ones live via dynamic_reconfigure (cfg/Parking.cfg),
+params/line_follower.yaml), the robot (params/robot.yaml: the car, the cone) in
+``~robot``; numeric ones live via dynamic_reconfigure (cfg/Parking.cfg),
 except the robot's facts, and never below the safety floors or against the
 cross-parameter rules: a refused change is logged and shown in ``refused``
 (``dynparam get``).
@@ -46,7 +47,7 @@ from visual_servoing_tesse.clock_skew import ClockSkew
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import controller_params
-from visual_servoing_tesse.control.tracker import Pose2D, yaw_from_quaternion
+from visual_servoing_tesse.geometry.pose import Pose2D, yaw_from_quaternion
 from visual_servoing_tesse.msg import parking_error
 from visual_servoing_tesse.ros_node import run_node, shutting_down
 

@@ -4,10 +4,10 @@
 Waits until the car has stood still for ``~settle`` s after driving (speed from
 /tesse/odom below 0.05 m/s, the last /tesse/drive speed zero), then asserts on
 /tesse_sim/ground_truth/cone (base_link_gt): the cone centre 0.46-0.61 m ahead of the
-front bumper (2.2 m ahead of base_link_gt) and within ``~max_bearing_deg`` of straight
-ahead, reached within ``~time_limit`` s of sim time from the first drive command that
-moved the car. Also asserts that every drive command was finite and that
-/parking_error was published. Times are sim time (/clock).
+front bumper (robot.yaml's bumper_offset ahead of base_link_gt) and within
+``~max_bearing_deg`` of straight ahead, reached within ``~time_limit`` s of sim time from
+the first drive command that moved the car. Also asserts that every drive command was
+finite and that /parking_error was published. Times are sim time (/clock).
 
 Optional, for a real TESSE's surprises:
   ~expect_cone_size   "H,R" [m]: /homography_node/cone_size (latched geometry_msgs/Vector3)
@@ -29,8 +29,9 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Log
 
 from visual_servoing_tesse.msg import parking_error
+from visual_servoing_tesse.robot import default_robot
 
-BUMPER = 2.2
+BUMPER = default_robot().vehicle.bumper_offset     # params/robot.yaml, as the launch files pass
 
 
 class ParkingTest(unittest.TestCase):

@@ -21,7 +21,9 @@ from ackermann_msgs.msg import AckermannDriveStamped
 from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
 
-BUMPER = 2.2
+from visual_servoing_tesse.robot import default_robot
+
+BUMPER = default_robot().vehicle.bumper_offset     # params/robot.yaml, as the launch files pass
 
 
 class KillTest(unittest.TestCase):

@@ -23,7 +23,7 @@ from visual_servoing_tesse.msg import LaneLine, cone_location
 from visual_servoing_tesse.ros_image import numpy_to_image
 from visual_servoing_tesse.sim.simulator import Simulator
 from visual_servoing_tesse.sim.renderer import CameraParams
-from visual_servoing_tesse.sim.scene import Pose2D
+from visual_servoing_tesse.geometry.pose import Pose2D
 
 CONE_SPOT = (8.0, -0.8)   # [m] in base_link_gt
 LOOKAHEAD = 6.0           # [m] homography_node's lookahead_distance: the lane points' range

@@ -13,6 +13,9 @@ from typing import Optional, Tuple
 import numpy as np
 
 from visual_servoing_tesse.geometry.camera import PinholeCamera
+from visual_servoing_tesse.robot import default_robot
+
+ROBOT_CONE = default_robot().cone       # the cone the stack expects (params/robot.yaml)
 
 CONE = (194, 253, 94)
 GUARD = (184, 249, 72)
@@ -86,9 +89,10 @@ def ground_xy(camera: PinholeCamera):
     return pts[:, 0].reshape(u.shape), pts[:, 1].reshape(u.shape)
 
 
-def cone_mask(camera: PinholeCamera, x0: float, y0: float, h: float = 0.71,
-              r_base: float = 0.18, r_top: float = 0.04) -> np.ndarray:
-    """Bool (H, W): pixel centres whose ray hits the truncated cone at (x0, y0)."""
+def cone_mask(camera: PinholeCamera, x0: float, y0: float, h: float = ROBOT_CONE.height,
+              r_base: float = ROBOT_CONE.r_base, r_top: float = ROBOT_CONE.r_top) -> np.ndarray:
+    """Bool (H, W): pixel centres whose ray hits the truncated cone at (x0, y0) (default:
+    robot.yaml's cone)."""
     mask = np.zeros((camera.height, camera.width), bool)
     # Candidate window: projections of a bounding box of the solid, plus a margin.
     corners = np.array([[x0 + dx, y0 + dy, z] for dx in (-r_base, r_base)

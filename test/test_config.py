@@ -6,10 +6,10 @@ import pytest
 
 from visual_servoing_tesse import config, node_params
 from visual_servoing_tesse.config import ConfigError, from_mapping, load_params, load_yaml
-from visual_servoing_tesse.geometry.camera import CameraMount
+from visual_servoing_tesse.robot import ROBOT_YAML, default_robot, load_robot, robot_from_mapping
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.simulator import SimParams, TopicParams
-from visual_servoing_tesse.sim.vehicle import VehicleParams
+from visual_servoing_tesse.sim.vehicle import VehicleSimParams
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
 from visual_servoing_tesse.vision.lane import LaneFinderParams
 
@@ -84,7 +84,7 @@ def test_course_params_file_has_the_keys_the_nodes_read():
     assert course["seg_cam_topic"] == "/tesse/seg_cam/rgb/image_raw"
     assert course["drive_topic"] == "/tesse/drive"
     private = {**load_yaml(os.path.join(config.PARAMS_DIR, "line_finder.yaml")), **course,
-               "csv_path": "labels.csv"}
+               "csv_path": "labels.csv", "robot": load_yaml(ROBOT_YAML)}
     p = node_params.read_node_params(node_params.LineFinderNodeParams, private)
     assert p.lane_semantic_label == "Decal_Road_Border_left(Clone)"
     assert (p.seg_cam_topic, p.lane_line_topic) == (course["seg_cam_topic"], "/lane_line")
@@ -95,13 +95,11 @@ DEFAULTS_DECLARED_IN = [
     ("cone_detector.yaml", None, node_params.ConeDetectorNodeParams),
     ("cone_detector.yaml", "detector", ConeDetectorParams),
     ("homography.yaml", None, node_params.HomographyNodeParams),
-    ("homography.yaml", "camera_mount", CameraMount),
     ("line_finder.yaml", None, node_params.LineFinderNodeParams),
     ("line_finder.yaml", "finder", LaneFinderParams),
-    ("line_finder.yaml", "camera_mount", CameraMount),
     ("sim.yaml", "sim", SimParams),
     ("sim.yaml", "camera", CameraParams),
-    ("sim.yaml", "vehicle", VehicleParams),
+    ("sim.yaml", "vehicle", VehicleSimParams),
     ("sim.yaml", "ros", TopicParams),
 ]
 
@@ -126,3 +124,40 @@ def test_yaml_values_are_the_declared_defaults(name, section, cls):
                if f.default is not dataclasses.MISSING and f.default is not None
                and k not in data]
     assert not missing, f"{name}: keys left to their default: {missing}"
+
+
+def test_robot_yaml_is_the_one_robot_description():
+    """params/robot.yaml: every key required, read once into the shared dataclasses."""
+    robot = load_robot()
+    assert robot is default_robot() and load_robot(ROBOT_YAML) is robot
+    data = load_yaml(ROBOT_YAML)
+    assert robot_from_mapping(data) == robot
+    assert set(robot.cameras) == {"seg_cam"}
+    assert robot.cone.r_top <= robot.cone.r_base < robot.vehicle.half_width
+    for section in ("vehicle", "cone"):
+        for key in data[section]:
+            short = {**data, section: {k: v for k, v in data[section].items() if k != key}}
+            with pytest.raises(ConfigError, match=f"missing required parameter '{key}'"):
+                robot_from_mapping(short)
+    with pytest.raises(ConfigError, match="unknown.*'wheel_base'"):
+        robot_from_mapping({**data, "vehicle": {**data["vehicle"], "wheel_base": 2.7}})
+    with pytest.raises(ConfigError, match="missing \\['cone'\\]"):
+        robot_from_mapping({k: v for k, v in data.items() if k != "cone"})
+    with pytest.raises(ConfigError, match="cameras/seg_cam.*'z'"):
+        robot_from_mapping({**data, "cameras": {"seg_cam": {"x": 1.5, "y": 0.0, "z": -1.0}}})
+
+
+def test_the_robots_facts_live_only_in_robot_yaml():
+    """No other params file repeats the car's geometry, the camera mount or the cone."""
+    facts = {"wheelbase", "cg_to_rear", "max_steer", "bumper_offset", "half_width",
+             "cone_height", "cone_r_base", "cone_r_top", "cone_radius", "camera_mount",
+             "mount_x", "mount_y", "mount_z", "steer_rate", "max_steer_rate"}
+    for name in sorted(os.listdir(config.PARAMS_DIR)):
+        if not name.endswith(".yaml") or name == "robot.yaml":
+            continue
+        data = load_yaml(os.path.join(config.PARAMS_DIR, name))
+        keys = set(data) | {k for v in data.values() if isinstance(v, dict) for k in v}
+        sim_cone = {"cone_height", "cone_r_base", "cone_r_top"} if name == "sim.yaml" else set()
+        assert not (keys & facts) - sim_cone, f"{name} repeats {sorted(keys & facts)}"
+    sim = load_yaml(os.path.join(config.PARAMS_DIR, "sim.yaml"))["sim"]
+    assert {sim[k] for k in ("cone_height", "cone_r_base", "cone_r_top")} == {-1.0}

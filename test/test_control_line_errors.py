@@ -4,7 +4,7 @@ import math
 import pytest
 
 from visual_servoing_tesse.control.line_errors import SeenLane, signed_distance_to_polyline
-from visual_servoing_tesse.control.tracker import Pose2D
+from visual_servoing_tesse.geometry.pose import Pose2D
 
 
 def test_left_of_the_line_is_positive_and_the_ends_extend():

@@ -8,8 +8,9 @@ import sys
 import pytest
 
 from visual_servoing_tesse.config import ConfigError, load_yaml
-from visual_servoing_tesse.control.params import (LINE_FOLLOWER_YAML, PARKING_YAML,
+from visual_servoing_tesse.control.params import (FROM_ROBOT, LINE_FOLLOWER_YAML, PARKING_YAML,
                                                   controller_params, load_controller_params)
+from visual_servoing_tesse.robot import ROBOT_YAML, default_robot
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -17,13 +18,17 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 def test_yaml_files_load():
     p = load_controller_params()
     assert p.node.mode == "parking"
-    assert p.target_distance == pytest.approx(2.2 + 0.53)
+    robot = default_robot()
+    assert p.vehicle == robot.vehicle and p.safety.cone_radius == robot.cone.r_base
+    assert p.target_distance == pytest.approx(robot.vehicle.bumper_offset + 0.53)
     lf = load_controller_params(PARKING_YAML, LINE_FOLLOWER_YAML)
     assert lf.node.mode == "line_follow"
 
 
 def test_unknown_missing_and_out_of_range_keys_fail():
-    data = load_yaml(PARKING_YAML)
+    # the node's namespace: parking.yaml flat, robot.yaml in ~robot
+    data = {**load_yaml(PARKING_YAML), "robot": load_yaml(ROBOT_YAML)}
+    assert controller_params(data) == load_controller_params()
     with pytest.raises(ConfigError, match="unknown"):
         controller_params({**data, "k_sped": 1.0})
     missing = dict(data)
@@ -34,6 +39,15 @@ def test_unknown_missing_and_out_of_range_keys_fail():
         controller_params({**data, "max_speed": -1.0})
     with pytest.raises(ConfigError, match="mode"):
         controller_params({**data, "mode": "drift"})
+    # the robot: required, and its facts are not parking.yaml's
+    with pytest.raises(ConfigError, match="missing 'robot'"):
+        controller_params(load_yaml(PARKING_YAML))
+    with pytest.raises(ConfigError, match=r"robot/vehicle.*missing required parameter 'wheelbase'"):
+        controller_params({**data, "robot": {**data["robot"], "vehicle": {
+            k: v for k, v in data["robot"]["vehicle"].items() if k != "wheelbase"}}})
+    with pytest.raises(ConfigError, match="bumper_offset.*robot.yaml"):
+        controller_params({**data, "bumper_offset": 2.0})
+    assert not FROM_ROBOT & set(load_yaml(PARKING_YAML))
 
 
 def test_replace_validates():
@@ -41,7 +55,7 @@ def test_replace_validates():
     assert p.replace(k_speed=2.0).parking.k_speed == 2.0
     with pytest.raises(ConfigError):
         p.replace(no_such_key=1)
-    assert controller_params(p.as_flat()) == p
+    assert controller_params(p.as_flat(), robot=default_robot()) == p
 
 
 @pytest.mark.skipif(importlib.util.find_spec("dynamic_reconfigure") is None,

@@ -18,7 +18,8 @@ from visual_servoing_tesse.control.params import load_controller_params
 from visual_servoing_tesse.control.parking import (
     ParkingState, Phase, parking_errors, parking_law, plan_aligns, steer_for_curvature)
 from visual_servoing_tesse.control.pure_pursuit import line_follow_errors
-from visual_servoing_tesse.control.tracker import Pose2D
+from visual_servoing_tesse.geometry.pose import Pose2D
+from visual_servoing_tesse.sim.tracks import PARKING_CONE_XY
 
 PARAMS = load_controller_params()
 VEH = PARAMS.vehicle
@@ -73,7 +74,7 @@ def park(cone_xy, params=PARAMS, t_max=40.0, dt=0.05, noise=0.0, seed=0, hold=1.
         pose = car.pose
         ctl.on_odometry(t, pose)
         ctl.on_frame(t)
-        rx, ry = pose.to_local(*cone_xy)
+        rx, ry = pose.point_to_base(*cone_xy)
         if cone_visible(rx, ry):
             r = math.hypot(rx, ry)
             ctl.on_target(t, rx + noise * r * rng.normal(), ry + noise * r * rng.normal())
@@ -89,7 +90,7 @@ def park(cone_xy, params=PARAMS, t_max=40.0, dt=0.05, noise=0.0, seed=0, hold=1.
                 break
         else:
             parked_since = None
-    rx, ry = car.pose.to_local(*cone_xy)
+    rx, ry = car.pose.point_to_base(*cone_xy)
     return t, math.hypot(rx, ry) - BUMPER, math.degrees(math.atan2(ry, rx)), out.phase, log
 
 
@@ -111,7 +112,7 @@ STARTS = {
     "near_wide": (5.0, 2.8),
     "too_close": (2.5, 0.0),
     "too_close_side": (2.6, 0.35),
-    "course_spawn": (9.0, -2.2),
+    "course_spawn": PARKING_CONE_XY,     # big_cone_parking: the car starts at the origin
 }
 
 

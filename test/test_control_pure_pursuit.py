@@ -8,7 +8,7 @@ from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import (LINE_FOLLOWER_YAML, PARKING_YAML,
                                                   load_controller_params)
 from visual_servoing_tesse.control.pure_pursuit import line_follow_law, pursuit_curvature
-from visual_servoing_tesse.control.tracker import Pose2D
+from visual_servoing_tesse.geometry.pose import Pose2D
 
 from test_control_parking import Bicycle
 
@@ -48,7 +48,7 @@ def lookahead_on(path, pose, distance):
     ahead = path[near:]
     d = np.hypot(ahead[:, 0] - pose.x, ahead[:, 1] - pose.y)
     i = int(np.argmax(d >= distance))
-    return pose.to_local(*ahead[i])
+    return pose.point_to_base(*ahead[i])
 
 
 @pytest.mark.parametrize("radius,speed,lookahead", [(25.0, 2.0, 6.0), (25.0, 4.0, 9.0),

@@ -16,20 +16,23 @@ from visual_servoing_tesse.control.params import (LINE_FOLLOWER_YAML, PARKING_YA
                                                   ParkingParams, load_controller_params)
 from visual_servoing_tesse.control.safety import (braking_speed, cone_clearance,
                                                   footprint_distance, speed_limit)
-from visual_servoing_tesse.control.tracker import ConeTracker, Pose2D
+from visual_servoing_tesse.control.tracker import ConeTracker
+from visual_servoing_tesse.geometry.pose import Pose2D
+from visual_servoing_tesse.robot import default_robot
 
 PARAMS = load_controller_params()
 V, S = PARAMS.vehicle, PARAMS.safety
+BUMPER, HALF_W, R = V.bumper_offset, V.half_width, S.cone_radius     # robot.yaml's
 
 
 # ------------------------------------------------------------------ the envelope's geometry
 def test_clearance_of_the_parked_cone():
-    # cone centre 0.53 m ahead of the bumper, straight ahead: 0.53 - 0.18 m to its surface
-    assert cone_clearance(2.2 + 0.53, 0.0, V, S) == pytest.approx(0.35)
+    # cone centre 0.53 m ahead of the bumper, straight ahead: 0.53 - r_base to its surface
+    assert cone_clearance(BUMPER + 0.53, 0.0, V, S) == pytest.approx(0.53 - R)
     # beside the car, level with base_link_gt: half width + radius away from the centre
-    assert cone_clearance(0.0, 0.95 + 0.18 + 0.4, V, S) == pytest.approx(0.4)
+    assert cone_clearance(0.0, HALF_W + R + 0.4, V, S) == pytest.approx(0.4)
     # off the front corner: Euclidean distance to the corner
-    assert footprint_distance(2.2 + 0.3, 0.95 + 0.4, V, S) == pytest.approx(0.5)
+    assert footprint_distance(BUMPER + 0.3, HALF_W + 0.4, V, S) == pytest.approx(0.5)
     # inside the car: negative
     assert cone_clearance(1.0, 0.0, V, S) < -1.0
 
@@ -47,7 +50,7 @@ def test_speed_limit_uses_the_nearest_hypothesis_and_top_speed():
     assert far == S.top_speed
     near = speed_limit([(60.0, 0.0), (4.0, 0.0)], V, S)
     assert near == pytest.approx(braking_speed(cone_clearance(4.0, 0, V, S) - 0.25, S))
-    assert speed_limit([(2.2 + 0.18 + 0.2, 0.0)], V, S) == 0.0     # inside min_clearance
+    assert speed_limit([(BUMPER + R + 0.2, 0.0)], V, S) == 0.0     # inside min_clearance
     assert speed_limit([(math.nan, 0.0)], V, S) == 0.0
     assert speed_limit((), V, S, free_road=5.0) == pytest.approx(braking_speed(5.0, S))
 
@@ -62,8 +65,18 @@ def test_robot_facts_and_floors_are_refused_live():
     with pytest.raises(ConfigError, match="safety floor"):
         PARAMS.live_change(start, min_clearance=0.2)
     assert PARAMS.live_change(start, min_clearance=0.3).safety.min_clearance == 0.3
-    # the same keys are fine at start-up (a YAML for another robot)
-    assert PARAMS.replace(bumper_offset=2.0).vehicle.bumper_offset == 2.0
+    # the robot's facts are not the controller's keys (robot.yaml's) ...
+    with pytest.raises(ConfigError, match="robot.yaml"):
+        PARAMS.replace(bumper_offset=2.0)
+    # ... another robot is another robot.yaml: its car and cone reach the laws and envelope
+    robot = default_robot()
+    other = dataclasses.replace(robot, vehicle=dataclasses.replace(robot.vehicle,
+                                                                   bumper_offset=2.0),
+                                cone=dataclasses.replace(robot.cone, r_base=0.25))
+    p = PARAMS.with_robot(other)
+    assert (p.vehicle.bumper_offset, p.safety.cone_radius) == (2.0, 0.25)
+    assert p.target_distance == pytest.approx(2.0 + p.parking.target_gap)
+    assert p.replace(k_speed=2.0).vehicle.bumper_offset == 2.0     # kept by replace
 
 
 @pytest.mark.parametrize("change, why", [
@@ -198,7 +211,7 @@ def test_commanded_speed_never_exceeds_the_braking_bound(g, cone, noise, drop, s
     for i in range(200):
         t = i * dt
         pose = Pose2D(x, y, yaw)
-        cx, cy = pose.to_local(*cone_w)
+        cx, cy = pose.point_to_base(*cone_w)
         meas = None
         if rng.random() > drop:
             meas = (cx + rng.normal(0, noise / 3), cy + rng.normal(0, noise / 3))

@@ -6,19 +6,22 @@ import pytest
 
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import load_controller_params
-from visual_servoing_tesse.control.tracker import (
-    ConeTracker, OdometryHistory, Pose2D, yaw_from_quaternion)
+from visual_servoing_tesse.control.tracker import ConeTracker, OdometryHistory
 from visual_servoing_tesse.control.watchdog import Watchdog
+from visual_servoing_tesse.geometry.pose import Pose2D, yaw_from_quaternion
 
 PARAMS = load_controller_params()
 
 
 def test_pose_round_trip():
     pose = Pose2D(3.0, -2.0, 0.7)
-    wx, wy = pose.to_world(4.0, 1.5)
-    np.testing.assert_allclose(pose.to_local(wx, wy), (4.0, 1.5), atol=1e-12)
-    np.testing.assert_allclose(Pose2D(0, 0, math.pi / 2).to_world(1.0, 0.0), (0.0, 1.0),
+    wx, wy = pose.point_to_world(4.0, 1.5)
+    np.testing.assert_allclose(pose.point_to_base(wx, wy), (4.0, 1.5), atol=1e-12)
+    np.testing.assert_allclose(Pose2D(0, 0, math.pi / 2).point_to_world(1.0, 0.0), (0.0, 1.0),
                                atol=1e-12)
+    # the array forms (the simulator's) agree with the one-point forms (the controller's)
+    np.testing.assert_allclose(pose.to_world([[4.0, 1.5]])[0], (wx, wy), atol=1e-12)
+    np.testing.assert_allclose(pose.to_base([[wx, wy]])[0], (4.0, 1.5), atol=1e-12)
 
 
 @pytest.mark.parametrize("yaw", [-3.0, -1.0, 0.0, 0.5, 2.9])
@@ -44,13 +47,13 @@ def test_tracker_averages_noisy_measurements_from_a_moving_car():
     tr = ConeTracker(PARAMS.tracker)
     for i in range(200):
         pose = Pose2D(0.04 * i, 0.01 * i, 0.002 * i)
-        rel = np.array(pose.to_local(*cone))
+        rel = np.array(pose.point_to_base(*cone))
         r = np.hypot(*rel)
         tr.update(0.05 * i, pose, *(rel + rng.normal(0, 0.005 * r, 2)))
     np.testing.assert_allclose(tr.world(), cone, atol=0.05)
     # Carried by odometry alone, without a measurement:
     pose = Pose2D(9.0, 2.0, 0.4)
-    np.testing.assert_allclose(tr.relative(pose), pose.to_local(*cone), atol=0.05)
+    np.testing.assert_allclose(tr.relative(pose), pose.point_to_base(*cone), atol=0.05)
 
 
 def test_tracker_rejects_an_outlier_then_resets_on_a_moved_cone():

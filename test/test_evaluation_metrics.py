@@ -8,15 +8,22 @@ import pytest
 from visual_servoing_tesse.evaluation.metrics import (ParkingCriteria, parking_outcome, rms,
                                                       start_kind, success_table)
 from visual_servoing_tesse.evaluation.report import format_table
+from visual_servoing_tesse.robot import default_robot
 
 CRIT = ParkingCriteria()
+B = CRIT.bumper_offset          # robot.yaml's bumper
+
+
+def test_the_bumper_is_the_robots():
+    assert CRIT.bumper_offset == default_robot().vehicle.bumper_offset
+    assert ParkingCriteria(bumper_offset=1.0).bumper_offset == 1.0
 
 
 @pytest.mark.parametrize("cone,speed,ok,why", [
     ((2.73, 0.0), 0.0, True, "ok"),
-    ((2.2 + 0.461, 0.0), 0.0, True, "ok"),
-    ((2.2 + 0.62, 0.0), 0.0, False, "gap"),
-    ((2.2 + 0.45, 0.0), 0.0, False, "gap"),
+    ((B + 0.461, 0.0), 0.0, True, "ok"),
+    ((B + 0.62, 0.0), 0.0, False, "gap"),
+    ((B + 0.45, 0.0), 0.0, False, "gap"),
     ((2.73, 2.73 * math.tan(math.radians(5.5))), 0.0, False, "bearing"),
     ((2.73, 2.73 * math.tan(math.radians(4.5))), 0.0, True, "ok"),
     ((2.73, 0.0), 0.2, False, "moving"),

@@ -5,11 +5,12 @@ import numpy as np
 import pytest
 
 from visual_servoing_tesse.geometry.camera import (CameraMount, PinholeCamera,
-                                                   intrinsics_from_fov, validate_k)
+                                                   intrinsics_from_fov, seg_cam_mount, validate_k)
 
 
 def test_extrinsic_matches_reference():
-    np.testing.assert_allclose(CameraMount().extrinsic(), [[0, -1, 0, 0.05],
+    assert seg_cam_mount() == CameraMount(1.50, 0.05, 1.03)       # the handout's, robot.yaml
+    np.testing.assert_allclose(seg_cam_mount().extrinsic(), [[0, -1, 0, 0.05],
                                                            [0, 0, -1, 1.03],
                                                            [1, 0, 0, -1.5]])
 
@@ -78,6 +79,6 @@ def test_camera_rejects_zero_size_and_a_mount_underground():
     with pytest.raises(ValueError, match="must be positive"):
         PinholeCamera(k, 0, 48)
     with pytest.raises(ValueError, match="above the ground"):
-        CameraMount(z=-1.03)
+        CameraMount(1.5, 0.05, -1.03)
     with pytest.raises(ValueError, match="finite"):
-        CameraMount(x=float("nan"))
+        CameraMount(float("nan"), 0.05, 1.03)

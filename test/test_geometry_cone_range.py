@@ -6,7 +6,8 @@ import pytest
 import synthetic_seg as ss
 
 from visual_servoing_tesse.geometry.camera import PinholeCamera
-from visual_servoing_tesse.geometry.cone_range import ConeDims, ConeLocator
+from visual_servoing_tesse.geometry.cone_range import ConeLocator
+from visual_servoing_tesse.robot import default_robot
 from visual_servoing_tesse.vision.cone import ConeDetection, ConeDetector, ConeDetectorParams
 
 CAMERAS = [(720, 480, 60), (640, 360, 60), (1280, 720, 50)]
@@ -20,7 +21,8 @@ def detect(cam, xy):
 def test_edges_of_the_model_in_closed_form():
     cam = PinholeCamera.from_fov(720, 480, math.radians(60))
     loc = ConeLocator(cam)
-    d = ConeDims()
+    d = loc.dims
+    assert d == default_robot().cone          # the prior: robot.yaml's cone
     x0, y0 = 8.0, 0.05            # straight ahead of the camera
     left, top, right, bottom = loc.predicted_edges(x0, y0)
     f, cy, cx = cam.k[1, 1], cam.k[1, 2], cam.k[0, 2]
@@ -87,8 +89,8 @@ def test_locate_rejects_a_detection_of_another_size():
 
 def test_a_cone_taller_than_the_camera_is_no_start_up_error():
     from visual_servoing_tesse.geometry.camera import CameraMount
-    cam = PinholeCamera.from_fov(720, 480, 1.0, CameraMount(z=0.5))
-    loc = ConeLocator(cam)                       # the 0.71 m cone's top is above the camera
+    cam = PinholeCamera.from_fov(720, 480, 1.0, CameraMount(1.5, 0.05, 0.5))
+    loc = ConeLocator(cam)                       # the prior cone's top is above the camera
     assert loc.from_top_edge(300.0, 360.0) is None   # no depth from a top above the horizon
     edges = loc.predicted_edges(6.0, 0.0)
     assert edges is not None and edges[1] < cam.k[1, 2] < edges[3]   # straddles the horizon

@@ -6,9 +6,12 @@ import pytest
 from visual_servoing_tesse.evaluation.runner import ParkingStart, cone_perception
 from visual_servoing_tesse.geometry.cone_size import ConeSizeLearner, fit_view, full_view
 from visual_servoing_tesse.labels import load_labels
+from visual_servoing_tesse.robot import default_robot
 from visual_servoing_tesse.sim.simulator import Simulator
 
 LABELS = load_labels()
+_C = default_robot().cone
+PRIOR = (_C.height, _C.r_base, _C.r_top)      # perception's prior, robot.yaml's cone
 
 
 def view(shape, x, y=0.3):
@@ -30,12 +33,12 @@ def test_one_full_view_gives_the_size_and_the_place(shape):
 
 
 def test_a_hidden_base_is_not_a_full_view():
-    _, det = view((0.71, 0.18, 0.04), 3.0)
+    _, det = view(PRIOR, 3.0)
     assert det.touches_bottom and not full_view(det)
 
 
 def test_learner_adopts_a_squat_cone_and_confirms_the_prior():
-    for shape, confirmed in (((0.45, 0.25, 0.06), False), ((0.71, 0.18, 0.04), True)):
+    for shape, confirmed in (((0.45, 0.25, 0.06), False), (PRIOR, True)):
         perception, _ = view(shape, 9.0)
         learner = ConeSizeLearner(perception.locator.dims)
         got = None
@@ -61,7 +64,7 @@ def test_scale_fit_with_the_base_hidden():
     """A tall cone of the prior's shape under the hood: its scale from three edges, and the
     learner's conservative place is near the truth instead of the prior's far one."""
     from visual_servoing_tesse.geometry.cone_size import fit_scale
-    perception, det = view((0.71 * 1.3, 0.18 * 1.3, 0.04 * 1.3), 3.6, 0.0)
+    perception, det = view(tuple(1.3 * v for v in PRIOR), 3.6, 0.0)
     assert det.touches_bottom
     scale, (x, y) = fit_scale(perception.locator, det)
     assert scale == pytest.approx(1.3, rel=0.05) and math.hypot(x - 3.6, y) < 0.1
@@ -69,7 +72,7 @@ def test_scale_fit_with_the_base_hidden():
     assert prior_xy[0] > 3.9                             # the prior's size: metres too far
     xy = ConeSizeLearner(perception.locator.dims).locate(perception.locator, det)
     assert math.hypot(xy[0] - 3.6, xy[1]) < 0.1
-    _, det = view((0.71, 0.18, 0.04), 3.6, 0.0)        # the prior's cone: about its own place
+    _, det = view(PRIOR, 3.6, 0.0)                     # the prior's cone: about its own place
     learner = ConeSizeLearner(perception.locator.dims)
     xy = learner.locate(perception.locator, det)
     assert math.hypot(xy[0] - 3.6, xy[1]) < 0.05

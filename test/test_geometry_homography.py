@@ -14,7 +14,7 @@ CAMERAS = [(720, 480, 60), (640, 360, 60), (1280, 720, 50)]
 
 
 def make(w=720, h=480, fov=60, mount=None):
-    cam = PinholeCamera.from_fov(w, h, math.radians(fov), mount or CameraMount())
+    cam = PinholeCamera.from_fov(w, h, math.radians(fov), mount)     # None: robot.yaml's
     return cam, GroundHomography(cam)
 
 

@@ -5,6 +5,7 @@ import pytest
 
 from visual_servoing_tesse.config import PARAMS_DIR, ConfigError, load_yaml
 from visual_servoing_tesse.geometry.camera import CameraMount
+from visual_servoing_tesse.robot import default_robot
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
 from visual_servoing_tesse.vision.lane import LaneFinderParams
 from visual_servoing_tesse.node_params import (ConeDetectorNodeParams,
@@ -17,11 +18,19 @@ NODES = [(ConeDetectorNodeParams, "cone_detector.yaml"),
 
 
 def private_namespace(yaml_name):
-    """What the launch files load into ~: params_tesse.yaml, the node's file, csv_path."""
+    """What the launch files load into ~: params_tesse.yaml, the node's file, csv_path, and
+    for homography_node and line_finder robot.yaml into ~robot."""
     ns = dict(load_yaml(os.path.join(PARAMS_DIR, "params_tesse.yaml")))
     ns.update(load_yaml(os.path.join(PARAMS_DIR, yaml_name)))
     ns["csv_path"] = os.path.join(PARAMS_DIR, "tesse_labels.csv")
+    if yaml_name in ("homography.yaml", "line_finder.yaml"):
+        ns["robot"] = load_yaml(os.path.join(PARAMS_DIR, "robot.yaml"))
     return ns
+
+
+def with_mount(ns, mount):
+    """``ns`` with another seg camera mount in its ~robot."""
+    return {**ns, "robot": {**ns["robot"], "cameras": {"seg_cam": mount}}}
 
 
 @pytest.mark.parametrize("cls,yaml_name", NODES)
@@ -32,7 +41,8 @@ def test_shipped_params_parse(cls, yaml_name):
     if hasattr(p, "finder"):
         assert isinstance(p.finder, LaneFinderParams)
     if hasattr(p, "camera_mount"):
-        assert p.camera_mount == CameraMount(1.50, 0.05, 1.03)
+        assert p.camera_mount == CameraMount(1.50, 0.05, 1.03)       # robot.yaml's seg_cam
+        assert p.camera_mount == default_robot().camera()
 
 
 def test_lookahead_matches_between_nodes():
@@ -40,6 +50,20 @@ def test_lookahead_matches_between_nodes():
     line = read_node_params(LineFinderNodeParams, private_namespace("line_finder.yaml"))
     assert line.finder.tangent_at_m == hom.lookahead_distance
     assert line.camera_mount == hom.camera_mount
+    assert hom.cone_prior == default_robot().cone
+
+
+@pytest.mark.parametrize("cls,yaml_name", NODES[1:])
+def test_the_robot_is_required_and_its_camera_named(cls, yaml_name):
+    ns = private_namespace(yaml_name)
+    missing = {k: v for k, v in ns.items() if k != "robot"}
+    with pytest.raises(ConfigError, match="robot: missing.*robot.yaml"):
+        read_node_params(cls, missing)
+    with pytest.raises(ConfigError, match="no camera 'left_cam'.*seg_cam"):
+        read_node_params(cls, {**ns, "camera": "left_cam"})
+    with pytest.raises(ConfigError, match="robot/cone.*r_top"):
+        read_node_params(cls, {**ns, "robot": {**ns["robot"], "cone": {
+            "height": 0.7, "r_base": 0.1, "r_top": 0.2}}})
 
 
 @pytest.mark.parametrize("cls,yaml_name", NODES)
@@ -47,9 +71,14 @@ def test_typos_and_missing_keys_fail(cls, yaml_name):
     ns = private_namespace(yaml_name)
     with pytest.raises(ConfigError, match="lookahed"):
         read_node_params(cls, {**ns, "lookahed_distance": 5.0})
-    section = "detector" if "detector" in ns else "finder" if "finder" in ns else "camera_mount"
-    with pytest.raises(ConfigError, match="colour"):
-        read_node_params(cls, {**ns, section: {**ns[section], "colour": 1}})
+    if "detector" in ns or "finder" in ns:
+        section = "detector" if "detector" in ns else "finder"
+        with pytest.raises(ConfigError, match="colour"):
+            read_node_params(cls, {**ns, section: {**ns[section], "colour": 1}})
+    if "robot" in ns:
+        with pytest.raises(ConfigError, match="colour"):
+            read_node_params(cls, with_mount(ns, {**ns["robot"]["cameras"]["seg_cam"],
+                                                  "colour": 1}))
     missing = dict(ns)
     del missing["seg_cam_topic" if "seg_cam_topic" in cls.__annotations__ else "lane_line_topic"]
     with pytest.raises(ConfigError, match="missing"):
@@ -62,7 +91,7 @@ def test_typos_and_missing_keys_fail(cls, yaml_name):
 ])
 def test_absurd_camera_mount_fails_naming_the_key(mount, needle):
     """(A camera below the cone's top is no error: the cone's size is learned.)"""
-    ns = {**private_namespace("homography.yaml"), "camera_mount": mount}
+    ns = with_mount(private_namespace("homography.yaml"), mount)
     with pytest.raises(ConfigError, match=needle) as info:
         read_node_params(HomographyNodeParams, ns, where="/homography_node/")
     assert "/homography_node/" in str(info.value)
@@ -78,5 +107,5 @@ def test_negative_distance_and_non_mapping_section_fail():
 
 
 def test_a_camera_below_the_cone_top_is_accepted():
-    ns = {**private_namespace("homography.yaml"), "camera_mount": {"x": 1.5, "y": 0.05, "z": 0.5}}
+    ns = with_mount(private_namespace("homography.yaml"), {"x": 1.5, "y": 0.05, "z": 0.5})
     assert read_node_params(HomographyNodeParams, ns).camera_mount.z == 0.5

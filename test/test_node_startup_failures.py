@@ -44,9 +44,23 @@ def yaml_of(*names):
     return data
 
 
+def robot():
+    """params/robot.yaml, as the launch files load it into ~robot."""
+    return yaml_of("robot.yaml")
+
+
 def perception(node_yaml):
-    """What the perception launch files load: params_tesse.yaml, the node's file, csv_path."""
-    return {**yaml_of("params_tesse.yaml", node_yaml), "csv_path": CSV}
+    """What the perception launch files load: params_tesse.yaml, the node's file, csv_path;
+    homography_node and line_finder also robot.yaml into ~robot."""
+    ns = {**yaml_of("params_tesse.yaml", node_yaml), "csv_path": CSV}
+    if node_yaml in ("homography.yaml", "line_finder.yaml"):
+        ns["robot"] = robot()
+    return ns
+
+
+def controller():
+    """What parking_controller.launch loads: parking.yaml, robot.yaml into ~robot."""
+    return {**yaml_of("parking.yaml"), "robot": robot()}
 
 
 def malformed_csv(tmp):
@@ -80,7 +94,8 @@ def put(path, value):
     return change
 
 
-SIM = lambda: yaml_of("sim.yaml")   # noqa: E731  (sections: sim, camera, vehicle, ros)
+SIM = lambda: {**yaml_of("sim.yaml"), "robot": robot()}   # noqa: E731  (sections: sim,
+#                                                  camera, vehicle, ros; robot.yaml in robot)
 
 # (node script, base namespace, change, what the message must name)
 CASES = {
@@ -106,25 +121,33 @@ CASES = {
                                           "'lookahead_distance' = -6.0"),
     "homography_node/cone_top_wider_than_base": ("homography_node.py",
                                                  lambda: perception("homography.yaml"),
-                                                 put("cone_r_top", 0.5), "cone_r_top"),
+                                                 put("robot/cone/r_top", 0.5),
+                                                 "robot/cone: r_top = 0.5 m must not exceed"),
+    "homography_node/no_robot": ("homography_node.py", lambda: perception("homography.yaml"),
+                                 drop("robot"), "robot: missing (params/robot.yaml"),
     "line_finder/unknown_label": ("line_finder.py", lambda: perception("line_finder.yaml"),
                                   put("lane_semantic_label", "Decal_Road_Border_left"),
                                   "label 'Decal_Road_Border_left' is not in the mapping"),
     "line_finder/misspelled_key": ("line_finder.py", lambda: perception("line_finder.yaml"),
                                    put("finder/tangent_at", 6.0), "tangent_at"),
-    "parking_controller/zero_wheelbase": ("parking_controller.py",
-                                          lambda: yaml_of("parking.yaml"),
-                                          put("wheelbase", 0.0), "'wheelbase' = 0.0"),
-    "parking_controller/negative_gap": ("parking_controller.py", lambda: yaml_of("parking.yaml"),
+    "parking_controller/zero_wheelbase": ("parking_controller.py", controller,
+                                          put("robot/vehicle/wheelbase", 0.0),
+                                          "robot/vehicle: 'wheelbase' = 0.0"),
+    "parking_controller/no_robot": ("parking_controller.py", controller, drop("robot"),
+                                    "missing 'robot' (params/robot.yaml"),
+    "parking_controller/a_robot_fact_in_its_yaml": ("parking_controller.py", controller,
+                                                    put("bumper_offset", 2.0),
+                                                    "['bumper_offset']: the robot's"),
+    "parking_controller/negative_gap": ("parking_controller.py", controller,
                                         put("target_gap", -0.5), "'target_gap' = -0.5"),
-    "parking_controller/missing_key": ("parking_controller.py", lambda: yaml_of("parking.yaml"),
+    "parking_controller/missing_key": ("parking_controller.py", controller,
                                        drop("image_timeout"),
                                        "missing required parameter 'image_timeout'"),
-    "parking_controller/misspelled_key": ("parking_controller.py",
-                                          lambda: yaml_of("parking.yaml"),
+    "parking_controller/misspelled_key": ("parking_controller.py", controller,
                                           put("max_sped", 2.0), "max_sped"),
-    "tesse_sim/zero_wheelbase": ("tesse_sim_node.py", SIM, put("vehicle/wheelbase", 0.0),
-                                 "'wheelbase' = 0.0"),
+    "tesse_sim/zero_wheelbase": ("tesse_sim_node.py", SIM, put("robot/vehicle/wheelbase", 0.0),
+                                 "robot/vehicle: 'wheelbase' = 0.0"),
+    "tesse_sim/no_robot": ("tesse_sim_node.py", SIM, drop("robot"), "~robot: missing"),
     "tesse_sim/missing_csv": ("tesse_sim_node.py", SIM, put("sim/csv_path", "/nonexistent.csv"),
                               "/nonexistent.csv"),
 }

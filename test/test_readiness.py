@@ -98,7 +98,7 @@ def test_median_offset_and_rate():
 def test_mount():
     assert rd.check_mount((1.5, 0.05, 1.03), (1.5, 0.05, 1.03)).status == rd.OK
     off = rd.check_mount((0.05, 0.0, 0.0), (1.5, 0.05, 1.03), frames="base -> cam")
-    assert off.status == rd.WARNING and "camera_mount" in off.fix
+    assert off.status == rd.WARNING and "robot.yaml" in off.fix
 
 
 def test_exit_code_and_summary():

@@ -10,12 +10,16 @@ from visual_servoing_tesse.labels import UNLABELED_RGB, LabelMap, load_labels
 from visual_servoing_tesse.sim import raster, scene
 from visual_servoing_tesse.sim.raster import fill_convex, span_fills
 from visual_servoing_tesse.sim.renderer import CameraParams, Renderer, make_palette
+from visual_servoing_tesse.geometry.pose import Pose2D
+from visual_servoing_tesse.robot import default_robot
 from visual_servoing_tesse.sim.scene import (
-    CONE_BASE_RADIUS, CONE_HEIGHT, CONE_TOP_RADIUS, GroundPatch, GuardRail, Polyline, Pose2D,
-    World, cone_solid, disk_polygon, rail_solids, rect_polygon)
+    GroundPatch, GuardRail, Polyline, World, cone_solid, disk_polygon, rail_solids, rect_polygon)
 from visual_servoing_tesse.sim.tracks import make_track
 
 NO_HOOD = dict(hood_top=50.0, hood_curve=0.0)
+
+CONE = default_robot().cone          # the cone a World draws unless told otherwise
+CONE_HEIGHT, CONE_BASE_RADIUS, CONE_TOP_RADIUS = CONE.height, CONE.r_base, CONE.r_top
 
 
 @pytest.fixture(scope="module")
@@ -146,7 +150,7 @@ def cone_placements(n, seed=0):
 
 def projected_cone(r, pose):
     """The renderer's cone solid (world origin) projected with the PinholeCamera: (64, 2)."""
-    v = cone_solid(0.0, 0.0).vertices
+    v = cone_solid(0.0, 0.0, CONE_HEIGHT, CONE_BASE_RADIUS, CONE_TOP_RADIUS).vertices
     return r.camera.project(np.column_stack([pose.to_base(v[:, :2]), v[:, 2]]))
 
 

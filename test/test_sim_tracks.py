@@ -6,13 +6,16 @@ import pytest
 
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.sim import scene
-from visual_servoing_tesse.sim.scene import CONE_HEIGHT, Polyline, Pose2D
+from visual_servoing_tesse.geometry.pose import Pose2D
+from visual_servoing_tesse.robot import default_robot
+from visual_servoing_tesse.sim.scene import Polyline
 from visual_servoing_tesse.sim.tracks import (
     TRACK_NAMES, make_track, parking_world, random_parking_start)
-from visual_servoing_tesse.sim.vehicle import FRONT_BUMPER
 
+ROBOT = default_robot()
 CAM = PinholeCamera.from_fov(720, 480, math.pi / 3)
-PARKING_TARGET = (FRONT_BUMPER + 0.46, FRONT_BUMPER + 0.61)
+BUMPER, CONE_HEIGHT = ROBOT.vehicle.bumper_offset, ROBOT.cone.height
+PARKING_TARGET = (BUMPER + 0.46, BUMPER + 0.61)
 
 
 def test_all_names_build_and_unknown_fails():
@@ -37,7 +40,7 @@ def test_big_cone_parking_spawn_like_the_course():
     ("cone_right", lambda x, y: y < -2.0),
     ("cone_near", lambda x, y: x < 5.0),
     ("cone_far", lambda x, y: x > 14.0),
-    ("cone_too_close", lambda x, y: x < sum(PARKING_TARGET) / 2 and x > FRONT_BUMPER + 0.18),
+    ("cone_too_close", lambda x, y: x < sum(PARKING_TARGET) / 2 and x > BUMPER + ROBOT.cone.r_base),
 ])
 def test_named_parking_starts(name, check):
     t = make_track(name)

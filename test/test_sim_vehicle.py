@@ -5,10 +5,11 @@ import numpy as np
 import pytest
 
 from visual_servoing_tesse import config
+from visual_servoing_tesse.robot import ROBOT_YAML, VehicleParams, default_robot
 from visual_servoing_tesse.sim.vehicle import (
-    Vehicle, VehicleParams, VehicleState, step_state, turning_radius)
+    Vehicle, VehicleSimParams, VehicleState, step_state, turning_radius)
 
-P = VehicleParams()
+P = default_robot().vehicle       # the car of params/robot.yaml
 
 
 def fit_circle(xy):
@@ -34,7 +35,8 @@ def drive(vehicle, speed, steer, duration, dt=0.05, recommand=True):
 def test_defaults_are_the_contract():
     assert P.wheelbase == 2.7
     assert P.max_steer == pytest.approx(2 * math.pi / 9)
-    assert P.command_timeout == 0.5
+    assert VehicleSimParams().command_timeout == 0.5
+    assert Vehicle().params == P and Vehicle().sim == VehicleSimParams()
 
 
 @pytest.mark.parametrize("sign", [1.0, -1.0])
@@ -133,9 +135,14 @@ def test_nonfinite_command_is_rejected():
 
 
 def test_params_from_mapping_checks_bounds():
-    p = config.from_mapping(VehicleParams, {"wheelbase": 3.0, "max_steer": 0.5})
+    car = config.load_yaml(ROBOT_YAML)["vehicle"]
+    p = config.from_mapping(VehicleParams, {**car, "wheelbase": 3.0, "max_steer": 0.5})
     assert p.wheelbase == 3.0
     with pytest.raises(config.ConfigError):
-        config.from_mapping(VehicleParams, {"wheelbase": -1.0})
+        config.from_mapping(VehicleParams, {**car, "wheelbase": -1.0})
     with pytest.raises(config.ConfigError):
-        config.from_mapping(VehicleParams, {"wheel_base": 3.0})
+        config.from_mapping(VehicleParams, {**car, "wheel_base": 3.0})
+    with pytest.raises(config.ConfigError, match="missing required parameter 'wheelbase'"):
+        config.from_mapping(VehicleParams, {k: v for k, v in car.items() if k != "wheelbase"})
+    sim = config.from_mapping(VehicleSimParams, {"keep_last_command": True})
+    assert sim.keep_last_command and sim.command_timeout == 0.5

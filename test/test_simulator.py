@@ -1,4 +1,5 @@
 """The ROS-free Simulator: stepping, commands, determinism, ground truth, params file."""
+import dataclasses
 import math
 import os
 
@@ -9,7 +10,8 @@ from visual_servoing_tesse import config
 from visual_servoing_tesse.labels import LabelMap
 from visual_servoing_tesse.sim.simulator import SimParams, Simulator, TopicParams
 from visual_servoing_tesse.sim.renderer import CameraParams
-from visual_servoing_tesse.sim.vehicle import VehicleParams
+from visual_servoing_tesse.robot import ConeDims, default_robot
+from visual_servoing_tesse.sim.vehicle import VehicleSimParams
 
 
 def test_drive_moves_the_car_and_time_advances():
@@ -46,7 +48,8 @@ def test_ground_truth_parking_and_line():
     sim = Simulator("line_follower_flat")
     gt = sim.ground_truth()
     assert gt.cone_base is None and abs(gt.cross_track) < 1e-9
-    np.testing.assert_allclose(sim.front_bumper_xy() - [sim.pose.x, sim.pose.y], [2.2, 0.0])
+    bumper = default_robot().vehicle.bumper_offset
+    np.testing.assert_allclose(sim.front_bumper_xy() - [sim.pose.x, sim.pose.y], [bumper, 0.0])
 
 
 def test_brakes_without_commands():
@@ -75,11 +78,17 @@ def test_params_file_matches_the_dataclasses(repo_root):
     assert set(data) == {"sim", "camera", "vehicle", "ros"}
     sim = config.from_mapping(SimParams, data["sim"], "sim.yaml:sim")
     cam = config.from_mapping(CameraParams, data["camera"], "sim.yaml:camera")
-    veh = config.from_mapping(VehicleParams, data["vehicle"], "sim.yaml:vehicle")
+    veh = config.from_mapping(VehicleSimParams, data["vehicle"], "sim.yaml:vehicle")
     ros = config.from_mapping(TopicParams, data["ros"], "sim.yaml:ros")
     assert (cam.width, cam.height, cam.encoding) == (720, 480, "rgb8")
     assert cam.vfov == pytest.approx(math.pi / 3, abs=1e-6)
-    assert veh.wheelbase == 2.7 and veh.command_timeout == 0.5
+    assert veh.command_timeout == 0.5 and not veh.keep_last_command
+    robot = default_robot()
+    assert sim.cone(robot.cone) == robot.cone      # -1: the robot's cone
+    squat = dataclasses.replace(sim, cone_height=0.45, cone_r_base=0.25)
+    assert squat.cone(robot.cone) == ConeDims(0.45, 0.25, robot.cone.r_top)
+    with pytest.raises(config.ConfigError, match="cone_height"):
+        config.from_mapping(SimParams, {"cone_height": 0.0})
     assert sim.image_rate == 20.0
     assert ros.image_topic == "/tesse/seg_cam/rgb/image_raw"
     with pytest.raises(config.ConfigError):

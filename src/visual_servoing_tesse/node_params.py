@@ -1,7 +1,9 @@
 """Typed parameters of the three perception nodes (cone_detector, homography_node, line_finder).
 
 Each node's launch file loads ``params/<node>.yaml`` and the course's
-``params/params_tesse.yaml`` into the node's private namespace, plus ``csv_path``.
+``params/params_tesse.yaml`` into the node's private namespace, plus ``csv_path``;
+for homography_node and line_finder also ``params/robot.yaml`` into ``~robot`` (the
+camera's mount, the cone prior: ``robot.Robot``).
 ``read_node_params`` turns that namespace into the node's dataclass: a missing,
 misspelled or out-of-range key fails at start-up naming it (``config.from_mapping``);
 the common keys a node does not use are accepted and ignored.
@@ -13,6 +15,7 @@ from typing import Any, Dict, Mapping, Type, TypeVar
 
 from visual_servoing_tesse.config import ConfigError, field, from_mapping
 from visual_servoing_tesse.geometry.camera import CameraMount
+from visual_servoing_tesse.robot import ConeDims, robot_from_mapping
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
 from visual_servoing_tesse.vision.lane import LaneFinderParams
 
@@ -65,14 +68,21 @@ class HomographyNodeParams:
     box_preferred_for: float = field(1.0, lo=0.0, hi=60.0, unit="s",
                                      doc="after a /relative_cone_box, ignore /relative_cone_px "
                                          "this long (the box carries the same cone)")
-    cone_height: float = field(0.71, lo=0.05, hi=3.0, unit="m")
-    cone_r_base: float = field(0.18, lo=0.01, hi=2.0, unit="m")
-    cone_r_top: float = field(0.04, lo=0.0, hi=2.0, unit="m")
     learn_cone_size: bool = True             # learn height/radius from full views (cone_size.py)
     edge_offset_px: float = field(0.5, lo=-2.0, hi=2.0, unit="px")
     refine: bool = True
     camera_info_adopt_after: float = adopt_after_field()
-    camera_mount: Dict[str, Any] = None      # CameraMount fields: x, y, z [m]
+    camera: str = "seg_cam"                  # whose mount (of robot.yaml's cameras) to use
+    robot: Dict[str, Any] = None             # ~robot: params/robot.yaml -> robot.Robot
+
+    @property
+    def camera_mount(self) -> CameraMount:
+        return self.robot.camera(self.camera)
+
+    @property
+    def cone_prior(self) -> ConeDims:
+        """The cone expected (robot.yaml's): a prior, its size is learned."""
+        return self.robot.cone
 
 
 @dataclass
@@ -87,13 +97,18 @@ class LineFinderNodeParams:
     heartbeat_topic: str = "~heartbeat"      # std_msgs/Header per usable frame (the watchdog's)
     color_order: str = "auto"                # auto: check RGB/BGR against the palette; as_labelled
     camera_info_adopt_after: float = adopt_after_field()
-    camera_mount: Dict[str, Any] = None      # CameraMount fields: x, y, z [m]
+    camera: str = "seg_cam"                  # whose mount (of robot.yaml's cameras) to use
+    robot: Dict[str, Any] = None             # ~robot: params/robot.yaml -> robot.Robot
     finder: Dict[str, Any] = None            # LaneFinderParams fields
 
+    @property
+    def camera_mount(self) -> CameraMount:
+        return self.robot.camera(self.camera)
 
-#: Nested sections -> their dataclass.
+
+#: Nested sections -> how to read them (a dataclass, or the robot description's reader).
 SECTIONS = {"detector": ConeDetectorParams, "finder": LaneFinderParams,
-            "camera_mount": CameraMount}
+            "robot": robot_from_mapping}
 
 
 def read_node_params(cls: Type[T], private: Mapping[str, Any], where: str = "~") -> T:
@@ -109,6 +124,12 @@ def read_node_params(cls: Type[T], private: Mapping[str, Any], where: str = "~")
     for name, section_cls in SECTIONS.items():
         if name in cls.__annotations__:
             value = getattr(params, name)
+            if section_cls is robot_from_mapping:
+                if value is None:
+                    raise ConfigError(f"{where}robot: missing (params/robot.yaml; the launch "
+                                      f"file loads it into the node's ~robot)")
+                setattr(params, name, robot_from_mapping(value, where=f"{where}robot"))
+                continue
             setattr(params, name, from_mapping(section_cls, {} if value is None else value,
                                                where=f"{where}{name}"))
     check = CHECKS.get(cls)
@@ -123,13 +144,19 @@ def _check_color_order(p, where: str) -> None:
                           f"got {p.color_order!r}")
 
 
-def _check_homography(p: HomographyNodeParams, where: str) -> None:
-    """The cone's radii must make a cone (its height may be anything: it is learned)."""
-    if not p.cone_r_top <= p.cone_r_base:
-        raise ConfigError(f"{where}: cone_r_top = {p.cone_r_top} m must not exceed "
-                          f"cone_r_base = {p.cone_r_base} m")
+def _check_camera(p, where: str) -> None:
+    """``camera`` must name one of the robot's cameras."""
+    try:
+        p.robot.camera(p.camera)
+    except ConfigError as exc:
+        raise ConfigError(f"{where}camera: {exc}") from None
+
+
+def _check_line_finder(p: LineFinderNodeParams, where: str) -> None:
+    _check_color_order(p, where)
+    _check_camera(p, where)
 
 
 #: Cross-key checks per params class (single keys are bounded by their fields).
-CHECKS = {HomographyNodeParams: _check_homography, ConeDetectorNodeParams: _check_color_order,
-          LineFinderNodeParams: _check_color_order}
+CHECKS = {HomographyNodeParams: _check_camera, ConeDetectorNodeParams: _check_color_order,
+          LineFinderNodeParams: _check_line_finder}

@@ -26,7 +26,7 @@ import numpy as np
 
 from .config import PARAMS_DIR, load_yaml
 from .geometry.camera import PinholeCamera
-from .geometry.cone_range import ConeDims, ConeLocator
+from .geometry.cone_range import ConeLocator
 from .geometry.cone_size import ConeSizeLearner
 from .geometry.homography import GroundHomography, lane_lookahead
 from .labels import LabelMap
@@ -58,12 +58,16 @@ def node_namespace(yaml_name: str, params_dir: str = PARAMS_DIR,
 
 
 def load_perception_params(params_dir: str = PARAMS_DIR) -> PerceptionParams:
-    """Typed params of cone_detector, homography_node and line_finder from ``params_dir``."""
-    def read(cls, name):
-        return read_node_params(cls, node_namespace(name, params_dir), where=f"{name}: ")
+    """Typed params of cone_detector, homography_node and line_finder from ``params_dir``
+    (the latter two with ``~robot``: robot.yaml, as their launch files load it)."""
+    robot = {"robot": load_yaml(os.path.join(params_dir, "robot.yaml"))}
+
+    def read(cls, name, **extra):
+        return read_node_params(cls, node_namespace(name, params_dir, **extra),
+                                where=f"{name}: ")
     return PerceptionParams(read(ConeDetectorNodeParams, "cone_detector.yaml"),
-                            read(HomographyNodeParams, "homography.yaml"),
-                            read(LineFinderNodeParams, "line_finder.yaml"))
+                            read(HomographyNodeParams, "homography.yaml", **robot),
+                            read(LineFinderNodeParams, "line_finder.yaml", **robot))
 
 
 class ConePipeline:
@@ -80,8 +84,7 @@ class ConePipeline:
         self.camera: Optional[PinholeCamera] = None
         self.learner = None
         if homography is not None:
-            self.dims = ConeDims(homography.cone_height, homography.cone_r_base,
-                                 homography.cone_r_top)
+            self.dims = homography.cone_prior
             self.learner = ConeSizeLearner(self.dims) if homography.learn_cone_size else None
         self.last_detection: Optional[ConeDetection] = None
         self._reported = False

@@ -230,14 +230,14 @@ def check_rate(name: str, topic: str, hz: float, minimum: float, expected: str) 
 # ------------------------------------------------------------------ tf
 def check_mount(translation: Sequence[float], mount: Sequence[float], tol: float = 0.05,
                 frames: str = "") -> Check:
-    """tf base -> camera translation vs the nodes' camera_mount (homography.yaml) [m]."""
+    """tf base -> camera translation vs the nodes' camera mount (robot.yaml) [m]."""
     t = np.asarray(translation, float)
     m = np.asarray(mount, float)
     text = f"{frames} at ({t[0]:.2f}, {t[1]:.2f}, {t[2]:.2f}) m"
     if np.max(np.abs(t - m)) <= tol:
-        return Check(OK, "tf camera", f"{text}, as homography.yaml's camera_mount")
+        return Check(OK, "tf camera", f"{text}, as robot.yaml's camera mount")
     return Check(WARNING, "tf camera",
-                 f"{text}; homography.yaml's camera_mount is ({m[0]:.2f}, {m[1]:.2f}, "
+                 f"{text}; robot.yaml's camera mount is ({m[0]:.2f}, {m[1]:.2f}, "
                  f"{m[2]:.2f}) m",
-                 "the nodes use camera_mount, not tf: measure the camera and set "
-                 "camera_mount (homography.yaml and line_finder.yaml)")
+                 "the nodes use the camera mount, not tf: measure the camera and set "
+                 "its mount (params/robot.yaml cameras:)")

@@ -24,13 +24,14 @@ import math
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
+from ..geometry.pose import Pose2D
 from .command import ControlErrors, DriveCommand
 from .line_errors import SeenLane
 from .params import ControllerParams
 from .parking import ParkingState, Phase, parking_errors, parking_law, search_command
 from .pure_pursuit import line_follow_errors, line_follow_law
 from .safety import limit_speed, speed_limit
-from .tracker import ConeTracker, OdometryHistory, Pose2D
+from .tracker import ConeTracker, OdometryHistory
 from .watchdog import Watchdog
 
 #: [s] a step this far behind the previous one is a clock jump (not float noise)
@@ -130,7 +131,7 @@ class Controller:
         pose = self._pose_at(t)
         if self.params.node.mode == "line_follow":
             if pose is not None:
-                wx, wy = pose.to_world(x, y)
+                wx, wy = pose.point_to_world(x, y)
                 self._line_world = (t, wx, wy)
             return True
         if pose is None:
@@ -151,7 +152,7 @@ class Controller:
             if self._raw is None or now - self._raw[0] > node.target_timeout:
                 return None
             if pose is not None and self._line_world is not None:
-                return pose.to_local(self._line_world[1], self._line_world[2])
+                return pose.point_to_base(self._line_world[1], self._line_world[2])
             return self._raw[1], self._raw[2]
         if pose is not None and not self.tracker.lost(now):
             return self.tracker.relative(pose)
@@ -164,7 +165,7 @@ class Controller:
     def _advance_steer(self, now: float, steer: float) -> None:
         dt = 0.0 if self._last_step is None else max(0.0, now - self._last_step)
         self._last_step = now
-        step = self.params.vehicle.steer_rate * dt
+        step = self.params.vehicle.max_steer_rate * dt
         prev = self.state.steer_now
         new = prev + max(-step, min(step, steer - prev))
         self.state = ParkingState(self.state.phase, new)
@@ -178,7 +179,7 @@ class Controller:
         if self._raw is not None and now - self._raw[0] <= self.params.node.target_timeout:
             t, x, y = self._raw
             then = self._pose_at(t)
-            out.append(pose.to_local(*then.to_world(x, y)) if pose and then else (x, y))
+            out.append(pose.point_to_base(*then.point_to_world(x, y)) if pose and then else (x, y))
         return out
 
     def envelope(self, now: float, target: Optional[Tuple[float, float]]) -> float:

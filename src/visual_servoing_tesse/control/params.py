@@ -3,51 +3,25 @@
 ``params/parking.yaml`` is one flat mapping (flat so dynamic_reconfigure, whose
 parameter names are flat, can update the same keys live). ``controller_params``
 splits it into one object per concern and fails loudly on a key that belongs to
-none of them or a required one that is missing.
+none of them or a required one that is missing. The car (``vehicle``) and the cone's
+base radius (``safety.cone_radius``) are not in it: they are the robot's
+(params/robot.yaml, ``robot.Robot``; the node gets it in ``~robot``).
 """
 from __future__ import annotations
 
 import dataclasses
-import math
 import os
 from dataclasses import dataclass
-from typing import Any, Dict, Mapping, Tuple
+from typing import Any, Dict, Mapping, Optional, Tuple
 
 from ..config import PARAMS_DIR, ConfigError, field, from_mapping, load_yaml
+from ..robot import Robot, VehicleParams, default_robot, robot_from_mapping
 
 #: The parking controller's parameter file (line following loads it, then its overrides).
 PARKING_YAML = os.path.join(PARAMS_DIR, "parking.yaml")
 LINE_FOLLOWER_YAML = os.path.join(PARAMS_DIR, "line_follower.yaml")
 
 MODES = ("parking", "line_follow")
-
-
-@dataclass
-class VehicleParams:
-    """The car's geometry and limits as the control law assumes them."""
-    wheelbase: float = field(lo=0.1, hi=10.0, unit="m")
-    cg_to_rear: float = field(lo=0.0, hi=10.0, unit="m", doc="base_link_gt ahead of rear axle")
-    max_steer: float = field(lo=0.05, hi=1.2, unit="rad")
-    bumper_offset: float = field(lo=0.0, hi=10.0, unit="m", doc="front bumper ahead of base_link")
-    steer_rate: float = field(lo=0.01, hi=100.0, unit="rad/s", doc="how fast the wheels turn")
-    half_width: float = field(lo=0.1, hi=5.0, unit="m", doc="half the car's width (footprint)")
-
-    def __post_init__(self):
-        if self.cg_to_rear > self.wheelbase:
-            raise ConfigError("cg_to_rear must not exceed the wheelbase")
-
-    def slip(self, steer: float) -> float:
-        """[rad] angle between base_link_gt's velocity and its x axis at this steering angle."""
-        return math.atan(self.cg_to_rear * math.tan(steer) / self.wheelbase)
-
-    def curvature(self, steer: float) -> float:
-        """[1/m] curvature of base_link_gt's path (= yaw rate / speed) at this steering angle."""
-        return math.cos(self.slip(steer)) * math.tan(steer) / self.wheelbase
-
-    @property
-    def max_curvature(self) -> float:
-        """[1/m] path curvature of base_link_gt at full steering lock."""
-        return self.curvature(self.max_steer)
 
 
 @dataclass
@@ -104,7 +78,8 @@ class SafetyParams:
                                  doc="measurement age + a control tick before braking starts")
     min_clearance: float = field(lo=0.1, hi=3.0, unit="m",
                                  doc="footprint to cone surface, never less (live: only up)")
-    cone_radius: float = field(lo=0.01, hi=2.0, unit="m", doc="the cone's base radius")
+    cone_radius: float = field(lo=0.01, hi=2.0, unit="m",
+                               doc="the cone's base radius (robot.yaml's cone, not a key here)")
     top_speed: float = field(lo=0.1, hi=30.0, unit="m/s", doc="no command beyond, either way")
     max_cone_range: float = field(lo=5.0, hi=1000.0, unit="m",
                                   doc="farther cone measurements are absurd: dropped")
@@ -142,7 +117,7 @@ class NodeParams:
 
 @dataclass
 class ControllerParams:
-    """Every parameter of the controller, one object per concern."""
+    """Every parameter of the controller, one object per concern (``vehicle``: the robot's)."""
     node: NodeParams
     vehicle: VehicleParams
     parking: ParkingParams
@@ -161,20 +136,29 @@ class ControllerParams:
         return self.vehicle.bumper_offset + self.parking.target_gap
 
     def as_flat(self) -> dict:
-        """The flat mapping ``controller_params`` reads (the YAML / dynamic_reconfigure view)."""
+        """The flat mapping ``controller_params`` reads (the YAML / dynamic_reconfigure view:
+        without the robot's facts)."""
         out: dict = {}
-        for part in dataclasses.fields(self):
-            out.update(dataclasses.asdict(getattr(self, part.name)))
+        for name, _ in _PARTS:
+            out.update(dataclasses.asdict(getattr(self, name)))
+        for key in FROM_ROBOT:
+            out.pop(key, None)
         return out
 
     def replace(self, **flat: Any) -> ControllerParams:
-        """A copy with some flat keys changed (validated like the YAML)."""
+        """A copy with some flat keys changed (validated like the YAML), the same robot."""
         data = self.as_flat()
         unknown = sorted(set(flat) - set(data))
         if unknown:
-            raise ConfigError(f"unknown controller parameter(s) {unknown}")
+            robot = sorted(set(unknown) & FROM_ROBOT)
+            note = f" ({robot}: the robot's, params/robot.yaml)" if robot else ""
+            raise ConfigError(f"unknown controller parameter(s) {unknown}{note}")
         data.update(flat)
-        return controller_params(data)
+        return _build(data, "replace", (), self.vehicle, self.safety.cone_radius)
+
+    def with_robot(self, robot: Robot) -> ControllerParams:
+        """The same params for another robot (its car and cone)."""
+        return _build(self.as_flat(), "with_robot", (), robot.vehicle, robot.cone.r_base)
 
     def live_change(self, start: ControllerParams, **flat: Any) -> ControllerParams:
         """``replace`` for a change made while the car drives (dynamic_reconfigure).
@@ -183,10 +167,11 @@ class ControllerParams:
         of a robot fact (``ROBOT_FACTS``: measured, not tuned), and a safety floor
         (``LIVE_FLOORS``) lowered below its value in ``start`` (what the node started with).
         """
-        facts = sorted(k for k in flat if k in ROBOT_FACTS)
+        facts = sorted(k for k in flat if k in ROBOT_FACTS | FROM_ROBOT)
         if facts:
             raise ConfigError(f"{', '.join(facts)}: a fact of the robot, not a tuning knob "
-                              f"(change it in the YAML and restart)")
+                              f"(change it in the YAML (params/robot.yaml for the car and the "
+                              f"cone) and restart)")
         floors = start.as_flat()
         for key in sorted(k for k in flat if k in LIVE_FLOORS):
             floor = floors[key]
@@ -207,15 +192,20 @@ def live_bounds() -> Dict[str, Tuple[float, float]]:
     for _, cls in _PARTS:
         for f in dataclasses.fields(cls):
             lo, hi = f.metadata.get("lo"), f.metadata.get("hi")
-            if lo is not None and hi is not None and f.name not in ROBOT_FACTS:
+            if lo is not None and hi is not None and f.name not in ROBOT_FACTS | FROM_ROBOT:
                 out[f.name] = (float(lo), float(hi))
     return out
 
 
-#: Measured properties of the car and the cone: never changed while driving.
-ROBOT_FACTS = frozenset({"wheelbase", "cg_to_rear", "max_steer", "bumper_offset", "steer_rate",
-                         "half_width", "max_decel", "reaction_time", "cone_radius",
-                         "top_speed"})
+#: Keys of parking.yaml that describe the robot's abilities (what the envelope may count
+#: on): never changed while driving.
+ROBOT_FACTS = frozenset({"max_decel", "reaction_time", "top_speed"})
+#: The robot description's facts the controller's laws use (params/robot.yaml: the car's
+#: geometry and steering, the cone's base radius): not keys of parking.yaml, never changed
+#: while driving. (The car's own max_speed and max_decel are the simulator's; parking.yaml's
+#: max_speed and max_decel are the controller's cap and the braking it plans with.)
+FROM_ROBOT = frozenset({"wheelbase", "cg_to_rear", "max_steer", "max_steer_rate", "bumper_offset",
+                        "half_width", "cone_radius"})
 #: Safety margins that may be raised live but never lowered below their start-up value.
 LIVE_FLOORS = frozenset({"min_clearance"})
 
@@ -248,29 +238,53 @@ def cross_param_problems(p: ControllerParams) -> list:
     return out
 
 
-_PARTS = (("node", NodeParams), ("vehicle", VehicleParams), ("parking", ParkingParams),
-          ("line", LineFollowParams), ("tracker", TrackerParams), ("safety", SafetyParams))
+#: The flat mapping's parts (the vehicle is the robot's).
+_PARTS = (("node", NodeParams), ("parking", ParkingParams), ("line", LineFollowParams),
+          ("tracker", TrackerParams), ("safety", SafetyParams))
 
 
 def controller_params(data: Mapping[str, Any], where: str = "parking_controller",
-                      ignore: tuple = ()) -> ControllerParams:
-    """Split one flat mapping into ControllerParams; ConfigError on unknown/missing keys."""
+                      ignore: tuple = (), robot: Optional[Robot] = None) -> ControllerParams:
+    """Split one flat mapping into ControllerParams; ConfigError on unknown/missing keys.
+
+    The robot: ``robot``, else ``data['robot']`` (the node's ``~robot``, params/robot.yaml
+    as the launch file loads it); one of them is required.
+    """
+    data = dict(data)
+    robot_data = data.pop("robot", None)
+    if robot is None:
+        if robot_data is None:
+            raise ConfigError(f"{where}: missing 'robot' (params/robot.yaml; the launch file "
+                              f"loads it into the node's ~robot)")
+        robot = robot_from_mapping(robot_data, where=f"{where}/robot")
+    return _build(data, where, ignore, robot.vehicle, robot.cone.r_base)
+
+
+def _build(data: Mapping[str, Any], where: str, ignore: tuple, vehicle: VehicleParams,
+           cone_radius: float) -> ControllerParams:
     names = {}
     for part, cls in _PARTS:
         for f in dataclasses.fields(cls):
-            names[f.name] = part
+            if f.name not in FROM_ROBOT:
+                names[f.name] = part
     unknown = sorted(set(data) - set(names) - set(ignore))
     if unknown:
-        raise ConfigError(f"{where}: unknown parameter(s) {unknown}; known: {sorted(names)}")
-    built = {}
+        robot = sorted(set(unknown) & FROM_ROBOT)
+        note = f" ({robot}: the robot's, in params/robot.yaml)" if robot else ""
+        raise ConfigError(f"{where}: unknown parameter(s) {unknown}{note}; "
+                          f"known: {sorted(names)}")
+    built: Dict[str, Any] = {"vehicle": vehicle}
     for part, cls in _PARTS:
         own = {k: v for k, v in data.items() if names.get(k) == part}
+        if part == "safety":
+            own["cone_radius"] = cone_radius
         built[part] = from_mapping(cls, own, where=where)
     return ControllerParams(**built)
 
 
 def load_controller_params(*paths: str, **overrides: Any) -> ControllerParams:
-    """Controller params from YAML files merged in order (later files override), then overrides.
+    """Controller params from YAML files merged in order (later files override), then
+    overrides, for the package's robot (params/robot.yaml).
 
     With no path: params/parking.yaml. ``load_controller_params(PARKING_YAML,
     LINE_FOLLOWER_YAML)`` is what launch/line_follower.launch loads.
@@ -280,4 +294,4 @@ def load_controller_params(*paths: str, **overrides: Any) -> ControllerParams:
     for path in paths:
         data.update(load_yaml(path))
     data.update(overrides)
-    return controller_params(data, where=" + ".join(paths))
+    return controller_params(data, where=" + ".join(paths), robot=default_robot())

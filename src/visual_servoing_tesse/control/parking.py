@@ -33,7 +33,8 @@ from enum import Enum
 from typing import Tuple
 
 from .command import STOP, ControlErrors, DriveCommand
-from .params import ParkingParams, VehicleParams
+from ..robot import VehicleParams
+from .params import ParkingParams
 
 #: The forward plan must end with |bearing| below this fraction of angle_tolerance.
 PLAN_ALIGN_FRACTION = 0.7

@@ -13,7 +13,8 @@ from __future__ import annotations
 import math
 from typing import Optional
 
-from .params import LineFollowParams, VehicleParams
+from ..robot import VehicleParams
+from .params import LineFollowParams
 from .command import ControlErrors, DriveCommand
 
 

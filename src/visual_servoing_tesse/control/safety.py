@@ -22,7 +22,8 @@ from __future__ import annotations
 import math
 from typing import Iterable, Optional, Tuple
 
-from .params import SafetyParams, VehicleParams
+from ..robot import VehicleParams
+from .params import SafetyParams
 
 
 def footprint_distance(x: float, y: float, vehicle: VehicleParams,

@@ -14,34 +14,12 @@ from __future__ import annotations
 
 import bisect
 import math
-from dataclasses import dataclass
 from typing import List, Optional, Tuple
 
 import numpy as np
 
+from ..geometry.pose import Pose2D
 from .params import TrackerParams
-
-
-@dataclass(frozen=True)
-class Pose2D:
-    """Planar pose of base_link_gt in the odometry/world frame."""
-    x: float
-    y: float
-    yaw: float
-
-    def to_world(self, px: float, py: float) -> Tuple[float, float]:
-        c, s = math.cos(self.yaw), math.sin(self.yaw)
-        return self.x + c * px - s * py, self.y + s * px + c * py
-
-    def to_local(self, wx: float, wy: float) -> Tuple[float, float]:
-        c, s = math.cos(self.yaw), math.sin(self.yaw)
-        dx, dy = wx - self.x, wy - self.y
-        return c * dx + s * dy, -s * dx + c * dy
-
-
-def yaw_from_quaternion(qx: float, qy: float, qz: float, qw: float) -> float:
-    """Heading about z of a quaternion (x, y, z, w)."""
-    return math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
 
 
 class OdometryHistory:
@@ -114,7 +92,7 @@ class ConeTracker:
         """Fuse a measurement (px, py) in base_link_gt taken at ``pose``; False if rejected."""
         if not (math.isfinite(px) and math.isfinite(py)):
             return False
-        z = np.array(pose.to_world(px, py))
+        z = np.array(pose.point_to_world(px, py))
         r_cov = self.measurement_cov(px, py, pose)
         if self.mean is None:
             self._init(t, z, r_cov)
@@ -168,4 +146,4 @@ class ConeTracker:
         """The estimate in the car frame at ``pose``; None without an estimate."""
         if self.mean is None:
             return None
-        return pose.to_local(float(self.mean[0]), float(self.mean[1]))
+        return pose.point_to_base(float(self.mean[0]), float(self.mean[1]))

@@ -2,22 +2,29 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Dict, Iterable, List, Optional, Tuple
 
 import numpy as np
+
+from ..robot import default_robot
+
+
+def _robot_bumper() -> float:
+    return default_robot().vehicle.bumper_offset
 
 
 @dataclass(frozen=True)
 class ParkingCriteria:
     """The lab's parking success: stopped, cone centre 0.46-0.61 m (1.5-2 ft) ahead of the
-    bumper, facing it, within the time limit (the runner's ``t_max``)."""
+    bumper, facing it, within the time limit (the runner's ``t_max``). The bumper is the
+    robot's (params/robot.yaml) unless given."""
     gap_min: float = 0.46           # [m] cone centre ahead of the front bumper
     gap_max: float = 0.61           # [m]
     target_gap: float = 0.53        # [m] what the controller aims for (params/parking.yaml)
     max_bearing_deg: float = 5.0    # [deg] |bearing of the cone| from base_link_gt's x axis
     stopped_speed: float = 0.05     # [m/s] |speed| below this counts as stopped
-    bumper_offset: float = 2.2      # [m] front bumper ahead of base_link_gt
+    bumper_offset: float = field(default_factory=_robot_bumper)  # [m] ahead of base_link_gt
 
 
 def parking_outcome(cone_base, speed: float, crit: ParkingCriteria) -> Tuple[bool, str]:

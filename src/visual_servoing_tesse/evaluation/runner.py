@@ -33,16 +33,14 @@ from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import (LINE_FOLLOWER_YAML, PARKING_YAML,
                                                   ControllerParams, load_controller_params)
 from visual_servoing_tesse.control.safety import cone_clearance
-from visual_servoing_tesse.control.tracker import Pose2D
+from visual_servoing_tesse.geometry.pose import Pose2D
 from visual_servoing_tesse.labels import LabelMap, load_labels
 from visual_servoing_tesse.perception import (ConePipeline, LanePipeline, cone_pipeline,
                                               lane_pipeline, load_perception_params)
+from visual_servoing_tesse.robot import VehicleParams
 from visual_servoing_tesse.sim.simulator import Simulator
 from visual_servoing_tesse.sim.renderer import CameraParams
-from visual_servoing_tesse.sim.scene import CONE_BASE_RADIUS
-from visual_servoing_tesse.sim.scene import Pose2D as WorldPose
 from visual_servoing_tesse.sim.tracks import Track, make_track
-from visual_servoing_tesse.sim.vehicle import VehicleParams
 
 from .metrics import ParkingCriteria, parking_outcome, rms
 
@@ -61,7 +59,7 @@ class EvalConfig:
     """Everything a run depends on besides its start."""
     camera: CameraParams = field(default_factory=CameraParams)
     controller: Optional[ControllerParams] = None    # None: params/parking.yaml
-    vehicle: Optional[VehicleParams] = None          # the simulated car; None: sim defaults
+    vehicle: Optional[VehicleParams] = None          # the simulated car; None: robot.yaml's
     image_rate: float = 20.0        # [Hz] seg images (TESSE bridge: ~20)
     control_rate: float = 20.0      # [Hz] drive commands (the node's rospy.Timer)
     latency: float = 0.05           # [s] image -> measurement at the controller
@@ -101,7 +99,7 @@ class ParkingStart:
         cx, cy = track.world.cone_xy
         rx, ry = self.cone_in_base
         c, s = math.cos(self.yaw), math.sin(self.yaw)
-        start = WorldPose(cx - (c * rx - s * ry), cy - (s * rx + c * ry), self.yaw)
+        start = Pose2D(cx - (c * rx - s * ry), cy - (s * rx + c * ry), self.yaw)
         return dataclasses.replace(track, name=self.name, start=start)
 
 
@@ -239,13 +237,14 @@ class ParkingResult:
 
 
 def min_clearance(trace: Trace, target_distance: float, params: ControllerParams,
-                  cone_radius: float = CONE_BASE_RADIUS) -> float:
+                  cone_radius: Optional[float] = None) -> float:
     """[m] smallest footprint-to-cone-surface gap over a run, from the ground truth
     (the trace's true errors against ``target_distance``), the car's footprint as in
-    ``params`` and the simulated cone's radius."""
+    ``params`` and the simulated cone's radius (default: the robot's, as in ``params``)."""
     xs = trace.column("true_x_error") + target_distance
     ys = trace.column("true_y_error")
-    safety = dataclasses.replace(params.safety, cone_radius=cone_radius)
+    safety = params.safety if cone_radius is None else dataclasses.replace(
+        params.safety, cone_radius=cone_radius)
     gaps = [cone_clearance(x, y, params.vehicle, safety) for x, y in zip(xs, ys)
             if math.isfinite(x) and math.isfinite(y)]
     return min(gaps) if gaps else math.nan

@@ -6,8 +6,10 @@ centre on the ground. The optical frame is x right, y down, z forward. Pixels ar
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
@@ -23,12 +25,13 @@ R_BASE_TO_OPTICAL = np.array([[0.0, -1.0, 0.0],
 class CameraMount:
     """Where the camera sits on the car, in base_link_gt [m]. Level, looking straight ahead.
 
-    The bounds (checked when read from params) keep it on a car: above the ground and
-    within 10 m of the body centre.
+    The robot's cameras are in params/robot.yaml (``robot.Robot.cameras``). The bounds
+    (checked when read from params) keep it on a car: above the ground and within 10 m
+    of the body centre.
     """
-    x: float = field(1.50, lo=-10.0, hi=10.0, unit="m", doc="forward of the body centre")
-    y: float = field(0.05, lo=-10.0, hi=10.0, unit="m", doc="to the left")
-    z: float = field(1.03, lo=0.01, hi=10.0, unit="m", doc="above the ground")
+    x: float = field(lo=-10.0, hi=10.0, unit="m", doc="forward of the body centre")
+    y: float = field(lo=-10.0, hi=10.0, unit="m", doc="to the left")
+    z: float = field(lo=0.01, hi=10.0, unit="m", doc="above the ground")
 
     def __post_init__(self):
         if not all(math.isfinite(v) for v in (self.x, self.y, self.z)) or not self.z > 0.0:
@@ -67,13 +70,19 @@ def validate_k(k) -> np.ndarray:
     return k
 
 
+def seg_cam_mount() -> CameraMount:
+    """The robot's seg camera mount (params/robot.yaml): a camera's default mount."""
+    from visual_servoing_tesse.robot import default_robot   # robot.py builds CameraMounts
+    return default_robot().camera()
+
+
 @dataclass
 class PinholeCamera:
     """K plus mount: projects base-frame points to pixels and back-projects pixels to rays."""
     k: np.ndarray
     width: int
     height: int
-    mount: CameraMount = CameraMount()
+    mount: CameraMount = dataclasses.field(default_factory=seg_cam_mount)
 
     def __post_init__(self):
         if not (int(self.width) > 0 and int(self.height) > 0):
@@ -87,8 +96,10 @@ class PinholeCamera:
 
     @classmethod
     def from_fov(cls, width: int, height: int, vfov_rad: float,
-                 mount: CameraMount = CameraMount()) -> PinholeCamera:
-        return cls(intrinsics_from_fov(width, height, vfov_rad), width, height, mount)
+                 mount: Optional[CameraMount] = None) -> PinholeCamera:
+        """K from the vertical FOV; ``mount`` default: the robot's seg camera."""
+        return cls(intrinsics_from_fov(width, height, vfov_rad), width, height,
+                   mount or seg_cam_mount())
 
     def project(self, points_base) -> np.ndarray:
         """(N,3) base-frame points -> (N,2) pixels. Points behind the camera give NaN."""

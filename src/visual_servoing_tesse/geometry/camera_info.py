@@ -18,7 +18,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from .camera import CameraMount, PinholeCamera
+from .camera import CameraMount, PinholeCamera, seg_cam_mount
 
 #: relative change of an intrinsic that counts as "the same camera_info" (float noise)
 SAME_TOLERANCE = 1e-6
@@ -86,7 +86,7 @@ class CameraInfoGate:
             self._candidate = None         # the accepted one is back: the candidate did not last
             return GateResult(self.camera)
         try:
-            cam = PinholeCamera(key[2], key[0], key[1], self.mount or CameraMount())
+            cam = PinholeCamera(key[2], key[0], key[1], self.mount or seg_cam_mount())
         except ValueError as exc:
             return GateResult(self.camera, problem=f"unusable camera_info ({width}x{height}): "
                                                    f"{exc}")

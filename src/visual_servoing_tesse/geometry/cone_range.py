@@ -3,7 +3,7 @@
 The cone is a truncated cone standing on the ground: height ``h``, base radius
 ``r_base``, top radius ``r_top``. With the camera level each box edge is a function of
 the cone centre (x0, y0) in base_link_gt (depth X = x0 - camera x, bearings from the
-camera); with the camera above the cone's top (1.03 m > 0.71 m):
+camera); with the camera above the cone's top (so for the robot.yaml camera and cone):
 
 * bottom edge: the base circle's nearest point, depth X - r_base, on the ground;
 * top edge: the top circle's farthest point, depth X + r_top, at height h;
@@ -30,7 +30,6 @@ fatter on each side, and 0.0 matches it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import List, Optional, Tuple
 
 import cv2
@@ -38,16 +37,9 @@ import numpy as np
 
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.homography import GroundHomography
+from visual_servoing_tesse.robot import ConeDims, default_robot
 
 XY = Tuple[float, float]
-
-
-@dataclass(frozen=True)
-class ConeDims:
-    """The cone's size [m] (this project's 28-inch traffic cone)."""
-    height: float = 0.71
-    r_base: float = 0.18
-    r_top: float = 0.04
 
 
 def _clip_below(poly: np.ndarray, v_occ: float) -> np.ndarray:
@@ -68,12 +60,12 @@ def _clip_below(poly: np.ndarray, v_occ: float) -> np.ndarray:
 class ConeLocator:
     """``locate(detection) -> (x, y)``: the cone's centre on the ground, base_link_gt [m]."""
 
-    def __init__(self, camera: PinholeCamera, dims: ConeDims = ConeDims(),
+    def __init__(self, camera: PinholeCamera, dims: Optional[ConeDims] = None,
                  hood_v: Optional[float] = None, refine: bool = True,
                  homography: Optional[GroundHomography] = None, circle_points: int = 96,
                  edge_offset_px: float = 0.5):
         self.camera = camera
-        self.dims = dims
+        self.dims = dims if dims is not None else default_robot().cone   # robot.yaml's prior
         self.hood_v = hood_v
         self.refine = refine
         self.edge_offset_px = float(edge_offset_px)

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Optional
 
 import cv2
 import numpy as np
@@ -41,13 +42,11 @@ ENCODINGS = ("rgb8", "bgr8")
 
 @dataclass
 class CameraParams:
-    """The seg camera: size, FOV, mount on the car, hood silhouette, output encoding."""
+    """The seg camera: size, FOV, hood silhouette, output encoding (its mount on the car is
+    the robot's, params/robot.yaml)."""
     width: int = config.field(720, lo=16, hi=4096, unit="px")
     height: int = config.field(480, lo=16, hi=4096, unit="px")
     vfov: float = config.field(math.pi / 3, lo=0.1, hi=3.0, unit="rad")
-    mount_x: float = config.field(1.50, lo=-5.0, hi=5.0, unit="m")
-    mount_y: float = config.field(0.05, lo=-2.0, hi=2.0, unit="m")
-    mount_z: float = config.field(1.03, lo=0.1, hi=5.0, unit="m")
     # Hood top edge, in normalised image coordinates (tan of the angle below the optical
     # axis): y_n = hood_top + hood_curve * x_n**2. The defaults give TESSE's look: 19% of
     # the rows at the centre column, ~15% at the image sides, for 720x480 / 60 deg.
@@ -60,9 +59,9 @@ class CameraParams:
             raise config.ConfigError(f"camera encoding must be one of {ENCODINGS}, "
                                      f"not {self.encoding!r}")
 
-    def pinhole(self) -> PinholeCamera:
-        return PinholeCamera.from_fov(self.width, self.height, self.vfov,
-                                      CameraMount(self.mount_x, self.mount_y, self.mount_z))
+    def pinhole(self, mount: Optional[CameraMount] = None) -> PinholeCamera:
+        """This camera at ``mount`` (default: the robot's seg camera)."""
+        return PinholeCamera.from_fov(self.width, self.height, self.vfov, mount)
 
 
 def make_palette(labels: LabelMap) -> np.ndarray:
@@ -78,10 +77,11 @@ class Renderer:
 
     NEAR = 0.05   # [m] near clipping plane in front of the camera
 
-    def __init__(self, world: World, camera: CameraParams, labels: LabelMap):
+    def __init__(self, world: World, camera: CameraParams, labels: LabelMap,
+                 mount: Optional[CameraMount] = None):
         self.world = world
         self.params = camera
-        self.camera = camera.pinhole()
+        self.camera = camera.pinhole(mount)
         self.width, self.height = camera.width, camera.height
         self.palette = make_palette(labels)
         # Colorizing = one gather of 4-byte colors (channel order chosen once for the

@@ -24,6 +24,9 @@ from typing import List, Optional, Sequence, Tuple
 import cv2
 import numpy as np
 
+from visual_servoing_tesse.geometry.pose import Pose2D, as_pose
+from visual_servoing_tesse.robot import ConeDims, default_robot
+
 # Label indices of the label image (0 = no label = sky, drawn white).
 L_SKY = 0
 L_ROAD = 1
@@ -54,38 +57,6 @@ LABEL_NAMES = {
     L_ROUNDABOUT: "sidewalk_roundabout_X",
     L_CROSSWALK: "Asphalt_Lines_ER_OX_Sidewalks_v2",
 }
-
-# The cone (this project's contract: a 28-inch traffic cone).
-CONE_HEIGHT = 0.71       # [m]
-CONE_BASE_RADIUS = 0.18  # [m]
-CONE_TOP_RADIUS = 0.04   # [m]
-
-
-@dataclass(frozen=True)
-class Pose2D:
-    """A planar pose of base_link_gt in the world: position [m] and yaw [rad], CCW from +x."""
-    x: float
-    y: float
-    yaw: float
-
-    def to_base(self, xy) -> np.ndarray:
-        """(N,2) world points -> (N,2) points in this pose's frame (x forward, y left)."""
-        p = np.atleast_2d(np.asarray(xy, dtype=float)) - (self.x, self.y)
-        c, s = math.cos(self.yaw), math.sin(self.yaw)
-        return np.stack([c * p[:, 0] + s * p[:, 1], -s * p[:, 0] + c * p[:, 1]], axis=1)
-
-    def to_world(self, xy) -> np.ndarray:
-        """(N,2) points in this pose's frame -> (N,2) world points."""
-        p = np.atleast_2d(np.asarray(xy, dtype=float))
-        c, s = math.cos(self.yaw), math.sin(self.yaw)
-        return np.stack([self.x + c * p[:, 0] - s * p[:, 1],
-                         self.y + s * p[:, 0] + c * p[:, 1]], axis=1)
-
-
-def as_pose(pose) -> Pose2D:
-    """A Pose2D from a Pose2D or an (x, y, yaw) sequence."""
-    return pose if isinstance(pose, Pose2D) else Pose2D(*(float(v) for v in pose))
-
 
 # ----------------------------------------------------------------------------- paths
 class Polyline:
@@ -288,9 +259,9 @@ class Solid:
         return self.vertices.mean(axis=0)
 
 
-def cone_solid(x: float, y: float, n: int = 32, height: float = CONE_HEIGHT,
-               r0: float = CONE_BASE_RADIUS, r1: float = CONE_TOP_RADIUS) -> Solid:
-    """A truncated cone standing on the ground at (x, y), as two n-gon rims."""
+def cone_solid(x: float, y: float, height: float, r0: float, r1: float, n: int = 32) -> Solid:
+    """A truncated cone standing on the ground at (x, y), ``height`` tall, base and top
+    radii ``r0``, ``r1`` [m], as two n-gon rims."""
     t = np.linspace(0.0, 2.0 * math.pi, n, endpoint=False)
     c, s = np.cos(t), np.sin(t)
     bottom = np.stack([x + r0 * c, y + r0 * s, np.zeros(n)], axis=1)
@@ -397,7 +368,8 @@ class World:
 
     def __init__(self, roads: Sequence[Road] = (), patches: Sequence[GroundPatch] = (),
                  solids: Sequence[Solid] = (), cone_xy: Optional[Tuple[float, float]] = None,
-                 ground_label: int = L_TERRAIN, resolution: float = 0.02, margin: float = 15.0):
+                 ground_label: int = L_TERRAIN, resolution: float = 0.02, margin: float = 15.0,
+                 cone: Optional[ConeDims] = None):
         self.roads = list(roads)
         self.patches = list(patches)
         self.ground_label = int(ground_label)
@@ -408,9 +380,10 @@ class World:
         for road in self.roads:
             for rail in road.rails:
                 self.solids.extend(rail_solids(road.path, rail))
-        self.cone_shape = (CONE_HEIGHT, CONE_BASE_RADIUS, CONE_TOP_RADIUS)   # [m] h, r0, r1
+        cone = cone or default_robot().cone      # robot.yaml's cone unless told otherwise
+        self.cone_shape = (cone.height, cone.r_base, cone.r_top)   # [m] h, r0, r1
         if self.cone_xy is not None:
-            self.solids.append(cone_solid(*self.cone_xy))
+            self.solids.append(cone_solid(*self.cone_xy, *self.cone_shape))
         self._raster: Optional[WorldRaster] = None
 
     def set_cone_shape(self, height: float, r_base: float, r_top: float) -> None:

@@ -15,7 +15,7 @@ evaluation runner can drive it directly, deterministically::
 
 Time is simulated seconds from ``start_time``; nothing here reads a wall clock, so
 a run repeats exactly for the same track, seed and command sequence. The car brakes
-to zero speed when no command came for ``VehicleParams.command_timeout`` (0.5 s)
+to zero speed when no command came for ``VehicleSimParams.command_timeout`` (0.5 s)
 of sim time, like a watchdog.
 """
 from __future__ import annotations
@@ -27,12 +27,14 @@ from typing import Optional
 import numpy as np
 
 from visual_servoing_tesse import config
+from visual_servoing_tesse.geometry.camera import CameraMount
+from visual_servoing_tesse.geometry.pose import Pose2D
 from visual_servoing_tesse.labels import LabelMap, load_labels
+from visual_servoing_tesse.robot import ConeDims, Robot, VehicleParams, default_robot
 from visual_servoing_tesse.sim.renderer import CameraParams, Renderer
-from visual_servoing_tesse.sim.scene import Pose2D
 from visual_servoing_tesse.sim.tracks import Track, make_track
 from visual_servoing_tesse.sim.vehicle import (
-    FRONT_BUMPER, Vehicle, VehicleParams, VehicleState, slip_angle, yaw_rate)
+    Vehicle, VehicleSimParams, VehicleState, slip_angle, yaw_rate)
 
 
 @dataclass
@@ -50,10 +52,26 @@ class SimParams:
     csv_path: str = ""                 # mapping CSV; empty = the project's params/tesse_labels.csv
     raster_resolution: float = config.field(0.02, lo=0.005, hi=0.5, unit="m")
     start_time: float = config.field(1.0, lo=0.0, hi=1e9, unit="s")
-    cone_height: float = config.field(0.71, lo=0.05, hi=5.0, unit="m",
-                                      doc="the simulated cone (perception is not told)")
-    cone_r_base: float = config.field(0.18, lo=0.02, hi=2.0, unit="m")
-    cone_r_top: float = config.field(0.04, lo=0.0, hi=2.0, unit="m")
+    # The simulated cone: -1 = the robot's (params/robot.yaml, perception's prior); tests
+    # draw another on purpose (sim/cone_height=0.45 ...): perception is not told.
+    cone_height: float = config.field(-1.0, lo=-1.0, hi=5.0, unit="m", doc="-1: the robot's")
+    cone_r_base: float = config.field(-1.0, lo=-1.0, hi=2.0, unit="m", doc="-1: the robot's")
+    cone_r_top: float = config.field(-1.0, lo=-1.0, hi=2.0, unit="m", doc="-1: the robot's")
+
+    def __post_init__(self):
+        for name in ("cone_height", "cone_r_base", "cone_r_top"):
+            value = getattr(self, name)
+            if value != -1.0 and (value < 0.0 or value == 0.0 and name != "cone_r_top"):
+                raise config.ConfigError(f"{name} = {value} m: -1 (the robot's cone) or a size "
+                                         f"(> 0; cone_r_top >= 0)")
+
+    def cone(self, robot_cone: ConeDims) -> ConeDims:
+        """The simulated cone: ``robot_cone`` with the sizes these params set."""
+        def pick(value: float, robot_value: float) -> float:
+            return robot_value if value == -1.0 else value
+        return ConeDims(pick(self.cone_height, robot_cone.height),
+                        pick(self.cone_r_base, robot_cone.r_base),
+                        pick(self.cone_r_top, robot_cone.r_top))
 
 
 @dataclass
@@ -97,21 +115,28 @@ class Simulator:
     """A track, the car on it, and the seg camera. Not thread-safe: lock around it in a node."""
 
     def __init__(self, track: Track | str = "big_cone_parking", *, seed: int | None = None,
-                 camera: CameraParams | None = None, vehicle: VehicleParams | None = None,
+                 camera: CameraParams | None = None, robot: Robot | None = None,
+                 vehicle: VehicleParams | None = None, mount: CameraMount | None = None,
+                 vehicle_sim: VehicleSimParams | None = None,
                  labels: LabelMap | None = None, physics_rate: float = 100.0,
                  start_time: float = 0.0, raster_resolution: float = 0.02):
+        """``robot`` (default params/robot.yaml) gives the car and the seg camera's mount;
+        ``vehicle`` and ``mount`` replace those of the robot (another car, another mount)."""
         if isinstance(track, str):
             track = make_track(track, seed=seed, resolution=raster_resolution)
         self.track = track
+        self.robot = robot or default_robot()
         self.camera_params = camera or CameraParams()
-        self.vehicle_params = vehicle or VehicleParams()
+        self.vehicle_params = vehicle or self.robot.vehicle
         self.labels = labels or load_labels()
-        self.renderer = Renderer(track.world, self.camera_params, self.labels)
+        self.renderer = Renderer(track.world, self.camera_params, self.labels,
+                                 mount or self.robot.camera())
         self.camera = self.renderer.camera          # PinholeCamera: K, mount, projection
         self.physics_dt = 1.0 / physics_rate
         self.start_time = float(start_time)
         st = track.start
-        self.vehicle = Vehicle(self.vehicle_params, VehicleState(st.x, st.y, st.yaw))
+        self.vehicle = Vehicle(self.vehicle_params, VehicleState(st.x, st.y, st.yaw),
+                               vehicle_sim)
         self.time = self.start_time
 
     # --------------------------------------------------------------- state
@@ -135,8 +160,9 @@ class Simulator:
         return s.speed * math.cos(beta), s.speed * math.sin(beta), yaw_rate(s.speed, s.steer, p)
 
     def front_bumper_xy(self) -> np.ndarray:
-        """World position of the front bumper's centre (2.2 m ahead of base_link_gt)."""
-        return self.pose.to_world([[FRONT_BUMPER, 0.0]])[0]
+        """World position of the front bumper's centre (``bumper_offset`` ahead of
+        base_link_gt)."""
+        return self.pose.to_world([[self.vehicle_params.bumper_offset, 0.0]])[0]
 
     # --------------------------------------------------------------- control
     def set_command(self, speed: float, steer: float, stamp: float | None = None) -> None:

@@ -33,11 +33,13 @@ from typing import Optional, Tuple
 import numpy as np
 
 from visual_servoing_tesse.geometry.camera import PinholeCamera
+from visual_servoing_tesse.geometry.pose import Pose2D, as_pose
 from visual_servoing_tesse.sim.scene import (
-    CONE_HEIGHT, L_BUILDING, L_CURB, L_ROAD, L_ROUNDABOUT, L_SIDEWALK, GroundPatch, GuardRail,
-    Marking, Polyline, Pose2D, Road, World, as_pose, box_solid, disk_polygon, rail_solids,
-    rect_polygon)
+    L_BUILDING, L_CURB, L_ROAD, L_ROUNDABOUT, L_SIDEWALK, GroundPatch, GuardRail, Marking,
+    Polyline, Road, World, box_solid, disk_polygon, rail_solids, rect_polygon)
 
+#: [m] the cone in the world: the course's spawn puts it 9.0 m ahead and 2.2 m right of the
+#: car (a coordinate of the spawn; the bumper offset is another 2.2, in params/robot.yaml)
 PARKING_CONE_XY = (9.0, -2.2)
 
 #: Parking family: cone position in base_link_gt at the start (car yaw 0).
@@ -215,7 +217,7 @@ def random_parking_start(rng: np.random.Generator, world: World | None = None,
         d = rng.uniform(*distance)
         bearing = rng.uniform(-math.pi / 2, math.pi / 2)
         rel = np.array([d * math.cos(bearing), d * math.sin(bearing)])
-        uv = camera.project([[rel[0], rel[1], CONE_HEIGHT / 2]])[0]
+        uv = camera.project([[rel[0], rel[1], world.cone_shape[0] / 2]])[0]
         if not np.all(np.isfinite(uv)) or not margin_px <= uv[0] <= camera.width - 1 - margin_px:
             continue
         yaw = rng.uniform(-math.pi, math.pi)

@@ -15,31 +15,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Optional
 
 from visual_servoing_tesse import config
-
-#: Front bumper ahead of base_link_gt (this project's contract) [m].
-FRONT_BUMPER = 2.2
+from visual_servoing_tesse.robot import VehicleParams, default_robot
 
 
 @dataclass
-class VehicleParams:
-    wheelbase: float = config.field(2.7, lo=0.5, hi=10.0, unit="m")
-    cg_to_rear: float = config.field(1.35, lo=0.0, hi=10.0, unit="m",
-                                     doc="body centre (base_link_gt) ahead of the rear axle")
-    max_steer: float = config.field(2 * math.pi / 9, lo=0.01, hi=1.5, unit="rad")
-    max_steer_rate: float = config.field(3.0, lo=0.01, hi=100.0, unit="rad/s")
-    max_accel: float = config.field(4.0, lo=0.01, hi=100.0, unit="m/s^2")
-    max_decel: float = config.field(8.0, lo=0.01, hi=100.0, unit="m/s^2")
-    max_speed: float = config.field(15.0, lo=0.0, hi=100.0, unit="m/s")
-    max_reverse_speed: float = config.field(5.0, lo=0.0, hi=100.0, unit="m/s")
+class VehicleSimParams:
+    """How this stand-in runs the car (``vehicle:`` of params/sim.yaml); the car itself
+    (geometry, limits) is the robot's ``robot.VehicleParams`` (params/robot.yaml)."""
     command_timeout: float = config.field(0.5, lo=0.01, hi=1e6, unit="s")
     keep_last_command: bool = False    # TESSE's way: the last command holds forever (no timeout)
     max_substep: float = config.field(0.01, lo=1e-4, hi=0.1, unit="s")
-
-    def __post_init__(self):
-        if self.cg_to_rear > self.wheelbase:
-            raise config.ConfigError("cg_to_rear must not exceed the wheelbase")
 
 
 @dataclass(frozen=True)
@@ -74,11 +62,12 @@ def turning_radius(steer: float, p: VehicleParams) -> float:
 
 
 def step_state(state: VehicleState, speed_cmd: float, steer_cmd: float, dt: float,
-               p: VehicleParams) -> VehicleState:
-    """Advance ``state`` by ``dt`` seconds toward the (speed, steer) command within the limits."""
+               p: VehicleParams, max_substep: float = 0.01) -> VehicleState:
+    """Advance ``state`` by ``dt`` seconds toward the (speed, steer) command within the
+    limits, in sub-steps of at most ``max_substep`` seconds."""
     if dt <= 0:
         return state
-    n = max(1, int(math.ceil(dt / p.max_substep - 1e-9)))
+    n = max(1, int(math.ceil(dt / max_substep - 1e-9)))
     h = dt / n
     target_v = min(max(speed_cmd, -p.max_reverse_speed), p.max_speed)
     target_d = min(max(steer_cmd, -p.max_steer), p.max_steer)
@@ -110,8 +99,10 @@ def step_state(state: VehicleState, speed_cmd: float, steer_cmd: float, dt: floa
 class Vehicle:
     """The car: state plus the last command and its sim-time stamp (for the timeout)."""
 
-    def __init__(self, params: VehicleParams, state: VehicleState = VehicleState()):
-        self.params = params
+    def __init__(self, params: Optional[VehicleParams] = None,
+                 state: VehicleState = VehicleState(), sim: Optional[VehicleSimParams] = None):
+        self.params = params or default_robot().vehicle
+        self.sim = sim or VehicleSimParams()
         self.state = state
         self.speed_cmd = 0.0
         self.steer_cmd = 0.0
@@ -124,21 +115,23 @@ class Vehicle:
         self.speed_cmd, self.steer_cmd, self.command_stamp = float(speed), float(steer), stamp
 
     def timed_out(self, now: float) -> bool:
-        if self.params.keep_last_command:
+        if self.sim.keep_last_command:
             return False
-        return now - self.command_stamp > self.params.command_timeout
+        return now - self.command_stamp > self.sim.command_timeout
 
     def step(self, dt: float, now: float) -> VehicleState:
         """Advance by ``dt`` from sim time ``now``; brake to zero speed after the timeout."""
         remaining, t = dt, now
         # Split the step where the command times out so braking starts on time.
-        deadline = self.command_stamp + self.params.command_timeout
-        if t < deadline < t + dt and not self.params.keep_last_command:
+        deadline = self.command_stamp + self.sim.command_timeout
+        h = self.sim.max_substep
+        if t < deadline < t + dt and not self.sim.keep_last_command:
             first = deadline - t
-            self.state = step_state(self.state, self.speed_cmd, self.steer_cmd, first, self.params)
+            self.state = step_state(self.state, self.speed_cmd, self.steer_cmd, first,
+                                    self.params, h)
             remaining, t = dt - first, deadline
         speed = 0.0 if self.timed_out(t + 1e-12) else self.speed_cmd
-        self.state = step_state(self.state, speed, self.steer_cmd, remaining, self.params)
+        self.state = step_state(self.state, speed, self.steer_cmd, remaining, self.params, h)
         return self.state
 
     def reset(self, state: VehicleState) -> None:

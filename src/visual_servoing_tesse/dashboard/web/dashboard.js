@@ -219,7 +219,8 @@ function drawTop(s) {
   };
   dot(s.cone_gt, "#2f9e44", 7, "cone (truth)", 16);
   dot(s.cone_est, "#d9480f", 5, "cone (estimate)", -4);
-  // car: 4.5 m x 1.9 m, base_link_gt at its centre
+  // car: a 4.5 m x 1.9 m glyph, base_link_gt at its centre, a white heading arrow whose
+  // tip is 5 cm inside the nose (drawing sizes, not robot.yaml's bumper and width)
   const [ca, cb] = P(cx, cy);
   g.save(); g.translate(ca, cb); g.rotate(-yaw);
   g.fillStyle = "rgba(31,95,191,0.85)"; g.fillRect(-2.25 * scale, -0.95 * scale, 4.5 * scale, 1.9 * scale);

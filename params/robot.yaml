@@ -1,0 +1,29 @@
+# The robot, once: the car, its cameras' mounts and the cone the stack expects.
+# Read by robot.py (load_robot) into VehicleParams, CameraMount and ConeDims, and used by
+# the simulator (tesse_sim), the perception nodes (homography_node, line_finder: the
+# camera mount and the cone prior), the controller and its safety envelope
+# (parking_controller), the evaluation (the bumper of the parking criteria) and the
+# tests. The launch files load this file into the private namespace ~robot of each node
+# that needs it. Every key is required; units SI, angles in radians.
+vehicle:
+  wheelbase: 2.7                  # [m]
+  cg_to_rear: 1.35                # [m] base_link_gt (the body centre) ahead of the rear axle
+  max_steer: 0.6981317007977318   # [rad] 2*pi/9 (40 deg) front wheel lock, positive = left
+  max_steer_rate: 3.0             # [rad/s] how fast the wheels turn
+  max_accel: 4.0                  # [m/s^2]
+  max_decel: 8.0                  # [m/s^2] full braking (the controller plans with less)
+  max_speed: 15.0                 # [m/s] forward
+  max_reverse_speed: 5.0          # [m/s]
+  bumper_offset: 2.2              # [m] front bumper ahead of base_link_gt (the rear as far behind)
+  half_width: 0.95                # [m] half the car's width (the footprint)
+
+cameras:                          # mounts in base_link_gt, level, looking straight ahead
+  seg_cam:                        # TESSE's segmentation camera (the course's handout)
+    x: 1.50                       # [m] forward
+    y: 0.05                       # [m] left
+    z: 1.03                       # [m] above the ground
+
+cone:                             # the 28-inch traffic cone: perception's prior (its size is
+  height: 0.71                    # [m]   learned from full views); the simulator draws it
+  r_base: 0.18                    # [m]   unless told otherwise (sim.yaml cone_*)
+  r_top: 0.04                     # [m]
