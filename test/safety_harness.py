@@ -1,5 +1,6 @@
 """Shared by the rostest nodes that run the parking stack on the built-in simulator and
-judge it against ground truth (safety_test_node.py, fault_injection_test_node.py).
+judge it against ground truth (safety_test_node.py, and through fault_harness.py the
+fault_*_node.py).
 
 * ``Recorder``: everything the checks need, from the topics: the minimum clearance
   between the car's footprint and the cone's surface (``control.safety.cone_clearance``
@@ -7,8 +8,9 @@ judge it against ground truth (safety_test_node.py, fault_injection_test_node.py
   the cone's world position is known, on every /tesse_sim/ground_truth/pose (50 Hz);
   drive commands (stamp, wall arrival, speed), odometry speeds, the simulator's
   camera_info stamps, the detector's heartbeats, /rosout warnings and errors.
-* ``wait_parked`` / ``judge_park``: the final rest, as control_parking_test_node judges
-  it (cone centre 0.46-0.61 m ahead of the front bumper, within a bearing, at rest).
+* ``wait_parked`` / ``judge_park``: the final rest, judged like the evaluation judges a
+  run (``evaluation.metrics.parking_outcome``: cone centre 0.46-0.61 m ahead of the
+  front bumper, within a bearing, at rest).
 * ``check_logs``: no ERROR/FATAL or Traceback on /rosout nor in the run's log files
   (``scan_logs``: rospy's own transport retries are counted apart, not failed).
 * ``pid_of``: a node's pid through its XML-RPC API (respawns and crashes show as a new one).
@@ -36,10 +38,10 @@ from std_msgs.msg import Header
 
 from visual_servoing_tesse.control.params import load_controller_params
 from visual_servoing_tesse.control.safety import cone_clearance
+from visual_servoing_tesse.evaluation.metrics import ParkingCriteria, parking_outcome
 
 INJECTOR = "fault_injector"   # frame_id of everything a test node injects
 STACK = ("/tesse_sim", "/cone_detector", "/homography_node", "/parking_controller")
-GAP_OK = (0.46, 0.61)         # [m] cone centre ahead of the front bumper when parked
 
 
 def pid_of(name):
@@ -211,25 +213,30 @@ class Recorder:
                     "min_bumper_gap_m": round(self.min_gap, 3)}
 
 
-def wait_parked(rec, t_from, wall_timeout, settle=1.5, need_camera=True):
+def wait_parked(rec, t_from, wall_timeout, settle=1.5, need_camera=True, need_move=True,
+                sim_deadline=None):
     """Sim time the car came to rest after ``t_from`` (odometry speed < 0.05 m/s and a
-    zero command for ``settle`` s, with the camera on), or None within ``wall_timeout``.
+    zero command for ``settle`` s, with the camera on), or None within ``wall_timeout``
+    (or once sim time passes ``sim_deadline``).
 
     Every fault here leaves the car short of the cone (stopped or still driving), so the
-    rest that counts follows a moving command stamped after ``t_from``: a car still held
-    by the watchdog while the perception catches up is not parked.
+    rest that counts follows a moving command stamped after ``t_from`` (``need_move``): a
+    car still held by the watchdog while the perception catches up is not parked.
     """
     still = None
     end = time.time() + wall_timeout
     while not rospy.is_shutdown() and time.time() < end:
         time.sleep(0.05)
         now = rospy.get_time()
+        if sim_deadline is not None and now > sim_deadline:
+            return None
         with rec.lock:
             speed = rec.speed
             cmd = rec.drives[-1][2] if rec.drives else None
             fresh = bool(rec.infos) and now - rec.infos[-1] < 0.5
             moved = any(t > t_from and abs(v) > 1e-3 for t, _, v in rec.drives[-400:])
-        if now < t_from + 0.5 or speed is None or not moved or (need_camera and not fresh):
+        if now < t_from + 0.5 or speed is None or (need_move and not moved) or (
+                need_camera and not fresh):
             still = None
             continue
         if speed < 0.05 and cmd is not None and abs(cmd) < 1e-6:
@@ -242,11 +249,13 @@ def wait_parked(rec, t_from, wall_timeout, settle=1.5, need_camera=True):
 
 
 def judge_park(tc, rec, parked_at, min_clearance=None, max_bearing_deg=5.0):
-    """Assert the run ended parked and never came too near; returns the figures."""
+    """Assert the run ended parked (``evaluation.metrics.parking_outcome``, the bumper of
+    params/robot.yaml) and never came too near; returns the figures."""
     p = rec.params
     floor = p.safety.min_clearance if min_clearance is None else min_clearance
+    crit = ParkingCriteria(max_bearing_deg=max_bearing_deg)
     with rec.lock:
-        cone, nonfinite, started = rec.cone, rec.nonfinite, rec.started
+        cone, nonfinite, started, speed = rec.cone, rec.nonfinite, rec.started, rec.speed
     out = rec.figures()
     tc.assertEqual(nonfinite, 0, "non-finite drive command")
     tc.assertIsNotNone(started, "the car never moved")
@@ -255,12 +264,13 @@ def judge_park(tc, rec, parked_at, min_clearance=None, max_bearing_deg=5.0):
                           f"the footprint came within {out['min_clearance_m']:.3f} m of the "
                           f"cone's surface (at cone x, y = {out['min_clearance_at_xy']})")
     tc.assertIsNotNone(parked_at, f"the car did not come to rest ({out})")
-    gap = math.hypot(*cone) - p.vehicle.bumper_offset
+    gap = math.hypot(*cone) - crit.bumper_offset
     bearing = math.degrees(math.atan2(cone[1], cone[0]))
     out.update(final_gap_m=round(gap, 3), final_bearing_deg=round(bearing, 2),
                parked_sim_s_after_start=round(parked_at - started, 2))
-    tc.assertTrue(GAP_OK[0] <= gap <= GAP_OK[1], f"final gap to bumper {gap:.3f} m")
-    tc.assertLessEqual(abs(bearing), max_bearing_deg, f"final bearing {bearing:.2f} deg")
+    ok, why = parking_outcome(cone, speed, crit)
+    tc.assertTrue(ok, f"not parked: {why} (final gap to bumper {gap:.3f} m, bearing "
+                      f"{bearing:.2f} deg, speed {speed:.2f} m/s)")
     return out
 
 
