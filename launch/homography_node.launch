@@ -2,7 +2,7 @@
        roslaunch visual_servoing_tesse homography_node.launch [sim:=builtin|tesse|none] [track:=big_cone_parking]
      The TESSE side comes up through include/tesse.launch (sim:=none: someone else's).
      Params: params/params_tesse.yaml (the course's keys), params/homography.yaml and csv_path,
-     all in the node's private namespace. -->
+     all in the node's private namespace, and params/robot.yaml in ~robot (the camera mount). -->
 <launch>
   <arg name="sim" default="builtin"/>
   <arg name="track" default="big_cone_parking"/>

@@ -2,7 +2,7 @@
        roslaunch visual_servoing_tesse line_finder.launch [sim:=builtin|tesse|none] [track:=line_follower_flat]
      The TESSE side comes up through include/tesse.launch (sim:=none: someone else's).
      Params: params/params_tesse.yaml (the course's keys), params/line_finder.yaml and csv_path,
-     all in the node's private namespace. -->
+     all in the node's private namespace, and params/robot.yaml in ~robot (the camera mount). -->
 <launch>
   <arg name="sim" default="builtin"/>
   <arg name="track" default="line_follower_flat"/>
