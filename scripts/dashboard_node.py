@@ -10,8 +10,8 @@ default; any numeric field of any published topic on demand), the controller's p
 the drive command, sliders for the controller's dynamic_reconfigure params, teleop keys and
 buttons, and a start/stop button for the controller.
 
-Cost: with no page open it subscribes only /rosout (the controller's phase lines; every
-node publishes it, and rostest runs no /rosout_agg) and asks the master who publishes the
+Cost: with no page open it subscribes only the controller's latched ``<controller>/phase``
+(std_msgs/String, a message per phase change) and asks the master who publishes the
 drive topic once a second. A page subscribes the small
 topics (odometry, detections, errors, drive, ground truth); the camera topic is subscribed
 only while a camera stream is open, and frames are converted, shrunk to ``~scale`` (0.5)
@@ -23,13 +23,15 @@ the page releases it (q) or closes; like scripts/teleop.py it publishes nothing 
 controller (``~controller_node``) publishes the drive topic. Start runs
 ``roslaunch visual_servoing_tesse parking_controller.launch mode:=<~controller_mode>`` as a
 child process (its output in the ROS log folder, dashboard_controller.log); stop ends that
-child with SIGINT, or kills the controller node when something else launched it
-(parking.launch), then sends one zero command.
+child with SIGINT, or pauses the controller when something else launched it (parking.launch
+respawns a killed one: dynamic_reconfigure ``enabled`` false stops the car and releases the
+drive topic; Start resumes it), then sends one zero command.
 
-Priority: the web server, the frame encoder and the subscriptions a page makes run at
-nice ``~nice`` (10; 0 = unchanged), so on a small machine the page's work waits for
-perception and control, never the other way round (the controller it starts runs at the
-normal priority).
+Priority: the web server and the subscriptions a page makes run at nice ``~nice`` (10;
+0 = unchanged), and the camera path (receiving frames, shrinking and encoding them) in
+Linux's SCHED_IDLE class (``~camera_idle`` true; false: at the nice value), so on a small
+machine the page's work waits for perception and control, never the other way round (the
+controller it starts runs at the normal priority).
 
 Security: ``~host`` is 127.0.0.1 unless set; any other address logs a warning (ROS 1 and this
 page have no authentication: use an SSH tunnel, ssh -L 8080:127.0.0.1:8080 host).
@@ -40,7 +42,6 @@ from __future__ import annotations
 import asyncio
 import math
 import os
-import re
 import threading
 import time
 from collections import deque
@@ -53,9 +54,8 @@ from ackermann_msgs.msg import AckermannDriveStamped
 from aiohttp import web
 from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry, Path
-from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import CameraInfo, Image
-from std_msgs.msg import Float32
+from std_msgs.msg import Float32, String
 
 from visual_servoing_tesse.dashboard import overlay as ovl
 from visual_servoing_tesse.dashboard.ros_controller import ControllerLink
@@ -77,7 +77,6 @@ try:
 except ImportError:
     ConeObservation = None
 
-PHASE = re.compile(r"phase (\S+)\s*$")
 DEFAULT_SERIES = [("/parking_error", "x_error"), ("/parking_error", "y_error"),
                   ("/parking_error", "distance_error"),
                   ("/tesse_sim/ground_truth/cross_track_error", "data")]
@@ -96,6 +95,18 @@ def lower_priority(nice: int) -> None:
         os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), nice)
     except (AttributeError, OSError) as exc:
         rospy.logwarn("dashboard: cannot lower the priority of the page's work: %s", exc)
+
+
+def idle_priority() -> bool:
+    """This thread in Linux's SCHED_IDLE class: it runs only on CPU time nothing else wants,
+    and a waking perception node preempts it at once (a nice value only weighs the share).
+    For the camera path (each 1 MB frame received, 10 a second shrunk and encoded), which
+    arrives at the very moment the detector's copy does. False where it is not available."""
+    try:
+        os.sched_setscheduler(threading.get_native_id(), os.SCHED_IDLE, os.sched_param(0))
+        return True
+    except (AttributeError, OSError):
+        return False
 
 
 def finite(v):
@@ -148,6 +159,8 @@ class Dashboard:
             max_speed=float(g("~teleop/max_speed", 5.0)))
         self.teleop_rate = float(g("~teleop/rate", 20.0))
         self.nice = int(g("~nice", 10))
+        self.camera_idle = bool(g("~camera_idle", True)) and self.nice > 0
+        self.camera_thread = threading.local()   # .idle: this receive thread is SCHED_IDLE
 
         self.lock = threading.Lock()
         self.series = SeriesStore()
@@ -177,6 +190,7 @@ class Dashboard:
         self.frame_times = deque(maxlen=30)
         # controller
         self.driver = None               # who publishes the drive topic among yield_to
+        self.present = None              # the controller node, driving or paused
         # teleop
         self.teleop_cmd = Command()
         self.teleop_active = False
@@ -184,7 +198,7 @@ class Dashboard:
                                          queue_size=10)
         self.master = rosgraph.Master(rospy.get_name())
         self.stop = threading.Event()
-        rospy.Subscriber("/rosout", Log, self.on_log, queue_size=50)
+        rospy.Subscriber(self.controller_node + "/phase", String, self.on_phase, queue_size=5)
         threading.Thread(target=self.watch, daemon=True, name="watch").start()
         threading.Thread(target=self.teleop_loop, daemon=True, name="teleop").start()
         threading.Thread(target=self.encode_loop, daemon=True, name="jpeg").start()
@@ -265,13 +279,9 @@ class Dashboard:
             s.unregister()
 
     # ------------------------------------------------------------------ callbacks
-    def on_log(self, msg):
-        if msg.name != self.controller_node:
-            return
-        m = PHASE.search(msg.msg)
-        if m:
-            with self.lock:
-                self.phase = m.group(1)
+    def on_phase(self, msg):
+        with self.lock:
+            self.phase = msg.data
 
     def on_odom(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
@@ -346,6 +356,9 @@ class Dashboard:
             self.camera = (cam, hom, key)
 
     def on_image(self, msg):
+        if self.camera_idle and not getattr(self.camera_thread, "idle", False):
+            # rospy's receive thread of this connection: idle class from its first frame
+            self.camera_thread.idle = idle_priority()
         with self.lock:
             self.image_msg = msg
             self.image_seq += 1
@@ -353,6 +366,9 @@ class Dashboard:
     # ------------------------------------------------------------------ camera frames
     def encode_loop(self):
         lower_priority(self.nice)
+        if self.camera_idle and not idle_priority():
+            rospy.logwarn("dashboard: no SCHED_IDLE here: the camera stream runs at nice %d",
+                          self.nice)
         period = 1.0 / self.fps
         done = 0
         while not self.stop.is_set():
@@ -407,6 +423,7 @@ class Dashboard:
                 "viewers": self.viewers, "rtf": self.rtf, "phase": self.phase,
                 "camera_fps": self._fps(now),
                 "controller": {"running": self.driver is not None, "node": self.controller_node,
+                               "paused": self.driver is None and self.present is not None,
                                "started_here": self.link.child_running(),
                                "mode": self.controller_mode,
                                "params": self.link.has_params()},
@@ -550,13 +567,16 @@ class Dashboard:
             try:
                 pubs = self.master.getSystemState()[0]
                 driver = yielding_to(pubs, self.drive_topic, [self.controller_node])
+                # up, driving or paused: it publishes its latched phase either way
+                present = yielding_to(pubs, self.controller_node + "/phase",
+                                      [self.controller_node])
             except Exception:
                 continue
             with self.lock:
                 if driver is not None and self.driver is None:
                     self.teleop_active = False
                     self.teleop_cmd = Command()
-                self.driver = driver
+                self.driver, self.present = driver, present
                 linger = self.active_until
             if linger is not None and time.time() > linger:
                 with self.lock:
@@ -564,7 +584,7 @@ class Dashboard:
                     idle = self.pages == 0
                 if idle:
                     self.unsubscribe()
-            self.link.update(driver)
+            self.link.update(present)
 
     def params(self):
         return self.link.params()
@@ -575,13 +595,13 @@ class Dashboard:
     def controller(self, body):
         action = validate_action(body, ("start", "stop"))
         with self.lock:
-            driver = self.driver
+            driver, present = self.driver, self.present
         if action == "start":
             with self.lock:
                 self.teleop_active = False
                 self.teleop_cmd = Command()
-            return self.link.start(driver)
-        out = self.link.stop(driver)
+            return self.link.start(driver, present)
+        out = self.link.stop(driver, present)
         self.publish(Command())      # TESSE keeps the last command: end with a zero
         return out
 
