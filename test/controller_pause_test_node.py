@@ -26,8 +26,10 @@ from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
+from visual_servoing_tesse.evaluation.metrics import ParkingCriteria, parking_outcome
+
 NODE = "/parking_controller"
-BUMPER = 2.2   # [m] base_link_gt to the front bumper (params/parking.yaml target_gap's origin)
+CRITERIA = ParkingCriteria()   # the lab's window from robot.yaml's bumper, as make evaluate
 
 
 def wait_until(predicate, timeout, what, step=0.2):
@@ -122,9 +124,9 @@ class ControllerPause(unittest.TestCase):
         wait_until(self.drives, 10.0, "the controller to publish the drive topic again")
         wait_until(lambda: self.phase() == "parked", 120.0, "the resumed controller to park")
         wait_until(self.at_rest, 15.0, "the car at rest")
-        _, _, cone = self.state()
-        gap = math.hypot(*cone) - BUMPER
-        self.assertTrue(0.46 <= gap <= 0.61, f"gap to bumper {gap:.3f} m after resuming")
+        speed, _, cone = self.state()
+        ok, why = parking_outcome(cone, speed, CRITERIA)
+        self.assertTrue(ok, f"not parked after resuming: {why}")
         self.assertEqual(self.master.lookupNode(NODE), pid, "the controller was restarted")
 
 
