@@ -14,7 +14,11 @@ Time is simulated: images, control ticks and the delivery of each measurement
 (``latency`` after its image) are events on one clock, so a run is deterministic and
 runs as fast as the CPU allows.
 
-Public API (also used by ``make demo``):
+The parts live apart: ``scenarios.py`` (``EvalConfig``, ``ParkingStart``, the starts),
+``wiring.py`` (the perception pipelines on the simulator's camera), ``loop.py`` (the
+event loop and its ``Trace``); this module plays a scenario through them and scores it.
+
+Public API (also used by ``make demo``; the scenario names are re-exported here):
     run_parking(start, cfg) -> ParkingResult
     run_line_follow(track, speed, distance, cfg) -> LineResult
     parking_starts(n, seed, named=True) -> list[ParkingStart]
@@ -24,197 +28,28 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import List, Optional, Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 
-from visual_servoing_tesse.config import PARAMS_DIR
 from visual_servoing_tesse.control.controller import Controller
-from visual_servoing_tesse.control.params import (LINE_FOLLOWER_YAML, PARKING_YAML,
-                                                  ControllerParams, load_controller_params)
+from visual_servoing_tesse.control.params import ControllerParams
 from visual_servoing_tesse.control.safety import cone_clearance
-from visual_servoing_tesse.geometry.pose import Pose2D
 from visual_servoing_tesse.labels import LabelMap, load_labels
-from visual_servoing_tesse.perception import (ConePipeline, LanePipeline, cone_pipeline,
-                                              lane_pipeline, load_perception_params)
-from visual_servoing_tesse.robot import VehicleParams
 from visual_servoing_tesse.sim.simulator import Simulator
-from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.tracks import Track, make_track
 
-from .metrics import ParkingCriteria, parking_outcome, rms
+from .loop import Trace, closed_loop
+from .metrics import parking_outcome, rms
+from .scenarios import (NAMED_PARKING, EvalConfig, ParkingStart, lookahead_for_speed,
+                        parking_starts)
+from .wiring import bind_observer, cone_perception, lane_perception
 
-#: The named parking starts, by the kind of start they test.
-NAMED_PARKING = ("big_cone_parking", "cone_ahead", "cone_left", "cone_right", "cone_near",
-                 "cone_far", "cone_too_close")
-
-
-def lookahead_for_speed(speed: float, base: float = 4.0, per_speed: float = 0.5) -> float:
-    """[m] lookahead distance for a line-following speed (what line_follower.launch computes)."""
-    return base + per_speed * max(0.0, speed)
-
-
-@dataclass
-class EvalConfig:
-    """Everything a run depends on besides its start."""
-    camera: CameraParams = field(default_factory=CameraParams)
-    controller: Optional[ControllerParams] = None    # None: params/parking.yaml
-    vehicle: Optional[VehicleParams] = None          # the simulated car; None: robot.yaml's
-    image_rate: float = 20.0        # [Hz] seg images (TESSE bridge: ~20)
-    control_rate: float = 20.0      # [Hz] drive commands (the node's rospy.Timer)
-    latency: float = 0.05           # [s] image -> measurement at the controller
-    control_phase: float = 0.025    # [s] control ticks are offset from the images by this
-    t_max: float = 40.0             # [s] a parking run ends here at the latest
-    hold: float = 1.0               # [s] parked and stopped this long ends a parking run
-    criteria: ParkingCriteria = field(default_factory=ParkingCriteria)
-    outages: Tuple[Tuple[float, float], ...] = ()   # (start, duration) [s] without images
-    stamp_error: float = 0.0        # [s] added to the measurement times the controller is told
-    lookahead_base: float = 4.0     # [m] line following: lookahead = base + per_speed * v
-    lookahead_per_speed: float = 0.5  # [s]
-    params_dir: str = PARAMS_DIR
-    cone_shape: Optional[Tuple[float, float, float]] = None   # [m] h, r_base, r_top of the
-                                                              # simulated cone (None: default)
-
-    def controller_params(self, mode: str = "parking") -> ControllerParams:
-        if mode == "parking":
-            return self.controller or load_controller_params(PARKING_YAML)
-        return load_controller_params(PARKING_YAML, LINE_FOLLOWER_YAML)
-
-
-@dataclass(frozen=True)
-class ParkingStart:
-    """A parking scenario: a named track start, a random one of the parking lot (``seed``),
-    or the car placed so the cone is at ``cone_in_base`` (x, y in base_link_gt) with the
-    car's heading ``yaw`` in the world."""
-    name: str                   # row label, e.g. "cone_near" or "random_017"
-    track: str = "big_cone_parking"
-    seed: Optional[int] = None  # random start when not None
-    cone_in_base: Optional[Tuple[float, float]] = None
-    yaw: float = 0.0
-
-    def make(self) -> Track:
-        track = make_track(self.track, seed=self.seed)
-        if self.cone_in_base is None:
-            return track
-        cx, cy = track.world.cone_xy
-        rx, ry = self.cone_in_base
-        c, s = math.cos(self.yaw), math.sin(self.yaw)
-        start = Pose2D(cx - (c * rx - s * ry), cy - (s * rx + c * ry), self.yaw)
-        return dataclasses.replace(track, name=self.name, start=start)
-
-
-def parking_starts(n: int, seed: int = 0, named: bool = True) -> List[ParkingStart]:
-    """The named starts (optionally) plus ``n`` random ones with seeds seed .. seed+n-1."""
-    out = [ParkingStart(name, name) for name in NAMED_PARKING] if named else []
-    out += [ParkingStart(f"random_{seed + i:03d}", "big_cone_parking", seed + i)
-            for i in range(n)]
-    return out
-
-
-# ------------------------------------------------------------------------------ perception
-def cone_perception(sim: Simulator, labels: LabelMap, params_dir: str = PARAMS_DIR
-                    ) -> ConePipeline:
-    """cone_detector + homography_node on one image (``perception.ConePipeline``)."""
-    return cone_pipeline(labels, sim.camera, load_perception_params(params_dir))
-
-
-def lane_perception(sim: Simulator, labels: LabelMap, lookahead: float,
-                    params_dir: str = PARAMS_DIR) -> LanePipeline:
-    """line_finder + homography_node on one image (``perception.LanePipeline``)."""
-    return lane_pipeline(labels, sim.camera, lookahead, load_perception_params(params_dir))
-
-
-def _bind(observer, perception):
-    """``observer(t, image, xy, perception)`` as the loop's ``observer(t, image, xy)``."""
-    if observer is None:
-        return None
-    return lambda t, image, xy: observer(t, image, xy, perception)
-
-
-# ------------------------------------------------------------------------------ the loop
-@dataclass
-class Trace:
-    """Per-control-tick samples of one run (what the CSV holds)."""
-    columns: Tuple[str, ...] = (
-        "t", "x", "y", "yaw", "speed", "steer", "cmd_speed", "cmd_steer",
-        "x_error", "y_error", "distance_error", "true_x_error", "true_y_error",
-        "true_distance_error", "cross_track", "along_track", "measured", "phase",
-        "est_cross_track")
-    rows: List[tuple] = field(default_factory=list)
-
-    def column(self, name: str) -> np.ndarray:
-        i = self.columns.index(name)
-        return np.array([r[i] for r in self.rows], dtype=object if name == "phase" else float)
-
-
-def _closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConfig,
-                 target_distance: float, done, observer=None) -> Trace:
-    """Run images, deliveries and control ticks in time order until ``done(sim, out)``.
-
-    ``observer(t, image, xy)``, when given, sees every image and what perception made of it
-    (the demo's video).
-    """
-    trace = Trace()
-    t0 = sim.time
-    next_image, next_control = t0, t0 + cfg.control_phase
-    pending: List[Tuple[float, float, Tuple[float, float]]] = []   # (deliver, t_image, xy)
-    image_dt, control_dt = 1.0 / cfg.image_rate, 1.0 / cfg.control_rate
-    measured_since_tick = False
-    eps = 1e-6   # [s] events this close count as simultaneous (the sim rounds its clock)
-    while True:
-        deliver = pending[0][0] if pending else math.inf
-        t_next = min(next_image, next_control, deliver)
-        if t_next > sim.time + eps:
-            sim.step(t_next - sim.time)
-        now = sim.time
-        pose = Pose2D(sim.state.x, sim.state.y, sim.state.yaw)
-        controller.on_odometry(now, pose)
-        if deliver <= now + eps:
-            _, t_img, xy = pending.pop(0)
-            controller.on_frame(t_img + cfg.latency)
-            if xy is not None:
-                controller.on_target(t_img + cfg.stamp_error, *xy)
-                measured_since_tick = True
-            continue
-        if next_image <= now + eps:
-            if not any(a <= now - t0 < a + d for a, d in cfg.outages):
-                image = sim.render()
-                xy = perceive(image)
-                if observer is not None:
-                    observer(now, image, xy)
-                pending.append((next_image + cfg.latency, next_image, xy))
-            next_image += image_dt
-            continue
-        if next_control > now + eps:
-            continue
-        out = controller.step(now)
-        sim.set_command(out.command.speed, out.command.steer)
-        est = controller.cross_track(now) if controller.params.node.mode == "line_follow" \
-            else None
-        trace.rows.append(_sample(sim, out, target_distance, measured_since_tick)
-                          + (math.nan if est is None else est,))
-        measured_since_tick = False
-        next_control += control_dt
-        if done(sim, out):
-            return trace
-
-
-def _sample(sim: Simulator, out, target_distance: float, measured: bool) -> tuple:
-    gt = sim.ground_truth()
-    nan = math.nan
-    e = out.errors
-    if gt.cone_base is not None:
-        cx, cy = float(gt.cone_base[0]), float(gt.cone_base[1])
-        true = (cx - target_distance, cy, math.hypot(cx, cy) - target_distance)
-    else:
-        true = (nan, nan, nan)
-    return (gt.time, gt.pose.x, gt.pose.y, gt.pose.yaw, gt.speed, gt.steer,
-            out.command.speed, out.command.steer,
-            e.x_error if e else nan, e.y_error if e else nan, e.distance_error if e else nan,
-            *true,
-            nan if gt.cross_track is None else gt.cross_track,
-            nan if gt.along_track is None else gt.along_track,
-            float(measured), out.phase)
+#: What ``from evaluation.runner import ...`` gives (the scenarios, perception wiring and
+#: loop live in their own modules; the runner plays them).
+__all__ = ["EvalConfig", "ParkingStart", "parking_starts", "NAMED_PARKING",
+           "lookahead_for_speed", "cone_perception", "lane_perception", "Trace",
+           "ParkingResult", "LineResult", "min_clearance", "run_parking", "run_line_follow"]
 
 
 # ------------------------------------------------------------------------------ parking
@@ -254,7 +89,7 @@ def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
                 labels: Optional[LabelMap] = None, observer=None) -> ParkingResult:
     """Park from ``start`` in closed loop; success per ``cfg.criteria`` at the run's end.
 
-    ``observer(t, image, xy, perception)`` sees every image (see ``_closed_loop``).
+    ``observer(t, image, xy, perception)`` sees every image (see ``closed_loop``).
     """
     cfg = cfg or EvalConfig()
     labels = labels or load_labels()
@@ -284,8 +119,8 @@ def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
             state["parked_since"] = None
         return s.time - t0 >= cfg.t_max
 
-    trace = _closed_loop(sim, perceive, controller, cfg, params.target_distance, done,
-                         _bind(observer, perceive))
+    trace = closed_loop(sim, perceive, controller, cfg, params.target_distance, done,
+                         bind_observer(observer, perceive))
     gt = sim.ground_truth()
     ok, reason = parking_outcome(gt.cone_base, gt.speed, crit)
     cx, cy = float(gt.cone_base[0]), float(gt.cone_base[1])
@@ -346,8 +181,8 @@ def run_line_follow(track: str | Track = "line_follower_flat", speed: float = 2.
         return gt.along_track - s0 >= distance or s.time - t0 > t_limit or (
             gt.along_track >= s.track.lane.length - 0.5)
 
-    trace = _closed_loop(sim, perceive, controller, cfg, params.target_distance, done,
-                         _bind(observer, lane))
+    trace = closed_loop(sim, perceive, controller, cfg, params.target_distance, done,
+                         bind_observer(observer, lane))
     cte = trace.column("cross_track")
     along = trace.column("along_track") - s0
     return LineResult(

@@ -1,0 +1,89 @@
+"""Scenarios of the offline evaluation: what a run depends on besides its loop.
+
+``EvalConfig`` (camera, controller params, rates, latency, limits, faults of the run),
+``ParkingStart`` (a named start, a seeded random one, or the cone placed in base_link_gt)
+and ``parking_starts``; ``lookahead_for_speed`` is line_follower.launch's lookahead law.
+The runner (``evaluation/runner.py``) plays them through ``evaluation/loop.py``.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import List, Optional, Tuple
+
+from visual_servoing_tesse.config import PARAMS_DIR
+from visual_servoing_tesse.control.params import (LINE_FOLLOWER_YAML, PARKING_YAML,
+                                                  ControllerParams, load_controller_params)
+from visual_servoing_tesse.geometry.pose import Pose2D
+from visual_servoing_tesse.robot import VehicleParams
+from visual_servoing_tesse.sim.renderer import CameraParams
+from visual_servoing_tesse.sim.tracks import Track, make_track
+
+from .metrics import ParkingCriteria
+
+#: The named parking starts, by the kind of start they test.
+NAMED_PARKING = ("big_cone_parking", "cone_ahead", "cone_left", "cone_right", "cone_near",
+                 "cone_far", "cone_too_close")
+
+
+def lookahead_for_speed(speed: float, base: float = 4.0, per_speed: float = 0.5) -> float:
+    """[m] lookahead distance for a line-following speed (what line_follower.launch computes)."""
+    return base + per_speed * max(0.0, speed)
+
+
+@dataclass
+class EvalConfig:
+    """Everything a run depends on besides its start."""
+    camera: CameraParams = field(default_factory=CameraParams)
+    controller: Optional[ControllerParams] = None    # None: params/parking.yaml
+    vehicle: Optional[VehicleParams] = None          # the simulated car; None: robot.yaml's
+    image_rate: float = 20.0        # [Hz] seg images (TESSE bridge: ~20)
+    control_rate: float = 20.0      # [Hz] drive commands (the node's rospy.Timer)
+    latency: float = 0.05           # [s] image -> measurement at the controller
+    control_phase: float = 0.025    # [s] control ticks are offset from the images by this
+    t_max: float = 40.0             # [s] a parking run ends here at the latest
+    hold: float = 1.0               # [s] parked and stopped this long ends a parking run
+    criteria: ParkingCriteria = field(default_factory=ParkingCriteria)
+    outages: Tuple[Tuple[float, float], ...] = ()   # (start, duration) [s] without images
+    stamp_error: float = 0.0        # [s] added to the measurement times the controller is told
+    lookahead_base: float = 4.0     # [m] line following: lookahead = base + per_speed * v
+    lookahead_per_speed: float = 0.5  # [s]
+    params_dir: str = PARAMS_DIR
+    cone_shape: Optional[Tuple[float, float, float]] = None   # [m] h, r_base, r_top of the
+                                                              # simulated cone (None: default)
+
+    def controller_params(self, mode: str = "parking") -> ControllerParams:
+        if mode == "parking":
+            return self.controller or load_controller_params(PARKING_YAML)
+        return load_controller_params(PARKING_YAML, LINE_FOLLOWER_YAML)
+
+
+@dataclass(frozen=True)
+class ParkingStart:
+    """A parking scenario: a named track start, a random one of the parking lot (``seed``),
+    or the car placed so the cone is at ``cone_in_base`` (x, y in base_link_gt) with the
+    car's heading ``yaw`` in the world."""
+    name: str                   # row label, e.g. "cone_near" or "random_017"
+    track: str = "big_cone_parking"
+    seed: Optional[int] = None  # random start when not None
+    cone_in_base: Optional[Tuple[float, float]] = None
+    yaw: float = 0.0
+
+    def make(self) -> Track:
+        track = make_track(self.track, seed=self.seed)
+        if self.cone_in_base is None:
+            return track
+        cx, cy = track.world.cone_xy
+        rx, ry = self.cone_in_base
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        start = Pose2D(cx - (c * rx - s * ry), cy - (s * rx + c * ry), self.yaw)
+        return dataclasses.replace(track, name=self.name, start=start)
+
+
+def parking_starts(n: int, seed: int = 0, named: bool = True) -> List[ParkingStart]:
+    """The named starts (optionally) plus ``n`` random ones with seeds seed .. seed+n-1."""
+    out = [ParkingStart(name, name) for name in NAMED_PARKING] if named else []
+    out += [ParkingStart(f"random_{seed + i:03d}", "big_cone_parking", seed + i)
+            for i in range(n)]
+    return out
