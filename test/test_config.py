@@ -8,6 +8,7 @@ from visual_servoing_tesse import config, node_params
 from visual_servoing_tesse.config import ConfigError, from_mapping, load_params, load_yaml
 from visual_servoing_tesse.robot import ROBOT_YAML, default_robot, load_robot, robot_from_mapping
 from visual_servoing_tesse.sim.renderer import CameraParams
+from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
 from visual_servoing_tesse.sim.simulator import SimParams, TopicParams
 from visual_servoing_tesse.sim.vehicle import VehicleSimParams
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
@@ -99,6 +100,7 @@ DEFAULTS_DECLARED_IN = [
     ("line_finder.yaml", "finder", LaneFinderParams),
     ("sim.yaml", "sim", SimParams),
     ("sim.yaml", "camera", CameraParams),
+    ("sim.yaml", "rgb_camera", RgbCameraParams),
     ("sim.yaml", "vehicle", VehicleSimParams),
     ("sim.yaml", "ros", TopicParams),
 ]
