@@ -110,12 +110,17 @@ class PerceptionSimTest(unittest.TestCase):
             self.assertLessEqual(err, self.tol)
             self.assertLessEqual(err, rel * rng)
         # /relative_cone_px carries the image's header.
-        px, image = c.last("px"), c.last("image")
+        px = c.last("px")
         self.assertIsNotNone(px)
-        self.assertEqual(px.header.frame_id, image.header.frame_id)
-        with c.lock:
-            stamps = {m.header.stamp for m in c.msgs["image"]}
-        self.assertIn(px.header.stamp, stamps | {image.header.stamp})
+
+        def image_stamps():
+            with c.lock:
+                return {m.header.stamp for m in c.msgs["image"]}
+        # The pixel (small, from cone_detector) may reach this node before this node's own
+        # copy of its image (large, another connection): wait for that image a moment.
+        wait_for(lambda: px.header.stamp in image_stamps(), 5.0)
+        self.assertEqual(px.header.frame_id, c.last("image").header.frame_id)
+        self.assertIn(px.header.stamp, image_stamps())
 
     def check_lane(self, outputs):
         c = self.c
