@@ -2,7 +2,7 @@
        roslaunch visual_servoing_tesse line_finder.launch [camera:=seg|rgb|zed] [sim:=builtin|tesse|none] [track:=line_follower_flat]
      The TESSE side comes up through include/tesse.launch (sim:=none: someone else's).
      Params: params/params_tesse.yaml (the course's keys), params/line_finder.yaml and csv_path,
-     all in the node's private namespace. -->
+     all in the node's private namespace, and params/robot.yaml in ~robot (the camera mount). -->
 <launch>
   <arg name="camera" default="seg"/>       <!-- seg | rgb | zed (include/camera.launch) -->
   <arg name="camera_file" default="$(eval find('visual_servoing_tesse') + '/params/camera_' + (camera if camera in ('seg', 'rgb', 'zed') else 'seg') + '.yaml')"/>
@@ -27,6 +27,7 @@
   <node pkg="visual_servoing_tesse" type="line_finder.py" name="line_finder" output="screen">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/line_finder.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <rosparam command="load" file="$(arg camera_file)"/>
     <param name="csv_path" value="$(arg csv_path)"/>
   </node>

@@ -43,6 +43,7 @@
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/cone_detector.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <rosparam command="load" file="$(arg camera_file)"/>
     <param name="csv_path" value="$(arg csv_path)"/>
   </node>
@@ -51,6 +52,7 @@
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/homography.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <rosparam command="load" file="$(arg camera_file)"/>
     <param name="csv_path" value="$(arg csv_path)"/>
   </node>

@@ -6,7 +6,5 @@ seg_cam_topic: /tesse/left_cam/rgb/image_raw     # the image topic (the course's
 seg_cam_info_topic: /tesse/left_cam/camera_info
 detector_mode: color                             # cone_detector: Module 1's color segmentation
 lane_mask: paint                                 # line_finder: white/yellow road paint
-camera_mount:                                    # homography_node, line_finder, cone_detector
-  x: 1.50                                        # [m] forward of base_link_gt
-  y: 0.05                                        # [m] left
-  z: 1.03                                        # [m] above the ground
+camera: left_cam                                 # whose mount (robot.yaml cameras:): homography_node,
+                                                 # line_finder, cone_detector

@@ -6,3 +6,4 @@ seg_cam_topic: /tesse/seg_cam/rgb/image_raw      # the image topic (the course's
 seg_cam_info_topic: /tesse/seg_cam/camera_info
 detector_mode: seg                               # cone_detector: the cone label's color
 lane_mask: label                                 # line_finder: the lane label's color
+camera: seg_cam                                  # whose mount (robot.yaml cameras:)

@@ -10,11 +10,5 @@ paint:
   near_m: 0.0                                       # [m] no hood in view: every ground row is used
 color_detector:
   hood_top: 10.0                                    # [-] the ZED sees no hood: only the image bottom hides the base
-camera_mount:
-  # ASSUMED, not measured: the MIT RSS racecar (1/10 scale) carries the ZED on the front of
-  # its top plate, looking level; base_link = the rear axle's centre on the ground. The left
-  # lens (the color image's) is half the 12 cm stereo baseline left of the body's centre.
-  # Measure yours: the homography is only as good as these three numbers.
-  x: 0.30                                           # [m] forward of base_link
-  y: 0.06                                           # [m] left
-  z: 0.16                                           # [m] lens above the ground
+camera: zed                                         # whose mount (robot.yaml cameras:); ASSUMED, not
+                                                    # measured: measure yours and write it there

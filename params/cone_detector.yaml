@@ -1,5 +1,6 @@
 # cone_detector node, loaded into its private namespace by launch/cone_detector.launch
-# (with params/params_tesse.yaml and csv_path). Unknown keys, wrong types and out-of-range
+# (with params/params_tesse.yaml, csv_path, and params/robot.yaml into ~robot: the camera's
+# mount). Unknown keys, wrong types and out-of-range
 # values fail at start-up; a key left out takes its default. Defaults and bounds are declared
 # once, in node_params.ConeDetectorNodeParams, vision/cone.py ConeDetectorParams (detector:) and
 # vision/cone_rgb.py ColorConeParams (color_detector:); this file lists every key at that default
@@ -31,7 +32,4 @@ color_detector:                       # color mode
   min_area_frac: 5.0e-5               # [-] smallest cone, fraction of the frame's pixels
   seed_top_px: 24                     # [px] the lit face's value: at least this many brightest orange pixels
   seed_top: 0.5                       # [-] ... and this top fraction of them (the median: not a sunlit rim)
-camera_mount:                         # the camera in base_link_gt (color mode: the box-height check)
-  x: 1.50                             # [m] forward
-  y: 0.05                             # [m] left
-  z: 1.03                             # [m] up
+camera: seg_cam                       # whose mount (robot.yaml cameras:) color mode's box-height check uses

@@ -38,9 +38,10 @@ from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image  # no
 from visual_servoing_tesse.sim.simulator import Simulator  # noqa: E402
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams  # noqa: E402
-from visual_servoing_tesse.sim.scene import Pose2D  # noqa: E402
+from visual_servoing_tesse.geometry.pose import Pose2D  # noqa: E402
 from visual_servoing_tesse.geometry.camera import PinholeCamera  # noqa: E402
 from visual_servoing_tesse.config import load_yaml  # noqa: E402
+from visual_servoing_tesse.robot import ROBOT_YAML  # noqa: E402
 from visual_servoing_tesse.perception import (  # noqa: E402
     ConePipeline, camera_file, node_namespace)
 from visual_servoing_tesse.node_params import (  # noqa: E402
@@ -128,7 +129,8 @@ def main() -> int:
                             seg_cam_info_topic=f"{NS}/camera_info",
                             cone_px_topic=f"{NS}/relative_cone_px",
                             cone_box_topic=f"{NS}/relative_cone_box",
-                            debug_image_topic=f"{NS}/cone_debug_img")
+                            debug_image_topic=f"{NS}/cone_debug_img",
+                            robot=load_yaml(ROBOT_YAML))
         if rgb:   # camera:=rgb's file over the node's YAML, as the launch files load it
             cam = load_yaml(camera_file("rgb"))
             cam.pop("seg_cam_topic")

@@ -4,15 +4,18 @@
 Waits until the car has stood still for ``~settle`` s after driving (speed from
 /tesse/odom below 0.05 m/s, the last /tesse/drive speed zero), then asserts on
 /tesse_sim/ground_truth/cone (base_link_gt): the cone centre 0.46-0.61 m ahead of the
-front bumper (2.2 m ahead of base_link_gt) and within ``~max_bearing_deg`` of straight
-ahead, reached within ``~time_limit`` s of sim time from the first drive command that
-moved the car. Also asserts that every drive command was finite and that
-/parking_error was published. Times are sim time (/clock).
+front bumper (robot.yaml's bumper_offset ahead of base_link_gt) and within
+``~max_bearing_deg`` of straight ahead, reached within ``~time_limit`` s of sim time from
+the first drive command that moved the car. Also asserts that every drive command was
+finite and that /parking_error was published. Times are sim time (/clock).
 
 Optional, for a real TESSE's surprises:
   ~expect_cone_size   "H,R" [m]: /homography_node/cone_size (latched geometry_msgs/Vector3)
                       must be published, height and base radius within 10 %
   ~expect_warning     a regex: some WARN on /rosout matches it, and no node says it twice
+  ~final_phases       the latched ~phase the controller may end in (default [parked]); a
+                      cone hidden under the hood once parked is forgotten after the
+                      tracker's lost_timeout, and the controller says idle (at rest)
 """
 import math
 import re
@@ -30,8 +33,9 @@ from rosgraph_msgs.msg import Log
 from std_msgs.msg import String
 
 from visual_servoing_tesse.msg import parking_error
+from visual_servoing_tesse.robot import default_robot
 
-BUMPER = 2.2
+BUMPER = default_robot().vehicle.bumper_offset     # params/robot.yaml, as the launch files pass
 
 
 class ParkingTest(unittest.TestCase):
@@ -129,7 +133,8 @@ class ParkingTest(unittest.TestCase):
         self.assertLessEqual(abs(bearing), max_bearing, f"bearing {bearing:.2f} deg")
         # A late subscriber (a dashboard opened now) gets the latched phase at once.
         phase = rospy.wait_for_message("/parking_controller/phase", String, timeout=5.0)
-        self.assertEqual(phase.data, "parked", "the controller's latched ~phase")
+        final = rospy.get_param("~final_phases", ["parked"])
+        self.assertIn(phase.data, final, "the controller's latched ~phase")
         self.check_expectations()
 
     def check_expectations(self):

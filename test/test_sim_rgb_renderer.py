@@ -13,7 +13,8 @@ from visual_servoing_tesse.sim.lighting import (BRIGHT_SEEDS, DARK_SEEDS, PRESET
                                                 Lighting)
 from visual_servoing_tesse.sim.renderer import CameraParams, Renderer
 from visual_servoing_tesse.sim.rgb_renderer import CONE_BANDS, RgbCameraParams, RgbRenderer
-from visual_servoing_tesse.sim.scene import GroundPatch, Pose2D, World, rect_polygon
+from visual_servoing_tesse.geometry.pose import Pose2D
+from visual_servoing_tesse.sim.scene import GroundPatch, World, rect_polygon
 from visual_servoing_tesse.sim.shading import cone_hits
 from visual_servoing_tesse.sim.simulator import Simulator
 from visual_servoing_tesse.sim.tracks import make_track
@@ -185,6 +186,7 @@ def test_cone_side_toward_the_sun_is_brighter(labels):
 
 
 def test_cone_hits_height_and_normal():
+    """A cone of given dims (the 28-inch one, set here on purpose: a unit test of cone_hits)."""
     center = np.array([0.0, 0.0, 1.0])
     axis = np.array([5.0, 0.0])
     # Straight at the cone's side at height 0.355: distance 5 - r(0.355).
@@ -268,7 +270,7 @@ def test_cone_shadow_darkens_the_road_away_from_the_sun(labels):
     pose = Pose2D(0.0, 0.0, 0.0)
     img = hsv(r.render(pose))[..., 2].astype(float)
     cam = r.camera
-    length = 0.71 / math.tan(lt.sun_elevation)           # 1.5 m, toward the car
+    length = world.cone_shape[0] / math.tan(lt.sun_elevation)   # 1.5 m, toward the car
 
     def patch_mean(x, y):
         u, v = np.round(cam.project([[x, y, 0.0]])[0]).astype(int)

@@ -1,7 +1,9 @@
 """Typed parameters of the three perception nodes (cone_detector, homography_node, line_finder).
 
 Each node's launch file loads ``params/<node>.yaml`` and the course's
-``params/params_tesse.yaml`` into the node's private namespace, plus ``csv_path``.
+``params/params_tesse.yaml`` into the node's private namespace, plus ``csv_path``;
+and ``params/robot.yaml`` into ``~robot`` (the camera mounts, the cone prior:
+``robot.Robot``), of which ``camera`` (set by params/camera_<seg|rgb|zed>.yaml) picks the mount.
 ``read_node_params`` turns that namespace into the node's dataclass: a missing,
 misspelled or out-of-range key fails at start-up naming it (``config.from_mapping``);
 the common keys a node does not use are accepted and ignored.
@@ -13,6 +15,7 @@ from typing import Any, Dict, Mapping, Type, TypeVar
 
 from visual_servoing_tesse.config import ConfigError, field, from_mapping
 from visual_servoing_tesse.geometry.camera import CameraMount
+from visual_servoing_tesse.robot import ConeDims, robot_from_mapping
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
 from visual_servoing_tesse.vision.cone_rgb import ColorConeParams
 from visual_servoing_tesse.vision.lane import LaneFinderParams
@@ -33,7 +36,7 @@ COMMON_KEYS = ("scan_topic", "drive_topic", "odometry_topic", "seg_cam_topic",
 
 #: Keys of the camera files (params/camera_<seg|rgb|zed>.yaml), which the launch files load
 #: into every perception node after its own YAML: each node takes those it has.
-CAMERA_KEYS = ("camera_mount", "detector_mode", "color_detector", "lane_mask", "paint")
+CAMERA_KEYS = ("camera", "detector_mode", "color_detector", "lane_mask", "paint")
 
 #: ``detector_mode`` values of cone_detector: the seg label's color, or Module 1's color
 #: segmentation on a color camera
@@ -62,7 +65,12 @@ class ConeDetectorNodeParams:
     detector_mode: str = "seg"               # seg: the label's color; color: Module 1's on RGB
     detector: Dict[str, Any] = None          # ConeDetectorParams fields (seg)
     color_detector: Dict[str, Any] = None    # ColorConeParams fields (color)
-    camera_mount: Dict[str, Any] = None      # CameraMount fields: x, y, z [m] (color mode)
+    camera: str = "seg_cam"                  # whose mount (of robot.yaml's cameras): color mode
+    robot: Dict[str, Any] = None             # ~robot: params/robot.yaml -> robot.Robot
+
+    @property
+    def camera_mount(self) -> CameraMount:
+        return self.robot.camera(self.camera)
 
 
 @dataclass
@@ -81,14 +89,21 @@ class HomographyNodeParams:
     box_preferred_for: float = field(1.0, lo=0.0, hi=60.0, unit="s",
                                      doc="after a /relative_cone_box, ignore /relative_cone_px "
                                          "this long (the box carries the same cone)")
-    cone_height: float = field(0.71, lo=0.05, hi=3.0, unit="m")
-    cone_r_base: float = field(0.18, lo=0.01, hi=2.0, unit="m")
-    cone_r_top: float = field(0.04, lo=0.0, hi=2.0, unit="m")
     learn_cone_size: bool = True             # learn height/radius from full views (cone_size.py)
     edge_offset_px: float = field(0.5, lo=-2.0, hi=2.0, unit="px")
     refine: bool = True
     camera_info_adopt_after: float = adopt_after_field()
-    camera_mount: Dict[str, Any] = None      # CameraMount fields: x, y, z [m]
+    camera: str = "seg_cam"                  # whose mount (of robot.yaml's cameras) to use
+    robot: Dict[str, Any] = None             # ~robot: params/robot.yaml -> robot.Robot
+
+    @property
+    def camera_mount(self) -> CameraMount:
+        return self.robot.camera(self.camera)
+
+    @property
+    def cone_prior(self) -> ConeDims:
+        """The cone expected (robot.yaml's): a prior, its size is learned."""
+        return self.robot.cone
 
 
 @dataclass
@@ -103,17 +118,22 @@ class LineFinderNodeParams:
     heartbeat_topic: str = "~heartbeat"      # std_msgs/Header per usable frame (the watchdog's)
     color_order: str = "auto"                # auto: check RGB/BGR against the palette; as_labelled
     camera_info_adopt_after: float = adopt_after_field()
-    camera_mount: Dict[str, Any] = None      # CameraMount fields: x, y, z [m]
+    camera: str = "seg_cam"                  # whose mount (of robot.yaml's cameras) to use
+    robot: Dict[str, Any] = None             # ~robot: params/robot.yaml -> robot.Robot
     lane_mask: str = "label"                 # label: lane_semantic_label's color (seg camera);
                                              # paint: white/yellow road paint (RGB camera)
     finder: Dict[str, Any] = None            # LaneFinderParams fields
     paint: Dict[str, Any] = None             # PaintMaskParams fields (lane_mask: paint)
 
+    @property
+    def camera_mount(self) -> CameraMount:
+        return self.robot.camera(self.camera)
 
-#: Nested sections -> their dataclass.
+
+#: Nested sections -> how to read them (a dataclass, or the robot description's reader).
 SECTIONS = {"detector": ConeDetectorParams, "finder": LaneFinderParams,
-            "paint": PaintMaskParams, "camera_mount": CameraMount,
-            "color_detector": ColorConeParams}
+            "paint": PaintMaskParams, "color_detector": ColorConeParams,
+            "robot": robot_from_mapping}
 
 
 def read_node_params(cls: Type[T], private: Mapping[str, Any], where: str = "~") -> T:
@@ -130,6 +150,12 @@ def read_node_params(cls: Type[T], private: Mapping[str, Any], where: str = "~")
     for name, section_cls in SECTIONS.items():
         if name in cls.__annotations__:
             value = getattr(params, name)
+            if section_cls is robot_from_mapping:
+                if value is None:
+                    raise ConfigError(f"{where}robot: missing (params/robot.yaml; the launch "
+                                      f"file loads it into the node's ~robot)")
+                setattr(params, name, robot_from_mapping(value, where=f"{where}robot"))
+                continue
             setattr(params, name, from_mapping(section_cls, {} if value is None else value,
                                                where=f"{where}{name}"))
     check = CHECKS.get(cls)
@@ -144,8 +170,17 @@ def _check_color_order(p, where: str) -> None:
                           f"got {p.color_order!r}")
 
 
+def _check_camera(p, where: str) -> None:
+    """``camera`` must name one of the robot's cameras."""
+    try:
+        p.robot.camera(p.camera)
+    except ConfigError as exc:
+        raise ConfigError(f"{where}camera: {exc}") from None
+
+
 def _check_cone_detector(p: ConeDetectorNodeParams, where: str) -> None:
     _check_color_order(p, where)
+    _check_camera(p, where)
     if p.detector_mode not in DETECTOR_MODES:
         raise ConfigError(f"{where}: detector_mode must be one of {DETECTOR_MODES}, "
                           f"got {p.detector_mode!r}")
@@ -153,6 +188,7 @@ def _check_cone_detector(p: ConeDetectorNodeParams, where: str) -> None:
 
 def _check_line_finder(p: LineFinderNodeParams, where: str) -> None:
     _check_color_order(p, where)
+    _check_camera(p, where)
     if p.lane_mask not in LANE_MASKS:
         raise ConfigError(f"{where}: lane_mask must be one of {LANE_MASKS}, "
                           f"got {p.lane_mask!r}")
@@ -165,13 +201,6 @@ def _check_line_finder(p: LineFinderNodeParams, where: str) -> None:
                           f"max_width_m = {q.max_width_m} m")
 
 
-def _check_homography(p: HomographyNodeParams, where: str) -> None:
-    """The cone's radii must make a cone (its height may be anything: it is learned)."""
-    if not p.cone_r_top <= p.cone_r_base:
-        raise ConfigError(f"{where}: cone_r_top = {p.cone_r_top} m must not exceed "
-                          f"cone_r_base = {p.cone_r_base} m")
-
-
 #: Cross-key checks per params class (single keys are bounded by their fields).
-CHECKS = {HomographyNodeParams: _check_homography, ConeDetectorNodeParams: _check_cone_detector,
+CHECKS = {HomographyNodeParams: _check_camera, ConeDetectorNodeParams: _check_cone_detector,
           LineFinderNodeParams: _check_line_finder}

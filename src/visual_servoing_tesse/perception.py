@@ -30,7 +30,7 @@ import numpy as np
 
 from .config import PARAMS_DIR, load_yaml
 from .geometry.camera import PinholeCamera
-from .geometry.cone_range import ConeDims, ConeLocator
+from .geometry.cone_range import ConeLocator
 from .geometry.cone_size import ConeSizeLearner
 from .geometry.homography import GroundHomography, lane_lookahead
 from .labels import LabelMap
@@ -88,11 +88,13 @@ def _merge(base: Dict[str, Any], over: Dict[str, Any]) -> Dict[str, Any]:
 def load_perception_params(params_dir: str = PARAMS_DIR, camera: str = "seg"
                            ) -> PerceptionParams:
     """Typed params of cone_detector, homography_node and line_finder from ``params_dir``,
-    with the camera file of ``camera`` over each node's own, as the launch files load them."""
+    each with ``~robot`` (robot.yaml) and the camera file of ``camera`` over its own YAML,
+    as the launch files load them."""
     cam = load_yaml(camera_file(camera, params_dir))
+    robot = {"robot": load_yaml(os.path.join(params_dir, "robot.yaml"))}
 
     def read(cls, name):
-        ns = _merge(node_namespace(name, params_dir), cam)
+        ns = _merge(node_namespace(name, params_dir, **robot), cam)
         return read_node_params(cls, ns, where=f"{name} (camera {camera}): ")
     return PerceptionParams(read(ConeDetectorNodeParams, "cone_detector.yaml"),
                             read(HomographyNodeParams, "homography.yaml"),
@@ -116,8 +118,7 @@ class ConePipeline:
         self.camera: Optional[PinholeCamera] = None
         self.learner = None
         if homography is not None:
-            self.dims = ConeDims(homography.cone_height, homography.cone_r_base,
-                                 homography.cone_r_top)
+            self.dims = homography.cone_prior
             self.learner = ConeSizeLearner(self.dims) if homography.learn_cone_size else None
         self.last_detection: Optional[ConeDetection] = None
         self._reported = False
@@ -131,7 +132,7 @@ class ConePipeline:
         if p is None:
             return
         if p.detector_mode == "color":
-            if camera is not None and p.camera_mount is not None:
+            if camera is not None:
                 camera = dataclasses.replace(camera, mount=p.camera_mount)
             self.detector = ColorConeDetector(p.color_detector, horizon_v=horizon_v,
                                               camera=camera)
