@@ -138,7 +138,9 @@ def test_robot_yaml_is_the_one_robot_description():
     assert robot is default_robot() and load_robot(ROBOT_YAML) is robot
     data = load_yaml(ROBOT_YAML)
     assert robot_from_mapping(data) == robot
-    assert set(robot.cameras) == {"seg_cam"}
+    assert set(robot.cameras) == {"seg_cam", "left_cam", "zed"}
+    assert robot.camera("left_cam") == robot.camera("seg_cam")     # TESSE's RGB: same mount
+    assert robot.camera("zed").z < 0.5                              # the 1/10 racecar's ZED
     assert robot.cone.r_top <= robot.cone.r_base < robot.vehicle.half_width
     for section in ("vehicle", "cone"):
         for key in data[section]:

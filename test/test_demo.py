@@ -111,8 +111,9 @@ def test_previous_runs_files_are_removed_first(tmp_path):
     (tmp_path / "outside").write_text("not the demo's")
     (out / "notes.txt").write_text("the user's own")
     res = subprocess.run(_demo("--out", str(out), "--parking", "cone_too_close",
-                               "--parking-speeds", "", "--line-speeds", "", "--no-cv",
-                               "--no-video"), capture_output=True, text=True, timeout=600)
+                               "--parking-speeds", "", "--line-speeds", "", "--rgb-lighting",
+                               "", "--no-cv", "--no-video"),
+                         capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     left = sorted(str(p.relative_to(out)) for p in out.rglob("*"))
     assert left == ["notes.txt", "parking_trajectories.png", "runs",

@@ -1,11 +1,15 @@
 """``camera:=seg|rgb|zed`` on the task launch files: every file parses with every camera and
 its perception nodes get that camera's topics and detector mode (``roslaunch --dump-params``
 and ``--nodes``, offline, no master). Skipped when the workspace is not built."""
+import dataclasses
 import os
 import subprocess
 
 import pytest
 import yaml
+
+from visual_servoing_tesse.node_params import (ConeDetectorNodeParams, HomographyNodeParams,
+                                               LineFinderNodeParams, read_node_params)
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
@@ -73,8 +77,10 @@ def test_seg_is_the_default_and_unchanged():
 def test_zed_drives_the_racecar(launch_file):
     p = params(launch_file, "camera:=zed")
     assert p["/parking_controller/drive_topic"] == "/vesc/ackermann_cmd_mux/input/navigation"
-    key = f"/{TASKS[launch_file][-1]}/camera_mount/z"
-    assert p[key] != params(launch_file)[key]
+    for node in TASKS[launch_file]:   # every perception node: the ZED's mount of robot.yaml
+        assert p[f"/{node}/camera"] == "zed", node
+        assert node_params_of(p, node).camera_mount.z < 0.5, node      # a 1/10 car
+        assert params(launch_file)[f"/{node}/camera"] == "seg_cam", node
     p = params(launch_file, "camera:=zed", "drive_topic:=/my_car/drive")
     assert p["/parking_controller/drive_topic"] == "/my_car/drive"
 
@@ -85,10 +91,32 @@ def test_zed_with_a_simulator_fails_clearly():
 
 
 def test_camera_file_overrides(tmp_path):
-    """camera_file:= points the nodes at a measured copy of the ZED file."""
+    """camera_file:= points the nodes at a measured copy of the ZED file; its ``robot:``
+    section overrides robot.yaml's mount key by key (loaded after it, as rosparam does)."""
     mine = tmp_path / "my_zed.yaml"
     data = yaml.safe_load(open(os.path.join(REPO, "params", "camera_zed.yaml")))
-    data["camera_mount"]["z"] = 0.21
+    data["robot"] = {"cameras": {"zed": {"z": 0.21}}}
     mine.write_text(yaml.safe_dump(data))
     p = params("homography_node.launch", "camera:=zed", f"camera_file:={mine}")
-    assert p["/homography_node/camera_mount/z"] == 0.21
+    assert p["/homography_node/robot/cameras/zed/z"] == 0.21
+    shipped = params("homography_node.launch", "camera:=zed")
+    assert node_params_of(p, "homography_node").camera_mount == dataclasses.replace(
+        node_params_of(shipped, "homography_node").camera_mount, z=0.21)
+
+
+#: node name -> its params class
+PARAMS_CLASS = {"cone_detector": ConeDetectorNodeParams, "homography_node": HomographyNodeParams,
+                "line_finder": LineFinderNodeParams}
+
+
+def node_params_of(dumped, node):
+    """The node's typed params from ``roslaunch --dump-params`` (flat keys made a tree)."""
+    ns = {}
+    for key, value in dumped.items():
+        if key.startswith(f"/{node}/"):
+            *path, leaf = key[len(node) + 2:].split("/")
+            d = ns
+            for part in path:
+                d = d.setdefault(part, {})
+            d[leaf] = value
+    return read_node_params(PARAMS_CLASS[node], ns, where=f"/{node}/")

@@ -19,12 +19,11 @@ NODES = [(ConeDetectorNodeParams, "cone_detector.yaml"),
 
 def private_namespace(yaml_name):
     """What the launch files load into ~: params_tesse.yaml, the node's file, csv_path, and
-    for homography_node and line_finder robot.yaml into ~robot."""
+    robot.yaml into ~robot."""
     ns = dict(load_yaml(os.path.join(PARAMS_DIR, "params_tesse.yaml")))
     ns.update(load_yaml(os.path.join(PARAMS_DIR, yaml_name)))
     ns["csv_path"] = os.path.join(PARAMS_DIR, "tesse_labels.csv")
-    if yaml_name in ("homography.yaml", "line_finder.yaml"):
-        ns["robot"] = load_yaml(os.path.join(PARAMS_DIR, "robot.yaml"))
+    ns["robot"] = load_yaml(os.path.join(PARAMS_DIR, "robot.yaml"))
     return ns
 
 
@@ -53,14 +52,15 @@ def test_lookahead_matches_between_nodes():
     assert hom.cone_prior == default_robot().cone
 
 
-@pytest.mark.parametrize("cls,yaml_name", NODES[1:])
+@pytest.mark.parametrize("cls,yaml_name", NODES)
 def test_the_robot_is_required_and_its_camera_named(cls, yaml_name):
     ns = private_namespace(yaml_name)
     missing = {k: v for k, v in ns.items() if k != "robot"}
     with pytest.raises(ConfigError, match="robot: missing.*robot.yaml"):
         read_node_params(cls, missing)
-    with pytest.raises(ConfigError, match="no camera 'left_cam'.*seg_cam"):
-        read_node_params(cls, {**ns, "camera": "left_cam"})
+    with pytest.raises(ConfigError, match="no camera 'front_cam'.*seg_cam"):
+        read_node_params(cls, {**ns, "camera": "front_cam"})
+    assert read_node_params(cls, {**ns, "camera": "zed"}).camera_mount.z < 0.5
     with pytest.raises(ConfigError, match="robot/cone.*r_top"):
         read_node_params(cls, {**ns, "robot": {**ns["robot"], "cone": {
             "height": 0.7, "r_base": 0.1, "r_top": 0.2}}})

@@ -51,11 +51,8 @@ def robot():
 
 def perception(node_yaml):
     """What the perception launch files load: params_tesse.yaml, the node's file, csv_path;
-    homography_node and line_finder also robot.yaml into ~robot."""
-    ns = {**yaml_of("params_tesse.yaml", node_yaml), "csv_path": CSV}
-    if node_yaml in ("homography.yaml", "line_finder.yaml"):
-        ns["robot"] = robot()
-    return ns
+    and robot.yaml into ~robot."""
+    return {**yaml_of("params_tesse.yaml", node_yaml), "csv_path": CSV, "robot": robot()}
 
 
 def controller():
