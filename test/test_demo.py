@@ -40,7 +40,8 @@ def test_short_demo_writes_summary_plots_and_video(tmp_path):
 def test_ctrl_c_keeps_what_finished(tmp_path):
     out = tmp_path / "demo"
     proc = subprocess.Popen([sys.executable, DEMO, "--out", str(out), "--parking",
-                             "cone_too_close,cone_far,cone_far", "--no-cv", "--no-video"],
+                             "cone_too_close,cone_far,cone_far", "--no-cv", "--no-video",
+                             "--rgb-lighting", ""],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     # wait for the first run's progress line, then interrupt the second
     deadline = time.time() + 300
@@ -112,7 +113,8 @@ def test_previous_runs_files_are_removed_first(tmp_path):
     (out / "notes.txt").write_text("the user's own")
     res = subprocess.run(_demo("--out", str(out), "--parking", "cone_too_close",
                                "--parking-speeds", "", "--line-speeds", "", "--no-cv",
-                               "--no-video"), capture_output=True, text=True, timeout=600)
+                               "--no-video", "--rgb-lighting", ""),
+                         capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     left = sorted(str(p.relative_to(out)) for p in out.rglob("*"))
     assert left == ["notes.txt", "parking_trajectories.png", "runs",
