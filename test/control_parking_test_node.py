@@ -13,6 +13,9 @@ Optional, for a real TESSE's surprises:
   ~expect_cone_size   "H,R" [m]: /homography_node/cone_size (latched geometry_msgs/Vector3)
                       must be published, height and base radius within 10 %
   ~expect_warning     a regex: some WARN on /rosout matches it, and no node says it twice
+  ~final_phases       the latched ~phase the controller may end in (default [parked]); a
+                      cone hidden under the hood once parked is forgotten after the
+                      tracker's lost_timeout, and the controller says idle (at rest)
 """
 import math
 import re
@@ -129,7 +132,8 @@ class ParkingTest(unittest.TestCase):
         self.assertLessEqual(abs(bearing), max_bearing, f"bearing {bearing:.2f} deg")
         # A late subscriber (a dashboard opened now) gets the latched phase at once.
         phase = rospy.wait_for_message("/parking_controller/phase", String, timeout=5.0)
-        self.assertEqual(phase.data, "parked", "the controller's latched ~phase")
+        final = rospy.get_param("~final_phases", ["parked"])
+        self.assertIn(phase.data, final, "the controller's latched ~phase")
         self.check_expectations()
 
     def check_expectations(self):
