@@ -40,7 +40,8 @@ def test_short_demo_writes_summary_plots_and_video(tmp_path):
 def test_ctrl_c_keeps_what_finished(tmp_path):
     out = tmp_path / "demo"
     proc = subprocess.Popen([sys.executable, DEMO, "--out", str(out), "--parking",
-                             "cone_too_close,cone_far,cone_far", "--no-cv", "--no-video"],
+                             "cone_too_close,cone_far,cone_far", "--no-cv", "--no-video",
+                             "--rgb-lighting", ""],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     # wait for the first run's progress line, then interrupt the second
     deadline = time.time() + 300
@@ -111,8 +112,8 @@ def test_previous_runs_files_are_removed_first(tmp_path):
     (tmp_path / "outside").write_text("not the demo's")
     (out / "notes.txt").write_text("the user's own")
     res = subprocess.run(_demo("--out", str(out), "--parking", "cone_too_close",
-                               "--parking-speeds", "", "--line-speeds", "", "--rgb-lighting",
-                               "", "--no-cv", "--no-video"),
+                               "--parking-speeds", "", "--line-speeds", "", "--no-cv",
+                               "--no-video", "--rgb-lighting", ""),
                          capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     left = sorted(str(p.relative_to(out)) for p in out.rglob("*"))
