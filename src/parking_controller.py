@@ -93,7 +93,9 @@ class ParkingControllerNode:
         if node.cone_size_topic:
             rospy.Subscriber(node.cone_size_topic, Vector3, self.on_cone_size, queue_size=1)
         self.reconfigure = self._start_reconfigure()
-        self.publish_drive(0.0, 0.0)    # a respawned controller starts by stopping the car
+        with self.drive_lock:
+            if self.enabled:            # (a paused one already did, and released the topic)
+                self.publish_drive(0.0, 0.0)    # a respawned controller starts by stopping
         # reset=True: a clock that jumps back (restarted simulator) must not kill the timer
         self.timer = rospy.Timer(rospy.Duration(1.0 / node.rate), self.tick, reset=True)
         p = self.params
