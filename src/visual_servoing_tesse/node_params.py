@@ -164,10 +164,15 @@ def read_node_params(cls: Type[T], private: Mapping[str, Any], where: str = "~")
     return params
 
 
+def _check_choice(p, key: str, choices: tuple, where: str) -> None:
+    """``p.<key>`` must be one of ``choices``."""
+    value = getattr(p, key)
+    if value not in choices:
+        raise ConfigError(f"{where}: {key} must be one of {choices}, got {value!r}")
+
+
 def _check_color_order(p, where: str) -> None:
-    if p.color_order not in COLOR_ORDERS:
-        raise ConfigError(f"{where}: color_order must be one of {COLOR_ORDERS}, "
-                          f"got {p.color_order!r}")
+    _check_choice(p, "color_order", COLOR_ORDERS, where)
 
 
 def _check_camera(p, where: str) -> None:
@@ -181,17 +186,13 @@ def _check_camera(p, where: str) -> None:
 def _check_cone_detector(p: ConeDetectorNodeParams, where: str) -> None:
     _check_color_order(p, where)
     _check_camera(p, where)
-    if p.detector_mode not in DETECTOR_MODES:
-        raise ConfigError(f"{where}: detector_mode must be one of {DETECTOR_MODES}, "
-                          f"got {p.detector_mode!r}")
+    _check_choice(p, "detector_mode", DETECTOR_MODES, where)
 
 
 def _check_line_finder(p: LineFinderNodeParams, where: str) -> None:
     _check_color_order(p, where)
     _check_camera(p, where)
-    if p.lane_mask not in LANE_MASKS:
-        raise ConfigError(f"{where}: lane_mask must be one of {LANE_MASKS}, "
-                          f"got {p.lane_mask!r}")
+    _check_choice(p, "lane_mask", LANE_MASKS, where)
     q = p.paint
     if not q.yellow_hue_lo_deg <= q.yellow_hue_hi_deg:
         raise ConfigError(f"{where}paint: yellow_hue_lo_deg = {q.yellow_hue_lo_deg} must not "
