@@ -12,6 +12,12 @@ cone_px_topic: /relative_cone_px      # PointStamped: the box's bottom centre [p
 cone_box_topic: /relative_cone_box    # ConeObservation: box + flags for the close-range estimate
 debug_image_topic: /cone_debug_img    # rgb8 mask, box and point (rqt_image_view)
 heartbeat_topic: ~heartbeat           # std_msgs/Header per usable frame: the controller's camera watchdog
+preview_topic: ~preview/compressed    # sensor_msgs/CompressedImage, a small JPEG of the camera, only
+                                      # while subscribed (the dashboard's live view; preview.py)
+preview:
+  rate: 10.0                          # [Hz] at most this many previews a second (by the images' stamps)
+  scale: 0.5                          # [-] of the camera's width and height
+  quality: 70                         # [-] JPEG quality
 color_order: auto                     # auto: RGB or BGR data checked against the CSV's colors (seg mode); as_labelled
 camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long
 detector_mode: seg                    # seg: the cone label's exact color; color: Module 1's color

@@ -8,6 +8,12 @@
 hood_label: body                      # the ego car's hood, masked out ("" = none)
 debug_image_topic: /lane_debug_img    # rgb8 mask, Hough segments and the line
 heartbeat_topic: ~heartbeat           # std_msgs/Header per usable frame: the controller's camera watchdog
+preview_topic: ~preview/compressed    # sensor_msgs/CompressedImage, a small JPEG of the camera, only
+                                      # while subscribed (the dashboard's live view; preview.py)
+preview:
+  rate: 10.0                          # [Hz] at most this many previews a second (by the images' stamps)
+  scale: 0.5                          # [-] of the camera's width and height
+  quality: 70                         # [-] JPEG quality
 color_order: auto                     # auto: RGB or BGR data checked against the CSV's colors; as_labelled
 camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long
 lane_mask: label                      # label: lane_semantic_label's color in the seg image;

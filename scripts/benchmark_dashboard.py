@@ -8,8 +8,10 @@ side of a page), and with a page open in headless chromium on the same machine.
 
 Starts its own roscore on a free port. Latency: ``scripts/benchmark_latency.py`` (image
 stamp -> /relative_cone_px through ROS and the real cone_detector, 720x480 at 20 Hz), the
-dashboard watching the benchmark's own camera topic, so an open page's camera stream takes
-the same images as the detector. Simulator: ``parking.launch controller:=false`` with
+dashboard streaming the preview of the benchmark's detector (its ``~preview/compressed``, as
+parking.launch's dashboard streams cone_detector's; ``--dashboard-args
+"_preview_topic:=/none"`` makes it subscribe the raw camera topic instead, the way it did
+before the preview). Simulator: ``parking.launch controller:=false`` with
 ``sim/rate_factor=0`` (flat out) and perception, the real-time factor it reports
 (/tesse_sim/real_time_factor) and the seg image rate [wall Hz] over ``--sim-seconds``.
 The variants are interleaved ``--repeats`` times (this machine is shared: look at the
@@ -33,7 +35,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
-from benchmark_latency import free_port  # noqa: E402
+from benchmark_latency import NODE as BENCH_NODE, free_port  # noqa: E402
 
 VARIANTS = ("no dashboard", "dashboard, no page", "dashboard + stream", "dashboard + page")
 PAGE, STREAM = VARIANTS[3], VARIANTS[2]
@@ -251,6 +253,7 @@ def main() -> int:
                         f"_camera_info_topic:={BENCH_NS}/camera_info",
                         f"_cone_box_topic:={BENCH_NS}/relative_cone_box",
                         f"_cone_px_topic:={BENCH_NS}/relative_cone_px",
+                        f"_preview_topic:=/{BENCH_NODE}/preview/compressed",
                         *args.dashboard_args.split()]
         for rep in range(args.repeats):
             for variant in chosen:

@@ -13,10 +13,16 @@ buttons, and a start/stop button for the controller.
 Cost: with no page open it subscribes only the controller's latched ``<controller>/phase``
 (std_msgs/String, a message per phase change) and asks the master who publishes the
 drive topic once a second. A page subscribes the small
-topics (odometry, detections, errors, drive, ground truth); the camera topic is subscribed
-only while a camera stream is open, and frames are converted, shrunk to ``~scale`` (0.5)
-of the camera's size, drawn on and JPEG-encoded (``~jpeg_quality`` 70) here, at most
-``~fps`` (10) a second, never in the perception nodes.
+topics (odometry, detections, errors, drive, ground truth); a camera stream subscribes the
+preview of the mode's perception node (``~preview_topic``, default
+/cone_detector/preview/compressed when parking, /line_finder/preview/compressed when line
+following: a JPEG of the camera already shrunk to half size, at most 10 a second, which the
+node makes only while subscribed, preview.py), and only while no node publishes that, the
+raw camera topic itself (``~image_topic``; shrunk to ``~scale``, 0.5, here). A second raw
+subscriber would make the camera's publisher copy every 1 MB frame once more and this process
+receive it, which on a 2-core machine delays the detector by most of a millisecond; the
+preview is a few kB. Frames are drawn on and JPEG-encoded (``~jpeg_quality`` 70) here, at
+most ``~fps`` (10) a second.
 
 Teleop from the page publishes ``~drive_topic`` at ``~teleop_rate`` from the first key until
 the page releases it (q) or closes; like scripts/teleop.py it publishes nothing while the
@@ -54,7 +60,7 @@ from ackermann_msgs.msg import AckermannDriveStamped
 from aiohttp import web
 from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry, Path
-from sensor_msgs.msg import CameraInfo, Image
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image
 from std_msgs.msg import Float32, String
 
 from visual_servoing_tesse.dashboard import overlay as ovl
@@ -69,7 +75,8 @@ from visual_servoing_tesse.geometry.camera import (CameraMount, PinholeCamera, s
 from visual_servoing_tesse.geometry.homography import GroundHomography
 from visual_servoing_tesse.geometry.pose import yaw_from_quaternion
 from visual_servoing_tesse.msg import LaneLine, cone_location, parking_error
-from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy
+from visual_servoing_tesse.ros_image import (ImageConversionError, compressed_to_numpy,
+                                             image_to_numpy)
 from visual_servoing_tesse.teleop import Command, TeleopParams, apply_key, yielding_to
 
 try:
@@ -143,12 +150,21 @@ class Dashboard:
             "cone_px_topic": "/relative_cone_px", "lane_topic": "/lane_line",
             "gt_cone_topic": "/tesse_sim/ground_truth/cone",
             "gt_lane_topic": "/tesse_sim/ground_truth/lane",
-            "rtf_topic": "/tesse_sim/real_time_factor"}.items()}
+            "rtf_topic": "/tesse_sim/real_time_factor",
+            "preview_topic": ""}.items()}
         self.drive_topic = rospy.resolve_name(self.topics_p["drive_topic"])
         self.controller_node = str(g("~controller_node", "/parking_controller"))
         self.controller_mode = str(g("~controller_mode", "parking"))
         if self.controller_mode not in ("parking", "line_follow"):
             raise ValueError(f"~controller_mode {self.controller_mode!r}: parking or line_follow")
+        # the camera as the perception node of the mode sees it, shrunk (its preview), or
+        # the raw camera topic while no such node publishes one
+        self.preview_topic = rospy.resolve_name(
+            self.topics_p["preview_topic"] or ("/cone_detector/preview/compressed"
+                                               if self.controller_mode == "parking"
+                                               else "/line_finder/preview/compressed"))
+        self.preview_up = None           # does somebody publish it (the master, once a second)
+        self.image_source = None         # the topic self.image_sub takes
         self.controller_speed = float(g("~controller_speed", 2.0))
         m = g("~camera_mount", None)     # default: the robot's seg camera (robot.yaml)
         self.mount = seg_cam_mount() if m is None else CameraMount(float(m["x"]), float(m["y"]),
@@ -230,18 +246,45 @@ class Dashboard:
     def viewer_joined(self):
         with self.lock:
             self.viewers += 1
-            if self.image_sub is None:
-                self.image_sub = rospy.Subscriber(self.topics_p["image_topic"], Image,
-                                                  self.on_image, queue_size=1,
-                                                  buff_size=2 ** 24)
+            known = self.preview_up is not None
+        if not known:
+            self.check_preview()
+        self.camera_source()
 
     def viewer_left(self):
         with self.lock:
             self.viewers = max(0, self.viewers - 1)
-            if self.viewers == 0 and self.image_sub is not None:
-                self.image_sub.unregister()
-                self.image_sub = None
-                self.image_msg = None
+        self.camera_source()
+
+    def check_preview(self, pubs=None):
+        """Is the perception node's preview published (``pubs``: the master's publishers)?"""
+        try:
+            pubs = self.master.getSystemState()[0] if pubs is None else pubs
+        except Exception:
+            return
+        up = any(topic == self.preview_topic and nodes for topic, nodes in pubs)
+        with self.lock:
+            self.preview_up = up
+
+    def camera_source(self):
+        """Subscribe what a camera stream needs (nothing without one): the preview while it is
+        published, else the raw camera; switch when that changes."""
+        with self.lock:
+            want = None if self.viewers == 0 else (
+                self.preview_topic if self.preview_up else self.topics_p["image_topic"])
+            if want == self.image_source:
+                return
+            old, self.image_sub, self.image_source = self.image_sub, None, want
+            self.image_msg = None
+            if want is not None:
+                cls, buff = ((CompressedImage, 2 ** 20) if want == self.preview_topic
+                             else (Image, 2 ** 24))
+                self.image_sub = rospy.Subscriber(want, cls, self.on_image, queue_size=1,
+                                                  buff_size=buff)
+        if old is not None:
+            old.unregister()
+        if want is not None:
+            rospy.loginfo("dashboard: camera stream from %s", want)
 
     def subscribe(self):
         t = self.topics_p
@@ -387,10 +430,20 @@ class Dashboard:
                     rospy.logwarn_throttle(5.0, "dashboard: frame failed: %r", exc)
             self.stop.wait(max(0.005, period - (time.time() - t0)))
 
-    def render(self, msg) -> bytes:
+    def frame(self, msg):
+        """The RGB image to show, and the camera's (width, height) its pixels scale from."""
+        if isinstance(msg, CompressedImage):     # a perception node's preview: shrunk there
+            rgb = compressed_to_numpy(msg)
+            with self.lock:
+                camera = self.camera
+            return rgb, ((camera[0].width, camera[0].height) if camera is not None
+                         else (rgb.shape[1], rgb.shape[0]))
         full = image_to_numpy(msg, desired="rgb8")
-        rgb = ovl.shrink(full, self.scale)
-        sx = rgb.shape[1] / full.shape[1]
+        return ovl.shrink(full, self.scale), (full.shape[1], full.shape[0])
+
+    def render(self, msg) -> bytes:
+        rgb, size = self.frame(msg)
+        sx = rgb.shape[1] / size[0]
         stamp = msg.header.stamp.to_sec()
         now = time.time()
         with self.lock:
@@ -401,8 +454,7 @@ class Dashboard:
         if lane is not None and abs(lane[0] - stamp) < 0.3 and now - lane[3] < 1.0:
             ov.lane = (lane[1], lane[2])
         horizon = None
-        if camera is not None and (camera[0].width, camera[0].height) == (full.shape[1],
-                                                                           full.shape[0]):
+        if camera is not None and (camera[0].width, camera[0].height) == size:
             horizon = camera[0].horizon_v() * sx
             if cone is not None and now - cone[1] < 1.0:
                 ov.target_px = ovl.target_pixel(camera[0], cone[0])
@@ -566,12 +618,14 @@ class Dashboard:
         while not self.stop.wait(1.0):
             try:
                 pubs = self.master.getSystemState()[0]
+                self.check_preview(pubs)
                 driver = yielding_to(pubs, self.drive_topic, [self.controller_node])
                 # up, driving or paused: it publishes its latched phase either way
                 present = yielding_to(pubs, self.controller_node + "/phase",
                                       [self.controller_node])
             except Exception:
                 continue
+            self.camera_source()
             with self.lock:
                 if driver is not None and self.driver is None:
                     self.teleop_active = False

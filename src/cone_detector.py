@@ -17,6 +17,9 @@ Per image with a cone:
   /cone_debug_img     sensor_msgs/Image rgb8: mask, box, point (only with subscribers)
   ~heartbeat          std_msgs/Header, the image's: one per frame that was usable (a
                       cone or a clean "no cone"), the controller's camera watchdog
+  ~preview/compressed sensor_msgs/CompressedImage: the frame shrunk to a small JPEG, at
+                      most ~preview/rate a second, only while subscribed (the dashboard's
+                      live view, so it need not subscribe the raw camera; preview.py)
 
 Nothing but the heartbeat is published for an image without a cone. A camera_info
 that differs from the accepted one is held back until it persists
@@ -36,7 +39,7 @@ from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import ConeObservation
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
-from visual_servoing_tesse.ros_node import quiet_at_shutdown, run_node
+from visual_servoing_tesse.ros_node import PreviewPublisher, quiet_at_shutdown, run_node
 from visual_servoing_tesse.throttle import KeyedThrottle
 from visual_servoing_tesse.vision.channel_order import ChannelOrderCheck, ChannelOrderWatch
 from visual_servoing_tesse.perception import ConePipeline
@@ -73,6 +76,7 @@ class ConeDetectorNode:
         self.pub_px = rospy.Publisher(p.cone_px_topic, PointStamped, queue_size=1)
         self.pub_box = rospy.Publisher(p.cone_box_topic, ConeObservation, queue_size=1)
         self.pub_debug = rospy.Publisher(p.debug_image_topic, Image, queue_size=1)
+        self.preview = PreviewPublisher(p.preview_topic, p.preview)
         self.warn = KeyedThrottle(2.0)    # [s] per kind of bad image
         # the channel-order check compares against the label palette: seg images only
         self.order = (ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
@@ -143,6 +147,7 @@ class ConeDetectorNode:
             out.point.x, out.point.y = det.bottom_center_px
             self.pub_px.publish(out)
         self.pub_heartbeat.publish(msg.header)
+        self.preview.offer(image, msg.header)
         if self.pub_debug.get_num_connections() > 0:
             view = draw_debug(image, det, pipeline.detector.mask)
             self.pub_debug.publish(numpy_to_image(view, "rgb8", header=msg.header))

@@ -12,7 +12,10 @@ x = (y - b) / m, see ``geometry.homography``). ``/lane_debug_img`` (with subscri
 shows the dilated mask, the Hough segments and the line.
 
 Per usable frame (a line or a clean "no line") it publishes the image's header on
-``~heartbeat`` (std_msgs/Header), the controller's camera watchdog. A camera_info that
+``~heartbeat`` (std_msgs/Header), the controller's camera watchdog. While somebody
+subscribes ``~preview/compressed`` (the dashboard's live view) it also sends the frame
+shrunk to a small JPEG (sensor_msgs/CompressedImage, at most ``~preview/rate`` a second;
+preview.py). A camera_info that
 differs from the accepted one is held back until it persists
 (``geometry.camera_info.CameraInfoGate``).
 
@@ -34,7 +37,8 @@ from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import LaneLine
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
-from visual_servoing_tesse.ros_node import StartupWait, quiet_at_shutdown, run_node
+from visual_servoing_tesse.ros_node import (PreviewPublisher, StartupWait, quiet_at_shutdown,
+                                           run_node)
 from visual_servoing_tesse.throttle import KeyedThrottle
 from visual_servoing_tesse.vision.channel_order import ChannelOrderCheck, ChannelOrderWatch
 from visual_servoing_tesse.perception import LanePipeline
@@ -71,6 +75,7 @@ class LineFinderNode:
         self.pub_heartbeat = rospy.Publisher(p.heartbeat_topic, Header, queue_size=5)
         self.pub = rospy.Publisher(p.lane_line_topic, LaneLine, queue_size=1)
         self.pub_debug = rospy.Publisher(p.debug_image_topic, Image, queue_size=1)
+        self.preview = PreviewPublisher(p.preview_topic, p.preview)
         self.warn = KeyedThrottle(2.0)    # [s] per kind of bad image
         # The palette check needs label colors: a color camera's image has none (paint mode
         # trusts the encoding).
@@ -146,6 +151,7 @@ class LineFinderNode:
             out.m, out.b = line.m, line.b
             self.pub.publish(out)
         self.pub_heartbeat.publish(msg.header)
+        self.preview.offer(image, msg.header)
         if self.pub_debug.get_num_connections() > 0:
             view = draw_debug(image, finder, line)
             self.pub_debug.publish(numpy_to_image(view, "rgb8", header=msg.header))

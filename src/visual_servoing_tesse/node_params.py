@@ -15,6 +15,7 @@ from typing import Any, Dict, Mapping, Type, TypeVar
 
 from visual_servoing_tesse.config import ConfigError, field, from_mapping
 from visual_servoing_tesse.geometry.camera import CameraMount
+from visual_servoing_tesse.preview import PreviewParams
 from visual_servoing_tesse.robot import ConeDims, robot_from_mapping
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
 from visual_servoing_tesse.vision.cone_rgb import ColorConeParams
@@ -60,6 +61,8 @@ class ConeDetectorNodeParams:
     cone_box_topic: str = "/relative_cone_box"
     debug_image_topic: str = "/cone_debug_img"
     heartbeat_topic: str = "~heartbeat"      # std_msgs/Header per usable frame (the watchdog's)
+    preview_topic: str = "~preview/compressed"   # CompressedImage JPEG while subscribed (dashboard)
+    preview: Dict[str, Any] = None           # PreviewParams fields
     color_order: str = "auto"                # auto: check RGB/BGR against the palette; as_labelled
     camera_info_adopt_after: float = adopt_after_field()
     detector_mode: str = "seg"               # seg: the label's color; color: Module 1's on RGB
@@ -116,6 +119,8 @@ class LineFinderNodeParams:
     hood_label: str = "body"
     debug_image_topic: str = "/lane_debug_img"
     heartbeat_topic: str = "~heartbeat"      # std_msgs/Header per usable frame (the watchdog's)
+    preview_topic: str = "~preview/compressed"   # CompressedImage JPEG while subscribed (dashboard)
+    preview: Dict[str, Any] = None           # PreviewParams fields
     color_order: str = "auto"                # auto: check RGB/BGR against the palette; as_labelled
     camera_info_adopt_after: float = adopt_after_field()
     camera: str = "seg_cam"                  # whose mount (of robot.yaml's cameras) to use
@@ -131,7 +136,7 @@ class LineFinderNodeParams:
 
 
 #: Nested sections -> how to read them (a dataclass, or the robot description's reader).
-SECTIONS = {"detector": ConeDetectorParams, "finder": LaneFinderParams,
+SECTIONS = {"detector": ConeDetectorParams, "finder": LaneFinderParams, "preview": PreviewParams,
             "paint": PaintMaskParams, "color_detector": ColorConeParams,
             "robot": robot_from_mapping}
 

@@ -7,6 +7,9 @@ Handles rgb8, bgr8, rgba8, bgra8 and mono8, with row padding (``step``).
 data length) without converting it; ``serialized_image_problem`` does the same on
 the wire bytes of a message received as ``rospy.AnyMsg`` (a node that only watches
 the camera's liveness need not deserialise a megabyte per frame).
+
+``numpy_to_compressed`` / ``compressed_to_numpy``: sensor_msgs/CompressedImage (JPEG) <->
+an RGB array, for the perception nodes' preview that the dashboard shows (preview.py).
 """
 from __future__ import annotations
 
@@ -169,3 +172,46 @@ def numpy_to_image(arr: np.ndarray, encoding: str, header=None, msg=None):
     msg.step = msg.width * channels
     msg.data = np.ascontiguousarray(arr).tobytes()
     return msg
+
+
+#: CompressedImage.format of the JPEGs made here (image_transport's compressed plugin
+#: writes "<source encoding>; jpeg compressed <coded encoding>")
+JPEG_FORMAT = "rgb8; jpeg compressed bgr8"
+
+
+def numpy_to_compressed(rgb: np.ndarray, header=None, quality: int = 70, msg=None):
+    """(H, W, 3) uint8 RGB array -> sensor_msgs/CompressedImage holding a JPEG."""
+    from .preview import encode_jpeg
+    if msg is None:
+        from sensor_msgs.msg import CompressedImage  # lazily: the core stays ROS-free
+        msg = CompressedImage()
+    arr = np.asarray(rgb)
+    if arr.dtype != np.uint8 or arr.ndim != 3 or arr.shape[2] != 3 or arr.size == 0:
+        raise ImageConversionError(f"a JPEG needs an (H, W, 3) uint8 RGB array, got "
+                                   f"{arr.dtype} {arr.shape}")
+    try:
+        data = encode_jpeg(arr, quality)
+    except Exception as exc:     # ValueError, or cv2.error on an odd array
+        raise ImageConversionError(f"JPEG encoding failed: {exc}") from None
+    if header is not None:
+        msg.header = header
+    msg.format = JPEG_FORMAT
+    msg.data = data
+    return msg
+
+
+def compressed_to_numpy(msg) -> np.ndarray:
+    """sensor_msgs/CompressedImage (JPEG or PNG, color or mono) -> (H, W, 3) uint8 RGB."""
+    import cv2
+    fmt = (msg.format or "").lower()
+    if "jpeg" not in fmt and "jpg" not in fmt and "png" not in fmt:
+        raise ImageConversionError(f"unsupported CompressedImage format {msg.format!r} "
+                                   f"(jpeg or png)")
+    data = np.frombuffer(bytes(msg.data), dtype=np.uint8)
+    image = cv2.imdecode(data, cv2.IMREAD_COLOR) if data.size else None
+    if image is None:
+        raise ImageConversionError(f"CompressedImage ({msg.format}, {data.size} bytes) "
+                                   f"does not decode")
+    # imdecode gives BGR; a coded rgb8 (the format's last word) would already be RGB
+    coded = fmt.rsplit(" ", 1)[-1] if "compressed" in fmt else "bgr8"
+    return image if coded == "rgb8" else cv2.cvtColor(image, cv2.COLOR_BGR2RGB)

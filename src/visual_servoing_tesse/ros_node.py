@@ -69,3 +69,24 @@ def run_node(name: str, factory, startup_errors=(ValueError,)) -> None:
         raise SystemExit(2) from None
     rospy.spin()
     return node
+
+
+class PreviewPublisher:
+    """A perception node's ``preview_topic`` (preview.py): a shrunk JPEG of the frames that
+    are due, published only while somebody subscribes; call ``offer`` after the frame's
+    results are out."""
+
+    def __init__(self, topic: str, params):
+        import rospy
+        from sensor_msgs.msg import CompressedImage
+        from .preview import PreviewThrottle
+        self.p = params
+        self.throttle = PreviewThrottle(params.rate)
+        self.pub = rospy.Publisher(topic, CompressedImage, queue_size=1)
+
+    def offer(self, rgb, header) -> None:
+        if self.pub.get_num_connections() == 0 or not self.throttle.due(header.stamp.to_sec()):
+            return
+        from .preview import shrink
+        from .ros_image import numpy_to_compressed
+        self.pub.publish(numpy_to_compressed(shrink(rgb, self.p.scale), header, self.p.quality))

@@ -1,7 +1,7 @@
-"""The camera view the page shows: the seg image with what perception found drawn on it,
+"""The camera view the page shows: the camera image (the perception node's preview, or the
+raw camera topic when no perception node runs) with what perception found drawn on it,
 encoded as JPEG. Drawn in the dashboard's own process from the perception topics (the
-detector's box and ground point, the lane line, the target), so an open page costs the
-perception nodes nothing but the extra subscriber of the camera topic."""
+detector's box and ground point, the lane line, the target)."""
 from __future__ import annotations
 
 import math
@@ -13,6 +13,7 @@ import numpy as np
 
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.homography import GroundHomography, lane_points_image
+from visual_servoing_tesse.preview import encode_jpeg, shrink  # noqa: F401 (the page's too)
 
 RED = (255, 40, 40)
 CYAN = (0, 230, 255)
@@ -54,15 +55,6 @@ def lane_segment(m: float, b: float, width: int, height: int,
                                                              int(round(pts[1, 1])))
 
 
-def shrink(rgb: np.ndarray, scale: float) -> np.ndarray:
-    """The image resized by ``scale`` (<= 1; area averaging, so thin edges stay visible)."""
-    if scale >= 1.0:
-        return rgb
-    h, w = rgb.shape[:2]
-    size = (max(1, int(round(w * scale))), max(1, int(round(h * scale))))
-    return cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
-
-
 def draw_overlay(rgb: np.ndarray, ov: Overlay, horizon_v: Optional[float] = None) -> np.ndarray:
     """A copy of the RGB image with the overlay drawn on it (the dot and the cross sized for
     the image's width, never too small to see on a downscaled stream)."""
@@ -85,14 +77,6 @@ def draw_overlay(rgb: np.ndarray, ov: Overlay, horizon_v: Optional[float] = None
         if -w < u < 2 * w and -h < v < 2 * h:
             cv2.drawMarker(out, (u, v), YELLOW, cv2.MARKER_CROSS, cross, 2)
     return out
-
-
-def encode_jpeg(rgb: np.ndarray, quality: int = 75) -> bytes:
-    ok, buf = cv2.imencode(".jpg", cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR),
-                           [cv2.IMWRITE_JPEG_QUALITY, int(quality)])
-    if not ok:
-        raise ValueError("JPEG encoding failed")
-    return buf.tobytes()
 
 
 def base_to_world(pose: Sequence[float], xy: Sequence[float]) -> Tuple[float, float]:
