@@ -37,8 +37,11 @@ sys.path.insert(0, HERE)
 
 from benchmark_latency import NODE as BENCH_NODE, free_port  # noqa: E402
 
-VARIANTS = ("no dashboard", "dashboard, no page", "dashboard + stream", "dashboard + page")
-PAGE, STREAM = VARIANTS[3], VARIANTS[2]
+VARIANTS = ("no dashboard", "dashboard, no page", "dashboard + stream", "dashboard + page",
+            "page, raw camera")
+PAGE, STREAM, RAW_PAGE = VARIANTS[3], VARIANTS[2], VARIANTS[4]
+#: the dashboard's params that make it subscribe the raw camera (no preview by that name)
+RAW_CAMERA = ["_preview_topic:=/no_preview_here"]
 BENCH_NS = "/latency_bench"
 
 
@@ -224,7 +227,7 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--sim-seconds", type=float, default=20.0)
     ap.add_argument("--no-sim", action="store_true", help="latency runs only")
-    ap.add_argument("--variants", default="0,1,2,3",
+    ap.add_argument("--variants", default="0,1,2,3,4",
                     help="which variants, by index: " + ", ".join(
                         f"{i} = {v}" for i, v in enumerate(VARIANTS)))
     ap.add_argument("--dashboard-args", default="",
@@ -261,9 +264,10 @@ def main() -> int:
                 watch = {}
                 try:
                     if variant != VARIANTS[0]:
-                        dash, url = start_dashboard(bench_topics)
+                        dash, url = start_dashboard(bench_topics + (
+                            RAW_CAMERA if variant == RAW_PAGE else []))
                         watch["dashboard"] = dash.pid
-                        if variant == PAGE:
+                        if variant in (PAGE, RAW_PAGE):
                             driver = open_page(url)
                             watch["browser"] = driver.service.process.pid
                             time.sleep(3.0)
@@ -280,7 +284,7 @@ def main() -> int:
                 results[variant]["browser_cpu_pct"].append(cpu.get("browser"))
                 print(f"[{rep + 1}/{args.repeats}] latency  {variant:<20} median {lat:.2f} ms"
                       + "".join(f", {k} {v:.1f} % CPU" for k, v in cpu.items()), flush=True)
-            for variant in ([] if args.no_sim else chosen):
+            for variant in ([] if args.no_sim else [v for v in chosen if v != RAW_PAGE]):
                 rtf, hz = sim_run(variant, args.sim_seconds)
                 results[variant]["rtf"].append(rtf)
                 results[variant]["image_hz"].append(hz)
@@ -300,6 +304,14 @@ def main() -> int:
               f"{cpu(r['dashboard_cpu_pct']):>16}{cpu(r['browser_cpu_pct']):>14}"
               f"{' / '.join(f'{x:.2f}' for x in r['rtf']):>22}"
               f"{' / '.join(f'{x:.0f}' for x in r['image_hz']):>14}")
+    base = results.get(VARIANTS[0], {}).get("latency_ms")
+    if base:
+        print("\nlatency added, paired by repeat (variant - no dashboard) [ms]:")
+        for v in (v for v in chosen if v != VARIANTS[0]):
+            d = [x - b for x, b in zip(results[v]["latency_ms"], base)]
+            results[v]["added_ms"] = d
+            print(f"  {v:<22}{' / '.join(f'{x:+.2f}' for x in d)}"
+                  f"   median {statistics.median(d):+.2f}")
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, "w") as fh:
         json.dump(results, fh, indent=2)
