@@ -40,7 +40,9 @@ Faults of a real TESSE setup, for the tests (and for trying check_tesse.py):
 
 The loop runs on the wall clock (it is the clock master, so no rospy.Timer): step the
 physics by 1/physics_rate of sim time, publish what is due, and sleep so that sim time
-runs ``rate_factor`` times faster than wall time (0 = as fast as possible).
+runs ``rate_factor`` times faster than wall time (0 = as fast as possible). What is due
+and how long to sleep: ``sim/schedule.py``; the messages: ``sim/ros_messages.py``; this
+file only reads params, publishes, subscribes and runs the loop.
 """
 from __future__ import annotations
 
@@ -55,18 +57,20 @@ import rospy.rostime
 import tf2_ros
 import yaml
 from ackermann_msgs.msg import AckermannDriveStamped
-from geometry_msgs.msg import Point, PointStamped, PoseStamped, Quaternion, TransformStamped
+from geometry_msgs.msg import PointStamped, PoseStamped
 from nav_msgs.msg import Odometry, Path
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Bool, Float32, Header
-from visualization_msgs.msg import Marker, MarkerArray
+from visualization_msgs.msg import MarkerArray
 
 from visual_servoing_tesse import config
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.ros_image import numpy_to_image
 from visual_servoing_tesse.robot import robot_from_mapping
 from visual_servoing_tesse.ros_node import shutting_down
+from visual_servoing_tesse.sim import ros_messages as msgs
+from visual_servoing_tesse.sim.schedule import Pacer, RateMeter, Schedule
 from visual_servoing_tesse.sim.simulator import SimParams, Simulator, TopicParams
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
@@ -75,10 +79,6 @@ from visual_servoing_tesse.sim.vehicle import VehicleSimParams
 
 SECTIONS = {"sim": SimParams, "camera": CameraParams, "rgb_camera": RgbCameraParams,
             "vehicle": VehicleSimParams, "ros": TopicParams}
-
-
-def yaw_quaternion(yaw: float) -> Quaternion:
-    return Quaternion(0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
 
 
 def read_params(private: dict, overrides) -> dict:
@@ -133,7 +133,12 @@ class SimNode:
         if self.use_sim_time:
             # This node is the clock: rather than hearing its own /clock back over TCP (a
             # GIL-bound thread per tick that halves the achievable rate), it sets rospy's time
-            # directly each tick, as rospy's own /clock callback would.
+            # directly each tick, as rospy's own /clock callback would. rospy has no public
+            # API for either step (a node that is its own clock master is not a case it
+            # foresees): rospy.impl.simtime._clock_sub is the subscription init_node made,
+            # rospy.rostime._set_rostime what its callback calls. Both are looked up with
+            # getattr, so a rospy without them falls back to hearing /clock (slower, same
+            # behaviour).
             sub = getattr(rospy.impl.simtime, "_clock_sub", None)
             setter = getattr(rospy.rostime, "_set_rostime", None)
             if sub is not None and setter is not None:
@@ -158,8 +163,8 @@ class SimNode:
         rospy.Subscriber(t.drive_topic, AckermannDriveStamped, self.on_drive, queue_size=10)
         self.camera_enabled = True
         rospy.Subscriber(t.camera_enabled_topic, Bool, self.on_camera_enabled, queue_size=10)
-        self.info = self.camera_info()
-        self.rgb_info = self.camera_info(self.sim.rgb_camera)
+        self.info = msgs.camera_info(self.sim.camera, t.camera_frame)
+        self.rgb_info = msgs.camera_info(self.sim.rgb_camera, t.camera_frame)
         rospy.loginfo("tesse_sim: track %s%s, start %s, %dx%d %s at %.0f Hz, rate_factor %.2f",
                       track_name, "" if seed is None else f" (seed {seed})", track.start,
                       self.sim.camera.width, self.sim.camera.height, self.sim.encoding,
@@ -198,105 +203,21 @@ class SimNode:
         now = self.sim.time if self.use_sim_time else rospy.get_time()
         return rospy.Time.from_sec(max(1e-3, now + self.topics.stamp_offset))
 
-    def camera_info(self, cam=None) -> CameraInfo:
-        """CameraInfo of the seg camera (or of ``cam``, a PinholeCamera) in the camera frame."""
-        cam = cam or self.sim.camera
-        k = cam.k
-        info = CameraInfo()
-        info.header.frame_id = self.topics.camera_frame
-        info.width, info.height = cam.width, cam.height
-        info.distortion_model = "plumb_bob"
-        info.D = [0.0] * 5
-        info.K = [float(v) for v in k.ravel()]
-        info.R = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
-        info.P = [k[0, 0], 0.0, k[0, 2], 0.0, 0.0, k[1, 1], k[1, 2], 0.0, 0.0, 0.0, 1.0, 0.0]
-        return info
-
     def publish_static(self) -> None:
-        t = self.topics
-        mount = self.sim.camera.mount
-        tf = TransformStamped()
-        tf.header.stamp = self.stamp()
-        tf.header.frame_id, tf.child_frame_id = t.base_frame, t.camera_frame
-        tf.transform.translation.x, tf.transform.translation.y = mount.x, mount.y
-        tf.transform.translation.z = mount.z
-        # Optical frame (x right, y down, z forward) in base_link (x forward, y left, z up).
-        tf.transform.rotation = Quaternion(-0.5, 0.5, -0.5, 0.5)
-        self.static_tf.sendTransform(tf)
-        track = self.sim.track
-        if track.lane is not None:
-            path = Path()
-            path.header = Header(stamp=self.stamp(), frame_id=t.world_frame)
-            for (x, y), yaw in zip(track.lane.points[::4], track.lane.yaw[::4]):
-                ps = PoseStamped(header=path.header)
-                ps.pose.position.x, ps.pose.position.y = float(x), float(y)
-                ps.pose.orientation = yaw_quaternion(float(yaw))
-                path.poses.append(ps)
-            self.pub_lane.publish(path)
-        self.pub_markers.publish(self.markers())
-
-    def markers(self) -> MarkerArray:
         t, track = self.topics, self.sim.track
-        out = MarkerArray()
-        car = Marker(type=Marker.CUBE, ns="tesse_sim/car", id=0, action=Marker.ADD,
-                     frame_locked=True)
-        car.header.frame_id = t.base_frame
-        vehicle = self.sim.vehicle_params
-        car.scale.x, car.scale.y = 2 * vehicle.bumper_offset, 2 * vehicle.half_width
-        car.scale.z = 1.3
-        car.pose.position.z = 0.65
-        car.pose.orientation.w = 1.0
-        car.color.r, car.color.g, car.color.b, car.color.a = 0.87, 0.82, 0.66, 0.8
-        out.markers.append(car)
-        if track.world.cone_xy is not None:
-            cone = Marker(type=Marker.CYLINDER, ns="tesse_sim/ground_truth_cone", id=1,
-                          action=Marker.ADD)
-            cone.header.frame_id = t.world_frame
-            cone.pose.position.x, cone.pose.position.y = track.world.cone_xy
-            height, r_base, _ = track.world.cone_shape
-            cone.pose.position.z = height / 2
-            cone.pose.orientation.w = 1.0
-            cone.scale.x = cone.scale.y = 2 * r_base
-            cone.scale.z = height
-            cone.color.r, cone.color.g, cone.color.b, cone.color.a = 0.76, 0.99, 0.37, 1.0
-            out.markers.append(cone)
-        for i, road in enumerate(track.world.roads):
-            for j, d in enumerate((-road.half_width, road.half_width)):
-                edge = Marker(type=Marker.LINE_STRIP, ns="tesse_sim/road_edges",
-                              id=10 + 2 * i + j, action=Marker.ADD)
-                edge.header.frame_id = t.world_frame
-                edge.pose.orientation.w = 1.0
-                edge.scale.x = 0.1
-                edge.color.r = edge.color.g = edge.color.b = 0.6
-                edge.color.a = 1.0
-                pts = road.path.points[::8]
-                yaw = road.path.yaw[::8]
-                edge.points = [Point(float(x - d * math.sin(th)), float(y + d * math.cos(th)), 0.0)
-                               for (x, y), th in zip(pts, yaw)]
-                out.markers.append(edge)
-        return out
+        self.static_tf.sendTransform(msgs.camera_transform(self.sim.camera.mount, self.stamp(),
+                                                           t.base_frame, t.camera_frame))
+        if track.lane is not None:
+            self.pub_lane.publish(msgs.lane_path(track.lane, self.stamp(), t.world_frame))
+        self.pub_markers.publish(msgs.markers(track.world, self.sim.vehicle_params,
+                                              t.world_frame, t.base_frame))
 
     def publish_odom(self, stamp: rospy.Time) -> None:
         t = self.topics
-        s = self.sim.state
-        vx, vy, wz = self.sim.body_velocity()
-        q = yaw_quaternion(s.yaw)
-        odom = Odometry()
-        odom.header.stamp, odom.header.frame_id = stamp, t.world_frame
-        odom.child_frame_id = t.base_frame
-        odom.pose.pose.position.x, odom.pose.pose.position.y = s.x, s.y
-        odom.pose.pose.orientation = q
-        odom.twist.twist.linear.x, odom.twist.twist.linear.y = vx, vy
-        odom.twist.twist.angular.z = wz
+        odom, tf, pose = msgs.odometry(self.sim.state, self.sim.body_velocity(), stamp,
+                                       t.world_frame, t.base_frame)
         self.pub_odom.publish(odom)
-        tf = TransformStamped()
-        tf.header = odom.header
-        tf.child_frame_id = t.base_frame
-        tf.transform.translation.x, tf.transform.translation.y = s.x, s.y
-        tf.transform.rotation = q
         self.tf.sendTransform(tf)
-        pose = PoseStamped(header=odom.header)
-        pose.pose = odom.pose.pose
         self.pub_pose.publish(pose)
 
     def publish_image(self, stamp: rospy.Time) -> None:
@@ -319,55 +240,46 @@ class SimNode:
                 self.pub_rgb_info.publish(self.rgb_info)
         cone = self.sim.cone_in_base()
         if cone is not None:
-            pt = PointStamped(header=Header(stamp=stamp, frame_id=t.base_frame))
-            pt.point.x, pt.point.y = float(cone[0]), float(cone[1])
-            self.pub_cone.publish(pt)
+            self.pub_cone.publish(msgs.point_stamped(cone, stamp, t.base_frame))
         if self.sim.track.lane is not None and self.pub_cte.get_num_connections() > 0:
             self.pub_cte.publish(Float32(self.sim.ground_truth().cross_track))
 
     # ------------------------------------------------------------ loop
     def spin(self) -> None:
         p = self.p
-        dt = 1.0 / p.physics_rate
-        image_dt, odom_dt = 1.0 / p.image_rate, 1.0 / p.odom_rate
-        clock_dt = 1.0 / min(p.clock_rate, p.physics_rate)
+        schedule = Schedule(p.physics_rate, p.image_rate, p.odom_rate, p.clock_rate,
+                            start=self.sim.time)
         if self.pub_clock is not None:
             self.pub_clock.publish(Clock(clock=self.clock()))
         self.publish_static()
-        next_image = next_odom = self.sim.time
-        next_clock = self.sim.time + clock_dt
-        wall0, sim0 = time.perf_counter(), self.sim.time
-        rtf_wall, rtf_sim = wall0, sim0
+        wall = time.perf_counter()
+        pacer = Pacer(p.rate_factor, wall, self.sim.time)
+        meter = RateMeter(wall, self.sim.time)
         while not rospy.is_shutdown():
             with self.lock:
                 stamp = self.stamp()
-                if self.sim.time >= next_odom - 1e-9:
+                due = schedule.due(self.sim.time)
+                if due.odom:
                     self.publish_odom(stamp)
-                    next_odom += odom_dt
-                if self.sim.time >= next_image - 1e-9:
+                if due.image:
                     self.publish_image(stamp)
-                    next_image += image_dt
-                self.sim.step(dt)
+                self.sim.step(schedule.dt)
             if self._set_own_time is not None:
                 self._set_own_time(self.clock())
-            if self.pub_clock is not None and self.sim.time >= next_clock - 1e-9:
+            if self.pub_clock is not None and schedule.clock_due(self.sim.time):
                 self.pub_clock.publish(Clock(clock=self.clock()))
-                next_clock += clock_dt
             now = time.perf_counter()
-            if now - rtf_wall >= 2.0:
-                rtf = (self.sim.time - rtf_sim) / (now - rtf_wall)
+            rtf = meter.update(now, self.sim.time)
+            if rtf is not None:
                 self.pub_rtf.publish(Float32(rtf))
                 rospy.loginfo_throttle(30.0, "tesse_sim: real-time factor %.2f (sim %.1f s)",
                                        rtf, self.sim.time)
-                rtf_wall, rtf_sim = now, self.sim.time
-            if p.rate_factor > 0:
-                ahead = wall0 + (self.sim.time - sim0) / p.rate_factor - now
-                if ahead > 0:
-                    time.sleep(ahead)
-                elif ahead < -0.5:   # fell behind (slow machine): do not burst to catch up
-                    rospy.logwarn_throttle(10.0, "tesse_sim: %.2f s behind rate_factor %.2f",
-                                           -ahead, p.rate_factor)
-                    wall0, sim0 = now, self.sim.time
+            sleep, behind = pacer.wait(now, self.sim.time)
+            if sleep > 0:
+                time.sleep(sleep)
+            elif behind is not None:   # fell behind (slow machine): do not burst to catch up
+                rospy.logwarn_throttle(10.0, "tesse_sim: %.2f s behind rate_factor %.2f",
+                                       behind, p.rate_factor)
 
 
 def main() -> None:
