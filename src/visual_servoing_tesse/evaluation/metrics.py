@@ -1,6 +1,7 @@
 """Scoring: when is a car parked, and the summaries the evaluation reports."""
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, List, Optional, Tuple
@@ -14,14 +15,22 @@ def _robot_bumper() -> float:
     return default_robot().vehicle.bumper_offset
 
 
+@functools.lru_cache(maxsize=1)
+def _controller_target_gap() -> float:
+    """What the controller aims for: params/parking.yaml's target_gap."""
+    from ..control.params import load_controller_params
+    return load_controller_params().parking.target_gap
+
+
 @dataclass(frozen=True)
 class ParkingCriteria:
     """The lab's parking success: stopped, cone centre 0.46-0.61 m (1.5-2 ft) ahead of the
     bumper, facing it, within the time limit (the runner's ``t_max``). The bumper is the
-    robot's (params/robot.yaml) unless given."""
+    robot's (params/robot.yaml) and the target gap the controller's (params/parking.yaml)
+    unless given."""
     gap_min: float = 0.46           # [m] cone centre ahead of the front bumper
     gap_max: float = 0.61           # [m]
-    target_gap: float = 0.53        # [m] what the controller aims for (params/parking.yaml)
+    target_gap: float = field(default_factory=_controller_target_gap)  # [m] what it aims for
     max_bearing_deg: float = 5.0    # [deg] |bearing of the cone| from base_link_gt's x axis
     stopped_speed: float = 0.05     # [m/s] |speed| below this counts as stopped
     bumper_offset: float = field(default_factory=_robot_bumper)  # [m] ahead of base_link_gt
@@ -55,11 +64,13 @@ def start_kind(name: str) -> str:
     return "random" if name.startswith("random") else name
 
 
-def success_table(results: Iterable) -> List[Dict]:
+def success_table(results: Iterable, target_gap: Optional[float] = None) -> List[Dict]:
     """Rows {kind, runs, successes, rate, median_gap_error, median_abs_bearing, median_time}.
 
-    ``median_gap_error_m`` is the median |gap - target_gap| (0.53 m); the last row is "all".
+    ``median_gap_error_m`` is the median |gap - target_gap| (default: the controller's,
+    params/parking.yaml); the last row is "all".
     """
+    target = ParkingCriteria().target_gap if target_gap is None else target_gap
     groups: Dict[str, list] = {}
     results = list(results)
     for r in results:
@@ -67,7 +78,7 @@ def success_table(results: Iterable) -> List[Dict]:
     groups["all"] = results
     rows = []
     for kind, rs in groups.items():
-        rows.append(_row(kind, rs))
+        rows.append(_row(kind, rs, target))
     return rows
 
 
@@ -76,8 +87,7 @@ def _median(values) -> Optional[float]:
     return float(np.median(v)) if len(v) else None
 
 
-def _row(kind: str, rs: list) -> Dict:
-    target = ParkingCriteria.target_gap
+def _row(kind: str, rs: list, target: float) -> Dict:
     n_ok = sum(r.success for r in rs)
     return {
         "kind": kind,

@@ -3,9 +3,11 @@ from __future__ import annotations
 
 import csv
 import math
-from typing import Dict, List, Sequence
+from typing import Dict, List, Optional, Sequence
 
 import numpy as np
+
+from .metrics import ParkingCriteria
 
 
 def parking_run_json(r) -> dict:
@@ -63,10 +65,12 @@ def line_table_md(results) -> list:
     return lines
 
 
-def format_table(rows: List[Dict]) -> str:
-    """A Markdown table of ``success_table`` rows."""
-    head = ("| start | runs | parked | rate | median gap [m] | median gap error (to 0.53) [m] "
-            "| median abs bearing [deg] | max abs bearing [deg] | median time to park [s] |")
+def format_table(rows: List[Dict], target_gap: Optional[float] = None) -> str:
+    """A Markdown table of ``success_table`` rows (``target_gap``: the one they were scored
+    against; default the controller's, params/parking.yaml)."""
+    target = ParkingCriteria().target_gap if target_gap is None else target_gap
+    head = (f"| start | runs | parked | rate | median gap [m] | median gap error (to {target:.2f})"
+            " [m] | median abs bearing [deg] | max abs bearing [deg] | median time to park [s] |")
     lines = [head, "|" + "---|" * 9]
 
     def f(v, fmt):
