@@ -6,7 +6,9 @@
      The lookahead distance grows with the speed, lookahead = lookahead_base +
      lookahead_per_speed * speed (5 m at 2 m/s, 6 m at 4 m/s), and is given to both the
      homography node (lookahead_distance) and the line finder (finder/tangent_at_m: the
-     tangent of the fitted lane curve is output at that range). Perception nodes respawn. -->
+     tangent of the fitted lane curve is output at that range). The law is written only here:
+     the offline evaluation reads these two arg defaults (evaluation/scenarios.py
+     lookahead_law). Perception nodes respawn. -->
 <launch>
   <arg name="camera" default="seg"/>       <!-- seg | rgb | zed (include/camera.launch) -->
   <arg name="camera_file" default="$(eval find('visual_servoing_tesse') + '/params/camera_' + (camera if camera in ('seg', 'rgb', 'zed') else 'seg') + '.yaml')"/>

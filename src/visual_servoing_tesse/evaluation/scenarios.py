@@ -3,17 +3,22 @@
 ``EvalConfig`` (camera, camera_mode seg|rgb, controller params, rates, latency, limits,
 faults of the run),
 ``ParkingStart`` (a named start, a seeded random one, or the cone placed in base_link_gt)
-and ``parking_starts``; ``lookahead_for_speed`` is line_follower.launch's lookahead law.
+and ``parking_starts``; ``lookahead_for_speed`` is line_follower.launch's lookahead law,
+with the two numbers read from that file's arg defaults (``lookahead_law``), the one
+place they are written.
 The runner (``evaluation/runner.py``) plays them through ``evaluation/loop.py``.
 """
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
+import os
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from typing import List, Optional, Tuple
 
-from visual_servoing_tesse.config import PARAMS_DIR
+from visual_servoing_tesse.config import PARAMS_DIR, ConfigError
 from visual_servoing_tesse.control.params import (LINE_FOLLOWER_YAML, PARKING_YAML,
                                                   ControllerParams, load_controller_params)
 from visual_servoing_tesse.geometry.pose import Pose2D
@@ -34,9 +39,38 @@ NAMED_PARKING = ("big_cone_parking", "cone_ahead", "cone_left", "cone_right", "c
 CAMERA_MODES = ("seg", "rgb")
 
 
-def lookahead_for_speed(speed: float, base: float = 4.0, per_speed: float = 0.5) -> float:
-    """[m] lookahead distance for a line-following speed (what line_follower.launch computes)."""
+#: the launch file whose ``lookahead_base`` and ``lookahead_per_speed`` args are the law
+LINE_FOLLOWER_LAUNCH = os.path.join(os.path.dirname(PARAMS_DIR), "launch", "line_follower.launch")
+
+
+@functools.cache
+def lookahead_law(path: str = LINE_FOLLOWER_LAUNCH) -> Tuple[float, float]:
+    """``(base [m], per_speed [s])``: the defaults of line_follower.launch's
+    ``lookahead_base`` and ``lookahead_per_speed`` args (lookahead = base + per_speed * v)."""
+    try:
+        args = {a.get("name"): a.get("default") for a in ET.parse(path).getroot().iter("arg")}
+        return float(args["lookahead_base"]), float(args["lookahead_per_speed"])
+    except (OSError, ET.ParseError, KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(f"{path}: no numeric lookahead_base / lookahead_per_speed arg "
+                          f"defaults ({exc!r})") from None
+
+
+def lookahead_for_speed(speed: float, base: Optional[float] = None,
+                        per_speed: Optional[float] = None) -> float:
+    """[m] lookahead distance for a line-following speed (what line_follower.launch computes;
+    ``base`` and ``per_speed`` default to its args')."""
+    law_base, law_per_speed = lookahead_law()
+    base = law_base if base is None else base
+    per_speed = law_per_speed if per_speed is None else per_speed
     return base + per_speed * max(0.0, speed)
+
+
+def _law_base() -> float:
+    return lookahead_law()[0]
+
+
+def _law_per_speed() -> float:
+    return lookahead_law()[1]
 
 
 @dataclass
@@ -56,8 +90,9 @@ class EvalConfig:
     criteria: ParkingCriteria = field(default_factory=ParkingCriteria)
     outages: Tuple[Tuple[float, float], ...] = ()   # (start, duration) [s] without images
     stamp_error: float = 0.0        # [s] added to the measurement times the controller is told
-    lookahead_base: float = 4.0     # [m] line following: lookahead = base + per_speed * v
-    lookahead_per_speed: float = 0.5  # [s]
+    # line following: lookahead = base + per_speed * v (line_follower.launch's args)
+    lookahead_base: float = field(default_factory=_law_base)            # [m]
+    lookahead_per_speed: float = field(default_factory=_law_per_speed)  # [s]
     params_dir: str = PARAMS_DIR
     cone_shape: Optional[Tuple[float, float, float]] = None   # [m] h, r_base, r_top of the
                                                               # simulated cone (None: default)
