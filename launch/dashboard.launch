@@ -12,6 +12,8 @@
   <arg name="scale" default="0.5"/>                   <!-- the stream's size / the camera's (1 = full size) -->
   <arg name="controller_mode" default="parking"/>     <!-- what the Start button launches -->
   <arg name="controller_speed" default="2.0"/>        <!-- [m/s] line_follow's speed -->
+  <arg name="camera" default="seg"/>                  <!-- seg | rgb | zed: the raw camera topic and the mount -->
+  <arg name="camera_file" default="$(eval find('visual_servoing_tesse') + '/params/camera_' + (camera if camera in ('seg', 'rgb', 'zed') else 'seg') + '.yaml')"/>
   <node pkg="visual_servoing_tesse" type="dashboard_node.py" name="dashboard" output="screen">
     <param name="host" value="$(arg host)"/>
     <param name="port" value="$(arg port)"/>
@@ -19,8 +21,8 @@
     <param name="scale" value="$(arg scale)"/>
     <param name="controller_mode" value="$(arg controller_mode)"/>
     <param name="controller_speed" value="$(arg controller_speed)"/>
-    <param name="image_topic" value="/tesse/seg_cam/rgb/image_raw"/>
-    <param name="camera_info_topic" value="/tesse/seg_cam/camera_info"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
+    <rosparam command="load" file="$(arg camera_file)"/>   <!-- seg_cam_topic, camera (mount) -->
     <param name="drive_topic" value="/tesse/drive"/>
     <param name="odom_topic" value="/tesse/odom"/>
   </node>

@@ -71,6 +71,7 @@
   </include>
 
   <include if="$(arg dashboard)" file="$(find visual_servoing_tesse)/launch/dashboard.launch">
+    <arg name="camera_file" value="$(arg camera_file)"/>
     <arg name="host" value="$(arg dashboard_host)"/>
     <arg name="port" value="$(arg dashboard_port)"/>
     <arg name="controller_mode" value="line_follow"/>

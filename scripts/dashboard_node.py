@@ -77,6 +77,7 @@ from visual_servoing_tesse.geometry.pose import yaw_from_quaternion
 from visual_servoing_tesse.msg import LaneLine, cone_location, parking_error
 from visual_servoing_tesse.ros_image import (ImageConversionError, compressed_to_numpy,
                                              image_to_numpy)
+from visual_servoing_tesse.robot import robot_from_mapping
 from visual_servoing_tesse.teleop import Command, TeleopParams, apply_key, yielding_to
 
 try:
@@ -143,8 +144,9 @@ class Dashboard:
         if not (math.isfinite(self.scale) and 0.1 <= self.scale <= 1.0):
             raise ValueError(f"~scale {self.scale} must be in [0.1, 1]")
         self.topics_p = {k: str(g(f"~{k}", v)) for k, v in {
-            "image_topic": "/tesse/seg_cam/rgb/image_raw",
-            "camera_info_topic": "/tesse/seg_cam/camera_info",
+            # the camera file's (camera:=) topics, the course's key names
+            "image_topic": g("~seg_cam_topic", "/tesse/seg_cam/rgb/image_raw"),
+            "camera_info_topic": g("~seg_cam_info_topic", "/tesse/seg_cam/camera_info"),
             "odom_topic": "/tesse/odom", "drive_topic": "/tesse/drive",
             "cone_topic": "/relative_cone", "cone_box_topic": "/relative_cone_box",
             "cone_px_topic": "/relative_cone_px", "lane_topic": "/lane_line",
@@ -166,9 +168,16 @@ class Dashboard:
         self.preview_up = None           # does somebody publish it (the master, once a second)
         self.image_source = None         # the topic self.image_sub takes
         self.controller_speed = float(g("~controller_speed", 2.0))
-        m = g("~camera_mount", None)     # default: the robot's seg camera (robot.yaml)
-        self.mount = seg_cam_mount() if m is None else CameraMount(float(m["x"]), float(m["y"]),
-                                                                   float(m["z"]))
+        # the camera's mount: ~camera_mount if set; else the one ~camera (the launch file's
+        # camera file: seg_cam, left_cam, zed) names in ~robot (params/robot.yaml)
+        m, robot = g("~camera_mount", None), g("~robot", None)
+        if m is not None:
+            self.mount = CameraMount(float(m["x"]), float(m["y"]), float(m["z"]))
+        elif robot is not None:
+            self.mount = robot_from_mapping(robot, where="~robot").camera(
+                str(g("~camera", "seg_cam")))
+        else:
+            self.mount = seg_cam_mount()
         self.teleop_p = TeleopParams(
             speed_step=float(g("~teleop/speed_step", 0.5)),
             steer_step=float(g("~teleop/steer_step", 0.1)),

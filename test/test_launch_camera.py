@@ -120,3 +120,20 @@ def node_params_of(dumped, node):
                 d = d.setdefault(part, {})
             d[leaf] = value
     return read_node_params(PARAMS_CLASS[node], ns, where=f"/{node}/")
+
+
+#: camera:= -> the robot.yaml camera whose mount the dashboard uses
+MOUNTS = {"seg": "seg_cam", "rgb": "left_cam", "zed": "zed"}
+
+
+@pytest.mark.parametrize("camera", CAMERAS)
+@pytest.mark.parametrize("launch_file", ["parking.launch", "line_follower.launch"])
+def test_the_dashboard_follows_the_camera(launch_file, camera):
+    """dashboard:=true gets the camera's raw topics (its fallback when no preview is
+    published) and the name of its mount, with the robot description to look it up."""
+    image, info, _ = CAMERAS[camera]
+    p = params(launch_file, f"camera:={camera}", "dashboard:=true")
+    assert p["/dashboard/seg_cam_topic"] == image
+    assert p["/dashboard/seg_cam_info_topic"] == info
+    assert p["/dashboard/camera"] == MOUNTS[camera]
+    assert isinstance(p[f"/dashboard/robot/cameras/{MOUNTS[camera]}/z"], float)
