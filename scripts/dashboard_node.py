@@ -70,20 +70,14 @@ from visual_servoing_tesse.dashboard.server import make_app
 from visual_servoing_tesse.dashboard.validate import (RequestError, numeric_fields,
                                                       read_field, validate_action,
                                                       validate_key, validate_series)
-from visual_servoing_tesse.geometry.camera import (CameraMount, PinholeCamera, seg_cam_mount,
-                                                   validate_k)
+from visual_servoing_tesse.geometry.camera import (CameraMount, PinholeCamera, validate_k)
 from visual_servoing_tesse.geometry.homography import GroundHomography
 from visual_servoing_tesse.geometry.pose import yaw_from_quaternion
-from visual_servoing_tesse.msg import LaneLine, cone_location, parking_error
+from visual_servoing_tesse.msg import ConeObservation, LaneLine, cone_location, parking_error
 from visual_servoing_tesse.ros_image import (ImageConversionError, compressed_to_numpy,
                                              image_to_numpy)
-from visual_servoing_tesse.robot import robot_from_mapping
+from visual_servoing_tesse.robot import default_robot, robot_from_mapping
 from visual_servoing_tesse.teleop import Command, TeleopParams, apply_key, yielding_to
-
-try:
-    from visual_servoing_tesse.msg import ConeObservation
-except ImportError:
-    ConeObservation = None
 
 DEFAULT_SERIES = [("/parking_error", "x_error"), ("/parking_error", "y_error"),
                   ("/parking_error", "distance_error"),
@@ -171,13 +165,11 @@ class Dashboard:
         # the camera's mount: ~camera_mount if set; else the one ~camera (the launch file's
         # camera file: seg_cam, left_cam, zed) names in ~robot (params/robot.yaml)
         m, robot = g("~camera_mount", None), g("~robot", None)
-        if m is not None:
-            self.mount = CameraMount(float(m["x"]), float(m["y"]), float(m["z"]))
-        elif robot is not None:
-            self.mount = robot_from_mapping(robot, where="~robot").camera(
-                str(g("~camera", "seg_cam")))
-        else:
-            self.mount = seg_cam_mount()
+        robot = default_robot() if robot is None else robot_from_mapping(robot, where="~robot")
+        self.mount = (robot.camera(str(g("~camera", "seg_cam"))) if m is None
+                      else CameraMount(float(m["x"]), float(m["y"]), float(m["z"])))
+        v = robot.vehicle        # the top-down view draws the car at its size
+        self.car = {"front": v.bumper_offset, "rear": v.bumper_offset, "half_width": v.half_width}
         self.teleop_p = TeleopParams(
             speed_step=float(g("~teleop/speed_step", 0.5)),
             steer_step=float(g("~teleop/steer_step", 0.1)),
@@ -309,10 +301,8 @@ class Dashboard:
             rospy.Subscriber(t["rtf_topic"], Float32, self.on_rtf, queue_size=1),
             rospy.Subscriber(t["camera_info_topic"], CameraInfo, self.on_camera_info,
                              queue_size=1),
+            rospy.Subscriber(t["cone_box_topic"], ConeObservation, self.on_box, queue_size=5),
         ]
-        if ConeObservation is not None:
-            subs.append(rospy.Subscriber(t["cone_box_topic"], ConeObservation, self.on_box,
-                                         queue_size=5))
         with self.lock:
             self.subs = subs
         for topic, field in DEFAULT_SERIES:
@@ -364,8 +354,8 @@ class Dashboard:
 
     def on_cone_px(self, msg):
         with self.lock:
-            if ConeObservation is not None and self.box is not None \
-                    and self.box[1] is not None and time.time() - self.box[3] < 1.0:
+            if self.box is not None and self.box[1] is not None \
+                    and time.time() - self.box[3] < 1.0:
                 return      # boxes arrive: they carry the same point
             self.box = (msg.header.stamp.to_sec(), None, (msg.point.x, msg.point.y),
                         time.time())
@@ -497,6 +487,7 @@ class Dashboard:
         out["cone_est"] = xy(cone_est[0]) if cone_est and now - cone_est[1] < 2.0 else None
         out["cone_gt"] = xy(cone_gt)
         out["lane_gt"] = lane_gt if full else None
+        out["car"] = self.car if full else None
         out["lane_est"] = None
         if lane is not None and camera is not None and pose is not None and now - lane[3] < 1.0:
             seg = ovl.lane_on_ground(camera[0], camera[1], lane[1], lane[2])

@@ -11,6 +11,7 @@ const MAX_POINTS = 6000;
 
 const plot = { keys: [], data: {}, chart: null, paused: false, points: 0, t0: null, dirty: true };
 let laneGt = null;
+let car = { front: 2.25, rear: 2.25, half_width: 0.95 };   // until the server sends the robot's
 let last = null;
 
 async function post(path, body) {
@@ -61,6 +62,7 @@ function onState(s) {
   setText("teleop-state", t.paused_by ? `paused: ${t.paused_by} drives`
     : t.active ? `teleop: ${fmt(t.speed)} m/s, ${deg(t.steer)}\u00b0` : "teleop idle (press a key)");
   if (s.lane_gt) laneGt = s.lane_gt;
+  if (s.car) car = s.car;
   if (c.params && !paramsShown) loadParams();
   if (!c.params && paramsShown) { paramsShown = false; $("params").innerHTML = '<p class="msg">the controller is not running</p>'; }
   addSamples(s.samples || {});
@@ -220,13 +222,14 @@ function drawTop(s) {
   };
   dot(s.cone_gt, "#2f9e44", 7, "cone (truth)", 16);
   dot(s.cone_est, "#d9480f", 5, "cone (estimate)", -4);
-  // car: a 4.5 m x 1.9 m glyph, base_link_gt at its centre, a white heading arrow whose
-  // tip is 5 cm inside the nose (drawing sizes, not robot.yaml's bumper and width)
+  // car: the robot's footprint (robot.yaml's bumper offset and half width, from the
+  // server), base_link_gt at (cx, cy), a white heading arrow whose tip is inside the nose
   const [ca, cb] = P(cx, cy);
+  const front = car.front * scale, rear = car.rear * scale, hw = car.half_width * scale;
   g.save(); g.translate(ca, cb); g.rotate(-yaw);
-  g.fillStyle = "rgba(31,95,191,0.85)"; g.fillRect(-2.25 * scale, -0.95 * scale, 4.5 * scale, 1.9 * scale);
-  g.fillStyle = "#fff"; g.beginPath(); g.moveTo(2.2 * scale, 0); g.lineTo(1.2 * scale, -0.6 * scale);
-  g.lineTo(1.2 * scale, 0.6 * scale); g.closePath(); g.fill();
+  g.fillStyle = "rgba(31,95,191,0.85)"; g.fillRect(-rear, -hw, front + rear, 2 * hw);
+  g.fillStyle = "#fff"; g.beginPath(); g.moveTo(0.97 * front, 0); g.lineTo(0.5 * front, -0.6 * hw);
+  g.lineTo(0.5 * front, 0.6 * hw); g.closePath(); g.fill();
   g.restore();
   g.fillStyle = "#1d2330"; g.font = "12px system-ui";
   g.fillText(`car (${fmt(cx, 1)}, ${fmt(cy, 1)}) m, ${deg(yaw)}\u00b0   grid 5 m`, 10, H - 10);
