@@ -116,6 +116,82 @@ def _orange_box(i, t):
     return out, t
 
 
+def _box_at(i, t, color, size, where="side"):
+    """A flat patch of ``color`` (BGR) ``size`` (w, h fractions of the cone's box) beside
+    the cone (``side``: its own height, a gap of a quarter of its width away) or above it
+    on the wall (``wall``)."""
+    (x0, y0), (x1, y1) = t
+    out = i.copy()
+    cw, ch = x1 - x0, y1 - y0
+    w, h = max(4, int(size[0] * cw)), max(4, int(size[1] * ch))
+    if where == "side":
+        gap = max(4, cw // 4)
+        x = x1 + gap if x1 + gap + w <= i.shape[1] else max(0, x0 - gap - w)
+        y = max(0, y1 - h)
+    else:
+        x = min(max(0, (x0 + x1) // 2 - w // 2), i.shape[1] - w)
+        y = max(0, y0 - h - max(4, ch // 4))
+    out[y:y + h, x:x + w] = color
+    return out, t
+
+
+def _cone_shadow(i, t):
+    """The cone's left half (and the floor beside it) in shade: x0.4, soft edge."""
+    (x0, y0), (x1, y1) = t
+    m = np.zeros(i.shape[:2], np.float32)
+    m[:, :(x0 + x1) // 2] = 1.0
+    m = cv2.GaussianBlur(m, (0, 0), 2)[..., None]
+    return np.clip(i * (1 - 0.6 * m), 0, 255).astype(np.uint8), t
+
+
+def _border(side: str, keep: float = 0.55):
+    """The photo cropped so that only ``keep`` of the cone's width (or height, ``bottom``)
+    stays inside; the truth box clipped the same way."""
+    def change(i, t):
+        (x0, y0), (x1, y1) = t
+        h, w = i.shape[:2]
+        if side == "left":
+            c = min(w - 8, max(0, int(x0 + (1 - keep) * (x1 - x0))))
+            return np.ascontiguousarray(i[:, c:]), ((0, y0), (x1 - c, y1))
+        if side == "right":
+            c = max(8, int(x0 + keep * (x1 - x0)))
+            return np.ascontiguousarray(i[:, :c]), ((x0, y0), (min(x1, c), y1))
+        c = max(8, int(y0 + keep * (y1 - y0)))
+        return np.ascontiguousarray(i[:c]), ((x0, y0), (x1, min(y1, c)))
+    return change
+
+
+def _far_k(k: int):
+    """The photo at 1/k size in the middle of a frame of its median color: k times farther."""
+    def change(i, t):
+        h, w = i.shape[:2]
+        out = np.empty_like(i)
+        out[:] = np.median(i.reshape(-1, 3), axis=0)
+        sw, sh = w // k, h // k
+        ox, oy = (w - sw) // 2, (h - sh) // 2
+        out[oy:oy + sh, ox:ox + sw] = cv2.resize(i, (sw, sh), interpolation=cv2.INTER_AREA)
+        (x0, y0), (x1, y1) = t
+        return out, ((x0 // k + ox, y0 // k + oy), (-(-x1 // k) + ox, -(-y1 // k) + oy))
+    return change
+
+
+def _orange_floor(i, t):
+    """The floor (below the cone's top, outside its box) tinted orange-tan like a wooden or
+    orange carpet: half the photo, half BGR (40, 110, 200) (hue 14, saturation 80 %)."""
+    (x0, y0), (x1, y1) = t
+    out = i.astype(np.float32)
+    keep = out[y0:y1, x0:x1].copy()
+    out[(y0 + y1) // 2:] = 0.5 * out[(y0 + y1) // 2:] + 0.5 * np.float32([40, 110, 200])
+    out[y0:y1, x0:x1] = keep
+    return out.astype(np.uint8), t
+
+
+def _dark_noisy(i, t):
+    """Low light: exposure x0.35 and sensor noise 4 (on the dark image)."""
+    dark = i.astype(np.float32) * 0.35 + np.random.default_rng(1).normal(0, 4, i.shape)
+    return np.clip(dark, 0, 255).astype(np.uint8), t
+
+
 def _jpeg(q):
     return lambda i, t: (cv2.imdecode(cv2.imencode(".jpg", i, [cv2.IMWRITE_JPEG_QUALITY, q])[1],
                                       cv2.IMREAD_COLOR), t)
@@ -138,15 +214,34 @@ STRESS = [
     ("glare spot", _glare),
     ("orange box", _orange_box),
 ]
+# The failure modes of real photos (issue 13, cone part): what the course's unseen photos may
+# show that the 10 dev photos do not, made from each photo at run time.
+ROBUSTNESS = [
+    ("as taken", lambda i, t: (i, t)),
+    ("red box beside", lambda i, t: _box_at(i, t, (30, 20, 200), (0.8, 1.0))),
+    ("brown box beside", lambda i, t: _box_at(i, t, (30, 75, 130), (1.0, 1.0))),
+    ("orange slab beside", lambda i, t: _box_at(i, t, (10, 100, 240), (1.0, 0.6))),
+    ("orange bar on wall", lambda i, t: _box_at(i, t, (10, 100, 240), (3.0, 0.12), "wall")),
+    ("cone half shaded", _cone_shadow),
+    ("glare spot", _glare),
+    ("cut by left border", _border("left")),
+    ("cut by right border", _border("right")),
+    ("cut by bottom", _border("bottom", 0.7)),
+    ("3x farther", _far_k(3)),
+    ("4x farther", _far_k(4)),
+    ("low light x0.35", _dark_noisy),
+    ("orange-ish floor", _orange_floor),
+]
 
 
-def stress(data_sets) -> None:
-    """Color segmentation's mean / min IoU on each cone set under each change."""
-    print(f"{'change':16s} " + " ".join(f"{lbl + ' mean':>14s} {'min':>5s}"
+def stress(data_sets, changes=None) -> None:
+    """Color segmentation's mean / min IoU on each cone set under each change
+    (``changes``: (name, function) pairs, ``STRESS`` by default)."""
+    print(f"{'change':20s} " + " ".join(f"{lbl + ' mean':>14s} {'min':>5s}"
                                         for lbl, _, _ in data_sets))
     loaded = [[(cv2.imread(p), t) for p, t in cv_test.load_dataset(d, "cone")]
               for _, _, d in data_sets]
-    for name, change in STRESS:
+    for name, change in changes or STRESS:
         cells = []
         for rows in loaded:
             scores = []
@@ -155,7 +250,7 @@ def stress(data_sets) -> None:
                 scores.append(cv_test.iou(t, cv_test.ALGORITHMS["color_segmentation"](changed,
                                                                                       None)))
             cells.append(f"{np.mean(scores):14.3f} {np.min(scores):5.3f}")
-        print(f"{name:16s} " + " ".join(cells), flush=True)
+        print(f"{name:20s} " + " ".join(cells), flush=True)
 
 
 def map_labels(data_sets, step: float = 0.02) -> None:
@@ -204,6 +299,9 @@ def main() -> int:
     ap.add_argument("--worst", type=int, default=3, help="how many worst images (--overlays)")
     ap.add_argument("--stress", action="store_true",
                     help="only color segmentation on the cone sets under photo changes")
+    ap.add_argument("--robustness", action="store_true",
+                    help="only color segmentation on the cone sets under the failure modes of "
+                         "real photos (distractors, shade, border cuts, far, dark, orange floor)")
     ap.add_argument("--map-labels", action="store_true",
                     help="only: where each map scrap really is (exhaustive search) against "
                          "its label")
@@ -211,8 +309,9 @@ def main() -> int:
     if args.map_labels:
         map_labels([s for s in sets(args.sets) if s[1] == "map"])
         return 0
-    if args.stress:
-        stress([s for s in sets(args.sets) if s[1] == "cone"])
+    if args.stress or args.robustness:
+        stress([s for s in sets(args.sets) if s[1] == "cone"],
+               ROBUSTNESS if args.robustness else STRESS)
         return 0
     cv2.setNumThreads(1)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
