@@ -95,6 +95,9 @@ EDGE_PX = 1  # [px] box widening per side; the project's own set (exact boxes): 
 # right edges were 1 px inside the cone, tops and bottoms on it
 NECK_SPAN = 0.4  # a neck (an object on the apex) is looked for in this top fraction of the box
 NECK_WIDER = 1.3  # ... where what is above is this much wider than the cone just below
+SIDE_FIT = (0.35, 0.85)  # the cone's sides are fitted over this part of its height
+APEX_TOL = 0.05  # [fraction of the box width, >= 2 px] slack around the fitted sides
+APEX_FILL = 0.5  # a top row filling less of the wedge than this, mostly outside it, is no cone
 LIT_FRAC = 0.75  # a piece just above joins when its lit face is this bright for the seed's
 
 
@@ -601,6 +604,8 @@ def segment(img: np.ndarray, rgb: bool = False, min_bottom: int = 0, scale: int 
         return Segmentation(((fx0, fy0), (fx1, fy1)), fine, (fx0, fy0, fx1, fy1))
     rx, ry, rw, rh = cv2.boundingRect(pts)
     cut = _neck(fine[ry:ry + rh, rx:rx + rw])
+    if fy0 + ry > 0:  # a cone cut by the top border shows no apex
+        cut = max(cut, _beside_apex(fine[ry:ry + rh, rx:rx + rw]))
     if cut:  # something wider sits on the apex: keep the cone below the neck
         pts = cv2.findNonZero(fine[ry + cut:ry + rh, rx:rx + rw])
         if pts is not None:
@@ -612,6 +617,46 @@ def segment(img: np.ndarray, rgb: bool = False, min_bottom: int = 0, scale: int 
     mask = np.ascontiguousarray(fine[ry:ry + rh, rx:rx + rw])
     return Segmentation(((x0, fy0 + ry), (x1, fy0 + ry + rh)), mask,
                         (fx0 + rx, fy0 + ry, fx0 + rx + rw, fy0 + ry + rh))
+
+
+def _beside_apex(mask: np.ndarray) -> int:
+    """Rows to drop from the top of a cone's mask when an orange object touches it off its axis.
+
+    A cone's sides are straight: lines fitted to the mask's left and right edges over the
+    body (``SIDE_FIT`` of its height, below the tip and above a base plate) give the wedge
+    it fills at every row. Top rows (within ``NECK_SPAN``) whose pixels lie mostly outside
+    that wedge and span less than ``APEX_FILL`` of it are something behind the tip (a shelf
+    of the cone's color beside the apex, which ``_neck`` misses when it is no wider than
+    the cone); the first row that does not look like that is the apex.
+    """
+    h, w = mask.shape
+    if h < 16:
+        return 0
+    cols = mask > 0
+    any_row = cols.any(axis=1)
+    first = cols.argmax(axis=1)
+    last = w - 1 - cols[:, ::-1].argmax(axis=1)
+    ys = np.arange(int(SIDE_FIT[0] * h), int(SIDE_FIT[1] * h))
+    ys = ys[any_row[ys]]
+    if len(ys) < 6:
+        return 0
+    # Least-squares lines x = a + b y through the left and the right edges.
+    yc = ys - ys.mean()
+    den = float(yc @ yc)
+    top = max(2, int(NECK_SPAN * h))
+    y = np.arange(top) - ys.mean()
+    tol = max(2.0, APEX_TOL * w)
+    lo = np.floor(first[ys].mean() + y * (yc @ first[ys]) / den - tol)[:, None]
+    hi = np.ceil(last[ys].mean() + y * (yc @ last[ys]) / den + tol)[:, None]
+    x = np.arange(w)[None, :]
+    inside = cols[:top] & (x >= lo) & (x <= hi)
+    n_in = inside.sum(axis=1)
+    n_all = cols[:top].sum(axis=1)
+    # The cone's own row is solid: a glare spot or a yellowed, sunlit apex only makes holes.
+    span = np.where(n_in > 0, w - inside[:, ::-1].argmax(axis=1) - inside.argmax(axis=1), 0)
+    wedge = np.maximum(3, hi[:, 0] - lo[:, 0] + 1)
+    cone = (n_all == 0) | (span >= APEX_FILL * wedge) | (n_in >= n_all - n_in)
+    return int(cone.argmax()) if cone.any() else 0
 
 
 def _neck(mask: np.ndarray) -> int:
