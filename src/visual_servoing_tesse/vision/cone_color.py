@@ -97,6 +97,7 @@ NECK_SPAN = 0.4  # a neck (an object on the apex) is looked for in this top frac
 NECK_WIDER = 1.3  # ... where what is above is this much wider than the cone just below
 SIDE_FIT = (0.35, 0.85)  # the cone's sides are fitted over this part of its height
 APEX_TOL = 0.05  # [fraction of the box width, >= 2 px] slack around the fitted sides
+APEX_BENT = 0.03  # [fraction of the box width] mean distance of the sides from their lines
 APEX_FILL = 0.5  # a top row filling less of the wedge than this, mostly outside it, is no cone
 LIT_FRAC = 0.75  # a piece just above joins when its lit face is this bright for the seed's
 
@@ -636,6 +637,9 @@ def _beside_apex(mask: np.ndarray) -> int:
     any_row = cols.any(axis=1)
     first = cols.argmax(axis=1)
     last = w - 1 - cols[:, ::-1].argmax(axis=1)
+    top = max(2, int(NECK_SPAN * h))
+    if not any_row[:top].all():  # a tip above a white band: the band join has vetted it
+        return 0
     ys = np.arange(int(SIDE_FIT[0] * h), int(SIDE_FIT[1] * h))
     ys = ys[any_row[ys]]
     if len(ys) < 6:
@@ -643,11 +647,18 @@ def _beside_apex(mask: np.ndarray) -> int:
     # Least-squares lines x = a + b y through the left and the right edges.
     yc = ys - ys.mean()
     den = float(yc @ yc)
-    top = max(2, int(NECK_SPAN * h))
     y = np.arange(top) - ys.mean()
     tol = max(2.0, APEX_TOL * w)
-    lo = np.floor(first[ys].mean() + y * (yc @ first[ys]) / den - tol)[:, None]
-    hi = np.ceil(last[ys].mean() + y * (yc @ last[ys]) / den + tol)[:, None]
+    a_lo, b_lo = first[ys].mean(), (yc @ first[ys]) / den
+    a_hi, b_hi = last[ys].mean(), (yc @ last[ys]) / den
+    # Only straight sides that close in upward are a cone's (not a blob flooded into the
+    # floor, or a cone hidden behind something).
+    bent = max(np.abs(first[ys] - a_lo - b_lo * yc).mean(),
+               np.abs(last[ys] - a_hi - b_hi * yc).mean())
+    if b_lo > 0 or b_hi < 0 or bent > max(1.0, APEX_BENT * w):
+        return 0
+    lo = np.floor(a_lo + y * b_lo - tol)[:, None]
+    hi = np.ceil(a_hi + y * b_hi + tol)[:, None]
     x = np.arange(w)[None, :]
     inside = cols[:top] & (x >= lo) & (x <= hi)
     n_in = inside.sum(axis=1)
