@@ -145,19 +145,17 @@ def _cone_shadow(i, t):
 
 
 def _border(side: str, keep: float = 0.55):
-    """The photo cropped so that only ``keep`` of the cone's width (or height, ``bottom``)
-    stays inside; the truth box clipped the same way."""
+    """The photo cropped at the left or right so that only ``keep`` of the cone's width stays
+    inside (its apex too); the truth box clipped the same way. (A cut at the bottom is left
+    out: the cone narrows upward, so the clipped box is not the cut cone's box.)"""
     def change(i, t):
         (x0, y0), (x1, y1) = t
         h, w = i.shape[:2]
         if side == "left":
             c = min(w - 8, max(0, int(x0 + (1 - keep) * (x1 - x0))))
             return np.ascontiguousarray(i[:, c:]), ((0, y0), (x1 - c, y1))
-        if side == "right":
-            c = max(8, int(x0 + keep * (x1 - x0)))
-            return np.ascontiguousarray(i[:, :c]), ((x0, y0), (min(x1, c), y1))
-        c = max(8, int(y0 + keep * (y1 - y0)))
-        return np.ascontiguousarray(i[:c]), ((x0, y0), (x1, min(y1, c)))
+        c = max(8, int(x0 + keep * (x1 - x0)))
+        return np.ascontiguousarray(i[:, :c]), ((x0, y0), (min(x1, c), y1))
     return change
 
 
@@ -226,7 +224,6 @@ ROBUSTNESS = [
     ("glare spot", _glare),
     ("cut by left border", _border("left")),
     ("cut by right border", _border("right")),
-    ("cut by bottom", _border("bottom", 0.7)),
     ("3x farther", _far_k(3)),
     ("4x farther", _far_k(4)),
     ("low light x0.35", _dark_noisy),

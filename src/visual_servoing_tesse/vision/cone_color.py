@@ -78,6 +78,9 @@ MERGE_OFFSET = 1.0  # ... and centred within this fraction of the wider (seeds m
 PLATE_FLAT = 0.5  # a base plate is at most this tall for its width, seen from a low camera
 SIDE_OVERLAP = 0.5  # side-by-side pieces share this fraction of the shorter one's height
 SIDE_GAP_FRAC = 0.25  # ... and are at most this fraction of the wider one's width apart
+SIDE_GAP_PX = 2  # [px, downscaled] a wider gap between them must look like a streak:
+SIDE_FILL = 0.5  # this fraction of it pale and lit or the same orange (a plate's corner beside
+# the cone's base is a wedge: its gap box is partly floor)
 # A longer gap between stacked pieces is bridged only when it looks like a reflective band:
 # its pixels are white (low saturation, at least this bright relative to the orange) or
 # the same orange (a shaded, unseeded bit of the cone).
@@ -188,8 +191,13 @@ def _union_groups(n: int, pairs) -> List[List[int]]:
     return list(groups.values())
 
 
-def _side_pairs(stats: np.ndarray, hues: np.ndarray):
-    """Pieces side by side at the same height and hue: a cone split by a highlight or shade."""
+def _side_pairs(stats: np.ndarray, hues: np.ndarray, vals: np.ndarray, hsv: np.ndarray):
+    """Pieces side by side at the same height and hue: a cone split by a highlight or shade.
+
+    A gap wider than ``SIDE_GAP_PX`` must look like that streak (``band_gap`` without the
+    white part: pale and lit, a specular highlight, or the same orange shaded); floor or
+    wall between two orange things (a box standing beside the cone) keeps them apart.
+    """
     x0, y0 = stats[:, 0], stats[:, 1]
     x1, y1 = x0 + stats[:, 2], y0 + stats[:, 3]
     for i in range(len(stats)):
@@ -198,19 +206,26 @@ def _side_pairs(stats: np.ndarray, hues: np.ndarray):
             if overlap < SIDE_OVERLAP * min(stats[i, 3], stats[j, 3]):
                 continue
             gap = max(x0[i], x0[j]) - min(x1[i], x1[j])
-            if gap <= SIDE_GAP_FRAC * max(stats[i, 2], stats[j, 2]) + 1 \
-                    and abs(hues[i] - hues[j]) <= HUE_TOL:
+            if gap > SIDE_GAP_FRAC * max(stats[i, 2], stats[j, 2]) + 1 \
+                    or abs(hues[i] - hues[j]) > HUE_TOL:
+                continue
+            rows = (int(max(y0[i], y0[j])), int(min(y1[i], y1[j])))
+            cols = (int(min(x1[i], x1[j])), int(max(x0[i], x0[j])))
+            if gap <= SIDE_GAP_PX or band_gap(hsv, rows, cols, 0.5 * (hues[i] + hues[j]),
+                                              min(vals[i], vals[j]), 0.0, SIDE_FILL, True):
                 yield i, j
 
 
 def band_gap(hsv: np.ndarray, rows: Tuple[int, int], cols: Tuple[int, int], hue: float,
-             val: float) -> bool:
+             val: float, min_white: float = BAND_WHITE, fill: float = BAND_FILL,
+             glossy: bool = False) -> bool:
     """Whether ``hsv[rows, cols]`` looks like a cone's white band (or more of its orange).
 
     A reflective band is white: low saturation and, lit like the orange beside it, at least
     ``VAL_WHITE_FRAC`` of the orange's median value ``val``. Unseeded orange of the cone's
     ``hue`` (a shaded or blurred bit) counts too; the wall, the floor and dark furniture
-    between two orange things do not.
+    between two orange things do not. At least ``fill`` of the gap must be white or orange,
+    ``min_white`` white; with ``glossy`` a specular highlight counts as orange.
     """
     (y0, y1), (x0, x1) = rows, cols
     if y1 <= y0:
@@ -220,8 +235,11 @@ def band_gap(hsv: np.ndarray, rows: Tuple[int, int], cols: Tuple[int, int], hue:
     gap = hsv[y0:y1, x0:x1].reshape(-1, 3).astype(np.int16)
     white = (gap[:, 1] <= SAT_WHITE) & (gap[:, 2] >= VAL_WHITE_FRAC * val)
     orange = (np.abs(gap[:, 0] - hue) <= GROW_HUE_TOL) & (gap[:, 1] >= SAT_GAP_ORANGE)
-    return (np.count_nonzero(white | orange) >= BAND_FILL * len(gap)
-            and np.count_nonzero(white) >= BAND_WHITE * len(gap))
+    if glossy:  # a specular streak: very bright, paler, of any orange (it drifts yellow)
+        orange |= ((gap[:, 0] >= HUE_LO) & (gap[:, 0] <= HUE_HI) & (gap[:, 1] >= SAT_HIGHLIGHT)
+                   & (gap[:, 2] >= VAL_HIGHLIGHT))
+    return (np.count_nonzero(white | orange) >= fill * len(gap)
+            and np.count_nonzero(white) >= min_white * len(gap))
 
 
 def _stack_gap(upper: np.ndarray, u_ends: np.ndarray, lower: np.ndarray, l_ends: np.ndarray):
@@ -377,7 +395,7 @@ def candidates(hsv: np.ndarray, scale: int = SCALE, min_area_frac: float = MIN_A
     stats = np.array(rows, np.int64)  # x, y, w, h, area, label
     keep = stats[:, 5]
     ends, hues, vals = _describe(labels, stats, [np.array([i]) for i in keep], hsv)
-    side = _union_groups(len(stats), _side_pairs(stats, hues))
+    side = _union_groups(len(stats), _side_pairs(stats, hues, vals, hsv))
     stats, side_ids = _merge(stats, side)
     if len(side) < len(keep):  # some pieces were joined: describe the joined ones again
         ends, hues, vals = _describe(labels, stats, side_ids, hsv)
