@@ -555,8 +555,15 @@ class Segmentation(NamedTuple):
 
 
 def find_box(img: np.ndarray, rgb: bool = False) -> Box:
-    """Box ((xmin, ymin), (xmax, ymax)) of the orange cone, ``NO_BOX`` when there is none."""
+    """Box ((xmin, ymin), (xmax, ymax)) of the orange cone, ``NO_BOX`` when there is none.
+
+    Looked for at half size first; when nothing is found there, once more at full size with
+    the same smallest cone in pixels (a far cone a few pixels wide does not survive the
+    halving and the despeckling). Camera frames call ``segment`` with their own scale.
+    """
     found = segment(img, rgb)
+    if found is None:  # a far cone may be too small for the half-size search: look at full size
+        found = segment(img, rgb, scale=1, min_area_frac=MIN_AREA_FRAC / SCALE ** 2)
     return NO_BOX if found is None else found.box
 
 
