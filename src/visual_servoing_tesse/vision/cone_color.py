@@ -70,6 +70,7 @@ GROW_ROUNDS = 3  # grow again from the grown cone while band joins make it talle
 
 SCALE = 2  # downscale factor for finding the cone (noise down, cost / 4)
 MIN_AREA_FRAC = 2e-4  # smallest cone: fraction of the downscaled image's pixels
+MIN_SHAPE = 0.05  # a shape score below this is no cone (a slab: two of its three scores ~0)
 MERGE_GAP_FRAC = 0.35  # max vertical gap between stacked pieces, fraction of their height
 MERGE_GAP_WIDTH = 1.5  # ... or this fraction of the lower piece's top width
 MERGE_WIDEN = 1.2  # an upper piece's bottom may be at most this much wider than the lower's top
@@ -375,7 +376,8 @@ class Candidate(NamedTuple):
 def candidates(hsv: np.ndarray, scale: int = SCALE, min_area_frac: float = MIN_AREA_FRAC,
                seed_top_px: int = 0, seed_top: float = SEED_TOP) -> List[Candidate]:
     """Every merged group of seed pixels of an HSV image (downscaled by ``scale``), best
-    score first; groups smaller than ``min_area_frac`` of the pixels are no cone."""
+    score first (those shaped like no cone, ``MIN_SHAPE``, after the others); groups smaller
+    than ``min_area_frac`` of the pixels are no cone."""
     seeds = seed_mask(hsv, max(1, BRIDGE // scale), seed_top_px, seed_top)
     if scale <= 2:  # coarser images are already despeckled by the area-averaging resize
         seeds = cv2.morphologyEx(seeds, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
@@ -411,7 +413,10 @@ def candidates(hsv: np.ndarray, scale: int = SCALE, min_area_frac: float = MIN_A
         cand = Candidate((x0, y0, x1 - x0, y1 - y0), area, 0.0, 0.0, ids, labels)
         shape = _shape_score(_group_mask(labels, ids, x0, y0, x1 - x0, y1 - y0))
         out.append(cand._replace(shape=shape, score=area * shape))
-    return sorted(out, key=lambda c: -c.score)
+    # A blob that is no cone at all (a slab filling its box, not narrower on top) loses to
+    # any cone-shaped one, whatever its size: a glare spot or a shadow may have cut the cone
+    # down to a few small pieces, and a big orange box may stand in the room.
+    return sorted(out, key=lambda c: (c.shape < MIN_SHAPE, -c.score))
 
 
 def _window(box: Tuple[int, int, int, int], shape,
