@@ -16,13 +16,15 @@ The pipeline (OpenCV calls; Python only loops over a handful of pieces):
    more saturated than brown wood or cardboard of the same hue. Bright, paler highlight
    pixels beside seeds join them.
 3. An opening removes specks; outer contours give the pieces.
-4. Pieces are joined when they lie side by side (a highlight or shade streak split them)
-   or continue one another vertically (white reflective bands split them): the upper
+4. Pieces are joined when they lie side by side (a highlight or shade streak split them:
+   a gap of more than 2 px must look like that streak, not like floor between a box and the
+   cone) or continue one another vertically (white reflective bands split them): the upper
    piece's bottom about as wide as the lower's top (or a flat base plate's width), centred
    alike, same median hue, and the gap between them short or band-like: mostly white
    (low saturation, lit like the orange) or more of the same orange.
 5. Every group is scored by area times a shape score (about as tall as wide or taller,
-   fills roughly half its box, clearly narrower at the top): slabs, bands and lines lose.
+   fills roughly half its box, clearly narrower at the top): slabs, bands and lines lose; a
+   group shaped like no cone at all ranks after every cone-shaped one, whatever its area.
 6. The winner is grown into the cone's *own* color (its median hue +- 6, saturation down
    to its dyed pixels' 5th percentile - 40, any value >= 40): connected pixels within a
    window beside it (sideways up to its width or 0.6 of its height, little above) for the
@@ -31,8 +33,13 @@ The pipeline (OpenCV calls; Python only loops over a handful of pieces):
    from the grown cone while that makes it taller. The box edges are refined at full
    resolution.
 7. An orange object resting on the apex, wider than the cone just below it, is cut at the
-   neck; the box is widened by 1 px on each side (the saturated color stops that far
-   inside the cone's slanted, antialiased sides).
+   neck; top rows lying mostly outside the wedge of the cone's fitted straight sides (a shelf
+   of its color beside the apex) are dropped; the box is widened by 1 px on each side (the
+   saturated color stops that far inside the cone's slanted, antialiased sides).
+
+``find_box`` (photos) looks once more at full size when nothing is found at half size (a far
+cone a few pixels wide). The figures behind these choices: docs/module1.md
+(``scripts/benchmark_cv.py --robustness`` and ``--stress``).
 """
 
 from typing import List, NamedTuple, Tuple
