@@ -16,13 +16,15 @@ The pipeline (OpenCV calls; Python only loops over a handful of pieces):
    more saturated than brown wood or cardboard of the same hue. Bright, paler highlight
    pixels beside seeds join them.
 3. An opening removes specks; outer contours give the pieces.
-4. Pieces are joined when they lie side by side (a highlight or shade streak split them)
-   or continue one another vertically (white reflective bands split them): the upper
+4. Pieces are joined when they lie side by side (a highlight or shade streak split them:
+   a gap of more than 2 px must look like that streak, not like floor between a box and the
+   cone) or continue one another vertically (white reflective bands split them): the upper
    piece's bottom about as wide as the lower's top (or a flat base plate's width), centred
    alike, same median hue, and the gap between them short or band-like: mostly white
    (low saturation, lit like the orange) or more of the same orange.
 5. Every group is scored by area times a shape score (about as tall as wide or taller,
-   fills roughly half its box, clearly narrower at the top): slabs, bands and lines lose.
+   fills roughly half its box, clearly narrower at the top): slabs, bands and lines lose; a
+   group shaped like no cone at all ranks after every cone-shaped one, whatever its area.
 6. The winner is grown into the cone's *own* color (its median hue +- 6, saturation down
    to its dyed pixels' 5th percentile - 40, any value >= 40): connected pixels within a
    window beside it (sideways up to its width or 0.6 of its height, little above) for the
@@ -31,8 +33,13 @@ The pipeline (OpenCV calls; Python only loops over a handful of pieces):
    from the grown cone while that makes it taller. The box edges are refined at full
    resolution.
 7. An orange object resting on the apex, wider than the cone just below it, is cut at the
-   neck; the box is widened by 1 px on each side (the saturated color stops that far
-   inside the cone's slanted, antialiased sides).
+   neck; top rows lying mostly outside the wedge of the cone's fitted straight sides (a shelf
+   of its color beside the apex) are dropped; the box is widened by 1 px on each side (the
+   saturated color stops that far inside the cone's slanted, antialiased sides).
+
+``find_box`` (photos) looks once more at full size when nothing is found at half size (a far
+cone a few pixels wide). The figures behind these choices: docs/module1.md
+(``scripts/benchmark_cv.py --robustness`` and ``--stress``).
 """
 
 from typing import List, NamedTuple, Tuple
@@ -70,6 +77,7 @@ GROW_ROUNDS = 3  # grow again from the grown cone while band joins make it talle
 
 SCALE = 2  # downscale factor for finding the cone (noise down, cost / 4)
 MIN_AREA_FRAC = 2e-4  # smallest cone: fraction of the downscaled image's pixels
+MIN_SHAPE = 0.05  # a shape score below this is no cone (a slab: two of its three scores ~0)
 MERGE_GAP_FRAC = 0.35  # max vertical gap between stacked pieces, fraction of their height
 MERGE_GAP_WIDTH = 1.5  # ... or this fraction of the lower piece's top width
 MERGE_WIDEN = 1.2  # an upper piece's bottom may be at most this much wider than the lower's top
@@ -78,6 +86,9 @@ MERGE_OFFSET = 1.0  # ... and centred within this fraction of the wider (seeds m
 PLATE_FLAT = 0.5  # a base plate is at most this tall for its width, seen from a low camera
 SIDE_OVERLAP = 0.5  # side-by-side pieces share this fraction of the shorter one's height
 SIDE_GAP_FRAC = 0.25  # ... and are at most this fraction of the wider one's width apart
+SIDE_GAP_PX = 2  # [px, downscaled] a wider gap between them must look like a streak:
+SIDE_FILL = 0.5  # this fraction of it pale and lit or the same orange (a plate's corner beside
+# the cone's base is a wedge: its gap box is partly floor)
 # A longer gap between stacked pieces is bridged only when it looks like a reflective band:
 # its pixels are white (low saturation, at least this bright relative to the orange) or
 # the same orange (a shaded, unseeded bit of the cone).
@@ -95,6 +106,10 @@ EDGE_PX = 1  # [px] box widening per side; the project's own set (exact boxes): 
 # right edges were 1 px inside the cone, tops and bottoms on it
 NECK_SPAN = 0.4  # a neck (an object on the apex) is looked for in this top fraction of the box
 NECK_WIDER = 1.3  # ... where what is above is this much wider than the cone just below
+SIDE_FIT = (0.35, 0.85)  # the cone's sides are fitted over this part of its height
+APEX_TOL = 0.05  # [fraction of the box width, >= 2 px] slack around the fitted sides
+APEX_BENT = 0.03  # [fraction of the box width] mean distance of the sides from their lines
+APEX_FILL = 0.5  # a top row filling less of the wedge than this, mostly outside it, is no cone
 LIT_FRAC = 0.75  # a piece just above joins when its lit face is this bright for the seed's
 
 
@@ -184,8 +199,13 @@ def _union_groups(n: int, pairs) -> List[List[int]]:
     return list(groups.values())
 
 
-def _side_pairs(stats: np.ndarray, hues: np.ndarray):
-    """Pieces side by side at the same height and hue: a cone split by a highlight or shade."""
+def _side_pairs(stats: np.ndarray, hues: np.ndarray, vals: np.ndarray, hsv: np.ndarray):
+    """Pieces side by side at the same height and hue: a cone split by a highlight or shade.
+
+    A gap wider than ``SIDE_GAP_PX`` must look like that streak (``band_gap`` without the
+    white part: pale and lit, a specular highlight, or the same orange shaded); floor or
+    wall between two orange things (a box standing beside the cone) keeps them apart.
+    """
     x0, y0 = stats[:, 0], stats[:, 1]
     x1, y1 = x0 + stats[:, 2], y0 + stats[:, 3]
     for i in range(len(stats)):
@@ -194,19 +214,26 @@ def _side_pairs(stats: np.ndarray, hues: np.ndarray):
             if overlap < SIDE_OVERLAP * min(stats[i, 3], stats[j, 3]):
                 continue
             gap = max(x0[i], x0[j]) - min(x1[i], x1[j])
-            if gap <= SIDE_GAP_FRAC * max(stats[i, 2], stats[j, 2]) + 1 \
-                    and abs(hues[i] - hues[j]) <= HUE_TOL:
+            if gap > SIDE_GAP_FRAC * max(stats[i, 2], stats[j, 2]) + 1 \
+                    or abs(hues[i] - hues[j]) > HUE_TOL:
+                continue
+            rows = (int(max(y0[i], y0[j])), int(min(y1[i], y1[j])))
+            cols = (int(min(x1[i], x1[j])), int(max(x0[i], x0[j])))
+            if gap <= SIDE_GAP_PX or band_gap(hsv, rows, cols, 0.5 * (hues[i] + hues[j]),
+                                              min(vals[i], vals[j]), 0.0, SIDE_FILL, True):
                 yield i, j
 
 
 def band_gap(hsv: np.ndarray, rows: Tuple[int, int], cols: Tuple[int, int], hue: float,
-             val: float) -> bool:
+             val: float, min_white: float = BAND_WHITE, fill: float = BAND_FILL,
+             glossy: bool = False) -> bool:
     """Whether ``hsv[rows, cols]`` looks like a cone's white band (or more of its orange).
 
     A reflective band is white: low saturation and, lit like the orange beside it, at least
     ``VAL_WHITE_FRAC`` of the orange's median value ``val``. Unseeded orange of the cone's
     ``hue`` (a shaded or blurred bit) counts too; the wall, the floor and dark furniture
-    between two orange things do not.
+    between two orange things do not. At least ``fill`` of the gap must be white or orange,
+    ``min_white`` white; with ``glossy`` a specular highlight counts as orange.
     """
     (y0, y1), (x0, x1) = rows, cols
     if y1 <= y0:
@@ -216,8 +243,11 @@ def band_gap(hsv: np.ndarray, rows: Tuple[int, int], cols: Tuple[int, int], hue:
     gap = hsv[y0:y1, x0:x1].reshape(-1, 3).astype(np.int16)
     white = (gap[:, 1] <= SAT_WHITE) & (gap[:, 2] >= VAL_WHITE_FRAC * val)
     orange = (np.abs(gap[:, 0] - hue) <= GROW_HUE_TOL) & (gap[:, 1] >= SAT_GAP_ORANGE)
-    return (np.count_nonzero(white | orange) >= BAND_FILL * len(gap)
-            and np.count_nonzero(white) >= BAND_WHITE * len(gap))
+    if glossy:  # a specular streak: very bright, paler, of any orange (it drifts yellow)
+        orange |= ((gap[:, 0] >= HUE_LO) & (gap[:, 0] <= HUE_HI) & (gap[:, 1] >= SAT_HIGHLIGHT)
+                   & (gap[:, 2] >= VAL_HIGHLIGHT))
+    return (np.count_nonzero(white | orange) >= fill * len(gap)
+            and np.count_nonzero(white) >= min_white * len(gap))
 
 
 def _stack_gap(upper: np.ndarray, u_ends: np.ndarray, lower: np.ndarray, l_ends: np.ndarray):
@@ -353,7 +383,8 @@ class Candidate(NamedTuple):
 def candidates(hsv: np.ndarray, scale: int = SCALE, min_area_frac: float = MIN_AREA_FRAC,
                seed_top_px: int = 0, seed_top: float = SEED_TOP) -> List[Candidate]:
     """Every merged group of seed pixels of an HSV image (downscaled by ``scale``), best
-    score first; groups smaller than ``min_area_frac`` of the pixels are no cone."""
+    score first (those shaped like no cone, ``MIN_SHAPE``, after the others); groups smaller
+    than ``min_area_frac`` of the pixels are no cone."""
     seeds = seed_mask(hsv, max(1, BRIDGE // scale), seed_top_px, seed_top)
     if scale <= 2:  # coarser images are already despeckled by the area-averaging resize
         seeds = cv2.morphologyEx(seeds, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
@@ -373,7 +404,7 @@ def candidates(hsv: np.ndarray, scale: int = SCALE, min_area_frac: float = MIN_A
     stats = np.array(rows, np.int64)  # x, y, w, h, area, label
     keep = stats[:, 5]
     ends, hues, vals = _describe(labels, stats, [np.array([i]) for i in keep], hsv)
-    side = _union_groups(len(stats), _side_pairs(stats, hues))
+    side = _union_groups(len(stats), _side_pairs(stats, hues, vals, hsv))
     stats, side_ids = _merge(stats, side)
     if len(side) < len(keep):  # some pieces were joined: describe the joined ones again
         ends, hues, vals = _describe(labels, stats, side_ids, hsv)
@@ -389,7 +420,10 @@ def candidates(hsv: np.ndarray, scale: int = SCALE, min_area_frac: float = MIN_A
         cand = Candidate((x0, y0, x1 - x0, y1 - y0), area, 0.0, 0.0, ids, labels)
         shape = _shape_score(_group_mask(labels, ids, x0, y0, x1 - x0, y1 - y0))
         out.append(cand._replace(shape=shape, score=area * shape))
-    return sorted(out, key=lambda c: -c.score)
+    # A blob that is no cone at all (a slab filling its box, not narrower on top) loses to
+    # any cone-shaped one, whatever its size: a glare spot or a shadow may have cut the cone
+    # down to a few small pieces, and a big orange box may stand in the room.
+    return sorted(out, key=lambda c: (c.shape < MIN_SHAPE, -c.score))
 
 
 def _window(box: Tuple[int, int, int, int], shape,
@@ -533,8 +567,15 @@ class Segmentation(NamedTuple):
 
 
 def find_box(img: np.ndarray, rgb: bool = False) -> Box:
-    """Box ((xmin, ymin), (xmax, ymax)) of the orange cone, ``NO_BOX`` when there is none."""
+    """Box ((xmin, ymin), (xmax, ymax)) of the orange cone, ``NO_BOX`` when there is none.
+
+    Looked for at half size first; when nothing is found there, once more at full size with
+    the same smallest cone in pixels (a far cone a few pixels wide does not survive the
+    halving and the despeckling). Camera frames call ``segment`` with their own scale.
+    """
     found = segment(img, rgb)
+    if found is None:  # a far cone may be too small for the half-size search: look at full size
+        found = segment(img, rgb, scale=1, min_area_frac=MIN_AREA_FRAC / SCALE ** 2)
     return NO_BOX if found is None else found.box
 
 
@@ -601,6 +642,8 @@ def segment(img: np.ndarray, rgb: bool = False, min_bottom: int = 0, scale: int 
         return Segmentation(((fx0, fy0), (fx1, fy1)), fine, (fx0, fy0, fx1, fy1))
     rx, ry, rw, rh = cv2.boundingRect(pts)
     cut = _neck(fine[ry:ry + rh, rx:rx + rw])
+    if fy0 + ry > 0:  # a cone cut by the top border shows no apex
+        cut = max(cut, _beside_apex(fine[ry:ry + rh, rx:rx + rw]))
     if cut:  # something wider sits on the apex: keep the cone below the neck
         pts = cv2.findNonZero(fine[ry + cut:ry + rh, rx:rx + rw])
         if pts is not None:
@@ -612,6 +655,56 @@ def segment(img: np.ndarray, rgb: bool = False, min_bottom: int = 0, scale: int 
     mask = np.ascontiguousarray(fine[ry:ry + rh, rx:rx + rw])
     return Segmentation(((x0, fy0 + ry), (x1, fy0 + ry + rh)), mask,
                         (fx0 + rx, fy0 + ry, fx0 + rx + rw, fy0 + ry + rh))
+
+
+def _beside_apex(mask: np.ndarray) -> int:
+    """Rows to drop from the top of a cone's mask when an orange object touches it off its axis.
+
+    A cone's sides are straight: lines fitted to the mask's left and right edges over the
+    body (``SIDE_FIT`` of its height, below the tip and above a base plate) give the wedge
+    it fills at every row. Top rows (within ``NECK_SPAN``) whose pixels lie mostly outside
+    that wedge and span less than ``APEX_FILL`` of it are something behind the tip (a shelf
+    of the cone's color beside the apex, which ``_neck`` misses when it is no wider than
+    the cone); the first row that does not look like that is the apex.
+    """
+    h, w = mask.shape
+    if h < 16:
+        return 0
+    cols = mask > 0
+    any_row = cols.any(axis=1)
+    first = cols.argmax(axis=1)
+    last = w - 1 - cols[:, ::-1].argmax(axis=1)
+    top = max(2, int(NECK_SPAN * h))
+    if not any_row[:top].all():  # a tip above a white band: the band join has vetted it
+        return 0
+    ys = np.arange(int(SIDE_FIT[0] * h), int(SIDE_FIT[1] * h))
+    ys = ys[any_row[ys]]
+    if len(ys) < 6:
+        return 0
+    # Least-squares lines x = a + b y through the left and the right edges.
+    yc = ys - ys.mean()
+    den = float(yc @ yc)
+    y = np.arange(top) - ys.mean()
+    tol = max(2.0, APEX_TOL * w)
+    a_lo, b_lo = first[ys].mean(), (yc @ first[ys]) / den
+    a_hi, b_hi = last[ys].mean(), (yc @ last[ys]) / den
+    # Only straight sides that close in upward are a cone's (not a blob flooded into the
+    # floor, or a cone hidden behind something).
+    bent = max(np.abs(first[ys] - a_lo - b_lo * yc).mean(),
+               np.abs(last[ys] - a_hi - b_hi * yc).mean())
+    if b_lo > 0 or b_hi < 0 or bent > max(1.0, APEX_BENT * w):
+        return 0
+    lo = np.floor(a_lo + y * b_lo - tol)[:, None]
+    hi = np.ceil(a_hi + y * b_hi + tol)[:, None]
+    x = np.arange(w)[None, :]
+    inside = cols[:top] & (x >= lo) & (x <= hi)
+    n_in = inside.sum(axis=1)
+    n_all = cols[:top].sum(axis=1)
+    # The cone's own row is solid: a glare spot or a yellowed, sunlit apex only makes holes.
+    span = np.where(n_in > 0, w - inside[:, ::-1].argmax(axis=1) - inside.argmax(axis=1), 0)
+    wedge = np.maximum(3, hi[:, 0] - lo[:, 0] + 1)
+    cone = (n_all == 0) | (span >= APEX_FILL * wedge) | (n_in >= n_all - n_in)
+    return int(cone.argmax()) if cone.any() else 0
 
 
 def _neck(mask: np.ndarray) -> int:
