@@ -296,14 +296,17 @@ def main() -> int:
     def cpu(xs):
         return " / ".join("-" if x is None else f"{x:.0f}" for x in xs)
 
-    print(f"{'variant':<22}{'latency median [ms]':>22}{'dashboard %CPU':>16}{'browser %CPU':>14}"
-          f"{'sim RTF (flat out)':>22}{'images [Hz]':>14}")
     for v in chosen:
         r = results[v]
-        print(f"{v:<22}{' / '.join(f'{x:.2f}' for x in r['latency_ms']):>22}"
-              f"{cpu(r['dashboard_cpu_pct']):>16}{cpu(r['browser_cpu_pct']):>14}"
-              f"{' / '.join(f'{x:.2f}' for x in r['rtf']):>22}"
-              f"{' / '.join(f'{x:.0f}' for x in r['image_hz']):>14}")
+        print(f"{v}:")
+        print(f"  latency median [ms]     {' / '.join(f'{x:.2f}' for x in r['latency_ms'])}")
+        if any(x is not None for x in r["dashboard_cpu_pct"]):
+            print(f"  dashboard CPU [% core]  {cpu(r['dashboard_cpu_pct'])}")
+        if any(x is not None for x in r["browser_cpu_pct"]):
+            print(f"  browser CPU [% core]    {cpu(r['browser_cpu_pct'])}")
+        if r["rtf"]:
+            print(f"  sim RTF (flat out)      {' / '.join(f'{x:.2f}' for x in r['rtf'])}")
+            print(f"  seg images [wall Hz]    {' / '.join(f'{x:.0f}' for x in r['image_hz'])}")
     base = results.get(VARIANTS[0], {}).get("latency_ms")
     if base:
         print("\nlatency added, paired by repeat (variant - no dashboard) [ms]:")
