@@ -141,3 +141,14 @@ def test_a_subscriber_gets_half_size_jpegs_at_the_preview_rate():
     img = compressed_to_numpy(pp.pub.sent[0])
     assert img.shape == (240, 360, 3)
     assert np.abs(img[125, 170].astype(int) - (194, 253, 94)).max() <= 10
+
+
+def test_a_frame_that_cannot_be_encoded_is_skipped_with_a_warning(monkeypatch):
+    rospy = pytest.importorskip("rospy")
+    warned = []
+    monkeypatch.setattr(rospy, "logwarn_throttle", lambda *a: warned.append(a))
+    pp = publisher(1)
+    pp.offer(np.zeros((8, 8, 4), np.uint8), header(0.0))      # not RGB: no JPEG
+    assert pp.pub.sent == [] and len(warned) == 1
+    pp.offer(blocks(), header(0.2))
+    assert len(pp.pub.sent) == 1, "the next good frame goes out"

@@ -87,6 +87,13 @@ class PreviewPublisher:
     def offer(self, rgb, header) -> None:
         if self.pub.get_num_connections() == 0 or not self.throttle.due(header.stamp.to_sec()):
             return
+        import rospy
         from .preview import shrink
-        from .ros_image import numpy_to_compressed
-        self.pub.publish(numpy_to_compressed(shrink(rgb, self.p.scale), header, self.p.quality))
+        from .ros_image import ImageConversionError, numpy_to_compressed
+        try:
+            msg = numpy_to_compressed(shrink(rgb, self.p.scale), header, self.p.quality)
+        except ImageConversionError as exc:     # the view only: never the node's business
+            rospy.logwarn_throttle(10.0, "%s: no preview of this frame: %s",
+                                   rospy.get_name(), exc)
+            return
+        self.pub.publish(msg)
