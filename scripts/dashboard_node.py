@@ -84,6 +84,7 @@ DEFAULT_SERIES = [("/parking_error", "x_error"), ("/parking_error", "y_error"),
                   ("/tesse_sim/ground_truth/cross_track_error", "data")]
 KNOWN_TYPES = {"/parking_error": parking_error,
                "/tesse_sim/ground_truth/cross_track_error": Float32}
+SHUTDOWN_TIMEOUT = 1.0   # [s] open pages' requests at shutdown (Ctrl-C with a page open)
 STATE_RATE = 5.0   # [1/s] state pushes to a page (the plots and the top-down view redraw at it)
 LINGER = 5.0       # [s] topics stay subscribed after the last page closes (a reload keeps them)
 
@@ -670,7 +671,10 @@ async def serve(dash: Dashboard):
                    loopback_only=loopback)
     runner = web.AppRunner(app, access_log=None, handle_signals=False)
     await runner.setup()
-    site = web.TCPSite(runner, dash.host, dash.port, reuse_address=True)
+    # open streams and websockets never end by themselves: at shutdown they get this long
+    # (aiohttp's default, 60 s, would outlast roslaunch's SIGINT -> SIGTERM escalation)
+    site = web.TCPSite(runner, dash.host, dash.port, reuse_address=True,
+                       shutdown_timeout=SHUTDOWN_TIMEOUT)
     try:
         await site.start()
     except OSError as exc:

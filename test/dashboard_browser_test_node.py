@@ -197,6 +197,36 @@ class DashboardBrowserTest(unittest.TestCase):
             self.assertIn("error", json.loads(text))
             self.assertNotIn("Traceback", text)
 
+    def test_5_ctrl_c_with_a_page_open_ends_the_dashboard_promptly(self):
+        """A second dashboard with its camera stream open (a page), then SIGINT: it must
+        exit by itself, well before roslaunch would escalate to SIGTERM (15 s) and with no
+        traceback; before SHUTDOWN_TIMEOUT aiohttp waited 60 s for the stream to end."""
+        import signal
+        if rospy.has_param("/dashboard_sigint/url"):
+            rospy.delete_param("/dashboard_sigint/url")
+        proc = subprocess.Popen(["rosrun", "visual_servoing_tesse", "dashboard_node.py",
+                                 "__name:=dashboard_sigint", "_port:=0"],
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        try:
+            url = wait_until(lambda: rospy.get_param("/dashboard_sigint/url", None), 60.0,
+                             "the second dashboard's URL")
+            stream = urllib.request.urlopen(url + "camera.mjpg", timeout=30)
+            wait_until(lambda: b"--frame" in stream.read(4096), 30.0, "a camera frame")
+            t0 = time.time()
+            proc.send_signal(signal.SIGINT)
+            try:
+                out, _ = proc.communicate(timeout=12.0)
+            except subprocess.TimeoutExpired:
+                self.fail("the dashboard was still running 12 s after SIGINT with a page open")
+            took = time.time() - t0
+            stream.close()
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.communicate()
+        self.assertLess(took, 12.0)
+        self.assertNotIn("Traceback", out, out[-3000:])
+        print(f"dashboard with an open stream: exited {took:.1f} s after SIGINT")
 
 if __name__ == "__main__":
     rospy.init_node("dashboard_browser_test")
