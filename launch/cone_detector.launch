@@ -26,6 +26,7 @@
 
   <node pkg="visual_servoing_tesse" type="cone_detector.py" name="cone_detector" output="screen">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/cone_detector.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <rosparam command="load" file="$(arg camera_file)"/>

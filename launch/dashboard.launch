@@ -19,9 +19,8 @@
     <param name="scale" value="$(arg scale)"/>
     <param name="controller_mode" value="$(arg controller_mode)"/>
     <param name="controller_speed" value="$(arg controller_speed)"/>
-    <param name="image_topic" value="/tesse/seg_cam/rgb/image_raw"/>
-    <param name="camera_info_topic" value="/tesse/seg_cam/camera_info"/>
-    <param name="drive_topic" value="/tesse/drive"/>
-    <param name="odom_topic" value="/tesse/odom"/>
+    <!-- the topic names (the seg camera, odometry, drive, perception, ground truth) -->
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
   </node>
 </launch>

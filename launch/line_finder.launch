@@ -26,6 +26,7 @@
 
   <node pkg="visual_servoing_tesse" type="line_finder.py" name="line_finder" output="screen">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/line_finder.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <rosparam command="load" file="$(arg camera_file)"/>

@@ -20,9 +20,9 @@
   <arg name="lookahead_per_speed" default="0.5"/>     <!-- [s] -->
   <arg name="lookahead" default="$(eval float(arg('lookahead_base')) + float(arg('lookahead_per_speed')) * float(arg('speed')))"/>
   <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
-  <!-- the controller's drive topic: "" = params/parking.yaml's (/tesse/drive); camera:=zed:
-       the racecar's navigation input of its ackermann_cmd_mux -->
-  <arg name="drive_topic" default="$(eval '/vesc/ackermann_cmd_mux/input/navigation' if camera == 'zed' else '')"/>
+  <!-- the controller's drive topic: "" = params_tesse.yaml's (/tesse/drive); camera:=zed:
+       params/racecar.yaml's (the racecar's navigation input of its ackermann_cmd_mux) -->
+  <arg name="drive_topic" default=""/>
   <arg name="controller" default="true"/>   <!-- false: sim + perception only (start it later:
        parking_controller.launch mode:=line_follow speed:=...) -->
   <arg name="dashboard" default="false"/>   <!-- true: the browser dashboard (dashboard.launch) -->
@@ -45,6 +45,7 @@
   <node pkg="visual_servoing_tesse" type="line_finder.py" name="line_finder"
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/line_finder.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <rosparam command="load" file="$(arg camera_file)"/>
@@ -55,6 +56,7 @@
   <node pkg="visual_servoing_tesse" type="homography_node.py" name="homography_node"
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/homography.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <rosparam command="load" file="$(arg camera_file)"/>
@@ -64,6 +66,7 @@
 
   <include if="$(arg controller)" file="$(find visual_servoing_tesse)/launch/parking_controller.launch">
     <arg name="drive_topic" value="$(arg drive_topic)"/>
+    <arg name="racecar" value="$(eval camera == 'zed')"/>
     <arg name="mode" value="line_follow"/>
     <arg name="speed" value="$(arg speed)"/>
   </include>

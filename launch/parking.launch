@@ -17,9 +17,9 @@
   <arg name="sim_args" default=""/>
   <arg name="max_speed" default=""/>   <!-- [m/s] "" = params/parking.yaml's -->
   <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
-  <!-- the controller's drive topic: "" = params/parking.yaml's (/tesse/drive); camera:=zed:
-       the racecar's navigation input of its ackermann_cmd_mux -->
-  <arg name="drive_topic" default="$(eval '/vesc/ackermann_cmd_mux/input/navigation' if camera == 'zed' else '')"/>
+  <!-- the controller's drive topic: "" = params_tesse.yaml's (/tesse/drive); camera:=zed:
+       params/racecar.yaml's (the racecar's navigation input of its ackermann_cmd_mux) -->
+  <arg name="drive_topic" default=""/>
   <arg name="controller" default="true"/>   <!-- false: sim + perception only; start the
        controller later with parking_controller.launch (drive there first with teleop.launch) -->
   <arg name="dashboard" default="false"/>   <!-- true: the browser dashboard (dashboard.launch) -->
@@ -42,6 +42,7 @@
   <node pkg="visual_servoing_tesse" type="cone_detector.py" name="cone_detector"
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/cone_detector.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <rosparam command="load" file="$(arg camera_file)"/>
@@ -51,6 +52,7 @@
   <node pkg="visual_servoing_tesse" type="homography_node.py" name="homography_node"
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/homography.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <rosparam command="load" file="$(arg camera_file)"/>
@@ -59,6 +61,7 @@
 
   <include if="$(arg controller)" file="$(find visual_servoing_tesse)/launch/parking_controller.launch">
     <arg name="drive_topic" value="$(arg drive_topic)"/>
+    <arg name="racecar" value="$(eval camera == 'zed')"/>
     <arg name="mode" value="parking"/>
     <arg name="max_speed" value="$(arg max_speed)"/>
   </include>

@@ -11,11 +11,16 @@
   <arg name="mode" default="parking"/>       <!-- parking | line_follow -->
   <arg name="max_speed" default=""/>         <!-- [m/s] parking: "" = params/parking.yaml's -->
   <arg name="speed" default="2.0"/>          <!-- [m/s] line_follow: the line speed -->
-  <arg name="drive_topic" default=""/>       <!-- "" = params/parking.yaml's (/tesse/drive) -->
+  <arg name="drive_topic" default=""/>       <!-- "" = params_tesse.yaml's drive_topic (or
+       racecar.yaml's with racecar:=true) -->
+  <arg name="racecar" default="false"/>      <!-- true: params/racecar.yaml's drive_topic (the
+       real racecar's ackermann_cmd_mux input; camera:=zed sets it) -->
 
   <!-- respawn: a controller that died (it stops the car first) comes back and starts stopped -->
   <node pkg="visual_servoing_tesse" type="parking_controller.py" name="parking_controller"
         output="screen" respawn="true" respawn_delay="1">
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/parking.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <rosparam if="$(eval mode == 'line_follow')" command="load"
@@ -24,6 +29,8 @@
     <param if="$(eval max_speed != '')" name="max_speed" value="$(arg max_speed)"/>
     <!-- a new launch starts controlling (a pause, dynparam enabled false, outlives a respawn) -->
     <param name="enabled" value="true"/>
+    <rosparam if="$(arg racecar)" command="load"
+              file="$(find visual_servoing_tesse)/params/racecar.yaml"/>
     <param if="$(eval drive_topic != '')" name="drive_topic" value="$(arg drive_topic)"/>
   </node>
   <group unless="$(eval mode in ('parking', 'line_follow'))">

@@ -21,6 +21,8 @@
 
   <node pkg="visual_servoing_tesse" type="tesse_sim_node.py" name="tesse_sim" output="screen"
         required="true" args="$(arg sim_args)">
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/sim.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
     <param name="sim/seed" value="$(arg seed)"/>

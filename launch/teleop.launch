@@ -1,7 +1,7 @@
 <!-- Keyboard teleop in this terminal (scripts/teleop.py): w/a/s/d or arrows, space stops, q quits.
        roslaunch visual_servoing_tesse parking.launch controller:=false    # terminal 1
        roslaunch visual_servoing_tesse teleop.launch                       # terminal 2
-     Works with sim:=builtin and sim:=tesse alike (it only publishes /tesse/drive).
+     Works with sim:=builtin and sim:=tesse alike (it only publishes drive_topic, /tesse/drive).
      It pauses (publishes nothing) while /parking_controller publishes the drive topic, so
      roslaunch visual_servoing_tesse parking_controller.launch takes over without a fight. -->
 <launch>
@@ -12,7 +12,8 @@
   <arg name="launch_prefix" default=""/>     <!-- e.g. "xterm -e" for a window of its own -->
   <node pkg="visual_servoing_tesse" type="teleop.py" name="teleop" output="screen"
         launch-prefix="$(arg launch_prefix)">
-    <param name="drive_topic" value="/tesse/drive"/>
+    <!-- drive_topic: the course's key, as the controller and the simulator read it -->
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <param name="speed_step" value="$(arg speed_step)"/>
     <param name="steer_step" value="$(arg steer_step)"/>
     <param name="max_speed" value="$(arg max_speed)"/>

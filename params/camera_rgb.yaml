@@ -2,8 +2,7 @@
 # sim_args:="rgb_camera/lighting_seed=3"). Loaded by the launch files into every perception
 # node after its own YAML; each node takes the keys it has (node_params.COMMON_KEYS,
 # CAMERA_KEYS). Same mount and hood as the seg camera.
-seg_cam_topic: /tesse/left_cam/rgb/image_raw     # the image topic (the course's key name)
-seg_cam_info_topic: /tesse/left_cam/camera_info
+camera_topics: rgb_cam                           # topics.yaml's rgb_cam_topic, rgb_cam_info_topic
 detector_mode: color                             # cone_detector: Module 1's color segmentation
 lane_mask: paint                                 # line_finder: white/yellow road paint
 camera: left_cam                                 # whose mount (robot.yaml cameras:): homography_node,

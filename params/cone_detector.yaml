@@ -1,17 +1,13 @@
 # cone_detector node, loaded into its private namespace by launch/cone_detector.launch
-# (with params/params_tesse.yaml, csv_path, and params/robot.yaml into ~robot: the camera's
-# mount). Unknown keys, wrong types and out-of-range
+# (with params/params_tesse.yaml and params/topics.yaml: every topic name; csv_path; and
+# params/robot.yaml into ~robot: the camera's mount). Unknown keys, wrong types and out-of-range
 # values fail at start-up; a key left out takes its default. Defaults and bounds are declared
 # once, in node_params.ConeDetectorNodeParams, vision/cone.py ConeDetectorParams (detector:) and
 # vision/cone_rgb.py ColorConeParams (color_detector:); this file lists every key at that default
 # (test/test_config.py keeps the two equal). The launch files' camera:=seg|rgb|zed loads
-# params/camera_<camera>.yaml after this file: its topics and detector_mode win.
+# params/camera_<camera>.yaml after this file: its camera_topics and detector_mode win.
 cone_label: model                     # the cone's label in the mapping CSV (194, 253, 94)
 hood_label: body                      # the ego car's hood; "" = only the image bottom hides the base
-cone_px_topic: /relative_cone_px      # PointStamped: the box's bottom centre [px], the course's
-cone_box_topic: /relative_cone_box    # ConeObservation: box + flags for the close-range estimate
-debug_image_topic: /cone_debug_img    # rgb8 mask, box and point (rqt_image_view)
-heartbeat_topic: ~heartbeat           # std_msgs/Header per usable frame: the controller's camera watchdog
 color_order: auto                     # auto: RGB or BGR data checked against the CSV's colors (seg mode); as_labelled
 camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long
 detector_mode: seg                    # seg: the cone label's exact color; color: Module 1's color
@@ -32,4 +28,5 @@ color_detector:                       # color mode
   min_area_frac: 5.0e-5               # [-] smallest cone, fraction of the frame's pixels
   seed_top_px: 24                     # [px] the lit face's value: at least this many brightest orange pixels
   seed_top: 0.5                       # [-] ... and this top fraction of them (the median: not a sunlit rim)
+camera_topics: seg_cam                # seg_cam: params_tesse.yaml's seg_cam_topic; rgb_cam: topics.yaml's rgb_cam_topic
 camera: seg_cam                       # whose mount (robot.yaml cameras:) color mode's box-height check uses

@@ -1,18 +1,17 @@
 # line_finder node, loaded into its private namespace by launch/line_finder.launch
-# (with params/params_tesse.yaml: lane_semantic_label, topics; csv_path; and
+# (with params/params_tesse.yaml: lane_semantic_label, topics; params/topics.yaml; csv_path; and
 # params/robot.yaml into ~robot: the camera's mount). Unknown keys, wrong types and
 # out-of-range values fail at start-up; a key left out takes its default. Defaults and
 # bounds are declared once, in node_params.LineFinderNodeParams and vision/lane.py
 # LaneFinderParams (finder:); this file lists every key at that default
 # (test/test_config.py keeps the two equal).
 hood_label: body                      # the ego car's hood, masked out ("" = none)
-debug_image_topic: /lane_debug_img    # rgb8 mask, Hough segments and the line
-heartbeat_topic: ~heartbeat           # std_msgs/Header per usable frame: the controller's camera watchdog
 color_order: auto                     # auto: RGB or BGR data checked against the CSV's colors; as_labelled
 camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long
 lane_mask: label                      # label: lane_semantic_label's color in the seg image;
                                       # paint: white/yellow road paint in an RGB image
                                       # (paint: section below; docs/rgb_lane.md)
+camera_topics: seg_cam                # seg_cam: params_tesse.yaml's seg_cam_topic; rgb_cam: topics.yaml's rgb_cam_topic
 camera: seg_cam                       # whose mount (robot.yaml cameras:) the ground fit uses
 finder:
   color_tolerance: 3                  # [RGB units]; crosswalk paint is 48 away on blue

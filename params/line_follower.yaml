@@ -6,4 +6,3 @@ line_speed: 2.0                    # [m/s] default; the launch file's speed arg 
 min_lookahead: 2.0                 # [m] nearer lookahead points are rejected
 curvature_slowdown: 0.0            # [m] speed = line_speed / (1 + this * |curvature|)
 target_timeout: 0.5                # [s] no lookahead point this long -> stop
-heartbeat_topic: /line_finder/heartbeat   # std_msgs/Header per usable camera frame

@@ -3,18 +3,14 @@
 # params/line_follower.yaml over it). One flat mapping: dynamic_reconfigure
 # (cfg/Parking.cfg) updates the same names live. Every key is required. The car (wheelbase,
 # steering, bumper, width) and the cone's base radius are the robot's: params/robot.yaml,
-# which launch/parking_controller.launch loads into ~robot.
+# which launch/parking_controller.launch loads into ~robot. The topics: params/params_tesse.yaml
+# (drive_topic, odometry_topic) and params/topics.yaml (the target, the heartbeat of the
+# mode's perception node, the error, the phase, ...), loaded into the node's namespace too.
 
 # --- node wiring, rates, watchdogs
 mode: parking                      # parking | line_follow
 rate: 20.0                         # [Hz] drive commands from a rospy.Timer
-target_topic: /relative_cone_stamped   # geometry_msgs/PointStamped, base_link_gt [m], image stamp
-drive_topic: /tesse/drive          # ackermann_msgs/AckermannDriveStamped
-error_topic: /parking_error        # visual_servoing_tesse/parking_error
-odometry_topic: /tesse/odom        # nav_msgs/Odometry, world -> base_link_gt
-heartbeat_topic: /cone_detector/heartbeat   # std_msgs/Header per usable camera frame
 image_timeout: 0.5                 # [s] no usable camera frame this long -> zero speed
-cone_size_topic: /homography_node/cone_size   # learned cone: a larger radius widens the envelope
 target_timeout: 0.5                # [s] line follow: no lookahead point this long -> stop
 odom_timeout: 0.5                  # [s] odometry older than this -> use raw measurements
 measurement_latency: 0.05          # [s] image -> measurement delay assumed without a usable stamp

@@ -5,7 +5,8 @@
 # (camera:), sim/rgb_renderer.py RgbCameraParams (rgb_camera:), sim/vehicle.py
 # VehicleSimParams (vehicle:); this file lists every key at that default
 # (test/test_config.py keeps the two equal). The car (geometry, limits), the seg camera's
-# mount and the cone are the robot's: params/robot.yaml, which sim.launch loads into ~robot.
+# mount and the cone are the robot's: params/robot.yaml, which sim.launch loads into ~robot;
+# the topic names are params/params_tesse.yaml's and params/topics.yaml's (sim.launch loads both).
 # The spawn comes from the global /track param (sim.launch sets it from its track arg).
 sim:
   image_rate: 20.0          # [Hz] seg-cam images (sim time), as TESSE's bridge
@@ -47,20 +48,10 @@ vehicle:                    # how the stand-in runs the car (the car: robot.yaml
   keep_last_command: false  # true: TESSE's way, the last command holds forever (no timeout)
   max_substep: 0.01         # [s] integration sub-step
 
+# The topic names are the shared files' (params/params_tesse.yaml, params/topics.yaml), which
+# sim.launch loads into the node's namespace (sim/simulator.py SHARED_TOPIC_KEYS); a node
+# argument ros/<field>=... (e.g. ros/drive_topic=/elsewhere) still overrides one.
 ros:
-  image_topic: /tesse/seg_cam/rgb/image_raw
-  camera_info_topic: /tesse/seg_cam/camera_info
-  rgb_image_topic: /tesse/left_cam/rgb/image_raw      # the RGB camera, published while subscribed
-  rgb_camera_info_topic: /tesse/left_cam/camera_info
-  odom_topic: /tesse/odom
-  drive_topic: /tesse/drive
-  gt_cone_topic: /tesse_sim/ground_truth/cone
-  gt_pose_topic: /tesse_sim/ground_truth/pose
-  gt_lane_topic: /tesse_sim/ground_truth/lane
-  gt_cross_track_topic: /tesse_sim/ground_truth/cross_track_error
-  markers_topic: /tesse_sim/markers
-  rtf_topic: /tesse_sim/real_time_factor
-  camera_enabled_topic: /tesse_sim/camera_enabled   # std_msgs/Bool in: false = camera outage
   world_frame: world
   base_frame: base_link_gt
   camera_frame: left_cam

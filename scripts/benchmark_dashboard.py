@@ -35,6 +35,8 @@ sys.path.insert(0, HERE)
 
 from benchmark_latency import free_port  # noqa: E402
 
+from visual_servoing_tesse.topics import load_topics  # noqa: E402
+
 VARIANTS = ("no dashboard", "dashboard, no page", "dashboard + stream", "dashboard + page")
 PAGE, STREAM = VARIANTS[3], VARIANTS[2]
 BENCH_NS = "/latency_bench"
@@ -195,10 +197,11 @@ def sim_run(variant: str, seconds: float):
             elif variant == STREAM:
                 driver = StreamReader(url)
         # AnyMsg: count images without deserialising them
-        subs.append(rospy.Subscriber("/tesse/seg_cam/rgb/image_raw", rospy.AnyMsg,
+        topics = load_topics()
+        subs.append(rospy.Subscriber(topics.seg_cam_topic, rospy.AnyMsg,
                                      lambda _m: images.append(time.time()), queue_size=5,
                                      buff_size=2 ** 24))
-        subs.append(rospy.Subscriber("/tesse_sim/real_time_factor", Float32,
+        subs.append(rospy.Subscriber(topics.rtf_topic, Float32,
                                      lambda m: rtf.append((time.time(), m.data)), queue_size=5))
         time.sleep(8.0)                   # start-up, page load
         t0 = time.time()
@@ -247,8 +250,8 @@ def main() -> int:
             time.sleep(0.2)
         rospy.init_node("dashboard_bench", argv=sys.argv[:1], anonymous=True,
                         disable_signals=True)   # --dashboard-args are not ours
-        bench_topics = [f"_image_topic:={BENCH_NS}/image",
-                        f"_camera_info_topic:={BENCH_NS}/camera_info",
+        bench_topics = [f"_seg_cam_topic:={BENCH_NS}/image",
+                        f"_seg_cam_info_topic:={BENCH_NS}/camera_info",
                         f"_cone_box_topic:={BENCH_NS}/relative_cone_box",
                         f"_cone_px_topic:={BENCH_NS}/relative_cone_px",
                         *args.dashboard_args.split()]

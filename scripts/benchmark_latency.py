@@ -129,12 +129,12 @@ def main() -> int:
                             seg_cam_info_topic=f"{NS}/camera_info",
                             cone_px_topic=f"{NS}/relative_cone_px",
                             cone_box_topic=f"{NS}/relative_cone_box",
-                            debug_image_topic=f"{NS}/cone_debug_img",
+                            cone_debug_image_topic=f"{NS}/cone_debug_img",
+                            cone_heartbeat_topic=f"{NS}/heartbeat",
                             robot=load_yaml(ROBOT_YAML))
         if rgb:   # camera:=rgb's file over the node's YAML, as the launch files load it
             cam = load_yaml(camera_file("rgb"))
-            cam.pop("seg_cam_topic")
-            cam.pop("seg_cam_info_topic")
+            cam.pop("camera_topics")      # the bench's topics, under the seg camera's keys
             ns.update(cam)
         params = read_node_params(ConeDetectorNodeParams, ns)
         rospy.init_node("latency_bench", anonymous=True, disable_signals=True)
@@ -151,8 +151,8 @@ def main() -> int:
                 arrivals[msg.header.stamp.to_nsec()] = now
 
         rospy.Subscriber(params.cone_px_topic, PointStamped, on_point, queue_size=100)
-        pub = rospy.Publisher(params.seg_cam_topic, Image, queue_size=2)
-        pub_info = rospy.Publisher(params.seg_cam_info_topic, CameraInfo, queue_size=1,
+        pub = rospy.Publisher(params.image_topic, Image, queue_size=2)
+        pub_info = rospy.Publisher(params.camera_info_topic, CameraInfo, queue_size=1,
                                    latch=True)
         deadline = time.time() + 30.0
         while pub.get_num_connections() == 0 or not rospy.get_published_topics(NS):

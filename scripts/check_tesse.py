@@ -33,6 +33,7 @@ from typing import Dict, List, Optional, Tuple
 
 from visual_servoing_tesse import readiness as rd
 from visual_servoing_tesse.config import PARAMS_DIR, ConfigError, load_yaml
+from visual_servoing_tesse.topics import load_topics
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.ros_image import ENCODINGS, ImageConversionError, image_to_numpy
 from visual_servoing_tesse.readiness import OK, PROBLEM, WARNING, Check
@@ -77,19 +78,19 @@ def parse_args(argv) -> argparse.Namespace:
 
 def settings(args) -> dict:
     """Topic names, labels, frames and mount from the params files, overridden by args."""
-    tesse = load_yaml(os.path.join(args.params_dir, "params_tesse.yaml"))
+    topics = load_topics(args.params_dir)     # params_tesse.yaml (+ topics.yaml)
     cone = load_yaml(os.path.join(args.params_dir, "cone_detector.yaml"))
     hom = load_yaml(os.path.join(args.params_dir, "homography.yaml"))
     robot = load_yaml(os.path.join(args.params_dir, "robot.yaml"))
     try:
         mount = robot["cameras"][hom["camera"]]
         return {
-            "image": args.image_topic or tesse["seg_cam_topic"],
-            "info": args.info_topic or tesse["seg_cam_info_topic"],
-            "odom": args.odom_topic or tesse["odometry_topic"],
-            "drive": args.drive_topic or tesse["drive_topic"],
+            "image": args.image_topic or topics.seg_cam_topic,
+            "info": args.info_topic or topics.seg_cam_info_topic,
+            "odom": args.odom_topic or topics.odometry_topic,
+            "drive": args.drive_topic or topics.drive_topic,
             "cone_label": args.cone_label or cone["cone_label"],
-            "lane_label": args.lane_label or tesse["lane_semantic_label"],
+            "lane_label": args.lane_label or topics.lane_semantic_label,
             "world": args.world_frame,
             "base": args.base_frame or hom["base_frame"],
             "mount": (float(mount["x"]), float(mount["y"]), float(mount["z"])),

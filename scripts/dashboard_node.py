@@ -10,7 +10,7 @@ default; any numeric field of any published topic on demand), the controller's p
 the drive command, sliders for the controller's dynamic_reconfigure params, teleop keys and
 buttons, and a start/stop button for the controller.
 
-Cost: with no page open it subscribes only the controller's latched ``<controller>/phase``
+Cost: with no page open it subscribes only the controller's latched ``phase_topic``
 (std_msgs/String, a message per phase change) and asks the master who publishes the
 drive topic once a second. A page subscribes the small
 topics (odometry, detections, errors, drive, ground truth); the camera topic is subscribed
@@ -71,17 +71,18 @@ from visual_servoing_tesse.geometry.pose import yaw_from_quaternion
 from visual_servoing_tesse.msg import LaneLine, cone_location, parking_error
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy
 from visual_servoing_tesse.teleop import Command, TeleopParams, apply_key, yielding_to
+from visual_servoing_tesse.topics import SHARED_KEYS, load_topics
 
 try:
     from visual_servoing_tesse.msg import ConeObservation
 except ImportError:
     ConeObservation = None
 
-DEFAULT_SERIES = [("/parking_error", "x_error"), ("/parking_error", "y_error"),
-                  ("/parking_error", "distance_error"),
-                  ("/tesse_sim/ground_truth/cross_track_error", "data")]
-KNOWN_TYPES = {"/parking_error": parking_error,
-               "/tesse_sim/ground_truth/cross_track_error": Float32}
+#: the plots a page starts with: (topics.yaml key, field)
+DEFAULT_SERIES = [("parking_error_topic", "x_error"), ("parking_error_topic", "y_error"),
+                  ("parking_error_topic", "distance_error"), ("gt_cross_track_topic", "data")]
+#: topics.yaml key -> its type, plottable before anything publishes it
+KNOWN_TYPES = {"parking_error_topic": parking_error, "gt_cross_track_topic": Float32}
 STATE_RATE = 5.0   # [1/s] state pushes to a page (the plots and the top-down view redraw at it)
 LINGER = 5.0       # [s] topics stay subscribed after the last page closes (a reload keeps them)
 
@@ -135,15 +136,21 @@ class Dashboard:
         self.scale = float(g("~scale", 0.5))
         if not (math.isfinite(self.scale) and 0.1 <= self.scale <= 1.0):
             raise ValueError(f"~scale {self.scale} must be in [0.1, 1]")
-        self.topics_p = {k: str(g(f"~{k}", v)) for k, v in {
-            "image_topic": "/tesse/seg_cam/rgb/image_raw",
-            "camera_info_topic": "/tesse/seg_cam/camera_info",
-            "odom_topic": "/tesse/odom", "drive_topic": "/tesse/drive",
-            "cone_topic": "/relative_cone", "cone_box_topic": "/relative_cone_box",
-            "cone_px_topic": "/relative_cone_px", "lane_topic": "/lane_line",
-            "gt_cone_topic": "/tesse_sim/ground_truth/cone",
-            "gt_lane_topic": "/tesse_sim/ground_truth/lane",
-            "rtf_topic": "/tesse_sim/real_time_factor"}.items()}
+        # The topic names: params_tesse.yaml and topics.yaml, which dashboard.launch loads
+        # into ~ (a key set there wins; without the launch file, the package's files).
+        private = g("~", {})
+        self.topic_names = load_topics(**{k: str(v) for k, v in private.items()
+                                          if k in SHARED_KEYS})
+        t = self.topic_names
+        self.topics_p = {
+            "image_topic": t.seg_cam_topic, "camera_info_topic": t.seg_cam_info_topic,
+            "odom_topic": t.odometry_topic, "drive_topic": t.drive_topic,
+            "cone_topic": t.cone_topic, "cone_box_topic": t.cone_box_topic,
+            "cone_px_topic": t.cone_px_topic, "lane_topic": t.lane_line_topic,
+            "gt_cone_topic": t.gt_cone_topic, "gt_lane_topic": t.gt_lane_topic,
+            "rtf_topic": t.rtf_topic, "phase_topic": t.phase_topic}
+        self.default_series = [(getattr(t, key), f) for key, f in DEFAULT_SERIES]
+        self.known_types = {getattr(t, key): cls for key, cls in KNOWN_TYPES.items()}
         self.drive_topic = rospy.resolve_name(self.topics_p["drive_topic"])
         self.controller_node = str(g("~controller_node", "/parking_controller"))
         self.controller_mode = str(g("~controller_mode", "parking"))
@@ -198,7 +205,7 @@ class Dashboard:
                                          queue_size=10)
         self.master = rosgraph.Master(rospy.get_name())
         self.stop = threading.Event()
-        rospy.Subscriber(self.controller_node + "/phase", String, self.on_phase, queue_size=5)
+        rospy.Subscriber(self.topics_p["phase_topic"], String, self.on_phase, queue_size=5)
         threading.Thread(target=self.watch, daemon=True, name="watch").start()
         threading.Thread(target=self.teleop_loop, daemon=True, name="teleop").start()
         threading.Thread(target=self.encode_loop, daemon=True, name="jpeg").start()
@@ -263,8 +270,8 @@ class Dashboard:
                                          queue_size=5))
         with self.lock:
             self.subs = subs
-        for topic, field in DEFAULT_SERIES:
-            self._plot(topic, field, KNOWN_TYPES[topic])
+        for topic, field in self.default_series:
+            self._plot(topic, field, self.known_types[topic])
         for topic, field in self.series.keys():
             if topic not in self.series_subs:
                 self._plot(topic, field, None)
@@ -472,12 +479,12 @@ class Dashboard:
 
     def add_series(self, body):
         known = {t["topic"]: t["fields"] for t in self.topics()}
-        for topic, cls in KNOWN_TYPES.items():
+        for topic, cls in self.known_types.items():
             known.setdefault(topic, numeric_fields(cls))
         topic, field = validate_series(body, known)
         if not self.series.ensure((topic, field)):
             raise RequestError("too many plotted series (12); reload the page to reset", 409)
-        self._plot(topic, field, KNOWN_TYPES.get(topic))
+        self._plot(topic, field, self.known_types.get(topic))
         return f"{topic}/{field}"
 
     def _plot(self, topic, field, cls):
@@ -568,7 +575,7 @@ class Dashboard:
                 pubs = self.master.getSystemState()[0]
                 driver = yielding_to(pubs, self.drive_topic, [self.controller_node])
                 # up, driving or paused: it publishes its latched phase either way
-                present = yielding_to(pubs, self.controller_node + "/phase",
+                present = yielding_to(pubs, self.topics_p["phase_topic"],
                                       [self.controller_node])
             except Exception:
                 continue

@@ -21,14 +21,16 @@ DEVEL_PY = os.path.join(REPO, ".catkin_ws", "devel", "lib", "python3", "dist-pac
 if os.path.isdir(DEVEL_PY) and DEVEL_PY not in sys.path:
     sys.path.append(DEVEL_PY)
 
+from visual_servoing_tesse.topics import load_topics  # noqa: E402
 from visual_servoing_tesse.evaluation.timeseries import (  # noqa: E402
     SeriesRecorder, numeric_fields, plot_series)
 
 
 def parse_args(argv):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--topics", default="/parking_error",
-                   help="comma-separated topics of numeric messages (default /parking_error)")
+    error = load_topics().parking_error_topic
+    p.add_argument("--topics", default=error,
+                   help=f"comma-separated topics of numeric messages (default {error})")
     p.add_argument("--bag", help="read from this rosbag instead of live topics")
     p.add_argument("--duration", type=float, default=0.0,
                    help="live: stop after this many seconds (0 = until Ctrl-C)")

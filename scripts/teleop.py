@@ -33,6 +33,7 @@ from ackermann_msgs.msg import AckermannDriveStamped
 
 from visual_servoing_tesse.teleop import (Command, TeleopParams, apply_key, split_keys,
                                           status_line, yielding_to)
+from visual_servoing_tesse.topics import load_topics
 
 
 class TerminalTeleop:
@@ -48,7 +49,8 @@ class TerminalTeleop:
         rate = float(rospy.get_param("~rate", 20.0))
         if not (math.isfinite(rate) and rate > 0):
             raise ValueError(f"~rate must be positive, got {rate}")
-        self.topic = rospy.get_param("~drive_topic", "/tesse/drive")
+        # teleop.launch loads params_tesse.yaml into ~; rosrun alone: the package's file
+        self.topic = rospy.get_param("~drive_topic", None) or load_topics().drive_topic
         self.frame_id = rospy.get_param("~frame_id", "base_link_gt")
         self.yield_to = list(rospy.get_param("~yield_to", ["/parking_controller"]))
         self.lock = threading.Lock()

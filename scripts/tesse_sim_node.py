@@ -67,7 +67,8 @@ from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.ros_image import numpy_to_image
 from visual_servoing_tesse.robot import robot_from_mapping
 from visual_servoing_tesse.ros_node import shutting_down
-from visual_servoing_tesse.sim.simulator import SimParams, Simulator, TopicParams
+from visual_servoing_tesse.sim.simulator import SimParams, Simulator, TopicParams, ros_section
+from visual_servoing_tesse.topics import SHARED_KEYS
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
 from visual_servoing_tesse.sim.tracks import make_track
@@ -88,6 +89,8 @@ def read_params(private: dict, overrides) -> dict:
         raise config.ConfigError("~robot: missing (the launch file loads params/robot.yaml "
                                  "into the node's ~robot)")
     robot = robot_from_mapping(data.pop("robot"), where="~robot")
+    # the topic names: params_tesse.yaml and topics.yaml, loaded flat into ~ by sim.launch
+    shared = {k: data.pop(k) for k in SHARED_KEYS if k in data}
     unknown = sorted(set(data) - set(SECTIONS))
     if unknown:
         raise config.ConfigError(f"~: unknown parameter section(s) {unknown}; "
@@ -99,6 +102,7 @@ def read_params(private: dict, overrides) -> dict:
             raise config.ConfigError(f"node argument {arg!r} is not section/key=value "
                                      f"with a section in {sorted(SECTIONS)}")
         data.setdefault(section, {})[name] = yaml.safe_load(value) if value else ""
+    data["ros"] = ros_section(data.get("ros", {}), shared)
     out = {name: config.from_mapping(cls, data.get(name, {}), where=f"~{name}")
            for name, cls in SECTIONS.items()}
     out["robot"] = robot

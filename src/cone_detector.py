@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """cone_detector: the cone in the camera image -> /relative_cone_px (and /relative_cone_box).
 
-Subscribes the camera (``~seg_cam_topic``, rgb8, bgr8, rgba8 or bgra8) and finds the cone
-by ``~detector_mode``: ``seg`` (default), the cone label's exact color in the seg image
+Subscribes the camera (``~seg_cam_topic``, or ``~rgb_cam_topic`` with ``~camera_topics``
+rgb_cam; rgb8, bgr8, rgba8 or bgra8) and finds the cone by ``~detector_mode``: ``seg``
+(default), the cone label's exact color in the seg image
 (``vision.cone.ConeDetector``); ``color``, Module 1's color segmentation on an RGB camera
 (``vision.cone_rgb.ColorConeDetector``, the code of computer_vision/color_segmentation.py;
 the hood is placed from K). camera_info's K gives the horizon row: the cone (lower than the
@@ -15,7 +16,7 @@ Per image with a cone:
   /relative_cone_box  visual_servoing_tesse/ConeObservation  box, blob and which edges
                       the hood or border cut (for the close-range estimate)
   /cone_debug_img     sensor_msgs/Image rgb8: mask, box, point (only with subscribers)
-  ~heartbeat          std_msgs/Header, the image's: one per frame that was usable (a
+  /cone_detector/heartbeat  std_msgs/Header, the image's: one per frame that was usable (a
                       cone or a clean "no cone"), the controller's camera watchdog
 
 Nothing but the heartbeat is published for an image without a cone. A camera_info
@@ -69,23 +70,23 @@ class ConeDetectorNode:
         # or None), swapped as one reference: camera_info and images arrive on different threads
         self.current = (ConePipeline(labels, detector=p), None)
         self.gate = CameraInfoGate(adopt_after=p.camera_info_adopt_after)
-        self.pub_heartbeat = rospy.Publisher(p.heartbeat_topic, Header, queue_size=5)
+        self.pub_heartbeat = rospy.Publisher(p.cone_heartbeat_topic, Header, queue_size=5)
         self.pub_px = rospy.Publisher(p.cone_px_topic, PointStamped, queue_size=1)
         self.pub_box = rospy.Publisher(p.cone_box_topic, ConeObservation, queue_size=1)
-        self.pub_debug = rospy.Publisher(p.debug_image_topic, Image, queue_size=1)
+        self.pub_debug = rospy.Publisher(p.cone_debug_image_topic, Image, queue_size=1)
         self.warn = KeyedThrottle(2.0)    # [s] per kind of bad image
         # the channel-order check compares against the label palette: seg images only
         self.order = (ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
                       if p.color_order == "auto" and p.detector_mode == "seg" else None)
         self.found_last = None            # did the last image hold the target label
-        rospy.Subscriber(p.seg_cam_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
-        rospy.Subscriber(p.seg_cam_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
+        rospy.Subscriber(p.camera_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
+        rospy.Subscriber(p.image_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
         if p.detector_mode == "color":
             rospy.loginfo("cone_detector: color segmentation (Module 1) on %s -> %s",
-                          p.seg_cam_topic, p.cone_px_topic)
+                          p.image_topic, p.cone_px_topic)
         else:
             rospy.loginfo("cone_detector: label %r %s on %s -> %s", p.cone_label,
-                          labels.rgb(p.cone_label), p.seg_cam_topic, p.cone_px_topic)
+                          labels.rgb(p.cone_label), p.image_topic, p.cone_px_topic)
 
     def on_camera_info(self, msg: CameraInfo) -> None:
         self.use(self.gate.offer(msg.K, msg.width, msg.height, rospy.get_time()))
@@ -112,11 +113,11 @@ class ConeDetectorNode:
             image = image_to_numpy(msg, desired="rgb8")
         except ImageConversionError as exc:   # one warning per kind of problem per 2 s
             if self.warn.due(exc.kind, rospy.get_time()):
-                rospy.logwarn("cone_detector: dropping image on %s: %s", self.p.seg_cam_topic, exc)
+                rospy.logwarn("cone_detector: dropping image on %s: %s", self.p.image_topic, exc)
             return
         if self.order is not None:    # RGB or BGR data? checked against the palette
             image, note = self.order.apply(image, self.found_last, msg.encoding,
-                                           self.p.seg_cam_topic)
+                                           self.p.image_topic)
             if note:
                 rospy.logwarn("cone_detector: %s", note)
         size = (image.shape[1], image.shape[0])
@@ -125,7 +126,7 @@ class ConeDetectorNode:
         pipeline, expected = self.current
         if expected is not None and size != expected:
             rospy.logwarn_throttle(2.0, "cone_detector: dropping %dx%d image: camera_info on %s "
-                                   "says %dx%d", size[0], size[1], self.p.seg_cam_info_topic,
+                                   "says %dx%d", size[0], size[1], self.p.camera_info_topic,
                                    *expected)
             return
         try:

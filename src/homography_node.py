@@ -80,7 +80,7 @@ class HomographyNode:
         # the ground halves of the perception pipelines (perception.py); under self.lock
         self.cone = ConePipeline(None, homography=p)
         self.lane = LanePipeline(None, homography=p)
-        self.pub_size = rospy.Publisher("~cone_size", Vector3, queue_size=1, latch=True)
+        self.pub_size = rospy.Publisher(p.cone_size_topic, Vector3, queue_size=1, latch=True)
         self.lock = threading.Lock()
         self.waiting_info = StartupWait()   # INFO at start-up, WARN if it lasts
         self.last_box_time = None   # rospy.Time a box last arrived (wall/sim clock)
@@ -89,8 +89,8 @@ class HomographyNode:
         self.last_now = -1.0
         self.pub_cone = rospy.Publisher(p.cone_topic, cone_location, queue_size=1)
         self.pub_stamped = rospy.Publisher(p.cone_stamped_topic, PointStamped, queue_size=1)
-        self.pub_marker = rospy.Publisher(p.marker_topic, Marker, queue_size=1)
-        rospy.Subscriber(p.seg_cam_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
+        self.pub_marker = rospy.Publisher(p.cone_marker_topic, Marker, queue_size=1)
+        rospy.Subscriber(p.camera_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.cone_px_topic, PointStamped, self.on_cone_px, queue_size=1)
         self.box_sub = rospy.Subscriber(p.cone_box_topic, ConeObservation, self.on_cone_box,
                                         queue_size=1)
@@ -128,7 +128,7 @@ class HomographyNode:
             camera = self.cone.camera
         if camera is None:
             self.waiting_info.log("homography_node: no camera_info yet on %s; dropping %s",
-                                  self.p.seg_cam_info_topic, what)
+                                  self.p.camera_info_topic, what)
             return None
         if self.p.max_age > 0 and not header.stamp.is_zero():
             now, stamp = rospy.get_time(), header.stamp.to_sec()

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """line_finder: the road's centre marker in the camera image -> /lane_line (Module 4).
 
-Subscribes the camera on ``seg_cam_topic`` (rgb8 or bgr8) and its camera_info (K: the
-fit works on the ground, so it needs the camera), masks the lane (``lane_mask: label``, the
+Subscribes the camera on ``seg_cam_topic`` (``rgb_cam_topic`` with ``camera_topics:
+rgb_cam``; rgb8 or bgr8) and its camera_info (K: the fit works on the ground, so it needs
+the camera), masks the lane (``lane_mask: label``, the
 default: ``lane_semantic_label``'s color from the CSV in the seg image; ``lane_mask: paint``:
 white or yellow road paint in an RGB image, ``vision.paint``) and reduces it to one
 ``LaneLine`` (``vision.lane.LaneFinder``): y = m x + b in image
@@ -12,7 +13,7 @@ x = (y - b) / m, see ``geometry.homography``). ``/lane_debug_img`` (with subscri
 shows the dilated mask, the Hough segments and the line.
 
 Per usable frame (a line or a clean "no line") it publishes the image's header on
-``~heartbeat`` (std_msgs/Header), the controller's camera watchdog. A camera_info that
+``/line_finder/heartbeat`` (std_msgs/Header), the controller's camera watchdog. A camera_info that
 differs from the accepted one is held back until it persists
 (``geometry.camera_info.CameraInfoGate``).
 
@@ -68,23 +69,23 @@ class LineFinderNode:
         self.waiting_info = StartupWait()   # INFO at start-up, WARN if it lasts
         self.finder = None
         self.gate = CameraInfoGate(p.camera_mount, p.camera_info_adopt_after)
-        self.pub_heartbeat = rospy.Publisher(p.heartbeat_topic, Header, queue_size=5)
+        self.pub_heartbeat = rospy.Publisher(p.lane_heartbeat_topic, Header, queue_size=5)
         self.pub = rospy.Publisher(p.lane_line_topic, LaneLine, queue_size=1)
-        self.pub_debug = rospy.Publisher(p.debug_image_topic, Image, queue_size=1)
+        self.pub_debug = rospy.Publisher(p.lane_debug_image_topic, Image, queue_size=1)
         self.warn = KeyedThrottle(2.0)    # [s] per kind of bad image
         # The palette check needs label colors: a color camera's image has none (paint mode
         # trusts the encoding).
         self.order = (ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
                       if p.color_order == "auto" and p.lane_mask == "label" else None)
         self.found_last = None            # did the last image hold the target label
-        rospy.Subscriber(p.seg_cam_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
-        rospy.Subscriber(p.seg_cam_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
+        rospy.Subscriber(p.camera_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
+        rospy.Subscriber(p.image_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
         if p.lane_mask == "paint":
-            rospy.loginfo("line_finder: white/yellow road paint on %s -> %s", p.seg_cam_topic,
+            rospy.loginfo("line_finder: white/yellow road paint on %s -> %s", p.image_topic,
                           p.lane_line_topic)
         else:
             rospy.loginfo("line_finder: label %r %s on %s -> %s", p.lane_semantic_label,
-                          self.lane_rgb, p.seg_cam_topic, p.lane_line_topic)
+                          self.lane_rgb, p.image_topic, p.lane_line_topic)
 
     def on_camera_info(self, msg: CameraInfo) -> None:
         self.use(self.gate.offer(msg.K, msg.width, msg.height, rospy.get_time()))
@@ -110,17 +111,17 @@ class LineFinderNode:
             finder = self.finder
         if finder is None:
             self.waiting_info.log("line_finder: no camera_info yet on %s; dropping image",
-                                  self.p.seg_cam_info_topic)
+                                  self.p.camera_info_topic)
             return
         try:
             image = image_to_numpy(msg, desired="rgb8")
         except ImageConversionError as exc:   # one warning per kind of problem per 2 s
             if self.warn.due(exc.kind, rospy.get_time()):
-                rospy.logwarn("line_finder: dropping image on %s: %s", self.p.seg_cam_topic, exc)
+                rospy.logwarn("line_finder: dropping image on %s: %s", self.p.image_topic, exc)
             return
         if self.order is not None:    # RGB or BGR data? checked against the palette
             image, note = self.order.apply(image, self.found_last, msg.encoding,
-                                           self.p.seg_cam_topic)
+                                           self.p.image_topic)
             if note:
                 rospy.logwarn("line_finder: %s", note)
         cam = finder.camera
@@ -132,7 +133,7 @@ class LineFinderNode:
         if (image.shape[1], image.shape[0]) != (cam.width, cam.height):
             rospy.logwarn_throttle(2.0, "line_finder: dropping %dx%d image: camera_info on %s "
                                    "says %dx%d", image.shape[1], image.shape[0],
-                                   self.p.seg_cam_info_topic, cam.width, cam.height)
+                                   self.p.camera_info_topic, cam.width, cam.height)
             return
         try:
             line = finder.find(image)

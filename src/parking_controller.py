@@ -1,23 +1,25 @@
 #!/usr/bin/env python3
 """parking_controller: park in front of the cone, or follow the lane's lookahead point.
 
-Subscribes ``target_topic`` (geometry_msgs/PointStamped in base_link_gt from
+Subscribes ``cone_stamped_topic`` (geometry_msgs/PointStamped in base_link_gt from
 homography_node: the cone, or the lane's lookahead point; its header stamp is the
 image's, so the tracker looks the car's pose up at the moment the image was taken),
-``odometry_topic`` (nav_msgs/Odometry, kept by its own stamps) and ``heartbeat_topic``
-(std_msgs/Header, one per camera frame the detector could use: only those keep the
+``odometry_topic`` (nav_msgs/Odometry, kept by its own stamps) and the mode's heartbeat
+(``cone_heartbeat_topic`` parking, ``lane_heartbeat_topic`` line_follow; std_msgs/Header,
+one per camera frame the detector could use: only those keep the
 camera watchdog alive, so rejected or garbage frames stop the car like an outage).
 Publishes ``drive_topic`` (ackermann_msgs/AckermannDriveStamped) from a steady
-rospy.Timer at ``rate`` and ``error_topic`` (visual_servoing_tesse/parking_error) on
-every tick with a target, for rqt_plot, and ``~phase`` (std_msgs/String, latched: the
+rospy.Timer at ``rate`` and ``parking_error_topic`` (visual_servoing_tesse/parking_error) on
+every tick with a target, for rqt_plot, and ``phase_topic`` (std_msgs/String, latched: the
 control law's phase, idle / search / approach / backup / turn / parked, or paused, on
 every change). dynamic_reconfigure ``enabled`` false pauses the node: the car is stopped
 and the drive topic released (``set_enabled``); true resumes.
 
 Everything else is ``control.controller.Controller``, under the safety envelope of
 ``control.safety``. Private params: params/parking.yaml (mode line_follow: plus
-params/line_follower.yaml), the robot (params/robot.yaml: the car, the cone) in
-``~robot``; numeric ones live via dynamic_reconfigure (cfg/Parking.cfg),
+params/line_follower.yaml) and the topic names (params/params_tesse.yaml,
+params/topics.yaml), the robot (params/robot.yaml: the car, the cone) in ``~robot``;
+numeric ones live via dynamic_reconfigure (cfg/Parking.cfg),
 except the robot's facts, and never below the safety floors or against the
 cross-parameter rules: a refused change is logged and shown in ``refused``
 (``dynparam get``).
@@ -28,7 +30,7 @@ process (exit 1) so roslaunch respawns it rather than leave a live, silent node.
 time going backwards (a restarted simulator, a looping bag) restarts the controller's
 state with one warning.
 In mode line_follow /parking_error holds the lookahead point's offsets; the controller's
-estimate of the car's own distance to the lane line goes on ``/line_follow/cross_track_error``
+estimate of the car's own distance to the lane line goes on ``cross_track_topic``
 (std_msgs/Float32 [m], + = left of the line; control.line_errors), to plot against
 the simulator's /tesse_sim/ground_truth/cross_track_error. Start-up waits and a lane's
 end are logged at INFO once; WARN means a problem.
@@ -54,7 +56,6 @@ from visual_servoing_tesse.geometry.pose import Pose2D, yaw_from_quaternion
 from visual_servoing_tesse.msg import parking_error
 from visual_servoing_tesse.ros_node import run_node, shutting_down
 
-CROSS_TRACK_TOPIC = "/line_follow/cross_track_error"
 #: [s] a stamp this far ahead of this node's clock is still fresh (this node's /clock trails
 #: the simulator's by a tick or so)
 STAMP_AHEAD = 0.1
@@ -79,12 +80,12 @@ class ParkingControllerNode:
         self.drive_pub = rospy.Publisher(node.drive_topic, AckermannDriveStamped, queue_size=1)
         self.error_pub = rospy.Publisher(node.error_topic, parking_error, queue_size=10)
         # Latched: a dashboard or `rostopic echo` that comes later still gets the current phase.
-        self.phase_pub = rospy.Publisher("~phase", String, queue_size=1, latch=True)
+        self.phase_pub = rospy.Publisher(node.phase_topic, String, queue_size=1, latch=True)
         rospy.on_shutdown(self.stop_car)
         rospy.Subscriber(node.target_topic, PointStamped, self.on_target, queue_size=1)
         self.cross_track_pub = None
         if node.mode == "line_follow":
-            self.cross_track_pub = rospy.Publisher(CROSS_TRACK_TOPIC, Float32, queue_size=10)
+            self.cross_track_pub = rospy.Publisher(node.cross_track_topic, Float32, queue_size=10)
         self.seen = {"image": False, "target": False}   # start-up waits log at INFO, once
         self.stop_logged = None
         self.lane_lost_at = None
@@ -102,7 +103,7 @@ class ParkingControllerNode:
         if node.mode == "line_follow":
             rospy.loginfo("%s: mode line_follow, %.0f Hz, speed %.1f m/s; cross-track "
                           "estimate on %s", self.name, node.rate, p.line.line_speed,
-                          CROSS_TRACK_TOPIC)
+                          node.cross_track_topic)
         else:
             rospy.loginfo("%s: mode %s, %.0f Hz, target: cone %.2f m ahead of the front bumper "
                           "(target_gap), %.2f m from base_link_gt; never nearer than %.2f m to "

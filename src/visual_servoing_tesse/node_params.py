@@ -1,12 +1,16 @@
 """Typed parameters of the three perception nodes (cone_detector, homography_node, line_finder).
 
-Each node's launch file loads ``params/<node>.yaml`` and the course's
-``params/params_tesse.yaml`` into the node's private namespace, plus ``csv_path``;
+Each node's launch file loads ``params/<node>.yaml``, the course's
+``params/params_tesse.yaml`` and the package's ``params/topics.yaml`` (every topic name,
+given once: ``topics.py``) into the node's private namespace, plus ``csv_path``;
 and ``params/robot.yaml`` into ``~robot`` (the camera mounts, the cone prior:
 ``robot.Robot``), of which ``camera`` (set by params/camera_<seg|rgb|zed>.yaml) picks the mount.
 ``read_node_params`` turns that namespace into the node's dataclass: a missing,
 misspelled or out-of-range key fails at start-up naming it (``config.from_mapping``);
-the common keys a node does not use are accepted and ignored.
+the common keys a node does not use are accepted and ignored. The topic fields have no
+default: they come from the two shared files, so a missing file fails naming the key. The
+camera's topics: ``camera_topics`` (set by the camera file) picks the seg camera's course
+keys (``seg_cam_topic``, ``seg_cam_info_topic``) or topics.yaml's RGB camera keys.
 """
 from __future__ import annotations
 
@@ -16,6 +20,7 @@ from typing import Any, Dict, Mapping, Type, TypeVar
 from visual_servoing_tesse.config import ConfigError, field, from_mapping
 from visual_servoing_tesse.geometry.camera import CameraMount
 from visual_servoing_tesse.robot import ConeDims, robot_from_mapping
+from visual_servoing_tesse.topics import SHARED_KEYS
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
 from visual_servoing_tesse.vision.cone_rgb import ColorConeParams
 from visual_servoing_tesse.vision.lane import LaneFinderParams
@@ -29,14 +34,20 @@ LANE_MASKS = ("label", "paint")
 #: ``color_order`` values: check the channel order against the palette, or trust the label
 COLOR_ORDERS = ("auto", "as_labelled")
 
-#: Keys every perception node may see: the course's params_tesse.yaml, and csv_path
-#: (all three launch files pass it, whether the node needs the label map or not).
-COMMON_KEYS = ("scan_topic", "drive_topic", "odometry_topic", "seg_cam_topic",
-               "seg_cam_info_topic", "lane_line_topic", "lane_semantic_label", "csv_path")
+#: Keys every perception node may see: the course's params_tesse.yaml, the package's
+#: topics.yaml (topics.SHARED_KEYS), and csv_path (all three launch files pass it, whether
+#: the node needs the label map or not).
+COMMON_KEYS = SHARED_KEYS + ("csv_path",)
 
 #: Keys of the camera files (params/camera_<seg|rgb|zed>.yaml), which the launch files load
 #: into every perception node after its own YAML: each node takes those it has.
-CAMERA_KEYS = ("camera", "detector_mode", "color_detector", "lane_mask", "paint")
+CAMERA_KEYS = ("camera", "camera_topics", "detector_mode", "color_detector", "lane_mask",
+               "paint")
+
+#: ``camera_topics`` values: the image and camera_info keys a camera file picks
+#: (seg_cam: params_tesse.yaml's seg_cam_topic / seg_cam_info_topic; rgb_cam: topics.yaml's
+#: rgb_cam_topic / rgb_cam_info_topic)
+CAMERA_TOPICS = ("seg_cam", "rgb_cam")
 
 #: ``detector_mode`` values of cone_detector: the seg label's color, or Module 1's color
 #: segmentation on a color camera
@@ -49,17 +60,32 @@ def adopt_after_field():
                  doc="a changed camera_info is used once it persisted this long")
 
 
+class _CameraTopics:
+    """``image_topic`` / ``camera_info_topic``: the keys ``camera_topics`` names."""
+
+    @property
+    def image_topic(self) -> str:
+        return getattr(self, f"{self.camera_topics}_topic")
+
+    @property
+    def camera_info_topic(self) -> str:
+        return getattr(self, f"{self.camera_topics}_info_topic")
+
+
 @dataclass
-class ConeDetectorNodeParams:
-    seg_cam_topic: str
+class ConeDetectorNodeParams(_CameraTopics):
+    seg_cam_topic: str                       # params_tesse.yaml
     seg_cam_info_topic: str
+    rgb_cam_topic: str                       # topics.yaml (camera_topics: rgb_cam)
+    rgb_cam_info_topic: str
+    cone_px_topic: str                       # topics.yaml: the outputs
+    cone_box_topic: str
+    cone_debug_image_topic: str
+    cone_heartbeat_topic: str                # std_msgs/Header per usable frame (the watchdog's)
     csv_path: str
     cone_label: str = "model"
     hood_label: str = "body"                 # "" = no hood color check
-    cone_px_topic: str = "/relative_cone_px"
-    cone_box_topic: str = "/relative_cone_box"
-    debug_image_topic: str = "/cone_debug_img"
-    heartbeat_topic: str = "~heartbeat"      # std_msgs/Header per usable frame (the watchdog's)
+    camera_topics: str = "seg_cam"           # seg_cam | rgb_cam: whose image topic (camera file)
     color_order: str = "auto"                # auto: check RGB/BGR against the palette; as_labelled
     camera_info_adopt_after: float = adopt_after_field()
     detector_mode: str = "seg"               # seg: the label's color; color: Module 1's on RGB
@@ -74,14 +100,19 @@ class ConeDetectorNodeParams:
 
 
 @dataclass
-class HomographyNodeParams:
-    seg_cam_info_topic: str
+class HomographyNodeParams(_CameraTopics):
+    seg_cam_info_topic: str                  # params_tesse.yaml
     lane_line_topic: str
-    cone_px_topic: str = "/relative_cone_px"
-    cone_box_topic: str = "/relative_cone_box"
-    cone_topic: str = "/relative_cone"
-    cone_stamped_topic: str = "/relative_cone_stamped"   # PointStamped, header stamp = image's
-    marker_topic: str = "/cone_marker"
+    seg_cam_topic: str
+    rgb_cam_topic: str                       # topics.yaml
+    rgb_cam_info_topic: str
+    cone_px_topic: str
+    cone_box_topic: str
+    cone_topic: str
+    cone_stamped_topic: str                  # PointStamped, header stamp = image's
+    cone_marker_topic: str
+    cone_size_topic: str                     # Vector3 (height, r_base, r_top) learned, latched
+    camera_topics: str = "seg_cam"           # seg_cam | rgb_cam: whose camera_info (camera file)
     base_frame: str = "base_link_gt"
     lookahead_distance: float = field(6.0, lo=0.5, hi=100.0, unit="m")
     max_age: float = field(0.5, lo=0.0, hi=60.0, unit="s",
@@ -107,15 +138,18 @@ class HomographyNodeParams:
 
 
 @dataclass
-class LineFinderNodeParams:
-    seg_cam_topic: str
+class LineFinderNodeParams(_CameraTopics):
+    seg_cam_topic: str                       # params_tesse.yaml
     seg_cam_info_topic: str
     lane_line_topic: str
     lane_semantic_label: str
+    rgb_cam_topic: str                       # topics.yaml
+    rgb_cam_info_topic: str
+    lane_debug_image_topic: str
+    lane_heartbeat_topic: str                # std_msgs/Header per usable frame (the watchdog's)
     csv_path: str
     hood_label: str = "body"
-    debug_image_topic: str = "/lane_debug_img"
-    heartbeat_topic: str = "~heartbeat"      # std_msgs/Header per usable frame (the watchdog's)
+    camera_topics: str = "seg_cam"           # seg_cam | rgb_cam: whose image topic (camera file)
     color_order: str = "auto"                # auto: check RGB/BGR against the palette; as_labelled
     camera_info_adopt_after: float = adopt_after_field()
     camera: str = "seg_cam"                  # whose mount (of robot.yaml's cameras) to use
@@ -176,7 +210,8 @@ def _check_color_order(p, where: str) -> None:
 
 
 def _check_camera(p, where: str) -> None:
-    """``camera`` must name one of the robot's cameras."""
+    """``camera`` must name one of the robot's cameras; ``camera_topics`` a topic pair."""
+    _check_choice(p, "camera_topics", CAMERA_TOPICS, where)
     try:
         p.robot.camera(p.camera)
     except ConfigError as exc:

@@ -5,7 +5,10 @@ parameter names are flat, can update the same keys live). ``controller_params``
 splits it into one object per concern and fails loudly on a key that belongs to
 none of them or a required one that is missing. The car (``vehicle``) and the cone's
 base radius (``safety.cone_radius``) are not in it: they are the robot's
-(params/robot.yaml, ``robot.Robot``; the node gets it in ``~robot``).
+(params/robot.yaml, ``robot.Robot``; the node gets it in ``~robot``), nor are the topic
+names: params/params_tesse.yaml and params/topics.yaml (``topics.py``), which the launch
+file loads into the node's namespace too; the keys of theirs the controller does not use
+are ignored, an unknown key of its own fails.
 """
 from __future__ import annotations
 
@@ -16,6 +19,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 
 from ..config import PARAMS_DIR, ConfigError, field, from_mapping, load_yaml
 from ..robot import Robot, VehicleParams, default_robot, robot_from_mapping
+from ..topics import SHARED_KEYS
 
 #: The parking controller's parameter file (line following loads it, then its overrides).
 PARKING_YAML = os.path.join(PARAMS_DIR, "parking.yaml")
@@ -90,14 +94,18 @@ class NodeParams:
     """Wiring, rates and watchdogs of the parking_controller node and the runner."""
     mode: str = field(doc="parking | line_follow")
     rate: float = field(lo=1.0, hi=200.0, unit="Hz")
-    target_topic: str = field(doc="geometry_msgs/PointStamped in base_link_gt, header stamp = "
-                                  "the image's (homography_node)")
+    # topic names: params_tesse.yaml (drive, odometry) and topics.yaml (the rest)
+    cone_stamped_topic: str = field(doc="the target: geometry_msgs/PointStamped in "
+                                        "base_link_gt, header stamp = the image's (homography)")
     drive_topic: str = field()
-    error_topic: str = field()
+    parking_error_topic: str = field()
     odometry_topic: str = field()
-    heartbeat_topic: str = field(doc="std_msgs/Header per usable camera frame (the detector's)")
+    cone_heartbeat_topic: str = field(doc="std_msgs/Header per usable frame (parking)")
+    lane_heartbeat_topic: str = field(doc="std_msgs/Header per usable frame (line_follow)")
     cone_size_topic: str = field(doc="geometry_msgs/Vector3 (height, r_base, r_top) the "
                                      "homography node learned ('' = none)")
+    cross_track_topic: str = field(doc="std_msgs/Float32, line_follow's cross-track estimate")
+    phase_topic: str = field(doc="std_msgs/String, latched: the control law's phase")
     image_timeout: float = field(lo=0.1, hi=2.0, unit="s",
                                  doc="stop when no usable camera frame this long")
     target_timeout: float = field(lo=0.05, hi=2.0, unit="s",
@@ -113,6 +121,20 @@ class NodeParams:
     def __post_init__(self):
         if self.mode not in MODES:
             raise ConfigError(f"mode must be one of {MODES}, got {self.mode!r}")
+
+    @property
+    def target_topic(self) -> str:
+        return self.cone_stamped_topic
+
+    @property
+    def error_topic(self) -> str:
+        return self.parking_error_topic
+
+    @property
+    def heartbeat_topic(self) -> str:
+        """The camera watchdog's: the mode's perception node (cone_detector's when parking,
+        line_finder's when following the line)."""
+        return self.cone_heartbeat_topic if self.mode == "parking" else self.lane_heartbeat_topic
 
 
 @dataclass
@@ -267,7 +289,7 @@ def _build(data: Mapping[str, Any], where: str, ignore: tuple, vehicle: VehicleP
         for f in dataclasses.fields(cls):
             if f.name not in FROM_ROBOT:
                 names[f.name] = part
-    unknown = sorted(set(data) - set(names) - set(ignore))
+    unknown = sorted(set(data) - set(names) - set(ignore) - set(SHARED_KEYS))
     if unknown:
         robot = sorted(set(unknown) & FROM_ROBOT)
         note = f" ({robot}: the robot's, in params/robot.yaml)" if robot else ""
@@ -282,16 +304,20 @@ def _build(data: Mapping[str, Any], where: str, ignore: tuple, vehicle: VehicleP
     return ControllerParams(**built)
 
 
-def load_controller_params(*paths: str, **overrides: Any) -> ControllerParams:
-    """Controller params from YAML files merged in order (later files override), then
-    overrides, for the package's robot (params/robot.yaml).
+def load_controller_params(*paths: str, params_dir: Optional[str] = None,
+                           **overrides: Any) -> ControllerParams:
+    """Controller params from the topic files (``params_dir``'s params_tesse.yaml and
+    topics.yaml, the package's by default), then YAML files merged in order (later files
+    override), then overrides, for the package's robot (params/robot.yaml).
 
     With no path: params/parking.yaml. ``load_controller_params(PARKING_YAML,
     LINE_FOLLOWER_YAML)`` is what launch/line_follower.launch loads.
     """
     paths = paths or (PARKING_YAML,)
+    shared_dir = params_dir or PARAMS_DIR
     data: dict = {}
-    for path in paths:
+    for path in [os.path.join(shared_dir, n) for n in ("params_tesse.yaml", "topics.yaml")] \
+            + list(paths):
         data.update(load_yaml(path))
     data.update(overrides)
     return controller_params(data, where=" + ".join(paths), robot=default_robot())

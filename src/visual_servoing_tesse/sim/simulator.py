@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional
+from typing import Any, Dict, Mapping, Optional
 
 import numpy as np
 
@@ -78,20 +78,23 @@ class SimParams:
 
 @dataclass
 class TopicParams:
-    """Topic and frame names the node speaks (``ros:`` section of params/sim.yaml)."""
-    image_topic: str = "/tesse/seg_cam/rgb/image_raw"
-    camera_info_topic: str = "/tesse/seg_cam/camera_info"
-    rgb_image_topic: str = "/tesse/left_cam/rgb/image_raw"       # the RGB camera (rgb8)
-    rgb_camera_info_topic: str = "/tesse/left_cam/camera_info"
-    odom_topic: str = "/tesse/odom"
-    drive_topic: str = "/tesse/drive"
-    gt_cone_topic: str = "/tesse_sim/ground_truth/cone"
-    gt_pose_topic: str = "/tesse_sim/ground_truth/pose"
-    gt_lane_topic: str = "/tesse_sim/ground_truth/lane"
-    gt_cross_track_topic: str = "/tesse_sim/ground_truth/cross_track_error"
-    markers_topic: str = "/tesse_sim/markers"
-    rtf_topic: str = "/tesse_sim/real_time_factor"
-    camera_enabled_topic: str = "/tesse_sim/camera_enabled"   # std_msgs/Bool in: fault injection
+    """Topic and frame names the node speaks (``ros:`` section of params/sim.yaml). The
+    topic names have no default: they are the shared files' (params/params_tesse.yaml,
+    params/topics.yaml, loaded into the node's namespace; ``SHARED_TOPIC_KEYS``), a
+    ``ros/<field>=...`` node argument still overrides one (fault tests)."""
+    image_topic: str
+    camera_info_topic: str
+    rgb_image_topic: str                 # the RGB camera (rgb8), published while subscribed
+    rgb_camera_info_topic: str
+    odom_topic: str
+    drive_topic: str
+    gt_cone_topic: str
+    gt_pose_topic: str
+    gt_lane_topic: str
+    gt_cross_track_topic: str
+    markers_topic: str
+    rtf_topic: str
+    camera_enabled_topic: str            # std_msgs/Bool in: fault injection
     world_frame: str = "world"
     base_frame: str = "base_link_gt"
     camera_frame: str = "left_cam"
@@ -101,6 +104,25 @@ class TopicParams:
                                            "stamps 1.5 s behind the nodes' clocks)")
     encoding_label: str = ""           # encoding written into Images ("" = the true one);
                                        # rgb8 data labelled bgr8 = a public bridge's bug
+
+
+#: TopicParams field -> the shared key (topics.SHARED_KEYS) it is read from.
+SHARED_TOPIC_KEYS = {
+    "image_topic": "seg_cam_topic", "camera_info_topic": "seg_cam_info_topic",
+    "rgb_image_topic": "rgb_cam_topic", "rgb_camera_info_topic": "rgb_cam_info_topic",
+    "odom_topic": "odometry_topic", "drive_topic": "drive_topic",
+    "gt_cone_topic": "gt_cone_topic", "gt_pose_topic": "gt_pose_topic",
+    "gt_lane_topic": "gt_lane_topic", "gt_cross_track_topic": "gt_cross_track_topic",
+    "markers_topic": "sim_markers_topic", "rtf_topic": "rtf_topic",
+    "camera_enabled_topic": "camera_enabled_topic"}
+
+
+def ros_section(ros: Mapping[str, Any], shared: Mapping[str, Any]) -> Dict[str, Any]:
+    """The ``ros:`` section's mapping with its topic names taken from ``shared`` (the
+    namespace's params_tesse.yaml and topics.yaml keys) where ``ros`` does not set them."""
+    out = {field: shared[key] for field, key in SHARED_TOPIC_KEYS.items() if key in shared}
+    out.update(ros)
+    return out
 
 
 @dataclass(frozen=True)
