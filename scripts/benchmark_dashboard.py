@@ -252,8 +252,8 @@ def main() -> int:
                         disable_signals=True)   # --dashboard-args are not ours
         bench_topics = [f"_seg_cam_topic:={BENCH_NS}/image",
                         f"_seg_cam_info_topic:={BENCH_NS}/camera_info",
-                        f"_cone_box_topic:={BENCH_NS}/relative_cone_box",
-                        f"_cone_px_topic:={BENCH_NS}/relative_cone_px",
+                        f"_cone_box_topic:={BENCH_NS}{load_topics().cone_box_topic}",
+                        f"_cone_px_topic:={BENCH_NS}{load_topics().cone_px_topic}",
                         *args.dashboard_args.split()]
         for rep in range(args.repeats):
             for variant in chosen:

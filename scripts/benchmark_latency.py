@@ -41,6 +41,7 @@ from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams  # noqa: E402
 from visual_servoing_tesse.geometry.pose import Pose2D  # noqa: E402
 from visual_servoing_tesse.geometry.camera import PinholeCamera  # noqa: E402
 from visual_servoing_tesse.config import load_yaml  # noqa: E402
+from visual_servoing_tesse.topics import load_topics  # noqa: E402
 from visual_servoing_tesse.robot import ROBOT_YAML  # noqa: E402
 from visual_servoing_tesse.perception import (  # noqa: E402
     ConePipeline, camera_file, node_namespace)
@@ -125,12 +126,13 @@ def main() -> int:
         from sensor_msgs.msg import CameraInfo, Image
 
         # The node's params, as its launch file loads them, with the bench's topics.
+        shared = load_topics()
         ns = node_namespace("cone_detector.yaml", seg_cam_topic=f"{NS}/image",
                             seg_cam_info_topic=f"{NS}/camera_info",
-                            cone_px_topic=f"{NS}/relative_cone_px",
-                            cone_box_topic=f"{NS}/relative_cone_box",
-                            cone_debug_image_topic=f"{NS}/cone_debug_img",
-                            cone_heartbeat_topic=f"{NS}/heartbeat",
+                            cone_px_topic=NS + shared.cone_px_topic,
+                            cone_box_topic=NS + shared.cone_box_topic,
+                            cone_debug_image_topic=NS + shared.cone_debug_image_topic,
+                            cone_heartbeat_topic=NS + shared.cone_heartbeat_topic,
                             robot=load_yaml(ROBOT_YAML))
         if rgb:   # camera:=rgb's file over the node's YAML, as the launch files load it
             cam = load_yaml(camera_file("rgb"))

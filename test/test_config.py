@@ -4,7 +4,7 @@ import os
 
 import pytest
 
-from visual_servoing_tesse import config, node_params
+from visual_servoing_tesse import config, node_params, topics
 from visual_servoing_tesse.config import ConfigError, from_mapping, load_params, load_yaml
 from visual_servoing_tesse.robot import ROBOT_YAML, default_robot, load_robot, robot_from_mapping
 from visual_servoing_tesse.sim.renderer import CameraParams
@@ -79,15 +79,19 @@ def test_yaml_files(tmp_path):
 
 
 def test_course_params_file_has_the_keys_the_nodes_read():
-    """params_tesse.yaml holds exactly the shared keys node_params lets through, and the
-    line finder (the one node using them all) reads its topics and lane label from it."""
+    """params_tesse.yaml (the course's seven keys) and topics.yaml hold exactly the shared
+    keys node_params lets through, and the line finder (the one node using all the course's)
+    reads its topics and lane label from them."""
     path = os.path.join(config.PARAMS_DIR, "params_tesse.yaml")
     course = load_yaml(path)
-    assert set(course) == set(node_params.COMMON_KEYS) - {"csv_path"}
+    assert set(course) == set(topics.COURSE_KEYS) and len(course) == 7
+    own = load_yaml(topics.TOPICS_YAML)
+    assert set(own) == set(topics.TOPIC_KEYS)
+    assert set(course) | set(own) == set(node_params.COMMON_KEYS) - {"csv_path"}
     assert course["seg_cam_topic"] == "/tesse/seg_cam/rgb/image_raw"
     assert course["drive_topic"] == "/tesse/drive"
     private = {**load_yaml(os.path.join(config.PARAMS_DIR, "line_finder.yaml")), **course,
-               "csv_path": "labels.csv", "robot": load_yaml(ROBOT_YAML)}
+               **own, "csv_path": "labels.csv", "robot": load_yaml(ROBOT_YAML)}
     p = node_params.read_node_params(node_params.LineFinderNodeParams, private)
     assert p.lane_semantic_label == "Decal_Road_Border_left(Clone)"
     assert (p.seg_cam_topic, p.lane_line_topic) == (course["seg_cam_topic"], "/lane_line")

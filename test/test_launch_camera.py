@@ -52,9 +52,10 @@ def test_camera_sets_the_perception_topics(launch_file, camera):
     image, info, mode = CAMERAS[camera]
     p = params(launch_file, f"camera:={camera}")
     for node in TASKS[launch_file]:
-        assert p[f"/{node}/seg_cam_info_topic"] == info, node
+        typed = node_params_of(p, node)
+        assert typed.camera_info_topic == info, node
         if node != "homography_node":
-            assert p[f"/{node}/seg_cam_topic"] == image, node
+            assert typed.image_topic == image, node
     if "cone_detector" in TASKS[launch_file]:
         assert p["/cone_detector/detector_mode"] == mode
     started = nodes(launch_file, f"camera:={camera}")
@@ -68,7 +69,7 @@ def test_seg_is_the_default_and_unchanged():
     """No camera arg = camera:=seg = the course's topics and the seg detector."""
     p = params("parking.launch")
     assert p == params("parking.launch", "camera:=seg")
-    assert p["/cone_detector/seg_cam_topic"] == "/tesse/seg_cam/rgb/image_raw"
+    assert node_params_of(p, "cone_detector").image_topic == "/tesse/seg_cam/rgb/image_raw"
     assert p["/cone_detector/detector_mode"] == "seg"
     assert p["/parking_controller/drive_topic"] == "/tesse/drive"
 

@@ -8,7 +8,8 @@ import pytest
 
 from visual_servoing_tesse import config
 from visual_servoing_tesse.labels import LabelMap
-from visual_servoing_tesse.sim.simulator import SimParams, Simulator, TopicParams
+from visual_servoing_tesse.sim.simulator import SimParams, Simulator, TopicParams, ros_section
+from visual_servoing_tesse.topics import load_topics
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.robot import ConeDims, default_robot
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
@@ -80,7 +81,12 @@ def test_params_file_matches_the_dataclasses(repo_root):
     sim = config.from_mapping(SimParams, data["sim"], "sim.yaml:sim")
     cam = config.from_mapping(CameraParams, data["camera"], "sim.yaml:camera")
     veh = config.from_mapping(VehicleSimParams, data["vehicle"], "sim.yaml:vehicle")
-    ros = config.from_mapping(TopicParams, data["ros"], "sim.yaml:ros")
+    shared = dataclasses.asdict(load_topics())     # sim.launch loads them into ~ as well
+    ros = config.from_mapping(TopicParams, ros_section(data["ros"], shared), "sim.yaml:ros")
+    with pytest.raises(config.ConfigError, match="missing required parameter 'image_topic'"):
+        config.from_mapping(TopicParams, data["ros"], "sim.yaml:ros")   # no shared files
+    moved = ros_section({**data["ros"], "drive_topic": "/elsewhere"}, shared)
+    assert moved["drive_topic"] == "/elsewhere"           # sim_args ros/drive_topic=... wins
     assert (cam.width, cam.height, cam.encoding) == (720, 480, "rgb8")
     assert cam.vfov == pytest.approx(math.pi / 3, abs=1e-6)
     assert veh.command_timeout == 0.5 and not veh.keep_last_command
@@ -111,7 +117,7 @@ def test_rviz_config_shows_the_sim_topics(repo_root):
         cfg = yaml.safe_load(handle)
     displays = cfg["Visualization Manager"]["Displays"]
     topics = {d.get("Topic") or d.get("Marker Topic") or d.get("Image Topic") for d in displays}
-    ros = TopicParams()
+    ros = config.from_mapping(TopicParams, ros_section({}, dataclasses.asdict(load_topics())))
     assert {ros.image_topic, ros.odom_topic, ros.markers_topic, ros.gt_lane_topic,
             ros.gt_cone_topic, "/cone_marker"} <= topics
     assert cfg["Visualization Manager"]["Global Options"]["Fixed Frame"] == ros.world_frame
