@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from visual_servoing_tesse.config import ConfigError, load_yaml
+from visual_servoing_tesse.config import PARAMS_DIR, ConfigError, load_yaml
 from visual_servoing_tesse.control.params import (FROM_ROBOT, LINE_FOLLOWER_YAML, PARKING_YAML,
                                                   controller_params, load_controller_params)
 from visual_servoing_tesse.robot import ROBOT_YAML, default_robot
@@ -26,8 +26,11 @@ def test_yaml_files_load():
 
 
 def test_unknown_missing_and_out_of_range_keys_fail():
-    # the node's namespace: parking.yaml flat, robot.yaml in ~robot
-    data = {**load_yaml(PARKING_YAML), "robot": load_yaml(ROBOT_YAML)}
+    # the node's namespace: params_tesse.yaml, topics.yaml and parking.yaml flat, robot.yaml
+    # in ~robot
+    data = {**load_yaml(os.path.join(PARAMS_DIR, "params_tesse.yaml")),
+            **load_yaml(os.path.join(PARAMS_DIR, "topics.yaml")),
+            **load_yaml(PARKING_YAML), "robot": load_yaml(ROBOT_YAML)}
     assert controller_params(data) == load_controller_params()
     with pytest.raises(ConfigError, match="unknown"):
         controller_params({**data, "k_sped": 1.0})

@@ -18,9 +18,10 @@ NODES = [(ConeDetectorNodeParams, "cone_detector.yaml"),
 
 
 def private_namespace(yaml_name):
-    """What the launch files load into ~: params_tesse.yaml, the node's file, csv_path, and
-    robot.yaml into ~robot."""
+    """What the launch files load into ~: params_tesse.yaml, topics.yaml, the node's file,
+    csv_path, and robot.yaml into ~robot."""
     ns = dict(load_yaml(os.path.join(PARAMS_DIR, "params_tesse.yaml")))
+    ns.update(load_yaml(os.path.join(PARAMS_DIR, "topics.yaml")))
     ns.update(load_yaml(os.path.join(PARAMS_DIR, yaml_name)))
     ns["csv_path"] = os.path.join(PARAMS_DIR, "tesse_labels.csv")
     ns["robot"] = load_yaml(os.path.join(PARAMS_DIR, "robot.yaml"))

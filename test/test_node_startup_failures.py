@@ -50,14 +50,16 @@ def robot():
 
 
 def perception(node_yaml):
-    """What the perception launch files load: params_tesse.yaml, the node's file, csv_path;
-    and robot.yaml into ~robot."""
-    return {**yaml_of("params_tesse.yaml", node_yaml), "csv_path": CSV, "robot": robot()}
+    """What the perception launch files load: params_tesse.yaml, topics.yaml, the node's
+    file, csv_path; and robot.yaml into ~robot."""
+    return {**yaml_of("params_tesse.yaml", "topics.yaml", node_yaml), "csv_path": CSV,
+            "robot": robot()}
 
 
 def controller():
-    """What parking_controller.launch loads: parking.yaml, robot.yaml into ~robot."""
-    return {**yaml_of("parking.yaml"), "robot": robot()}
+    """What parking_controller.launch loads: params_tesse.yaml, topics.yaml, parking.yaml,
+    robot.yaml into ~robot."""
+    return {**yaml_of("params_tesse.yaml", "topics.yaml", "parking.yaml"), "robot": robot()}
 
 
 def malformed_csv(tmp):
@@ -91,7 +93,7 @@ def put(path, value):
     return change
 
 
-SIM = lambda: {**yaml_of("sim.yaml"), "robot": robot()}   # noqa: E731  (sections: sim,
+SIM = lambda: {**yaml_of("params_tesse.yaml", "topics.yaml", "sim.yaml"), "robot": robot()}   # noqa: E731  (sections: sim,
 #                                                  camera, vehicle, ros; robot.yaml in robot)
 
 # (node script, base namespace, change, what the message must name)

@@ -136,12 +136,12 @@ def test_camera_files_as_the_launch_files_load_them():
     """camera seg changes nothing; rgb and zed pick the color detector and their topics."""
     seg = load_perception_params(camera="seg")
     assert seg.cone_detector.detector_mode == "seg"
-    assert seg.cone_detector.seg_cam_topic == "/tesse/seg_cam/rgb/image_raw"
+    assert seg.cone_detector.image_topic == "/tesse/seg_cam/rgb/image_raw"
     rgb = load_perception_params(camera="rgb")
     assert rgb.cone_detector.detector_mode == "color"
-    assert rgb.homography.seg_cam_info_topic == "/tesse/left_cam/camera_info"
+    assert rgb.homography.camera_info_topic == "/tesse/left_cam/camera_info"
     zed = load_perception_params(camera="zed")
-    assert zed.cone_detector.seg_cam_topic == "/zed/zed_node/rgb/image_rect_color"
+    assert zed.cone_detector.image_topic == "/zed/zed_node/rgb/image_rect_color"
     assert zed.cone_detector.color_detector.hood_top == 10.0      # no hood in view
     assert zed.homography.camera_mount == zed.cone_detector.camera_mount
     assert zed.homography.camera_mount.z < 0.5                    # a 1/10 car
