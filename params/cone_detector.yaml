@@ -8,6 +8,10 @@
 # params/camera_<camera>.yaml after this file: its camera_topics and detector_mode win.
 cone_label: model                     # the cone's label in the mapping CSV (194, 253, 94)
 hood_label: body                      # the ego car's hood; "" = only the image bottom hides the base
+preview:                              # the preview on topics.yaml's cone_preview_topic
+  rate: 10.0                          # [Hz] at most this many previews a second (by the images' stamps)
+  scale: 0.5                          # [-] of the camera's width and height
+  quality: 70                         # [-] JPEG quality
 color_order: auto                     # auto: RGB or BGR data checked against the CSV's colors (seg mode); as_labelled
 camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long
 detector_mode: seg                    # seg: the cone label's exact color; color: Module 1's color

@@ -6,6 +6,10 @@
 # LaneFinderParams (finder:); this file lists every key at that default
 # (test/test_config.py keeps the two equal).
 hood_label: body                      # the ego car's hood, masked out ("" = none)
+preview:                              # the preview on topics.yaml's lane_preview_topic
+  rate: 10.0                          # [Hz] at most this many previews a second (by the images' stamps)
+  scale: 0.5                          # [-] of the camera's width and height
+  quality: 70                         # [-] JPEG quality
 color_order: auto                     # auto: RGB or BGR data checked against the CSV's colors; as_labelled
 camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long
 lane_mask: label                      # label: lane_semantic_label's color in the seg image;

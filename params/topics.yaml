@@ -15,6 +15,8 @@ cone_marker_topic: /cone_marker               # visualization_msgs/Marker for rv
 cone_size_topic: /homography_node/cone_size   # geometry_msgs/Vector3 (height, r_base, r_top) learned, latched
 lane_debug_image_topic: /lane_debug_img       # sensor_msgs/Image rgb8: lane mask, Hough segments and the line
 lane_heartbeat_topic: /line_finder/heartbeat  # std_msgs/Header per usable frame: the controller's camera watchdog (line_follow)
+cone_preview_topic: /cone_detector/preview/compressed   # sensor_msgs/CompressedImage: small JPEG while subscribed (dashboard)
+lane_preview_topic: /line_finder/preview/compressed     # sensor_msgs/CompressedImage: small JPEG while subscribed (dashboard)
 
 # --- controller (parking_controller)
 parking_error_topic: /parking_error           # visual_servoing_tesse/parking_error (rqt_plot; the course's)

@@ -133,6 +133,7 @@ def main() -> int:
                             cone_box_topic=NS + shared.cone_box_topic,
                             cone_debug_image_topic=NS + shared.cone_debug_image_topic,
                             cone_heartbeat_topic=NS + shared.cone_heartbeat_topic,
+                            cone_preview_topic=f"/{NODE}/preview/compressed",
                             robot=load_yaml(ROBOT_YAML))
         if rgb:   # camera:=rgb's file over the node's YAML, as the launch files load it
             cam = load_yaml(camera_file("rgb"))

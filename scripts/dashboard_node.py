@@ -13,10 +13,16 @@ buttons, and a start/stop button for the controller.
 Cost: with no page open it subscribes only the controller's latched ``phase_topic``
 (std_msgs/String, a message per phase change) and asks the master who publishes the
 drive topic once a second. A page subscribes the small
-topics (odometry, detections, errors, drive, ground truth); the camera topic is subscribed
-only while a camera stream is open, and frames are converted, shrunk to ``~scale`` (0.5)
-of the camera's size, drawn on and JPEG-encoded (``~jpeg_quality`` 70) here, at most
-``~fps`` (10) a second, never in the perception nodes.
+topics (odometry, detections, errors, drive, ground truth); a camera stream subscribes the
+preview of the mode's perception node (``~preview_topic``, default topics.yaml's
+cone_preview_topic when parking, lane_preview_topic when line following: a JPEG of the
+camera already shrunk to half size, at most 10 a second, which the node makes only while
+subscribed, preview.py), and only while no node publishes that, the raw camera topic itself
+(the camera file's ``camera_topics``: seg_cam_topic or rgb_cam_topic; shrunk to ``~scale``,
+0.5, here). A second raw subscriber would make the camera's publisher copy every 1 MB frame
+once more and this process receive it, which on a 2-core machine delays the detector by
+most of a millisecond; the preview is a few kB. Frames are drawn on and JPEG-encoded
+(``~jpeg_quality`` 70) here, at most ``~fps`` (10) a second.
 
 Teleop from the page publishes ``~drive_topic`` at ``~teleop_rate`` from the first key until
 the page releases it (q) or closes; like scripts/teleop.py it publishes nothing while the
@@ -54,7 +60,7 @@ from ackermann_msgs.msg import AckermannDriveStamped
 from aiohttp import web
 from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry, Path
-from sensor_msgs.msg import CameraInfo, Image
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image
 from std_msgs.msg import Float32, String
 
 from visual_servoing_tesse.dashboard import overlay as ovl
@@ -64,19 +70,15 @@ from visual_servoing_tesse.dashboard.server import make_app
 from visual_servoing_tesse.dashboard.validate import (RequestError, numeric_fields,
                                                       read_field, validate_action,
                                                       validate_key, validate_series)
-from visual_servoing_tesse.geometry.camera import (CameraMount, PinholeCamera, seg_cam_mount,
-                                                   validate_k)
+from visual_servoing_tesse.geometry.camera import (CameraMount, PinholeCamera, validate_k)
 from visual_servoing_tesse.geometry.homography import GroundHomography
 from visual_servoing_tesse.geometry.pose import yaw_from_quaternion
-from visual_servoing_tesse.msg import LaneLine, cone_location, parking_error
-from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy
+from visual_servoing_tesse.msg import ConeObservation, LaneLine, cone_location, parking_error
+from visual_servoing_tesse.ros_image import (ImageConversionError, compressed_to_numpy,
+                                             image_to_numpy)
+from visual_servoing_tesse.robot import default_robot, robot_from_mapping
 from visual_servoing_tesse.teleop import Command, TeleopParams, apply_key, yielding_to
 from visual_servoing_tesse.topics import SHARED_KEYS, load_topics
-
-try:
-    from visual_servoing_tesse.msg import ConeObservation
-except ImportError:
-    ConeObservation = None
 
 #: the plots a page starts with: (topics.yaml key, field)
 DEFAULT_SERIES = [("parking_error_topic", "x_error"), ("parking_error_topic", "y_error"),
@@ -137,18 +139,24 @@ class Dashboard:
         if not (math.isfinite(self.scale) and 0.1 <= self.scale <= 1.0):
             raise ValueError(f"~scale {self.scale} must be in [0.1, 1]")
         # The topic names: params_tesse.yaml and topics.yaml, which dashboard.launch loads
-        # into ~ (a key set there wins; without the launch file, the package's files).
+        # into ~ (a key set there wins; without the launch file, the package's files); the
+        # camera file's camera_topics (camera:=) picks the seg or the RGB camera's image.
         private = g("~", {})
         self.topic_names = load_topics(**{k: str(v) for k, v in private.items()
                                           if k in SHARED_KEYS})
         t = self.topic_names
+        camera_topics = str(g("~camera_topics", "seg_cam"))
+        if camera_topics not in ("seg_cam", "rgb_cam"):
+            raise ValueError(f"~camera_topics {camera_topics!r}: seg_cam or rgb_cam")
         self.topics_p = {
-            "image_topic": t.seg_cam_topic, "camera_info_topic": t.seg_cam_info_topic,
+            "image_topic": getattr(t, f"{camera_topics}_topic"),
+            "camera_info_topic": getattr(t, f"{camera_topics}_info_topic"),
             "odom_topic": t.odometry_topic, "drive_topic": t.drive_topic,
             "cone_topic": t.cone_topic, "cone_box_topic": t.cone_box_topic,
             "cone_px_topic": t.cone_px_topic, "lane_topic": t.lane_line_topic,
             "gt_cone_topic": t.gt_cone_topic, "gt_lane_topic": t.gt_lane_topic,
-            "rtf_topic": t.rtf_topic, "phase_topic": t.phase_topic}
+            "rtf_topic": t.rtf_topic, "phase_topic": t.phase_topic,
+            "preview_topic": str(g("~preview_topic", ""))}
         self.default_series = [(getattr(t, key), f) for key, f in DEFAULT_SERIES]
         self.known_types = {getattr(t, key): cls for key, cls in KNOWN_TYPES.items()}
         self.drive_topic = rospy.resolve_name(self.topics_p["drive_topic"])
@@ -156,10 +164,23 @@ class Dashboard:
         self.controller_mode = str(g("~controller_mode", "parking"))
         if self.controller_mode not in ("parking", "line_follow"):
             raise ValueError(f"~controller_mode {self.controller_mode!r}: parking or line_follow")
+        # the camera as the perception node of the mode sees it, shrunk (its preview), or
+        # the raw camera topic while no such node publishes one
+        self.preview_topic = rospy.resolve_name(
+            self.topics_p["preview_topic"] or (t.cone_preview_topic
+                                               if self.controller_mode == "parking"
+                                               else t.lane_preview_topic))
+        self.preview_up = None           # does somebody publish it (the master, once a second)
+        self.image_source = None         # the topic self.image_sub takes
         self.controller_speed = float(g("~controller_speed", 2.0))
-        m = g("~camera_mount", None)     # default: the robot's seg camera (robot.yaml)
-        self.mount = seg_cam_mount() if m is None else CameraMount(float(m["x"]), float(m["y"]),
-                                                                   float(m["z"]))
+        # the camera's mount: ~camera_mount if set; else the one ~camera (the launch file's
+        # camera file: seg_cam, left_cam, zed) names in ~robot (params/robot.yaml)
+        m, robot = g("~camera_mount", None), g("~robot", None)
+        robot = default_robot() if robot is None else robot_from_mapping(robot, where="~robot")
+        self.mount = (robot.camera(str(g("~camera", "seg_cam"))) if m is None
+                      else CameraMount(float(m["x"]), float(m["y"]), float(m["z"])))
+        v = robot.vehicle        # the top-down view draws the car at its size
+        self.car = {"front": v.bumper_offset, "rear": v.bumper_offset, "half_width": v.half_width}
         self.teleop_p = TeleopParams(
             speed_step=float(g("~teleop/speed_step", 0.5)),
             steer_step=float(g("~teleop/steer_step", 0.1)),
@@ -237,18 +258,45 @@ class Dashboard:
     def viewer_joined(self):
         with self.lock:
             self.viewers += 1
-            if self.image_sub is None:
-                self.image_sub = rospy.Subscriber(self.topics_p["image_topic"], Image,
-                                                  self.on_image, queue_size=1,
-                                                  buff_size=2 ** 24)
+            known = self.preview_up is not None
+        if not known:
+            self.check_preview()
+        self.camera_source()
 
     def viewer_left(self):
         with self.lock:
             self.viewers = max(0, self.viewers - 1)
-            if self.viewers == 0 and self.image_sub is not None:
-                self.image_sub.unregister()
-                self.image_sub = None
-                self.image_msg = None
+        self.camera_source()
+
+    def check_preview(self, pubs=None):
+        """Is the perception node's preview published (``pubs``: the master's publishers)?"""
+        try:
+            pubs = self.master.getSystemState()[0] if pubs is None else pubs
+        except Exception:
+            return
+        up = any(topic == self.preview_topic and nodes for topic, nodes in pubs)
+        with self.lock:
+            self.preview_up = up
+
+    def camera_source(self):
+        """Subscribe what a camera stream needs (nothing without one): the preview while it is
+        published, else the raw camera; switch when that changes."""
+        with self.lock:
+            want = None if self.viewers == 0 else (
+                self.preview_topic if self.preview_up else self.topics_p["image_topic"])
+            if want == self.image_source:
+                return
+            old, self.image_sub, self.image_source = self.image_sub, None, want
+            self.image_msg = None
+            if want is not None:
+                cls, buff = ((CompressedImage, 2 ** 20) if want == self.preview_topic
+                             else (Image, 2 ** 24))
+                self.image_sub = rospy.Subscriber(want, cls, self.on_image, queue_size=1,
+                                                  buff_size=buff)
+        if old is not None:
+            old.unregister()
+        if want is not None:
+            rospy.loginfo("dashboard: camera stream from %s", want)
 
     def subscribe(self):
         t = self.topics_p
@@ -264,10 +312,8 @@ class Dashboard:
             rospy.Subscriber(t["rtf_topic"], Float32, self.on_rtf, queue_size=1),
             rospy.Subscriber(t["camera_info_topic"], CameraInfo, self.on_camera_info,
                              queue_size=1),
+            rospy.Subscriber(t["cone_box_topic"], ConeObservation, self.on_box, queue_size=5),
         ]
-        if ConeObservation is not None:
-            subs.append(rospy.Subscriber(t["cone_box_topic"], ConeObservation, self.on_box,
-                                         queue_size=5))
         with self.lock:
             self.subs = subs
         for topic, field in self.default_series:
@@ -319,8 +365,8 @@ class Dashboard:
 
     def on_cone_px(self, msg):
         with self.lock:
-            if ConeObservation is not None and self.box is not None \
-                    and self.box[1] is not None and time.time() - self.box[3] < 1.0:
+            if self.box is not None and self.box[1] is not None \
+                    and time.time() - self.box[3] < 1.0:
                 return      # boxes arrive: they carry the same point
             self.box = (msg.header.stamp.to_sec(), None, (msg.point.x, msg.point.y),
                         time.time())
@@ -394,10 +440,20 @@ class Dashboard:
                     rospy.logwarn_throttle(5.0, "dashboard: frame failed: %r", exc)
             self.stop.wait(max(0.005, period - (time.time() - t0)))
 
-    def render(self, msg) -> bytes:
+    def frame(self, msg):
+        """The RGB image to show, and the camera's (width, height) its pixels scale from."""
+        if isinstance(msg, CompressedImage):     # a perception node's preview: shrunk there
+            rgb = compressed_to_numpy(msg)
+            with self.lock:
+                camera = self.camera
+            return rgb, ((camera[0].width, camera[0].height) if camera is not None
+                         else (rgb.shape[1], rgb.shape[0]))
         full = image_to_numpy(msg, desired="rgb8")
-        rgb = ovl.shrink(full, self.scale)
-        sx = rgb.shape[1] / full.shape[1]
+        return ovl.shrink(full, self.scale), (full.shape[1], full.shape[0])
+
+    def render(self, msg) -> bytes:
+        rgb, size = self.frame(msg)
+        sx = rgb.shape[1] / size[0]
         stamp = msg.header.stamp.to_sec()
         now = time.time()
         with self.lock:
@@ -408,8 +464,7 @@ class Dashboard:
         if lane is not None and abs(lane[0] - stamp) < 0.3 and now - lane[3] < 1.0:
             ov.lane = (lane[1], lane[2])
         horizon = None
-        if camera is not None and (camera[0].width, camera[0].height) == (full.shape[1],
-                                                                           full.shape[0]):
+        if camera is not None and (camera[0].width, camera[0].height) == size:
             horizon = camera[0].horizon_v() * sx
             if cone is not None and now - cone[1] < 1.0:
                 ov.target_px = ovl.target_pixel(camera[0], cone[0])
@@ -443,6 +498,7 @@ class Dashboard:
         out["cone_est"] = xy(cone_est[0]) if cone_est and now - cone_est[1] < 2.0 else None
         out["cone_gt"] = xy(cone_gt)
         out["lane_gt"] = lane_gt if full else None
+        out["car"] = self.car if full else None
         out["lane_est"] = None
         if lane is not None and camera is not None and pose is not None and now - lane[3] < 1.0:
             seg = ovl.lane_on_ground(camera[0], camera[1], lane[1], lane[2])
@@ -573,12 +629,14 @@ class Dashboard:
         while not self.stop.wait(1.0):
             try:
                 pubs = self.master.getSystemState()[0]
+                self.check_preview(pubs)
                 driver = yielding_to(pubs, self.drive_topic, [self.controller_node])
                 # up, driving or paused: it publishes its latched phase either way
                 present = yielding_to(pubs, self.topics_p["phase_topic"],
                                       [self.controller_node])
             except Exception:
                 continue
+            self.camera_source()
             with self.lock:
                 if driver is not None and self.driver is None:
                     self.teleop_active = False

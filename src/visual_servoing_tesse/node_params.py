@@ -19,6 +19,7 @@ from typing import Any, Dict, Mapping, Type, TypeVar
 
 from visual_servoing_tesse.config import ConfigError, field, from_mapping
 from visual_servoing_tesse.geometry.camera import CameraMount
+from visual_servoing_tesse.preview import PreviewParams
 from visual_servoing_tesse.robot import ConeDims, robot_from_mapping
 from visual_servoing_tesse.topics import SHARED_KEYS
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
@@ -82,10 +83,12 @@ class ConeDetectorNodeParams(_CameraTopics):
     cone_box_topic: str
     cone_debug_image_topic: str
     cone_heartbeat_topic: str                # std_msgs/Header per usable frame (the watchdog's)
+    cone_preview_topic: str                  # CompressedImage JPEG while subscribed (dashboard)
     csv_path: str
     cone_label: str = "model"
     hood_label: str = "body"                 # "" = no hood color check
     camera_topics: str = "seg_cam"           # seg_cam | rgb_cam: whose image topic (camera file)
+    preview: Dict[str, Any] = None           # PreviewParams fields
     color_order: str = "auto"                # auto: check RGB/BGR against the palette; as_labelled
     camera_info_adopt_after: float = adopt_after_field()
     detector_mode: str = "seg"               # seg: the label's color; color: Module 1's on RGB
@@ -147,9 +150,11 @@ class LineFinderNodeParams(_CameraTopics):
     rgb_cam_info_topic: str
     lane_debug_image_topic: str
     lane_heartbeat_topic: str                # std_msgs/Header per usable frame (the watchdog's)
+    lane_preview_topic: str                  # CompressedImage JPEG while subscribed (dashboard)
     csv_path: str
     hood_label: str = "body"
     camera_topics: str = "seg_cam"           # seg_cam | rgb_cam: whose image topic (camera file)
+    preview: Dict[str, Any] = None           # PreviewParams fields
     color_order: str = "auto"                # auto: check RGB/BGR against the palette; as_labelled
     camera_info_adopt_after: float = adopt_after_field()
     camera: str = "seg_cam"                  # whose mount (of robot.yaml's cameras) to use
@@ -165,7 +170,7 @@ class LineFinderNodeParams(_CameraTopics):
 
 
 #: Nested sections -> how to read them (a dataclass, or the robot description's reader).
-SECTIONS = {"detector": ConeDetectorParams, "finder": LaneFinderParams,
+SECTIONS = {"detector": ConeDetectorParams, "finder": LaneFinderParams, "preview": PreviewParams,
             "paint": PaintMaskParams, "color_detector": ColorConeParams,
             "robot": robot_from_mapping}
 

@@ -43,6 +43,8 @@ class Topics:
     cone_size_topic: str
     lane_debug_image_topic: str
     lane_heartbeat_topic: str
+    cone_preview_topic: str
+    lane_preview_topic: str
     parking_error_topic: str
     cross_track_topic: str
     phase_topic: str
