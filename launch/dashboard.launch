@@ -22,8 +22,10 @@
     <param name="controller_mode" value="$(arg controller_mode)"/>
     <param name="controller_speed" value="$(arg controller_speed)"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
-    <rosparam command="load" file="$(arg camera_file)"/>   <!-- seg_cam_topic, camera (mount) -->
-    <param name="drive_topic" value="/tesse/drive"/>
-    <param name="odom_topic" value="/tesse/odom"/>
+    <!-- the topic names (the camera, odometry, drive, perception, ground truth), then the
+         camera file (camera_topics: which camera's image; camera: whose mount) -->
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
+    <rosparam command="load" file="$(arg camera_file)"/>
   </node>
 </launch>

@@ -10,19 +10,19 @@ default; any numeric field of any published topic on demand), the controller's p
 the drive command, sliders for the controller's dynamic_reconfigure params, teleop keys and
 buttons, and a start/stop button for the controller.
 
-Cost: with no page open it subscribes only the controller's latched ``<controller>/phase``
+Cost: with no page open it subscribes only the controller's latched ``phase_topic``
 (std_msgs/String, a message per phase change) and asks the master who publishes the
 drive topic once a second. A page subscribes the small
 topics (odometry, detections, errors, drive, ground truth); a camera stream subscribes the
-preview of the mode's perception node (``~preview_topic``, default
-/cone_detector/preview/compressed when parking, /line_finder/preview/compressed when line
-following: a JPEG of the camera already shrunk to half size, at most 10 a second, which the
-node makes only while subscribed, preview.py), and only while no node publishes that, the
-raw camera topic itself (``~image_topic``; shrunk to ``~scale``, 0.5, here). A second raw
-subscriber would make the camera's publisher copy every 1 MB frame once more and this process
-receive it, which on a 2-core machine delays the detector by most of a millisecond; the
-preview is a few kB. Frames are drawn on and JPEG-encoded (``~jpeg_quality`` 70) here, at
-most ``~fps`` (10) a second.
+preview of the mode's perception node (``~preview_topic``, default topics.yaml's
+cone_preview_topic when parking, lane_preview_topic when line following: a JPEG of the
+camera already shrunk to half size, at most 10 a second, which the node makes only while
+subscribed, preview.py), and only while no node publishes that, the raw camera topic itself
+(the camera file's ``camera_topics``: seg_cam_topic or rgb_cam_topic; shrunk to ``~scale``,
+0.5, here). A second raw subscriber would make the camera's publisher copy every 1 MB frame
+once more and this process receive it, which on a 2-core machine delays the detector by
+most of a millisecond; the preview is a few kB. Frames are drawn on and JPEG-encoded
+(``~jpeg_quality`` 70) here, at most ``~fps`` (10) a second.
 
 Teleop from the page publishes ``~drive_topic`` at ``~teleop_rate`` from the first key until
 the page releases it (q) or closes; like scripts/teleop.py it publishes nothing while the
@@ -78,12 +78,13 @@ from visual_servoing_tesse.ros_image import (ImageConversionError, compressed_to
                                              image_to_numpy)
 from visual_servoing_tesse.robot import default_robot, robot_from_mapping
 from visual_servoing_tesse.teleop import Command, TeleopParams, apply_key, yielding_to
+from visual_servoing_tesse.topics import SHARED_KEYS, load_topics
 
-DEFAULT_SERIES = [("/parking_error", "x_error"), ("/parking_error", "y_error"),
-                  ("/parking_error", "distance_error"),
-                  ("/tesse_sim/ground_truth/cross_track_error", "data")]
-KNOWN_TYPES = {"/parking_error": parking_error,
-               "/tesse_sim/ground_truth/cross_track_error": Float32}
+#: the plots a page starts with: (topics.yaml key, field)
+DEFAULT_SERIES = [("parking_error_topic", "x_error"), ("parking_error_topic", "y_error"),
+                  ("parking_error_topic", "distance_error"), ("gt_cross_track_topic", "data")]
+#: topics.yaml key -> its type, plottable before anything publishes it
+KNOWN_TYPES = {"parking_error_topic": parking_error, "gt_cross_track_topic": Float32}
 SHUTDOWN_TIMEOUT = 1.0   # [s] open pages' requests at shutdown (Ctrl-C with a page open)
 STATE_RATE = 5.0   # [1/s] state pushes to a page (the plots and the top-down view redraw at it)
 LINGER = 5.0       # [s] topics stay subscribed after the last page closes (a reload keeps them)
@@ -138,17 +139,27 @@ class Dashboard:
         self.scale = float(g("~scale", 0.5))
         if not (math.isfinite(self.scale) and 0.1 <= self.scale <= 1.0):
             raise ValueError(f"~scale {self.scale} must be in [0.1, 1]")
-        self.topics_p = {k: str(g(f"~{k}", v)) for k, v in {
-            # the camera file's (camera:=) topics, the course's key names
-            "image_topic": g("~seg_cam_topic", "/tesse/seg_cam/rgb/image_raw"),
-            "camera_info_topic": g("~seg_cam_info_topic", "/tesse/seg_cam/camera_info"),
-            "odom_topic": "/tesse/odom", "drive_topic": "/tesse/drive",
-            "cone_topic": "/relative_cone", "cone_box_topic": "/relative_cone_box",
-            "cone_px_topic": "/relative_cone_px", "lane_topic": "/lane_line",
-            "gt_cone_topic": "/tesse_sim/ground_truth/cone",
-            "gt_lane_topic": "/tesse_sim/ground_truth/lane",
-            "rtf_topic": "/tesse_sim/real_time_factor",
-            "preview_topic": ""}.items()}
+        # The topic names: params_tesse.yaml and topics.yaml, which dashboard.launch loads
+        # into ~ (a key set there wins; without the launch file, the package's files); the
+        # camera file's camera_topics (camera:=) picks the seg or the RGB camera's image.
+        private = g("~", {})
+        self.topic_names = load_topics(**{k: str(v) for k, v in private.items()
+                                          if k in SHARED_KEYS})
+        t = self.topic_names
+        camera_topics = str(g("~camera_topics", "seg_cam"))
+        if camera_topics not in ("seg_cam", "rgb_cam"):
+            raise ValueError(f"~camera_topics {camera_topics!r}: seg_cam or rgb_cam")
+        self.topics_p = {
+            "image_topic": getattr(t, f"{camera_topics}_topic"),
+            "camera_info_topic": getattr(t, f"{camera_topics}_info_topic"),
+            "odom_topic": t.odometry_topic, "drive_topic": t.drive_topic,
+            "cone_topic": t.cone_topic, "cone_box_topic": t.cone_box_topic,
+            "cone_px_topic": t.cone_px_topic, "lane_topic": t.lane_line_topic,
+            "gt_cone_topic": t.gt_cone_topic, "gt_lane_topic": t.gt_lane_topic,
+            "rtf_topic": t.rtf_topic, "phase_topic": t.phase_topic,
+            "preview_topic": str(g("~preview_topic", ""))}
+        self.default_series = [(getattr(t, key), f) for key, f in DEFAULT_SERIES]
+        self.known_types = {getattr(t, key): cls for key, cls in KNOWN_TYPES.items()}
         self.drive_topic = rospy.resolve_name(self.topics_p["drive_topic"])
         self.controller_node = str(g("~controller_node", "/parking_controller"))
         self.controller_mode = str(g("~controller_mode", "parking"))
@@ -157,9 +168,9 @@ class Dashboard:
         # the camera as the perception node of the mode sees it, shrunk (its preview), or
         # the raw camera topic while no such node publishes one
         self.preview_topic = rospy.resolve_name(
-            self.topics_p["preview_topic"] or ("/cone_detector/preview/compressed"
+            self.topics_p["preview_topic"] or (t.cone_preview_topic
                                                if self.controller_mode == "parking"
-                                               else "/line_finder/preview/compressed"))
+                                               else t.lane_preview_topic))
         self.preview_up = None           # does somebody publish it (the master, once a second)
         self.image_source = None         # the topic self.image_sub takes
         self.controller_speed = float(g("~controller_speed", 2.0))
@@ -216,7 +227,7 @@ class Dashboard:
                                          queue_size=10)
         self.master = rosgraph.Master(rospy.get_name())
         self.stop = threading.Event()
-        rospy.Subscriber(self.controller_node + "/phase", String, self.on_phase, queue_size=5)
+        rospy.Subscriber(self.topics_p["phase_topic"], String, self.on_phase, queue_size=5)
         threading.Thread(target=self.watch, daemon=True, name="watch").start()
         threading.Thread(target=self.teleop_loop, daemon=True, name="teleop").start()
         threading.Thread(target=self.encode_loop, daemon=True, name="jpeg").start()
@@ -306,8 +317,8 @@ class Dashboard:
         ]
         with self.lock:
             self.subs = subs
-        for topic, field in DEFAULT_SERIES:
-            self._plot(topic, field, KNOWN_TYPES[topic])
+        for topic, field in self.default_series:
+            self._plot(topic, field, self.known_types[topic])
         for topic, field in self.series.keys():
             if topic not in self.series_subs:
                 self._plot(topic, field, None)
@@ -525,12 +536,12 @@ class Dashboard:
 
     def add_series(self, body):
         known = {t["topic"]: t["fields"] for t in self.topics()}
-        for topic, cls in KNOWN_TYPES.items():
+        for topic, cls in self.known_types.items():
             known.setdefault(topic, numeric_fields(cls))
         topic, field = validate_series(body, known)
         if not self.series.ensure((topic, field)):
             raise RequestError("too many plotted series (12); reload the page to reset", 409)
-        self._plot(topic, field, KNOWN_TYPES.get(topic))
+        self._plot(topic, field, self.known_types.get(topic))
         return f"{topic}/{field}"
 
     def _plot(self, topic, field, cls):
@@ -622,7 +633,7 @@ class Dashboard:
                 self.check_preview(pubs)
                 driver = yielding_to(pubs, self.drive_topic, [self.controller_node])
                 # up, driving or paused: it publishes its latched phase either way
-                present = yielding_to(pubs, self.controller_node + "/phase",
+                present = yielding_to(pubs, self.topics_p["phase_topic"],
                                       [self.controller_node])
             except Exception:
                 continue
