@@ -17,7 +17,9 @@ before the preview). Simulator: ``parking.launch controller:=false`` with
 The variants are interleaved ``--repeats`` times (this machine is shared: look at the
 spread). During each latency run it also takes the CPU time of the dashboard's process and
 of the browser's processes (chromedriver's tree) from /proc, as a share of one core: where
-an open page's cost lies. ``--no-sim`` skips the simulator runs, ``--variants`` picks some.
+an open page's cost lies. ``--no-sim`` skips the simulator runs, ``--no-latency`` the
+latency runs, ``--variants`` picks some (in that order within a round, e.g. ``1,0`` to see
+whether the order matters).
 Prints a table and writes ``--out`` (JSON).
 """
 from __future__ import annotations
@@ -230,6 +232,7 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--sim-seconds", type=float, default=20.0)
     ap.add_argument("--no-sim", action="store_true", help="latency runs only")
+    ap.add_argument("--no-latency", action="store_true", help="simulator runs only")
     ap.add_argument("--variants", default="0,1,2,3,4",
                     help="which variants, by index: " + ", ".join(
                         f"{i} = {v}" for i, v in enumerate(VARIANTS)))
@@ -262,7 +265,7 @@ def main() -> int:
                         f"_preview_topic:=/{BENCH_NODE}/preview/compressed",
                         *args.dashboard_args.split()]
         for rep in range(args.repeats):
-            for variant in chosen:
+            for variant in ([] if args.no_latency else chosen):
                 dash = driver = None
                 watch = {}
                 try:
@@ -299,7 +302,7 @@ def main() -> int:
     def cpu(xs):
         return " / ".join("-" if x is None else f"{x:.0f}" for x in xs)
 
-    for v in chosen:
+    for v in dict.fromkeys(chosen):
         r = results[v]
         print(f"{v}:")
         print(f"  latency median [ms]     {' / '.join(f'{x:.2f}' for x in r['latency_ms'])}")
@@ -313,11 +316,20 @@ def main() -> int:
     base = results.get(VARIANTS[0], {}).get("latency_ms")
     if base:
         print("\nlatency added, paired by repeat (variant - no dashboard) [ms]:")
-        for v in (v for v in chosen if v != VARIANTS[0]):
+        for v in (v for v in dict.fromkeys(chosen) if v != VARIANTS[0]):
             d = [x - b for x, b in zip(results[v]["latency_ms"], base)]
             results[v]["added_ms"] = d
             print(f"  {v:<22}{' / '.join(f'{x:+.2f}' for x in d)}"
                   f"   median {statistics.median(d):+.2f}")
+    base = results.get(VARIANTS[0], {}).get("image_hz")
+    if base:
+        print("\nsimulator's seg image rate, paired by repeat (variant / no dashboard):")
+        for v in (v for v in dict.fromkeys(chosen)
+                  if v != VARIANTS[0] and results[v]["image_hz"]):
+            q = [x / b for x, b in zip(results[v]["image_hz"], base)]
+            results[v]["image_rate_ratio"] = q
+            print(f"  {v:<22}{' / '.join(f'{x:.2f}' for x in q)}"
+                  f"   median {statistics.median(q):.2f}")
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, "w") as fh:
         json.dump(results, fh, indent=2)
