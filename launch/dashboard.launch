@@ -6,6 +6,7 @@
      rather than host:=0.0.0.0, which logs a warning: ROS 1 and this page have no authentication.
      port:=0 picks a free port (the URL is the param /dashboard/url). See docs/dashboard.md. -->
 <launch>
+  <arg name="robot_file" default="$(find visual_servoing_tesse)/params/robot.yaml"/>   <!-- the robot description (docs/real_racecar.md: your own car) -->
   <arg name="host" default="127.0.0.1"/>
   <arg name="port" default="8080"/>
   <arg name="fps" default="10"/>                      <!-- [1/s] camera frames to the page, at most -->
@@ -21,7 +22,7 @@
     <param name="scale" value="$(arg scale)"/>
     <param name="controller_mode" value="$(arg controller_mode)"/>
     <param name="controller_speed" value="$(arg controller_speed)"/>
-    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
+    <rosparam command="load" file="$(arg robot_file)" ns="robot"/>
     <!-- the topic names (the camera, odometry, drive, perception, ground truth), then the
          camera file (camera_topics: which camera's image; camera: whose mount) -->
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>

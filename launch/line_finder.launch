@@ -4,6 +4,7 @@
      Params: params/params_tesse.yaml (the course's keys), params/line_finder.yaml and csv_path,
      all in the node's private namespace, and params/robot.yaml in ~robot (the camera mount). -->
 <launch>
+  <arg name="robot_file" default="$(find visual_servoing_tesse)/params/robot.yaml"/>   <!-- the robot description (docs/real_racecar.md: your own car) -->
   <arg name="camera" default="seg"/>       <!-- seg | rgb | zed (include/camera.launch) -->
   <arg name="camera_file" default="$(eval find('visual_servoing_tesse') + '/params/camera_' + (camera if camera in ('seg', 'rgb', 'zed') else 'seg') + '.yaml')"/>
   <arg name="sim" default="$(eval 'none' if camera == 'zed' else 'builtin')"/>
@@ -18,6 +19,7 @@
   </include>
 
   <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
+    <arg name="robot_file" value="$(arg robot_file)"/>
     <arg name="sim" value="$(arg sim)"/>
     <arg name="track" value="$(arg track)"/>
     <arg name="scene" value="$(arg scene)"/>
@@ -28,7 +30,7 @@
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/line_finder.yaml"/>
-    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
+    <rosparam command="load" file="$(arg robot_file)" ns="robot"/>
     <rosparam command="load" file="$(arg camera_file)"/>
     <param name="csv_path" value="$(arg csv_path)"/>
   </node>

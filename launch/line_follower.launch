@@ -10,6 +10,7 @@
      the offline evaluation reads these two arg defaults (evaluation/scenarios.py
      lookahead_law). Perception nodes respawn. -->
 <launch>
+  <arg name="robot_file" default="$(find visual_servoing_tesse)/params/robot.yaml"/>   <!-- the robot description (docs/real_racecar.md: your own car) -->
   <arg name="camera" default="seg"/>       <!-- seg | rgb | zed (include/camera.launch) -->
   <arg name="camera_file" default="$(eval find('visual_servoing_tesse') + '/params/camera_' + (camera if camera in ('seg', 'rgb', 'zed') else 'seg') + '.yaml')"/>
   <arg name="sim" default="$(eval 'none' if camera == 'zed' else 'builtin')"/>
@@ -37,6 +38,7 @@
   </include>
 
   <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
+    <arg name="robot_file" value="$(arg robot_file)"/>
     <arg name="sim" value="$(arg sim)"/>
     <arg name="track" value="$(arg track)"/>
     <arg name="scene" value="$(arg scene)"/>
@@ -49,7 +51,7 @@
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/line_finder.yaml"/>
-    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
+    <rosparam command="load" file="$(arg robot_file)" ns="robot"/>
     <rosparam command="load" file="$(arg camera_file)"/>
     <param name="csv_path" value="$(arg csv_path)"/>
     <param name="finder/tangent_at_m" value="$(arg lookahead)"/>
@@ -60,13 +62,14 @@
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/homography.yaml"/>
-    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
+    <rosparam command="load" file="$(arg robot_file)" ns="robot"/>
     <rosparam command="load" file="$(arg camera_file)"/>
     <param name="csv_path" value="$(arg csv_path)"/>
     <param name="lookahead_distance" value="$(arg lookahead)"/>
   </node>
 
   <include if="$(arg controller)" file="$(find visual_servoing_tesse)/launch/parking_controller.launch">
+    <arg name="robot_file" value="$(arg robot_file)"/>
     <arg name="drive_topic" value="$(arg drive_topic)"/>
     <arg name="racecar" value="$(eval camera == 'zed')"/>
     <arg name="mode" value="line_follow"/>
@@ -74,6 +77,7 @@
   </include>
 
   <include if="$(arg dashboard)" file="$(find visual_servoing_tesse)/launch/dashboard.launch">
+    <arg name="robot_file" value="$(arg robot_file)"/>
     <arg name="camera_file" value="$(arg camera_file)"/>
     <arg name="host" value="$(arg dashboard_host)"/>
     <arg name="port" value="$(arg dashboard_port)"/>

@@ -8,6 +8,7 @@
      Gains: params/parking.yaml, live with rosrun rqt_reconfigure rqt_reconfigure (or
      rosrun dynamic_reconfigure dynparam set /parking_controller k_speed 1.0). -->
 <launch>
+  <arg name="robot_file" default="$(find visual_servoing_tesse)/params/robot.yaml"/>   <!-- the robot description (docs/real_racecar.md: your own car) -->
   <arg name="camera" default="seg"/>       <!-- seg | rgb | zed (include/camera.launch) -->
   <arg name="camera_file" default="$(eval find('visual_servoing_tesse') + '/params/camera_' + (camera if camera in ('seg', 'rgb', 'zed') else 'seg') + '.yaml')"/>
   <arg name="sim" default="$(eval 'none' if camera == 'zed' else 'builtin')"/>
@@ -32,6 +33,7 @@
   </include>
 
   <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
+    <arg name="robot_file" value="$(arg robot_file)"/>
     <arg name="sim" value="$(arg sim)"/>
     <arg name="track" value="$(arg track)"/>
     <arg name="scene" value="$(arg scene)"/>
@@ -44,7 +46,7 @@
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/cone_detector.yaml"/>
-    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
+    <rosparam command="load" file="$(arg robot_file)" ns="robot"/>
     <rosparam command="load" file="$(arg camera_file)"/>
     <param name="csv_path" value="$(arg csv_path)"/>
   </node>
@@ -54,12 +56,13 @@
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/homography.yaml"/>
-    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
+    <rosparam command="load" file="$(arg robot_file)" ns="robot"/>
     <rosparam command="load" file="$(arg camera_file)"/>
     <param name="csv_path" value="$(arg csv_path)"/>
   </node>
 
   <include if="$(arg controller)" file="$(find visual_servoing_tesse)/launch/parking_controller.launch">
+    <arg name="robot_file" value="$(arg robot_file)"/>
     <arg name="drive_topic" value="$(arg drive_topic)"/>
     <arg name="racecar" value="$(eval camera == 'zed')"/>
     <arg name="mode" value="parking"/>
@@ -67,6 +70,7 @@
   </include>
 
   <include if="$(arg dashboard)" file="$(find visual_servoing_tesse)/launch/dashboard.launch">
+    <arg name="robot_file" value="$(arg robot_file)"/>
     <arg name="camera_file" value="$(arg camera_file)"/>
     <arg name="host" value="$(arg dashboard_host)"/>
     <arg name="port" value="$(arg dashboard_port)"/>

@@ -8,6 +8,7 @@
      include this file when controller:=true (their default). The teleop pauses while this
      node publishes /tesse/drive, and the dashboard's start/stop button starts this file. -->
 <launch>
+  <arg name="robot_file" default="$(find visual_servoing_tesse)/params/robot.yaml"/>   <!-- the robot description (docs/real_racecar.md: your own car) -->
   <arg name="mode" default="parking"/>       <!-- parking | line_follow -->
   <arg name="max_speed" default=""/>         <!-- [m/s] parking: "" = params/parking.yaml's -->
   <arg name="speed" default="2.0"/>          <!-- [m/s] line_follow: the line speed -->
@@ -22,7 +23,7 @@
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/parking.yaml"/>
-    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
+    <rosparam command="load" file="$(arg robot_file)" ns="robot"/>
     <rosparam if="$(eval mode == 'line_follow')" command="load"
               file="$(find visual_servoing_tesse)/params/line_follower.yaml"/>
     <param if="$(eval mode == 'line_follow')" name="line_speed" value="$(arg speed)"/>

@@ -6,6 +6,7 @@
      sim_args:="rgb_camera/lighting_seed=3" (docs/rgb_camera.md).
      Included by launch/include/tesse.launch (which passes all its args, hence `sim`). -->
 <launch>
+  <arg name="robot_file" default="$(find visual_servoing_tesse)/params/robot.yaml"/>   <!-- the robot description (docs/real_racecar.md: your own car) -->
   <arg name="track" default="big_cone_parking"/>   <!-- spawn: see sim/tracks.py TRACK_NAMES -->
   <arg name="seed" default="-1"/>                  <!-- >= 0: a random start of that family -->
   <arg name="rate_factor" default="1.0"/>          <!-- sim s per wall s; 0 = flat out -->
@@ -24,7 +25,7 @@
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/sim.yaml"/>
-    <rosparam command="load" file="$(find visual_servoing_tesse)/params/robot.yaml" ns="robot"/>
+    <rosparam command="load" file="$(arg robot_file)" ns="robot"/>
     <param name="sim/seed" value="$(arg seed)"/>
     <param name="sim/rate_factor" value="$(arg rate_factor)"/>
     <param name="sim/csv_path" value="$(arg csv_path)"/>

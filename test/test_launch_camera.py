@@ -139,3 +139,35 @@ def test_the_dashboard_follows_the_camera(launch_file, camera):
     assert p[f"/dashboard/{which}_info_topic"] == info
     assert p["/dashboard/camera"] == MOUNTS[camera]
     assert isinstance(p[f"/dashboard/robot/cameras/{MOUNTS[camera]}/z"], float)
+
+
+#: launch file -> every node that gets ~robot (the simulator's included when it is built in)
+ROBOT_NODES = {"parking.launch": ("tesse_sim", "cone_detector", "homography_node",
+                                  "parking_controller"),
+               "line_follower.launch": ("tesse_sim", "line_finder", "homography_node",
+                                        "parking_controller"),
+               "cone_detector.launch": ("tesse_sim", "cone_detector"),
+               "homography_node.launch": ("tesse_sim", "homography_node"),
+               "line_finder.launch": ("tesse_sim", "line_finder"),
+               "sim.launch": ("tesse_sim",), "parking_controller.launch": ("parking_controller",),
+               "dashboard.launch": ("dashboard",)}
+
+
+@pytest.mark.parametrize("launch_file", ROBOT_NODES)
+def test_robot_file_reaches_every_node(launch_file, tmp_path):
+    """robot_file:= (your own car, docs/real_racecar.md) replaces params/robot.yaml in every
+    node the launch file starts, through its includes."""
+    with open(os.path.join(REPO, "params", "robot.yaml")) as fh:
+        shipped = yaml.safe_load(fh)
+    bumper = shipped["vehicle"]["bumper_offset"]
+    shipped["vehicle"]["bumper_offset"] = 0.27
+    mine = tmp_path / "my_robot.yaml"
+    mine.write_text(yaml.safe_dump(shipped))
+    extra = ("dashboard:=true",) if launch_file in ("parking.launch",
+                                                   "line_follower.launch") else ()
+    p = params(launch_file, f"robot_file:={mine}", *extra)
+    for node in ROBOT_NODES[launch_file] + (("dashboard",) if extra else ()):
+        assert p[f"/{node}/robot/vehicle/bumper_offset"] == 0.27, node
+    default = params(launch_file)
+    for node in ROBOT_NODES[launch_file]:
+        assert default[f"/{node}/robot/vehicle/bumper_offset"] == bumper, node

@@ -14,6 +14,7 @@
      docs/real_tesse.md: what the bridge's launch file takes, and running it on another
      machine or container. -->
 <launch>
+  <arg name="robot_file" default="$(find visual_servoing_tesse)/params/robot.yaml"/>   <!-- the robot description (docs/real_racecar.md: your own car) -->
   <arg name="sim" default="builtin"/>
   <arg name="track" default="big_cone_parking"/>
   <arg name="sim_args" default=""/>
