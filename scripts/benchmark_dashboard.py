@@ -305,14 +305,16 @@ def main() -> int:
     for v in dict.fromkeys(chosen):
         r = results[v]
         print(f"{v}:")
-        print(f"  latency median [ms]     {' / '.join(f'{x:.2f}' for x in r['latency_ms'])}")
+        if r["latency_ms"]:
+            print(f"  latency median [ms]     {' / '.join(f'{x:.2f}' for x in r['latency_ms'])}")
         if any(x is not None for x in r["dashboard_cpu_pct"]):
             print(f"  dashboard CPU [% core]  {cpu(r['dashboard_cpu_pct'])}")
         if any(x is not None for x in r["browser_cpu_pct"]):
             print(f"  browser CPU [% core]    {cpu(r['browser_cpu_pct'])}")
         if r["rtf"]:
             print(f"  sim RTF (flat out)      {' / '.join(f'{x:.2f}' for x in r['rtf'])}")
-            print(f"  seg images [wall Hz]    {' / '.join(f'{x:.0f}' for x in r['image_hz'])}")
+            print(f"  seg images [wall Hz]    {' / '.join(f'{x:.0f}' for x in r['image_hz'])}"
+                  "   (as this benchmark's own subscriber received them)")
     base = results.get(VARIANTS[0], {}).get("latency_ms")
     if base:
         print("\nlatency added, paired by repeat (variant - no dashboard) [ms]:")
@@ -321,13 +323,12 @@ def main() -> int:
             results[v]["added_ms"] = d
             print(f"  {v:<22}{' / '.join(f'{x:+.2f}' for x in d)}"
                   f"   median {statistics.median(d):+.2f}")
-    base = results.get(VARIANTS[0], {}).get("image_hz")
+    base = results.get(VARIANTS[0], {}).get("rtf")
     if base:
-        print("\nsimulator's seg image rate, paired by repeat (variant / no dashboard):")
-        for v in (v for v in dict.fromkeys(chosen)
-                  if v != VARIANTS[0] and results[v]["image_hz"]):
-            q = [x / b for x, b in zip(results[v]["image_hz"], base)]
-            results[v]["image_rate_ratio"] = q
+        print("\nsimulator's real-time factor, paired by repeat (variant / no dashboard):")
+        for v in (v for v in dict.fromkeys(chosen) if v != VARIANTS[0] and results[v]["rtf"]):
+            q = [x / b for x, b in zip(results[v]["rtf"], base)]
+            results[v]["rtf_ratio"] = q
             print(f"  {v:<22}{' / '.join(f'{x:.2f}' for x in q)}"
                   f"   median {statistics.median(q):.2f}")
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
