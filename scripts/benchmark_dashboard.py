@@ -17,7 +17,9 @@ before the preview). Simulator: ``parking.launch controller:=false`` with
 The variants are interleaved ``--repeats`` times (this machine is shared: look at the
 spread). During each latency run it also takes the CPU time of the dashboard's process and
 of the browser's processes (chromedriver's tree) from /proc, as a share of one core: where
-an open page's cost lies. ``--no-sim`` skips the simulator runs, ``--no-latency`` the
+an open page's cost lies. Variant 5 (simulator runs only) is an idle rospy node instead
+of the dashboard: what any extra node costs the simulator (its /clock subscription).
+``--no-sim`` skips the simulator runs, ``--no-latency`` the
 latency runs, ``--variants`` picks some (in that order within a round, e.g. ``1,0`` to see
 whether the order matters).
 Prints a table and writes ``--out`` (JSON).
@@ -42,8 +44,11 @@ from benchmark_latency import NODE as BENCH_NODE, free_port  # noqa: E402
 from visual_servoing_tesse.topics import load_topics  # noqa: E402
 
 VARIANTS = ("no dashboard", "dashboard, no page", "dashboard + stream", "dashboard + page",
-            "page, raw camera")
-PAGE, STREAM, RAW_PAGE = VARIANTS[3], VARIANTS[2], VARIANTS[4]
+            "page, raw camera", "idle rospy node")
+PAGE, STREAM, RAW_PAGE, IDLE = VARIANTS[3], VARIANTS[2], VARIANTS[4], VARIANTS[5]
+#: a rospy node that does nothing but what rospy does for every node (it subscribes /clock
+#: under /use_sim_time): the floor of what any extra node costs the simulator
+IDLE_NODE = "import rospy; rospy.init_node('idle_node', anonymous=True); rospy.spin()"
 #: the dashboard's params that make it subscribe the raw camera (no preview by that name)
 RAW_CAMERA = ["_preview_topic:=/no_preview_here"]
 BENCH_NS = "/latency_bench"
@@ -188,16 +193,19 @@ def sim_run(variant: str, seconds: float):
     from std_msgs.msg import Float32
     args = ["roslaunch", "visual_servoing_tesse", "parking.launch", "controller:=false",
             "sim_args:=sim/rate_factor=0", "dashboard_port:=0",
-            f"dashboard:={'false' if variant == VARIANTS[0] else 'true'}"]
+            f"dashboard:={'false' if variant in (VARIANTS[0], IDLE) else 'true'}"]
     if rospy.has_param("/dashboard/url"):
         rospy.delete_param("/dashboard/url")
     launch = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                               start_new_session=True)
-    driver = None
+    driver = idle = None
     rtf, images = [], []
     subs = []
     try:
-        if variant != VARIANTS[0]:
+        if variant == IDLE:
+            idle = subprocess.Popen([sys.executable, "-c", IDLE_NODE], stdout=subprocess.DEVNULL,
+                                    stderr=subprocess.DEVNULL, start_new_session=True)
+        elif variant != VARIANTS[0]:
             url = wait_param("/dashboard/url", 90.0)
             if variant == PAGE:
                 driver = open_page(url)
@@ -222,6 +230,7 @@ def sim_run(variant: str, seconds: float):
             s.unregister()
         if driver is not None:
             driver.quit()
+        stop(idle)
         stop(launch, 30.0)
         time.sleep(2.0)
 
@@ -265,7 +274,7 @@ def main() -> int:
                         f"_preview_topic:=/{BENCH_NODE}/preview/compressed",
                         *args.dashboard_args.split()]
         for rep in range(args.repeats):
-            for variant in ([] if args.no_latency else chosen):
+            for variant in ([] if args.no_latency else [v for v in chosen if v != IDLE]):
                 dash = driver = None
                 watch = {}
                 try:
