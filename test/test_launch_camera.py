@@ -110,8 +110,8 @@ PARAMS_CLASS = {"cone_detector": ConeDetectorNodeParams, "homography_node": Homo
                 "line_finder": LineFinderNodeParams}
 
 
-def node_params_of(dumped, node):
-    """The node's typed params from ``roslaunch --dump-params`` (flat keys made a tree)."""
+def private_tree(dumped, node):
+    """A node's private namespace from ``roslaunch --dump-params`` (flat keys made a tree)."""
     ns = {}
     for key, value in dumped.items():
         if key.startswith(f"/{node}/"):
@@ -120,7 +120,12 @@ def node_params_of(dumped, node):
             for part in path:
                 d = d.setdefault(part, {})
             d[leaf] = value
-    return read_node_params(PARAMS_CLASS[node], ns, where=f"/{node}/")
+    return ns
+
+
+def node_params_of(dumped, node):
+    """The node's typed params from ``roslaunch --dump-params``."""
+    return read_node_params(PARAMS_CLASS[node], private_tree(dumped, node), where=f"/{node}/")
 
 
 #: camera:= -> the robot.yaml camera whose mount the dashboard uses

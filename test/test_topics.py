@@ -28,6 +28,8 @@ from visual_servoing_tesse.perception import load_perception_params, node_namesp
 from visual_servoing_tesse.robot import ROBOT_YAML
 from visual_servoing_tesse.sim.simulator import SHARED_TOPIC_KEYS, TopicParams, ros_section
 
+from test_launch_camera import private_tree
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
 
@@ -260,15 +262,7 @@ def test_course_drive_topic_moves_controller_sim_teleop_dashboard(tmp_path):
     p = dump_params(str(pkg), "parking.launch")
 
     def ns(node):
-        out = {}
-        for key, value in p.items():
-            if key.startswith(f"/{node}/"):
-                *path, leaf = key[len(node) + 2:].split("/")
-                d = out
-                for part in path:
-                    d = d.setdefault(part, {})
-                d[leaf] = value
-        return out
+        return private_tree(p, node)
     ctrl = ns("parking_controller")
     assert controller_params(ctrl, ignore=("enabled",)).node.drive_topic == "/my_car/drive"
     sim = ns("tesse_sim")
