@@ -161,10 +161,7 @@ class FaultTest(unittest.TestCase):
         # Drive stamps are the controller's clock, which may trail the simulator's by a
         # tick: a command stamped just before ``back`` can already answer that image.
         # Before ``t_on`` (this node's clock, behind the simulator's) none can.
-        drives = rec.drives_between(last_img, min(back, t_on) - 0.05)
-        # The law itself may command zero for a moment; what counts is the zero that held.
-        moving = [t for t, v in drives if v != 0.0]
-        zero = next((t for t, v in drives if v == 0.0 and (not moving or t > moving[-1])), None)
+        drives, moving, zero = rec.held_zero(last_img, min(back, t_on) - 0.05)
         self.assertIsNotNone(zero, f"{label}: never commanded zero speed between the last "
                              f"image {last_img:.2f} and {t_on:.2f}: {drives[-8:]}")
         latency = zero - last_img

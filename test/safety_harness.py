@@ -192,6 +192,15 @@ class Recorder:
         with self.lock:
             return [(t, v) for t, _, v in self.drives if t0 <= t <= t1]
 
+    def held_zero(self, t0, t1):
+        """``(drives, moving, zero)`` of the commands stamped in [t0, t1]: all (stamp, speed),
+        the stamps of the moving ones, and the stamp of the zero command that held (after the
+        last moving one; the law itself may command zero for a moment), or None."""
+        drives = self.drives_between(t0, t1)
+        moving = [t for t, v in drives if v != 0.0]
+        zero = next((t for t, v in drives if v == 0.0 and (not moving or t > moving[-1])), None)
+        return drives, moving, zero
+
     def odom_between(self, t0, t1):
         with self.lock:
             return [(t, v) for t, v in self.odom if t0 <= t <= t1]

@@ -359,9 +359,7 @@ class SafetyTest(unittest.TestCase):
         usable = [(s, a) for s, a in beats if s > last and a - s <= rec.params.node.max_stamp_age]
         self.report["heartbeats_during_fault"] = len(beats)
         self.assertFalse(usable, f"usable heartbeats from rejected frames: {usable[:3]}")
-        drives = rec.drives_between(last, min(back, t_on) - 0.05)
-        moving = [t for t, v in drives if v != 0.0]
-        zero = next((t for t, v in drives if v == 0.0 and (not moving or t > moving[-1])), None)
+        drives, _, zero = rec.held_zero(last, min(back, t_on) - 0.05)
         self.assertIsNotNone(zero, f"never commanded zero speed after the last usable frame "
                              f"{last:.2f}: {drives[-8:]}")
         latency = zero - last
