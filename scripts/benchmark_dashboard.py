@@ -267,10 +267,11 @@ def main() -> int:
             time.sleep(0.2)
         rospy.init_node("dashboard_bench", argv=sys.argv[:1], anonymous=True,
                         disable_signals=True)   # --dashboard-args are not ours
+        shared = load_topics()
         bench_topics = [f"_seg_cam_topic:={BENCH_NS}/image",
                         f"_seg_cam_info_topic:={BENCH_NS}/camera_info",
-                        f"_cone_box_topic:={BENCH_NS}{load_topics().cone_box_topic}",
-                        f"_cone_px_topic:={BENCH_NS}{load_topics().cone_px_topic}",
+                        f"_cone_box_topic:={BENCH_NS}{shared.cone_box_topic}",
+                        f"_cone_px_topic:={BENCH_NS}{shared.cone_px_topic}",
                         f"_preview_topic:=/{BENCH_NODE}/preview/compressed",
                         *args.dashboard_args.split()]
         for rep in range(args.repeats):

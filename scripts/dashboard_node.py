@@ -441,24 +441,23 @@ class Dashboard:
                     rospy.logwarn_throttle(5.0, "dashboard: frame failed: %r", exc)
             self.stop.wait(max(0.005, period - (time.time() - t0)))
 
-    def frame(self, msg):
-        """The RGB image to show, and the camera's (width, height) its pixels scale from."""
+    def frame(self, msg, camera):
+        """The RGB image to show, and the camera's (width, height) its pixels scale from
+        (``camera``: the last camera_info's, or None)."""
         if isinstance(msg, CompressedImage):     # a perception node's preview: shrunk there
             rgb = compressed_to_numpy(msg)
-            with self.lock:
-                camera = self.camera
             return rgb, ((camera[0].width, camera[0].height) if camera is not None
                          else (rgb.shape[1], rgb.shape[0]))
         full = image_to_numpy(msg, desired="rgb8")
         return ovl.shrink(full, self.scale), (full.shape[1], full.shape[0])
 
     def render(self, msg) -> bytes:
-        rgb, size = self.frame(msg)
+        with self.lock:
+            box, lane, cone, camera = self.box, self.lane, self.cone_base, self.camera
+        rgb, size = self.frame(msg, camera)
         sx = rgb.shape[1] / size[0]
         stamp = msg.header.stamp.to_sec()
         now = time.time()
-        with self.lock:
-            box, lane, cone, camera = self.box, self.lane, self.cone_base, self.camera
         ov = ovl.Overlay()
         if box is not None and abs(box[0] - stamp) < 0.3 and now - box[3] < 1.0:
             ov.box, ov.ground_px = box[1], box[2]
