@@ -160,15 +160,7 @@ class SimNode:
         self.pub_lane = rospy.Publisher(t.gt_lane_topic, Path, queue_size=1, latch=True)
         self.pub_markers = rospy.Publisher(t.markers_topic, MarkerArray, queue_size=1, latch=True)
         self.pub_rtf = rospy.Publisher(t.rtf_topic, Float32, queue_size=1)
-        # /clock is published synchronously (queue_size=None: written to each subscriber's
-        # socket in this loop). Every rospy node under /use_sim_time subscribes it, and with a
-        # queue each subscriber gets a writer thread here that wakes for every tick (1000+ a
-        # second flat out) and fights this loop for the GIL: flat out, one idle extra node cost
-        # 8-22 % of the real-time factor, and the loop ran at RTF ~8 instead of ~11.5
-        # (scripts/benchmark_dashboard.py --no-latency; docs/dashboard.md). A tick is 12
-        # bytes: a subscriber that stops reading (suspended) fills its socket only after
-        # minutes even flat out (checked: 60 s flat out, about 120 000 ticks, no stall).
-        self.pub_clock = rospy.Publisher("/clock", Clock, queue_size=None) if self.use_sim_time \
+        self.pub_clock = rospy.Publisher("/clock", Clock, queue_size=10) if self.use_sim_time \
             else None
         self.tf = tf2_ros.TransformBroadcaster()
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
