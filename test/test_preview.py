@@ -152,3 +152,4 @@ def test_a_frame_that_cannot_be_encoded_is_skipped_with_a_warning(monkeypatch):
     assert pp.pub.sent == [] and len(warned) == 1
     pp.offer(blocks(), header(0.2))
     assert len(pp.pub.sent) == 1, "the next good frame goes out"
+

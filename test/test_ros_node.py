@@ -1,6 +1,8 @@
-"""quiet_at_shutdown: a publish racing the node's shutdown is swallowed, nothing else."""
+"""quiet_at_shutdown: a publish racing the node's shutdown is swallowed, nothing else;
+run_node: a node stopped while it starts exits quietly."""
 import pytest
 
+from visual_servoing_tesse import ros_node
 from visual_servoing_tesse.ros_node import quiet_at_shutdown, shutting_down
 
 rospy = pytest.importorskip("rospy")
@@ -26,3 +28,18 @@ def test_raises_while_running_and_is_quiet_once_shutdown_is_requested(monkeypatc
     assert closed_topic() is None
     with pytest.raises(ValueError):
         bug()
+
+
+def test_a_node_stopped_while_it_starts_exits_quietly(monkeypatch):
+    """run_node: a ROSException from factory() during shutdown (Ctrl-C while the node creates
+    its topics) ends it without a traceback; the same exception otherwise still raises."""
+    monkeypatch.setattr(rospy, "init_node", lambda name: None)
+    monkeypatch.setattr(rospy, "spin", lambda: pytest.fail("spun after a failed start"))
+
+    def factory():
+        raise rospy.ROSException("subscriber [/x] has been closed")
+    monkeypatch.setattr(ros_node, "shutting_down", lambda: True)
+    assert ros_node.run_node("n", factory) is None
+    monkeypatch.setattr(ros_node, "shutting_down", lambda: False)
+    with pytest.raises(rospy.ROSException):
+        ros_node.run_node("n", factory)

@@ -58,7 +58,9 @@ def run_node(name: str, factory, startup_errors=(ValueError,)) -> None:
 
     A start-up problem (a bad param, mapping CSV or label: the ``startup_errors``, whose
     messages name the file or key) ends the process with one fatal log line and exit
-    code 2, never a traceback.
+    code 2, never a traceback. Stopped while it is still starting (Ctrl-C, or roslaunch
+    ending, while ``factory()`` creates its topics: rospy then refuses them with
+    ``ROSException``) it exits quietly, as after a normal shutdown.
     """
     import rospy
     rospy.init_node(name)
@@ -67,6 +69,10 @@ def run_node(name: str, factory, startup_errors=(ValueError,)) -> None:
     except startup_errors as exc:
         rospy.logfatal("%s: cannot start: %s", name, exc)
         raise SystemExit(2) from None
+    except rospy.ROSException:
+        if shutting_down():
+            return None
+        raise
     rospy.spin()
     return node
 
