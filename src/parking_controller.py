@@ -216,13 +216,13 @@ class ParkingControllerNode:
 
     def on_heartbeat(self, msg: Header):
         now = rospy.get_time()
+        if now <= 0.0:
+            return          # no time yet (sim time before the first /clock): nothing to judge
         if not msg.stamp.is_zero():
             note = self.skew.observe(msg.stamp.to_sec(), now)
             if note:
                 rospy.logwarn("%s: %s", self.name, note)
         age = self.skew.age(msg.stamp.to_sec(), now)
-        if now <= 0.0:
-            return          # no time yet (sim time before the first /clock)
         if not msg.stamp.is_zero() and not -STAMP_AHEAD <= age <= self.params.node.max_stamp_age:
             if self.skew.learning:
                 return      # the first frames: skew or staleness is not told apart yet

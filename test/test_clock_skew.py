@@ -45,3 +45,28 @@ def test_reset_learns_again():
     assert s.learning
     feed(s, 20, 0.0)
     assert s.offset == 0.0
+
+
+def test_no_clock_yet_teaches_nothing():
+    # use_sim_time before the node's first /clock: now is 0 while the heartbeats already
+    # arrive (the simulator's first stamps, clamped near 0 under a negative skew). Learning
+    # from them latched offset 0, and a 1.5 s skew then made every later frame stale (CI).
+    s = ClockSkew()
+    for _ in range(40):
+        assert s.observe(0.001, 0.0) is None
+    assert s.learning
+    notes = feed(s, 20, 1.5, t0=3.0)
+    assert len(notes) == 1 and s.offset == pytest.approx(1.5)
+
+
+def test_stamps_clamped_at_the_simulators_start_are_not_taken_for_no_skew():
+    # A skew of -1.5 s with sim time from 0: the first 1.5 s of stamps are clamped to 1 ms,
+    # so the delay grows with the clock; that batch is not constant, the next one is.
+    s = ClockSkew()
+    notes = []
+    for i in range(1, 80):
+        now = 0.05 * i
+        notes.append(s.observe(max(1e-3, now - 1.5), now))
+    notes = [x for x in notes if x]
+    assert s.offset == pytest.approx(1.5, abs=0.01)
+    assert any("behind" in x for x in notes)

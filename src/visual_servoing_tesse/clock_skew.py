@@ -37,8 +37,10 @@ class ClockSkew:
 
     def observe(self, stamp: float, now: float) -> Optional[str]:
         """One message stamped ``stamp`` arrived at ``now``; returns a diagnosis (to log
-        once) when a skew is found, or when stamps are far off but not constantly so."""
-        if self.offset is not None:
+        once) when a skew is found, or when stamps are far off but not constantly so.
+        A ``now`` of 0 or less is no clock yet (``use_sim_time`` before the first /clock):
+        a delay measured against it says nothing and would latch a wrong offset."""
+        if self.offset is not None or now <= 0.0:
             return None
         self._delays.append(now - stamp)
         if len(self._delays) < self.samples:
