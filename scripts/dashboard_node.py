@@ -12,7 +12,8 @@ buttons, and a start/stop button for the controller.
 
 Cost: with no page open it subscribes only the controller's latched ``phase_topic``
 (std_msgs/String, a message per phase change) and asks the master who publishes the
-drive topic once a second. A page subscribes the small
+drive topic once a second; not even ``/clock`` (dashboard/ros_clock.py: each subscriber of
+it costs the simulator a writer thread woken at every tick). A page subscribes /clock and the small
 topics (odometry, detections, errors, drive, ground truth); a camera stream subscribes the
 preview of the mode's perception node (``~preview_topic``, default topics.yaml's
 cone_preview_topic when parking, lane_preview_topic when line following: a JPEG of the
@@ -64,6 +65,7 @@ from sensor_msgs.msg import CameraInfo, CompressedImage, Image
 from std_msgs.msg import Float32, String
 
 from visual_servoing_tesse.dashboard import overlay as ovl
+from visual_servoing_tesse.dashboard.ros_clock import PageClock
 from visual_servoing_tesse.dashboard.ros_controller import ControllerLink
 from visual_servoing_tesse.dashboard.series import SeriesStore
 from visual_servoing_tesse.dashboard.server import make_app
@@ -226,6 +228,7 @@ class Dashboard:
         self.drive_pub = rospy.Publisher(self.topics_p["drive_topic"], AckermannDriveStamped,
                                          queue_size=10)
         self.master = rosgraph.Master(rospy.get_name())
+        self.clock = PageClock(rospy.get_param("/use_sim_time", False))
         self.stop = threading.Event()
         rospy.Subscriber(self.topics_p["phase_topic"], String, self.on_phase, queue_size=5)
         threading.Thread(target=self.watch, daemon=True, name="watch").start()
@@ -301,6 +304,7 @@ class Dashboard:
 
     def subscribe(self):
         t = self.topics_p
+        self.clock.start()
         subs = [
             rospy.Subscriber(t["odom_topic"], Odometry, self.on_odom, queue_size=5),
             rospy.Subscriber(t["drive_topic"], AckermannDriveStamped, self.on_drive,
@@ -331,6 +335,7 @@ class Dashboard:
             s.unregister()
         for s, _ in series.values():
             s.unregister()
+        self.clock.stop()
 
     # ------------------------------------------------------------------ callbacks
     def on_phase(self, msg):
@@ -481,7 +486,7 @@ class Dashboard:
             lane, camera, drive = self.lane, self.camera, self.drive
             trail, lane_gt = list(self.trail), self.lane_gt
             out = {
-                "wall": now, "ros_time": rospy.get_time(), "pages": self.pages,
+                "wall": now, "ros_time": self.clock.now_sec(), "pages": self.pages,
                 "viewers": self.viewers, "rtf": self.rtf, "phase": self.phase,
                 "camera_fps": self._fps(now),
                 "controller": {"running": self.driver is not None, "node": self.controller_node,
@@ -568,7 +573,9 @@ class Dashboard:
 
     def on_series(self, msg, args):
         topic, fields = args
-        t = rospy.get_time()
+        t = self.clock.now_sec()
+        if t is None:
+            return          # sim time, no /clock yet since the page opened
         for f in list(fields):
             try:
                 v = read_field(msg, f)
@@ -606,7 +613,7 @@ class Dashboard:
 
     def publish(self, cmd):
         msg = AckermannDriveStamped()
-        msg.header.stamp = rospy.Time.now()
+        msg.header.stamp = self.clock.now() or rospy.Time()   # zero: no clock yet
         msg.header.frame_id = "base_link_gt"
         msg.drive.speed, msg.drive.steering_angle = cmd.speed, cmd.steer
         try:
@@ -708,7 +715,8 @@ async def serve(dash: Dashboard):
 
 
 def main():
-    rospy.init_node("dashboard")
+    # no /clock until a page opens (PageClock says why); rospy's time is then the wall clock
+    rospy.init_node("dashboard", disable_rostime=True)
     # one thread for OpenCV's resize/convert/encode: a parallel one would take both cores of
     # a small machine at once, each frame, from perception
     cv2.setNumThreads(1)

@@ -3,6 +3,7 @@
 
 With the built-in simulator and perception running (parking.launch controller:=false
 dashboard:=true dashboard_port:=0), the test opens the dashboard page and, as a user would:
+0. before the page, the dashboard subscribes neither /clock nor odometry; with it, both;
 1. the camera stream shows an image; pressing w in the page moves the car (odometry
    changes) and the camera image changes; space stops it;
 2. Start controller: /parking_controller comes up, the page's plot receives /parking_error
@@ -25,6 +26,7 @@ import urllib.request
 
 import cv2
 import numpy as np
+import rosgraph
 import rosnode
 import rospkg
 import rospy
@@ -50,6 +52,12 @@ def wait_until(pred, timeout, what, step=0.2):
     raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
 
 
+def subscriptions(node: str):
+    """The topics ``node`` subscribes, as the master knows them."""
+    subs = rosgraph.Master("/dashboard_browser_test").getSystemState()[1]
+    return {topic for topic, nodes in subs if node in nodes}
+
+
 def decode_png(png: bytes) -> np.ndarray:
     return cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR).astype(np.float32)
 
@@ -62,6 +70,7 @@ class DashboardBrowserTest(unittest.TestCase):
         rospy.Subscriber("/tesse/odom", Odometry, cls.on_odom, queue_size=5)
         cls.url = wait_until(lambda: rospy.get_param("/dashboard/url", None), 90.0,
                              "the dashboard's URL param")
+        cls.subs_no_page = subscriptions("/dashboard")
         opts = webdriver.ChromeOptions()
         opts.binary_location = CHROMIUM
         opts.page_load_strategy = "eager"
@@ -112,6 +121,13 @@ class DashboardBrowserTest(unittest.TestCase):
                 return r.status, r.read().decode()
         except urllib.error.HTTPError as e:
             return e.code, e.read().decode()
+
+    def test_0_no_page_no_clock(self):
+        # no page yet: not even /clock (whose every subscriber costs the simulator a thread)
+        self.assertNotIn("/clock", self.subs_no_page)
+        self.assertNotIn("/tesse/odom", self.subs_no_page)
+        wait_until(lambda: {"/clock", "/tesse/odom"} <= subscriptions("/dashboard"), 30.0,
+                   "the page's subscriptions (/clock, odometry)")
 
     def test_1_teleop_moves_the_car_and_the_camera_changes(self):
         wait_until(lambda: self.js("return document.getElementById('camera').naturalWidth") > 0,
