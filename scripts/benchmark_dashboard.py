@@ -12,7 +12,7 @@ dashboard streaming the preview of the benchmark's detector (its ``~preview/comp
 parking.launch's dashboard streams cone_detector's; ``--dashboard-args
 "_preview_topic:=/none"`` makes it subscribe the raw camera topic instead, the way it did
 before the preview). Simulator: ``parking.launch controller:=false`` with
-``sim/rate_factor=0`` (flat out) and perception, the real-time factor it reports
+``sim/rate_factor=0`` (flat out; ``--rate-factor 1`` paces it at real time, as users run it) and perception, the real-time factor it reports
 (/tesse_sim/real_time_factor) and the seg image rate [wall Hz] over ``--sim-seconds``.
 The variants are interleaved ``--repeats`` times (this machine is shared: look at the
 spread). During each latency run it also takes the CPU time of the dashboard's process and
@@ -188,11 +188,11 @@ def latency_run(frames: int, watch=None):
     return float(m.group(1)), cpu
 
 
-def sim_run(variant: str, seconds: float):
+def sim_run(variant: str, seconds: float, rate_factor: float = 0.0):
     import rospy
     from std_msgs.msg import Float32
     args = ["roslaunch", "visual_servoing_tesse", "parking.launch", "controller:=false",
-            "sim_args:=sim/rate_factor=0", "dashboard_port:=0",
+            f"sim_args:=sim/rate_factor={rate_factor:g}", "dashboard_port:=0",
             f"dashboard:={'false' if variant in (VARIANTS[0], IDLE) else 'true'}"]
     if rospy.has_param("/dashboard/url"):
         rospy.delete_param("/dashboard/url")
@@ -240,6 +240,9 @@ def main() -> int:
     ap.add_argument("--frames", type=int, default=300)
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--sim-seconds", type=float, default=20.0)
+    ap.add_argument("--rate-factor", type=float, default=0.0,
+                    help="the simulator's sim/rate_factor (default 0: flat out; 1: paced at "
+                         "real time, as users run it)")
     ap.add_argument("--no-sim", action="store_true", help="latency runs only")
     ap.add_argument("--no-latency", action="store_true", help="simulator runs only")
     ap.add_argument("--variants", default="0,1,2,3,4",
@@ -251,6 +254,9 @@ def main() -> int:
                                                   "benchmark.json"))
     args = ap.parse_args()
     chosen = [VARIANTS[int(i)] for i in args.variants.split(",")]
+    if args.rate_factor < 0:
+        ap.error("--rate-factor must be >= 0")
+    pace = "flat out" if args.rate_factor == 0 else f"rate_factor {args.rate_factor:g}"
     port = free_port()
     os.environ["ROS_MASTER_URI"] = f"http://127.0.0.1:{port}"
     core = subprocess.Popen(["roscore", "-p", str(port)], stdout=subprocess.DEVNULL,
@@ -301,11 +307,11 @@ def main() -> int:
                 print(f"[{rep + 1}/{args.repeats}] latency  {variant:<20} median {lat:.2f} ms"
                       + "".join(f", {k} {v:.1f} % CPU" for k, v in cpu.items()), flush=True)
             for variant in ([] if args.no_sim else [v for v in chosen if v != RAW_PAGE]):
-                rtf, hz = sim_run(variant, args.sim_seconds)
+                rtf, hz = sim_run(variant, args.sim_seconds, args.rate_factor)
                 results[variant]["rtf"].append(rtf)
                 results[variant]["image_hz"].append(hz)
                 print(f"[{rep + 1}/{args.repeats}] simulator {variant:<20} real-time factor "
-                      f"{rtf:.2f}, seg images {hz:.1f} Hz (flat out)", flush=True)
+                      f"{rtf:.2f}, seg images {hz:.1f} Hz ({pace})", flush=True)
     finally:
         stop(core)
     print()
@@ -322,7 +328,7 @@ def main() -> int:
         if any(x is not None for x in r["browser_cpu_pct"]):
             print(f"  browser CPU [% core]    {cpu(r['browser_cpu_pct'])}")
         if r["rtf"]:
-            print(f"  sim RTF (flat out)      {' / '.join(f'{x:.2f}' for x in r['rtf'])}")
+            print(f"  sim RTF ({pace})".ljust(26) + " / ".join(f"{x:.2f}" for x in r["rtf"]))
             print(f"  seg images [wall Hz]    {' / '.join(f'{x:.0f}' for x in r['image_hz'])}"
                   "   (as this benchmark's own subscriber received them)")
     base = results.get(VARIANTS[0], {}).get("latency_ms")
@@ -343,7 +349,7 @@ def main() -> int:
                   f"   median {statistics.median(q):.2f}")
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, "w") as fh:
-        json.dump(results, fh, indent=2)
+        json.dump({"rate_factor": args.rate_factor, "variants": results}, fh, indent=2)
     print(f"written {os.path.normpath(args.out)}")
     return 0
 

@@ -236,3 +236,20 @@ def test_server_good_and_bad_requests():
         assert backend.viewers == 1
         r.close()
     run(with_client(body))
+
+
+def test_page_clock_is_sim_time_from_its_ticks_or_the_wall_clock():
+    # no master needed: the ticks are handed over as its /clock subscriber would
+    import time
+    import rospy
+    from rosgraph_msgs.msg import Clock
+    from visual_servoing_tesse.dashboard.ros_clock import PageClock
+    wall = PageClock(use_sim_time=False)
+    wall.start()                                  # nothing to subscribe without sim time
+    assert not wall.running and abs(wall.now_sec() - time.time()) < 1.0
+    sim = PageClock(use_sim_time=True)
+    assert sim.now() is None and sim.now_sec() is None   # no tick yet: no time to give
+    sim._on_clock(Clock(clock=rospy.Time(12, 500000000)))
+    assert sim.now_sec() == pytest.approx(12.5)
+    sim.stop()                                    # not started: a no-op, the last tick stays
+    assert sim.now_sec() == pytest.approx(12.5)
