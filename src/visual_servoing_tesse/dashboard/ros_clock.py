@@ -2,9 +2,9 @@
 
 Every rospy node under ``/use_sim_time`` subscribes ``/clock`` in ``init_node``, and the
 simulator's publisher then serves each subscriber from a writer thread of its own, woken at
-every tick (100 a second at real time, over 1000 flat out). On a 2-core machine that alone
-costs the simulator about 10 % of its flat-out rate per idle node (benchmark_dashboard.py
-variant 5). The dashboard needs ROS time only for a page: the plots' time axis and the
+every tick (100 a second at real time, over 1000 flat out). On a 2-core machine an idle
+node costs the simulator 5-10 % of its flat-out rate that way (benchmark_dashboard.py
+variant 5; docs/dashboard.md has the figures). The dashboard needs ROS time only for a page: the plots' time axis and the
 stamps of teleop commands. So it starts with rospy's own clock off (``init_node(...,
 disable_rostime=True)``, the one switch rospy has for that; ``rospy.get_time()`` is then
 the wall clock) and subscribes ``/clock`` itself from the first page until the page's
@@ -51,8 +51,8 @@ class PageClock:
             self._last = msg.clock
 
     def now(self):
-        """rospy.Time, or None under sim time before the first tick (or after ``stop``...
-        the last tick then, as rospy's own clock would stand still)."""
+        """rospy.Time: the wall clock, or under sim time the last tick received (None before
+        the first; after ``stop`` it stands still, as rospy's own clock would)."""
         import rospy
         if not self.use_sim_time:
             return rospy.Time.from_sec(time.time())
