@@ -12,8 +12,9 @@ dashboard streaming the preview of the benchmark's detector (its ``~preview/comp
 parking.launch's dashboard streams cone_detector's; ``--dashboard-args
 "_preview_topic:=/none"`` makes it subscribe the raw camera topic instead, the way it did
 before the preview). Simulator: ``parking.launch controller:=false`` with
-``sim/rate_factor=0`` (flat out; ``--rate-factor 1`` paces it at real time, as users run it) and perception, the real-time factor it reports
-(/tesse_sim/real_time_factor) and the seg image rate [wall Hz] over ``--sim-seconds``.
+``sim/rate_factor=0`` (flat out; ``--rate-factor 1`` paces it at real time, as users run
+it) and perception, the real-time factor it reports (/tesse_sim/real_time_factor) and the
+seg image rate [wall Hz] over ``--sim-seconds``.
 The variants are interleaved ``--repeats`` times (this machine is shared: look at the
 spread). During each latency run it also takes the CPU time of the dashboard's process and
 of the browser's processes (chromedriver's tree) from /proc, as a share of one core: where

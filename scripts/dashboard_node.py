@@ -12,10 +12,10 @@ buttons, and a start/stop button for the controller.
 
 Cost: with no page open it subscribes only the controller's latched ``phase_topic``
 (std_msgs/String, a message per phase change) and asks the master who publishes the
-drive topic once a second; not even ``/clock`` (dashboard/ros_clock.py: each subscriber of
-it costs the simulator a writer thread woken at every tick). A page subscribes /clock and the small
-topics (odometry, detections, errors, drive, ground truth); a camera stream subscribes the
-preview of the mode's perception node (``~preview_topic``, default topics.yaml's
+drive topic once a second; not even ``/clock`` (dashboard/ros_clock.py: each subscriber
+of it costs the simulator a writer thread woken at every tick). A page subscribes /clock and
+the small topics (odometry, detections, errors, drive, ground truth); a camera stream
+subscribes the preview of the mode's perception node (``~preview_topic``, default topics.yaml's
 cone_preview_topic when parking, lane_preview_topic when line following: a JPEG of the
 camera already shrunk to half size, at most 10 a second, which the node makes only while
 subscribed, preview.py), and only while no node publishes that, the raw camera topic itself
@@ -504,6 +504,8 @@ class Dashboard:
         out["cone_gt"] = xy(cone_gt)
         out["lane_gt"] = lane_gt if full else None
         out["car"] = self.car if full else None
+        out["default_series"] = [f"{topic}/{f}" for topic, f in self.default_series] \
+            if full else None
         out["lane_est"] = None
         if lane is not None and camera is not None and pose is not None and now - lane[3] < 1.0:
             seg = ovl.lane_on_ground(camera[0], camera[1], lane[1], lane[2])

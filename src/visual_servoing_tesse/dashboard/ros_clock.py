@@ -4,11 +4,11 @@ Every rospy node under ``/use_sim_time`` subscribes ``/clock`` in ``init_node``,
 simulator's publisher then serves each subscriber from a writer thread of its own, woken at
 every tick (100 a second at real time, over 1000 flat out). On a 2-core machine an idle
 node costs the simulator 5-10 % of its flat-out rate that way (benchmark_dashboard.py
-variant 5; docs/dashboard.md has the figures). The dashboard needs ROS time only for a page: the plots' time axis and the
-stamps of teleop commands. So it starts with rospy's own clock off (``init_node(...,
-disable_rostime=True)``, the one switch rospy has for that; ``rospy.get_time()`` is then
-the wall clock) and subscribes ``/clock`` itself from the first page until the page's
-topics are released after the last one.
+variant 5; docs/dashboard.md has the figures). The dashboard needs ROS time only for a
+page: the plots' time axis and the stamps of teleop commands. So it starts with rospy's
+own clock off (``init_node(..., disable_rostime=True)``, the one switch rospy has for
+that; ``rospy.get_time()`` is then the wall clock) and subscribes ``/clock`` itself from
+the first page until the page's topics are released after the last one.
 """
 from __future__ import annotations
 

@@ -4,9 +4,6 @@
 const $ = (id) => document.getElementById(id);
 const COLORS = ["#1f5fbf", "#d9480f", "#2f9e44", "#9c36b5", "#e8590c", "#0c8599", "#c2255c",
                 "#5c940d", "#364fc7", "#a61e4d", "#495057", "#f08c00"];
-const DEFAULT_SERIES = ["/parking_error/x_error", "/parking_error/y_error",
-                        "/parking_error/distance_error",
-                        "/tesse_sim/ground_truth/cross_track_error/data"];
 const MAX_POINTS = 6000;
 
 const plot = { keys: [], data: {}, chart: null, paused: false, points: 0, t0: null, dirty: true };
@@ -63,6 +60,11 @@ function onState(s) {
     : t.active ? `teleop: ${fmt(t.speed)} m/s, ${deg(t.steer)}\u00b0` : "teleop idle (press a key)");
   if (s.lane_gt) laneGt = s.lane_gt;
   if (s.car) car = s.car;
+  if (s.default_series && !defaultSeries.length) {   // the plots a page starts with
+    defaultSeries = s.default_series;
+    defaultSeries.forEach(ensureSeries);
+    if (!topicChosen) loadTopics();
+  }
   if (c.params && !paramsShown) loadParams();
   if (!c.params && paramsShown) { paramsShown = false; $("params").innerHTML = '<p class="msg">the controller is not running</p>'; }
   addSamples(s.samples || {});
@@ -158,15 +160,23 @@ function download(blob, name) {
 }
 
 let topics = [];
+let defaultSeries = [];   // "topic/field" keys, sent with the first state
+let topicChosen = false;  // the user picked a topic (else the first default one is shown)
+const seriesTopic = (key) => key.slice(0, key.lastIndexOf("/"));
 async function loadTopics() {
   try {
     topics = (await (await fetch("/api/topics")).json()).topics || [];
   } catch (e) { return; }
-  const sel = $("topic-select"), keep = sel.value;
+  const sel = $("topic-select");
+  // the user's pick stays; so does a default topic once shown (another may appear later)
+  const keep = topicChosen || defaultSeries.map(seriesTopic).includes(sel.value) ? sel.value : "";
   sel.innerHTML = "";
   for (const t of topics) sel.add(new Option(`${t.topic} (${t.type})`, t.topic));
   if (keep) sel.value = keep;
-  else if (topics.some((t) => t.topic === "/parking_error")) sel.value = "/parking_error";
+  else {
+    const first = defaultSeries.map(seriesTopic).find((x) => topics.some((t) => t.topic === x));
+    if (first) sel.value = first;
+  }
   fillFields();
 }
 
@@ -298,7 +308,7 @@ async function controller(action) {
 // ------------------------------------------------------------------ start
 $("ctl-start").addEventListener("click", () => controller("start"));
 $("ctl-stop").addEventListener("click", () => controller("stop"));
-$("topic-select").addEventListener("change", fillFields);
+$("topic-select").addEventListener("change", () => { topicChosen = true; fillFields(); });
 $("topic-select").addEventListener("focus", loadTopics);
 $("add-series").addEventListener("click", addSeries);
 $("pause").addEventListener("click", () => { plot.paused = !plot.paused; $("pause").textContent = plot.paused ? "Resume" : "Pause"; });
@@ -308,7 +318,6 @@ $("export-png").addEventListener("click", exportPng);
 $("window").addEventListener("change", () => redraw(true));
 $("param-filter").addEventListener("input", filterParams);
 window.addEventListener("resize", () => { if (plot.chart) plot.chart.setSize(plotSize()); });
-DEFAULT_SERIES.forEach(ensureSeries);
 connect();
 loadTopics();
 // The camera stream starts after the page has loaded: an endless MJPEG response would
