@@ -85,17 +85,26 @@ class Unusable(Exception):
 
 
 def wait_for_master():
-    """Block until a ROS master answers (saying so once); Ctrl-C raises NoMaster."""
+    """Block until a ROS master answers (saying so once); Ctrl-C raises NoMaster.
+
+    Ctrl-C is taken by a SIGINT handler of its own while waiting, not as KeyboardInterrupt:
+    rosgraph.is_master_online() catches every exception (a bare except), so a Ctrl-C that
+    lands during its XMLRPC call would be swallowed and the wait would go on for ever."""
+    import signal
     import rosgraph
-    if rosgraph.is_master_online():
-        return
-    print(f"plot_errors: no ROS master at {rosgraph.get_master_uri()} yet; waiting for it "
-          "(start roscore or a launch file; Ctrl-C quits)", file=sys.stderr, flush=True)
+    interrupted = threading.Event()
+    old = signal.signal(signal.SIGINT, lambda *_: interrupted.set())
     try:
-        while not rosgraph.is_master_online():
-            time.sleep(0.5)
-    except KeyboardInterrupt:
-        raise NoMaster() from None
+        if rosgraph.is_master_online():
+            return
+        print(f"plot_errors: no ROS master at {rosgraph.get_master_uri()} yet; waiting for "
+              "it (start roscore or a launch file; Ctrl-C quits)", file=sys.stderr, flush=True)
+        while not interrupted.is_set() and not rosgraph.is_master_online():
+            interrupted.wait(0.5)
+    finally:
+        signal.signal(signal.SIGINT, old)
+    if interrupted.is_set():
+        raise NoMaster()
 
 
 def sample_time(now: float, use_sim_time: bool):

@@ -189,3 +189,33 @@ def test_two_topics_from_a_bag_also_share_one_plot(tmp_path):
                  "line_tesse_sim_ground_truth_cross_track_error.png", "line_all.png"):
         assert os.path.getsize(tmp_path / name) > 400, name
     assert "wrote " + out + "_all.png" in res.stdout
+
+
+def test_ctrl_c_inside_the_master_check_is_not_swallowed(monkeypatch):
+    # rosgraph.is_master_online() has a bare except: a Ctrl-C landing inside its XMLRPC
+    # call used to be swallowed, and plot_errors waited for ever (a CI flake of the test
+    # above). Here every check gets the SIGINT in the middle and swallows what it raises.
+    import importlib.util
+    import signal
+    import time
+    rosgraph = pytest.importorskip("rosgraph")
+    spec = importlib.util.spec_from_file_location("plot_errors_mod",
+                                                  os.path.join(REPO, "scripts", "plot_errors.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    calls = []
+
+    def online_swallowing():
+        calls.append(1)
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+        except BaseException:
+            pass
+        return len(calls) > 5            # a master "comes up" on the 6th check
+    monkeypatch.setattr(rosgraph, "is_master_online", online_swallowing)
+    before = signal.getsignal(signal.SIGINT)
+    with pytest.raises(mod.NoMaster):
+        mod.wait_for_master()
+    assert signal.getsignal(signal.SIGINT) is before     # its handler is gone again
+    assert len(calls) <= 2
