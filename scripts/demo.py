@@ -321,13 +321,17 @@ def main(argv=None) -> int:
         summary["interrupted"] = True
         save_summary()
         print("\n[demo] interrupted: writing what is finished (Ctrl-C again skips the plots "
-              "and video; summary.json is already complete)", flush=True)
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+              "and video not yet written; summary.json is already complete)", flush=True)
 
+    # Ctrl-C while the plots and video are written only sets a flag, looked at between
+    # files: a KeyboardInterrupt raised inside matplotlib's or OpenCV's C code can come
+    # out as another error (matplotlib's Agg: "ValueError: Invalid bounding box").
+    again = []      # a list, not an Event: a signal handler must not take a lock
+    signal.signal(signal.SIGINT, lambda *_: again.append(True))
     files = []
-    try:
-        write_outputs(out, parking, by_speed, lines, video, files, rgb_video)
-    except KeyboardInterrupt:
+    write_outputs(out, parking, by_speed, lines, video, files, rgb_video,
+                  stop=lambda: bool(again))
+    if again:
         summary["interrupted"] = True
         print("[demo] interrupted again: the remaining plots and video skipped", flush=True)
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # the last summary, whole
@@ -347,11 +351,15 @@ def main(argv=None) -> int:
     return 0 if ok else 1
 
 
-def write_outputs(out, parking, by_speed, lines, video, files, rgb_video=None):
+def write_outputs(out, parking, by_speed, lines, video, files, rgb_video=None,
+                  stop=lambda: False):
     """Plots and video of whatever finished, each written whole or not at all; the names
-    written go into ``files`` as they are done."""
+    written go into ``files`` as they are done. Once ``stop()`` is true no further file is
+    started."""
 
     def keep(name, write):
+        if stop():
+            return
         atomic(os.path.join(out, name), write)
         files.append(name)
 

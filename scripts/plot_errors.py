@@ -11,6 +11,7 @@ import argparse
 import os
 import sys
 import threading
+import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, "src"))
@@ -83,26 +84,44 @@ class Unusable(Exception):
     """A topic's message type cannot be loaded (one line for the user)."""
 
 
+def master_answers(uri: str, timeout: float = 2.0) -> bool:
+    """Does a ROS master answer at ``uri`` within ``timeout`` seconds? Unlike
+    rosgraph.is_master_online(), the call cannot block for ever (a port that accepts but
+    never answers) and does not swallow KeyboardInterrupt (its bare except)."""
+    import socket
+    import xmlrpc.client
+    old = socket.getdefaulttimeout()
+    socket.setdefaulttimeout(timeout)
+    try:
+        xmlrpc.client.ServerProxy(uri).getPid("/plot_errors")
+        return True
+    except (OSError, xmlrpc.client.Error):
+        return False
+    finally:
+        socket.setdefaulttimeout(old)
+
+
 def wait_for_master():
     """Block until a ROS master answers (saying so once); Ctrl-C raises NoMaster.
 
-    Ctrl-C is taken by a SIGINT handler of its own while waiting, not as KeyboardInterrupt:
-    rosgraph.is_master_online() catches every exception (a bare except), so a Ctrl-C that
-    lands during its XMLRPC call would be swallowed and the wait would go on for ever."""
+    Ctrl-C is taken by a SIGINT handler of its own while waiting, which only appends to a
+    list (a handler that took a lock, as threading.Event.set does, could deadlock on one
+    the interrupted main thread holds), and each check is bounded in time."""
     import signal
     import rosgraph
-    interrupted = threading.Event()
-    old = signal.signal(signal.SIGINT, lambda *_: interrupted.set())
+    uri = rosgraph.get_master_uri()
+    interrupted = []
+    old = signal.signal(signal.SIGINT, lambda *_: interrupted.append(True))
     try:
-        if rosgraph.is_master_online():
+        if master_answers(uri):
             return
-        print(f"plot_errors: no ROS master at {rosgraph.get_master_uri()} yet; waiting for "
-              "it (start roscore or a launch file; Ctrl-C quits)", file=sys.stderr, flush=True)
-        while not interrupted.is_set() and not rosgraph.is_master_online():
-            interrupted.wait(0.5)
+        print(f"plot_errors: no ROS master at {uri} yet; waiting for it (start roscore or a "
+              "launch file; Ctrl-C quits)", file=sys.stderr, flush=True)
+        while not interrupted and not master_answers(uri):
+            time.sleep(0.2)
     finally:
         signal.signal(signal.SIGINT, old)
-    if interrupted.is_set():
+    if interrupted:
         raise NoMaster()
 
 

@@ -100,7 +100,9 @@ def test_ctrl_c_before_any_master_is_one_line_not_a_traceback(tmp_path):
     import signal
     import time
     uri = f"http://127.0.0.1:{free_port()}/"      # nobody listens there
-    proc = subprocess.Popen([sys.executable, PLOT, "--out", str(tmp_path / "e")],
+    # -X faulthandler: if it hangs, SIGABRT makes it print where (a CI run hung once)
+    proc = subprocess.Popen([sys.executable, "-X", "faulthandler", PLOT, "--out",
+                             str(tmp_path / "e")],
                             env=_unsourced_env(uri), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     import select
@@ -112,7 +114,12 @@ def test_ctrl_c_before_any_master_is_one_line_not_a_traceback(tmp_path):
     assert "no ROS master at" in first and "waiting" in first, first
     time.sleep(0.5)
     proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=30)
+    try:
+        out, err = proc.communicate(timeout=30)
+    except subprocess.TimeoutExpired:
+        proc.send_signal(signal.SIGABRT)
+        out, err = proc.communicate(timeout=30)
+        pytest.fail(f"plot_errors still waiting 30 s after Ctrl-C; where it was:\n{err[-4000:]}")
     assert proc.returncode == 1, out + err
     assert "Traceback" not in out + err and "ROSInitException" not in err, err
     assert "stopped before anything was recorded" in err
@@ -193,12 +200,12 @@ def test_two_topics_from_a_bag_also_share_one_plot(tmp_path):
 
 def test_ctrl_c_inside_the_master_check_is_not_swallowed(monkeypatch):
     # rosgraph.is_master_online() has a bare except: a Ctrl-C landing inside its XMLRPC
-    # call used to be swallowed, and plot_errors waited for ever (a CI flake of the test
-    # above). Here every check gets the SIGINT in the middle and swallows what it raises.
+    # call used to be swallowed, and plot_errors waited for ever. Here every check gets
+    # the SIGINT in the middle and swallows what it raises, as that call would.
     import importlib.util
     import signal
     import time
-    rosgraph = pytest.importorskip("rosgraph")
+    pytest.importorskip("rosgraph")
     spec = importlib.util.spec_from_file_location("plot_errors_mod",
                                                   os.path.join(REPO, "scripts", "plot_errors.py"))
     mod = importlib.util.module_from_spec(spec)
@@ -213,9 +220,27 @@ def test_ctrl_c_inside_the_master_check_is_not_swallowed(monkeypatch):
         except BaseException:
             pass
         return len(calls) > 5            # a master "comes up" on the 6th check
-    monkeypatch.setattr(rosgraph, "is_master_online", online_swallowing)
+    monkeypatch.setattr(mod, "master_answers", lambda _uri: online_swallowing())
     before = signal.getsignal(signal.SIGINT)
     with pytest.raises(mod.NoMaster):
         mod.wait_for_master()
     assert signal.getsignal(signal.SIGINT) is before     # its handler is gone again
     assert len(calls) <= 2
+
+
+def test_a_port_that_never_answers_is_no_master():
+    # something listens but never answers (not a master): each check ends in its timeout
+    import importlib.util
+    import socket
+    import time
+    spec = importlib.util.spec_from_file_location("plot_errors_mod2",
+                                                  os.path.join(REPO, "scripts", "plot_errors.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    with socket.socket() as srv:
+        srv.bind(("127.0.0.1", 0))
+        srv.listen(1)
+        t0 = time.monotonic()
+        assert mod.master_answers(f"http://127.0.0.1:{srv.getsockname()[1]}/", 0.5) is False
+        assert time.monotonic() - t0 < 5.0
+    assert socket.getdefaulttimeout() is None          # left as it was
