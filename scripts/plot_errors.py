@@ -113,12 +113,13 @@ def wait_for_master():
     interrupted = []
     old = signal.signal(signal.SIGINT, lambda *_: interrupted.append(True))
     try:
-        if master_answers(uri):
-            return
-        print(f"plot_errors: no ROS master at {uri} yet; waiting for it (start roscore or a "
-              "launch file; Ctrl-C quits)", file=sys.stderr, flush=True)
-        while not interrupted and not master_answers(uri):
+        up = master_answers(uri)
+        if not up:
+            print(f"plot_errors: no ROS master at {uri} yet; waiting for it (start roscore "
+                  "or a launch file; Ctrl-C quits)", file=sys.stderr, flush=True)
+        while not up and not interrupted:
             time.sleep(0.2)
+            up = master_answers(uri)
     finally:
         signal.signal(signal.SIGINT, old)
     if interrupted:
