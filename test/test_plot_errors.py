@@ -198,18 +198,23 @@ def test_two_topics_from_a_bag_also_share_one_plot(tmp_path):
     assert "wrote " + out + "_all.png" in res.stdout
 
 
+def _plot_module():
+    """scripts/plot_errors.py as a module (it is a script, not in the package)."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("plot_errors_script", PLOT)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
 def test_ctrl_c_inside_the_master_check_is_not_swallowed(monkeypatch):
     # rosgraph.is_master_online() has a bare except: a Ctrl-C landing inside its XMLRPC
     # call used to be swallowed, and plot_errors waited for ever. Here every check gets
     # the SIGINT in the middle and swallows what it raises, as that call would.
-    import importlib.util
     import signal
     import time
     pytest.importorskip("rosgraph")
-    spec = importlib.util.spec_from_file_location("plot_errors_mod",
-                                                  os.path.join(REPO, "scripts", "plot_errors.py"))
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = _plot_module()
     calls = []
 
     def online_swallowing():
@@ -230,13 +235,9 @@ def test_ctrl_c_inside_the_master_check_is_not_swallowed(monkeypatch):
 
 def test_a_port_that_never_answers_is_no_master():
     # something listens but never answers (not a master): each check ends in its timeout
-    import importlib.util
     import socket
     import time
-    spec = importlib.util.spec_from_file_location("plot_errors_mod2",
-                                                  os.path.join(REPO, "scripts", "plot_errors.py"))
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = _plot_module()
     with socket.socket() as srv:
         srv.bind(("127.0.0.1", 0))
         srv.listen(1)
