@@ -40,3 +40,11 @@ cone:                             # the 28-inch traffic cone: perception's prior
   height: 0.71                    # [m]   learned from full views); the simulator draws it
   r_base: 0.18                    # [m]   unless told otherwise (sim.yaml cone_*)
   r_top: 0.04                     # [m]
+
+safety:                           # what the safety envelope and the drive watchdog count on:
+  # facts of the robot and its drive interface, measured, not tuned; nothing overrides them
+  max_decel: 4.0                  # [m/s^2] braking the envelope plans with (the car brakes at 8)
+  reaction_time: 0.15             # [s] floor of the envelope's reaction time (a larger one
+                                  #     measured at run time is used instead)
+  top_speed: 10.0                 # [m/s] no command beyond this, forward or back
+  command_hold: 0.2               # [s] the drive watchdog's timeout: no command acts longer

@@ -10,6 +10,8 @@ One place for each fact of the robot, read by everything that needs it:
   simulator renders from and where the perception's homography looks from.
 * ``ConeDims``: the cone the stack expects (perception's prior, the envelope's radius,
   the simulated cone unless a test asks for another).
+* ``SafetyFacts``: what the safety envelope and the drive watchdog count on (the braking
+  to plan with, the reaction-time floor, the top speed, how long a command may hold).
 
 The nodes get the file in their private namespace ``~robot`` (the launch files load it)
 and read it with ``robot_from_mapping``; offline code uses ``load_robot()`` (the
@@ -77,11 +79,28 @@ class ConeDims:
 
 
 @dataclass(frozen=True)
+class SafetyFacts:
+    """What the safety envelope and the drive watchdog may count on: facts of the robot
+    and of its drive interface, measured, not tuned (nothing else may override them)."""
+    max_decel: float = field(lo=0.5, hi=20.0, unit="m/s^2",
+                             doc="braking the envelope plans with (the car's, with margin)")
+    reaction_time: float = field(lo=0.05, hi=2.0, unit="s",
+                                 doc="floor of the envelope's reaction time (the one measured "
+                                     "at run time is used when larger)")
+    top_speed: float = field(lo=0.1, hi=30.0, unit="m/s", doc="no command beyond, either way")
+    command_hold: float = field(lo=0.05, hi=1.0, unit="s",
+                                doc="longest a drive command acts without a newer one: the "
+                                    "drive watchdog's timeout (it sends zero after this)")
+
+
+@dataclass(frozen=True)
 class Robot:
-    """The whole description: the car, its cameras' mounts by name, the cone."""
+    """The whole description: the car, its cameras' mounts by name, the cone, the facts
+    the safety envelope counts on."""
     vehicle: VehicleParams
     cameras: Dict[str, CameraMount]
     cone: ConeDims
+    safety: SafetyFacts
 
     def camera(self, name: str = SEG_CAM) -> CameraMount:
         """The mount of camera ``name``; ConfigError naming the known ones."""
@@ -92,7 +111,7 @@ class Robot:
                               f"known: {sorted(self.cameras)}") from None
 
 
-SECTIONS = ("vehicle", "cameras", "cone")
+SECTIONS = ("vehicle", "cameras", "cone", "safety")
 
 
 def robot_from_mapping(data: Mapping[str, Any], where: str = "robot") -> Robot:
@@ -116,7 +135,8 @@ def robot_from_mapping(data: Mapping[str, Any], where: str = "robot") -> Robot:
         vehicle=from_mapping(VehicleParams, data["vehicle"], where=f"{where}/vehicle"),
         cameras={str(name): from_mapping(CameraMount, mount, where=f"{where}/cameras/{name}")
                  for name, mount in cameras.items()},
-        cone=cone)
+        cone=cone,
+        safety=from_mapping(SafetyFacts, data["safety"], where=f"{where}/safety"))
 
 
 def load_robot(path: str = ROBOT_YAML) -> Robot:
