@@ -7,13 +7,15 @@ WS    := $(ROOT)/.catkin_ws
 SETUP := source $(WS)/devel/setup.bash
 PY    := $(VENV)/bin/python
 
-.PHONY: all deps build test lint pytest rostest demo evaluate clean help
+.PHONY: all deps build test lint compat pytest rostest test-oldest demo evaluate clean help
 
 all: build
 
 help:
 	@echo "make build    install ROS 1 + venv if missing, build $(WS)"
-	@echo "make test     lint, pytest, rostest (everything, from scratch if needed)"
+	@echo "make test     lint, compat, pytest, rostest (everything, from scratch if needed)"
+	@echo "make compat   Python 3.8: vermin finds no newer syntax or API, pip resolves its pins"
+	@echo "make test-oldest  pytest in .venv-oldest: the oldest supported numpy/OpenCV/... pins"
 	@echo "make demo     headless parking + line following demo -> results/demo/"
 	@echo "make evaluate 50 random parking starts + line following at 3 speeds -> results/eval/"
 	@echo "make clean    remove the workspace build (keeps .venv)"
@@ -30,6 +32,15 @@ lint: build
 	@echo "[lint] catkin_lint (errors fail)"
 	@$(SETUP) && catkin_lint -q --pkg visual_servoing_tesse $(WS)/src
 
+# Python 3.8 (ROS Noetic) and newer: no syntax or library API of a newer Python (vermin,
+# annotations included), and requirements.txt's pins for 3.8 resolve (pip, no install).
+compat: build
+	@echo "[compat] vermin: Python 3.8 or newer, annotations evaluated"
+	@cd $(ROOT) && $(VENV)/bin/vermin -q -t=3.8- --eval-annotations --feature union-types \
+		--violations --no-tips src scripts computer_vision test \
+		|| { echo "[compat] the code needs a Python newer than 3.8 (above)"; exit 1; }
+	@bash $(ROOT)/scripts/check_requirements.sh 3.8 $(PY)
+
 pytest: build
 	@echo "[pytest] library and tools (no ROS master needed)"
 	@$(SETUP) && cd $(ROOT) && $(PY) -m pytest test
@@ -37,7 +48,16 @@ pytest: build
 rostest: build
 	@$(SETUP) && bash $(ROOT)/scripts/run_rostests.sh $(ROOT)/test
 
-test: lint pytest rostest
+test: lint compat pytest rostest
+
+# pytest on the oldest supported libraries (requirements.txt's Python 3.8-3.10 pins: numpy
+# 1.24, OpenCV 4.8, ...) installed for this machine's ROS Python, in .venv-oldest.
+# (Node scripts started by tests run through the workspace's relays, i.e. .venv.)
+test-oldest: build
+	@$(PY) $(ROOT)/scripts/requirements_for.py 3.10 $(ROOT)/requirements.txt > $(WS)/oldest-requirements.txt
+	@VENV=.venv-oldest REQUIREMENTS=.catkin_ws/oldest-requirements.txt bash $(ROOT)/scripts/bootstrap.sh $(ROOT)
+	@echo "[test-oldest] pytest with $$($(ROOT)/.venv-oldest/bin/python -c 'import numpy, cv2; print("numpy", numpy.__version__, "OpenCV", cv2.__version__)')"
+	@$(SETUP) && cd $(ROOT) && $(ROOT)/.venv-oldest/bin/python -m pytest test
 
 demo: build
 	@$(SETUP) && cd $(ROOT) && $(PY) scripts/demo.py --out $(ROOT)/results/demo $(DEMO_ARGS)

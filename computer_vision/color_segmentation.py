@@ -10,6 +10,7 @@ the car drives with.
 
 import os
 import sys
+from typing import Optional
 
 import numpy as np
 
@@ -25,7 +26,7 @@ from visual_servoing_tesse.vision.cone_color import NO_BOX, Box, find_box  # noq
 __all__ = ["NO_BOX", "Box", "cd_color_segmentation"]
 
 
-def cd_color_segmentation(img: np.ndarray, template: np.ndarray | None = None) -> Box:
+def cd_color_segmentation(img: np.ndarray, template: Optional[np.ndarray] = None) -> Box:
     """Bounding box ((xmin, ymin), (xmax, ymax)) of the orange cone in a BGR image.
 
     ``template`` is unused (kept for the course's signature; any array or None). Returns

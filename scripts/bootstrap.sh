@@ -4,6 +4,8 @@
 #   2. chromium + chromium-driver (apt) for the dashboard's browser test;
 #   3. the project venv (.venv) with the pinned PyPI packages, seeing the system's ROS Python.
 # Usage: scripts/bootstrap.sh <repo-root>
+# VENV=dir REQUIREMENTS=file (both relative to the repo root) make another venv from another
+# requirements file (`make test-oldest`: .venv-oldest with the oldest supported pins).
 set -euo pipefail
 root=${1:-$(cd "$(dirname "$0")/.." && pwd)}
 cd "$root"
@@ -66,19 +68,20 @@ if ! "$ros_python" -c 'import rospy, catkin_pkg' 2>/dev/null; then
   say "error: $ros_python cannot import rospy and catkin_pkg; is ROS 1 installed?"
   exit 1
 fi
-venv=.venv
+venv=${VENV:-.venv}
+requirements=${REQUIREMENTS:-requirements.txt}
 stamp=$venv/.requirements.sha
-want=$(sha256sum requirements.txt | cut -d' ' -f1)
+want=$(sha256sum "$requirements" | cut -d' ' -f1)
 if [ ! -x $venv/bin/python ] || [ "$(cat $stamp 2>/dev/null)" != "$want" ]; then
   if [ ! -x $venv/bin/python ]; then
     say "creating $venv (from $ros_python, seeing the system's ROS packages)"
     "$ros_python" -m venv --system-site-packages $venv
   fi
-  say "installing PyPI packages from requirements.txt into $venv"
+  say "installing PyPI packages from $requirements into $venv"
   # (pip's notes about absent local index folders of this machine's pip config are noise)
-  if ! $venv/bin/python -m pip install -q --disable-pip-version-check -r requirements.txt 2>&1 \
+  if ! $venv/bin/python -m pip install -q --disable-pip-version-check -r "$requirements" 2>&1 \
       | { grep -v "^WARNING: Location '.*' is ignored" || true; }; then
-    say "pip install -r requirements.txt failed (see above)"; exit 1
+    say "pip install -r $requirements failed (see above)"; exit 1
   fi
   echo "$want" > $stamp
 fi

@@ -39,6 +39,7 @@ import math
 import os
 import sys
 import types
+from typing import Optional
 from dataclasses import dataclass
 
 import numpy as np
@@ -112,9 +113,9 @@ class ConeRow:
     camera: str
     spot: tuple
     truth: tuple
-    estimate: tuple | None
-    contact: tuple | None
-    hidden: bool | None
+    estimate: Optional[tuple]
+    contact: Optional[tuple]
+    hidden: Optional[bool]
 
     @property
     def range(self) -> float:

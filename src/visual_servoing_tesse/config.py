@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-from typing import Any, Dict, Mapping, Type, TypeVar
+from typing import Any, Dict, Mapping, Optional, Type, TypeVar
 
 import yaml
 
@@ -24,8 +24,8 @@ class ConfigError(ValueError):
     """A parameter file or namespace is missing a key, has an unknown one, or an absurd value."""
 
 
-def field(default: Any = dataclasses.MISSING, *, lo: float | None = None,
-          hi: float | None = None, unit: str = "", doc: str = ""):
+def field(default: Any = dataclasses.MISSING, *, lo: Optional[float] = None,
+          hi: Optional[float] = None, unit: str = "", doc: str = ""):
     """A dataclass field with optional inclusive bounds and a unit, checked by ``from_mapping``."""
     meta = {"lo": lo, "hi": hi, "unit": unit, "doc": doc}
     return dataclasses.field(default=default, metadata=meta)
@@ -109,7 +109,7 @@ def from_mapping(cls: Type[T], data: Mapping[str, Any], where: str = "params",
     return cls(**values)
 
 
-def load_params(cls: Type[T], path: str, section: str | None = None) -> T:
+def load_params(cls: Type[T], path: str, section: Optional[str] = None) -> T:
     """``cls`` from a YAML file (optionally one top-level section of it)."""
     data = load_yaml(path)
     where = path

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import csv
 import os
-from typing import Dict, Tuple
+from typing import Dict, Optional, Tuple
 
 RGB = Tuple[int, int, int]
 
@@ -84,6 +84,6 @@ class LabelMap:
         return list(self._colors)
 
 
-def load_labels(path: str | None = None) -> LabelMap:
+def load_labels(path: Optional[str] = None) -> LabelMap:
     """The mapping at ``path``, or the project's own when ``path`` is empty."""
     return LabelMap.from_csv(path or DEFAULT_CSV)

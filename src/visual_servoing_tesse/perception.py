@@ -24,7 +24,7 @@ from __future__ import annotations
 import dataclasses
 import os
 from dataclasses import dataclass
-from typing import Any, Dict, Optional, Tuple
+from typing import Any, Dict, Optional, Tuple, Union
 
 import numpy as np
 
@@ -114,7 +114,7 @@ class ConePipeline:
                  camera: Optional[PinholeCamera] = None):
         self.labels = labels
         self.det_p, self.hom_p = detector, homography
-        self.detector: Optional[ConeDetector | ColorConeDetector] = None
+        self.detector: Union[ConeDetector, ColorConeDetector, None] = None
         self.locator: Optional[ConeLocator] = None
         self.homography: Optional[GroundHomography] = None
         self.camera: Optional[PinholeCamera] = None

@@ -98,7 +98,7 @@ def serialized_image_problem(buff: bytes) -> Optional[str]:
     return image_problem(height, width, step, encoding, data_len)
 
 
-def image_to_numpy(msg, desired: str | None = None) -> np.ndarray:
+def image_to_numpy(msg, desired: Optional[str] = None) -> np.ndarray:
     """Image message -> (H, W, C) uint8 array (H, W for mono8).
 
     ``desired`` ('rgb8', 'bgr8', 'mono8', ...) converts the channel order; None keeps

@@ -30,7 +30,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Optional, Tuple
+from typing import Optional, Tuple, Union
 
 import numpy as np
 
@@ -161,7 +161,7 @@ class LineResult:
     lost_along: Tuple[float, ...] = ()
 
 
-def run_line_follow(track: str | Track = "line_follower_flat", speed: float = 2.0,
+def run_line_follow(track: Union[str, Track] = "line_follower_flat", speed: float = 2.0,
                     distance: float = 175.0, cfg: Optional[EvalConfig] = None,
                     labels: Optional[LabelMap] = None, observer=None) -> LineResult:
     """Follow the lane for ``distance`` m of its arc length at ``speed``; cross-track metrics."""

@@ -43,7 +43,7 @@ CAMERA_MODES = ("seg", "rgb")
 LINE_FOLLOWER_LAUNCH = os.path.join(os.path.dirname(PARAMS_DIR), "launch", "line_follower.launch")
 
 
-@functools.cache
+@functools.lru_cache(maxsize=None)
 def lookahead_law(path: str = LINE_FOLLOWER_LAUNCH) -> Tuple[float, float]:
     """``(base [m], per_speed [s])``: the defaults of line_follower.launch's
     ``lookahead_base`` and ``lookahead_per_speed`` args (lookahead = base + per_speed * v)."""

@@ -18,7 +18,7 @@ horizontal line is evaluated by column.
 from __future__ import annotations
 
 import math
-from typing import Tuple
+from typing import Optional, Tuple
 
 import cv2
 import numpy as np
@@ -87,7 +87,7 @@ class GroundHomography:
             out[ok] = p[:, :2] / p[:, 2:3]
         return out
 
-    def pixel_to_ground(self, uv) -> XY | None:
+    def pixel_to_ground(self, uv) -> Optional[XY]:
         """One pixel (u, v) -> ground (x, y) [m] in base_link_gt, or None at/above the horizon."""
         xy = self.pixels_to_ground(np.asarray(uv, dtype=float).reshape(1, 2))[0]
         if not np.all(np.isfinite(xy)):
@@ -105,7 +105,7 @@ class GroundHomography:
         uv[~ahead] = np.nan
         return uv
 
-    def ground_to_pixel(self, xy) -> XY | None:
+    def ground_to_pixel(self, xy) -> Optional[XY]:
         """One ground point (x, y) [m] -> pixel (u, v), or None when it is behind the camera."""
         uv = self.grounds_to_pixel(np.asarray(xy, dtype=float).reshape(1, 2))[0]
         if not np.all(np.isfinite(uv)):
@@ -125,7 +125,7 @@ def line_from_u_of_v(a: float, c: float) -> Tuple[float, float]:
     return m, -c / a
 
 
-def lane_points_image(camera: PinholeCamera, m: float, b: float) -> np.ndarray | None:
+def lane_points_image(camera: PinholeCamera, m: float, b: float) -> Optional[np.ndarray]:
     """Two distinct pixels on the line ``v = m u + b``, for mapping it to the ground.
 
     Sampled by ROW, ``u = (v - b) / m``, at the bottom row and halfway between it and
@@ -144,7 +144,7 @@ def lane_points_image(camera: PinholeCamera, m: float, b: float) -> np.ndarray |
 
 
 def lane_lookahead(homography: GroundHomography, camera: PinholeCamera, m: float, b: float,
-                   lookahead_m: float) -> XY | None:
+                   lookahead_m: float) -> Optional[XY]:
     """The ground point of image line ``v = m u + b`` at ``lookahead_m`` from base_link_gt.
 
     The image line maps to a ground line (a homography keeps lines straight); the

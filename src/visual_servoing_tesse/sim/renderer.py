@@ -159,7 +159,7 @@ class Renderer:
         r = e[:, :3] @ r_bw
         return np.hstack([r, (e[:, :3] @ t_bw + e[:, 3])[:, None]])
 
-    def render_labels(self, pose, out: np.ndarray | None = None) -> np.ndarray:
+    def render_labels(self, pose, out: Optional[np.ndarray] = None) -> np.ndarray:
         """(H, W) uint8 label indices (see ``scene.L_*``) seen from ``pose``."""
         p = as_pose(pose)
         labels = out if out is not None else np.empty((self.height, self.width), np.uint8)
@@ -180,8 +180,8 @@ class Renderer:
         four = self._rgba.view(np.uint8).reshape(self.height, self.width, 4)
         return cv2.cvtColor(four, cv2.COLOR_RGBA2RGB)
 
-    def ground_cells(self, pose, x0: float | None = None, y0: float | None = None,
-                     cell: float | None = None) -> tuple:
+    def ground_cells(self, pose, x0: Optional[float] = None, y0: Optional[float] = None,
+                     cell: Optional[float] = None) -> tuple:
         """(col, row) float32 arrays (rows v0..v1, all columns): each ground pixel's ground
         point for car ``pose`` as cells of a grid with origin (x0, y0) [m] and ``cell`` [m]
         (cell centres at integers; default: the world raster). For texturing in world

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Dict, Mapping, Optional
+from typing import Any, Dict, Mapping, Optional, Union
 
 import numpy as np
 
@@ -141,12 +141,12 @@ class Simulator:
     """A track, the car on it, the seg camera and the RGB camera. Not thread-safe: lock
     around it in a node. The RGB renderer is built on the first ``render_rgb`` call."""
 
-    def __init__(self, track: Track | str = "big_cone_parking", *, seed: int | None = None,
-                 camera: CameraParams | None = None, robot: Robot | None = None,
-                 vehicle: VehicleParams | None = None, mount: CameraMount | None = None,
-                 vehicle_sim: VehicleSimParams | None = None,
-                 rgb_camera: RgbCameraParams | None = None,
-                 labels: LabelMap | None = None, physics_rate: float = 100.0,
+    def __init__(self, track: Union[Track, str] = "big_cone_parking", *, seed: Optional[int] = None,
+                 camera: Optional[CameraParams] = None, robot: Optional[Robot] = None,
+                 vehicle: Optional[VehicleParams] = None, mount: Optional[CameraMount] = None,
+                 vehicle_sim: Optional[VehicleSimParams] = None,
+                 rgb_camera: Optional[RgbCameraParams] = None,
+                 labels: Optional[LabelMap] = None, physics_rate: float = 100.0,
                  start_time: float = 0.0, raster_resolution: float = 0.02):
         """``robot`` (default params/robot.yaml) gives the car and the seg camera's mount;
         ``vehicle`` and ``mount`` replace those of the robot (another car, another mount)."""
@@ -163,7 +163,7 @@ class Simulator:
         self.rgb_camera_params = rgb_camera or RgbCameraParams()
         self.rgb_camera: PinholeCamera = \
             self.rgb_camera_params.camera_params(self.camera_params).pinhole(self.camera.mount)
-        self._rgb_renderer: RgbRenderer | None = None
+        self._rgb_renderer: Optional[RgbRenderer] = None
         self.physics_dt = 1.0 / physics_rate
         self.start_time = float(start_time)
         st = track.start
@@ -197,7 +197,7 @@ class Simulator:
         return self.pose.to_world([[self.vehicle_params.bumper_offset, 0.0]])[0]
 
     # --------------------------------------------------------------- control
-    def set_command(self, speed: float, steer: float, stamp: float | None = None) -> None:
+    def set_command(self, speed: float, steer: float, stamp: Optional[float] = None) -> None:
         """Drive command: ``speed`` [m/s] (negative = reverse), ``steer`` [rad] positive left,
         received at sim time ``stamp`` (default: now). It holds until the next command or
         until it is ``command_timeout`` old, then the car brakes to a stop."""
@@ -215,7 +215,7 @@ class Simulator:
             self.time = round(self.time + dt / n, 9)
         return self.vehicle.state
 
-    def reset(self, pose: Pose2D | None = None) -> None:
+    def reset(self, pose: Optional[Pose2D] = None) -> None:
         """Put the car back at rest at ``pose`` (default: the track's start); keeps the time."""
         p = pose or self.track.start
         self.vehicle.reset(VehicleState(p.x, p.y, p.yaw))

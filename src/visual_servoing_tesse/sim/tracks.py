@@ -28,7 +28,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import Optional, Tuple, Union
 
 import numpy as np
 
@@ -114,11 +114,11 @@ class Track:
         s, d = self.lane.project(arr.reshape(-1, 2))
         return (float(s[0]), float(d[0])) if arr.ndim == 1 else (s, d)
 
-    def cross_track_error(self, xy) -> np.ndarray | float:
+    def cross_track_error(self, xy) -> Union[np.ndarray, float]:
         """Signed distance [m] of world point(s) to the lane centre line, positive = left of it."""
         return self.lane_coordinates(xy)[1]
 
-    def along_track(self, xy) -> np.ndarray | float:
+    def along_track(self, xy) -> Union[np.ndarray, float]:
         """Arc length [m] along the lane of the nearest centre-line point to world point(s)."""
         return self.lane_coordinates(xy)[0]
 
@@ -141,7 +141,7 @@ def _buildings_along(path: Polyline, rng, s_values, clearance: float, roads) -> 
     return solids
 
 
-@functools.cache
+@functools.lru_cache(maxsize=None)
 def parking_world(resolution: float = 0.02) -> World:
     """An open lot beside a straight road, the cone at PARKING_CONE_XY, distractors around."""
     side = 3.5 + 0.3 + 2.0
@@ -179,7 +179,7 @@ def parking_world(resolution: float = 0.02) -> World:
                  resolution=resolution)
 
 
-@functools.cache
+@functools.lru_cache(maxsize=None)
 def line_world(resolution: float = 0.02) -> World:
     """The line-follower road: 280 m of straights and 25/30 m arcs, dashed and double paint."""
     path = Polyline.from_segments((0.0, 0.0), 0.0, LINE_SEGMENTS)
@@ -203,9 +203,9 @@ def _default_camera() -> PinholeCamera:
     return PinholeCamera.from_fov(720, 480, math.pi / 3)
 
 
-def random_parking_start(rng: np.random.Generator, world: World | None = None,
+def random_parking_start(rng: np.random.Generator, world: Optional[World] = None,
                          distance: Tuple[float, float] = (3.0, 18.0),
-                         camera: PinholeCamera | None = None, margin_px: float = 20.0,
+                         camera: Optional[PinholeCamera] = None, margin_px: float = 20.0,
                          max_tries: int = 1000) -> Pose2D:
     """A car pose with the world's cone ``distance`` m from base_link_gt, inside the camera
     image (cone axis at mid-height at least ``margin_px`` from the left/right edges), any
@@ -247,7 +247,7 @@ def random_line_start(rng: np.random.Generator, lane: Polyline, ahead: float = 1
     return Pose2D(float(xy[0]), float(xy[1]), float(yaw[0] + rng.uniform(-heading, heading)))
 
 
-def make_track(name: str, seed: int | None = None, resolution: float = 0.02) -> Track:
+def make_track(name: str, seed: Optional[int] = None, resolution: float = 0.02) -> Track:
     """The named track (see ``TRACK_NAMES``); a ``seed`` randomises its start."""
     if name in _PARKING_STARTS:
         world = parking_world(resolution)

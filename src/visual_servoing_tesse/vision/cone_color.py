@@ -42,7 +42,7 @@ cone a few pixels wide). The figures behind these choices: docs/module1.md
 (``scripts/benchmark_cv.py --robustness`` and ``--stress``).
 """
 
-from typing import List, NamedTuple, Tuple
+from typing import List, NamedTuple, Optional, Tuple
 
 import cv2
 import numpy as np
@@ -374,8 +374,8 @@ class Candidate(NamedTuple):
     ids: np.ndarray
     labels: np.ndarray
 
-    def mask(self, x0: int = 0, y0: int = 0, x1: int | None = None,
-             y1: int | None = None) -> np.ndarray:
+    def mask(self, x0: int = 0, y0: int = 0, x1: Optional[int] = None,
+             y1: Optional[int] = None) -> np.ndarray:
         """Boolean mask of this group within ``labels[y0:y1, x0:x1]``."""
         return np.isin(self.labels[y0:y1, x0:x1], self.ids)
 
@@ -541,7 +541,7 @@ def _join_bands(hsv: np.ndarray, cone: np.ndarray, rest: np.ndarray, hue: float,
     return cone, found
 
 
-def _as_color(img, scale: int = SCALE) -> np.ndarray | None:
+def _as_color(img, scale: int = SCALE) -> Optional[np.ndarray]:
     """The 3-channel uint8 image to segment (alpha dropped); None for input with no color
     (grayscale, empty, tiny)."""
     if not isinstance(img, np.ndarray) or img.ndim != 3 or min(img.shape[:2]) < 2 * scale:
@@ -581,7 +581,7 @@ def find_box(img: np.ndarray, rgb: bool = False) -> Box:
 
 def segment(img: np.ndarray, rgb: bool = False, min_bottom: int = 0, scale: int = SCALE,
             min_area_frac: float = MIN_AREA_FRAC, seed_top_px: int = 0,
-            seed_top: float = SEED_TOP) -> Segmentation | None:
+            seed_top: float = SEED_TOP) -> Optional[Segmentation]:
     """The orange cone in a BGR image (RGB with ``rgb``), or None.
 
     ``min_bottom`` [px, full resolution]: only pieces reaching below this row can be the
