@@ -6,7 +6,7 @@ homography_node: the cone, or the lane's lookahead point; its header stamp is th
 image's, so the tracker looks the car's pose up at the moment the image was taken),
 ``odometry_topic`` (nav_msgs/Odometry, kept by its own stamps) and the mode's heartbeat
 (``cone_heartbeat_topic`` parking, ``lane_heartbeat_topic`` line_follow; std_msgs/Header,
-one per camera frame the detector could use: only those keep the
+one per camera frame the detector could use, stamped with the image: only those keep the
 camera watchdog alive, so rejected or garbage frames stop the car like an outage).
 Publishes ``drive_topic`` (ackermann_msgs/AckermannDriveStamped) from a steady
 rospy.Timer at ``rate`` and ``parking_error_topic`` (visual_servoing_tesse/parking_error) on
@@ -52,7 +52,7 @@ from visual_servoing_tesse.clock_skew import ClockSkew
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import controller_params
-from visual_servoing_tesse.geometry.pose import Pose2D, yaw_from_quaternion
+from visual_servoing_tesse.geometry.pose import odometry_pose
 from visual_servoing_tesse.msg import parking_error
 from visual_servoing_tesse.ros_node import run_node, shutting_down
 
@@ -202,8 +202,10 @@ class ParkingControllerNode:
 
     def on_odom(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
-        pose = Pose2D(p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
-        if not all(math.isfinite(v) for v in (pose.x, pose.y, pose.yaw)):
+        pose, problem = odometry_pose(p.x, p.y, q.x, q.y, q.z, q.w)
+        if pose is None:
+            rospy.logwarn_throttle(2.0, f"{self.name}: odometry on "
+                                   f"{self.params.node.odometry_topic} dropped: {problem}")
             return
         now = rospy.get_time()
         stamp = self.skew.local(msg.header.stamp.to_sec())
@@ -218,12 +220,18 @@ class ParkingControllerNode:
         now = rospy.get_time()
         if now <= 0.0:
             return          # no time yet (sim time before the first /clock): nothing to judge
-        if not msg.stamp.is_zero():
-            note = self.skew.observe(msg.stamp.to_sec(), now)
-            if note:
-                rospy.logwarn("%s: %s", self.name, note)
+        if msg.stamp.is_zero():
+            # no stamp, no age: it cannot show the frame is fresh (a replayed or unstamped
+            # heartbeat would keep the watchdog alive through an outage)
+            rospy.logwarn_throttle(10.0, f"{self.name}: camera heartbeat with stamp 0 on "
+                                   f"{self.params.node.heartbeat_topic} does not count as a "
+                                   "frame (the image's stamp is needed to judge its age)")
+            return
+        note = self.skew.observe(msg.stamp.to_sec(), now)
+        if note:
+            rospy.logwarn("%s: %s", self.name, note)
         age = self.skew.age(msg.stamp.to_sec(), now)
-        if not msg.stamp.is_zero() and not -STAMP_AHEAD <= age <= self.params.node.max_stamp_age:
+        if not -STAMP_AHEAD <= age <= self.params.node.max_stamp_age:
             if self.skew.learning:
                 return      # the first frames: skew or staleness is not told apart yet
             rospy.logwarn_throttle(2.0, f"{self.name}: camera frame {age:.2f} s old on "

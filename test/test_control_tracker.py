@@ -150,3 +150,13 @@ def test_controller_never_outputs_nan():
     ctl.on_target(0.0, float("inf"), float("nan"))
     out = ctl.step(0.0)
     assert math.isfinite(out.command.speed) and math.isfinite(out.command.steer)
+
+
+def test_odometry_pose_names_what_is_not_finite():
+    from visual_servoing_tesse.geometry.pose import odometry_pose
+    s = math.sin(0.3)
+    pose, why = odometry_pose(1.0, -2.0, 0.0, 0.0, s, math.cos(0.3))
+    assert why is None and pose.yaw == pytest.approx(0.6)
+    # an infinite qz used to pass: atan2(inf, -inf) is a finite heading
+    assert odometry_pose(0.0, 0.0, 0.0, 0.0, math.inf, 1.0) == (None, "non-finite qz=inf")
+    assert odometry_pose(math.nan, 0.0, 0.0, 0.0, 0.0, 1.0) == (None, "non-finite x=nan")

@@ -71,3 +71,81 @@ def test_parking_cone_lost_after_seen_is_a_warning(node_module, logs):
     assert logs == [
         ("INFO", "/parking_controller: waiting for the first cone on /relative_cone_stamped"),
         ("WARN", "/parking_controller: stopped: no_target")]
+
+
+# --- inputs that must not pass silently, nor count (issue 22)
+class FakeController:
+    def __init__(self):
+        self.frames, self.odometry = [], []
+
+    def on_frame(self, now):
+        self.frames.append(now)
+
+    def on_odometry(self, t, pose):
+        self.odometry.append((t, pose))
+
+
+@pytest.fixture
+def inputs_node(node_module, monkeypatch):
+    """A ParkingControllerNode's input half: real ClockSkew, a recording controller, the
+    clock at 100 s; its warnings (with their throttle periods) in ``node.warned``."""
+    import threading
+    from visual_servoing_tesse.clock_skew import ClockSkew
+    rospy = node_module.rospy
+    warned = []
+    monkeypatch.setattr(rospy, "get_time", lambda: 100.0)
+    monkeypatch.setattr(rospy, "logwarn", lambda text, *a: warned.append((None, text % a)))
+    monkeypatch.setattr(rospy, "logwarn_throttle",
+                        lambda period, text, *a: warned.append((period, text % a if a else text)))
+    params = types.SimpleNamespace(node=types.SimpleNamespace(
+        max_stamp_age=0.5, measurement_latency=0.1, heartbeat_topic="/cone_detector/heartbeat",
+        odometry_topic="/tesse/odom"))
+    node = types.SimpleNamespace(name="/parking_controller", params=params, skew=ClockSkew(),
+                                 lock=threading.Lock(), controller=FakeController(),
+                                 warned=warned)
+    return node
+
+
+def odom_msg(x=0.0, y=0.0, qz=0.0, qw=1.0, stamp=100.0):
+    from nav_msgs.msg import Odometry
+    import rospy
+    msg = Odometry()
+    msg.header.stamp = rospy.Time.from_sec(stamp)
+    msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
+    msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = qz, qw
+    return msg
+
+
+def test_nan_odometry_is_dropped_with_a_throttled_warning(node_module, inputs_node):
+    on_odom = node_module.ParkingControllerNode.on_odom
+    on_odom(inputs_node, odom_msg(x=1.0, y=2.0))
+    assert len(inputs_node.controller.odometry) == 1 and inputs_node.warned == []
+    t, pose = inputs_node.controller.odometry[0]
+    assert (pose.x, pose.y, pose.yaw) == (1.0, 2.0, 0.0)
+    for bad in (odom_msg(x=float("nan")), odom_msg(qz=float("inf")),
+                odom_msg(y=float("-inf"), qw=float("nan"))):
+        on_odom(inputs_node, bad)
+    assert len(inputs_node.controller.odometry) == 1, "a NaN pose reached the tracker"
+    assert len(inputs_node.warned) == 3
+    assert all(period is not None and period > 0 for period, _ in inputs_node.warned), \
+        "every NaN odometry warning must be throttled"
+    assert inputs_node.warned[0][1] == \
+        "/parking_controller: odometry on /tesse/odom dropped: non-finite x=nan"
+    assert "non-finite y=-inf, qw=nan" in inputs_node.warned[2][1]
+
+
+def test_a_heartbeat_stamped_zero_does_not_keep_the_camera_watchdog_alive(node_module,
+                                                                           inputs_node):
+    import rospy
+    from std_msgs.msg import Header
+    on_heartbeat = node_module.ParkingControllerNode.on_heartbeat
+    on_heartbeat(inputs_node, Header(stamp=rospy.Time.from_sec(99.98)))
+    assert inputs_node.controller.frames == [100.0], "a fresh stamped frame counts"
+    for _ in range(20):
+        on_heartbeat(inputs_node, Header(stamp=rospy.Time(0)))
+    assert inputs_node.controller.frames == [100.0], "a heartbeat stamped 0 counted as a frame"
+    assert len(inputs_node.warned) == 20 and all(p == inputs_node.warned[0][0]
+                                                 for p, _ in inputs_node.warned)
+    assert inputs_node.warned[0][0] is not None and inputs_node.warned[0][0] >= 2.0, \
+        "the stamp-0 warning must be throttled"
+    assert "stamp 0 on /cone_detector/heartbeat does not count" in inputs_node.warned[0][1]

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 
@@ -55,3 +55,18 @@ def as_pose(pose) -> Pose2D:
 def yaw_from_quaternion(qx: float, qy: float, qz: float, qw: float) -> float:
     """Heading about z of a quaternion (x, y, z, w)."""
     return math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+
+
+def odometry_pose(x: float, y: float, qx: float, qy: float, qz: float,
+                  qw: float) -> Tuple[Optional[Pose2D], Optional[str]]:
+    """(pose, None) of an odometry message's position [m] and orientation quaternion, or
+    (None, why) when a value is not finite: such a pose is dropped, and the caller warns
+    (a NaN odometry must neither move the tracker nor pass unnoticed)."""
+    values = {"x": x, "y": y, "qx": qx, "qy": qy, "qz": qz, "qw": qw}
+    bad = [f"{k}={v}" for k, v in values.items() if not math.isfinite(v)]
+    if bad:
+        return None, "non-finite " + ", ".join(bad)
+    pose = Pose2D(float(x), float(y), yaw_from_quaternion(qx, qy, qz, qw))
+    if not math.isfinite(pose.yaw):     # (finite inputs whose products overflow)
+        return None, f"non-finite yaw from the quaternion ({qx}, {qy}, {qz}, {qw})"
+    return pose, None
