@@ -37,7 +37,7 @@ from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Header
 
 from visual_servoing_tesse.config import ConfigError
-from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
+from visual_servoing_tesse.geometry.camera_info import CameraInfoGate, GateLog
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import ConeObservation
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
@@ -74,6 +74,7 @@ class ConeDetectorNode:
         # or None), swapped as one reference: camera_info and images arrive on different threads
         self.current = (ConePipeline(labels, detector=p), None)
         self.gate = CameraInfoGate(adopt_after=p.camera_info_adopt_after)
+        self.gate_log = GateLog()         # one warning per kind of camera_info problem
         self.pub_heartbeat = rospy.Publisher(p.cone_heartbeat_topic, Header, queue_size=5)
         self.pub_px = rospy.Publisher(p.cone_px_topic, PointStamped, queue_size=1)
         self.pub_box = rospy.Publisher(p.cone_box_topic, ConeObservation, queue_size=1)
@@ -98,8 +99,10 @@ class ConeDetectorNode:
 
     def use(self, verdict) -> None:
         """Act on the camera_info gate's verdict: a new detector for a newly adopted camera."""
-        if verdict.problem:
-            rospy.logwarn_throttle(5.0, "cone_detector: %s", verdict.problem)
+        now = rospy.get_time()
+        warning = self.gate_log.problem(verdict, now)
+        if warning:
+            rospy.logwarn("cone_detector: %s", warning)
         if not verdict.adopted:
             return
         cam = verdict.camera
@@ -107,10 +110,14 @@ class ConeDetectorNode:
         # the detector searches below the horizon (level camera: the principal point's row)
         self.current = (ConePipeline(self.labels, detector=self.p, camera=cam),
                         (cam.width, cam.height))
-        (rospy.loginfo if first else rospy.logwarn)(
-            "cone_detector: %s%dx%d camera, searching below the horizon, row %.1f",
-            "" if first else "camera_info changed and persisted: ", cam.width, cam.height,
-            cam.k[1, 2])
+        what = (f"{cam.width}x{cam.height} camera, searching below the horizon, "
+                f"row {cam.k[1, 2]:.1f}")
+        if first:
+            rospy.loginfo("cone_detector: %s", what)
+        else:
+            warning = self.gate_log.changed(what, now)
+            if warning:
+                rospy.logwarn("cone_detector: %s", warning)
 
     @quiet_at_shutdown
     def on_image(self, msg: Image) -> None:

@@ -39,7 +39,7 @@ from visualization_msgs.msg import Marker
 from visual_servoing_tesse.clock_skew import ClockSkew
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera import PinholeCamera
-from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
+from visual_servoing_tesse.geometry.camera_info import CameraInfoGate, GateLog
 from visual_servoing_tesse.msg import ConeObservation, LaneLine, cone_location
 from visual_servoing_tesse.perception import ConePipeline, LanePipeline
 from visual_servoing_tesse.ros_node import StartupWait, quiet_at_shutdown, run_node
@@ -85,6 +85,7 @@ class HomographyNode:
         self.waiting_info = StartupWait()   # INFO at start-up, WARN if it lasts
         self.last_box_time = None   # rospy.Time a box last arrived (wall/sim clock)
         self.gate = CameraInfoGate(p.camera_mount, p.camera_info_adopt_after)
+        self.gate_log = GateLog()           # one warning per kind of camera_info problem
         self.skew = ClockSkew()     # learned from the inputs' (the images') stamps
         self.last_now = -1.0
         self.pub_cone = rospy.Publisher(p.cone_topic, cone_location, queue_size=1)
@@ -102,8 +103,10 @@ class HomographyNode:
 
     def use(self, verdict) -> None:
         """Act on the camera_info gate's verdict: rebuild on a newly adopted camera."""
-        if verdict.problem:
-            rospy.logwarn_throttle(5.0, "homography_node: %s", verdict.problem)
+        now = rospy.get_time()
+        warning = self.gate_log.problem(verdict, now)
+        if warning:
+            rospy.logwarn("homography_node: %s", warning)
         if not verdict.adopted:
             return
         cam = verdict.camera
@@ -117,10 +120,14 @@ class HomographyNode:
                                        "(%dx%d): %s", cam.width, cam.height, exc)
                 return
         k = cam.k
-        log = rospy.loginfo if first else rospy.logwarn
-        log("homography_node: %s homography for %dx%d, fx=%.1f fy=%.1f cx=%.1f cy=%.1f",
-            "built the" if first else "camera_info changed and persisted: rebuilt the",
-            cam.width, cam.height, k[0, 0], k[1, 1], k[0, 2], k[1, 2])
+        what = (f"homography for {cam.width}x{cam.height}, fx={k[0, 0]:.1f} fy={k[1, 1]:.1f} "
+                f"cx={k[0, 2]:.1f} cy={k[1, 2]:.1f}")
+        if first:
+            rospy.loginfo("homography_node: built the %s", what)
+        else:
+            warning = self.gate_log.changed("rebuilt the " + what, now)
+            if warning:
+                rospy.logwarn("homography_node: %s", warning)
 
     def _ready(self, header, what: str):
         """The camera when the input may be used, else None (and a warning)."""

@@ -34,7 +34,7 @@ from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Header
 
 from visual_servoing_tesse.config import ConfigError
-from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
+from visual_servoing_tesse.geometry.camera_info import CameraInfoGate, GateLog
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import LaneLine
 from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
@@ -73,6 +73,7 @@ class LineFinderNode:
         self.waiting_info = StartupWait()   # INFO at start-up, WARN if it lasts
         self.finder = None
         self.gate = CameraInfoGate(p.camera_mount, p.camera_info_adopt_after)
+        self.gate_log = GateLog()         # one warning per kind of camera_info problem
         self.pub_heartbeat = rospy.Publisher(p.lane_heartbeat_topic, Header, queue_size=5)
         self.pub = rospy.Publisher(p.lane_line_topic, LaneLine, queue_size=1)
         self.pub_debug = rospy.Publisher(p.lane_debug_image_topic, Image, queue_size=1)
@@ -97,18 +98,23 @@ class LineFinderNode:
 
     def use(self, verdict) -> None:
         """Act on the camera_info gate's verdict: a new finder for a newly adopted camera."""
-        if verdict.problem:
-            rospy.logwarn_throttle(5.0, "line_finder: %s", verdict.problem)
+        now = rospy.get_time()
+        warning = self.gate_log.problem(verdict, now)
+        if warning:
+            rospy.logwarn("line_finder: %s", warning)
         if not verdict.adopted:
             return
         cam = verdict.camera
         finder = LanePipeline(self.labels, finder=self.p, camera=cam).finder   # the image half
         with self.lock:
             first, self.finder = self.finder is None, finder
-        (rospy.loginfo if first else rospy.logwarn)(
-            "line_finder: %scamera %dx%d fx=%.1f",
-            "" if first else "camera_info changed and persisted: ", cam.width, cam.height,
-            cam.k[0, 0])
+        what = f"camera {cam.width}x{cam.height} fx={cam.k[0, 0]:.1f}"
+        if first:
+            rospy.loginfo("line_finder: %s", what)
+        else:
+            warning = self.gate_log.changed(what, now)
+            if warning:
+                rospy.logwarn("line_finder: %s", warning)
 
     @quiet_at_shutdown
     def on_image(self, msg: Image) -> None:

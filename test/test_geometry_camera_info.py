@@ -71,3 +71,60 @@ def test_unusable_and_implausible_ones():
     assert v.camera is None and "centre" in v.problem        # not trusted at first sight
     assert implausible(gate.offer(K, 720, 480, 0.1).camera) is None
     assert gate.camera is not None                           # a plausible one is taken
+
+
+def flip_flop(seconds=12.0, rate=20.0):
+    """Two cameras on one topic (720x480 and 360x240, each with its images): the images of
+    each confirm its camera_info in turn, so the adopted camera flips on every frame.
+    Yields (time, verdict) of every offer and image."""
+    gate = CameraInfoGate(MOUNT, adopt_after=5.0)
+    half = K / 2.0
+    half[2, 2] = 1.0
+    for i in range(int(seconds * rate)):
+        t = i / rate
+        for k, w, h in ((K, 720, 480), (half, 360, 240)):
+            yield t, gate.offer(k, w, h, t)
+            yield t + 0.001, gate.corroborate(w, h)
+
+
+def test_a_flip_flopping_camera_info_is_one_warning_per_kind_per_period():
+    from visual_servoing_tesse.geometry.camera_info import GateLog
+    log = GateLog(period=5.0)
+    adoptions, lines = 0, []
+    for t, verdict in flip_flop():
+        line = log.problem(verdict, t)
+        if line:
+            lines.append(("problem", verdict.kind, line))
+        if verdict.adopted:
+            adoptions += 1
+            line = log.changed(f"camera {verdict.camera.width}x{verdict.camera.height}", t)
+            if line:
+                lines.append(("changed", None, line))
+    # every image adopted the other camera: one warning each (the old logging), 480 in 12 s
+    assert adoptions >= 450
+    changed = [text for what, _, text in lines if what == "changed"]
+    assert len(changed) == 3, changed              # t = 0, 5, 10 s of 12 s
+    assert changed[0].startswith("camera_info changed and persisted: camera ")
+    assert "more like it" not in changed[0]
+    assert "(and 1" in changed[1] and "more like it since the last such line)" in changed[1]
+    assert sum(what == "problem" for what, _, _ in lines) <= 3 * 3
+
+
+def test_gate_log_throttles_each_kind_on_its_own():
+    from visual_servoing_tesse.geometry.camera_info import GateLog
+    gate, log = CameraInfoGate(MOUNT, adopt_after=5.0), GateLog(period=5.0)
+    gate.offer(K, 720, 480, 0.0)
+    bad_k = np.full((3, 3), np.nan)
+    said = []
+    for i in range(110):                        # 5.5 s, 20 Hz: jumped and unusable interleaved
+        t = 0.05 * (i + 1)
+        for k in (wrong_k(), bad_k):
+            v = gate.offer(k, 720, 480, t)
+            line = log.problem(v, t)
+            if line:
+                said.append((v.kind, line))
+        gate.offer(K, 720, 480, t + 0.01)      # the true one is still there: no adoption
+    assert [kind for kind, _ in said] == ["jumped", "unusable", "jumped", "unusable"], said
+    assert "held back (it jumped" in said[0][1] and "unusable camera_info" in said[1][1]
+    assert "(and 99 more like it" in said[2][1]
+    assert log.problem(gate.offer(K, 720, 480, 6.0), 6.0) is None     # no problem, no line

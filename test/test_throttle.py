@@ -13,3 +13,12 @@ def test_clock_jumping_back_starts_afresh():
     th = KeyedThrottle(2.0)
     assert th.due("size", 100.0)
     assert th.due("size", 1.0) and not th.due("size", 2.0)
+
+
+def test_report_counts_what_was_held_back():
+    th = KeyedThrottle(5.0)
+    assert th.report("jumped", 0.0) == 0
+    assert [th.report("jumped", 0.05 * i) for i in range(1, 100)] == [None] * 99
+    assert th.report("other", 1.0) == 0, "a different kind is not held back by the first"
+    assert th.report("jumped", 5.0) == 99
+    assert th.report("jumped", 10.0) == 0

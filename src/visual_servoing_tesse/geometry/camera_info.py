@@ -10,6 +10,11 @@ use) and reported, until it has persisted for ``adopt_after`` seconds without th
 accepted one reappearing (a real camera change), or until arriving images have the
 candidate's size and not the accepted one's (a resolution change the images
 confirm). It is then adopted, with a warning. ROS-free: the nodes feed it values.
+
+``GateLog`` decides what a node logs of the verdicts: a camera_info that keeps jumping,
+or two cameras on one topic whose images flip the adopted one back and forth, is one
+warning per kind (unusable, implausible, jumped, changed) per ``period``, each saying
+how many like it were not logged (it used to be 148 warnings in 12 s).
 """
 from __future__ import annotations
 
@@ -18,6 +23,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
+from ..throttle import KeyedThrottle, more_like_it
 from .camera import CameraMount, PinholeCamera, seg_cam_mount
 
 #: relative change of an intrinsic that counts as "the same camera_info" (float noise)
@@ -34,6 +40,7 @@ class GateResult:
     camera: Optional[PinholeCamera]
     adopted: bool = False           # a new camera was taken into use by this offer
     problem: Optional[str] = None   # why the offered one is not (yet) used: a warning
+    kind: Optional[str] = None      # of the problem: "unusable" | "implausible" | "jumped"
 
 
 def _key(k, width: int, height: int) -> Tuple:
@@ -89,7 +96,7 @@ class CameraInfoGate:
             cam = PinholeCamera(key[2], key[0], key[1], self.mount or seg_cam_mount())
         except ValueError as exc:
             return GateResult(self.camera, problem=f"unusable camera_info ({width}x{height}): "
-                                                   f"{exc}")
+                                                   f"{exc}", kind="unusable")
         if self.camera is None and implausible(cam) is None:
             return self._adopt(key, cam)
         cand = self._candidate
@@ -103,7 +110,8 @@ class CameraInfoGate:
                    else f"the accepted one is {_describe(self.camera)}")
         return GateResult(self.camera, problem=(
             f"camera_info {_describe(cam)} held back ({why or 'it jumped'}; {against}): "
-            f"adopted only if it persists {self.adopt_after:g} s ({held:.1f} s so far)"))
+            f"adopted only if it persists {self.adopt_after:g} s ({held:.1f} s so far)"),
+            kind="implausible" if why else "jumped")
 
     def corroborate(self, width: int, height: int) -> GateResult:
         """An image of this size arrived: adopt the candidate if only it has this size."""
@@ -112,3 +120,25 @@ class CameraInfoGate:
                 self.camera is None or (self.camera.width, self.camera.height) != (width, height)):
             return self._adopt(cand[0], cand[1])
         return GateResult(self.camera)
+
+
+class GateLog:
+    """What a node logs of its gate's verdicts (see the module's docstring): ``problem``
+    and ``changed`` give the line to log now, or None (throttled)."""
+
+    def __init__(self, period: float = 5.0):
+        self.throttle = KeyedThrottle(period)   # [s] per kind
+
+    def problem(self, verdict: GateResult, now: float) -> Optional[str]:
+        """The warning for a verdict's problem (None: no problem, or not due)."""
+        if not verdict.problem:
+            return None
+        held = self.throttle.report(verdict.kind or "problem", now)
+        return None if held is None else verdict.problem + more_like_it(held)
+
+    def changed(self, what: str, now: float) -> Optional[str]:
+        """The warning for a camera adopted in place of an earlier one (``what``: the
+        node's description of it), or None when one was logged less than a period ago."""
+        held = self.throttle.report("changed", now)
+        return None if held is None else f"camera_info changed and persisted: {what}" + \
+            more_like_it(held)
