@@ -687,6 +687,7 @@ class Dashboard:
 async def serve(dash: Dashboard):
     loopback = dash.host in ("127.0.0.1", "localhost", "::1")
     app = make_app(dash, fps=dash.fps, state_rate=STATE_RATE, log_error=rospy.logerr,
+                   log_warn=rospy.logwarn,
                    loopback_only=loopback)
     runner = web.AppRunner(app, access_log=None, handle_signals=False)
     await runner.setup()

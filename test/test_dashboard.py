@@ -11,9 +11,9 @@ from aiohttp.test_utils import TestClient, TestServer
 from visual_servoing_tesse.dashboard import overlay as ovl
 from visual_servoing_tesse.dashboard.series import SeriesStore
 from visual_servoing_tesse.dashboard.server import finite_json, make_app
-from visual_servoing_tesse.dashboard.validate import (ParamSpec, RequestError, param_specs,
-                                                      validate_key, validate_param,
-                                                      validate_series)
+from visual_servoing_tesse.dashboard.validate import (ParamSpec, RequestError, applied_value,
+                                                      param_specs, validate_key,
+                                                      validate_param, validate_series)
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.homography import GroundHomography
 
@@ -161,7 +161,13 @@ class FakeBackend:
         return {"available": True, "params": []}
 
     def set_param(self, body):
-        return dict(zip(("name", "value"), validate_param(SPECS, body)))
+        name, value = validate_param(SPECS, body)
+        if name == "steps" and value > 5:       # what the controller's validator answers
+            config = {"steps": 3, "refused": f"{{'steps': {value}}} refused: steps {value} "
+                                              "exceeds what k_speed allows"}
+        else:
+            config = {name: value, "refused": ""}
+        return {"name": name, "value": applied_value(name, value, config)}
 
     def controller(self, body):
         raise RuntimeError("boom: secret internals")
@@ -180,10 +186,12 @@ def run(coro):
     return asyncio.run(coro)
 
 
-async def with_client(fn):
+async def with_client(fn, warned=None):
     backend = FakeBackend()
     logged = []
-    client = TestClient(TestServer(make_app(backend, log_error=logged.append)))
+    client = TestClient(TestServer(make_app(backend, log_error=logged.append,
+                                            log_warn=(warned if warned is not None
+                                                      else []).append)))
     await client.start_server()
     try:
         return await fn(client, backend, logged)
@@ -253,3 +261,109 @@ def test_page_clock_is_sim_time_from_its_ticks_or_the_wall_clock():
     assert sim.now_sec() == pytest.approx(12.5)
     sim.stop()                                    # not started: a no-op, the last tick stays
     assert sim.now_sec() == pytest.approx(12.5)
+
+
+# --- hostile and malformed requests (issue 22)
+def test_json_depth_counts_brackets_outside_strings_only():
+    from visual_servoing_tesse.dashboard.server import json_depth
+    assert json_depth('{"key": "[[[[{{{{"}') == 1
+    assert json_depth('{"a": [1, {"b": "\\"[["}]}') == 3
+    assert json_depth("[" * 500 + "]" * 500) == 500
+
+
+def test_applied_value_is_the_value_taken_or_the_refusal_with_its_reason():
+    assert applied_value("k_speed", 2.0, {"k_speed": 2.0, "refused": ""}) == 2.0
+    # an earlier refusal's text stays in ``refused``: the value taken decides
+    assert applied_value("k_speed", 2.0, {"k_speed": 2.0, "refused": "old"}) == 2.0
+    with pytest.raises(RequestError, match="refused k_speed = 9 .kept 1.0.: max_stamp_age") \
+            as err:
+        applied_value("k_speed", 9.0, {"k_speed": 1.0, "refused": "max_stamp_age rule"})
+    assert 400 <= err.value.status < 500
+    with pytest.raises(RequestError, match="refused k_speed = 9"):
+        applied_value("k_speed", 9.0, {"k_speed": 1.0})
+
+
+def test_hostile_bodies_get_a_4xx_and_one_throttled_line_each():
+    nested = "[" * 2000 + "]" * 2000                      # RecursionError in json: was a 500
+    bodies = [
+        ("/api/param", nested),
+        ("/api/param", '{"name": "k_speed", "value": ' + '{"a": ' * 20 + "1" + "}" * 20 + "}"),
+        ("/api/param", '{"name": "k_speed", "value": ' + "9" * 4000 + "}"),   # was a 500
+        ("/api/param", '{"name": "k_speed", "value": 1.' + "0" * 4000 + "}"),
+        ("/api/teleop", '{"key": ' + "-" + "1" * 4000 + "}"),
+    ]
+    warned = []
+
+    async def body(client, backend, logged):
+        for _ in range(5):                       # the same ones again: throttled
+            for path, data in bodies:
+                r = await client.post(path, data=data, headers=JSON)
+                assert 400 <= r.status < 500, (path, data[:40], r.status)
+                assert "error" in await r.json()
+        assert logged == [], "a hostile body reached the 500 path"
+        r = await client.post("/api/param", data='{"name": "k_speed", "value": 2}',
+                              headers=JSON)
+        assert r.status == 200, "the server still answers"
+    run(with_client(body, warned))
+    assert 1 <= len(warned) <= 2, warned         # one per (status, route), 25 requests
+    assert all("\n" not in w and "Traceback" not in w and len(w) < 400 for w in warned)
+    assert warned[0].startswith("dashboard: POST /api/param refused (400): ")
+
+
+def test_a_refused_param_is_a_4xx_with_the_reason():
+    async def body(client, backend, logged):
+        r = await client.post("/api/param", data='{"name": "steps", "value": 7}', headers=JSON)
+        assert r.status == 422
+        err = (await r.json())["error"]
+        assert "refused steps = 7 (kept 3)" in err and "exceeds what k_speed allows" in err
+        r = await client.post("/api/param", data='{"name": "steps", "value": 4}', headers=JSON)
+        assert r.status == 200 and (await r.json()) == {"name": "steps", "value": 4}
+    run(with_client(body))
+
+
+def test_malformed_http_is_one_throttled_line_without_a_traceback(caplog):
+    warned = []
+
+    async def body(client, backend, logged):
+        for _ in range(5):
+            reader, writer = await asyncio.open_connection(client.host, client.port)
+            writer.write(b"POST /api/teleop HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                         b"Content-Type: application/json\r\nContent-Length: abc\r\n\r\n")
+            await writer.drain()
+            reply = await asyncio.wait_for(reader.read(1000), 5.0)
+            assert reply.split(b"\r\n")[0].endswith(b" 400 Bad Request"), reply[:80]
+            writer.close()
+        r = await client.get("/api/state")
+        assert r.status == 200
+    with caplog.at_level("DEBUG"):
+        run(with_client(body, warned))
+    assert len(warned) == 1, warned
+    assert warned[0].startswith("dashboard: Error handling request") and "Content-Length" in \
+        warned[0] and "\n" not in warned[0]
+    leaked = [r for r in caplog.records if r.name.startswith("aiohttp") and r.exc_info]
+    assert leaked == [], "aiohttp logged a traceback"
+
+
+def test_controller_link_answers_a_refusal_with_the_controllers_reason(monkeypatch):
+    """ControllerLink.set_param against a dynamic_reconfigure client that refuses as the
+    controller does (the old value back, the reason in ``refused``)."""
+    import threading
+    pytest.importorskip("rospy")
+    from visual_servoing_tesse.dashboard import ros_controller
+
+    class Client:
+        def update_configuration(self, changes):
+            if changes.get("k_speed", 0) > 4:
+                return {"k_speed": 1.0, "steps": 2,
+                        "refused": f"{changes} refused: k_speed above the envelope's rule"}
+            return {"k_speed": 1.0, "steps": 2, "refused": "", **changes}
+
+    monkeypatch.setattr(ros_controller.rospy, "loginfo", lambda *a: None)
+    link = ros_controller.ControllerLink.__new__(ros_controller.ControllerLink)
+    link.node, link.lock, link.client, link.specs = "/parking_controller", threading.Lock(), \
+        Client(), SPECS
+    assert link.set_param({"name": "k_speed", "value": 2.5}) == {"name": "k_speed",
+                                                                 "value": 2.5}
+    with pytest.raises(RequestError, match="k_speed above the envelope's rule") as err:
+        link.set_param({"name": "k_speed", "value": 4.5})
+    assert err.value.status == 422

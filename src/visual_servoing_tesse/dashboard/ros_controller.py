@@ -22,7 +22,8 @@ from typing import Optional
 
 import rospy
 
-from visual_servoing_tesse.dashboard.validate import RequestError, param_specs, validate_param
+from visual_servoing_tesse.dashboard.validate import (RequestError, applied_value, param_specs,
+                                                      validate_param)
 
 
 class ControllerLink:
@@ -100,8 +101,9 @@ class ControllerLink:
             new = client.update_configuration({name: value})
         except Exception as exc:
             raise RequestError(f"the controller did not take {name}: {exc}", 502) from None
-        rospy.loginfo("dashboard: set %s %s = %s", self.node, name, new.get(name))
-        return {"name": name, "value": new.get(name)}
+        taken = applied_value(name, value, new or {})     # refused: 422 with the reason
+        rospy.loginfo("dashboard: set %s %s = %s", self.node, name, taken)
+        return {"name": name, "value": taken}
 
     # --- start / stop
     def child_running(self) -> bool:

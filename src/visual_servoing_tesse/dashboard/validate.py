@@ -73,8 +73,11 @@ def validate_param(specs: Mapping[str, ParamSpec], body: Any):
                            else "name must be a string")
     spec = specs[name]
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise RequestError(f"{name}: value must be a number, got {value!r}")
-    value = float(value)
+        raise RequestError(f"{name}: value must be a number, got {str(value)[:40]!r}")
+    try:
+        value = float(value)
+    except OverflowError:           # an int beyond any float (a 4000-digit number)
+        raise RequestError(f"{name}: value must be finite") from None
     if not math.isfinite(value):
         raise RequestError(f"{name}: value must be finite")
     if not (spec.lo <= value <= spec.hi):
@@ -84,6 +87,21 @@ def validate_param(specs: Mapping[str, ParamSpec], body: Any):
             raise RequestError(f"{name}: an integer parameter, got {value:g}")
         return name, int(round(value))
     return name, value
+
+
+def applied_value(name: str, asked, config: Mapping[str, Any]):
+    """The value the controller took for ``name``, from dynamic_reconfigure's answer to
+    setting it to ``asked`` (the whole configuration). The controller refuses a change by
+    answering its old value, and says why in ``refused``: that is a RequestError (422)
+    with the reason, not a success. (``refused`` is only the reason: it may still hold an
+    earlier refusal when this value was taken.)"""
+    got = config.get(name)
+    if isinstance(got, (int, float)) and not isinstance(got, bool) and (
+            got == asked or math.isclose(float(got), float(asked), rel_tol=1e-9, abs_tol=0.0)):
+        return got
+    why = str(config.get("refused") or "").strip()
+    raise RequestError(f"the controller refused {name} = {asked:g} (kept {got!r})"
+                       + (f": {why}" if why else ""), 422)
 
 
 def validate_key(body: Any) -> str:
