@@ -12,16 +12,18 @@ the same runner as scripts/evaluate.py:
 Writes summary.json, summary.md, PNG plots, runs/*.csv traces and a video (MP4 + GIF)
 of the seg camera with the detector's box, the lane line and the target point, and one of
 the RGB camera (rgb_camera.mp4 + GIF) with the color detector's box.
-summary.json is rewritten (atomically) after every finished run; the previous demo's files
-are removed first. Ctrl-C stops it: what was finished is kept and the summary says it was
-interrupted; a second Ctrl-C skips the plots and video. No file is ever left half-written.
+summary.json is rewritten (atomically) after every finished run. Every file it writes is
+listed in --out's .demo_manifest.json before it is written; the next demo removes exactly
+those (and nothing else), and refuses to start (exit 2) when a file it would write is
+there but not listed: a folder with the user's own files loses none of them. Ctrl-C stops
+it: what was finished is kept and the summary says it was interrupted; a second Ctrl-C
+skips the plots and video. No file is ever left half-written.
 """
 import argparse
 import csv
 import json
 import math
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -130,12 +132,15 @@ def _is_number(text: str) -> bool:
         return False
 
 
-#: What a demo writes into --out; the previous run's are removed before the first new run,
-#: so the folder never mixes two runs' files.
+#: What a demo may write into --out besides runs/*.csv and cv_test/ (checked before it
+#: starts: none of them may be a file the demo did not write).
 OUTPUT_FILES = ("summary.json", "summary.md", "parking_errors.png", "parking_errors_speeds.png",
                 "parking_trajectories.png", "line_cross_track.png", "line_trajectory.png",
                 "seg_camera.mp4", "seg_camera.gif", "rgb_camera.mp4", "rgb_camera.gif")
-OUTPUT_DIRS = ("runs", "cv_test")
+CV_SCORES = "cv_test/test_scores_cone.csv"
+#: The list of what the demo wrote into --out (relative paths), kept up to date before
+#: each file is written: a killed demo's files are listed too.
+MANIFEST = ".demo_manifest.json"
 
 
 def check_names(starts, speeds_text, line_speeds_text):
@@ -187,25 +192,103 @@ def write_text(path: str, text: str) -> str:
     return atomic(path, write)
 
 
-def clear_previous(out: str) -> None:
-    """Remove what an earlier demo left in ``out`` (its files, runs/, cv_test/, temp names)."""
-    names = set(OUTPUT_FILES)
+def read_manifest(out: str) -> list:
+    """The relative paths an earlier demo listed as written into ``out`` ([] if none)."""
+    try:
+        with open(os.path.join(out, MANIFEST)) as handle:
+            files = json.load(handle).get("files", [])
+    except (OSError, ValueError, AttributeError):
+        return []
+    return [f for f in files if isinstance(f, str)] if isinstance(files, list) else []
+
+
+def inside(out: str, rel: str):
+    """The path of ``rel`` in ``out`` when it names a file strictly inside it (no absolute
+    path, no '..', no symlinked folder leading out), else None."""
+    if not rel or os.path.isabs(rel) or ".." in rel.replace("\\", "/").split("/"):
+        return None
+    path = os.path.join(out, rel)
+    root, folder = os.path.realpath(out), os.path.realpath(os.path.dirname(path))
+    if folder != root and not folder.startswith(root + os.sep):
+        return None
+    return path
+
+
+def clear_previous(out: str) -> list:
+    """Remove what an earlier demo wrote into ``out``: the files its manifest lists, their
+    temp names, the manifest, and a folder of theirs that is left empty. Nothing else: a
+    file the manifest does not list is not the demo's (a folder never written by a demo,
+    or by one before the manifest existed, loses nothing). Returns what was removed."""
+    removed, folders = [], set()
+    for rel in read_manifest(out) + [MANIFEST]:
+        path = inside(out, rel)
+        if path is None:
+            continue
+        for candidate in (path, temp_name(path)):
+            if os.path.isfile(candidate) or os.path.islink(candidate):
+                os.remove(candidate)
+                removed.append(os.path.relpath(candidate, out))
+        folder = os.path.dirname(rel)
+        while folder:
+            folders.add(folder)
+            folder = os.path.dirname(folder)
+    for folder in sorted(folders, key=len, reverse=True):    # deepest first
+        try:
+            os.rmdir(os.path.join(out, folder))               # only when empty
+        except OSError:
+            pass
+    return removed
+
+
+def planned_files(starts, speeds, line_speeds, lightings, cv: bool) -> list:
+    """Every relative path this demo may write (a superset: plots it may skip included)."""
+    runs = [f"parking_{n}.csv" for n in starts] + [f"speed_{v:g}mps.csv" for v in speeds] + \
+        [f"line_{v:g}mps.csv" for v in line_speeds] + \
+        [f"rgb_parking_light{n}.csv" for n in lightings]
+    return list(OUTPUT_FILES) + [f"runs/{r}" for r in runs] + ([CV_SCORES] if cv else [])
+
+
+def old_demo_folder(out: str) -> bool:
+    """Did a demo from before the manifest write ``out``? (its summary.json's shape)"""
     try:
         with open(os.path.join(out, "summary.json")) as handle:
-            names |= {f for f in json.load(handle).get("files", []) if isinstance(f, str)}
-    except (OSError, ValueError, AttributeError):
-        pass
-    root = os.path.realpath(out)
-    for name in names:
-        path = os.path.realpath(os.path.join(out, name))
-        if path.startswith(root + os.sep) and os.path.isfile(path):
-            os.remove(path)
-    for name in OUTPUT_DIRS:
-        shutil.rmtree(os.path.join(out, name), ignore_errors=True)
-    if os.path.isdir(out):
-        for name in os.listdir(out):
-            if name.startswith(".") and ".tmp." in name:
-                os.remove(os.path.join(out, name))
+            summary = json.load(handle)
+    except (OSError, ValueError):
+        return False
+    return isinstance(summary, dict) and {"camera", "parking", "files", "complete"} <= set(summary)
+
+
+def foreign_files(out: str, planned) -> list:
+    """The planned paths that already exist in ``out`` and that no demo listed as its own
+    (call after clear_previous): writing them would overwrite the user's files. A folder
+    an older demo wrote (no manifest yet) may be overwritten: those are its own names."""
+    listed = set(read_manifest(out))
+    if not listed and not os.path.exists(os.path.join(out, MANIFEST)) and old_demo_folder(out):
+        return []
+    found = []
+    for rel in planned:
+        if rel in listed:
+            continue
+        path = os.path.join(out, rel)
+        found += [os.path.relpath(p, out) for p in (path, temp_name(path)) if os.path.lexists(p)]
+    return found
+
+
+class DemoFiles:
+    """The demo's files in ``out``: ``path(rel)`` lists ``rel`` in the manifest (rewritten
+    atomically) before the caller writes it, and gives its path."""
+
+    def __init__(self, out: str):
+        self.out = out
+        self.files: list = []
+
+    def path(self, rel: str) -> str:
+        if rel not in self.files:
+            self.files.append(rel)
+            os.makedirs(os.path.dirname(os.path.join(self.out, rel)) or self.out, exist_ok=True)
+            write_text(os.path.join(self.out, MANIFEST), json.dumps(
+                {"written_by": "scripts/demo.py", "files": self.files}, indent=1))
+        return os.path.join(self.out, rel)
 
 
 def main(argv=None) -> int:
@@ -217,12 +300,6 @@ def main(argv=None) -> int:
         for problem in problems:
             print(f"demo.py: {problem}", file=sys.stderr)
         return 2
-    clear_previous(out)
-    runs_dir = os.path.join(out, "runs")
-    os.makedirs(runs_dir, exist_ok=True)
-    cfg = EvalConfig()
-    params = load_controller_params()
-    target_gap = params.parking.target_gap
     speeds, line_speeds = floats(args.parking_speeds), floats(args.line_speeds)
     try:
         lightings = [int(v) for v in args.rgb_lighting.split(",") if v.strip()]
@@ -230,6 +307,18 @@ def main(argv=None) -> int:
         print(f"demo.py: --rgb-lighting: {args.rgb_lighting!r} is not a comma-separated list "
               "of integers", file=sys.stderr)
         return 2
+    clear_previous(out)
+    foreign = foreign_files(out, planned_files(starts, speeds, line_speeds, lightings,
+                                               not args.no_cv))
+    if foreign:
+        print(f"demo.py: --out {out} holds {', '.join(foreign)}, which no earlier demo wrote "
+              "(they are not in its .demo_manifest.json): the demo would overwrite them. "
+              "Move them, or pick another --out.", file=sys.stderr)
+        return 2
+    written = DemoFiles(out)
+    cfg = EvalConfig()
+    params = load_controller_params()
+    target_gap = params.parking.target_gap
     n_runs = len(starts) + len(speeds) + len(line_speeds) + len(lightings)
     summary = {"interrupted": False, "complete": False,
                "camera": {"width": cfg.camera.width, "height": cfg.camera.height,
@@ -244,14 +333,14 @@ def main(argv=None) -> int:
     def save_summary():
         """summary.json as it stands, atomically (after every finished run)."""
         summary["wall_time_s"] = time.perf_counter() - t_start
-        write_text(os.path.join(out, "summary.json"), json.dumps(summary, indent=2))
+        write_text(written.path("summary.json"), json.dumps(summary, indent=2))
 
     def progress(text):
         print(f"[demo {i:2d}/{n_runs}] {text}  ({time.perf_counter() - t_start:.0f} s)",
               flush=True)
 
     def trace(name, r):
-        atomic(os.path.join(runs_dir, name), lambda tmp: write_trace(tmp, r.trace))
+        atomic(written.path(f"runs/{name}"), lambda tmp: write_trace(tmp, r.trace))
 
     save_summary()
     try:
@@ -315,6 +404,7 @@ def main(argv=None) -> int:
                      f"{r.gap:.3f} m, bearing {r.bearing_deg:+.2f} deg, time to park {ttp}")
         if not args.no_cv:
             print("[demo] Module 1: cv_test.py cone on the project's own cone set", flush=True)
+            written.path(CV_SCORES)
             summary["cv_test"] = cv_scores(out)
     except KeyboardInterrupt:
         signal.signal(signal.SIGINT, signal.SIG_IGN)   # the summary first, whole
@@ -330,7 +420,7 @@ def main(argv=None) -> int:
     signal.signal(signal.SIGINT, lambda *_: again.append(True))
     files = []
     write_outputs(out, parking, by_speed, lines, video, files, rgb_video,
-                  stop=lambda: bool(again))
+                  stop=lambda: bool(again), claim=written.path)
     if again:
         summary["interrupted"] = True
         print("[demo] interrupted again: the remaining plots and video skipped", flush=True)
@@ -339,7 +429,7 @@ def main(argv=None) -> int:
     summary["complete"] = not summary["interrupted"]
     save_summary()
     md = summary_md(summary, parking, by_speed, lines, target_gap, rgb_parking)
-    write_text(os.path.join(out, "summary.md"), md)
+    write_text(written.path("summary.md"), md)
     signal.signal(signal.SIGINT, signal.default_int_handler)
     print()
     print(md)
@@ -352,15 +442,15 @@ def main(argv=None) -> int:
 
 
 def write_outputs(out, parking, by_speed, lines, video, files, rgb_video=None,
-                  stop=lambda: False):
+                  stop=lambda: False, claim=None):
     """Plots and video of whatever finished, each written whole or not at all; the names
     written go into ``files`` as they are done. Once ``stop()`` is true no further file is
-    started."""
+    started. ``claim(name)``: the path to write ``name`` to (DemoFiles.path: listed first)."""
 
     def keep(name, write):
         if stop():
             return
-        atomic(os.path.join(out, name), write)
+        atomic(claim(name) if claim else os.path.join(out, name), write)
         files.append(name)
 
     big = [r for r in parking if r.start.name == "big_cone_parking"]

@@ -103,25 +103,113 @@ def test_unknown_start_or_speed_fails_before_any_run(tmp_path):
 
 
 def test_previous_runs_files_are_removed_first(tmp_path):
+    """One short run into a folder an earlier demo wrote (its manifest lists its files) and
+    where the user keeps files of their own: the earlier demo's go, the user's stay, and
+    the new manifest lists exactly what this run wrote."""
     out = tmp_path / "demo"
     (out / "runs").mkdir(parents=True)
-    for name in ("line_cross_track.png", "line_trajectory.png", "seg_camera.mp4",
-                 "old_extra.png", ".line_trajectory.tmp.png", "runs/line_9mps.csv"):
+    earlier = ["line_cross_track.png", "line_trajectory.png", "seg_camera.mp4", "old_extra.png",
+               "runs/line_9mps.csv", "summary.json"]
+    for name in earlier + [".line_trajectory.tmp.png"]:
         (out / name).write_text("from an older run")
-    (out / "summary.json").write_text(json.dumps({"files": ["old_extra.png", "../outside"]}))
+    (out / ".demo_manifest.json").write_text(json.dumps({"files": earlier + ["../outside"]}))
     (tmp_path / "outside").write_text("not the demo's")
-    (out / "notes.txt").write_text("the user's own")
+    for name in ("notes.txt", "runs/mine.csv", ".mine.tmp.txt"):
+        (out / name).write_text("the user's own")
     res = subprocess.run(_demo("--out", str(out), "--parking", "cone_too_close",
                                "--parking-speeds", "", "--line-speeds", "", "--no-cv",
                                "--no-video", "--rgb-lighting", ""),
                          capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     left = sorted(str(p.relative_to(out)) for p in out.rglob("*"))
-    assert left == ["notes.txt", "parking_trajectories.png", "runs",
+    assert left == [".demo_manifest.json", ".mine.tmp.txt", "notes.txt",
+                    "parking_trajectories.png", "runs", "runs/mine.csv",
                     "runs/parking_cone_too_close.csv", "summary.json", "summary.md"], left
     summary = json.loads((out / "summary.json").read_text())
     assert summary["complete"] and summary["files"] == ["parking_trajectories.png"]
     assert (tmp_path / "outside").exists()
+    listed = json.loads((out / ".demo_manifest.json").read_text())["files"]
+    assert sorted(listed) == ["parking_trajectories.png", "runs/parking_cone_too_close.csv",
+                              "summary.json", "summary.md"]
+
+
+def _load_demo():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("demo_script", DEMO)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _tree(folder):
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*"))
+
+
+def test_a_folder_no_demo_wrote_loses_nothing(tmp_path):
+    """The user's own files, some with the names a demo uses (summary.md, runs/, cv_test/,
+    a hidden '.x.tmp.y'), in a folder with no manifest: cleaning removes none of them."""
+    demo = _load_demo()
+    out = tmp_path / "mine"
+    (out / "runs").mkdir(parents=True)
+    (out / "cv_test").mkdir()
+    for name in ("summary.md", "seg_camera.mp4", "runs/results.csv", "cv_test/scores.csv",
+                 ".draft.tmp.md", "thesis.tex"):
+        (out / name).write_text("the user's own")
+    (out / "summary.json").write_text(json.dumps({"files": ["thesis.tex"]}))
+    before = _tree(out)
+    assert demo.clear_previous(str(out)) == []
+    assert _tree(out) == before
+    # and the demo will not write over them: named before anything runs
+    foreign = demo.foreign_files(str(out), demo.planned_files(["cone_far"], [], [], [], True))
+    assert sorted(foreign) == ["seg_camera.mp4", "summary.json", "summary.md"]
+
+
+def test_cleaning_removes_exactly_what_the_manifest_lists(tmp_path):
+    demo = _load_demo()
+    out = tmp_path / "demo"
+    files = demo.DemoFiles(str(out))
+    for rel in ("summary.json", "runs/parking_cone_far.csv", "cv_test/test_scores_cone.csv",
+                "seg_camera.mp4"):
+        with open(files.path(rel), "w") as handle:
+            handle.write("the demo's")
+    (out / ".seg_camera.tmp.mp4").write_text("a killed demo's half-written video")
+    (out / "runs" / "mine.csv").write_text("the user's own, beside the demo's")
+    (out / "notes.txt").write_text("the user's own")
+    (tmp_path / "outside.txt").write_text("not in the folder")
+    manifest = json.loads((out / demo.MANIFEST).read_text())
+    manifest["files"] += ["../outside.txt", str(tmp_path / "outside.txt"), "runs"]
+    (out / demo.MANIFEST).write_text(json.dumps(manifest))
+    removed = demo.clear_previous(str(out))
+    assert sorted(removed) == [".demo_manifest.json", ".seg_camera.tmp.mp4",
+                               "cv_test/test_scores_cone.csv", "runs/parking_cone_far.csv",
+                               "seg_camera.mp4", "summary.json"]
+    assert _tree(out) == ["notes.txt", "runs", "runs/mine.csv"]   # cv_test/ was left empty
+    assert (tmp_path / "outside.txt").exists()
+    assert demo.foreign_files(str(out), demo.planned_files(["cone_far"], [], [], [], True)) == []
+
+
+def test_a_folder_an_older_demo_wrote_may_be_overwritten_but_nothing_is_removed(tmp_path):
+    """Before the manifest: a demo's summary.json marks the folder as the demo's; its files
+    are overwritten by the new run's, none is deleted."""
+    demo = _load_demo()
+    out = tmp_path / "demo"
+    out.mkdir()
+    (out / "summary.json").write_text(json.dumps({"camera": {}, "parking": [], "files": [],
+                                                  "complete": True}))
+    (out / "summary.md").write_text("an older demo's")
+    assert demo.clear_previous(str(out)) == []
+    assert demo.foreign_files(str(out), demo.planned_files(["cone_far"], [], [], [], False)) == []
+
+
+def test_the_demo_refuses_a_folder_whose_files_it_would_overwrite(tmp_path):
+    demo = _load_demo()
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "summary.md").write_text("the user's own")
+    code = demo.main(["--out", str(out), "--parking", "cone_far", "--no-cv"])
+    assert code == 2
+    assert (out / "summary.md").read_text() == "the user's own"
+    assert _tree(out) == ["summary.md"]
 
 
 def test_summary_is_written_after_each_run(tmp_path):
