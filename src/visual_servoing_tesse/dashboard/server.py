@@ -36,6 +36,7 @@ import time
 from typing import Any, Callable, Optional, Tuple
 
 from aiohttp import WSMsgType, web
+from aiohttp.http_exceptions import HttpProcessingError
 
 from visual_servoing_tesse.dashboard.validate import RequestError
 from visual_servoing_tesse.throttle import KeyedThrottle, more_like_it
@@ -144,11 +145,12 @@ class ThrottledLog:
 
 class _AiohttpOneLine(logging.Filter):
     """aiohttp logs a malformed HTTP request (a bad header, a bad Content-Length) with
-    its traceback: here it becomes one throttled line instead."""
+    its traceback: here it becomes one throttled line instead (``malformed``; anything
+    else it logs goes to ``failed``, one line too)."""
 
-    def __init__(self, log: ThrottledLog):
+    def __init__(self, malformed: ThrottledLog, failed: ThrottledLog):
         super().__init__()
-        self.log = log
+        self.malformed, self.failed = malformed, failed
 
     def filter(self, record: logging.LogRecord) -> bool:
         if record.levelno < logging.WARNING:
@@ -157,17 +159,18 @@ class _AiohttpOneLine(logging.Filter):
         what = record.getMessage()
         if exc is not None:
             what += f": {type(exc).__name__}: {exc}"
-        self.log(("http", type(exc).__name__ if exc else what), f"dashboard: {what}")
+        log = self.malformed if isinstance(exc, HttpProcessingError) else self.failed
+        log(("http", type(exc).__name__ if exc else record.msg), f"dashboard: {what}")
         return False
 
 
-def quiet_aiohttp_errors(log: ThrottledLog) -> None:
-    """Route aiohttp's own error logs (its HTTP parser's refusals) through ``log``."""
+def quiet_aiohttp_errors(malformed: ThrottledLog, failed: ThrottledLog) -> None:
+    """Route aiohttp's own error logs (its HTTP parser's refusals) through these."""
     for name in ("aiohttp.server", "aiohttp.web"):
         logger = logging.getLogger(name)
         for old in [f for f in logger.filters if isinstance(f, _AiohttpOneLine)]:
             logger.removeFilter(old)
-        logger.addFilter(_AiohttpOneLine(log))
+        logger.addFilter(_AiohttpOneLine(malformed, failed))
 
 
 LOOPBACK_NAMES = {"127.0.0.1", "localhost", "::1", "[::1]"}
@@ -198,7 +201,7 @@ def make_app(backend, fps: float = 15.0, state_rate: float = 10.0,
     malformed HTTP: each one line, throttled per kind."""
     failed = ThrottledLog(log_error or (lambda _msg: None), log_period)
     refused = ThrottledLog(log_warn or (lambda _msg: None), log_period)
-    quiet_aiohttp_errors(refused)
+    quiet_aiohttp_errors(refused, failed)
 
     @web.middleware
     async def errors(request, handler):
