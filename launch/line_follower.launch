@@ -3,6 +3,7 @@
        roslaunch visual_servoing_tesse line_follower.launch [speed:=2.0] [camera:=seg|rgb|zed] [sim:=builtin|tesse|none]
                  [track:=line_follower_flat] [sim_args:="sim/rate_factor=2"]
                  [controller:=false] [dashboard:=true]
+                 [line_finder:=false] [homography:=false]   (bring your own node: README)
      The lookahead distance grows with the speed, lookahead = lookahead_base +
      lookahead_per_speed * speed (5 m at 2 m/s, 6 m at 4 m/s), and is given to both the
      homography node (lookahead_distance) and the line finder (finder/tangent_at_m: the
@@ -26,6 +27,8 @@
   <!-- the controller's drive topic: "" = params_tesse.yaml's (/tesse/drive); camera:=zed:
        params/racecar.yaml's (the racecar's navigation input of its ackermann_cmd_mux) -->
   <arg name="drive_topic" default=""/>
+  <arg name="line_finder" default="true"/>   <!-- false: no line_finder; run your own (publishing /lane_line) -->
+  <arg name="homography" default="true"/>   <!-- false: no homography_node; run your own (publishing /relative_cone) -->
   <arg name="controller" default="true"/>   <!-- false: sim + perception only (start it later:
        parking_controller.launch mode:=line_follow speed:=...) -->
   <arg name="dashboard" default="false"/>   <!-- true: the browser dashboard (dashboard.launch) -->
@@ -46,7 +49,7 @@
     <arg name="sim_args" value="$(arg sim_args)"/>
   </include>
 
-  <node pkg="visual_servoing_tesse" type="line_finder.py" name="line_finder"
+  <node if="$(arg line_finder)" pkg="visual_servoing_tesse" type="line_finder.py" name="line_finder"
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
@@ -57,7 +60,7 @@
     <param name="finder/tangent_at_m" value="$(arg lookahead)"/>
   </node>
 
-  <node pkg="visual_servoing_tesse" type="homography_node.py" name="homography_node"
+  <node if="$(arg homography)" pkg="visual_servoing_tesse" type="homography_node.py" name="homography_node"
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
@@ -72,6 +75,7 @@
     <arg name="robot_file" value="$(arg robot_file)"/>
     <arg name="drive_topic" value="$(arg drive_topic)"/>
     <arg name="racecar" value="$(eval camera == 'zed')"/>
+    <arg name="camera_file" value="$(arg camera_file)"/>
     <arg name="mode" value="line_follow"/>
     <arg name="speed" value="$(arg speed)"/>
   </include>

@@ -2,6 +2,7 @@
        roslaunch visual_servoing_tesse parking.launch [camera:=seg|rgb|zed] [sim:=builtin|tesse|none] [track:=big_cone_parking]
                  [sim_args:="sim/seed=4 sim/rate_factor=2 camera/width=640 camera/height=360"]
                  [max_speed:=3.0] [controller:=false] [dashboard:=true]
+                 [cone_detector:=false] [homography:=false]   (bring your own node: README)
      rqt_plot /parking_error/x_error /parking_error/y_error /parking_error/distance_error
      The perception nodes respawn if they die; the controller stops the car (zero speed) while
      images stop arriving (> image_timeout) and stays stopped until a cone is seen.
@@ -21,6 +22,8 @@
   <!-- the controller's drive topic: "" = params_tesse.yaml's (/tesse/drive); camera:=zed:
        params/racecar.yaml's (the racecar's navigation input of its ackermann_cmd_mux) -->
   <arg name="drive_topic" default=""/>
+  <arg name="cone_detector" default="true"/>   <!-- false: no cone_detector; run your own (publishing /relative_cone_px) -->
+  <arg name="homography" default="true"/>   <!-- false: no homography_node; run your own (publishing /relative_cone) -->
   <arg name="controller" default="true"/>   <!-- false: sim + perception only; start the
        controller later with parking_controller.launch (drive there first with teleop.launch) -->
   <arg name="dashboard" default="false"/>   <!-- true: the browser dashboard (dashboard.launch) -->
@@ -41,7 +44,7 @@
     <arg name="sim_args" value="$(arg sim_args)"/>
   </include>
 
-  <node pkg="visual_servoing_tesse" type="cone_detector.py" name="cone_detector"
+  <node if="$(arg cone_detector)" pkg="visual_servoing_tesse" type="cone_detector.py" name="cone_detector"
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
@@ -51,7 +54,7 @@
     <param name="csv_path" value="$(arg csv_path)"/>
   </node>
 
-  <node pkg="visual_servoing_tesse" type="homography_node.py" name="homography_node"
+  <node if="$(arg homography)" pkg="visual_servoing_tesse" type="homography_node.py" name="homography_node"
         output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
@@ -65,6 +68,7 @@
     <arg name="robot_file" value="$(arg robot_file)"/>
     <arg name="drive_topic" value="$(arg drive_topic)"/>
     <arg name="racecar" value="$(eval camera == 'zed')"/>
+    <arg name="camera_file" value="$(arg camera_file)"/>
     <arg name="mode" value="parking"/>
     <arg name="max_speed" value="$(arg max_speed)"/>
   </include>

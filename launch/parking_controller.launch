@@ -14,6 +14,9 @@
   <arg name="speed" default="2.0"/>          <!-- [m/s] line_follow: the line speed -->
   <arg name="drive_topic" default=""/>       <!-- "" = params_tesse.yaml's drive_topic (or
        racecar.yaml's with racecar:=true) -->
+  <!-- the camera file (camera_topics: whose image topic the controller watches when no
+       perception heartbeat exists, e.g. a student's detector; parking.launch passes its own) -->
+  <arg name="camera_file" default="$(find visual_servoing_tesse)/params/camera_seg.yaml"/>
   <arg name="racecar" default="false"/>      <!-- true: params/racecar.yaml's drive_topic (the
        real racecar's ackermann_cmd_mux input; camera:=zed sets it) -->
 
@@ -23,6 +26,7 @@
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/parking.yaml"/>
+    <rosparam command="load" file="$(arg camera_file)"/>
     <rosparam command="load" file="$(arg robot_file)" ns="robot"/>
     <rosparam if="$(eval mode == 'line_follow')" command="load"
               file="$(find visual_servoing_tesse)/params/line_follower.yaml"/>

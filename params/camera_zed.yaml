@@ -11,5 +11,6 @@ paint:
   near_m: 0.0                                       # [m] no hood in view: every ground row is used
 color_detector:
   hood_top: 10.0                                    # [-] the ZED sees no hood: only the image bottom hides the base
+hood_top: 10.0                                      # [-] homography_node: no hood either
 camera: zed                                         # whose mount (robot.yaml cameras:); ASSUMED, not
                                                     # measured: measure yours and write it there

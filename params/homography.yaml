@@ -12,5 +12,8 @@ learn_cone_size: true                 # learn the cone's size (prior: robot.yaml
 edge_offset_px: 0.5                   # [px] box edge = last cone pixel +- this (pixel-centre fill)
 refine: true                          # fit every visible box edge (false: ground contact only)
 camera_info_adopt_after: 5.0          # [s] a changed camera_info is used once it persisted this long
+hood_top: 0.3592                      # [-] hood edge, tan below the optical axis at the centre column (10: no hood)
+hood_curve: 0.061                     # [-] hood edge curvature: y_n = hood_top + hood_curve * x_n^2
+hood_margin_px: 2.0                   # [px] a cone pixel this close above the hood edge is on it: dropped (no boxes)
 camera_topics: seg_cam                # seg_cam: params_tesse.yaml's seg_cam_info_topic; rgb_cam: topics.yaml's
 camera: seg_cam                       # whose mount (robot.yaml cameras:) the homography uses

@@ -12,7 +12,10 @@ Per image with a cone:
 
   /relative_cone_px   geometry_msgs/PointStamped  the box's bottom centre (u, v) in
                       x, y: the cone's ground contact, as the course defines it; header
-                      = the image's header (stamp and frame_id)
+                      = the image's header (stamp and frame_id). Only while the base
+                      shows: not for a box the hood or the image bottom cuts (its lowest
+                      row is not the ground contact: a course converter would put the
+                      cone metres too far; the box carries that cone)
   /relative_cone_box  visual_servoing_tesse/ConeObservation  box, blob and which edges
                       the hood or border cut (for the close-range estimate)
   /cone_debug_img     sensor_msgs/Image rgb8: mask, box, point (only with subscribers)
@@ -151,10 +154,14 @@ class ConeDetectorNode:
         if det is not None:
             # the box first: homography_node prefers it
             self.pub_box.publish(observation_msg(det, msg.header))
-            out = PointStamped()
-            out.header = msg.header
-            out.point.x, out.point.y = det.bottom_center_px
-            self.pub_px.publish(out)
+            if not det.touches_bottom:
+                # the ground contact, only where it shows: a box cut by the hood (or the
+                # image bottom) ends above it (a course converter would put the cone metres
+                # too far); the box carries such a cone
+                out = PointStamped()
+                out.header = msg.header
+                out.point.x, out.point.y = det.bottom_center_px
+                self.pub_px.publish(out)
         self.pub_heartbeat.publish(msg.header)
         self.preview.offer(image, msg.header)
         if self.pub_debug.get_num_connections() > 0:

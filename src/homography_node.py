@@ -13,7 +13,9 @@ then adopted with a warning and the homography rebuilt.
   /relative_cone_px   (PointStamped)     -> /relative_cone: ground contact through the
                       homography, moved back by the cone's base radius to its centre;
                       ignored while a box publisher is connected or boxes arrive (they
-                      carry the same cone, right even when the hood hides its base)
+                      carry the same cone, right even when the hood hides its base);
+                      without boxes (a student's detector) a pixel on the hood's edge
+                      (``~hood_top``) is dropped: the cone's base is hidden there
   /lane_line          (LaneLine)         -> /relative_cone: the point on the line at
                       ``~lookahead_distance`` from base_link_gt
   /relative_cone_stamped  geometry_msgs/PointStamped: the same point in ``~base_frame``
@@ -218,6 +220,12 @@ class HomographyNode:
         if not (-1.0 <= u <= cam.width and -1.0 <= v <= cam.height):
             rospy.logwarn_throttle(2.0, "homography_node: cone pixel (%.1f, %.1f) is outside the "
                                    "%dx%d image; dropped", u, v, cam.width, cam.height)
+            return
+        if not self.boxes_preferred() and self.p.on_hood(cam.k, u, v):
+            # the blob ends at the hood: its base is hidden, this row is not its ground
+            # contact (metres too far); the controller's tracker keeps the cone meanwhile
+            rospy.logwarn_throttle(5.0, "homography_node: cone pixel (%.1f, %.1f) is on the "
+                                   "hood's edge (its base is hidden): dropped", u, v)
             return
         with self.lock:
             xy = self.cone.from_ground_contact((u, v))

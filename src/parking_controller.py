@@ -53,13 +53,24 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import controller_params
 from visual_servoing_tesse.geometry.pose import odometry_pose
-from visual_servoing_tesse.msg import parking_error
+from visual_servoing_tesse.msg import cone_location, parking_error
+from visual_servoing_tesse.ros_image import serialized_stamp
 from visual_servoing_tesse.ros_node import run_node, shutting_down
 
 #: [s] a stamp this far ahead of this node's clock is still fresh (this node's /clock trails
 #: the simulator's by a tick or so)
 STAMP_AHEAD = 0.1
 LANE_END_AFTER = 2.0   # [s] no lane line this long (car stopped): the lane has ended
+
+
+def ground_contact_to_centre(x: float, y: float, r_base: float):
+    """The course's /relative_cone is the cone's ground contact (the pixel where it meets
+    the ground, through the homography): its centre lies ``r_base`` farther along the ray."""
+    r = math.hypot(x, y)
+    if not (math.isfinite(r) and r > 1e-6):
+        return x, y
+    k = (r + r_base) / r
+    return x * k, y * k
 
 
 class ParkingControllerNode:
@@ -82,7 +93,17 @@ class ParkingControllerNode:
         # Latched: a dashboard or `rostopic echo` that comes later still gets the current phase.
         self.phase_pub = rospy.Publisher(node.phase_topic, String, queue_size=1, latch=True)
         rospy.on_shutdown(self.stop_car)
-        rospy.Subscriber(node.target_topic, PointStamped, self.on_target, queue_size=1)
+        self.target_sub = rospy.Subscriber(node.target_topic, PointStamped, self.on_target,
+                                           queue_size=1)
+        # The course's contract (issue #23): /relative_cone (no header) drives while no
+        # stamped target arrives, and the image topic's own arrivals are the camera
+        # watchdog while no heartbeat was ever seen; ours win when present.
+        self.stamped_seen = False
+        self.last_course = None     # the last /relative_cone point (x, y) [m]
+        self.heartbeat_seen = False
+        rospy.Subscriber(node.cone_topic, cone_location, self.on_course_target, queue_size=1)
+        self.image_sub = rospy.Subscriber(node.image_topic, rospy.AnyMsg, self.on_image,
+                                          queue_size=1, buff_size=2 ** 24)
         self.cross_track_pub = None
         if node.mode == "line_follow":
             self.cross_track_pub = rospy.Publisher(node.cross_track_topic, Float32, queue_size=10)
@@ -189,6 +210,7 @@ class ParkingControllerNode:
         return now - node.measurement_latency
 
     def on_target(self, msg: PointStamped):
+        self.stamped_seen = True
         x, y = float(msg.point.x), float(msg.point.y)
         now = rospy.get_time()
         with self.lock:
@@ -199,6 +221,56 @@ class ParkingControllerNode:
                     f"max_cone_range {self.params.safety.max_cone_range:g} m)")
                 return
             self.controller.on_target(self.stamp_time(msg.header.stamp, now), x, y)
+
+    def on_course_target(self, msg):
+        """The course's /relative_cone (cone_location, no header): used only while no stamped
+        target was ever seen and none is published (a student's or the skeleton's homography
+        node), dated by its arrival minus measurement_latency. Never both: one measurement
+        must not feed the tracker twice. A bit-identical repeat of the last point is the
+        skeleton's 10 Hz loop republishing it, not a measurement: dropped (fed at the car's
+        new pose it would drag the tracker along with the car)."""
+        if self.stamped_seen or self.target_sub.get_num_connections() > 0:
+            return
+        x, y = float(msg.x_pos), float(msg.y_pos)
+        now = rospy.get_time()
+        if now <= 0.0:
+            return          # no time yet (sim time before the first /clock)
+        if (x, y) == self.last_course:
+            return          # the skeleton's loop republishing its last point: no measurement
+        self.last_course = (x, y)
+        if self.params.node.mode == "parking":
+            # a course converter maps the cone's ground contact: its centre is a base
+            # radius (robot.yaml) farther along the ray
+            x, y = ground_contact_to_centre(x, y, self.params.safety.cone_radius)
+        with self.lock:
+            if not self.controller.plausible(x, y):
+                rospy.logwarn_throttle(
+                    2.0, f"{self.name}: absurd target ({x:.3g}, {y:.3g}) m on "
+                    f"{self.params.node.cone_topic} dropped (non-finite or beyond "
+                    f"max_cone_range {self.params.safety.max_cone_range:g} m)")
+                return
+            self.controller.on_target(now - self.params.node.measurement_latency, x, y)
+
+    def on_image(self, msg):
+        """A camera image arrived (rospy.AnyMsg: not deserialised). The camera watchdog's
+        input while no heartbeat was ever seen: a student's perception node publishes none,
+        and a converter republishing its last point must not keep the car driving after
+        the camera stops. Once a heartbeat is seen the images are not watched any more."""
+        if self.heartbeat_seen:
+            self.image_sub.unregister()
+            return
+        now = rospy.get_time()
+        if now <= 0.0:
+            return
+        # the image's stamp teaches the clock skew the heartbeats would (a stamped target
+        # from our homography_node is then dated by its stamp); never the pixels
+        stamp = serialized_stamp(getattr(msg, "_buff", b""))
+        if stamp is not None:
+            note = self.skew.observe(stamp, now)
+            if note:
+                rospy.logwarn("%s: %s", self.name, note)
+        with self.lock:
+            self.controller.on_frame(now)
 
     def on_odom(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
@@ -217,6 +289,7 @@ class ParkingControllerNode:
             self.controller.on_odometry(t, pose)
 
     def on_heartbeat(self, msg: Header):
+        self.heartbeat_seen = True      # from now on only heartbeats feed the watchdog
         now = rospy.get_time()
         if now <= 0.0:
             return          # no time yet (sim time before the first /clock): nothing to judge
@@ -343,8 +416,9 @@ class ParkingControllerNode:
             return
         if out.status == "no_image" and not self.seen["image"]:
             if self.stop_logged != "wait_image":
-                rospy.loginfo("%s: waiting for the first usable camera frame on %s", name,
-                              self.params.node.heartbeat_topic)
+                rospy.loginfo("%s: waiting for the first usable camera frame on %s (or, "
+                              "while none has come, an image on %s)", name,
+                              self.params.node.heartbeat_topic, self.params.node.image_topic)
                 self.stop_logged = "wait_image"
             return
         self.seen["image"] = True

@@ -43,7 +43,7 @@ COMMON_KEYS = SHARED_KEYS + ("csv_path",)
 #: Keys of the camera files (params/camera_<seg|rgb|zed>.yaml), which the launch files load
 #: into every perception node after its own YAML: each node takes those it has.
 CAMERA_KEYS = ("camera", "camera_topics", "detector_mode", "color_detector", "lane_mask",
-               "paint")
+               "paint", "hood_top")
 
 #: ``camera_topics`` values: the image and camera_info keys a camera file picks
 #: (seg_cam: params_tesse.yaml's seg_cam_topic / seg_cam_info_topic; rgb_cam: topics.yaml's
@@ -127,12 +127,27 @@ class HomographyNodeParams(_CameraTopics):
     edge_offset_px: float = field(0.5, lo=-2.0, hi=2.0, unit="px")
     refine: bool = True
     camera_info_adopt_after: float = adopt_after_field()
+    # A cone pixel on the ego car's hood edge is no ground contact (the base is hidden
+    # under the hood): from a detector that sends no boxes (a student's) it is dropped.
+    hood_top: float = field(0.3592, lo=0.0, hi=10.0, unit="",
+                            doc="hood edge, tan below the optical axis at the centre column "
+                                "(as cone_detector.yaml's color_detector; 10 = no hood)")
+    hood_curve: float = field(0.061, lo=-1.0, hi=1.0, unit="",
+                              doc="hood edge curvature: y_n = hood_top + hood_curve * x_n^2")
+    hood_margin_px: float = field(2.0, lo=0.0, hi=50.0, unit="px",
+                                  doc="a cone pixel this close above the hood edge is on it")
     camera: str = "seg_cam"                  # whose mount (of robot.yaml's cameras) to use
     robot: Dict[str, Any] = None             # ~robot: params/robot.yaml -> robot.Robot
 
     @property
     def camera_mount(self) -> CameraMount:
         return self.robot.camera(self.camera)
+
+    def on_hood(self, k, u: float, v: float) -> bool:
+        """Is pixel (u, v) on (or below) the hood edge, for intrinsics ``k``?"""
+        x_n = (u - k[0][2]) / k[0][0]
+        edge = k[1][2] + k[1][1] * (self.hood_top + self.hood_curve * x_n * x_n)
+        return v >= edge - self.hood_margin_px
 
     @property
     def cone_prior(self) -> ConeDims:

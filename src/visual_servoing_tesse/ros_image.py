@@ -73,6 +73,16 @@ def image_problem(height: int, width: int, step: int, encoding: str,
 _U32 = struct.Struct("<I")
 
 
+def serialized_stamp(buff: bytes) -> Optional[float]:
+    """[s] the header stamp of a serialised stamped message (an Image's wire bytes:
+    seq, stamp secs, nsecs first), None when truncated or zero. Never copies the pixels."""
+    try:
+        _seq, secs, nsecs = struct.unpack_from("<3I", buff, 0)
+    except struct.error:
+        return None
+    return None if secs == 0 and nsecs == 0 else secs + nsecs * 1e-9
+
+
 def serialized_image_problem(buff: bytes) -> Optional[str]:
     """``image_problem`` of a serialised sensor_msgs/Image (its wire bytes), or None when fine.
 

@@ -9,7 +9,7 @@ number, and commands zero speed when
 
 * no usable camera frame arrived for ``image_timeout`` (the perception is blind),
 * parking: no cone was ever seen (unless searching), or the tracker lost it
-  (no measurement for ``lost_timeout``),
+  (no measurement for ``lost_timeout``, unless within ``hidden_range``: under the hood),
 * line following: no lookahead point for ``target_timeout``,
 * the clock jumped backwards (a restarted simulator or bag): everything is reset and
   the car starts over from what it sees next.
@@ -154,13 +154,22 @@ class Controller:
             if pose is not None and self._line_world is not None:
                 return pose.point_to_base(self._line_world[1], self._line_world[2])
             return self._raw[1], self._raw[2]
-        if pose is not None and not self.tracker.lost(now):
+        if pose is not None and not self._lost(now, pose):
             return self.tracker.relative(pose)
-        if self.tracker.has_estimate and self.tracker.lost(now):
+        if self.tracker.has_estimate and self._lost(now, pose):
             self.tracker.reset()
         if self._raw is not None and now - self._raw[0] <= node.target_timeout:
             return self._raw[1], self._raw[2]   # no odometry: only a fresh measurement
         return None
+
+    def _lost(self, now: float, pose: Optional[Pose2D]) -> bool:
+        """The tracker lost the cone, unless it is estimated within ``hidden_range`` (its
+        base under the hood, where only a box detector still measures it): kept."""
+        if not self.tracker.lost(now):
+            return False
+        if pose is None or not self.tracker.has_estimate:
+            return True
+        return math.hypot(*self.tracker.relative(pose)) > self.params.tracker.hidden_range
 
     def _advance_steer(self, now: float, steer: float) -> None:
         dt = 0.0 if self._last_step is None else max(0.0, now - self._last_step)

@@ -21,6 +21,14 @@ from ..config import PARAMS_DIR, ConfigError, field, from_mapping, load_yaml
 from ..robot import Robot, VehicleParams, default_robot, robot_from_mapping
 from ..topics import SHARED_KEYS
 
+#: The camera files' keys (params/camera_<seg|rgb|zed>.yaml, node_params.CAMERA_KEYS): the
+#: launch files load one into the controller's namespace too, for ``camera_topics`` and the
+#: camera's image topic (the watchdog without a heartbeat); the rest is the perception's.
+CAMERA_FILE_KEYS = ("camera", "camera_topics", "detector_mode", "color_detector", "lane_mask",
+                    "paint", "hood_top")
+#: ``camera_topics`` values (node_params.CAMERA_TOPICS)
+CAMERA_TOPICS = ("seg_cam", "rgb_cam")
+
 #: The parking controller's parameter file (line following loads it, then its overrides).
 PARKING_YAML = os.path.join(PARAMS_DIR, "parking.yaml")
 LINE_FOLLOWER_YAML = os.path.join(PARAMS_DIR, "line_follower.yaml")
@@ -71,6 +79,9 @@ class TrackerParams:
     reset_after: int = field(lo=1, hi=1000, unit="", doc="consecutive rejects -> re-init")
     lost_timeout: float = field(lo=0.5, hi=60.0, unit="s",
                                 doc="forget the cone after this long without a measurement")
+    hidden_range: float = field(lo=0.0, hi=50.0, unit="m",
+                                doc="a cone estimated this near is kept without measurements "
+                                    "(its base is under the hood: no ground contact shows)")
 
 
 @dataclass
@@ -97,6 +108,8 @@ class NodeParams:
     # topic names: params_tesse.yaml (drive, odometry) and topics.yaml (the rest)
     cone_stamped_topic: str = field(doc="the target: geometry_msgs/PointStamped in "
                                         "base_link_gt, header stamp = the image's (homography)")
+    cone_topic: str = field(doc="the course's target: cone_location in base_link_gt, no "
+                                "header; used while no stamped target arrives")
     drive_topic: str = field()
     parking_error_topic: str = field()
     odometry_topic: str = field()
@@ -117,10 +130,23 @@ class NodeParams:
     max_stamp_age: float = field(lo=0.0, hi=10.0, unit="s",
                                  doc="a stamp older than this (or ahead of now) is not used")
     frame_id: str = field(doc="frame of the drive command header")
+    # the camera's image topic: its arrivals are the camera watchdog while no heartbeat
+    # was ever seen (a student's perception node publishes none)
+    seg_cam_topic: str = field(doc="sensor_msgs/Image (params_tesse.yaml or the camera file)")
+    rgb_cam_topic: str = field(doc="sensor_msgs/Image (topics.yaml)")
+    camera_topics: str = field("seg_cam", doc="seg_cam | rgb_cam: whose image (camera file)")
 
     def __post_init__(self):
         if self.mode not in MODES:
             raise ConfigError(f"mode must be one of {MODES}, got {self.mode!r}")
+        if self.camera_topics not in CAMERA_TOPICS:
+            raise ConfigError(f"camera_topics must be one of {CAMERA_TOPICS}, got "
+                              f"{self.camera_topics!r}")
+
+    @property
+    def image_topic(self) -> str:
+        """The camera's image topic (``camera_topics``' key)."""
+        return getattr(self, f"{self.camera_topics}_topic")
 
     @property
     def target_topic(self) -> str:
@@ -289,7 +315,8 @@ def _build(data: Mapping[str, Any], where: str, ignore: tuple, vehicle: VehicleP
         for f in dataclasses.fields(cls):
             if f.name not in FROM_ROBOT:
                 names[f.name] = part
-    unknown = sorted(set(data) - set(names) - set(ignore) - set(SHARED_KEYS))
+    unknown = sorted(set(data) - set(names) - set(ignore) - set(SHARED_KEYS)
+                     - set(CAMERA_FILE_KEYS))
     if unknown:
         robot = sorted(set(unknown) & FROM_ROBOT)
         note = f" ({robot}: the robot's, in params/robot.yaml)" if robot else ""

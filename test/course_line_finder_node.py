@@ -1,0 +1,66 @@
+#!/usr/bin/env python3
+"""A student's line finder, written from the handout alone (Module 4): the lane marker's
+segmentation color (params_tesse.yaml's lane_semantic_label, its RGB from the mapping CSV),
+the sky and the hood masked out, a dilation (the dashed line), cv2.HoughLinesP, and the
+segments averaged into one line y = m x + b (image pixels), published on /lane_line
+(visual_servoing_tesse/LaneLine, the image's header). Nothing else: no heartbeat, no
+debug image. The rostest course_line_finder.test swaps it in for this package's
+line_finder (line_follower.launch line_finder:=false). No cv_bridge: the image is read by
+hand (rgb8 or bgr8).
+
+The average is taken over the segments' end points (a least-squares fit u = f(v) of every
+segment end, weighted by length), not over raw (m, b): near-vertical segments have huge,
+sign-flipping slopes (REFERENCE.md, known traps).
+"""
+import cv2
+import numpy as np
+import rospy
+from sensor_msgs.msg import Image
+
+from visual_servoing_tesse.msg import LaneLine
+
+LANE_RGB = (22, 20, 182)      # the mapping CSV's "Decal_Road_Border_left(Clone)"
+SKY_FRACTION = 0.5            # [-] rows above the horizon (a level camera): no lanes there
+HOOD_FRACTION = 0.19          # [-] the bottom rows: the car's own hood
+
+
+class LineFinder:
+    def __init__(self):
+        self.pub = rospy.Publisher("/lane_line", LaneLine, queue_size=1)
+        rospy.Subscriber("/tesse/seg_cam/rgb/image_raw", Image, self.image_callback,
+                         queue_size=1, buff_size=2 ** 24)
+
+    def image_callback(self, msg):
+        img = np.frombuffer(msg.data, np.uint8).reshape(msg.height, msg.step)
+        img = img[:, :msg.width * 3].reshape(msg.height, msg.width, 3)
+        if msg.encoding == "bgr8":
+            img = img[:, :, ::-1]
+        mask = np.all(img == np.array(LANE_RGB, np.uint8), axis=2).astype(np.uint8) * 255
+        h = msg.height
+        mask[:int(h * SKY_FRACTION)] = 0
+        mask[int(h * (1.0 - HOOD_FRACTION)):] = 0
+        mask = cv2.dilate(mask, np.ones((5, 5), np.uint8), iterations=2)
+        segs = cv2.HoughLinesP(mask, 1, np.pi / 180, 30, minLineLength=20, maxLineGap=40)
+        if segs is None:
+            return
+        us, vs, ws = [], [], []
+        for u1, v1, u2, v2 in segs[:, 0, :].astype(float):
+            w = np.hypot(u2 - u1, v2 - v1)
+            us += [u1, u2]
+            vs += [v1, v2]
+            ws += [w, w]
+        if np.ptp(vs) < 2.0:
+            return          # a horizontal smear (a crosswalk): no lane direction
+        a, c = np.polyfit(vs, us, 1, w=np.sqrt(ws))     # u = a v + c
+        out = LaneLine()
+        out.header = msg.header
+        if abs(a) < 1e-6:
+            a = 1e-6        # vertical in the image: a huge slope
+        out.m, out.b = 1.0 / a, -c / a                   # v = m u + b
+        self.pub.publish(out)
+
+
+if __name__ == "__main__":
+    rospy.init_node("line_finder")
+    LineFinder()
+    rospy.spin()
