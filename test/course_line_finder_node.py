@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
 """A student's line finder, written from the handout alone (Module 4): the lane marker's
 segmentation color (params_tesse.yaml's lane_semantic_label, its RGB from the mapping CSV),
-the sky and the hood masked out, a dilation (the dashed line), cv2.HoughLinesP, and the
-segments averaged into one line y = m x + b (image pixels), published on /lane_line
-(visual_servoing_tesse/LaneLine, the image's header). Nothing else: no heartbeat, no
-debug image. The rostest course_line_finder.test swaps it in for this package's
-line_finder (line_follower.launch line_finder:=false). No cv_bridge: the image is read by
-hand (rgb8 or bgr8).
+cropped to a band of road ahead (the sky and the hood masked out), a dilation (the dashed
+line), cv2.HoughLinesP, and the segments averaged into one line y = m x + b (image
+pixels), published on /lane_line (visual_servoing_tesse/LaneLine, the image's header).
+Nothing else: no heartbeat, no debug image. The rostest course_line_finder.test swaps it
+in for this package's line_finder (line_follower.launch line_finder:=false). No
+cv_bridge: the image is read by hand (rgb8 or bgr8).
 
 The average is taken over the segments' end points (a least-squares fit u = f(v) of every
 segment end, weighted by length), not over raw (m, b): near-vertical segments have huge,
@@ -20,7 +20,9 @@ from sensor_msgs.msg import Image
 from visual_servoing_tesse.msg import LaneLine
 
 LANE_RGB = (22, 20, 182)      # the mapping CSV's "Decal_Road_Border_left(Clone)"
-SKY_FRACTION = 0.5            # [-] rows above the horizon (a level camera): no lanes there
+# The handout's "Original / Cropped": only a band of road some way ahead is kept, from
+# below the horizon (a level camera: the image's middle row) down to the hood.
+BAND_TOP = 0.62               # [-] of the image height: ~8 m ahead of the car
 HOOD_FRACTION = 0.19          # [-] the bottom rows: the car's own hood
 
 
@@ -37,14 +39,14 @@ class LineFinder:
             img = img[:, :, ::-1]
         mask = np.all(img == np.array(LANE_RGB, np.uint8), axis=2).astype(np.uint8) * 255
         h = msg.height
-        mask[:int(h * SKY_FRACTION)] = 0
+        mask[:int(h * BAND_TOP)] = 0
         mask[int(h * (1.0 - HOOD_FRACTION)):] = 0
         mask = cv2.dilate(mask, np.ones((5, 5), np.uint8), iterations=2)
         segs = cv2.HoughLinesP(mask, 1, np.pi / 180, 30, minLineLength=20, maxLineGap=40)
         if segs is None:
             return
         us, vs, ws = [], [], []
-        for u1, v1, u2, v2 in segs[:, 0, :].astype(float):
+        for u1, v1, u2, v2 in np.asarray(segs, float).reshape(-1, 4):
             w = np.hypot(u2 - u1, v2 - v1)
             us += [u1, u2]
             vs += [v1, v2]
@@ -54,6 +56,8 @@ class LineFinder:
         a, c = np.polyfit(vs, us, 1, w=np.sqrt(ws))     # u = a v + c
         out = LaneLine()
         out.header = msg.header
+        if abs(a) > 3.0:
+            return          # flatter than ~20 deg in the image: not the lane ahead
         if abs(a) < 1e-6:
             a = 1e-6        # vertical in the image: a huge slope
         out.m, out.b = 1.0 / a, -c / a                   # v = m u + b

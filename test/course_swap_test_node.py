@@ -104,6 +104,7 @@ class CourseSwapTest(unittest.TestCase):
 
     # ------------------------------------------------------------------ line following
     def follow(self):
+        time.sleep(2.0)     # the stack's publishers register first (safety_harness.wait_stack)
         errors, travelled, last = [], [0.0], [None]
 
         def on_cte(msg):
