@@ -109,8 +109,12 @@ class PerceptionSimTest(unittest.TestCase):
                           gt.point.x, gt.point.y, out.x_pos, out.y_pos, err)
             self.assertLessEqual(err, self.tol)
             self.assertLessEqual(err, rel * rng)
-        # /relative_cone_px carries the image's header.
+        # /relative_cone_px carries the image's header; with the base under the hood
+        # (~expect_px false) there is no ground contact to publish: none at all.
         px = c.last("px")
+        if not rospy.get_param("~expect_px", True):
+            self.assertIsNone(px, "a cone pixel with the cone's base under the hood")
+            return
         self.assertIsNotNone(px)
 
         def image_stamps():
