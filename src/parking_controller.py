@@ -8,6 +8,11 @@ image's, so the tracker looks the car's pose up at the moment the image was take
 (``cone_heartbeat_topic`` parking, ``lane_heartbeat_topic`` line_follow; std_msgs/Header,
 one per camera frame the detector could use, stamped with the image: only those keep the
 camera watchdog alive, so rejected or garbage frames stop the car like an outage).
+The course's topics are enough (issue #23, docs/safety.md): while no stamped target was
+ever seen (or is published) the target is ``cone_topic`` (/relative_cone, cone_location, no
+header: a student's or the skeleton's converter), dated by its arrival; while no
+heartbeat was ever seen the camera watchdog counts the arrivals of the camera's image
+topic (``image_topic``, subscribed as rospy.AnyMsg: nothing deserialised).
 Publishes ``drive_topic`` (ackermann_msgs/AckermannDriveStamped) from a steady
 rospy.Timer at ``rate`` and ``parking_error_topic`` (visual_servoing_tesse/parking_error) on
 every tick with a target, for rqt_plot, and ``phase_topic`` (std_msgs/String, latched: the
