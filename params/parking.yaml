@@ -51,11 +51,12 @@ reset_after: 10                    # [-] ... and re-initialise after this many i
 lost_timeout: 3.0                  # [s] forget the cone after this long unmeasured (then stop)
 
 # --- safety envelope (control/safety.py): under every law, whatever the gains.
-# Robot facts (max_decel, reaction_time, top_speed, and robot.yaml's car and cone) are
-# refused live; min_clearance may only be raised live. The cone's radius: robot.yaml's
-# cone r_base (a larger one learned by homography_node widens the envelope).
-max_decel: 4.0                     # [m/s^2] braking the envelope plans with (sim brakes at 8)
-reaction_time: 0.15                # [s] measurement age + a control tick before braking
+# The robot's facts (max_decel, reaction_time floor, top_speed, command_hold: robot.yaml's
+# safety section; its car, cone and camera mount) are not keys here: a key of theirs in
+# this file fails naming robot.yaml. min_clearance and camera_vfov may only be raised live.
+# The cone's radius: robot.yaml's cone r_base (a larger one learned by homography_node
+# widens the envelope).
 min_clearance: 0.25                # [m] car footprint to the cone's surface, never less
-top_speed: 10.0                    # [m/s] no command beyond this, forward or back
 max_cone_range: 100.0              # [m] cone measurements farther than this are absurd
+camera_vfov: 1.0471975511965976    # [rad] vertical FOV assumed for the blind zone (TESSE: 60 deg):
+                                   #       no cone known -> stop before its nearest visible ground

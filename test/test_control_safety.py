@@ -59,9 +59,12 @@ def test_speed_limit_uses_the_nearest_hypothesis_and_top_speed():
 def test_robot_facts_and_floors_are_refused_live():
     start = PARAMS
     for key, value in (("bumper_offset", 0.0), ("max_decel", 20.0), ("wheelbase", 3.0),
-                       ("cone_radius", 0.01), ("top_speed", 30.0)):
+                       ("cone_radius", 0.01), ("top_speed", 30.0), ("reaction_time", 0.05),
+                       ("command_hold", 0.05)):
         with pytest.raises(ConfigError, match="fact of the robot"):
             PARAMS.live_change(start, **{key: value})
+    with pytest.raises(ConfigError, match="safety floor"):
+        PARAMS.live_change(start, camera_vfov=0.5)        # a farther blind zone: refused
     with pytest.raises(ConfigError, match="safety floor"):
         PARAMS.live_change(start, min_clearance=0.2)
     assert PARAMS.live_change(start, min_clearance=0.3).safety.min_clearance == 0.3
@@ -90,6 +93,12 @@ def test_robot_facts_and_floors_are_refused_live():
     ({"unpark_gap": 0.005}, "unpark_gap"),
     ({"unpark_angle": 0.02}, "unpark_angle"),
     ({"line_speed": 12.0}, "top_speed"),
+    # measurements that would be misdated or outlive their usefulness (issue #22)
+    ({"k_speed": 20.0, "max_speed": 10.0, "max_stamp_age": 0.0, "measurement_latency": 1.0},
+     "max_stamp_age"),
+    ({"max_stamp_age": 0.0}, "max_stamp_age"),
+    ({"measurement_latency": 0.8}, "measurement_latency"),
+    ({"odom_timeout": 0.0, "target_timeout": 2.0}, "odom_timeout"),
 ])
 def test_unsafe_changes_are_refused_not_clamped(change, why):
     with pytest.raises(ConfigError, match=why):
@@ -118,9 +127,11 @@ def test_envelope_caps_an_aggressive_law():
     ctl = Controller(PARAMS.replace(max_speed=10.0, k_speed=20.0))
     out = drive(ctl, 0.0, (5.0, 0.0))
     free = cone_clearance(5.0, 0.0, V, S) - S.min_clearance
+    # the reaction time: the control period (no step observed yet: the rate's) + command hold
+    assert out.reaction_time == pytest.approx(1.0 / PARAMS.node.rate + S.command_hold)
     assert out.law_speed == 10.0                      # the law asks for its cap ...
-    assert out.command.speed == pytest.approx(braking_speed(free, S))   # ... the envelope cuts
-    assert out.speed_limit == pytest.approx(out.command.speed)
+    assert out.command.speed == pytest.approx(braking_speed(free, S, out.reaction_time))
+    assert out.speed_limit == pytest.approx(out.command.speed)     # ... the envelope cuts
 
 
 def test_envelope_binds_on_the_nearer_raw_measurement():
@@ -128,7 +139,8 @@ def test_envelope_binds_on_the_nearer_raw_measurement():
     for i in range(5):
         drive(ctl, 0.05 * i, (20.0, 0.0))
     out = drive(ctl, 0.25, (4.0, 0.0))               # gated by the tracker, but near
-    assert out.command.speed <= braking_speed(cone_clearance(4.0, 0, V, S) - 0.25, S) + 1e-9
+    assert out.command.speed <= braking_speed(cone_clearance(4.0, 0, V, S) - 0.25, S,
+                                              out.reaction_time) + 1e-9
 
 
 def test_clock_jump_restarts_cleanly():
@@ -220,7 +232,8 @@ def test_commanded_speed_never_exceeds_the_braking_bound(g, cone, noise, drop, s
         assert math.isfinite(v) and abs(v) <= params.safety.top_speed
         if v > 0.0:
             true_free = cone_clearance(cx, cy, V, S) - S.min_clearance
-            assert v <= braking_speed(true_free + noise, S) + 1e-6
+            assert out.reaction_time >= S.reaction_time
+            assert v <= braking_speed(true_free + noise, S, out.reaction_time) + 1e-6
         # move: the commanded speed, straight on the commanded curvature (kinematic)
         k = math.tan(out.command.steer) / V.wheelbase
         x += v * dt * math.cos(yaw)
@@ -236,6 +249,7 @@ def test_a_learned_larger_cone_widens_the_envelope_and_a_smaller_one_does_not():
     ctl.learned_cone(0.10)                         # smaller: ignored
     assert ctl.safety.cone_radius == S.cone_radius and ctl.envelope(0.0, None) == before
     ctl.learned_cone(0.30)
-    assert ctl.safety.cone_radius == 0.30 and ctl.envelope(0.0, None) < before <= base
+    assert ctl.safety.cone_radius == 0.30 and ctl.envelope(0.0, None) < before
+    assert base < S.top_speed      # no cone known: the blind zone caps (test_blind_zone_...)
     ctl.learned_cone(math.nan)
     assert ctl.safety.cone_radius == 0.30

@@ -30,12 +30,20 @@ from .line_errors import SeenLane
 from .params import ControllerParams
 from .parking import ParkingState, Phase, parking_errors, parking_law, search_command
 from .pure_pursuit import line_follow_errors, line_follow_law
-from .safety import limit_speed, speed_limit
+from .braking import BrakingMonitor
+from .memory import ConeMemory
+from .safety import Timing, envelope_limit, limit_speed
 from .tracker import ConeTracker, OdometryHistory
-from .watchdog import Watchdog
+from .watchdog import RecentMax, Watchdog
 
 #: [s] a step this far behind the previous one is a clock jump (not float noise)
 CLOCK_JUMP = 1e-3
+#: [s] the control period, perception latency and image gap are the largest of this long
+TIMING_WINDOW = 2.0
+#: [s] how far before an obstacle's information the car's past speed is looked up
+PAST_SPEED_SLACK = 1.0
+#: [s] commands kept for the past-speed bound
+COMMAND_SPAN = 5.0
 
 
 @dataclass(frozen=True)
@@ -48,6 +56,8 @@ class ControlOutput:
     target: Optional[Tuple[float, float]]      # the point the law used, base_link_gt [m]
     speed_limit: float = math.inf              # [m/s] the safety envelope's forward cap
     law_speed: float = 0.0                     # [m/s] what the law asked before the envelope
+    reaction_time: float = math.nan            # [s] t_r the envelope used (binding obstacle)
+    max_decel: float = math.nan                # [m/s^2] braking it planned with
 
 
 def _finite(v: float) -> float:
@@ -69,6 +79,10 @@ class Controller:
         self.clock_jumps = 0      # how often time went backwards (the node logs each)
         self.learned_radius: Optional[float] = None   # [m] from perception (learned_cone)
         self.seen_lane = SeenLane()     # line following: the line as seen, for cross_track()
+        tp = params.tracker
+        self.memory = ConeMemory(tp.gate_sigma, tp.reset_after)   # every cone place held
+        self.braking = BrakingMonitor(params.safety.max_decel)
+        self._timing()
 
     # ------------------------------------------------------------------ configuration
     def set_params(self, params: ControllerParams) -> None:
@@ -77,17 +91,34 @@ class Controller:
         self.tracker.params = params.tracker
         self.images.timeout = params.node.image_timeout
 
+    def _timing(self) -> None:
+        period = 1.0 / self.params.node.rate
+        self.periods = RecentMax(TIMING_WINDOW, period)      # between steps [s]
+        self.latencies = RecentMax(TIMING_WINDOW, 0.0)       # measurement arrival - time [s]
+        self.frame_gaps = RecentMax(TIMING_WINDOW, period)   # between usable frames [s]
+        self._commands: list = []                            # (t, forward speed) sent
+
     def reset(self) -> None:
+        """A fresh tracker and phase (resume after a pause): the cone's places are kept."""
+        self._end_track()
         self.tracker.reset()
         self.state = ParkingState(Phase.IDLE, self.state.steer_now)
         self._raw = self._line_world = None
 
     def restart(self) -> None:
-        """Forget everything time-dependent (the clock jumped): tracker, odometry, watchdog."""
+        """Forget everything time-dependent (the clock jumped): tracker, odometry, watchdog,
+        the cone's remembered places (the world restarted), the measured timing."""
         self.reset()
+        self.memory.clear()
+        self.braking.restart()
         self.odometry = OdometryHistory(span=self.odometry.span)
         self.images = Watchdog(self.params.node.image_timeout)
         self._last_step = None
+        self._timing()
+
+    def _end_track(self) -> None:
+        tr = self.tracker
+        self.memory.end_track(tr.mean, tr.cov, tr.count)
 
     def learned_cone(self, r_base: float) -> None:
         """Perception measured the cone's base radius: the envelope keeps its clearance from
@@ -97,11 +128,14 @@ class Controller:
 
     @property
     def safety(self):
-        """The envelope's parameters, with a learned larger cone radius."""
+        """The envelope's parameters, with a learned larger cone radius and a smaller braking
+        observed in odometry (``braking``)."""
         s = self.params.safety
-        if self.learned_radius is None or self.learned_radius <= s.cone_radius:
-            return s
-        return dataclasses.replace(s, cone_radius=self.learned_radius)
+        if self.learned_radius is not None and self.learned_radius > s.cone_radius:
+            s = dataclasses.replace(s, cone_radius=self.learned_radius)
+        if self.braking.decel < s.max_decel:
+            s = dataclasses.replace(s, max_decel=self.braking.decel)
+        return s
 
     def plausible(self, x: float, y: float) -> bool:
         """A cone/lookahead measurement that can be real: finite and within max_cone_range."""
@@ -111,10 +145,13 @@ class Controller:
     # ------------------------------------------------------------------ inputs
     def on_frame(self, t: float) -> None:
         """A usable camera frame was processed at ``t`` (the perception's heartbeat)."""
+        if self.images.last is not None and t >= self.images.last:
+            self.frame_gaps.add(t, t - self.images.last)
         self.images.tick(t)
 
     def on_odometry(self, t: float, pose: Pose2D) -> None:
         self.odometry.add(t, pose)
+        self.braking.on_odometry(t, pose)
 
     def _pose_at(self, t: float) -> Optional[Pose2D]:
         latest = self.odometry.latest()
@@ -122,11 +159,17 @@ class Controller:
             return None
         return self.odometry.at(t)
 
-    def on_target(self, t: float, x: float, y: float) -> bool:
-        """A cone (or lookahead) position in base_link_gt that refers to time ``t``;
-        False when it is dropped (absurd, or rejected by the tracker's gate)."""
+    def on_target(self, t: float, x: float, y: float, now: Optional[float] = None) -> bool:
+        """A cone (or lookahead) position in base_link_gt that refers to time ``t``,
+        arriving at ``now`` (default: the latest odometry's time, if later); False when it
+        is dropped (absurd, or rejected by the tracker's gate)."""
         if not self.plausible(x, y):
             return False
+        if now is None:
+            latest = self.odometry.latest()
+            now = latest[0] if latest is not None else t
+        if now >= t:
+            self.latencies.add(now, now - t)
         self._raw = (t, x, y)
         pose = self._pose_at(t)
         if self.params.node.mode == "line_follow":
@@ -136,7 +179,11 @@ class Controller:
             return True
         if pose is None:
             return True
-        return self.tracker.update(t, pose, x, y)
+        before = (self.tracker.inits, self.tracker.mean, self.tracker.cov, self.tracker.count)
+        ok = self.tracker.update(t, pose, x, y)
+        if self.tracker.inits != before[0] and before[1] is not None:
+            self.memory.end_track(*before[1:])     # re-initialised: the old track ends
+        return ok
 
     def cross_track(self, now: float) -> Optional[float]:
         """Line following: the car's signed distance [m] to the lane line it has seen
@@ -157,6 +204,7 @@ class Controller:
         if pose is not None and not self.tracker.lost(now):
             return self.tracker.relative(pose)
         if self.tracker.has_estimate and self.tracker.lost(now):
+            self._end_track()
             self.tracker.reset()
         if self._raw is not None and now - self._raw[0] <= node.target_timeout:
             return self._raw[1], self._raw[2]   # no odometry: only a fresh measurement
@@ -170,25 +218,71 @@ class Controller:
         new = prev + max(-step, min(step, steer - prev))
         self.state = ParkingState(self.state.phase, new)
 
-    def _obstacles(self, now: float) -> list:
-        """Every current hypothesis of where the cone is, in the car's frame now."""
-        pose = self._pose_at(now)
+    def _obstacles(self, now: float, target) -> list:
+        """Every hypothesis of where the cone is: (x, y) in the car's frame now and the age
+        [s] of that relative position (how long ago the car's pose or the measurement
+        that places it was known). The tracker's estimate and every remembered place
+        (``memory``), carried by the latest odometry however old; the latest raw
+        measurement (odometry-corrected when odometry covers its time); and, when no cone
+        position is known at all, a cone just beyond the camera's nearest visible ground."""
         out = []
-        if pose is not None and self.tracker.has_estimate:
-            out.append(self.tracker.relative(pose))
+        latest = self.odometry.latest()
+        tr = self.tracker
+        if latest is not None:
+            t_o, pose = latest
+            age = max(0.0, now - t_o)
+            if tr.has_estimate:
+                out.append((*tr.relative(pose), age))
+            for wx, wy in self.memory.points(tr.mean, tr.cov if tr.has_estimate else None):
+                out.append((*pose.point_to_base(wx, wy), age))
         if self._raw is not None and now - self._raw[0] <= self.params.node.target_timeout:
             t, x, y = self._raw
-            then = self._pose_at(t)
-            out.append(pose.point_to_base(*then.point_to_world(x, y)) if pose and then else (x, y))
+            oldest = self.odometry.oldest()
+            if latest is not None and oldest is not None and oldest <= t < latest[0]:
+                then = self.odometry.at(t)
+                out.append((*latest[1].point_to_base(*then.point_to_world(x, y)),
+                            max(0.0, now - latest[0])))
+            else:
+                out.append((x, y, max(0.0, now - t)))    # uncorrected: as old as it is
+        if not out and target is None and self.params.node.mode == "parking":
+            s = self.safety
+            seen_after = self.frame_gaps.value() + self.latencies.value()
+            out.append((s.nearest_ground + s.cone_radius, 0.0, seen_after))
         return out
+
+    def _past_speed(self, since: float) -> float:
+        """[m/s] the fastest forward speed the car may have had since ``since``: commands
+        sent from PAST_SPEED_SLACK before it, and the speed odometry shows."""
+        v = max((c for t, c in self._commands if t >= since - PAST_SPEED_SLACK), default=0.0)
+        if self.braking.speed is not None:
+            v = max(v, self.braking.speed)
+        return max(0.0, v)
+
+    def timing(self, oldest_age: float = 0.0, now: Optional[float] = None) -> Timing:
+        """The envelope's measured timing now (see ``control.safety.Timing``)."""
+        ahead = self.periods.value() + self.params.safety.command_hold
+        since = (self._last_step if now is None else now) or 0.0
+        return Timing(ahead=ahead, v_past=self._past_speed(since - oldest_age))
 
     def envelope(self, now: float, target: Optional[Tuple[float, float]]) -> float:
         """[m/s] the safety envelope's forward speed cap now (control.safety)."""
+        return self._envelope(now, target)[0]
+
+    def _envelope(self, now: float, target) -> Tuple[float, float]:
         p = self.params
         if p.node.mode == "line_follow":
             free = math.hypot(*target) if target is not None else 0.0
-            return speed_limit((), p.vehicle, self.safety, free_road=free)
-        return speed_limit(self._obstacles(now), p.vehicle, self.safety)
+            age = 0.0
+            if self._raw is not None:
+                latest = self.odometry.latest()
+                age = now - (latest[0] if latest is not None and self._line_world is not None
+                             else self._raw[0])
+            return envelope_limit((), p.vehicle, self.safety,
+                                  self.timing(max(0.0, age), now), free_road=free,
+                                  road_age=max(0.0, age))
+        obstacles = self._obstacles(now, target)
+        oldest = max((o[2] for o in obstacles), default=0.0)
+        return envelope_limit(obstacles, p.vehicle, self.safety, self.timing(oldest, now))
 
     def step(self, now: float) -> ControlOutput:
         """The command for time ``now`` (call at the control rate)."""
@@ -197,13 +291,23 @@ class Controller:
             self.clock_jumps += 1
             return ControlOutput(DriveCommand(0.0, self.state.steer_now), None, "idle",
                                  "clock_jump", None, 0.0, 0.0)
+        if self._last_step is not None:
+            self.periods.add(now, max(0.0, now - self._last_step))
         out = self._decide(now)
-        limit = self.envelope(now, out.target)
+        tr = self.tracker
+        if tr.has_estimate:
+            self.memory.observe(tr.mean, tr.cov, tr.count)
+        limit, t_r = self._envelope(now, out.target)
         law = _finite(out.command.speed)
         cmd = DriveCommand(limit_speed(law, limit, self.params.safety),
                            _finite(out.command.steer))
         self._advance_steer(now, cmd.steer)
-        return ControlOutput(cmd, out.errors, out.phase, out.status, out.target, limit, law)
+        self._commands.append((now, cmd.speed))
+        while self._commands and self._commands[0][0] < now - COMMAND_SPAN:
+            self._commands.pop(0)
+        self.braking.on_command(now, cmd.speed)
+        return ControlOutput(cmd, out.errors, out.phase, out.status, out.target, limit, law,
+                             t_r, self.safety.max_decel)
 
     def _decide(self, now: float) -> ControlOutput:
         p = self.params

@@ -13,12 +13,13 @@ are ignored, an unknown key of its own fails.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 from dataclasses import dataclass
 from typing import Any, Dict, Mapping, Optional, Tuple
 
 from ..config import PARAMS_DIR, ConfigError, field, from_mapping, load_yaml
-from ..robot import Robot, VehicleParams, default_robot, robot_from_mapping
+from ..robot import SEG_CAM, Robot, VehicleParams, default_robot, robot_from_mapping
 from ..topics import SHARED_KEYS
 
 #: The parking controller's parameter file (line following loads it, then its overrides).
@@ -75,18 +76,39 @@ class TrackerParams:
 
 @dataclass
 class SafetyParams:
-    """The envelope under every law (control/safety.py): brake before the cone, always."""
+    """The envelope under every law (control/safety.py): brake before the cone, always.
+
+    ``max_decel``, ``reaction_time``, ``top_speed`` and ``command_hold`` are the robot's
+    facts (params/robot.yaml ``safety:``), ``cone_radius`` its cone's base radius and
+    ``camera_x``, ``camera_z`` its seg camera's mount: none of them are keys of
+    parking.yaml (``FROM_ROBOT``)."""
     max_decel: float = field(lo=0.5, hi=20.0, unit="m/s^2",
-                             doc="braking the envelope plans with (the robot's, with margin)")
+                             doc="braking the envelope plans with (robot.yaml's safety)")
     reaction_time: float = field(lo=0.05, hi=2.0, unit="s",
-                                 doc="measurement age + a control tick before braking starts")
+                                 doc="floor of the measured reaction time (robot.yaml's)")
     min_clearance: float = field(lo=0.1, hi=3.0, unit="m",
                                  doc="footprint to cone surface, never less (live: only up)")
     cone_radius: float = field(lo=0.01, hi=2.0, unit="m",
                                doc="the cone's base radius (robot.yaml's cone, not a key here)")
-    top_speed: float = field(lo=0.1, hi=30.0, unit="m/s", doc="no command beyond, either way")
+    top_speed: float = field(lo=0.1, hi=30.0, unit="m/s",
+                             doc="no command beyond, either way (robot.yaml's safety)")
     max_cone_range: float = field(lo=5.0, hi=1000.0, unit="m",
                                   doc="farther cone measurements are absurd: dropped")
+    camera_vfov: float = field(lo=0.1, hi=3.0, unit="rad",
+                               doc="vertical field of view assumed for the blind zone ahead "
+                                   "of the bumper (wider = nearer = safer; live: only up)")
+    command_hold: float = field(lo=0.05, hi=1.0, unit="s",
+                                doc="longest a command acts without a newer one (robot.yaml's)")
+    camera_x: float = field(lo=-10.0, hi=10.0, unit="m",
+                            doc="the seg camera ahead of base_link_gt (robot.yaml's)")
+    camera_z: float = field(lo=0.01, hi=10.0, unit="m",
+                            doc="the seg camera above the ground (robot.yaml's)")
+
+    @property
+    def nearest_ground(self) -> float:
+        """[m] ahead of base_link_gt: the nearest ground the camera sees (the lower edge of
+        a level camera's view, ``camera_vfov``); nearer, a cone may be hidden."""
+        return self.camera_x + self.camera_z / math.tan(0.5 * self.camera_vfov)
 
 
 @dataclass
@@ -176,11 +198,12 @@ class ControllerParams:
             note = f" ({robot}: the robot's, params/robot.yaml)" if robot else ""
             raise ConfigError(f"unknown controller parameter(s) {unknown}{note}")
         data.update(flat)
-        return _build(data, "replace", (), self.vehicle, self.safety.cone_radius)
+        facts = {k: getattr(self.safety, k) for k in SAFETY_FROM_ROBOT}
+        return _build(data, "replace", (), self.vehicle, facts)
 
     def with_robot(self, robot: Robot) -> ControllerParams:
-        """The same params for another robot (its car and cone)."""
-        return _build(self.as_flat(), "with_robot", (), robot.vehicle, robot.cone.r_base)
+        """The same params for another robot (its car, cone, camera and safety facts)."""
+        return _build(self.as_flat(), "with_robot", (), robot.vehicle, robot_safety(robot))
 
     def live_change(self, start: ControllerParams, **flat: Any) -> ControllerParams:
         """``replace`` for a change made while the car drives (dynamic_reconfigure).
@@ -219,17 +242,30 @@ def live_bounds() -> Dict[str, Tuple[float, float]]:
     return out
 
 
-#: Keys of parking.yaml that describe the robot's abilities (what the envelope may count
-#: on): never changed while driving.
-ROBOT_FACTS = frozenset({"max_decel", "reaction_time", "top_speed"})
-#: The robot description's facts the controller's laws use (params/robot.yaml: the car's
-#: geometry and steering, the cone's base radius): not keys of parking.yaml, never changed
-#: while driving. (The car's own max_speed and max_decel are the simulator's; parking.yaml's
-#: max_speed and max_decel are the controller's cap and the braking it plans with.)
+#: The robot's abilities the envelope counts on (params/robot.yaml ``safety:``,
+#: ``robot.SafetyFacts``): measured, not tuned.
+ROBOT_FACTS = frozenset({"max_decel", "reaction_time", "top_speed", "command_hold"})
+#: SafetyParams' fields that are the robot's: its safety facts, its cone's base radius,
+#: its seg camera's mount (for the blind zone).
+SAFETY_FROM_ROBOT = ROBOT_FACTS | {"cone_radius", "camera_x", "camera_z"}
+#: The robot description's facts the controller uses (params/robot.yaml: the car's
+#: geometry and steering, the cone's base radius, the safety facts, the camera's mount):
+#: not keys of parking.yaml (an unknown-key error names robot.yaml), never changed while
+#: driving. (The car's own max_speed and max_decel are the simulator's; robot.yaml's
+#: ``safety: max_decel`` is the braking the envelope plans with.)
 FROM_ROBOT = frozenset({"wheelbase", "cg_to_rear", "max_steer", "max_steer_rate", "bumper_offset",
-                        "half_width", "cone_radius"})
+                        "half_width"}) | SAFETY_FROM_ROBOT
 #: Safety margins that may be raised live but never lowered below their start-up value.
-LIVE_FLOORS = frozenset({"min_clearance"})
+LIVE_FLOORS = frozenset({"min_clearance", "camera_vfov"})
+
+
+def robot_safety(robot: Robot) -> Dict[str, float]:
+    """SafetyParams' robot-given fields (``SAFETY_FROM_ROBOT``) from a robot description."""
+    cam = robot.camera(SEG_CAM)
+    f = robot.safety
+    return {"max_decel": f.max_decel, "reaction_time": f.reaction_time,
+            "top_speed": f.top_speed, "command_hold": f.command_hold,
+            "cone_radius": robot.cone.r_base, "camera_x": cam.x, "camera_z": cam.z}
 
 
 def cross_param_problems(p: ControllerParams) -> list:
@@ -254,9 +290,22 @@ def cross_param_problems(p: ControllerParams) -> list:
                     ("line_speed", p.line.line_speed)):
         if v > s.top_speed:
             out.append(f"{name} ({v} m/s) exceeds top_speed ({s.top_speed} m/s)")
-    if p.node.image_timeout < 2.0 * period:
-        out.append(f"image_timeout ({p.node.image_timeout} s) must span two control ticks "
+    n = p.node
+    if n.image_timeout < 2.0 * period:
+        out.append(f"image_timeout ({n.image_timeout} s) must span two control ticks "
                    f"({2.0 * period:.3f} s)")
+    # measurements must be dated by their stamps: an assumed age is a guess
+    if n.max_stamp_age < 2.0 * period:
+        out.append(f"max_stamp_age ({n.max_stamp_age} s) must span two control ticks "
+                   f"({2.0 * period:.3f} s), or no measurement is dated by its stamp")
+    if n.measurement_latency > n.max_stamp_age:
+        out.append(f"measurement_latency ({n.measurement_latency} s) must not exceed "
+                   f"max_stamp_age ({n.max_stamp_age} s): an assumed age beyond the oldest "
+                   f"usable stamp misdates every measurement")
+    if n.odom_timeout < 2.0 * period:
+        out.append(f"odom_timeout ({n.odom_timeout} s) must span two control ticks "
+                   f"({2.0 * period:.3f} s), or odometry never counts and every measurement "
+                   f"is used uncorrected")
     return out
 
 
@@ -279,11 +328,11 @@ def controller_params(data: Mapping[str, Any], where: str = "parking_controller"
             raise ConfigError(f"{where}: missing 'robot' (params/robot.yaml; the launch file "
                               f"loads it into the node's ~robot)")
         robot = robot_from_mapping(robot_data, where=f"{where}/robot")
-    return _build(data, where, ignore, robot.vehicle, robot.cone.r_base)
+    return _build(data, where, ignore, robot.vehicle, robot_safety(robot))
 
 
 def _build(data: Mapping[str, Any], where: str, ignore: tuple, vehicle: VehicleParams,
-           cone_radius: float) -> ControllerParams:
+           facts: Mapping[str, float]) -> ControllerParams:
     names = {}
     for part, cls in _PARTS:
         for f in dataclasses.fields(cls):
@@ -299,7 +348,7 @@ def _build(data: Mapping[str, Any], where: str, ignore: tuple, vehicle: VehicleP
     for part, cls in _PARTS:
         own = {k: v for k, v in data.items() if names.get(k) == part}
         if part == "safety":
-            own["cone_radius"] = cone_radius
+            own.update(facts)
         built[part] = from_mapping(cls, own, where=where)
     return ControllerParams(**built)
 

@@ -20,6 +20,7 @@ lane is known up to there). Reversing is not limited by the cone (it is ahead).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Iterable, Optional, Tuple
 
 from ..robot import VehicleParams
@@ -46,12 +47,62 @@ def cone_clearance(x: float, y: float, vehicle: VehicleParams, safety: SafetyPar
     return d - safety.cone_radius
 
 
-def braking_speed(free: float, safety: SafetyParams) -> float:
-    """[m/s] the highest speed from which the car stops within ``free`` metres."""
+def braking_speed(free: float, safety: SafetyParams,
+                  reaction_time: Optional[float] = None) -> float:
+    """[m/s] the highest speed from which the car stops within ``free`` metres, braking at
+    ``safety.max_decel`` after ``reaction_time`` (default: the floor, safety's)."""
     if not free > 0.0:
         return 0.0
-    a, tr = safety.max_decel, safety.reaction_time
+    a = safety.max_decel
+    tr = safety.reaction_time if reaction_time is None else reaction_time
     return max(0.0, -a * tr + math.sqrt((a * tr) ** 2 + 2.0 * a * free))
+
+
+@dataclass(frozen=True)
+class Timing:
+    """What the envelope's reaction time is made of, measured as the controller runs.
+
+    ``ahead``: the control period observed plus the vehicle's command hold (how long the
+    command sent now may act before a newer one, or the drive watchdog's zero, replaces
+    it). ``v_past``: the fastest the car may have driven lately (commands, odometry),
+    for an obstacle seen ``age`` seconds ago."""
+    ahead: float            # [s]
+    v_past: float = 0.0     # [m/s]
+
+
+def stopping_speed(free: float, age: float, timing: Timing, safety: SafetyParams
+                   ) -> Tuple[float, float]:
+    """([m/s] cap, [s] reaction time t_r) for an obstacle ``free`` metres away as of
+    ``age`` seconds ago: t_r = max(floor, age + timing.ahead), and the car must stop within
+    ``free`` counting the distance it drove since. That is v t_r + v^2/2a <= free when the
+    car was no faster before (v >= v_past); when it was (it is slowing down), the distance
+    since is age * v_past: v ahead' + v^2/2a <= free - age v_past."""
+    t_r = max(safety.reaction_time, age + timing.ahead)
+    v = braking_speed(free, safety, t_r)
+    if age > 0.0 and v < timing.v_past:
+        v = braking_speed(free - age * timing.v_past, safety, t_r - age)
+    return v, t_r
+
+
+def envelope_limit(obstacles: Iterable[Tuple[float, float, float]], vehicle: VehicleParams,
+                   safety: SafetyParams, timing: Timing, free_road: Optional[float] = None,
+                   road_age: float = 0.0) -> Tuple[float, float]:
+    """([m/s] forward speed cap, [s] the binding reaction time) for cone hypotheses
+    (x, y in base_link_gt now, age [s] of that relative position) and, in line following,
+    ``free_road`` metres of known road ahead (``road_age`` old)."""
+    limit, t_binding = safety.top_speed, max(safety.reaction_time, timing.ahead)
+    for x, y, age in obstacles:
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(age)):
+            return 0.0, t_binding
+        free = cone_clearance(x, y, vehicle, safety) - safety.min_clearance
+        v, t_r = stopping_speed(free, max(0.0, age), timing, safety)
+        if v < limit:
+            limit, t_binding = v, t_r
+    if free_road is not None:
+        v, t_r = stopping_speed(free_road, max(0.0, road_age), timing, safety)
+        if v < limit:
+            limit, t_binding = v, t_r
+    return limit, t_binding
 
 
 def speed_limit(obstacles: Iterable[Tuple[float, float]], vehicle: VehicleParams,

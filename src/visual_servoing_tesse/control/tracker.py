@@ -42,6 +42,10 @@ class OdometryHistory:
     def latest(self) -> Optional[Tuple[float, Pose2D]]:
         return (self._t[-1], self._p[-1]) if self._t else None
 
+    def oldest(self) -> Optional[float]:
+        """The earliest time the history covers (None when empty)."""
+        return self._t[0] if self._t else None
+
     def at(self, t: float) -> Optional[Pose2D]:
         """Pose interpolated at t (clamped to the stored span); None when empty."""
         if not self._t:
@@ -63,6 +67,7 @@ class ConeTracker:
 
     def __init__(self, params: TrackerParams):
         self.params = params
+        self.inits = 0          # how many tracks were started (a re-init starts a new one)
         self.reset()
 
     def reset(self) -> None:
@@ -123,6 +128,7 @@ class ConeTracker:
         return True
 
     def _init(self, t: float, z: np.ndarray, r_cov: np.ndarray) -> None:
+        self.inits += 1
         self.mean, self.cov = z, r_cov
         self.last_time = self._filter_time = t
         self.rejects = 0

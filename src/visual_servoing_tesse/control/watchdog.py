@@ -29,3 +29,25 @@ class Watchdog:
     def age(self, now: float) -> float:
         """Seconds since the last arrival (inf before the first)."""
         return float("inf") if self.last is None else max(0.0, now - self.last)
+
+
+class RecentMax:
+    """The largest value seen over the last ``window`` seconds (``default`` when none):
+    the observed control period, perception latency, image gap of the envelope."""
+
+    def __init__(self, window: float, default: float):
+        self.window = window
+        self.default = default
+        self._samples: list = []     # (t, value), time-ordered
+
+    def add(self, t: float, value: float) -> None:
+        if self._samples and t < self._samples[-1][0]:
+            self._samples = []       # the clock went back
+        self._samples.append((t, value))
+        cut = 0
+        while cut < len(self._samples) and self._samples[cut][0] < t - self.window:
+            cut += 1
+        del self._samples[:cut]
+
+    def value(self) -> float:
+        return max((v for _, v in self._samples), default=self.default)

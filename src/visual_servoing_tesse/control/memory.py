@@ -1,0 +1,88 @@
+"""Every cone position the controller held, kept as obstacles of the safety envelope.
+
+The cone is static. Whatever the tracker believes now (it may lose the cone, be reset on
+resume, or re-initialise after ``reset_after`` rejected measurements: the cone was
+moved, its first fix was wrong, or someone publishes a spoof), a place where it was
+confidently estimated stays an obstacle of the envelope in the world (odometry) frame,
+until the clock jumps (``clear``: the world restarted). Confident: a track supported by
+at least ``min_count`` measurements (the number of rejects that may replace it).
+
+* When a track ends (lost, reset, re-initialised) its last estimate is kept.
+* While a track lives, its estimates are sampled every ``spacing`` metres; a sample the
+  current estimate no longer agrees with (farther than ``agree`` and beyond ``gate_sigma``
+  of the current estimate's own noise, twice its covariance: the estimate was pulled
+  further than its noise, a drag) is an obstacle too. Samples it agrees with are the
+  same cone, refined, and do not count.
+
+What this cannot tell apart: a cone really moved by someone from a spoof. Its old place
+stays an obstacle: the car stops short of it (safe) rather than drive through it.
+"""
+from __future__ import annotations
+
+import math
+from typing import List, Optional, Tuple
+
+import numpy as np
+
+Point = Tuple[float, float]
+
+
+class ConeMemory:
+    def __init__(self, gate_sigma: float, min_count: int, spacing: float = 0.02,
+                 agree: float = 0.05):
+        self.gate_sigma = gate_sigma
+        self.min_count = min_count
+        self.spacing = spacing        # [m] samples of a track at least this far apart
+        self.agree = agree            # [m] a sample this near the estimate always agrees
+        self.clear()
+
+    def clear(self) -> None:
+        self.kept: List[Point] = []                                # world [m]
+        self._track: List[Tuple[np.ndarray, np.ndarray]] = []      # (mean, cov) samples
+
+    @property
+    def empty(self) -> bool:
+        return not self.kept and not self._track
+
+    def observe(self, mean: Optional[np.ndarray], cov: np.ndarray, count: int) -> None:
+        """The tracker's current estimate (each tick): sampled once confident."""
+        if mean is None or count < self.min_count or not np.all(np.isfinite(mean)):
+            return
+        if any(math.hypot(*(m - mean)) < self.spacing for m, _ in self._track):
+            return
+        self._track.append((np.array(mean, dtype=float), np.array(cov, dtype=float)))
+
+    def end_track(self, mean: Optional[np.ndarray], cov: np.ndarray, count: int) -> None:
+        """The tracker drops its estimate: keep it (if confident) and the drag samples."""
+        if mean is not None and count >= self.min_count and np.all(np.isfinite(mean)):
+            self._keep(mean)
+        for m in self._disagreeing(mean, cov):
+            self._keep(m)
+        self._track = []
+
+    def _keep(self, m) -> None:
+        p = (float(m[0]), float(m[1]))
+        if not any(math.hypot(p[0] - k[0], p[1] - k[1]) < self.spacing for k in self.kept):
+            self.kept.append(p)
+
+    def _disagreeing(self, mean: Optional[np.ndarray], cov: np.ndarray) -> List[np.ndarray]:
+        if mean is None:
+            return [m for m, _ in self._track]
+        out = []
+        for m, _ in self._track:
+            d = m - mean
+            if math.hypot(*d) <= self.agree:
+                continue
+            try:      # judged by the current estimate's noise: it is the better one
+                d2 = float(d @ np.linalg.solve(2.0 * cov, d))
+            except np.linalg.LinAlgError:
+                d2 = math.inf
+            if not d2 <= self.gate_sigma ** 2:
+                out.append(m)
+        return out
+
+    def points(self, mean: Optional[np.ndarray] = None,
+               cov: Optional[np.ndarray] = None) -> List[Point]:
+        """World positions that are obstacles now, given the tracker's current estimate."""
+        extra = self._disagreeing(mean, cov if cov is not None else np.zeros((2, 2)))
+        return self.kept + [(float(m[0]), float(m[1])) for m in extra]
