@@ -12,8 +12,9 @@ Publishes ``drive_topic`` (ackermann_msgs/AckermannDriveStamped) from a steady
 rospy.Timer at ``rate`` and ``parking_error_topic`` (visual_servoing_tesse/parking_error) on
 every tick with a target, for rqt_plot, and ``phase_topic`` (std_msgs/String, latched: the
 control law's phase, idle / search / approach / backup / turn / parked, or paused, on
-every change). dynamic_reconfigure ``enabled`` false pauses the node: the car is stopped
-and the drive topic released (``set_enabled``); true resumes.
+every change) and ``~reaction_time`` (std_msgs/Float32 [s], every tick: the envelope's
+measured reaction time, for rqt_plot). dynamic_reconfigure ``enabled`` false pauses the
+node: the car is stopped and the drive topic released (``set_enabled``); true resumes.
 
 Everything else is ``control.controller.Controller``, under the safety envelope of
 ``control.safety``. Private params: params/parking.yaml (mode line_follow: plus
@@ -81,6 +82,8 @@ class ParkingControllerNode:
         self.error_pub = rospy.Publisher(node.error_topic, parking_error, queue_size=10)
         # Latched: a dashboard or `rostopic echo` that comes later still gets the current phase.
         self.phase_pub = rospy.Publisher(node.phase_topic, String, queue_size=1, latch=True)
+        # the envelope's measured reaction time [s] each tick, for rqt_plot (issue #22)
+        self.reaction_pub = rospy.Publisher("~reaction_time", Float32, queue_size=10)
         rospy.on_shutdown(self.stop_car)
         rospy.Subscriber(node.target_topic, PointStamped, self.on_target, queue_size=1)
         self.cross_track_pub = None
@@ -107,9 +110,10 @@ class ParkingControllerNode:
         else:
             rospy.loginfo("%s: mode %s, %.0f Hz, target: cone %.2f m ahead of the front bumper "
                           "(target_gap), %.2f m from base_link_gt; never nearer than %.2f m to "
-                          "the cone, braking at %.1f m/s^2", self.name, node.mode, node.rate,
-                          p.parking.target_gap, p.target_distance, p.safety.min_clearance,
-                          p.safety.max_decel)
+                          "the cone, braking at %.1f m/s^2 after at least %.2f s (robot.yaml)",
+                          self.name, node.mode, node.rate, p.parking.target_gap,
+                          p.target_distance, p.safety.min_clearance, p.safety.max_decel,
+                          p.safety.reaction_time)
 
     # --- live parameters
     def _start_reconfigure(self):
@@ -198,7 +202,7 @@ class ParkingControllerNode:
                     f"{self.params.node.target_topic} dropped (non-finite or beyond "
                     f"max_cone_range {self.params.safety.max_cone_range:g} m)")
                 return
-            self.controller.on_target(self.stamp_time(msg.header.stamp, now), x, y)
+            self.controller.on_target(self.stamp_time(msg.header.stamp, now), x, y, now=now)
 
     def on_odom(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
@@ -299,6 +303,7 @@ class ParkingControllerNode:
             if not self.enabled:
                 return
             self.publish_drive(out.command.speed, out.command.steer)
+        self.log_envelope(out)
         if out.errors is not None:
             e = out.errors
             if all(math.isfinite(v) for v in (e.x_error, e.y_error, e.distance_error)):
@@ -318,6 +323,21 @@ class ParkingControllerNode:
             rospy.loginfo("%s: phase %s", self.name, out.phase)
             self.phase_pub.publish(String(str(out.phase)))
             self.last_phase = out.phase
+
+    def log_envelope(self, out):
+        """The envelope's measured reaction time on ~reaction_time; a WARN when it grows
+        (slow ticks, old measurements) and when braking weaker than planned is adopted."""
+        if math.isfinite(out.reaction_time):
+            self.reaction_pub.publish(Float32(out.reaction_time))
+        with self.lock:
+            note = self.controller.braking.take_note()
+            nominal = 1.0 / self.params.node.rate + self.params.safety.command_hold
+        if note:
+            rospy.logwarn("%s: %s", self.name, note)
+        if out.reaction_time > 1.5 * nominal and out.speed_limit < out.law_speed:
+            rospy.logwarn_throttle(5.0, f"{self.name}: reaction time {out.reaction_time:.2f} s "
+                                   f"(nominal {nominal:.2f} s: slow ticks or old measurements): "
+                                   f"the envelope caps the speed at {out.speed_limit:.2f} m/s")
 
     def log_status(self, now, out):
         """Why the car stands: waiting at start-up and a lane's end are INFO, once; a

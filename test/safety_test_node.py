@@ -22,7 +22,7 @@ picks what happens ``~fault_after`` s (sim) after the car first moves:
                  of the last usable frame, be at rest, and not creep until the camera is
                  back; no heartbeat young enough to count may come meanwhile.
   reconfigure    refused live changes: ``dynparam set target_gap 0`` (the command line
-                 users type) and, with the client, reaction_time 0 (a robot fact),
+                 users type) and, with the client, max_stamp_age 0 (misdates measurements),
                  image_timeout 0, k_speed inf: each refused (values read back unchanged, ``refused``
                  non-empty, a WARN from /parking_controller on /rosout).
   sim_restart    ``kill -9`` of the simulator (respawned by the test's launch file): sim
@@ -378,9 +378,9 @@ class SafetyTest(unittest.TestCase):
     def run_reconfigure(self):
         rec = self.rec
         client = self.client()
-        keys = ("target_gap", "reaction_time", "image_timeout", "k_speed")
+        keys = ("target_gap", "max_stamp_age", "image_timeout", "k_speed")
         before = {k: rospy.get_param(f"{NODE}/{k}") for k in keys}
-        attempts = [("target_gap", 0.0), ("reaction_time", 0.0), ("image_timeout", 0.0),
+        attempts = [("target_gap", 0.0), ("max_stamp_age", 0.0), ("image_timeout", 0.0),
                     ("k_speed", math.inf)]
         refused = {}
         for i, (name, value) in enumerate(attempts):
