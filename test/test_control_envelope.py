@@ -63,16 +63,18 @@ def test_recent_max_forgets_after_its_window():
     assert m.value() == 0.05
 
 
-def _brake(monitor, v0, decel, cmd=0.0, t0=0.0, dt=0.01, noise=0.0, rng=None):
+def _brake(monitor, v0, decel, cmd=0.0, t0=0.0, dt=0.01, noise=0.0, rng=None,
+           commanding=True):
     """Feed a car braking from v0 at ``decel`` while the command is ``cmd``."""
     x, v, t = 0.0, v0, t0
-    monitor.on_command(t, v0)
     for _ in range(20):                     # steady before braking
+        monitor.on_command(t, v0)
         monitor.on_odometry(t, Pose2D(x, 0.0, 0.0))
         x += v * dt
         t += dt
-    monitor.on_command(t, cmd)
     while v > 0.0:
+        if commanding:
+            monitor.on_command(t, cmd)
         n = rng.normal(0.0, noise) if rng is not None else 0.0
         monitor.on_odometry(t, Pose2D(x + n, 0.0, 0.0))
         v = max(0.0, v - decel * dt)
@@ -96,6 +98,9 @@ def test_braking_monitor_adopts_a_weaker_brake_only_on_evidence():
     assert m.take_note() is None
     m = BrakingMonitor(4.0)
     _brake(m, 3.0, 2.0, cmd=2.5)             # a gentle slow-down is not the brake's limit
+    assert m.adopted is None
+    m = BrakingMonitor(4.0)                  # paused: another driver slows the car gently
+    _brake(m, 3.0, 1.0, commanding=False)
     assert m.adopted is None
     m = BrakingMonitor(4.0)                  # very noisy odometry: no adoption on noise
     _brake(m, 3.0, 3.8, noise=0.05, rng=np.random.default_rng(0))
@@ -251,10 +256,13 @@ def run(params, cone_in_base=(12.0, 0.0), t_max=25.0, perceive=None, odometry=Tr
     return worst, sim.state.speed, ctl, outs
 
 
-def test_default_parking_still_parks_in_the_loop():
-    worst, speed, ctl, outs = run(PARAMS, t_max=15.0)
+@pytest.mark.parametrize("gains", [{}, STRESS])
+def test_parking_still_parks_in_the_loop(gains):
+    worst, speed, ctl, outs = run(PARAMS.replace(**gains), cone_in_base=(12.0, -1.0),
+                                  t_max=15.0)
     assert outs[-1].phase == "parked" and abs(speed) < 0.05
     assert worst == pytest.approx(0.53 - S.cone_radius, abs=0.03)
+    assert ctl.braking.adopted is None            # the simulator's car brakes at 8 m/s^2
 
 
 def test_fast_straight_search_after_perception_stops_5m_out():

@@ -24,7 +24,7 @@ class BrakingMonitor:
 
     def __init__(self, planned_decel: float, margin: float = 0.3, min_drop: float = 0.5,
                  min_duration: float = 0.3, settle: float = 0.1, sample_dt: float = 0.05,
-                 noise_sigma: float = 3.0):
+                 noise_sigma: float = 3.0, command_age: float = 0.25):
         self.planned = planned_decel       # [m/s^2] the robot's max_decel
         self.margin = margin               # [m/s] command this far below the speed = braking
         self.min_drop = min_drop           # [m/s] an episode must lose this much speed ...
@@ -32,6 +32,8 @@ class BrakingMonitor:
         self.settle = settle               # [s] skipped at an episode's start (command delay)
         self.sample_dt = sample_dt         # [s] speed from poses at least this far apart
         self.noise_sigma = noise_sigma     # [-] evidence must beat the plan by this many SE
+        self.command_age = command_age     # [s] only while the controller commands (not
+                                           #     paused, another driver on the car)
         self.adopted: Optional[float] = None   # [m/s^2] observed, smaller than planned
         self.note: Optional[str] = None        # the warning to log (once per adoption)
         self.restart()
@@ -42,6 +44,7 @@ class BrakingMonitor:
         self.speed: Optional[float] = None      # [m/s] latest observed (signed, forward +)
         self.speed_time: Optional[float] = None
         self._command: Optional[float] = None
+        self._command_time = -math.inf
         self._episode: List[Tuple[float, float]] = []
 
     @property
@@ -50,7 +53,7 @@ class BrakingMonitor:
         return self.planned if self.adopted is None else min(self.planned, self.adopted)
 
     def on_command(self, t: float, speed: float) -> None:
-        self._command = speed
+        self._command, self._command_time = speed, t
 
     def on_odometry(self, t: float, pose: Pose2D) -> None:
         if self._last is None or t < self._last[0]:
@@ -66,7 +69,8 @@ class BrakingMonitor:
             return
         self.speed, self.speed_time = v, t0 + 0.5 * dt
         braking = (self._command is not None and v > self.margin
-                   and self._command < v - self.margin)
+                   and self._command < v - self.margin
+                   and 0.0 <= t - self._command_time <= self.command_age)
         if braking:
             self._episode.append((self.speed_time, v))
         elif self._episode:

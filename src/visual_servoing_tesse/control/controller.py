@@ -90,6 +90,8 @@ class Controller:
         self.params = params
         self.tracker.params = params.tracker
         self.images.timeout = params.node.image_timeout
+        self.memory.gate_sigma = params.tracker.gate_sigma
+        self.memory.min_count = params.tracker.reset_after
 
     def _timing(self) -> None:
         period = 1.0 / self.params.node.rate
@@ -154,8 +156,12 @@ class Controller:
         self.braking.on_odometry(t, pose)
 
     def _pose_at(self, t: float) -> Optional[Pose2D]:
+        """The car's pose at ``t`` from odometry; None when odometry is stale or does not
+        reach back to ``t`` (a measurement older than the history is not corrected)."""
         latest = self.odometry.latest()
         if latest is None or t - latest[0] > self.params.node.odom_timeout:
+            return None
+        if t < self.odometry.oldest() - CLOCK_JUMP:
             return None
         return self.odometry.at(t)
 
