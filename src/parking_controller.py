@@ -202,7 +202,17 @@ class ParkingControllerNode:
                     f"{self.params.node.target_topic} dropped (non-finite or beyond "
                     f"max_cone_range {self.params.safety.max_cone_range:g} m)")
                 return
-            self.controller.on_target(self.stamp_time(msg.header.stamp, now), x, y, now=now)
+            stamp = msg.header.stamp
+            age = now - self.skew.local(stamp.to_sec())
+            if not stamp.is_zero() and not self.skew.learning and \
+                    not -STAMP_AHEAD <= age <= self.params.node.max_stamp_age:
+                # stale (or from the future): dropped, not re-dated as if fresh (issue #22)
+                rospy.logwarn_throttle(
+                    2.0, f"{self.name}: target {age:.2f} s old on "
+                    f"{self.params.node.target_topic} dropped (max_stamp_age "
+                    f"{self.params.node.max_stamp_age} s)")
+                return
+            self.controller.on_target(self.stamp_time(stamp, now), x, y, now=now)
 
     def on_odom(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
