@@ -209,10 +209,10 @@ class ControllerParams:
         """``replace`` for a change made while the car drives (dynamic_reconfigure).
 
         Refused (ConfigError naming the key) beyond what ``replace`` refuses: any change
-        of a robot fact (``ROBOT_FACTS``: measured, not tuned), and a safety floor
+        of a robot fact (``FROM_ROBOT``: measured, not tuned), and a safety floor
         (``LIVE_FLOORS``) lowered below its value in ``start`` (what the node started with).
         """
-        facts = sorted(k for k in flat if k in ROBOT_FACTS | FROM_ROBOT)
+        facts = sorted(k for k in flat if k in FROM_ROBOT)
         if facts:
             raise ConfigError(f"{', '.join(facts)}: a fact of the robot, not a tuning knob "
                               f"(change it in the YAML (params/robot.yaml for the car and the "
@@ -237,7 +237,7 @@ def live_bounds() -> Dict[str, Tuple[float, float]]:
     for _, cls in _PARTS:
         for f in dataclasses.fields(cls):
             lo, hi = f.metadata.get("lo"), f.metadata.get("hi")
-            if lo is not None and hi is not None and f.name not in ROBOT_FACTS | FROM_ROBOT:
+            if lo is not None and hi is not None and f.name not in FROM_ROBOT:
                 out[f.name] = (float(lo), float(hi))
     return out
 
@@ -247,14 +247,14 @@ def live_bounds() -> Dict[str, Tuple[float, float]]:
 ROBOT_FACTS = frozenset({"max_decel", "reaction_time", "top_speed", "command_hold"})
 #: SafetyParams' fields that are the robot's: its safety facts, its cone's base radius,
 #: its seg camera's mount (for the blind zone).
-SAFETY_FROM_ROBOT = ROBOT_FACTS | {"cone_radius", "camera_x", "camera_z"}
+SAFETY_FROM_ROBOT = ROBOT_FACTS.union({"cone_radius", "camera_x", "camera_z"})
 #: The robot description's facts the controller uses (params/robot.yaml: the car's
 #: geometry and steering, the cone's base radius, the safety facts, the camera's mount):
 #: not keys of parking.yaml (an unknown-key error names robot.yaml), never changed while
 #: driving. (The car's own max_speed and max_decel are the simulator's; robot.yaml's
 #: ``safety: max_decel`` is the braking the envelope plans with.)
 FROM_ROBOT = frozenset({"wheelbase", "cg_to_rear", "max_steer", "max_steer_rate", "bumper_offset",
-                        "half_width"}) | SAFETY_FROM_ROBOT
+                        "half_width"}).union(SAFETY_FROM_ROBOT)
 #: Safety margins that may be raised live but never lowered below their start-up value.
 LIVE_FLOORS = frozenset({"min_clearance", "camera_vfov"})
 
