@@ -12,7 +12,7 @@ import pytest
 
 from visual_servoing_tesse.config import ConfigError, load_yaml
 from visual_servoing_tesse.control.braking import BrakingMonitor
-from visual_servoing_tesse.control.controller import Controller
+from visual_servoing_tesse.control.controller import MARGIN_SIGMA, Controller
 from visual_servoing_tesse.control.memory import ConeMemory
 from visual_servoing_tesse.control.params import (PARKING_YAML, controller_params,
                                                   load_controller_params)
@@ -119,10 +119,12 @@ def test_cone_memory_keeps_confident_places_and_drags():
         mem.observe(np.array([10.0 + 0.03 * i, 0.0]), cov, count=14 + i)
     far = mem.points(np.array([10.9, 0.0]), cov)
     assert min(p[0] for p in far) == pytest.approx(10.0)     # the first place is an obstacle
+    assert far[0][2] == pytest.approx(0.02)                  # with its estimate's std
     mem.end_track(np.array([10.9, 0.0]), cov, count=44)
-    assert (10.9, 0.0) in mem.kept and min(p[0] for p in mem.kept) == pytest.approx(10.0)
+    kept = [p[:2] for p in mem.kept]
+    assert (10.9, 0.0) in kept and min(p[0] for p in kept) == pytest.approx(10.0)
     mem.end_track(np.array([3.0, 0.0]), cov, count=1)       # a wrong first fix: forgotten
-    assert (3.0, 0.0) not in mem.kept
+    assert (3.0, 0.0) not in [p[:2] for p in mem.kept]
     mem.clear()
     assert mem.empty
 
@@ -160,7 +162,9 @@ def test_reaction_time_is_measured_from_the_control_period():
     slow = [drive(ctl, 0.15 * i, (8.0, 0.0)) for i in range(10)][-1]   # 3x slow compute
     assert slow.reaction_time == pytest.approx(0.15 + S.command_hold)
     assert slow.speed_limit < fast.speed_limit
-    free = cone_clearance(8.0, 0.0, V, S) - S.min_clearance
+    pad = MARGIN_SIGMA * math.sqrt(np.max(np.linalg.eigvalsh(ctl.tracker.cov)))
+    assert 0.0 < pad < 0.2              # ten measurements at 8 m (range std 0.24 m each)
+    free = cone_clearance(8.0, 0.0, V, S) - S.min_clearance - pad
     assert slow.speed_limit == pytest.approx(braking_speed(free, S, slow.reaction_time))
 
 
@@ -343,3 +347,64 @@ def test_a_spoofed_cone_does_not_pull_the_car_through_the_real_one(spoof):
     worst, speed, ctl, outs = run(PARAMS.replace(**STRESS), cone_in_base=(12.0, 0.5),
                                   perceive=fake, t_max=20.0)
     assert worst >= S.min_clearance and abs(speed) < 0.05
+
+
+# ------------------------------------------------------------------ the offline runner
+def runner_run(params, start, cut, t_max):
+    """The offline runner's loop (rendered seg images, the perception pipeline of the
+    nodes, the evaluation's timing) with the perception's cone cut off by
+    ``cut(t, sim, state)``: frames still count (the detector runs), no cone is delivered
+    (homography_node killed). Returns (min true clearance at the control ticks, the
+    final speed, the trace's phases)."""
+    from visual_servoing_tesse.evaluation.loop import closed_loop
+    from visual_servoing_tesse.evaluation.runner import EvalConfig, min_clearance
+    from visual_servoing_tesse.evaluation.wiring import cone_perception
+    from visual_servoing_tesse.labels import load_labels
+    cfg = EvalConfig(controller=params)
+    labels = load_labels()
+    track = start.make()
+    sim = cfg.make_sim(track, labels)
+    pipeline = cone_perception(sim, labels, cfg.params_dir, cfg.camera_mode)
+    state = {"parked_at": None}
+    t0 = sim.time
+
+    def perceive(image):
+        xy = pipeline(image)
+        return None if cut(sim.time - t0, sim, state) else xy
+
+    def done(s, out):
+        if out.phase == "parked" and state["parked_at"] is None:
+            state["parked_at"] = s.time - t0
+        return s.time - t0 >= t_max
+
+    ctl = Controller(params)
+    trace = closed_loop(sim, perceive, ctl, cfg, params.target_distance, done)
+    worst = min_clearance(trace, params.target_distance, params,
+                          cone_radius=track.world.cone_shape[1])
+    return worst, sim.state.speed, list(trace.column("phase"))
+
+
+def test_runner_fast_search_after_perception_stops_5m_out():
+    """Issue row 1 on the offline runner: {search_speed 5, search_steer 0, lost_timeout
+    0.5}, the cone's measurements stop 5 m out (the detector's frames go on)."""
+    p = PARAMS.replace(search_speed=5.0, search_steer=0.0, lost_timeout=0.5)
+
+    def cut(t, sim, state):
+        if math.hypot(*sim.cone_in_base()) < 5.0:
+            state["cut"] = True
+        return state.get("cut", False)
+    worst, speed, phases = runner_run(p, ParkingStart("cone_ahead", "cone_ahead"), cut, 12.0)
+    assert "search" in phases
+    assert worst >= S.min_clearance and abs(speed) < 0.05
+
+
+def test_runner_slow_search_after_perception_stops_5s_after_parking():
+    """Issue row 2 on the offline runner: search_speed 0.5, measurements stop 5 s after
+    the car parked."""
+    p = PARAMS.replace(search_speed=0.5)
+
+    def cut(t, sim, state):
+        return state["parked_at"] is not None and t > state["parked_at"] + 5.0
+    worst, speed, phases = runner_run(p, ParkingStart("cone_ahead", "cone_ahead"), cut, 22.0)
+    assert "search" in phases
+    assert worst >= S.min_clearance - 1e-3

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from visual_servoing_tesse.config import ConfigError
-from visual_servoing_tesse.control.controller import Controller
+from visual_servoing_tesse.control.controller import MARGIN_SIGMA, Controller
 from visual_servoing_tesse.control.params import (LINE_FOLLOWER_YAML, PARKING_YAML,
                                                   ParkingParams, load_controller_params)
 from visual_servoing_tesse.control.safety import (braking_speed, cone_clearance,
@@ -126,7 +126,10 @@ def drive(ctl, t, cone, pose=ORIGIN, frame=True):
 def test_envelope_caps_an_aggressive_law():
     ctl = Controller(PARAMS.replace(max_speed=10.0, k_speed=20.0))
     out = drive(ctl, 0.0, (5.0, 0.0))
-    free = cone_clearance(5.0, 0.0, V, S) - S.min_clearance
+    # the tracker's estimate, MARGIN_SIGMA of its std nearer, binds (the raw measurement
+    # is the same place without the margin)
+    pad = MARGIN_SIGMA * math.sqrt(np.max(np.linalg.eigvalsh(ctl.tracker.cov)))
+    free = cone_clearance(5.0, 0.0, V, S) - S.min_clearance - pad
     # the reaction time: the control period (no step observed yet: the rate's) + command hold
     assert out.reaction_time == pytest.approx(1.0 / PARAMS.node.rate + S.command_hold)
     assert out.law_speed == 10.0                      # the law asks for its cap ...

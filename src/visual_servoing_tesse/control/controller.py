@@ -31,7 +31,7 @@ from .params import ControllerParams
 from .parking import ParkingState, Phase, parking_errors, parking_law, search_command
 from .pure_pursuit import line_follow_errors, line_follow_law
 from .braking import BrakingMonitor
-from .memory import ConeMemory
+from .memory import ConeMemory, sigma
 from .safety import Timing, envelope_limit, limit_speed
 from .tracker import ConeTracker, OdometryHistory
 from .watchdog import RecentMax, Watchdog
@@ -44,6 +44,8 @@ TIMING_WINDOW = 2.0
 PAST_SPEED_SLACK = 1.0
 #: [s] commands kept for the past-speed bound
 COMMAND_SPAN = 5.0
+#: [-] an estimate's clearance is taken this many of its standard deviations nearer
+MARGIN_SIGMA = 2.0
 
 
 @dataclass(frozen=True)
@@ -225,9 +227,11 @@ class Controller:
         self.state = ParkingState(self.state.phase, new)
 
     def _obstacles(self, now: float, target) -> list:
-        """Every hypothesis of where the cone is: (x, y) in the car's frame now and the age
+        """Every hypothesis of where the cone is: (x, y) in the car's frame now, the age
         [s] of that relative position (how long ago the car's pose or the measurement
-        that places it was known). The tracker's estimate and every remembered place
+        that places it was known) and a margin [m] for the estimate's own uncertainty
+        (MARGIN_SIGMA standard deviations; none for a raw measurement, which is taken as it
+        is: the nearest hypothesis counts). The tracker's estimate and every remembered place
         (``memory``), carried by the latest odometry however old; the latest raw
         measurement (odometry-corrected when odometry covers its time); and, when no cone
         position is known at all, a cone just beyond the camera's nearest visible ground."""
@@ -238,22 +242,22 @@ class Controller:
             t_o, pose = latest
             age = max(0.0, now - t_o)
             if tr.has_estimate:
-                out.append((*tr.relative(pose), age))
-            for wx, wy in self.memory.points(tr.mean, tr.cov if tr.has_estimate else None):
-                out.append((*pose.point_to_base(wx, wy), age))
+                out.append((*tr.relative(pose), age, MARGIN_SIGMA * sigma(tr.cov)))
+            for wx, wy, sd in self.memory.points(tr.mean, tr.cov if tr.has_estimate else None):
+                out.append((*pose.point_to_base(wx, wy), age, MARGIN_SIGMA * sd))
         if self._raw is not None and now - self._raw[0] <= self.params.node.target_timeout:
             t, x, y = self._raw
             oldest = self.odometry.oldest()
             if latest is not None and oldest is not None and oldest <= t < latest[0]:
                 then = self.odometry.at(t)
                 out.append((*latest[1].point_to_base(*then.point_to_world(x, y)),
-                            max(0.0, now - latest[0])))
+                            max(0.0, now - latest[0]), 0.0))
             else:
-                out.append((x, y, max(0.0, now - t)))    # uncorrected: as old as it is
+                out.append((x, y, max(0.0, now - t), 0.0))   # uncorrected: as old as it is
         if not out and target is None and self.params.node.mode == "parking":
             s = self.safety
             seen_after = self.frame_gaps.value() + self.latencies.value()
-            out.append((s.nearest_ground + s.cone_radius, 0.0, seen_after))
+            out.append((s.nearest_ground + s.cone_radius, 0.0, seen_after, 0.0))
         return out
 
     def _past_speed(self, since: float) -> float:
@@ -270,12 +274,15 @@ class Controller:
         since = (self._last_step if now is None else now) or 0.0
         return Timing(ahead=ahead, v_past=self._past_speed(since - oldest_age))
 
-    def envelope(self, now: float, target: Optional[Tuple[float, float]]) -> float:
-        """[m/s] the safety envelope's forward speed cap now (control.safety)."""
-        return self._envelope(now, target)[0]
+    def envelope(self, now: float, target: Optional[Tuple[float, float]],
+                 steer: float = 0.0) -> float:
+        """[m/s] the safety envelope's forward speed cap now (control.safety), the law
+        steering at ``steer``."""
+        return self._envelope(now, target, steer)[0]
 
-    def _envelope(self, now: float, target) -> Tuple[float, float]:
+    def _envelope(self, now: float, target, steer: float = 0.0) -> Tuple[float, float]:
         p = self.params
+        steer = max(abs(self.state.steer_now), abs(_finite(steer)))
         if p.node.mode == "line_follow":
             free = math.hypot(*target) if target is not None else 0.0
             age = 0.0
@@ -288,7 +295,8 @@ class Controller:
                                   road_age=max(0.0, age))
         obstacles = self._obstacles(now, target)
         oldest = max((o[2] for o in obstacles), default=0.0)
-        return envelope_limit(obstacles, p.vehicle, self.safety, self.timing(oldest, now))
+        return envelope_limit(obstacles, p.vehicle, self.safety, self.timing(oldest, now),
+                              steer=steer)
 
     def step(self, now: float) -> ControlOutput:
         """The command for time ``now`` (call at the control rate)."""
@@ -303,7 +311,7 @@ class Controller:
         tr = self.tracker
         if tr.has_estimate:
             self.memory.observe(tr.mean, tr.cov, tr.count)
-        limit, t_r = self._envelope(now, out.target)
+        limit, t_r = self._envelope(now, out.target, out.command.steer)
         law = _finite(out.command.speed)
         cmd = DriveCommand(limit_speed(law, limit, self.params.safety),
                            _finite(out.command.steer))

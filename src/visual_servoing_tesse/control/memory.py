@@ -24,7 +24,16 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-Point = Tuple[float, float]
+Point = Tuple[float, float, float]      # world x, y [m] and the estimate's std [m]
+
+
+def sigma(cov: np.ndarray) -> float:
+    """[m] the largest standard deviation of a 2x2 covariance (0 when unusable)."""
+    try:
+        top = float(np.max(np.linalg.eigvalsh(0.5 * (cov + cov.T))))
+    except (np.linalg.LinAlgError, ValueError):
+        return 0.0
+    return math.sqrt(top) if math.isfinite(top) and top > 0.0 else 0.0
 
 
 class ConeMemory:
@@ -37,7 +46,7 @@ class ConeMemory:
         self.clear()
 
     def clear(self) -> None:
-        self.kept: List[Point] = []                                # world [m]
+        self.kept: List[Point] = []                                # world [m], std [m]
         self._track: List[Tuple[np.ndarray, np.ndarray]] = []      # (mean, cov) samples
 
     @property
@@ -55,21 +64,21 @@ class ConeMemory:
     def end_track(self, mean: Optional[np.ndarray], cov: np.ndarray, count: int) -> None:
         """The tracker drops its estimate: keep it (if confident) and the drag samples."""
         if mean is not None and count >= self.min_count and np.all(np.isfinite(mean)):
-            self._keep(mean)
-        for m in self._disagreeing(mean, cov):
-            self._keep(m)
+            self._keep(mean, cov)
+        for m, c in self._disagreeing(mean, cov):
+            self._keep(m, c)
         self._track = []
 
-    def _keep(self, m) -> None:
-        p = (float(m[0]), float(m[1]))
+    def _keep(self, m, cov) -> None:
+        p = (float(m[0]), float(m[1]), sigma(cov))
         if not any(math.hypot(p[0] - k[0], p[1] - k[1]) < self.spacing for k in self.kept):
             self.kept.append(p)
 
-    def _disagreeing(self, mean: Optional[np.ndarray], cov: np.ndarray) -> List[np.ndarray]:
+    def _disagreeing(self, mean: Optional[np.ndarray], cov: np.ndarray) -> list:
         if mean is None:
-            return [m for m, _ in self._track]
+            return list(self._track)
         out = []
-        for m, _ in self._track:
+        for m, c in self._track:
             d = m - mean
             if math.hypot(*d) <= self.agree:
                 continue
@@ -78,11 +87,12 @@ class ConeMemory:
             except np.linalg.LinAlgError:
                 d2 = math.inf
             if not d2 <= self.gate_sigma ** 2:
-                out.append(m)
+                out.append((m, c))
         return out
 
     def points(self, mean: Optional[np.ndarray] = None,
                cov: Optional[np.ndarray] = None) -> List[Point]:
-        """World positions that are obstacles now, given the tracker's current estimate."""
+        """World positions (x, y, std of that estimate) that are obstacles now, given the
+        tracker's current estimate."""
         extra = self._disagreeing(mean, cov if cov is not None else np.zeros((2, 2)))
-        return self.kept + [(float(m[0]), float(m[1])) for m in extra]
+        return self.kept + [(float(m[0]), float(m[1]), sigma(c)) for m, c in extra]

@@ -84,17 +84,31 @@ def stopping_speed(free: float, age: float, timing: Timing, safety: SafetyParams
     return v, t_r
 
 
-def envelope_limit(obstacles: Iterable[Tuple[float, float, float]], vehicle: VehicleParams,
+def turn_factor(steer: float, vehicle: VehicleParams) -> float:
+    """[-] how much faster than base_link_gt a point of the footprint may move at this
+    steering angle: 1 + |curvature| x the farthest corner's distance (yaw rate = v x
+    curvature). Turning, a corner sweeps toward a cone beside the path faster than the
+    car drives, so the envelope divides the free distance by this."""
+    corner = math.hypot(vehicle.bumper_offset, vehicle.half_width)
+    return 1.0 + abs(vehicle.curvature(max(-vehicle.max_steer, min(vehicle.max_steer, steer))))\
+        * corner
+
+
+def envelope_limit(obstacles: Iterable[tuple], vehicle: VehicleParams,
                    safety: SafetyParams, timing: Timing, free_road: Optional[float] = None,
-                   road_age: float = 0.0) -> Tuple[float, float]:
+                   road_age: float = 0.0, steer: float = 0.0) -> Tuple[float, float]:
     """([m/s] forward speed cap, [s] the binding reaction time) for cone hypotheses
-    (x, y in base_link_gt now, age [s] of that relative position) and, in line following,
-    ``free_road`` metres of known road ahead (``road_age`` old)."""
+    (x, y in base_link_gt now, age [s] of that relative position, optionally a margin [m]
+    for the hypothesis' own uncertainty) and, in line following,
+    ``free_road`` metres of known road ahead (``road_age`` old); ``steer`` [rad]: the
+    largest steering angle the car has or was told (``turn_factor``)."""
     limit, t_binding = safety.top_speed, max(safety.reaction_time, timing.ahead)
-    for x, y, age in obstacles:
-        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(age)):
+    factor = turn_factor(steer, vehicle) if math.isfinite(steer) else math.inf
+    for x, y, age, *margin in obstacles:
+        pad = margin[0] if margin else 0.0
+        if not all(math.isfinite(v) for v in (x, y, age, pad)):
             return 0.0, t_binding
-        free = cone_clearance(x, y, vehicle, safety) - safety.min_clearance
+        free = (cone_clearance(x, y, vehicle, safety) - safety.min_clearance - pad) / factor
         v, t_r = stopping_speed(free, max(0.0, age), timing, safety)
         if v < limit:
             limit, t_binding = v, t_r
