@@ -1,21 +1,25 @@
 """The safety envelope under every control law: never faster than the car can stop.
 
 Whatever the gains say, the commanded forward speed is capped so that the car can
-brake, at the deceleration the robot description allows (``SafetyParams.max_decel``),
-after a reaction time (a measurement's age plus a control tick), before its footprint
-comes within ``min_clearance`` of the cone's surface:
+brake, at the deceleration the robot allows (``SafetyParams.max_decel``: robot.yaml's,
+or a weaker one the controller saw in odometry), after a reaction time measured as the
+controller runs, before its footprint comes within ``min_clearance`` of the cone's surface:
 
-    free  = clearance(cone) - min_clearance          (distance still free to drive)
+    free  = (clearance(cone) - min_clearance - margin) / turn_factor(steer)
+    t_r   = max(reaction_time, age + period + command_hold)
     v_max = -a t_r + sqrt((a t_r)^2 + 2 a free)      (v t_r + v^2 / 2a = free)
 
 ``clearance`` is the distance from the cone's centre to the car's footprint (a
 rectangle from the rear to the front bumper, ``half_width`` either side of the axis)
 minus the cone's base radius: the number the tests and the evaluation check against
-ground truth. The envelope is a pure function of the obstacle hypotheses the
-controller holds (its tracker's estimate and the latest raw measurement: the nearest
-counts), so no gain, target or tolerance inside the bounds can take the car into the
-cone. In line following the free road is the distance to the lookahead point (the
-lane is known up to there). Reversing is not limited by the cone (it is ahead).
+ground truth. ``age`` is how old the hypothesis' relative position is (``Timing``,
+``stopping_speed``: a car that was faster before counts the distance it drove since),
+``margin`` the hypothesis' own uncertainty, ``turn_factor`` how much faster than
+base_link_gt a corner sweeps while turning. The envelope is a pure function of the
+obstacle hypotheses the controller holds (``Controller._obstacles``: the nearest counts),
+so no gain, target or tolerance inside the bounds can take the car into the cone. In
+line following the free road is the distance to the lookahead point (the lane is known
+up to there). Reversing is not limited by the cone (it is ahead).
 """
 from __future__ import annotations
 
