@@ -213,14 +213,16 @@ def test_remembered_cone_caps_the_search_after_the_tracker_lost_it():
 
 # ------------------------------------------------------------------ closed loop
 def run(params, cone_in_base=(12.0, 0.0), t_max=25.0, perceive=None, odometry=True,
-        vehicle=None, control_dt=0.05, latency=0.05, image_dt=0.05, blind=()):
+        vehicle=None, control_dt=0.05, latency=0.05, image_dt=0.05, blind=(),
+        vehicle_sim=None, frozen=None):
     """The built-in simulator's car and ``Controller`` on one clock: images every
     ``image_dt`` (the frame heartbeat), the cone's true position delivered ``latency``
     later unless ``perceive(t, sim, state, xy)`` says None, odometry at 100 Hz, control
-    every ``control_dt``; no image at all within a (start, end) of ``blind``. Returns
+    every ``control_dt``; no image at all within a (start, end) of ``blind``; no control
+    tick while ``frozen(t, sim)`` (a stopped controller). Returns
     (min true clearance over every physics step, final speed, controller, outputs)."""
     track = ParkingStart("envelope", cone_in_base=cone_in_base).make()
-    sim = Simulator(track, vehicle=vehicle)
+    sim = Simulator(track, vehicle=vehicle, vehicle_sim=vehicle_sim)
     ctl = Controller(params)
     radius = track.world.cone_shape[1]
     safety = dataclasses.replace(params.safety, cone_radius=radius)
@@ -250,6 +252,8 @@ def run(params, cone_in_base=(12.0, 0.0), t_max=25.0, perceive=None, odometry=Tr
             ctl.on_frame(t_img + latency)
             if xy is not None:
                 ctl.on_target(t_img, *xy, now=t)
+        if t + 1e-9 >= next_ctl and frozen is not None and frozen(t, sim):
+            next_ctl += control_dt
         if t + 1e-9 >= next_ctl:
             out = ctl.step(t)
             outs.append(out)
@@ -330,6 +334,28 @@ def test_a_car_that_brakes_at_half_the_plan_is_found_out():
                                   vehicle=car, blind=((1.5, 3.0),), t_max=30.0)
     assert ctl.braking.adopted == pytest.approx(2.0, rel=0.15)
     assert outs[-1].max_decel == pytest.approx(ctl.braking.adopted)
+    assert worst >= S.min_clearance
+
+
+@pytest.mark.parametrize("ahead", [8.0, 4.0, 2.0])
+def test_a_controller_stopped_1s_at_speed_behind_a_drive_watchdog(ahead):
+    """Issue row: the stress gains, the controller stopped 1 s while fast (here: when the
+    cone is ``ahead`` m in front of the bumper, the car at 4.2 m/s or more from 8 m, on
+    the braking curve nearer); the car holds its last command for robot.yaml's
+    command_hold (the drive watchdog's timeout, played by the simulator's command
+    timeout), then brakes: the envelope counted that hold in its reaction time."""
+    from visual_servoing_tesse.sim.vehicle import VehicleSimParams
+    hold = VehicleSimParams(command_timeout=S.command_hold)
+    state = {}
+
+    def stop_1s(t, sim):
+        gap = float(sim.cone_in_base()[0]) - V.bumper_offset
+        if "at" not in state and gap <= ahead:
+            state["at"], state["speed"] = t, sim.state.speed
+        return "at" in state and state["at"] <= t < state["at"] + 1.0
+    worst, speed, ctl, outs = run(PARAMS.replace(**STRESS), cone_in_base=(25.0, 0.0),
+                                  vehicle_sim=hold, frozen=stop_1s)
+    assert state["speed"] >= (4.2 if ahead >= 8.0 else 1.0)
     assert worst >= S.min_clearance
 
 
