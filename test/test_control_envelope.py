@@ -296,7 +296,7 @@ def test_slow_search_after_perception_stops_5s_after_parking():
         return None if parked is not None and t > parked + 5.0 else xy
     worst, speed, ctl, outs = run(p, cone_in_base=(7.0, 0.0), perceive=cut, t_max=25.0)
     assert any(o.phase == "search" for o in outs)
-    assert worst >= S.min_clearance - 1e-3
+    assert worst >= S.min_clearance and abs(speed) < 0.05
 
 
 def test_raw_measurements_without_odometry_stopped_2s_at_2mps():
@@ -433,4 +433,4 @@ def test_runner_slow_search_after_perception_stops_5s_after_parking():
         return state["parked_at"] is not None and t > state["parked_at"] + 5.0
     worst, speed, phases = runner_run(p, ParkingStart("cone_ahead", "cone_ahead"), cut, 22.0)
     assert "search" in phases
-    assert worst >= S.min_clearance - 1e-3
+    assert worst >= S.min_clearance and abs(speed) < 0.05
