@@ -98,7 +98,8 @@ class Controller:
     def _timing(self) -> None:
         period = 1.0 / self.params.node.rate
         self.periods = RecentMax(TIMING_WINDOW, period)      # between steps [s]
-        self.latencies = RecentMax(TIMING_WINDOW, 0.0)       # measurement arrival - time [s]
+        # measurement arrival - its time [s]; the assumed one before any was seen
+        self.latencies = RecentMax(TIMING_WINDOW, self.params.node.measurement_latency)
         self.frame_gaps = RecentMax(TIMING_WINDOW, period)   # between usable frames [s]
         self._commands: list = []                            # (t, forward speed) sent
 
