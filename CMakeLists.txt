@@ -61,6 +61,7 @@ catkin_install_python(PROGRAMS
   scripts/teleop.py
   scripts/tesse_sim_node.py
   src/cone_detector.py
+  src/drive_watchdog.py
   src/homography_node.py
   src/line_finder.py
   src/parking_controller.py

@@ -5,8 +5,9 @@
        roslaunch visual_servoing_tesse parking_controller.launch mode:=line_follow speed:=2
      (for line following start line_follower.launch controller:=false: its line_finder and
      homography_node get the lookahead of that speed). parking.launch and line_follower.launch
-     include this file when controller:=true (their default). The teleop pauses while this
-     node publishes /tesse/drive, and the dashboard's start/stop button starts this file. -->
+     include this file when controller:=true (their default). The teleop pauses while the
+     controller's drive_watchdog publishes /tesse/drive, and the dashboard's start/stop button
+     starts this file. -->
 <launch>
   <arg name="robot_file" default="$(find visual_servoing_tesse)/params/robot.yaml"/>   <!-- the robot description (docs/real_racecar.md: your own car) -->
   <arg name="mode" default="parking"/>       <!-- parking | line_follow -->
@@ -16,6 +17,21 @@
        racecar.yaml's with racecar:=true) -->
   <arg name="racecar" default="false"/>      <!-- true: params/racecar.yaml's drive_topic (the
        real racecar's ackermann_cmd_mux input; camera:=zed sets it) -->
+
+  <!-- The drive watchdog (docs/safety.md): the controller publishes topics.yaml's
+       controller_drive_topic, drive_watchdog forwards it to the vehicle's drive topic and
+       sends zero when the commands stop (robot.yaml safety.command_hold, 0.2 s): a killed or
+       frozen controller cannot leave a TESSE car driving. No param switches it off. -->
+  <node pkg="visual_servoing_tesse" type="drive_watchdog.py" name="drive_watchdog"
+        output="screen" respawn="true" respawn_delay="0.1">
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/drive_watchdog.yaml"/>
+    <rosparam command="load" file="$(arg robot_file)" ns="robot"/>
+    <rosparam if="$(arg racecar)" command="load"
+              file="$(find visual_servoing_tesse)/params/racecar.yaml"/>
+    <param if="$(eval drive_topic != '')" name="drive_topic" value="$(arg drive_topic)"/>
+  </node>
 
   <!-- respawn: a controller that died (it stops the car first) comes back and starts stopped -->
   <node pkg="visual_servoing_tesse" type="parking_controller.py" name="parking_controller"
@@ -33,6 +49,8 @@
     <rosparam if="$(arg racecar)" command="load"
               file="$(find visual_servoing_tesse)/params/racecar.yaml"/>
     <param if="$(eval drive_topic != '')" name="drive_topic" value="$(arg drive_topic)"/>
+    <!-- through the watchdog: it publishes controller_drive_topic, not drive_topic -->
+    <param name="drive_watchdog" value="true"/>
   </node>
   <group unless="$(eval mode in ('parking', 'line_follow'))">
     <node pkg="visual_servoing_tesse" type="bad_arg.py" name="bad_mode_arg" required="true"

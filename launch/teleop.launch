@@ -2,7 +2,8 @@
        roslaunch visual_servoing_tesse parking.launch controller:=false    # terminal 1
        roslaunch visual_servoing_tesse teleop.launch                       # terminal 2
      Works with sim:=builtin and sim:=tesse alike (it only publishes drive_topic, /tesse/drive).
-     It pauses (publishes nothing) while /parking_controller publishes the drive topic, so
+     It pauses (publishes nothing) while /parking_controller or its /drive_watchdog publishes
+     the drive topic, so
      roslaunch visual_servoing_tesse parking_controller.launch takes over without a fight. -->
 <launch>
   <arg name="speed_step" default="0.5"/>     <!-- [m/s] per key press -->
@@ -18,6 +19,6 @@
     <param name="steer_step" value="$(arg steer_step)"/>
     <param name="max_speed" value="$(arg max_speed)"/>
     <param name="rate" value="$(arg rate)"/>
-    <rosparam param="yield_to">[/parking_controller]</rosparam>
+    <rosparam param="yield_to">[/parking_controller, /drive_watchdog]</rosparam>
   </node>
 </launch>

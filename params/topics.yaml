@@ -22,6 +22,7 @@ lane_preview_topic: /line_finder/preview/compressed     # sensor_msgs/Compressed
 parking_error_topic: /parking_error           # visual_servoing_tesse/parking_error (rqt_plot; the course's)
 cross_track_topic: /line_follow/cross_track_error   # std_msgs/Float32 [m] the car's own estimate (line_follow)
 phase_topic: /parking_controller/phase        # std_msgs/String, latched: idle / search / approach / ... / paused
+controller_drive_topic: /parking_controller/drive   # ackermann_msgs/AckermannDriveStamped: the controller's commands, which drive_watchdog forwards to drive_topic (or zeroes)
 
 # --- the RGB camera (camera:=rgb; TESSE's left camera, the built-in simulator's too)
 rgb_cam_topic: /tesse/left_cam/rgb/image_raw  # sensor_msgs/Image rgb8

@@ -79,7 +79,8 @@ from visual_servoing_tesse.msg import ConeObservation, LaneLine, cone_location, 
 from visual_servoing_tesse.ros_image import (ImageConversionError, compressed_to_numpy,
                                              image_to_numpy)
 from visual_servoing_tesse.robot import default_robot, robot_from_mapping
-from visual_servoing_tesse.teleop import Command, TeleopParams, apply_key, yielding_to
+from visual_servoing_tesse.teleop import (DRIVE_WATCHDOG, Command, TeleopParams, apply_key,
+                                          yielding_to)
 from visual_servoing_tesse.topics import SHARED_KEYS, load_topics
 
 #: the plots a page starts with: (topics.yaml key, field)
@@ -163,6 +164,8 @@ class Dashboard:
         self.default_series = [(getattr(t, key), f) for key, f in DEFAULT_SERIES]
         self.known_types = {getattr(t, key): cls for key, cls in KNOWN_TYPES.items()}
         self.drive_topic = rospy.resolve_name(self.topics_p["drive_topic"])
+        # the controller drives through the drive watchdog (launch/parking_controller.launch)
+        self.command_topic = rospy.resolve_name(t.controller_drive_topic)
         self.controller_node = str(g("~controller_node", "/parking_controller"))
         self.controller_mode = str(g("~controller_mode", "parking"))
         if self.controller_mode not in ("parking", "line_follow"):
@@ -221,6 +224,7 @@ class Dashboard:
         self.frame_times = deque(maxlen=30)
         # controller
         self.driver = None               # who publishes the drive topic among yield_to
+        self.holder = None               # the drive watchdog, while it holds the drive topic
         self.present = None              # the controller node, driving or paused
         # teleop
         self.teleop_cmd = Command()
@@ -627,7 +631,7 @@ class Dashboard:
         period = 1.0 / self.teleop_rate
         while not self.stop.wait(period):
             with self.lock:
-                go = self.teleop_active and self.driver is None
+                go = self.teleop_active and self.driver is None and self.holder is None
                 cmd = self.teleop_cmd
             if go:
                 self.publish(cmd)
@@ -639,7 +643,9 @@ class Dashboard:
             try:
                 pubs = self.master.getSystemState()[0]
                 self.check_preview(pubs)
-                driver = yielding_to(pubs, self.drive_topic, [self.controller_node])
+                driver = yielding_to(pubs, self.command_topic, [self.controller_node]) or \
+                    yielding_to(pubs, self.drive_topic, [self.controller_node])
+                holder = yielding_to(pubs, self.drive_topic, [DRIVE_WATCHDOG])
                 # up, driving or paused: it publishes its latched phase either way
                 present = yielding_to(pubs, self.topics_p["phase_topic"],
                                       [self.controller_node])
@@ -650,7 +656,7 @@ class Dashboard:
                 if driver is not None and self.driver is None:
                     self.teleop_active = False
                     self.teleop_cmd = Command()
-                self.driver, self.present = driver, present
+                self.driver, self.present, self.holder = driver, present, holder
                 linger = self.active_until
             if linger is not None and time.time() > linger:
                 with self.lock:

@@ -12,8 +12,9 @@ Publishes ackermann_msgs/AckermannDriveStamped on ``~drive_topic`` (/tesse/drive
 terminal closes (EOF, SIGHUP), it gets SIGTERM or the node is shut down, it sends a zero
 command first.
 
-The controller wins: while a node of ``~yield_to`` (default /parking_controller)
-publishes the drive topic, the teleop publishes nothing and resets its command to zero
+The controller wins: while a node of ``~yield_to`` (default /parking_controller and
+/drive_watchdog, which forwards the controller's commands) publishes the drive topic,
+the teleop publishes nothing and resets its command to zero
 (so stopping the controller never resumes an old teleop command); the status line says
 who drives.
 """
@@ -31,8 +32,8 @@ import rosgraph
 import rospy
 from ackermann_msgs.msg import AckermannDriveStamped
 
-from visual_servoing_tesse.teleop import (Command, TeleopParams, apply_key, split_keys,
-                                          status_line, yielding_to)
+from visual_servoing_tesse.teleop import (YIELD_TO, Command, TeleopParams, apply_key,
+                                          split_keys, status_line, yielding_to)
 from visual_servoing_tesse.topics import load_topics
 
 
@@ -52,7 +53,7 @@ class TerminalTeleop:
         # teleop.launch loads params_tesse.yaml into ~; rosrun alone: the package's file
         self.topic = rospy.get_param("~drive_topic", None) or load_topics().drive_topic
         self.frame_id = rospy.get_param("~frame_id", "base_link_gt")
-        self.yield_to = list(rospy.get_param("~yield_to", ["/parking_controller"]))
+        self.yield_to = list(rospy.get_param("~yield_to", list(YIELD_TO)))
         self.lock = threading.Lock()
         self.cmd = Command()
         self.driver = None          # the node we yield to, while it publishes

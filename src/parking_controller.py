@@ -8,7 +8,9 @@ image's, so the tracker looks the car's pose up at the moment the image was take
 (``cone_heartbeat_topic`` parking, ``lane_heartbeat_topic`` line_follow; std_msgs/Header,
 one per camera frame the detector could use: only those keep the
 camera watchdog alive, so rejected or garbage frames stop the car like an outage).
-Publishes ``drive_topic`` (ackermann_msgs/AckermannDriveStamped) from a steady
+Publishes ``drive_topic`` (ackermann_msgs/AckermannDriveStamped; with ``drive_watchdog``
+true, as the launch files set it, ``controller_drive_topic``, which drive_watchdog.py
+forwards to ``drive_topic`` or zeroes when the commands stop) from a steady
 rospy.Timer at ``rate`` and ``parking_error_topic`` (visual_servoing_tesse/parking_error) on
 every tick with a target, for rqt_plot, and ``phase_topic`` (std_msgs/String, latched: the
 control law's phase, idle / search / approach / backup / turn / parked, or paused, on
@@ -77,7 +79,8 @@ class ParkingControllerNode:
         self.enabled = True         # dynamic_reconfigure ``enabled``: false = paused
         self.drive_lock = threading.Lock()   # the drive publisher is swapped while pausing
         self.name = rospy.get_name()
-        self.drive_pub = rospy.Publisher(node.drive_topic, AckermannDriveStamped, queue_size=1)
+        self.drive_pub = rospy.Publisher(node.command_topic, AckermannDriveStamped,
+                                         queue_size=1)
         self.error_pub = rospy.Publisher(node.error_topic, parking_error, queue_size=10)
         # Latched: a dashboard or `rostopic echo` that comes later still gets the current phase.
         self.phase_pub = rospy.Publisher(node.phase_topic, String, queue_size=1, latch=True)
@@ -160,7 +163,7 @@ class ParkingControllerNode:
             with self.lock:
                 self.controller.reset()
             with self.drive_lock:
-                self.drive_pub = rospy.Publisher(node.drive_topic, AckermannDriveStamped,
+                self.drive_pub = rospy.Publisher(node.command_topic, AckermannDriveStamped,
                                                  queue_size=1)
                 self.enabled = True
             rospy.loginfo("%s: enabled: controlling the car again", self.name)
@@ -176,7 +179,7 @@ class ParkingControllerNode:
         self.phase_pub.publish(String("paused"))
         rospy.loginfo("%s: paused (enabled false): car stopped, %s released; resume with "
                       "rosrun dynamic_reconfigure dynparam set %s enabled true", self.name,
-                      node.drive_topic, self.name)
+                      node.command_topic, self.name)
 
     # --- inputs: convert and hand over
     def stamp_time(self, stamp, now: float) -> float:

@@ -82,5 +82,7 @@ def test_reconfigure_cfg_matches_the_yaml(tmp_path):
         # no clamping by dynamic_reconfigure: the node refuses out-of-range values itself
         if isinstance(value, float):
             assert mod.min[name] == -math.inf and mod.max[name] == math.inf, name
-    tunable = {k for k, v in flat.items() if isinstance(v, (int, float)) and k != "rate"}
+    # (drive_watchdog: the launch file's wiring, not a knob)
+    tunable = {k for k, v in flat.items() if isinstance(v, (int, float))
+               and not isinstance(v, bool) and k != "rate"}
     assert tunable == set(numeric)

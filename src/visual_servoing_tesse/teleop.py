@@ -6,10 +6,11 @@ bytes: ``up down left right`` (arrows), ``w a s d``, ``space`` (stop), ``c`` (ce
 the steering), ``q`` (quit; the terminal teleop only).
 
 Who drives: a teleop yields to the controller. ``yielding_to`` tells from the
-master's publisher list whether a node a teleop must yield to (``/parking_controller``
-by default) publishes the drive topic; while one does, the teleop publishes nothing
-(the controller is the only publisher; the simulator brakes 0.5 s after the last
-command if nobody publishes).
+master's publisher list whether a node a teleop must yield to (``YIELD_TO``: the
+controller, and the drive watchdog that forwards its commands to the vehicle and holds
+the topic with zeros for a moment after they stop) publishes the drive topic; while one
+does, the teleop publishes nothing (the controller is the only publisher; the simulator
+brakes 0.5 s after the last command if nobody publishes).
 """
 from __future__ import annotations
 
@@ -27,6 +28,11 @@ KEYS = {
     "c": "centre",
     "q": "quit",
 }
+
+#: the nodes a teleop yields to while they publish the drive topic: the controller (run
+#: without the watchdog) and the drive watchdog (launch/parking_controller.launch)
+DRIVE_WATCHDOG = "/drive_watchdog"
+YIELD_TO = ("/parking_controller", DRIVE_WATCHDOG)
 
 #: terminal escape sequences of the arrow keys (normal and application cursor mode)
 ARROWS = {

@@ -48,6 +48,7 @@ class Topics:
     parking_error_topic: str
     cross_track_topic: str
     phase_topic: str
+    controller_drive_topic: str
     rgb_cam_topic: str
     rgb_cam_info_topic: str
     gt_cone_topic: str

@@ -117,6 +117,11 @@ class NodeParams:
     max_stamp_age: float = field(lo=0.0, hi=10.0, unit="s",
                                  doc="a stamp older than this (or ahead of now) is not used")
     frame_id: str = field(doc="frame of the drive command header")
+    controller_drive_topic: str = field(doc="where the commands go when drive_watchdog is "
+                                            "true (topics.yaml): the watchdog forwards them")
+    drive_watchdog: bool = field(False, doc="true (the launch files): publish on "
+                                            "controller_drive_topic, drive_watchdog.py "
+                                            "forwards to drive_topic; false: drive_topic")
 
     def __post_init__(self):
         if self.mode not in MODES:
@@ -125,6 +130,11 @@ class NodeParams:
     @property
     def target_topic(self) -> str:
         return self.cone_stamped_topic
+
+    @property
+    def command_topic(self) -> str:
+        """Where the node publishes its commands: the watchdog's input, or the vehicle's."""
+        return self.controller_drive_topic if self.drive_watchdog else self.drive_topic
 
     @property
     def error_topic(self) -> str:
