@@ -3,11 +3,12 @@
 
 1. The car drives toward the cone (parking.launch's controller, cone_far start).
 2. POST /api/controller stop on the dashboard: the answer is "pause"; the controller's
-   latched ~phase says paused, /parking_controller no longer publishes /tesse/drive (the
-   master's list), the car comes to rest and stays there, and the node is still the same
-   one (not killed and respawned).
+   latched ~phase says paused, /parking_controller no longer publishes its commands and
+   /drive_watchdog then releases /tesse/drive (the master's list), the car comes to rest
+   and stays there, and the node is still the same one (not killed and respawned).
 3. A teleop-like command on /tesse/drive moves the car (nobody overrides it).
-4. POST start: the answer is "resume"; the controller drives again and parks the car in
+4. POST start: the answer is "resume"; the controller drives again (the watchdog takes
+   /tesse/drive back) and parks the car in
    the 0.46-0.61 m window.
 """
 import json
@@ -27,8 +28,11 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
 from visual_servoing_tesse.evaluation.metrics import ParkingCriteria, parking_outcome
+from visual_servoing_tesse.topics import load_topics
 
 NODE = "/parking_controller"
+WATCHDOG = "/drive_watchdog"
+TOPICS = load_topics()
 CRITERIA = ParkingCriteria()   # the lab's window from robot.yaml's bumper, as make evaluate
 
 
@@ -77,9 +81,17 @@ class ControllerPause(unittest.TestCase):
         except urllib.error.HTTPError as e:
             return e.code, e.read().decode()
 
-    def drives(self):
+    def publishes(self, topic, node):
         pubs = self.master.getSystemState()[0]
-        return any(t == "/tesse/drive" and NODE in nodes for t, nodes in pubs)
+        return any(t == topic and node in nodes for t, nodes in pubs)
+
+    def drives(self):
+        """The controller publishes its commands (to the drive watchdog)."""
+        return self.publishes(TOPICS.controller_drive_topic, NODE)
+
+    def holds(self):
+        """The drive watchdog publishes the vehicle's drive topic."""
+        return self.publishes(TOPICS.drive_topic, WATCHDOG)
 
     def phase(self):
         return rospy.wait_for_message(NODE + "/phase", String, timeout=5.0).data
@@ -100,7 +112,9 @@ class ControllerPause(unittest.TestCase):
                                     30.0, "the dashboard to take stop")
         self.assertEqual(answer.get("action"), "pause", answer)
         wait_until(lambda: self.phase() == "paused", 10.0, "phase paused")
-        wait_until(lambda: not self.drives(), 10.0, "the drive topic released")
+        wait_until(lambda: not self.drives(), 10.0, "the controller's command topic released")
+        wait_until(lambda: not self.holds(), 10.0, "the drive topic released by the watchdog")
+        self.assertFalse(self.publishes(TOPICS.drive_topic, NODE))
         wait_until(self.at_rest, 15.0, "the car to stop")
         rest = self.state()[1]
         time.sleep(2.0)
@@ -121,7 +135,8 @@ class ControllerPause(unittest.TestCase):
         status, answer = self.post("start")
         self.assertEqual(status, 200, answer)
         self.assertEqual(answer.get("action"), "resume", answer)
-        wait_until(self.drives, 10.0, "the controller to publish the drive topic again")
+        wait_until(self.drives, 10.0, "the controller to publish its commands again")
+        wait_until(self.holds, 10.0, "the watchdog to take the drive topic back")
         wait_until(lambda: self.phase() == "parked", 120.0, "the resumed controller to park")
         wait_until(self.at_rest, 15.0, "the car at rest")
         speed, _, cone = self.state()

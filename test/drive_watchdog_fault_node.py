@@ -1,0 +1,170 @@
+#!/usr/bin/env python3
+"""rostest node: kill -9 or SIGSTOP of the controller or of the drive watchdog mid-approach,
+on a simulator that keeps the last command (TESSE's way, ``vehicle/keep_last_command``).
+
+``~fault``: ``controller_kill`` / ``controller_stop`` (SIGSTOP for ``~stop_for`` s of sim
+time, then SIGCONT) of /parking_controller, ``watchdog_kill`` / ``watchdog_stop`` of
+/drive_watchdog; injected once the car drives faster than ``~min_speed`` (odometry).
+Judged in sim time on the simulator's ground truth (/tesse_sim/ground_truth/*;
+clearance = the footprint to the cone's surface, ``control.safety.cone_clearance``):
+
+* controller faults: the watchdog's zero on /tesse/drive within ``command_hold`` + two
+  of its ticks + ``~zero_slack`` of the last controller command, the car at rest within
+  ``~stop_within`` s of the fault, the footprint never within ``~min_clearance`` of the
+  cone, and the controller (respawned after the kill, resumed after SIGCONT) parks the car;
+* watchdog faults: the car holds the last command until a watchdog forwards again (what
+  the watchdog cannot guarantee for itself: measured and reported, not asserted); asserted:
+  it respawns after the kill (a new pid; the same one after SIGSTOP), commands reach
+  /tesse/drive again, and the run ends parked.
+
+The figures go into one 'watchdog_report:' line: speed at the fault, time and distance
+without a moving command stopped (controller faults: fault -> at rest; watchdog faults:
+fault -> first command on /tesse/drive again, and the distance in that time), minimum
+clearance over the run, the final gap.
+"""
+import math
+import os
+import signal
+import sys
+import threading
+import unittest
+
+import rospy
+import rostest
+from ackermann_msgs.msg import AckermannDriveStamped
+from geometry_msgs.msg import PoseStamped
+
+from visual_servoing_tesse.robot import default_robot
+
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from safety_harness import (STACK, Recorder, judge_park, log_report,  # noqa: E402
+                            pid_of, wait_parked, wait_stack, wait_until)
+
+CONTROLLER, WATCHDOG = "/parking_controller", "/drive_watchdog"
+FAULTS = ("controller_kill", "controller_stop", "watchdog_kill", "watchdog_stop")
+HOLD = default_robot().safety.command_hold      # [s] the watchdog's timeout (robot.yaml)
+
+
+class Arrivals:
+    """/tesse/drive by arrival (sim s) and the ground-truth path."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.drives = []        # (arrival, speed, stamp)
+        self.path = []          # (stamp, x, y)
+        rospy.Subscriber("/tesse/drive", AckermannDriveStamped, self.on_drive, queue_size=100)
+        rospy.Subscriber("/parking_controller/drive", AckermannDriveStamped,
+                         self.on_command, queue_size=100)
+        rospy.Subscriber("/tesse_sim/ground_truth/pose", PoseStamped, self.on_pose,
+                         queue_size=100)
+        self.commands = []      # arrival of the controller's commands
+
+    def on_drive(self, msg):
+        with self.lock:
+            self.drives.append((rospy.get_time(), msg.drive.speed, msg.header.stamp.to_sec()))
+
+    def on_command(self, _msg):
+        with self.lock:
+            self.commands.append(rospy.get_time())
+
+    def on_pose(self, msg):
+        with self.lock:
+            self.path.append((msg.header.stamp.to_sec(), msg.pose.position.x,
+                              msg.pose.position.y))
+
+    def distance(self, t0, t1):
+        """[m] path length of base_link_gt between sim times t0 and t1."""
+        with self.lock:
+            pts = [(x, y) for t, x, y in self.path if t0 <= t <= t1]
+        return sum(math.dist(a, b) for a, b in zip(pts, pts[1:]))
+
+
+class DriveWatchdogFault(unittest.TestCase):
+    def setUp(self):
+        wait_stack(STACK + (WATCHDOG,), 90.0)
+        self.rec = Recorder()
+        self.arr = Arrivals()
+        self.report = {}
+
+    def test_fault(self):
+        fault = rospy.get_param("~fault")
+        self.assertIn(fault, FAULTS)
+        min_speed = float(rospy.get_param("~min_speed", 1.5))
+        stop_for = float(rospy.get_param("~stop_for", 2.0))
+        floor = float(rospy.get_param("~min_clearance", 0.25))
+        node = CONTROLLER if fault.startswith("controller") else WATCHDOG
+        rec = self.rec
+        self.assertTrue(wait_until(lambda: pid_of(node) is not None, 60.0), f"no {node}")
+        self.assertTrue(wait_until(lambda: (rec.speed or 0.0) > min_speed, 120.0),
+                        f"the car never drove faster than {min_speed} m/s")
+        pid = pid_of(node)
+        with rec.lock:
+            speed = rec.speed
+        t_fault = rospy.get_time()
+        os.kill(pid, signal.SIGKILL if fault.endswith("kill") else signal.SIGSTOP)
+        self.report.update(fault=fault, speed_at_fault=round(speed, 2))
+        if fault.endswith("stop"):
+            wait_until(lambda: rospy.get_time() >= t_fault + stop_for, 60.0)
+            os.kill(pid, signal.SIGCONT)
+        t_end = rospy.get_time()
+        if node == CONTROLLER:
+            self.check_controller_fault(t_fault)
+        else:
+            self.check_watchdog_fault(t_fault)
+        new_pid = pid_of(node) if wait_until(lambda: pid_of(node) is not None, 30.0) else None
+        if fault.endswith("kill"):
+            self.assertNotIn(new_pid, (None, pid), f"{node} did not respawn")
+        else:
+            self.assertEqual(new_pid, pid, f"{node} restarted after SIGSTOP/SIGCONT")
+        parked_at = wait_parked(rec, t_end, 120.0, settle=1.5)
+        try:
+            self.report.update(judge_park(self, rec, parked_at,
+                                          min_clearance=floor if node == CONTROLLER
+                                          else -math.inf))
+        finally:
+            self.report["min_clearance_m"] = rec.figures()["min_clearance_m"]
+            log_report(f"watchdog_report {fault}", self.report)
+            rospy.loginfo("watchdog_report: %s", self.report)
+
+    def check_controller_fault(self, t_fault):
+        """The watchdog's zero, the car at rest, the distance."""
+        rec, arr = self.rec, self.arr
+        stop_within = float(rospy.get_param("~stop_within", 0.5))
+        slack = float(rospy.get_param("~zero_slack", 0.1))
+        self.assertTrue(wait_until(lambda: any(t > t_fault and v < 0.05
+                                               for t, v in rec.odom_between(t_fault, 1e12)),
+                                   30.0), "the car never came to rest")
+        rest = next(t for t, v in rec.odom_between(t_fault, 1e12) if v < 0.05)
+        with arr.lock:
+            last_cmd = max([t for t in arr.commands if t <= t_fault + 0.05], default=None)
+            zero = next((t for t, v, _ in arr.drives if t > t_fault and v == 0.0), None)
+        self.assertIsNotNone(zero, "no zero command on /tesse/drive after the fault")
+        self.report.update(at_rest_after_fault_s=round(rest - t_fault, 3),
+                           zero_after_last_command_s=round(zero - last_cmd, 3),
+                           distance_fault_to_rest_m=round(arr.distance(t_fault, rest), 3))
+        self.assertLessEqual(zero - last_cmd, HOLD + 2.0 / 50.0 + slack,
+                             f"the watchdog's zero {zero - last_cmd:.3f} s after the last "
+                             "controller command")
+        self.assertLessEqual(rest - t_fault, stop_within,
+                             f"at rest only {rest - t_fault:.2f} s after the fault")
+
+    def check_watchdog_fault(self, t_fault):
+        """The time and distance the car held the last command; control back."""
+        arr = self.arr
+        self.assertTrue(wait_until(lambda: any(t > t_fault for t, _, _ in arr.drives), 60.0),
+                        "no command on /tesse/drive after the watchdog's fault")
+        with arr.lock:
+            back = next(t for t, _, _ in arr.drives if t > t_fault)
+            before = [v for t, v, _ in arr.drives if t <= t_fault][-1:]
+        self.report.update(last_command_before_fault=before,
+                           uncontrolled_s=round(back - t_fault, 3),
+                           uncontrolled_distance_m=round(arr.distance(t_fault, back), 3))
+        wait_until(lambda: len(self.rec.odom_between(back, 1e12)) > 5, 10.0)
+        odom = self.rec.odom_between(back, back + 1.0)
+        self.report["speed_when_control_back"] = round(odom[0][1], 2) if odom else None
+
+
+if __name__ == "__main__":
+    rospy.init_node("drive_watchdog_fault")
+    rostest.rosrun("visual_servoing_tesse", "drive_watchdog_fault", DriveWatchdogFault,
+                   sys.argv)
