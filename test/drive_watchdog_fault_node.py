@@ -4,7 +4,10 @@ on a simulator that keeps the last command (TESSE's way, ``vehicle/keep_last_com
 
 ``~fault``: ``controller_kill`` / ``controller_stop`` (SIGSTOP for ``~stop_for`` s of sim
 time, then SIGCONT) of /parking_controller, ``watchdog_kill`` / ``watchdog_stop`` of
-/drive_watchdog; injected once the car drives faster than ``~min_speed`` (odometry).
+/drive_watchdog; injected once the car drives faster than ``~min_speed`` (odometry;
+``~inject_at`` speeding_up) or, nearer the cone, once it slows below it again
+(slowing_down; with ``~judge_park`` false only measured: a held command may then drive
+through the cone).
 Judged in sim time on the simulator's ground truth (/tesse_sim/ground_truth/*;
 clearance = the footprint to the cone's surface, ``control.safety.cone_clearance``):
 
@@ -17,7 +20,7 @@ clearance = the footprint to the cone's surface, ``control.safety.cone_clearance
   it respawns after the kill (a new pid; the same one after SIGSTOP), commands reach
   /tesse/drive again, and the run ends parked.
 
-The figures go into one 'watchdog_report:' line: speed at the fault, time and distance
+The figures go into one 'safety_report: watchdog_report' line: speed at the fault, time and distance
 without a moving command stopped (controller faults: fault -> at rest; watchdog faults:
 fault -> first command on /tesse/drive again, and the distance in that time), minimum
 clearance over the run, the final gap.
@@ -97,12 +100,21 @@ class DriveWatchdogFault(unittest.TestCase):
         self.assertTrue(wait_until(lambda: pid_of(node) is not None, 60.0), f"no {node}")
         self.assertTrue(wait_until(lambda: (rec.speed or 0.0) > min_speed, 120.0),
                         f"the car never drove faster than {min_speed} m/s")
+        inject_at = rospy.get_param("~inject_at", "speeding_up")
+        self.assertIn(inject_at, ("speeding_up", "slowing_down"))
+        if inject_at == "slowing_down":     # nearer the cone: the worst case of a held command
+            self.assertTrue(wait_until(lambda: (rec.speed or 0.0) < min_speed, 120.0),
+                            f"the car never slowed below {min_speed} m/s")
         pid = pid_of(node)
         with rec.lock:
             speed = rec.speed
         t_fault = rospy.get_time()
         os.kill(pid, signal.SIGKILL if fault.endswith("kill") else signal.SIGSTOP)
-        self.report.update(fault=fault, speed_at_fault=round(speed, 2))
+        with rec.lock:
+            cone = rec.cone
+        self.report.update(fault=fault, inject_at=inject_at, speed_at_fault=round(speed, 2),
+                           bumper_to_cone_at_fault_m=None if cone is None else
+                           round(math.hypot(*cone) - default_robot().vehicle.bumper_offset, 2))
         if fault.endswith("stop"):
             wait_until(lambda: rospy.get_time() >= t_fault + stop_for, 60.0)
             os.kill(pid, signal.SIGCONT)
@@ -116,6 +128,12 @@ class DriveWatchdogFault(unittest.TestCase):
             self.assertNotIn(new_pid, (None, pid), f"{node} did not respawn")
         else:
             self.assertEqual(new_pid, pid, f"{node} restarted after SIGSTOP/SIGCONT")
+        if not rospy.get_param("~judge_park", True):      # a measurement only
+            t_back = rospy.get_time()
+            wait_until(lambda: rospy.get_time() > t_back + 3.0, 60.0)    # the car settles
+            self.report.update(rec.figures())
+            log_report(f"watchdog_report {fault} {inject_at}", self.report)
+            return
         parked_at = wait_parked(rec, t_end, 120.0, settle=1.5)
         try:
             self.report.update(judge_park(self, rec, parked_at,
@@ -123,8 +141,7 @@ class DriveWatchdogFault(unittest.TestCase):
                                           else -math.inf))
         finally:
             self.report["min_clearance_m"] = rec.figures()["min_clearance_m"]
-            log_report(f"watchdog_report {fault}", self.report)
-            rospy.loginfo("watchdog_report: %s", self.report)
+            log_report(f"watchdog_report {fault} {inject_at}", self.report)
 
     def check_controller_fault(self, t_fault):
         """The watchdog's zero, the car at rest, the distance."""

@@ -23,6 +23,7 @@ PKG = "visual_servoing_tesse"
 #: node script -> the node name it registers (the course's names)
 NODES = {"cone_detector.py": "/cone_detector", "homography_node.py": "/homography_node",
          "line_finder.py": "/line_finder", "parking_controller.py": "/parking_controller",
+         "drive_watchdog.py": "/drive_watchdog",
          "tesse_sim_node.py": "/tesse_sim", "image_republisher.py": "/image_republisher"}
 #: tool script -> text its --help prints
 TOOLS = ("benchmark_cv.py", "benchmark_latency.py", "benchmark_render.py", "demo.py",
