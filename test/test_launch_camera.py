@@ -72,18 +72,23 @@ def test_seg_is_the_default_and_unchanged():
     assert node_params_of(p, "cone_detector").image_topic == "/tesse/seg_cam/rgb/image_raw"
     assert p["/cone_detector/detector_mode"] == "seg"
     assert p["/parking_controller/drive_topic"] == "/tesse/drive"
+    # through the drive watchdog: the controller publishes its own topic, the watchdog drives
+    assert p["/parking_controller/drive_watchdog"] is True
+    assert p["/drive_watchdog/drive_topic"] == "/tesse/drive"
 
 
 @pytest.mark.parametrize("launch_file", ["parking.launch", "line_follower.launch"])
 def test_zed_drives_the_racecar(launch_file):
     p = params(launch_file, "camera:=zed")
     assert p["/parking_controller/drive_topic"] == "/vesc/ackermann_cmd_mux/input/navigation"
+    assert p["/drive_watchdog/drive_topic"] == "/vesc/ackermann_cmd_mux/input/navigation"
     for node in TASKS[launch_file]:   # every perception node: the ZED's mount of robot.yaml
         assert p[f"/{node}/camera"] == "zed", node
         assert node_params_of(p, node).camera_mount.z < 0.5, node      # a 1/10 car
         assert params(launch_file)[f"/{node}/camera"] == "seg_cam", node
     p = params(launch_file, "camera:=zed", "drive_topic:=/my_car/drive")
     assert p["/parking_controller/drive_topic"] == "/my_car/drive"
+    assert p["/drive_watchdog/drive_topic"] == "/my_car/drive"
 
 
 def test_zed_with_a_simulator_fails_clearly():
@@ -176,3 +181,27 @@ def test_robot_file_reaches_every_node(launch_file, tmp_path):
     default = params(launch_file)
     for node in ROBOT_NODES[launch_file]:
         assert default[f"/{node}/robot/vehicle/bumper_offset"] == bumper, node
+
+
+@pytest.mark.parametrize("launch_file, args", [
+    ("parking.launch", ()), ("line_follower.launch", ()), ("parking.launch", ("camera:=zed",)),
+    ("parking_controller.launch", ()), ("parking_controller.launch", ("mode:=line_follow",))])
+def test_every_controller_drives_through_the_watchdog(launch_file, args):
+    """Wherever the controller is launched, drive_watchdog sits between it and the car:
+    the controller publishes what the watchdog subscribes, the watchdog the vehicle's topic,
+    with the robot's command_hold as its timeout; both respawn."""
+    from visual_servoing_tesse.control.drive_gate import watchdog_setup
+    from visual_servoing_tesse.control.params import controller_params
+    from visual_servoing_tesse.robot import default_robot
+    assert {"/parking_controller", "/drive_watchdog"} <= nodes(launch_file, *args)
+    p = params(launch_file, *args)
+    ctrl = controller_params(private_tree(p, "parking_controller"), ignore=("enabled",)).node
+    wd = watchdog_setup(private_tree(p, "drive_watchdog"))
+    assert ctrl.command_topic == wd.input_topic != ctrl.drive_topic
+    assert wd.output_topic == ctrl.drive_topic
+    assert wd.timeout == default_robot().safety.command_hold
+    with open(os.path.join(REPO, "launch", "parking_controller.launch")) as handle:
+        text = handle.read()
+    for node in ("drive_watchdog", "parking_controller"):
+        block = text[text.index(f'name="{node}"'):]
+        assert 'respawn="true"' in block[:block.index(">")], node

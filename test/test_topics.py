@@ -253,6 +253,7 @@ def test_course_drive_topic_moves_controller_sim_teleop_dashboard(tmp_path):
     for launch_file in ("parking.launch", "line_follower.launch"):
         p = dump_params(str(pkg), launch_file)
         assert p["/parking_controller/drive_topic"] == "/my_car/drive", launch_file
+        assert p["/drive_watchdog/drive_topic"] == "/my_car/drive", launch_file
         assert p["/tesse_sim/drive_topic"] == "/my_car/drive", launch_file
     p = dump_params(str(pkg), "teleop.launch")
     assert p["/teleop/drive_topic"] == "/my_car/drive"
