@@ -30,18 +30,20 @@ import os
 import signal
 import sys
 import threading
+import time
 import unittest
 
 import rospy
 import rostest
 from ackermann_msgs.msg import AckermannDriveStamped
 from geometry_msgs.msg import PoseStamped
+from std_msgs.msg import String
 
 from visual_servoing_tesse.robot import default_robot
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 from safety_harness import (STACK, Recorder, judge_park, log_report,  # noqa: E402
-                            pid_of, wait_parked, wait_stack, wait_until)
+                            pid_of, wait_stack, wait_until)
 
 CONTROLLER, WATCHDOG = "/parking_controller", "/drive_watchdog"
 FAULTS = ("controller_kill", "controller_stop", "watchdog_kill", "watchdog_stop")
@@ -61,6 +63,12 @@ class Arrivals:
         rospy.Subscriber("/tesse_sim/ground_truth/pose", PoseStamped, self.on_pose,
                          queue_size=100)
         self.commands = []      # arrival of the controller's commands
+        self.phase = None       # the controller's (latched)
+        rospy.Subscriber("/parking_controller/phase", String, self.on_phase, queue_size=10)
+
+    def on_phase(self, msg):
+        with self.lock:
+            self.phase = msg.data
 
     def on_drive(self, msg):
         with self.lock:
@@ -134,7 +142,7 @@ class DriveWatchdogFault(unittest.TestCase):
             self.report.update(rec.figures())
             log_report(f"watchdog_report {fault} {inject_at}", self.report)
             return
-        parked_at = wait_parked(rec, t_end, 120.0, settle=1.5)
+        parked_at = self.wait_parked(t_end, settle=1.5, wall=120.0)
         try:
             self.report.update(judge_park(self, rec, parked_at,
                                           min_clearance=floor if node == CONTROLLER
@@ -142,6 +150,29 @@ class DriveWatchdogFault(unittest.TestCase):
         finally:
             self.report["min_clearance_m"] = rec.figures()["min_clearance_m"]
             log_report(f"watchdog_report {fault} {inject_at}", self.report)
+
+    def wait_parked(self, t_from, settle, wall):
+        """Sim time the car came to rest parked after ``t_from``: the controller's phase
+        parked (a stop for stale perception on a busy machine is not the end), speed below
+        0.05 m/s and a zero command for ``settle`` s; None after ``wall`` s."""
+        rec, arr = self.rec, self.arr
+        still, end = None, time.time() + wall
+        while not rospy.is_shutdown() and time.time() < end:
+            time.sleep(0.05)
+            now = rospy.get_time()
+            with rec.lock:
+                speed = rec.speed
+                cmd = rec.drives[-1][2] if rec.drives else None
+            with arr.lock:
+                phase = arr.phase
+            if now > t_from + 0.5 and phase == "parked" and speed is not None and \
+                    speed < 0.05 and cmd == 0.0:
+                still = still or now
+                if now - still >= settle:
+                    return still
+            else:
+                still = None
+        return None
 
     def check_controller_fault(self, t_fault):
         """The watchdog's zero, the car at rest, the distance."""
@@ -165,13 +196,26 @@ class DriveWatchdogFault(unittest.TestCase):
         self.assertLessEqual(rest - t_fault, stop_within,
                              f"at rest only {rest - t_fault:.2f} s after the fault")
 
+    def back(self, t_fault, gap):
+        """Arrival of the first /tesse/drive message after the fault that follows a gap of
+        more than ``gap`` s (the watchdog's silence), or None yet."""
+        with self.arr.lock:
+            times = [t for t, _, _ in self.arr.drives if t >= t_fault - 1.0]
+        for a, b in zip(times, times[1:]):
+            if b > t_fault and b - a > gap:
+                return b
+        return None
+
     def check_watchdog_fault(self, t_fault):
         """The time and distance the car held the last command; control back."""
         arr = self.arr
-        self.assertTrue(wait_until(lambda: any(t > t_fault for t, _, _ in arr.drives), 60.0),
+        # the first command after the gap the fault left (messages already on their way
+        # when the watchdog was killed still arrive just after it)
+        gap = 2.0 * HOLD
+        self.assertTrue(wait_until(lambda: self.back(t_fault, gap) is not None, 60.0),
                         "no command on /tesse/drive after the watchdog's fault")
+        back = self.back(t_fault, gap)
         with arr.lock:
-            back = next(t for t, _, _ in arr.drives if t > t_fault)
             before = [v for t, v, _ in arr.drives if t <= t_fault][-1:]
         self.report.update(last_command_before_fault=before,
                            uncontrolled_s=round(back - t_fault, 3),
