@@ -18,6 +18,8 @@ dynamic_reconfigure); the timeout is the robot's fact, not this node's. On shutd
 (SIGINT, rosnode kill) it sends zero if it holds the topic. launch/parking_controller.launch
 starts it with respawn: a new one starts by sending zeros for ``release_after``.
 """
+import os
+import sys
 import threading
 import time
 
@@ -107,7 +109,17 @@ class DriveWatchdogNode:
                 self._note(decision.reason, now)
         except rospy.ROSException:
             if not shutting_down():
-                raise
+                self._fatal()
+        except Exception:   # noqa: BLE001 - a dead timer thread would leave a silent gate
+            self._fatal()
+
+    def _fatal(self):
+        """The check itself failed: a zero if possible, then exit so roslaunch respawns a
+        watchdog that checks (rospy's Timer thread would die and leave it forwarding)."""
+        rospy.logfatal("%s: the timeout check failed (%r); sending zero and exiting so "
+                       "roslaunch restarts the node", self.name, sys.exc_info()[1])
+        self.stop()
+        os._exit(1)
 
     def _note(self, reason, now):
         """One log line per change of what the node does (under self.lock)."""
