@@ -62,6 +62,13 @@ def controller():
     return {**yaml_of("params_tesse.yaml", "topics.yaml", "parking.yaml"), "robot": robot()}
 
 
+def watchdog():
+    """What parking_controller.launch loads into drive_watchdog: params_tesse.yaml,
+    topics.yaml, drive_watchdog.yaml, robot.yaml into ~robot."""
+    return {**yaml_of("params_tesse.yaml", "topics.yaml", "drive_watchdog.yaml"),
+            "robot": robot()}
+
+
 def malformed_csv(tmp):
     path = os.path.join(tmp, "labels.csv")
     with open(path, "w") as handle:
@@ -144,6 +151,10 @@ CASES = {
                                        "missing required parameter 'image_timeout'"),
     "parking_controller/misspelled_key": ("parking_controller.py", controller,
                                           put("max_sped", 2.0), "max_sped"),
+    "drive_watchdog/an_off_switch": ("drive_watchdog.py", watchdog, put("timeout", 0.0),
+                                     "unknown parameter(s) ['timeout']"),
+    "drive_watchdog/no_robot": ("drive_watchdog.py", watchdog, drop("robot"),
+                                "missing 'robot' (params/robot.yaml"),
     "tesse_sim/zero_wheelbase": ("tesse_sim_node.py", SIM, put("robot/vehicle/wheelbase", 0.0),
                                  "robot/vehicle: 'wheelbase' = 0.0"),
     "tesse_sim/no_robot": ("tesse_sim_node.py", SIM, drop("robot"), "~robot: missing"),
