@@ -27,7 +27,7 @@ import rospy
 from ackermann_msgs.msg import AckermannDriveStamped
 
 from visual_servoing_tesse.config import ConfigError
-from visual_servoing_tesse.control.drive_gate import (FRESH, RELEASED, START, TIMEOUT,
+from visual_servoing_tesse.control.drive_gate import (FRESH, RELEASED, START, STOPPING, TIMEOUT,
                                                    watchdog_setup)
 from visual_servoing_tesse.ros_node import run_node, shutting_down
 
@@ -123,7 +123,7 @@ class DriveWatchdogNode:
 
     def _note(self, reason, now):
         """One log line per change of what the node does (under self.lock)."""
-        if reason == self.last_reason:
+        if reason == self.last_reason or reason == STOPPING:
             return
         before, self.last_reason = self.last_reason, reason
         topic = self.setup.output_topic
