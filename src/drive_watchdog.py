@@ -30,6 +30,10 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.control.drive_gate import (FRESH, RELEASED, START, STOPPING, TIMEOUT,
                                                    watchdog_setup)
 from visual_servoing_tesse.ros_node import run_node, shutting_down
+from visual_servoing_tesse.throttle import KeyedThrottle
+
+
+LOG_EVERY = 2.0    # [s] at most one log line of each kind this often
 
 
 class DriveWatchdogNode:
@@ -42,6 +46,7 @@ class DriveWatchdogNode:
         self.pub = None
         self.last_reason = START
         self.last_speed = 0.0            # [m/s] the last forwarded command's
+        self.throttle = KeyedThrottle(LOG_EVERY)
         with self.lock:
             self._engage()
         rospy.on_shutdown(self.stop)
@@ -122,28 +127,28 @@ class DriveWatchdogNode:
         os._exit(1)
 
     def _note(self, reason, now):
-        """One log line per change of what the node does (under self.lock)."""
-        if reason == self.last_reason or reason == STOPPING:
+        """One log line per change of what the node does, at most one per LOG_EVERY s
+        (wall) of each kind: commands that flip between fresh and stale must not flood
+        the log, nor one kind hide another. Under self.lock."""
+        if reason == self.last_reason or reason in (STOPPING, START):
             return
         before, self.last_reason = self.last_reason, reason
+        quiet = reason == TIMEOUT and before == FRESH and self.last_speed == 0.0
+        kind = "quiet" if quiet else reason
+        if not self.throttle.due(kind, time.monotonic()):
+            return
         topic = self.setup.output_topic
         if reason == FRESH:
             rospy.loginfo("%s: forwarding %s to %s", self.name, self.setup.input_topic, topic)
         elif reason == RELEASED:
-            rospy.loginfo("%s: no command for %.2f s: %s released (a teleop may drive)",
-                          self.name, self.setup.timeout + self.setup.params.release_after,
-                          topic)
-        elif reason == START:
-            pass
-        elif reason == TIMEOUT and before == FRESH and self.last_speed == 0.0:
+            rospy.loginfo("%s: no command, zeros sent for %.2f s: %s released (a teleop may "
+                          "drive)", self.name, self.setup.params.release_after, topic)
+        elif quiet:
             rospy.loginfo("%s: the controller went quiet after a stop command (paused or "
                           "shut down?): zero speed on %s", self.name, topic)
-        elif before == FRESH or before == START or before == RELEASED:
+        else:
             rospy.logwarn("%s: %s: zero speed on %s", self.name, _WHY.get(reason, reason),
                           topic)
-        else:
-            rospy.logwarn_throttle(2.0, f"{self.name}: {_WHY.get(reason, reason)}: zero "
-                                   f"speed on {topic}")
 
     def stop(self):
         """Shutdown: a last zero if the topic is ours, nothing forwarded after it."""
