@@ -84,7 +84,12 @@ class Arrivals:
                               msg.pose.position.y))
 
     def distance(self, t0, t1):
-        """[m] path length of base_link_gt between sim times t0 and t1."""
+        """[m] path length of base_link_gt between sim times t0 and t1 (once the poses up
+        to t1 have arrived: they may trail the odometry)."""
+        def arrived():
+            with self.lock:
+                return bool(self.path) and self.path[-1][0] >= t1
+        wait_until(arrived, 10.0)
         with self.lock:
             pts = [(x, y) for t, x, y in self.path if t0 <= t <= t1]
         return sum(math.dist(a, b) for a, b in zip(pts, pts[1:]))
