@@ -3,8 +3,8 @@ import math
 
 import pytest
 
-from visual_servoing_tesse.teleop import (Command, TeleopParams, apply_key, split_keys,
-                                          status_line, yielding_to)
+from visual_servoing_tesse.teleop import (YIELD_TO, Command, TeleopParams, apply_key,
+                                          split_keys, status_line, yielding_to)
 
 P = TeleopParams(speed_step=0.5, steer_step=0.1, max_speed=1.0, max_reverse=0.5,
                  max_steer=0.25)
@@ -62,3 +62,12 @@ def test_yielding_to_finds_the_controller():
     assert yielding_to(pubs, "/tesse/drive", ["/parking_controller"]) == "/parking_controller"
     assert yielding_to(pubs, "/tesse/drive", ["/other"]) is None
     assert yielding_to(pubs, "/rosout", ["/parking_controller"]) is None
+
+
+def test_the_teleop_yields_to_the_drive_watchdog():
+    """The controller's commands reach the car through /drive_watchdog, which also holds the
+    topic with zeros for a moment after they stop: a teleop waits while it publishes."""
+    pubs = [["/tesse/drive", ["/drive_watchdog"]],
+            ["/parking_controller/drive", ["/parking_controller"]]]
+    assert yielding_to(pubs, "/tesse/drive", YIELD_TO) == "/drive_watchdog"
+    assert yielding_to([["/tesse/drive", ["/teleop"]]], "/tesse/drive", YIELD_TO) is None
