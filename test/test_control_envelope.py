@@ -434,3 +434,19 @@ def test_runner_slow_search_after_perception_stops_5s_after_parking():
     worst, speed, phases = runner_run(p, ParkingStart("cone_ahead", "cone_ahead"), cut, 22.0)
     assert "search" in phases
     assert worst >= S.min_clearance and abs(speed) < 0.05
+
+
+def test_a_measurement_older_than_the_odometry_history_is_not_corrected():
+    """max_stamp_age may be up to 10 s, the odometry history is 2 s: an older measurement
+    is not placed by a clamped (wrong) pose (it would be 3 m off here); beyond
+    target_timeout it is no hypothesis either, and its latency is measured."""
+    ctl = Controller(PARAMS.replace(max_stamp_age=5.0, target_timeout=2.0))
+    for i in range(80):                                  # 4 s of odometry, driving 1 m/s
+        ctl.on_odometry(0.05 * i, Pose2D(0.05 * i, 0.0, 0.0))
+    ctl.on_frame(3.95)
+    assert ctl.odometry.oldest() > 1.0
+    ctl.on_target(0.5, 8.0, 0.0, now=3.95)               # 3.45 s old
+    assert not ctl.tracker.has_estimate
+    assert ctl.latencies.value() == pytest.approx(3.45)
+    ctl.on_target(3.0, 8.0, 0.0, now=3.95)               # within the history: tracked
+    assert ctl.tracker.world() == pytest.approx((11.0, 0.0))
