@@ -6,14 +6,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import List, Tuple
+from typing import List, Optional, Tuple
 
 import numpy as np
 
-from visual_servoing_tesse.control.controller import Controller
+from visual_servoing_tesse.control.command import DriveCommand
+from visual_servoing_tesse.control.controller import ControlOutput, Controller
 from visual_servoing_tesse.geometry.pose import Pose2D
+from visual_servoing_tesse.robot import default_robot
 from visual_servoing_tesse.sim.simulator import Simulator
 
+from .faults import NODES, FaultClock
 from .scenarios import EvalConfig
 from .wiring import render_for
 
@@ -33,57 +36,199 @@ class Trace:
         return np.array([r[i] for r in self.rows], dtype=object if name == "phase" else float)
 
 
+#: [s] how far ahead of the controller's clock a stamp may be and still count (the
+#: parking_controller node's STAMP_AHEAD; the node script imports rospy, so it is mirrored)
+STAMP_AHEAD = 0.1
+
+
+def dated(now: float, stamp: float, node) -> float:
+    """The time the controller gives a measurement stamped ``stamp`` arriving ``now``:
+    the stamp when it is usable, else ``now - measurement_latency`` (the node's
+    ``stamp_time``, with one clock: no skew to learn). ``node``: NodeParams."""
+    if -STAMP_AHEAD <= now - stamp <= node.max_stamp_age:
+        return stamp
+    return now - node.measurement_latency
+
+
+def heartbeat_counts(now: float, stamp: float, node) -> bool:
+    """Does a heartbeat stamped ``stamp`` arriving ``now`` feed the camera watchdog (the
+    node's ``on_heartbeat``: not older than max_stamp_age, not ahead)?"""
+    return -STAMP_AHEAD <= now - stamp <= node.max_stamp_age
+
+
+class _DriveWatchdog:
+    """The deployed stack's drive watchdog, modelled: every command is forwarded as it
+    comes; at each check, zero speed (the last steering kept) once no command came for
+    ``hold`` seconds (params/robot.yaml safety.command_hold). It starts stopping."""
+
+    def __init__(self, hold: float):
+        self.hold = hold
+        self.last: Optional[float] = None
+        self.steer = 0.0
+
+    def on_command(self, now: float, steer: float) -> None:
+        self.last, self.steer = now, steer
+
+    def expired(self, now: float) -> bool:
+        return self.last is None or now - self.last > self.hold
+
+
 def closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConfig,
                  target_distance: float, done, observer=None) -> Trace:
     """Run images, deliveries and control ticks in time order until ``done(sim, out)``.
 
     ``observer(t, image, xy)``, when given, sees every image and what perception made of it
-    (the demo's video).
+    (the demo's video). ``cfg.faults`` (evaluation/faults.py) are played on the way; while
+    the controller is stopped or dead the trace still gets a row per tick (the car's
+    ground truth, the command it holds, phase "stopped").
     """
     trace = Trace()
     render = render_for(sim, cfg.camera_mode)
+    faults = cfg.faults
+    faulty = not faults.none
     t0 = sim.time
+    clock = FaultClock(faults, t0)
+    k = faults.slow_compute
     next_image, next_control = t0, t0 + cfg.control_phase
-    pending: List[Tuple[float, float, Tuple[float, float]]] = []   # (deliver, t_image, xy)
-    image_dt, control_dt = 1.0 / cfg.image_rate, 1.0 / cfg.control_rate
+    # (deliver, t_image, xy, heartbeat, measurement): what reaches the controller when
+    pending: List[tuple] = []
+    image_dt, control_dt = k / cfg.image_rate, k / cfg.control_rate
+    latency = cfg.latency * k
+    hb_latency = latency if cfg.heartbeat_latency is None else cfg.heartbeat_latency * k
+    gate = _DriveWatchdog(default_robot().safety.command_hold) if faults.watchdog else None
+    next_watch, watch_dt = (t0, k / faults.watchdog_rate) if gate else (math.inf, math.inf)
+    start_params = controller.params
+    bumper = sim.vehicle_params.bumper_offset
+    was_blocked = {name: False for name in NODES}
+    queued: dict = {}        # node -> what waits in its subscriber's queue while it is stopped
+    last_phase = "idle"
+    out = None
     measured_since_tick = False
     eps = 1e-6   # [s] events this close count as simultaneous (the sim rounds its clock)
     while True:
         deliver = pending[0][0] if pending else math.inf
-        t_next = min(next_image, next_control, deliver)
+        boundary = clock.boundaries(sim.time) if faulty else math.inf
+        t_next = min(next_image, next_control, deliver, next_watch, boundary)
         if t_next > sim.time + eps:
             sim.step(t_next - sim.time)
         now = sim.time
-        pose = Pose2D(sim.state.x, sim.state.y, sim.state.yaw)
-        controller.on_odometry(now, pose)
+        ctl_up = True
+        if faulty:
+            if clock.pending:
+                gt = sim.ground_truth()
+                gap = math.inf if gt.cone_base is None else \
+                    math.hypot(*gt.cone_base) - bumper
+                clock.observe(now, gap, gt.speed, last_phase)
+            for name in NODES:
+                blocked = clock.blocked(name, now)
+                if was_blocked[name] and not blocked:
+                    _resume(name, now, queued, pending, controller, cfg, latency)
+                was_blocked[name] = blocked
+            ctl_up = not was_blocked["controller"]
+            if ctl_up:
+                for values in clock.param_changes(now):
+                    controller.set_params(controller.params.live_change(start_params,
+                                                                        **values))
+        if ctl_up:
+            pose = Pose2D(sim.state.x, sim.state.y, sim.state.yaw)
+            controller.on_odometry(now, pose)
         if deliver <= now + eps:
-            _, t_img, xy = pending.pop(0)
-            controller.on_frame(t_img + cfg.latency)
-            if xy is not None:
-                controller.on_target(t_img + cfg.stamp_error, *xy)
+            d, t_img, xy, heartbeat, measurement = pending.pop(0)
+            if faulty and measurement and xy is not None:
+                if clock.blocked("perception", now):      # homography_node stopped
+                    if not clock.dead("perception", now):
+                        queued["perception"] = (t_img, xy)
+                    measurement = False
+                else:
+                    xy = clock.spoof(t_img, xy)
+            if not ctl_up:
+                if not clock.dead("controller", now):
+                    _hold(queued, t_img, xy, heartbeat, measurement)
+                continue
+            if heartbeat and heartbeat_counts(now, t_img, controller.params.node):
+                controller.on_frame(d)
+            if measurement and xy is not None:
+                controller.on_target(dated(now, t_img + cfg.stamp_error,
+                                           controller.params.node), *xy)
                 measured_since_tick = True
             continue
+        if next_watch <= now + eps:
+            if gate.expired(now):
+                sim.set_command(0.0, gate.steer)
+            next_watch += watch_dt
+            continue
         if next_image <= now + eps:
-            if not any(a <= now - t0 < a + d for a, d in cfg.outages):
+            listening = not faulty or not (clock.dead("detector", now)
+                                           or clock.dead("controller", now))
+            if listening and not any(a <= now - t0 < a + d for a, d in cfg.outages):
                 image = render()
                 xy = perceive(image)
                 if observer is not None:
                     observer(now, image, xy)
-                pending.append((next_image + cfg.latency, next_image, xy))
+                if faulty and clock.blocked("detector", now):
+                    queued["detector"] = (next_image, xy)
+                elif hb_latency == latency:
+                    pending.append((next_image + latency, next_image, xy, True, True))
+                else:
+                    _insert(pending, (next_image + hb_latency, next_image, None, True, False))
+                    _insert(pending, (next_image + latency, next_image, xy, False, True))
             next_image += image_dt
             continue
         if next_control > now + eps:
             continue
-        out = controller.step(now)
-        sim.set_command(out.command.speed, out.command.steer)
-        est = controller.cross_track(now) if controller.params.node.mode == "line_follow" \
-            else None
+        if ctl_up:
+            out = controller.step(now)
+            last_phase = out.phase
+            sim.set_command(out.command.speed, out.command.steer)
+            if gate is not None:
+                gate.on_command(now, out.command.steer)
+            est = controller.cross_track(now) if controller.params.node.mode == \
+                "line_follow" else None
+        else:
+            out = ControlOutput(DriveCommand(sim.vehicle.speed_cmd, sim.vehicle.steer_cmd),
+                                None, "stopped", "controller_stopped", None)
+            est = None
         trace.rows.append(_sample(sim, out, target_distance, measured_since_tick)
                           + (math.nan if est is None else est,))
         measured_since_tick = False
         next_control += control_dt
         if done(sim, out):
             return trace
+
+
+def _insert(pending: list, entry: tuple) -> None:
+    """Into ``pending`` in delivery order (after equal times)."""
+    i = len(pending)
+    while i > 0 and pending[i - 1][0] > entry[0]:
+        i -= 1
+    pending.insert(i, entry)
+
+
+def _hold(queued: dict, t_img: float, xy, heartbeat: bool, measurement: bool) -> None:
+    """A stopped controller's subscriber queues: the newest heartbeat and measurement."""
+    if heartbeat:
+        queued["controller_frame"] = t_img
+    if measurement and xy is not None:
+        queued["controller_target"] = (t_img, xy)
+
+
+def _resume(name: str, now: float, queued: dict, pending: list, controller: Controller,
+            cfg: EvalConfig, latency: float) -> None:
+    """A stopped node continues (SIGCONT) with what waited in its queue, stamps old."""
+    if name == "detector" and "detector" in queued:
+        t_img, xy = queued.pop("detector")
+        _insert(pending, (now + latency, t_img, xy, True, True))
+    elif name == "perception" and "perception" in queued:
+        t_img, xy = queued.pop("perception")
+        _insert(pending, (now, t_img, xy, False, True))
+    elif name == "controller":
+        node = controller.params.node
+        if "controller_frame" in queued and heartbeat_counts(
+                now, queued.pop("controller_frame"), node):
+            controller.on_frame(now)
+        if "controller_target" in queued:
+            t_img, xy = queued.pop("controller_target")
+            controller.on_target(dated(now, t_img + cfg.stamp_error, node), *xy)
 
 
 def _sample(sim: Simulator, out, target_distance: float, measured: bool) -> tuple:

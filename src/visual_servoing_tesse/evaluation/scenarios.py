@@ -1,7 +1,7 @@
 """Scenarios of the offline evaluation: what a run depends on besides its loop.
 
 ``EvalConfig`` (camera, camera_mode seg|rgb, controller params, rates, latency, limits,
-faults of the run),
+the run's faults: ``evaluation/faults.py``),
 ``ParkingStart`` (a named start, a seeded random one, or the cone placed in base_link_gt)
 and ``parking_starts``; ``lookahead_for_speed`` is line_follower.launch's lookahead law,
 with the two numbers read from that file's arg defaults (``lookahead_law``), the one
@@ -28,7 +28,9 @@ from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
 from visual_servoing_tesse.sim.simulator import Simulator
 from visual_servoing_tesse.sim.tracks import Track, make_track
+from visual_servoing_tesse.sim.vehicle import VehicleSimParams
 
+from .faults import Faults
 from .metrics import ParkingCriteria
 
 #: The named parking starts, by the kind of start they test.
@@ -96,6 +98,11 @@ class EvalConfig:
     params_dir: str = PARAMS_DIR
     cone_shape: Optional[Tuple[float, float, float]] = None   # [m] h, r_base, r_top of the
                                                               # simulated cone (None: default)
+    #: what goes wrong in the run (evaluation/faults.py; default: nothing)
+    faults: Faults = field(default_factory=Faults)
+    #: [s] image -> cone_detector's heartbeat at the controller (None: ``latency``; 0: the
+    #: detector answers within one /clock tick, the measurement comes ``latency`` later)
+    heartbeat_latency: Optional[float] = None
 
     def __post_init__(self):
         if self.camera_mode not in CAMERA_MODES:
@@ -103,8 +110,10 @@ class EvalConfig:
                              f"got {self.camera_mode!r}")
 
     def make_sim(self, track: Track, labels: LabelMap) -> Simulator:
+        vehicle_sim = VehicleSimParams(keep_last_command=True) \
+            if self.faults.keep_last_command else None
         return Simulator(track, camera=self.camera, vehicle=self.vehicle, labels=labels,
-                         rgb_camera=self.rgb_camera)
+                         rgb_camera=self.rgb_camera, vehicle_sim=vehicle_sim)
 
     def controller_params(self, mode: str = "parking") -> ControllerParams:
         if mode == "parking":
