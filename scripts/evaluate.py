@@ -45,9 +45,9 @@ sys.path.insert(0, os.path.join(HERE, "..", "src"))
 from visual_servoing_tesse.control.params import load_controller_params  # noqa: E402
 from visual_servoing_tesse.control.safety import cone_clearance  # noqa: E402
 from visual_servoing_tesse.evaluation import plots  # noqa: E402
-from visual_servoing_tesse.evaluation.metrics import success_table  # noqa: E402
+from visual_servoing_tesse.evaluation.metrics import min_finite, success_table  # noqa: E402
 from visual_servoing_tesse.evaluation.report import (  # noqa: E402
-    format_table, line_run_json, line_table_md, parking_run_json, speeds_table_md,
+    clearance_line, format_table, line_run_json, line_table_md, parking_run_json, speeds_table_md,
     stress_table_md, write_trace)
 from visual_servoing_tesse.evaluation.runner import (  # noqa: E402
     EvalConfig, ParkingStart, parking_starts, run_line_follow, run_parking)
@@ -173,8 +173,8 @@ def _describe(kind, r, wall) -> str:
     verdict = "OK  " if r.success else "FAIL"
     return (f"{kind} {r.start.name} {verdict} from {r.initial_range:.1f} m "
             f"{r.initial_bearing_deg:+.0f} deg -> gap {r.gap:.3f} m, bearing "
-            f"{r.bearing_deg:+.2f} deg, {_ttp(r)} (run {r.time:.1f} s sim with "
-            f"the hold, {wall:.1f} s wall)"
+            f"{r.bearing_deg:+.2f} deg, {_ttp(r)}, min clearance {r.min_clearance:.3f} m "
+            f"(run {r.time:.1f} s sim with the hold, {wall:.1f} s wall)"
             + ("" if r.success else f" [{r.reason}]"))
 
 
@@ -265,10 +265,11 @@ def main(argv=None) -> int:
                "wall_time_s": wall, "workers": workers, "errors": errors}
     text = [f"# Evaluation ({cam.width}x{cam.height}, {math.degrees(cam.vfov):.0f} deg vertical "
             f"FOV; {wall:.0f} s wall on {workers} workers)", ""]
+    floor = base.safety.min_clearance
+    summary["min_clearance_floor_m"] = floor
     if parking:
         rows = success_table(parking)
         summary["parking"] = {"table": rows, "runs": [parking_run_json(r) for r in parking]}
-        floor = base.safety.min_clearance
         inside = [r for r in parking if _start_clearance(r, base) < floor]
         outside = [r for r in parking if r not in inside]
         text += ["## Parking", "", format_table(rows), "",
@@ -278,15 +279,16 @@ def main(argv=None) -> int:
                  f"({floor:g} m)"
                  + "".join(f"; {r.start.name} starts at {_start_clearance(r, base):.3f} m and "
                            f"comes no nearer than {r.min_clearance:.3f} m" for r in inside)
-                 + ".", ""]
+                 + ".", "", clearance_line(parking, floor, "parking runs"), ""]
         plots.plot_parking_trajectories(parking, os.path.join(args.out,
                                                               "parking_trajectories.png"))
         plots.plot_success_table(rows, os.path.join(args.out, "parking_success.png"))
     if speeds:
         summary["parking_speeds"] = [parking_run_json(r) for r in speeds]
+        summary["parking_speeds_min_clearance_m"] = min_finite(r.min_clearance for r in speeds)
         plots.plot_parking_errors(speeds, os.path.join(args.out, "parking_errors_speeds.png"))
         text += ["## Parking at different speeds (" + speeds[0].start.name.split("@")[0] + ")",
-                 ""] + speeds_table_md(speeds) + [""]
+                 ""] + speeds_table_md(speeds) + ["", clearance_line(speeds, floor), ""]
     if lines:
         summary["line"] = [line_run_json(r) for r in lines]
         seg = [r for r in lines if r.camera == "seg"]
@@ -305,9 +307,12 @@ def main(argv=None) -> int:
         text += ["## Line following (" + args.line_track + ")", ""] + line_table_md(lines) + [""]
     if stressed:
         summary["safety_stress"] = [parking_run_json(r) for r in stressed]
+        summary["safety_stress_min_clearance_m"] = min_finite(r.min_clearance
+                                                              for r in stressed)
         text += [f"## Safety stress (max_speed {STRESS_MAX_SPEED:g} m/s, gains raised; "
                  f"{args.stress} random starts each)", ""]
-        text += stress_table_md(stressed, STRESS_K_SPEED) + [""]
+        text += stress_table_md(stressed, STRESS_K_SPEED) + [
+            "", clearance_line(stressed, floor, "stress runs"), ""]
     if rgb:
         rows = rgb_table(rgb)
         summary["rgb_parking"] = {"camera": {"width": rc.width, "height": rc.height,
@@ -316,7 +321,7 @@ def main(argv=None) -> int:
         text += [f"## RGB parking ({rc.width}x{rc.height}, {math.degrees(rc.vfov):.0f} deg; "
                  f"color cone detector; {len(rgb)} random starts over "
                  f"{len({r.start.name.split('@light')[1] for r in rgb})} lighting seeds)", "",
-                 format_table(rows), ""]
+                 format_table(rows), "", clearance_line(rgb, floor, "RGB parking runs"), ""]
     with open(os.path.join(args.out, "summary.json"), "w") as handle:
         json.dump(summary, handle, indent=2)
     with open(os.path.join(args.out, "summary.md"), "w") as handle:

@@ -31,8 +31,8 @@ def test_stress_table_groups_runs_by_k_speed():
 
 def test_speeds_and_line_tables_one_row_per_run():
     speeds = [SimpleNamespace(max_speed=2.0, success=True, gap=0.5351, bearing_deg=-0.004,
-                              time_to_park=9.24)]
-    assert speeds_table_md(speeds)[2] == "| 2 | True | 0.535 | -0.00 | 9.2 |"
+                              time_to_park=9.24, min_clearance=0.3551)]
+    assert speeds_table_md(speeds)[2] == "| 2 | True | 0.535 | -0.00 | 9.2 | 0.355 |"
     line = SimpleNamespace(speed=3.0, lookahead=5.5, distance=175.2, rms_cross_track=0.0764,
                            max_cross_track=0.185, lost_frames=0)
     lines = line_table_md([line])

@@ -65,7 +65,9 @@ def start_kind(name: str) -> str:
 
 
 def success_table(results: Iterable, target_gap: Optional[float] = None) -> List[Dict]:
-    """Rows {kind, runs, successes, rate, median_gap_error, median_abs_bearing, median_time}.
+    """Rows {kind, runs, successes, rate, median_gap_error, median_abs_bearing, median_time,
+    min_clearance_m (the closest any run came to the cone), too_close (runs that came
+    within their floor: failures whatever their end)}.
 
     ``median_gap_error_m`` is the median |gap - target_gap| (default: the controller's,
     params/parking.yaml); the last row is "all".
@@ -99,4 +101,12 @@ def _row(kind: str, rs: list, target: float) -> Dict:
         "median_abs_bearing_deg": _median(abs(r.bearing_deg) for r in rs),
         "max_abs_bearing_deg": max((abs(r.bearing_deg) for r in rs), default=None),
         "median_time_to_park_s": _median(r.time_to_park for r in rs),
+        "min_clearance_m": min_finite(getattr(r, "min_clearance", math.nan) for r in rs),
+        "too_close": sum(not getattr(r, "clearance_ok", True) for r in rs),
     }
+
+
+def min_finite(values) -> Optional[float]:
+    """The smallest finite value, or None."""
+    v = [float(x) for x in values if x is not None and math.isfinite(x)]
+    return min(v) if v else None

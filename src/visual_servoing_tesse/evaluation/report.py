@@ -18,7 +18,31 @@ def parking_run_json(r) -> dict:
             "time_to_park_s": None if math.isnan(r.time_to_park) else r.time_to_park,
             "initial_range_m": r.initial_range, "initial_bearing_deg": r.initial_bearing_deg,
             "max_speed": r.max_speed,
-            "min_clearance_m": None if math.isnan(r.min_clearance) else r.min_clearance}
+            "min_clearance_m": _num(r.min_clearance),
+            "start_clearance_m": _num(getattr(r, "start_clearance", math.nan)),
+            "clearance_ok": getattr(r, "clearance_ok", True)}
+
+
+def _num(v: float) -> Optional[float]:
+    return None if math.isnan(v) else v
+
+
+def clearance_line(results, floor: float, what: str = "runs") -> str:
+    """One sentence: the closest the car came to the cone over ``results`` (ground truth,
+    footprint to cone surface) and how many runs came within their floor (failures)."""
+    results = list(results)
+    values = [r.min_clearance for r in results if math.isfinite(r.min_clearance)]
+    if not values:
+        return f"Minimum clearance to the cone: - (no {what})."
+    bad = [r.start.name for r in results if not getattr(r, "clearance_ok", True)]
+    worst = min(results, key=lambda r: r.min_clearance if math.isfinite(r.min_clearance)
+                else math.inf)
+    text = (f"Minimum clearance to the cone (footprint to surface, ground truth, every "
+            f"control tick): {min(values):.3f} m ({worst.start.name}) over {len(values)} "
+            f"{what}; min_clearance {floor:g} m: ")
+    if not bad:
+        return text + "no run came within it."
+    return text + f"{len(bad)} came within it and fail: {', '.join(bad)}."
 
 
 def line_run_json(r) -> dict:
@@ -70,8 +94,9 @@ def format_table(rows: List[Dict], target_gap: Optional[float] = None) -> str:
     against; default the controller's, params/parking.yaml)."""
     target = ParkingCriteria().target_gap if target_gap is None else target_gap
     head = (f"| start | runs | parked | rate | median gap [m] | median gap error (to {target:.2f})"
-            " [m] | median abs bearing [deg] | max abs bearing [deg] | median time to park [s] |")
-    lines = [head, "|" + "---|" * 9]
+            " [m] | median abs bearing [deg] | max abs bearing [deg] | median time to park [s] "
+            "| min clearance [m] |")
+    lines = [head, "|" + "---|" * 10]
 
     def f(v, fmt):
         return "-" if v is None else format(v, fmt)
@@ -81,16 +106,18 @@ def format_table(rows: List[Dict], target_gap: Optional[float] = None) -> str:
                      f"| {f(r['median_gap_m'], '.3f')} | {f(r['median_gap_error_m'], '.3f')} "
                      f"| {f(r['median_abs_bearing_deg'], '.2f')} "
                      f"| {f(r['max_abs_bearing_deg'], '.2f')} "
-                     f"| {f(r['median_time_to_park_s'], '.1f')} |")
+                     f"| {f(r['median_time_to_park_s'], '.1f')} "
+                     f"| {f(r.get('min_clearance_m'), '.3f')} |")
     return "\n".join(lines)
 
 
 def speeds_table_md(results) -> list:
     """Markdown lines: one row per parking run at a different max speed."""
-    lines = ["| max speed [m/s] | parked | gap [m] | bearing [deg] | time to park [s] |",
-             "|---|---|---|---|---|"]
+    lines = ["| max speed [m/s] | parked | gap [m] | bearing [deg] | time to park [s] "
+             "| min clearance [m] |", "|---|---|---|---|---|---|"]
     lines += [f"| {r.max_speed:g} | {r.success} | {r.gap:.3f} | {r.bearing_deg:+.2f} | "
-              f"{r.time_to_park:.1f} |" for r in results]
+              f"{r.time_to_park:.1f} | {getattr(r, 'min_clearance', math.nan):.3f} |"
+              for r in results]
     return lines
 
 

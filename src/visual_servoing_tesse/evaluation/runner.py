@@ -52,7 +52,8 @@ from .wiring import bind_observer, cone_perception, lane_perception, render_for
 #: loop live in their own modules; the runner plays them).
 __all__ = ["EvalConfig", "ParkingStart", "parking_starts", "NAMED_PARKING", "CAMERA_MODES",
            "lookahead_for_speed", "cone_perception", "lane_perception", "render_for", "Trace",
-           "ParkingResult", "LineResult", "min_clearance", "run_parking", "run_line_follow"]
+           "ParkingResult", "LineResult", "min_clearance", "clearance_floor", "judge_clearance",
+           "run_parking", "run_line_follow"]
 
 
 # ------------------------------------------------------------------------------ parking
@@ -72,6 +73,31 @@ class ParkingResult:
     cone_world: Tuple[float, float]
     trace: Trace = field(repr=False, default_factory=Trace)
     min_clearance: float = math.nan   # [m] closest the car's footprint came to the cone's surface
+    start_clearance: float = math.nan  # [m] the same at the start
+    #: the whole run kept ``clearance_floor(...)`` (a run that did not fails whatever its end)
+    clearance_ok: bool = True
+
+
+#: [m] a run's clearance may fall this far below its floor (float noise of the first tick)
+CLEARANCE_TOLERANCE = 1e-3
+
+
+def clearance_floor(min_clearance_param: float, start_clearance: float) -> float:
+    """[m] the clearance a parking run must keep at every step: the controller's
+    ``min_clearance``, or, for a start already nearer than that, the start's clearance
+    (the car may only back away from there)."""
+    if math.isfinite(start_clearance):
+        return min(min_clearance_param, start_clearance)
+    return min_clearance_param
+
+
+def judge_clearance(min_clear: float, floor: float, ok: bool, reason: str) -> Tuple[bool, str]:
+    """(success, reason) of a run that ended ``(ok, reason)`` and came ``min_clear`` m from
+    the cone: a run that ever came within ``floor`` is a failure whatever its final state."""
+    if not math.isfinite(min_clear) or min_clear >= floor - CLEARANCE_TOLERANCE:
+        return ok, reason
+    close = f"came within {min_clear:.3f} m of the cone (floor {floor:.3f} m)"
+    return False, close if ok else f"{close}; at the end: {reason}"
 
 
 def min_clearance(trace: Trace, target_distance: float, params: ControllerParams,
@@ -90,7 +116,9 @@ def min_clearance(trace: Trace, target_distance: float, params: ControllerParams
 
 def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
                 labels: Optional[LabelMap] = None, observer=None) -> ParkingResult:
-    """Park from ``start`` in closed loop; success per ``cfg.criteria`` at the run's end.
+    """Park from ``start`` in closed loop; success per ``cfg.criteria`` at the run's end,
+    and only when the car never came within the controller's ``min_clearance`` of the
+    cone (ground truth at every control tick; see ``clearance_floor``).
 
     ``observer(t, image, xy, perception)`` sees every image (see ``closed_loop``).
     """
@@ -127,6 +155,12 @@ def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
     gt = sim.ground_truth()
     ok, reason = parking_outcome(gt.cone_base, gt.speed, crit)
     cx, cy = float(gt.cone_base[0]), float(gt.cone_base[1])
+    radius = track.world.cone_shape[1]
+    closest = min_clearance(trace, params.target_distance, params, cone_radius=radius)
+    safety = dataclasses.replace(params.safety, cone_radius=radius)
+    at_start = cone_clearance(float(c0[0]), float(c0[1]), params.vehicle, safety)
+    floor = clearance_floor(params.safety.min_clearance, at_start)
+    ok, reason = judge_clearance(closest, floor, ok, reason)
     return ParkingResult(
         start=start, success=ok, gap=math.hypot(cx, cy) - crit.bumper_offset,
         bearing_deg=math.degrees(math.atan2(cy, cx)), final_speed=gt.speed,
@@ -136,8 +170,8 @@ def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
                                                                                        c0[0])),
         reason=reason, max_speed=params.parking.max_speed,
         cone_world=tuple(track.world.cone_xy), trace=trace,
-        min_clearance=min_clearance(trace, params.target_distance, params,
-                                    cone_radius=track.world.cone_shape[1]))
+        min_clearance=closest, start_clearance=at_start,
+        clearance_ok=judge_clearance(closest, floor, True, "ok")[0])
 
 
 # ------------------------------------------------------------------------------ lines
