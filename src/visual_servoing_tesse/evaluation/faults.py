@@ -164,6 +164,15 @@ class FaultClock:
         later = [t for t in times if t > after + eps and math.isfinite(t)]
         return min(later) if later else math.inf
 
+    def happened(self) -> List[Tuple[str, float, float]]:
+        """(node, start, end) [s from t0] of every fault that fired, in time order."""
+        out = [(name, a - self.t0, b - self.t0) for name in NODES
+               for a, b in self._intervals(name)]
+        out += [(kind, self.start[x.when] - self.t0, self.start[x.when] - self.t0)
+                for kind, xs in (("spoof", self.faults.spoof), ("params", self.faults.params))
+                for x in xs if x.when in self.start]
+        return sorted(out, key=lambda e: e[1])
+
     def spoof(self, t_img: float, xy: Tuple[float, float]) -> Tuple[float, float]:
         """``xy`` (a measurement of an image taken at ``t_img``) as the spoofs make it."""
         x, y = xy

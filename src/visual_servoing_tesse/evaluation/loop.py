@@ -30,6 +30,9 @@ class Trace:
         "true_distance_error", "cross_track", "along_track", "measured", "phase",
         "est_cross_track")
     rows: List[tuple] = field(default_factory=list)
+    #: the faults that happened: (node, start, end) [s] from the run's start (end inf: for
+    #: good), for "perception", "detector", "controller"; ("spoof"/"params", start, start)
+    faults: List[Tuple[str, float, float]] = field(default_factory=list)
 
     def column(self, name: str) -> np.ndarray:
         i = self.columns.index(name)
@@ -193,6 +196,8 @@ def closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConfi
         measured_since_tick = False
         next_control += control_dt
         if done(sim, out):
+            if faulty:
+                trace.faults = clock.happened()
             return trace
 
 
