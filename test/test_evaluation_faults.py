@@ -68,13 +68,11 @@ def test_param_changes_are_due_once():
 
 
 def test_measurements_are_dated_as_the_node_dates_them():
-    node = load_controller_params().node                 # max_stamp_age 0.5, latency 0.05
-    assert dated(10.0, 9.95, node) == 9.95
-    assert dated(10.0, 9.0, node) == pytest.approx(10.0 - node.measurement_latency)
-    assert dated(10.0, 10.2, node) == pytest.approx(9.95)          # ahead of the clock
+    node = load_controller_params().node                 # max_stamp_age 0.5
+    assert dated(10.0, 9.95, node) == 9.95 and dated(10.0, 10.05, node) == 10.05
+    assert dated(10.0, 9.4, node) is None                          # stale: dropped
+    assert dated(10.0, 10.2, node) is None                         # ahead of the clock
     assert heartbeat_counts(10.0, 9.6, node) and not heartbeat_counts(10.0, 9.4, node)
-    strict = load_controller_params(max_stamp_age=0.0, measurement_latency=1.0).node
-    assert dated(10.0, 9.95, strict) == pytest.approx(9.0)
 
 
 # ------------------------------------------------------------------ in the loop

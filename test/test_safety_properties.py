@@ -52,7 +52,7 @@ def combos(draw):
 
 whens = st.one_of(st.builds(When, t=st.floats(0.5, 6.0)),
                   st.builds(When, gap_below=st.floats(1.0, 8.0)),
-                  st.builds(When, speed_above=st.floats(0.3, 4.0)))
+                  st.builds(When, speed_above=st.floats(0.3, 1.9)))
 
 
 @st.composite

@@ -44,13 +44,15 @@ class Trace:
 STAMP_AHEAD = 0.1
 
 
-def dated(now: float, stamp: float, node) -> float:
-    """The time the controller gives a measurement stamped ``stamp`` arriving ``now``:
-    the stamp when it is usable, else ``now - measurement_latency`` (the node's
-    ``stamp_time``, with one clock: no skew to learn). ``node``: NodeParams."""
+def dated(now: float, stamp: float, node) -> Optional[float]:
+    """The time the controller gives a measurement stamped ``stamp`` arriving ``now``, or
+    None when the node drops it: what parking_controller's ``on_target`` does, with one
+    clock (no skew to learn, every stamp set): the stamp when it is not older than
+    ``max_stamp_age`` nor ahead by more than STAMP_AHEAD; a stale one is dropped, not
+    re-dated (issue #22). ``node``: NodeParams."""
     if -STAMP_AHEAD <= now - stamp <= node.max_stamp_age:
         return stamp
-    return now - node.measurement_latency
+    return None
 
 
 def heartbeat_counts(now: float, stamp: float, node) -> bool:
@@ -151,9 +153,7 @@ def closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConfi
             if heartbeat and heartbeat_counts(now, t_img, controller.params.node):
                 controller.on_frame(d)
             if measurement and xy is not None:
-                controller.on_target(dated(now, t_img + cfg.stamp_error,
-                                           controller.params.node), *xy)
-                measured_since_tick = True
+                measured_since_tick |= _target(controller, now, t_img + cfg.stamp_error, xy)
             continue
         if next_watch <= now + eps:
             if gate.expired(now):
@@ -201,6 +201,16 @@ def closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConfi
             return trace
 
 
+def _target(controller: Controller, now: float, stamp: float, xy) -> bool:
+    """Hand a measurement stamped ``stamp`` arriving ``now`` to the controller as the node
+    does; False when the node drops it (stale)."""
+    t = dated(now, stamp, controller.params.node)
+    if t is None:
+        return False
+    controller.on_target(t, *xy, now=now)
+    return True
+
+
 def _insert(pending: list, entry: tuple) -> None:
     """Into ``pending`` in delivery order (after equal times)."""
     i = len(pending)
@@ -233,7 +243,7 @@ def _resume(name: str, now: float, queued: dict, pending: list, controller: Cont
             controller.on_frame(now)
         if "controller_target" in queued:
             t_img, xy = queued.pop("controller_target")
-            controller.on_target(dated(now, t_img + cfg.stamp_error, node), *xy)
+            _target(controller, now, t_img + cfg.stamp_error, xy)
 
 
 def _sample(sim: Simulator, out, target_distance: float, measured: bool) -> tuple:
