@@ -6,6 +6,7 @@ control tick (ground truth) and end at rest. A combination the controller refuse
 (ConfigError from ``ControllerParams.replace``) cannot be set, so that row passes as
 "refused". ``python test/test_safety_faults.py`` prints every row's figures.
 """
+import functools
 import math
 import sys
 
@@ -54,6 +55,13 @@ ROWS = {
     "odom0_target2_perception_stopped_2s": (
         FAR, {"odom_timeout": 0.0, "target_timeout": 2.0},
         Faults(perception=(stopped(2.0, speed_above=1.95),)), 25.0, {}),
+    # the nearest combination a validator that refuses the row's own would still accept
+    "odom_2ticks_target2_perception_stopped_2s": (
+        FAR, {"odom_timeout": 0.1, "target_timeout": 2.0},
+        Faults(perception=(stopped(2.0, speed_above=1.95),)), 25.0, {}),
+    "stress_stamp_age_2ticks_latency_max": (
+        FAR, dict(STRESS, max_stamp_age=0.1, measurement_latency=0.1), Faults(), 25.0,
+        {"heartbeat_latency": 0.0}),
     "stress_slow_compute_3x": (
         FAR, STRESS, Faults(slow_compute=3.0), 25.0, {}),
     "spoof_jump_1m": (
@@ -67,6 +75,7 @@ ROWS = {
 }
 
 
+@functools.lru_cache(maxsize=None)
 def run_row(name: str):
     """(params refused: the ConfigError, or None; the ParkingResult, or None)."""
     start, flat, faults, t_max, extra = ROWS[name]
