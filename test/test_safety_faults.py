@@ -23,6 +23,8 @@ CLEARANCE = 0.25
 AT_REST = 0.05
 STRESS = {"k_speed": 20.0, "max_speed": 10.0}
 #: the cone straight ahead, far enough for the stress gains to reach 4.2 m/s
+#: [Hz] the simulator's odometry (params/sim.yaml): a pose up to 20 ms old at the controller
+ODOM_RATE = 50.0
 AHEAD = ParkingStart("ahead_12m", cone_in_base=(12.0, 0.0))
 FAR = ParkingStart("cone_far", "cone_far")
 
@@ -54,11 +56,13 @@ ROWS = {
         {"heartbeat_latency": 0.0}),
     "odom0_target2_perception_stopped_2s": (
         FAR, {"odom_timeout": 0.0, "target_timeout": 2.0},
-        Faults(perception=(stopped(2.0, speed_above=1.95),)), 25.0, {}),
+        Faults(perception=(stopped(2.0, speed_above=1.9, gap_below=4.5),)), 25.0,
+        {"odom_rate": ODOM_RATE}),
     # the nearest combination a validator that refuses the row's own would still accept
     "odom_2ticks_target2_perception_stopped_2s": (
         FAR, {"odom_timeout": 0.1, "target_timeout": 2.0},
-        Faults(perception=(stopped(2.0, speed_above=1.95),)), 25.0, {}),
+        Faults(perception=(stopped(2.0, speed_above=1.9, gap_below=4.5),)), 25.0,
+        {"odom_rate": ODOM_RATE}),
     "stress_stamp_age_2ticks_latency_max": (
         FAR, dict(STRESS, max_stamp_age=0.1, measurement_latency=0.1), Faults(), 25.0,
         {"heartbeat_latency": 0.0}),

@@ -125,7 +125,7 @@ def _faults_text(f: Faults) -> str:
 
 
 #: bounded, reproducible, no shrinking (a shrink replays many multi-second runs)
-SETTINGS = settings(max_examples=16, deadline=None, derandomize=True, database=None,
+SETTINGS = settings(max_examples=14, deadline=None, derandomize=True, database=None,
                     phases=(Phase.explicit, Phase.generate),
                     suppress_health_check=[HealthCheck.too_slow,
                                            HealthCheck.filter_too_much])

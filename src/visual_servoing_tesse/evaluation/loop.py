@@ -100,6 +100,10 @@ def closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConfi
     image_dt, control_dt = k / cfg.image_rate, k / cfg.control_rate
     latency = cfg.latency * k
     hb_latency = latency if cfg.heartbeat_latency is None else cfg.heartbeat_latency * k
+    # odometry: the pose at every event (None), or only at odom_rate (the simulator's
+    # nav_msgs/Odometry, stamped when sent: the controller's latest pose is up to a period old)
+    next_odom, odom_dt = (math.inf, math.inf) if cfg.odom_rate is None else \
+        (t0, 1.0 / cfg.odom_rate)
     gate = _DriveWatchdog(default_robot().safety.command_hold) if faults.watchdog else None
     next_watch, watch_dt = (t0, k / faults.watchdog_rate) if gate else (math.inf, math.inf)
     start_params = controller.params
@@ -113,7 +117,7 @@ def closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConfi
     while True:
         deliver = pending[0][0] if pending else math.inf
         boundary = clock.boundaries(sim.time) if faulty else math.inf
-        t_next = min(next_image, next_control, deliver, next_watch, boundary)
+        t_next = min(next_image, next_control, deliver, next_watch, boundary, next_odom)
         if t_next > sim.time + eps:
             sim.step(t_next - sim.time)
         now = sim.time
@@ -134,7 +138,10 @@ def closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConfi
                 for values in clock.param_changes(now):
                     controller.set_params(controller.params.live_change(start_params,
                                                                         **values))
-        if ctl_up:
+        odom_due = next_odom <= now + eps
+        if odom_due:
+            next_odom += odom_dt
+        if ctl_up and (odom_dt == math.inf or odom_due):
             pose = Pose2D(sim.state.x, sim.state.y, sim.state.yaw)
             controller.on_odometry(now, pose)
         if deliver <= now + eps:

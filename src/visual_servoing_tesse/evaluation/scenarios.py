@@ -103,6 +103,9 @@ class EvalConfig:
     #: [s] image -> cone_detector's heartbeat at the controller (None: ``latency``; 0: the
     #: detector answers within one /clock tick, the measurement comes ``latency`` later)
     heartbeat_latency: Optional[float] = None
+    #: [Hz] odometry reaches the controller at this rate (None: the true pose at every
+    #: event, as the runner always did; 50: params/sim.yaml's odom_rate)
+    odom_rate: Optional[float] = None
 
     def __post_init__(self):
         if self.camera_mode not in CAMERA_MODES:
