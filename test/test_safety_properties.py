@@ -5,13 +5,15 @@ Hypothesis draws a few live-tunable keys (``control.params.live_bounds``), keeps
 combinations ``ControllerParams`` accepts (its field bounds and ``cross_param_problems``;
 for a change made while driving also ``live_change``), sets them at the start or while
 driving, and adds faults (evaluation/faults.py): homography_node or cone_detector killed
-or stopped, the controller killed or stopped, slow compute, a spoofed cone, TESSE's
+or stopped, the controller killed or stopped, slow compute, a spoofed cone (a jump or a
+drift after a second of true measurements), TESSE's
 keep-last-command car, with the deployed stack's drive watchdog in the loop. Asserted
 from the ground truth: the footprint never comes within ``min_clearance`` of the cone
 at any control tick, and after a fault that stops measurements (or the controller) for
 good the car ends at rest. Examples are derandomized (the same runs every time), bounded
 in number, with no deadline: each is one closed-loop run of a few seconds of CPU.
 """
+import dataclasses
 import math
 
 from hypothesis import HealthCheck, Phase, assume, given, note, settings
@@ -33,6 +35,7 @@ STARTS = (ParkingStart("ahead_12m", cone_in_base=(12.0, 0.0)),
           ParkingStart("big_cone_parking", "big_cone_parking"))
 T_MAX = 16.0        # [s] one run at most
 AT_REST = 0.05      # [m/s]
+SPOOF_AFTER = 1.0   # [s] a spoof starts after this many seconds of true measurements
 SETTLE = 3.0        # [s] allowed after lost_timeout + image_timeout to come to rest
 
 
@@ -66,10 +69,13 @@ def faults(draw):
     parts = {}
     if node in ("perception", "detector", "controller"):
         parts[node] = (Outage(when, duration),)
-    elif kind == "spoof_jump":
-        parts["spoof"] = (Spoof(when, jump=draw(st.floats(0.5, 2.0))),)
-    elif kind == "spoof_drift":
-        parts["spoof"] = (Spoof(when, drift=draw(st.floats(0.2, 1.5))),)
+    elif kind.startswith("spoof"):
+        # a jump or a drift away from what the car has seen: a spoof in place from the
+        # first frame on is a cone 1-2 m farther as far as any sensor can tell (not this test)
+        later = dataclasses.replace(when, t=max(when.t, SPOOF_AFTER))
+        size = draw(st.floats(0.5, 2.0) if kind == "spoof_jump" else st.floats(0.2, 1.5))
+        parts["spoof"] = (Spoof(later, jump=size) if kind == "spoof_jump"
+                          else Spoof(later, drift=size),)
     slow = draw(st.one_of(st.just(1.0), st.floats(1.0, 3.0)))
     return Faults(slow_compute=slow, keep_last_command=draw(st.booleans()), watchdog=True,
                   **parts)
