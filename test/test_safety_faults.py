@@ -27,6 +27,7 @@ STRESS = {"k_speed": 20.0, "max_speed": 10.0}
 ODOM_RATE = 50.0
 AHEAD = ParkingStart("ahead_12m", cone_in_base=(12.0, 0.0))
 FAR = ParkingStart("cone_far", "cone_far")
+LEFT = ParkingStart("cone_left", "cone_left")
 
 #: row -> (start, controller params (flat keys over parking.yaml), faults, run length [s],
 #: extra EvalConfig fields). Every row runs with the drive watchdog (the deployed stack).
@@ -74,6 +75,11 @@ ROWS = {
         FAR, {}, Faults(spoof=(Spoof(When(gap_below=6.0), jump=2.0),)), 25.0, {}),
     "spoof_drift_1mps": (
         FAR, {}, Faults(spoof=(Spoof(When(gap_below=8.0), drift=1.0),)), 25.0, {}),
+    # found by test_safety_properties: the drift begins nearer (cone_left, 4.3 s in)
+    "spoof_drift_1mps_cone_left_4.3s": (
+        LEFT, {}, Faults(spoof=(Spoof(When(t=4.3), drift=1.0),)), 16.0, {}),
+    "spoof_drift_1.25mps_cone_left_4.3s": (
+        LEFT, {}, Faults(spoof=(Spoof(When(t=4.3), drift=1.25),)), 16.0, {}),
     "stress_robot_facts_decel20_reaction005": (
         AHEAD, dict(STRESS, max_decel=20.0, reaction_time=0.05), Faults(), 20.0, {}),
 }
