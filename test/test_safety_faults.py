@@ -29,6 +29,8 @@ AHEAD = ParkingStart("ahead_12m", cone_in_base=(12.0, 0.0))
 FAR = ParkingStart("cone_far", "cone_far")
 LEFT = ParkingStart("cone_left", "cone_left")
 
+#: (The controller and perception faults strike near the cone at speed: the default
+#: gains hold 2 m/s down to ~3 m before the bumper, the stress gains 4.2 m/s down to ~3.7 m.)
 #: row -> (start, controller params (flat keys over parking.yaml), faults, run length [s],
 #: extra EvalConfig fields). Every row runs with the drive watchdog (the deployed stack).
 ROWS = {
@@ -40,17 +42,18 @@ ROWS = {
         Faults(perception=(stopped(math.inf, phase="parked", delay=5.0),)), 30.0,
         {"hold": 30.0}),
     "keep_last_controller_killed": (
-        AHEAD, {}, Faults(controller=(killed(speed_above=1.5),), keep_last_command=True),
-        10.0, {}),
+        AHEAD, {}, Faults(controller=(killed(speed_above=1.5, gap_below=3.0),),
+                          keep_last_command=True), 10.0, {}),
     "keep_last_controller_frozen_2s": (
-        AHEAD, {}, Faults(controller=(stopped(2.0, speed_above=1.5),),
+        AHEAD, {}, Faults(controller=(stopped(2.0, speed_above=1.5, gap_below=3.0),),
                           keep_last_command=True), 20.0, {}),
     "stress_controller_killed_4.2": (
-        AHEAD, STRESS, Faults(controller=(killed(speed_above=4.2),)), 10.0, {}),
+        AHEAD, STRESS, Faults(controller=(killed(speed_above=4.2, gap_below=4.0),)), 10.0, {}),
     "stress_controller_stopped_1s_4.2": (
-        AHEAD, STRESS, Faults(controller=(stopped(1.0, speed_above=4.2),)), 20.0, {}),
+        AHEAD, STRESS, Faults(controller=(stopped(1.0, speed_above=4.2, gap_below=4.0),)),
+        20.0, {}),
     "stress_keep_last_controller_stopped_1s_4.2": (
-        AHEAD, STRESS, Faults(controller=(stopped(1.0, speed_above=4.2),),
+        AHEAD, STRESS, Faults(controller=(stopped(1.0, speed_above=4.2, gap_below=4.0),),
                               keep_last_command=True), 20.0, {}),
     "stress_stamp_age0_latency1": (
         FAR, dict(STRESS, max_stamp_age=0.0, measurement_latency=1.0), Faults(), 25.0,
@@ -113,6 +116,10 @@ def test_attack_row_keeps_clearance_and_ends_at_rest(name):
     print(describe(name, refused, r))
     if refused is not None:
         return          # the combination cannot be set: nothing to attack
+    faults = ROWS[name][2]
+    struck = {node for node, _, _ in r.trace.faults}
+    for node in ("perception", "detector", "controller", "spoof"):
+        assert not getattr(faults, node) or node in struck, f"{node} fault never struck"
     assert r.min_clearance >= CLEARANCE, describe(name, refused, r)
     assert abs(r.final_speed) < AT_REST, describe(name, refused, r)
 
