@@ -11,12 +11,14 @@ keep-last-command car, with the deployed stack's drive watchdog in the loop. Ass
 from the ground truth: the footprint never comes within ``min_clearance`` of the cone
 at any control tick, and after a fault that stops measurements (or the controller) for
 good the car ends at rest. Examples are derandomized (the same runs every time), bounded
-in number, with no deadline: each is one closed-loop run of a few seconds of CPU.
+in number, with no deadline and no shrinking (each is a closed-loop run of a few seconds
+of CPU); every example runs and prints its figures, and the test fails listing all that
+failed (``python test/test_safety_properties.py`` runs it outside pytest).
 """
 import dataclasses
 import math
 
-from hypothesis import HealthCheck, Phase, assume, given, note, settings
+from hypothesis import HealthCheck, Phase, assume, given, settings
 from hypothesis import strategies as st
 
 from visual_servoing_tesse.config import ConfigError
@@ -139,20 +141,23 @@ SETTINGS = settings(max_examples=14, deadline=None, derandomize=True, database=N
 
 @SETTINGS
 @given(scenarios())
-def test_accepted_params_with_faults_keep_clearance(scenario):
+def explore(scenario):
+    """Every example runs (no example raises), its figures printed; failures collected."""
     problems, summary = check(scenario)
-    note(summary)
-    print(summary)
-    assert not problems, f"{problems}: {summary}"
+    line = ("FAIL " + ",".join(problems) if problems else "ok  ") + " " + summary
+    print(line, flush=True)
+    if problems:
+        FAILURES.append(line)
+
+
+FAILURES: list = []
+
+
+def test_accepted_params_with_faults_keep_clearance():
+    FAILURES.clear()
+    explore()
+    assert not FAILURES, f"{len(FAILURES)} example(s) failed:\n" + "\n".join(FAILURES)
 
 
 if __name__ == "__main__":
-    # Every example's figures, failing or not (the test stops at the first failure).
-    @SETTINGS
-    @given(scenarios())
-    def report(scenario):
-        problems, summary = check(scenario)
-        print(("FAIL " + ",".join(problems) if problems else "ok  ") + " " + summary,
-              flush=True)
-
-    report()
+    test_accepted_params_with_faults_keep_clearance()
