@@ -1,5 +1,6 @@
 """Issue #22's attack table, offline: one run per row that the ROS-free runner can play
-(evaluation/faults.py), on the deployed stack (the drive watchdog modelled in the loop).
+(evaluation/faults.py), on the deployed stack (the drive watchdog, control/drive_gate.py,
+between controller and car).
 
 Each row must keep the car's footprint at least 0.25 m from the cone's surface at every
 control tick (ground truth) and end at rest. A combination the controller refuses

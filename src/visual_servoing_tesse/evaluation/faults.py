@@ -18,8 +18,9 @@ stack would see them:
 * ``keep_last_command``: the simulated car executes the last command for ever (TESSE's
   behaviour) instead of braking after its ``command_timeout``.
 * ``watchdog``: the drive watchdog between controller and car (the deployed stack's
-  drive_watchdog node): it forwards commands and sends zero at ``watchdog_rate`` once no
-  command came for the robot's ``safety.command_hold`` (params/robot.yaml).
+  drive_watchdog node: ``control.drive_gate.DriveGate``, params/drive_watchdog.yaml's
+  rate and release_after): it forwards commands and sends zero once no command came for
+  the robot's ``safety.command_hold`` (params/robot.yaml).
 * ``spoof``: measurements altered on the way: the cone reported ``jump`` m farther at
   once and ``drift`` m/s farther every second since (along its bearing).
 * ``params``: a parameter combination set while driving (dynamic_reconfigure's
@@ -90,15 +91,12 @@ class Faults:
     slow_compute: float = 1.0               # [-] k >= 1: the nodes run k times slower
     keep_last_command: bool = False         # the car keeps the last command (TESSE)
     watchdog: bool = False                  # the drive watchdog (command_hold) is in the loop
-    watchdog_rate: float = 50.0             # [Hz] its check (params/drive_watchdog.yaml rate)
     spoof: Tuple[Spoof, ...] = ()
     params: Tuple[ParamChange, ...] = ()
 
     def __post_init__(self):
         if not (math.isfinite(self.slow_compute) and self.slow_compute >= 1.0):
             raise ValueError(f"slow_compute must be >= 1, got {self.slow_compute!r}")
-        if not self.watchdog_rate > 0.0:
-            raise ValueError(f"watchdog_rate must be > 0 Hz, got {self.watchdog_rate!r}")
         for name in NODES:
             for o in getattr(self, name):
                 if not o.duration > 0.0:

@@ -5,13 +5,16 @@ the per-tick ``Trace`` it records.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from typing import List, Optional, Tuple
 
 import numpy as np
 
+from visual_servoing_tesse.config import from_mapping, load_yaml
 from visual_servoing_tesse.control.command import DriveCommand
 from visual_servoing_tesse.control.controller import ControlOutput, Controller
+from visual_servoing_tesse.control.drive_gate import DriveGate, DriveWatchdogParams
 from visual_servoing_tesse.geometry.pose import Pose2D
 from visual_servoing_tesse.robot import default_robot
 from visual_servoing_tesse.sim.simulator import Simulator
@@ -61,21 +64,19 @@ def heartbeat_counts(now: float, stamp: float, node) -> bool:
     return -STAMP_AHEAD <= now - stamp <= node.max_stamp_age
 
 
-class _DriveWatchdog:
-    """The deployed stack's drive watchdog, modelled: every command is forwarded as it
-    comes; at each check, zero speed (the last steering kept) once no command came for
-    ``hold`` seconds (params/robot.yaml safety.command_hold). It starts stopping."""
+def drive_gate(params_dir: str) -> Tuple[DriveGate, float]:
+    """The deployed stack's drive watchdog (control/drive_gate.py, what src/drive_watchdog.py
+    runs): its timeout the robot's ``safety.command_hold``, its ``release_after`` and check
+    rate [Hz] from ``params_dir``'s drive_watchdog.yaml."""
+    path = os.path.join(params_dir, "drive_watchdog.yaml")
+    p = from_mapping(DriveWatchdogParams, load_yaml(path), where=path)
+    return DriveGate(default_robot().safety.command_hold, p.release_after), p.rate
 
-    def __init__(self, hold: float):
-        self.hold = hold
-        self.last: Optional[float] = None
-        self.steer = 0.0
 
-    def on_command(self, now: float, steer: float) -> None:
-        self.last, self.steer = now, steer
-
-    def expired(self, now: float) -> bool:
-        return self.last is None or now - self.last > self.hold
+def _drive(sim: Simulator, decision) -> None:
+    """What the watchdog publishes (a Decision), to the car."""
+    if decision.command is not None:
+        sim.set_command(decision.command.speed, decision.command.steer)
 
 
 def closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConfig,
@@ -104,8 +105,10 @@ def closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConfi
     # nav_msgs/Odometry, stamped when sent: the controller's latest pose is up to a period old)
     next_odom, odom_dt = (math.inf, math.inf) if cfg.odom_rate is None else \
         (t0, 1.0 / cfg.odom_rate)
-    gate = _DriveWatchdog(default_robot().safety.command_hold) if faults.watchdog else None
-    next_watch, watch_dt = (t0, k / faults.watchdog_rate) if gate else (math.inf, math.inf)
+    gate, next_watch, watch_dt = None, math.inf, math.inf
+    if faults.watchdog:
+        gate, rate = drive_gate(cfg.params_dir)
+        next_watch, watch_dt = t0, k / rate
     start_params = controller.params
     bumper = sim.vehicle_params.bumper_offset
     was_blocked = {name: False for name in NODES}
@@ -163,8 +166,7 @@ def closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConfi
                 measured_since_tick |= _target(controller, now, t_img + cfg.stamp_error, xy)
             continue
         if next_watch <= now + eps:
-            if gate.expired(now):
-                sim.set_command(0.0, gate.steer)
+            _drive(sim, gate.on_tick(now))
             next_watch += watch_dt
             continue
         if next_image <= now + eps:
@@ -189,9 +191,10 @@ def closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConfi
         if ctl_up:
             out = controller.step(now)
             last_phase = out.phase
-            sim.set_command(out.command.speed, out.command.steer)
-            if gate is not None:
-                gate.on_command(now, out.command.steer)
+            if gate is None:
+                sim.set_command(out.command.speed, out.command.steer)
+            else:       # stamped now: the node stamps rospy.Time.now()
+                _drive(sim, gate.on_command(now, now, out.command.speed, out.command.steer))
             est = controller.cross_track(now) if controller.params.node.mode == \
                 "line_follow" else None
         else:
