@@ -49,9 +49,10 @@ process_noise: 0.0005              # [m^2/s] odometry drift allowance
 gate_sigma: 5.0                    # [-] reject measurements beyond this many sigma ...
 reset_after: 10                    # [-] ... and re-initialise after this many in a row
 lost_timeout: 3.0                  # [s] forget the cone after this long unmeasured (then stop)
-hidden_range: 4.6                  # [m] ... unless it is this near base_link_gt: kept (its base is
-                                   #     under the hood, 4.37 m + the base radius; a detector of
-                                   #     ground contacts only, a student's, sees it no more)
+hidden_range: 4.6                  # [m] ... unless the perception is not ours (no heartbeat or
+                                   #     no stamped target) and it is this near base_link_gt: kept
+                                   #     (its base under the hood, 4.37 m + the base radius; a
+                                   #     detector of ground contacts only sees it no more)
 
 # --- safety envelope (control/safety.py): under every law, whatever the gains.
 # The robot's facts (max_decel, reaction_time floor, top_speed, command_hold: robot.yaml's

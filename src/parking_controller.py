@@ -111,6 +111,7 @@ class ParkingControllerNode:
         # watchdog while no heartbeat was ever seen; ours win when present.
         self.stamped_seen = False
         self.last_course = None     # the last /relative_cone point (x, y) [m]
+        self.controller.hold_hidden = True      # until our heartbeat and stamped target
         self.heartbeat_seen = False
         rospy.Subscriber(node.cone_topic, cone_location, self.on_course_target, queue_size=1)
         self.image_sub = rospy.Subscriber(node.image_topic, rospy.AnyMsg, self.on_image,
@@ -222,7 +223,9 @@ class ParkingControllerNode:
         return now - node.measurement_latency
 
     def on_target(self, msg: PointStamped):
-        self.stamped_seen = True
+        if not self.stamped_seen:
+            self.stamped_seen = True
+            self.update_hold()
         x, y = float(msg.point.x), float(msg.point.y)
         now = rospy.get_time()
         with self.lock:
@@ -243,6 +246,13 @@ class ParkingControllerNode:
                     f"{self.params.node.max_stamp_age} s)")
                 return
             self.controller.on_target(self.stamp_time(stamp, now), x, y, now=now)
+
+    def update_hold(self) -> None:
+        """Our perception (heartbeats and the stamped target) measures a cone under the hood
+        from its box; anything else sees ground contacts only: the tracker keeps a cone
+        within hidden_range (``Controller.hold_hidden``)."""
+        with self.lock:
+            self.controller.hold_hidden = not (self.heartbeat_seen and self.stamped_seen)
 
     def on_course_target(self, msg):
         """The course's /relative_cone (cone_location, no header): used only while no stamped
@@ -312,7 +322,9 @@ class ParkingControllerNode:
             self.controller.on_odometry(t, pose)
 
     def on_heartbeat(self, msg: Header):
-        self.heartbeat_seen = True      # from now on only heartbeats feed the watchdog
+        if not self.heartbeat_seen:
+            self.heartbeat_seen = True      # from now on only heartbeats feed the watchdog
+            self.update_hold()
         now = rospy.get_time()
         if now <= 0.0:
             return          # no time yet (sim time before the first /clock): nothing to judge

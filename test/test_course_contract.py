@@ -20,11 +20,14 @@ from visual_servoing_tesse.ros_image import serialized_stamp
 from visual_servoing_tesse.topics import load_topics
 
 
-def seen_then_silent(x: float, silent: float):
-    """A controller that saw the cone x m ahead at t=0 (car at rest, images alive),
-    then no measurement for ``silent`` s; returns its target then."""
+def seen_then_silent(x: float, silent: float, hold: bool = True):
+    """A controller (``hold_hidden``: the course's perception) that saw the cone x m ahead
+    at t=0 (car at rest, images alive), then no measurement for ``silent`` s; returns its
+    target then."""
     p = load_controller_params()
     c = Controller(p)
+    assert c.hold_hidden is False           # our perception, the offline runner: as ever
+    c.hold_hidden = hold
     t = 0.0
     while t <= silent + 1e-9:
         c.on_odometry(t, Pose2D(0.0, 0.0, 0.0))
@@ -45,6 +48,8 @@ def test_a_cone_under_the_hood_is_kept_without_measurements():
     np.testing.assert_allclose(target, (near, 0.0), atol=1e-6)
     far, _ = seen_then_silent(p.tracker.hidden_range + 0.5, lost)
     assert far is None                        # beyond: forgotten after lost_timeout
+    ours, _ = seen_then_silent(near, lost, hold=False)
+    assert ours is None                       # our box detector would still measure it
     # the default: the hood edge of the seg camera (1.50 m ahead, 1.03 m up, hood edge
     # tan 0.3592 below the axis) plus the cone's base radius, with a margin
     hood = 1.50 + 1.03 / 0.3592 + p.safety.cone_radius

@@ -29,9 +29,11 @@ from visual_servoing_tesse.evaluation.runner import (CLEARANCE_TOLERANCE, EvalCo
 
 BASE = load_controller_params()
 FLAT = BASE.as_flat()
-#: the keys drawn: numeric, live-tunable; line following's own do not act in parking
+#: the keys drawn: numeric, live-tunable; line following's own do not act in parking, nor
+#: does hidden_range offline (only with the course's perception, Controller.hold_hidden,
+#: which the runner never sets: drawing it would only shift the derandomized examples)
 KEYS = sorted(k for k in live_bounds() if k in FLAT and not k.startswith("line_")
-              and k not in ("min_lookahead", "curvature_slowdown"))
+              and k not in ("min_lookahead", "curvature_slowdown", "hidden_range"))
 STARTS = (ParkingStart("ahead_12m", cone_in_base=(12.0, 0.0)),
           ParkingStart("cone_far", "cone_far"), ParkingStart("cone_left", "cone_left"),
           ParkingStart("big_cone_parking", "big_cone_parking"))

@@ -9,7 +9,8 @@ number, and commands zero speed when
 
 * no usable camera frame arrived for ``image_timeout`` (the perception is blind),
 * parking: no cone was ever seen (unless searching), or the tracker lost it
-  (no measurement for ``lost_timeout``, unless within ``hidden_range``: under the hood),
+  (no measurement for ``lost_timeout``; with ``hold_hidden``, the course's perception, not
+  within ``hidden_range``: under the hood),
 * line following: no lookahead point for ``target_timeout``,
 * the clock jumped backwards (a restarted simulator or bag): everything is reset and
   the car starts over from what it sees next.
@@ -81,6 +82,10 @@ class Controller:
         self.clock_jumps = 0      # how often time went backwards (the node logs each)
         self.learned_radius: Optional[float] = None   # [m] from perception (learned_cone)
         self.seen_lane = SeenLane()     # line following: the line as seen, for cross_track()
+        # The perception is not ours (no heartbeat, or the course's unstamped target: a
+        # detector of ground contacts only): a cone under the hood is kept (``_lost``).
+        # The node sets it; False (ours, the offline runner): lost_timeout as ever.
+        self.hold_hidden = False
         tp = params.tracker
         self.memory = ConeMemory(tp.gate_sigma, tp.reset_after)   # every cone place held
         self.braking = BrakingMonitor(params.safety.max_decel)
@@ -220,11 +225,12 @@ class Controller:
         return None
 
     def _lost(self, now: float, pose: Optional[Pose2D]) -> bool:
-        """The tracker lost the cone, unless it is estimated within ``hidden_range`` (its
-        base under the hood, where only a box detector still measures it): kept."""
+        """The tracker lost the cone, unless ``hold_hidden`` and it is estimated within
+        ``hidden_range`` (its base under the hood, where a ground-contact detector sees it
+        no more; our box detector does): kept."""
         if not self.tracker.lost(now):
             return False
-        if pose is None or not self.tracker.has_estimate:
+        if not self.hold_hidden or pose is None or not self.tracker.has_estimate:
             return True
         return math.hypot(*self.tracker.relative(pose)) > self.params.tracker.hidden_range
 

@@ -81,8 +81,10 @@ class TrackerParams:
     lost_timeout: float = field(lo=0.5, hi=60.0, unit="s",
                                 doc="forget the cone after this long without a measurement")
     hidden_range: float = field(lo=0.0, hi=50.0, unit="m",
-                                doc="a cone estimated this near is kept without measurements "
-                                    "(its base is under the hood: no ground contact shows)")
+                                doc="on the course's perception (no heartbeat or no stamped "
+                                    "target) a cone estimated this near is kept without "
+                                    "measurements (its base under the hood: no ground "
+                                    "contact shows)")
 
 
 @dataclass
