@@ -9,7 +9,8 @@ the footprint min_clearance clear of the cone) and the bumper never within ``~mi
 (0.30 m) of the cone's centre. With ``~outage`` > 0 [s], ``~fault_after`` s (sim) after
 the car first moves the simulator's camera goes off (/tesse_sim/camera_enabled false) for
 ``~outage`` s: the car must be commanded zero speed within ``~max_stop`` s of the last
-image and stay at rest until images return, then still park.
+image and stay at rest until images return, then still park (``~park_after_outage``
+false: only never too near).
 
 ~mode line_follow: /tesse_sim/ground_truth/cross_track_error while the car covers
 ``~distance`` m at ``~speed``: RMS <= ``~max_rms``. Times are sim seconds (/clock).
@@ -58,6 +59,12 @@ class CourseSwapTest(unittest.TestCase):
         outage = float(rospy.get_param("~outage", 0.0))
         if outage > 0.0:
             t_from = self.camera_outage(rec, outage)
+            if not rospy.get_param("~park_after_outage", True):
+                time.sleep(3.0)     # the car drives on after the outage: never too near
+                self.report.update(rec.figures())
+                self.assertGreaterEqual(self.report["min_bumper_gap_m"], float(
+                    rospy.get_param("~min_gap", 0.30)), "bumper came too near the cone")
+                return
         parked_at = wait_parked(rec, t_from, self.wall_left(), need_move=outage <= 0.0,
                                 sim_deadline=rec.started + float(rospy.get_param(
                                     "~time_limit", 60.0)) + 1.5)
