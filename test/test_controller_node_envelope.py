@@ -50,7 +50,7 @@ def fake_node(node_module):
         params=PARAMS, name="/parking_controller", lock=threading.Lock(), skew=skew,
         controller=Controller(PARAMS),
         reaction_pub=types.SimpleNamespace(publish=lambda m: published.append(m.data)),
-        published=published)
+        published=published, stamped_seen=True)      # (issue #23's course-topic fallback)
     node.stamp_time = lambda stamp, now: node_module.ParkingControllerNode.stamp_time(
         node, stamp, now)
     return node

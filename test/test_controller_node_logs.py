@@ -35,7 +35,7 @@ def logs(node_module, monkeypatch):
 
 def fake_node(mode):
     node = types.SimpleNamespace(mode=mode, target_timeout=0.5, heartbeat_topic="/hb",
-                                 target_topic="/relative_cone_stamped")
+                                 target_topic="/relative_cone_stamped", image_topic="/img")
     return types.SimpleNamespace(params=types.SimpleNamespace(node=node),
                                  name="/parking_controller", seen={"image": False, "target": False},
                                  stop_logged=None, lane_lost_at=None)
@@ -56,7 +56,8 @@ def test_line_follow_start_up_is_info_and_the_lane_end_is_logged_once(node_modul
              [(7.0 + 0.05 * i, "no_target") for i in range(100)]
     run(node_module, node, events)
     assert logs == [
-        ("INFO", "/parking_controller: waiting for the first usable camera frame on /hb"),
+        ("INFO", "/parking_controller: waiting for the first usable camera frame on /hb (or, while "
+         "none has come, an image on /img)"),
         ("INFO", "/parking_controller: waiting for the first lane point on /relative_cone_stamped"),
         ("WARN", "/parking_controller: lost the lane line for 1.0 s mid-lane "
                  "(stopped meanwhile)"),
@@ -102,7 +103,7 @@ def inputs_node(node_module, monkeypatch):
         odometry_topic="/tesse/odom"))
     node = types.SimpleNamespace(name="/parking_controller", params=params, skew=ClockSkew(),
                                  lock=threading.Lock(), controller=FakeController(),
-                                 warned=warned)
+                                 warned=warned, heartbeat_seen=True, stamped_seen=True)
     return node
 
 
