@@ -29,6 +29,8 @@ camera:
   hood_top: 0.3592          # [-] tan of the angle below the axis of the hood edge, centre column
   hood_curve: 0.061         # [-] hood edge curvature: y_n = hood_top + hood_curve * x_n^2
   encoding: rgb8            # rgb8 (TESSE) or bgr8
+  edges: centre             # solids' edges: centre (pixel centre inside: GPU/TESSE), inclusive
+                            #   (every pixel touched: half a pixel fatter), antialiased (4x4 samples)
 
 # The RGB camera (left_cam, docs/rgb_camera.md): on the seg camera's mount, with its hood.
 rgb_camera:
@@ -42,6 +44,7 @@ rgb_camera:
   noise: 1.0                # [-] scale of the lighting's sensor noise; 0 = none
   jpeg_quality: 0           # [-] JPEG round trip at this quality (1-100); 0 = off
   solid_shadows: false      # true: buildings, rails and poles shade the ground too (harder)
+  blur: 0.0                 # [px] Gaussian sigma of the lens's blur (0.5-1.5 a real camera's); 0 = none
 
 vehicle:                    # how the stand-in runs the car (the car: robot.yaml vehicle:)
   command_timeout: 0.5      # [s] of sim time without /tesse/drive -> brake to a stop

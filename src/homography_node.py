@@ -178,13 +178,11 @@ class HomographyNode:
         self.publish(xy, msg.header, Marker.CYLINDER)
 
     def report_size(self) -> None:
-        """The cone's size was learned (or the prior confirmed): log once, publish latched."""
-        d, p, learner = self.cone.dims, self.p, self.cone.learner
-        rospy.loginfo("homography_node: %s the cone's size from %d views: height %.3f m, "
-                      "base radius %.3f m (robot.yaml said %.2f / %.2f m); published on %s",
-                      "confirmed" if learner.confirmed else "learned",
-                      learner.min_views, d.height, d.r_base, p.cone_prior.height,
-                      p.cone_prior.r_base,
+        """The learner decided (the prior kept, or a size adopted): log the verdict with its
+        figures once, publish the size in use latched."""
+        d, learner = self.cone.dims, self.cone.learner
+        rospy.loginfo("homography_node: cone size: %s; in use %.3f / %.3f m, published on %s",
+                      learner.decision.describe(), d.height, d.r_base,
                       self.pub_size.resolved_name)
         self.pub_size.publish(Vector3(d.height, d.r_base, d.r_top))
 

@@ -26,7 +26,8 @@ def view(shape, x, y=0.3):
 def test_one_full_view_gives_the_size_and_the_place(shape):
     perception, det = view(shape, 7.0)
     assert full_view(det)
-    dims, (x, y) = fit_view(perception.locator, det)
+    fit = fit_view(perception.locator, det)
+    dims, (x, y) = fit.dims, fit.centre
     assert dims.height == pytest.approx(shape[0], rel=0.03)
     assert dims.r_base == pytest.approx(shape[1], rel=0.05)
     assert math.hypot(x - 7.0, y - 0.3) < 0.1

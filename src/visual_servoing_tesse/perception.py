@@ -123,7 +123,7 @@ class ConePipeline:
             self.dims = homography.cone_prior
             self.learner = ConeSizeLearner(self.dims) if homography.learn_cone_size else None
         self.last_detection: Optional[ConeDetection] = None
-        self._reported = False
+        self._reported = 0          # the learner's decisions reported so far
         self._build_detector(None)
         if camera is not None:
             self.set_camera(camera)
@@ -168,17 +168,18 @@ class ConePipeline:
         trust an unlearned size with the base hidden (``ConeSizeLearner.locate``)."""
         if self.learner is None:
             return self.locator.locate(det)
-        if self.learner.learned is None:
+        if self.learner.watching:
             new = self.learner.adapt(self.locator, det)
             if new is not None:
                 self.locator, self.dims = new, new.dims
         return self.learner.locate(self.locator, det)
 
     def newly_learned(self) -> bool:
-        """True once, right after the cone's size was learned (or the prior confirmed)."""
-        if self.learner is None or self.learner.learned is None or self._reported:
+        """True once per decision of the learner: the prior kept, or a size adopted
+        (``learner.decision`` has the figures)."""
+        if self.learner is None or self.learner.decisions <= self._reported:
             return False
-        self._reported = True
+        self._reported = self.learner.decisions
         return True
 
     def from_ground_contact(self, pixel) -> Optional[XY]:

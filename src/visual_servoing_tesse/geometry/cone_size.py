@@ -8,13 +8,28 @@ has four edges for four unknowns, the centre (x0, y0), the height ``h`` and the 
 radius ``r`` (the top radius keeps the prior's ratio to the base): ``fit_view`` solves
 them by Gauss-Newton on the same silhouette model the locator uses. ``ConeSizeLearner``
 collects such fits from views within ``max_range`` (nearer ones have more pixels per
-metre), and once ``min_views`` of them agree (their spread below ``tolerance``
-relative) adopts the median as the cone's size, or keeps the prior when the median
-agrees with it within ``tolerance`` (``confirmed``): the prior is only the starting point.
+metre), and once ``min_views`` of them agree (their spread below ``2 * tolerance``
+relative) weighs their median against the prior (``SizeDecision``).
+
+A learned size must beat the prior by more than the fit's own noise. Each view's fit
+carries the uncertainty of its box edges: ``edge_sigma_px`` (1 px) on every edge,
+through the fit's Jacobian (``ViewFit.sigma``: metres, smaller for nearer views). A
+renderer's edge convention (pixel-centre fill, boundary fill, anti-aliasing, a camera's
+blur) moves every edge of every view the same way, so the views' edge errors do not
+average out: the median's sigma is the views' median sigma, with the views' scatter
+(standard error of the median) added in quadrature. The prior is kept (``confirmed``)
+unless height or radius differs from it by more than ``evidence_factor`` (3) sigmas. Why
+3: a common shift of ``d`` px on all four edges moves the fit by at most ``2 d / edge_sigma_px``
+sigmas (the sigma is the root-sum-square of the same Jacobian row a shift sums up), so the
+half pixel between two edge conventions costs at most 1 sigma, and 3 leaves room for 1.5 px
+of unknown convention per edge; the cones that are truly other (0.45 / 0.25 m squat, 0.90
+/ 0.22 m tall, vs the prior's 0.71 / 0.18) stand 8-40 sigmas off. A kept prior is still
+watched: later (nearer) views may still adopt a size, never the other way round.
 """
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import List, Optional, Tuple
 
 import numpy as np
@@ -24,6 +39,38 @@ from .cone_range import ConeDims, ConeLocator
 
 #: heights (times the prior's) a cone of unknown size may have, for the conservative place
 PLAUSIBLE_HEIGHT = (1.0, 1.3)
+
+#: [px] uncertainty of a box edge: the renderer's edge convention and the detector's threshold
+EDGE_SIGMA_PX = 1.0
+#: [-] a learned size is adopted when it differs from the prior by more than this many sigmas
+EVIDENCE_FACTOR = 3.0
+
+
+@dataclass(frozen=True)
+class ViewFit:
+    """One full view's fit: the size, the centre and the size's sigma from the edges' noise."""
+    dims: ConeDims
+    centre: Tuple[float, float]      # [m] base_link_gt
+    sigma: Tuple[float, float]       # [m] of (height, r_base), for ``edge_sigma_px`` per edge
+
+
+@dataclass(frozen=True)
+class SizeDecision:
+    """The learner's verdict and the figures behind it (for the log)."""
+    adopted: bool                    # True: the fit replaces the prior; False: prior kept
+    fit: Tuple[float, float]         # [m] median (height, r_base) of the views
+    sigma: Tuple[float, float]       # [m] its uncertainty
+    prior: Tuple[float, float]       # [m]
+    z: Tuple[float, float]           # [-] |fit - prior| / sigma
+    views: int
+    factor: float                    # [-] the evidence factor it was judged by
+
+    def describe(self) -> str:
+        verdict = "adopted the fit" if self.adopted else "kept the prior"
+        return (f"{verdict} from {self.views} views: fit height {self.fit[0]:.3f} +- "
+                f"{self.sigma[0]:.3f} m, base radius {self.fit[1]:.3f} +- {self.sigma[1]:.3f} m;"
+                f" prior {self.prior[0]:.3f} / {self.prior[1]:.3f} m is {self.z[0]:.1f} / "
+                f"{self.z[1]:.1f} sigma off (adopts beyond {self.factor:g})")
 
 
 def _dims(prior: ConeDims, h: float, r: float) -> ConeDims:
@@ -38,10 +85,11 @@ def full_view(det, min_height_px: float = 12.0) -> bool:
     return det.bbox[3] - det.bbox[1] + 1 >= min_height_px
 
 
-def fit_view(locator: ConeLocator, det, iterations: int = 15, max_range: float = math.inf
-             ) -> Optional[Tuple[ConeDims, Tuple[float, float]]]:
-    """(size, centre) of the cone from one full view's box, or None when it does not fit
-    (or its ground contact is farther than ``max_range``)."""
+def fit_view(locator: ConeLocator, det, iterations: int = 15, max_range: float = math.inf,
+             edge_sigma_px: float = EDGE_SIGMA_PX) -> Optional[ViewFit]:
+    """Size, centre and the size's sigma (``edge_sigma_px`` on each edge, through the
+    Jacobian) of the cone from one full view's box, or None when it does not fit (or its
+    ground contact is farther than ``max_range``)."""
     if not full_view(det):
         return None
     u_min, v_min, u_max, v_max = det.bbox
@@ -52,20 +100,25 @@ def fit_view(locator: ConeLocator, det, iterations: int = 15, max_range: float =
         return None
     prior = locator.dims
     p = np.array([start[0], start[1], prior.height, prior.r_base], dtype=float)
-    scale = np.array([1e-4, 1e-4, 1e-4, 1e-4])
     x_min = locator.camera.mount.x + 0.1
-    for _ in range(iterations):
+
+    def jacobian(p):
         pred = locator.predicted_edges(p[0], p[1], dims=_dims(prior, p[2], p[3]))
         if pred is None:
-            return None
+            return None, None
         jac = np.empty((4, 4))
         for j in range(4):
             q = p.copy()
-            q[j] += scale[j]
+            q[j] += 1e-4
             pj = locator.predicted_edges(q[0], q[1], dims=_dims(prior, q[2], q[3]))
             if pj is None:
-                return None
-            jac[:, j] = (pj - pred) / scale[j]
+                return None, None
+            jac[:, j] = (pj - pred) / 1e-4
+        return pred, jac
+    for _ in range(iterations):
+        pred, jac = jacobian(p)
+        if pred is None:
+            return None
         try:
             dp = np.linalg.solve(jac, edges - pred)
         except np.linalg.LinAlgError:
@@ -80,10 +133,18 @@ def fit_view(locator: ConeLocator, det, iterations: int = 15, max_range: float =
             break
     if not np.all(np.isfinite(p)):
         return None
-    final = locator.predicted_edges(p[0], p[1], dims=_dims(prior, p[2], p[3]))
+    final, jac = jacobian(p)
     if final is None or np.max(np.abs(final - edges)) > 1.0:     # [px] it does not fit
         return None
-    return _dims(prior, float(p[2]), float(p[3])), (float(p[0]), float(p[1]))
+    try:     # covariance of the parameters for independent edges of edge_sigma_px
+        inv = np.linalg.inv(jac)
+    except np.linalg.LinAlgError:
+        return None
+    sigma = edge_sigma_px * np.sqrt(np.sum(inv[2:] ** 2, axis=1))
+    if not np.all(np.isfinite(sigma)):
+        return None
+    return ViewFit(_dims(prior, float(p[2]), float(p[3])), (float(p[0]), float(p[1])),
+                   (float(sigma[0]), float(sigma[1])))
 
 
 def fit_scale(locator: ConeLocator, det, iterations: int = 15
@@ -136,40 +197,71 @@ def fit_scale(locator: ConeLocator, det, iterations: int = 15
 
 
 class ConeSizeLearner:
-    """Median of agreeing single-view fits; ``observe`` returns the size once adopted."""
+    """Median of agreeing single-view fits, adopted only when it beats the prior by more
+    than ``evidence_factor`` sigmas; ``observe`` returns the size the first time it is
+    decided (the prior when kept) and again when a kept prior is later replaced."""
 
     def __init__(self, prior: ConeDims, min_views: int = 10, max_range: float = 10.0,
-                 tolerance: float = 0.05, window: int = 30):
+                 tolerance: float = 0.05, window: int = 30,
+                 edge_sigma_px: float = EDGE_SIGMA_PX, evidence_factor: float = EVIDENCE_FACTOR):
         self.prior = prior
         self.min_views = min_views
         self.max_range = max_range
         self.tolerance = tolerance
         self.window = window
-        self.learned: Optional[ConeDims] = None
-        self.confirmed = False      # the views agree with the prior: it is kept
-        self._fits: List[Tuple[float, float]] = []     # (height, r_base)
+        self.edge_sigma_px = edge_sigma_px
+        self.evidence_factor = evidence_factor
+        self.learned: Optional[ConeDims] = None     # the size in use once decided
+        self.confirmed = False      # the evidence does not beat the prior: it is kept
+        self.decision: Optional[SizeDecision] = None
+        self.decisions = 0          # how many times the size in use was decided
+        self._fits: List[Tuple[float, float, float, float]] = []   # (h, r_base, sigmas)
+
+    @property
+    def watching(self) -> bool:
+        """Still looking at full views: nothing decided yet, or the prior kept for now."""
+        return self.learned is None or self.confirmed
+
+    def weigh(self, fits) -> SizeDecision:
+        """The verdict on ``fits`` (N, 4): rows (height, r_base, sigma_h, sigma_r) [m]."""
+        fits = np.asarray(fits, dtype=float)
+        med = np.median(fits[:, :2], axis=0)
+        edge = np.median(fits[:, 2:], axis=0)            # common to all views: no averaging
+        n = len(fits)
+        scatter = 1.2533 * fits[:, :2].std(axis=0, ddof=1) / math.sqrt(n) if n > 1 else 0.0
+        sigma = np.sqrt(edge ** 2 + scatter ** 2)
+        prior = np.array([self.prior.height, self.prior.r_base])
+        z = np.abs(med - prior) / np.maximum(sigma, 1e-9)
+        return SizeDecision(bool(np.any(z > self.evidence_factor)), tuple(map(float, med)),
+                            tuple(map(float, sigma)), tuple(map(float, prior)),
+                            tuple(map(float, z)), n, self.evidence_factor)
 
     def observe(self, locator: ConeLocator, det) -> Optional[ConeDims]:
-        """Feed one detection; the learned size the first time it is adopted, else None."""
-        if self.learned is not None:
+        """Feed one detection; the size when newly decided (the prior when kept), else None."""
+        if not self.watching:
             return None
-        fit = fit_view(locator, det, max_range=self.max_range)
+        fit = fit_view(locator, det, max_range=self.max_range,
+                       edge_sigma_px=self.edge_sigma_px)
         if fit is None:
             return None
-        dims, _ = fit
-        self._fits = (self._fits + [(dims.height, dims.r_base)])[-self.window:]
+        row = (fit.dims.height, fit.dims.r_base) + fit.sigma
+        self._fits = (self._fits + [row])[-self.window:]
         if len(self._fits) < self.min_views:
             return None
         recent = np.array(self._fits[-self.min_views:])
-        med = np.median(recent, axis=0)
-        spread = (recent.max(axis=0) - recent.min(axis=0)) / med
-        if np.all(spread <= 2 * self.tolerance):
-            prior = np.array([self.prior.height, self.prior.r_base])
-            self.confirmed = bool(np.all(np.abs(med / prior - 1.0) <= self.tolerance))
-            self.learned = (self.prior if self.confirmed
-                            else _dims(self.prior, float(med[0]), float(med[1])))
-            return self.learned
-        return None
+        med = np.median(recent[:, :2], axis=0)
+        spread = (recent[:, :2].max(axis=0) - recent[:, :2].min(axis=0)) / med
+        if not np.all(spread <= 2 * self.tolerance):
+            return None
+        decision = self.weigh(recent)
+        if not decision.adopted and self.confirmed:
+            return None                  # the prior stays: nothing new to say
+        self.decision = decision
+        self.decisions += 1
+        self.confirmed = not decision.adopted
+        self.learned = (self.prior if self.confirmed
+                        else _dims(self.prior, decision.fit[0], decision.fit[1]))
+        return self.learned
 
     def locate(self, locator: ConeLocator, det) -> Optional[Tuple[float, float]]:
         """``locator.locate`` that does not trust an unlearned size where it matters: with

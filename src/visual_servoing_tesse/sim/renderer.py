@@ -20,11 +20,25 @@ Solids are filled as a GPU (and TESSE/Unity) rasterises: a pixel takes a solid's
 label iff its centre lies inside the solid's projection. The scanline fill that does it
 is ``sim/raster.py``; ``Renderer._front_fills`` is its batched form for all the solids
 in front of the camera at once.
+
+Other renderers draw edges otherwise, and perception must not depend on which
+(``CameraParams.edges``, sim.yaml ``camera/edges``):
+
+* ``centre`` (the default): the pixel-centre rule above; every pixel one exact label color.
+* ``inclusive``: every pixel a solid's projection touches takes its label (a rasteriser
+  that fills a polygon's boundary pixels: solids half a pixel fatter on every side). The
+  pixel squares that touch a convex polygon are those whose centres lie in the polygon
+  grown by the pixel square (its Minkowski sum: the hull of the vertices moved to the
+  square's four corners), so it is the centre rule on that grown polygon. Exact colors.
+* ``antialiased``: each pixel the mean color of ``AA_SAMPLES`` x ``AA_SAMPLES``
+  pixel-centre samples (a supersampled render box-filtered down): edge pixels blend a
+  solid's color with what is behind it (the ground's label edges and the hood's too),
+  the rest stays exact. ``render_labels`` gives the pixel-centre labels.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional
 
 import cv2
@@ -38,6 +52,12 @@ from visual_servoing_tesse.sim.raster import (CENTRE_EPS, downward_edges, face_w
 from visual_servoing_tesse.sim.scene import L_HOOD, L_SKY, LABEL_NAMES, World, as_pose
 
 ENCODINGS = ("rgb8", "bgr8")
+#: CameraParams.edges values (see the module's docstring)
+EDGE_MODES = ("centre", "inclusive", "antialiased")
+#: samples per pixel side of the ``antialiased`` edges
+AA_SAMPLES = 4
+#: [px] the pixel square's corners (its centre at the origin): the ``inclusive`` growth
+_PIXEL_CORNERS = np.array([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]])
 
 
 @dataclass
@@ -53,11 +73,15 @@ class CameraParams:
     hood_top: float = config.field(0.3592, lo=0.0, hi=10.0, unit="-")
     hood_curve: float = config.field(0.061, lo=-1.0, hi=1.0, unit="-")
     encoding: str = "rgb8"
+    edges: str = "centre"          # how solids' edges are drawn: centre, inclusive, antialiased
 
     def __post_init__(self):
         if self.encoding not in ENCODINGS:
             raise config.ConfigError(f"camera encoding must be one of {ENCODINGS}, "
                                      f"not {self.encoding!r}")
+        if self.edges not in EDGE_MODES:
+            raise config.ConfigError(f"camera edges must be one of {EDGE_MODES}, "
+                                     f"not {self.edges!r}")
 
     def pinhole(self, mount: Optional[CameraMount] = None) -> PinholeCamera:
         """This camera at ``mount`` (default: the robot's seg camera)."""
@@ -92,6 +116,13 @@ class Renderer:
         self._lut32 = lut4.view(np.uint32).ravel()
         self._rgba = np.empty((camera.height, camera.width), np.uint32)
         self.raster = world.raster
+        self.edges = camera.edges
+        self._fine: Optional[Renderer] = None
+        if self.edges == "antialiased":    # the supersampled camera: K scales exactly so
+            n = AA_SAMPLES
+            self._fine = Renderer(world, replace(camera, width=n * camera.width,
+                                                 height=n * camera.height, edges="centre"),
+                                  labels, mount)
         self._precompute()
         self._prepare_solids()
 
@@ -172,6 +203,9 @@ class Renderer:
 
     def render(self, pose) -> np.ndarray:
         """(H, W, 3) uint8 image in the configured encoding (rgb8 or bgr8)."""
+        if self._fine is not None:      # antialiased: the mean of the samples of each pixel
+            return cv2.resize(self._fine.render(pose), (self.width, self.height),
+                              interpolation=cv2.INTER_AREA)
         return self.colorize(self.render_labels(pose))
 
     def colorize(self, labels: np.ndarray) -> np.ndarray:
@@ -215,7 +249,8 @@ class Renderer:
 
     def _draw_solids(self, labels: np.ndarray, p) -> None:
         """Fill the solids' silhouettes far to near: a pixel takes a solid's label when its
-        centre lies inside the solid's projection (as a GPU rasterises)."""
+        centre lies inside the solid's projection (as a GPU rasterises), with ``inclusive``
+        edges when its square touches the projection."""
         if not len(self._verts):
             return
         m = self.world_to_optical(p)
@@ -240,10 +275,14 @@ class Renderer:
         # Solids wholly in front of the near plane: their outlines, batched.
         front = keep & (zmin >= self.NEAR)
         zc = np.maximum(z, self.NEAR)
-        fills = self._front_fills(fx * x / zc + cx, fy * y / zc + cy, front)
+        u, v = fx * x / zc + cx, fy * y / zc + cy
         cc = self._centers[idx] @ m[:, :3].T + m[:, 3]
         order = idx[np.argsort(-np.einsum("ij,ij->i", cc, cc), kind="stable")]   # far to near
         slices, lab, fill = self._slices, self._labels, cv2.fillConvexPoly
+        if self.edges == "inclusive":
+            self._draw_grown(labels, order, cam, u, v, front)
+            return
+        fills = self._front_fills(u, v, front)
         for i in order.tolist():
             f = fills.get(i)
             if type(f) is np.ndarray:
@@ -255,6 +294,21 @@ class Renderer:
                 uv = self._clip_project(cam[a:b], self._solids[i].edges)
                 if uv is not None:
                     fill_convex(labels, uv, lab[i])
+
+    def _draw_grown(self, labels: np.ndarray, order: np.ndarray, cam: np.ndarray,
+                    u: np.ndarray, v: np.ndarray, front: np.ndarray) -> None:
+        """``inclusive`` edges: each solid (far to near) filled by the pixel-centre rule on its
+        projection grown by the pixel square."""
+        for i in order.tolist():
+            a, b = self._slices[i]
+            if front[i]:
+                uv = np.column_stack([u[a:b], v[a:b]])
+            else:
+                uv = self._clip_project(cam[a:b], self._solids[i].edges)
+                if uv is None:
+                    continue
+            grown = (uv[:, None, :] + _PIXEL_CORNERS[None, :, :]).reshape(-1, 2)
+            fill_convex(labels, grown, self._labels[i])
 
     def _front_fills(self, u: np.ndarray, v: np.ndarray, front: np.ndarray) -> dict:
         """{solid: fill (see ``span_fills``)} for the ``front`` solids that cover a pixel

@@ -15,7 +15,10 @@ its fixed per-pixel ground points; nothing is projected twice). Per frame, vecto
 4. buildings: each visible wall drawn with its own colour and sun shading;
 5. irradiance per label (sun and sky), vignetting, exposure and white balance, the sky
    gradient, the car's hood (dark paint, a sky highlight that follows the sun), sensor noise
-   (a seeded noise field shifted per frame) and optional JPEG artifacts.
+   (a seeded noise field shifted per frame) and optional JPEG artifacts;
+6. a lens's blur (``blur``: a Gaussian of that sigma in px, before the sensor noise). The
+   labels follow the seg camera's ``edges`` (``centre`` or ``inclusive``); its
+   ``antialiased`` is the pixel-centre rule here: a photo's soft edges are the blur's.
 
 Same lighting seed, pose and frame key -> the same bytes.
 """
@@ -61,6 +64,8 @@ class RgbCameraParams:
     jpeg_quality: int = config.field(0, lo=0, hi=100, unit="-",
                                      doc="JPEG round trip at this quality; 0 = off")
     solid_shadows: bool = False    # buildings, rails and poles shade the ground too (harder)
+    blur: float = config.field(0.0, lo=0.0, hi=5.0, unit="px",
+                               doc="Gaussian sigma of the lens's blur; 0 = none")
 
     def __post_init__(self):
         if self.centre_line not in CENTRE_LINE_COLOURS:
@@ -68,9 +73,11 @@ class RgbCameraParams:
                                      f"{CENTRE_LINE_COLOURS}, not {self.centre_line!r}")
 
     def camera_params(self, seg: CameraParams) -> CameraParams:
-        """The label renderer's params for this camera: the seg camera's mount and hood."""
+        """The label renderer's params for this camera: the seg camera's mount, hood and
+        edges (``antialiased`` ones drawn by the pixel-centre rule: the blur softens them)."""
+        edges = "centre" if seg.edges == "antialiased" else seg.edges
         return replace(seg, width=self.width or seg.width, height=self.height or seg.height,
-                       vfov=self.vfov or seg.vfov, encoding="rgb8")
+                       vfov=self.vfov or seg.vfov, encoding="rgb8", edges=edges)
 
     def centre_line_yellow(self) -> bool:
         if self.centre_line == "auto":
@@ -268,6 +275,8 @@ class RgbRenderer:
                            dtype=cv2.CV_8U)
         cv2.copyTo(self._sky, (lab == L_SKY).view(np.uint8), img)
         cv2.copyTo(self._hood(p), self._hood_mask, img[b.h0:])
+        if self.params.blur > 0:
+            img = cv2.GaussianBlur(img, (0, 0), self.params.blur)
         if self._noise_sigma > 0:
             rng = np.random.default_rng([0x0F1E, int(frame) & 0xFFFFFFFF])
             dy, dx = (int(v) for v in rng.integers(0, NOISE_PAD, size=2))
