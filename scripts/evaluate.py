@@ -51,7 +51,7 @@ from visual_servoing_tesse.evaluation.report import (  # noqa: E402
     stress_table_md, write_trace)
 from visual_servoing_tesse.evaluation.runner import (  # noqa: E402
     EvalConfig, ParkingStart, parking_starts, run_line_follow, run_parking)
-from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
+from visual_servoing_tesse.sim.renderer import EDGE_MODES, CameraParams  # noqa: E402
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams  # noqa: E402
 from visual_servoing_tesse.sim.tracks import make_track  # noqa: E402
 
@@ -117,6 +117,11 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--rgb-lighting", default=",".join(str(v) for v in RGB_LIGHTING),
                     help="lighting seeds the RGB starts take in turn (default %(default)s: "
                          "the six presets and four random lightings)")
+    ap.add_argument("--edges", choices=EDGE_MODES, default="centre",
+                    help="how the simulator draws solids' edges (sim.yaml camera/edges; "
+                         "default centre)")
+    ap.add_argument("--rgb-blur", type=float, default=0.0,
+                    help="[px] the RGB camera's blur sigma (sim.yaml rgb_camera/blur; default 0)")
     ap.add_argument("--out", default="results/eval", help="output folder")
     ap.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     return ap
@@ -195,6 +200,7 @@ def rgb_table(results) -> list:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    args.camera = dataclasses.replace(args.camera, edges=args.edges)
     runs_dir = os.path.join(args.out, "runs")
     os.makedirs(runs_dir, exist_ok=True)
     cfg = EvalConfig(camera=args.camera)
@@ -208,7 +214,8 @@ def main(argv=None) -> int:
     jobs += [("line", (args.line_track, v, args.line_distance), cfg) for v in args.line_speeds]
     for seed in args.rgb_line_seeds:
         line_rgb = dataclasses.replace(cfg, camera_mode="rgb",
-                                       rgb_camera=RgbCameraParams(lighting_seed=seed))
+                                       rgb_camera=RgbCameraParams(lighting_seed=seed,
+                                                                  blur=args.rgb_blur))
         jobs += [("line", (args.line_track, v, args.line_distance), line_rgb)
                  for v in args.line_speeds]
     for k_speed in STRESS_K_SPEED if args.stress > 0 else ():
@@ -222,7 +229,8 @@ def main(argv=None) -> int:
     for i, s in enumerate(parking_starts(args.rgb, args.seed, named=False)):
         light = lighting[i % len(lighting)]
         rgb_cfg = EvalConfig(camera=args.camera, camera_mode="rgb", rgb_camera=RgbCameraParams(
-            width=rc.width, height=rc.height, vfov=rc.vfov, lighting_seed=light))
+            width=rc.width, height=rc.height, vfov=rc.vfov, lighting_seed=light,
+            blur=args.rgb_blur))
         jobs.append(("rgb", dataclasses.replace(s, name=f"{s.name}@light{light}"), rgb_cfg))
 
     cam = args.camera
