@@ -1,12 +1,16 @@
 """The cone's size learned from full views (geometry/cone_size.py), on the simulator's renders."""
 import math
 
+import numpy as np
 import pytest
 
 from visual_servoing_tesse.evaluation.runner import ParkingStart, cone_perception
-from visual_servoing_tesse.geometry.cone_size import ConeSizeLearner, fit_view, full_view
+from visual_servoing_tesse.geometry.cone_size import (EVIDENCE_FACTOR, ConeSizeLearner,
+                                                      SizeDecision, fit_view, full_view)
+from visual_servoing_tesse.geometry.pose import Pose2D
 from visual_servoing_tesse.labels import load_labels
-from visual_servoing_tesse.robot import default_robot
+from visual_servoing_tesse.robot import ConeDims, default_robot
+from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.simulator import Simulator
 
 LABELS = load_labels()
@@ -77,3 +81,71 @@ def test_scale_fit_with_the_base_hidden():
     learner = ConeSizeLearner(perception.locator.dims)
     xy = learner.locate(perception.locator, det)
     assert math.hypot(xy[0] - 3.6, xy[1]) < 0.05
+
+
+# --- the decision rule: the evidence must beat the prior by more than the fit's noise
+
+
+def approach(shape, edges, xs=tuple(9.0 - 0.4 * i for i in range(14)), y=0.3):
+    """A learner fed the views of a drive up to a cone of ``shape`` on ``edges``."""
+    track = ParkingStart("t", cone_in_base=(xs[0], y)).make()
+    track.world.set_cone_shape(*shape)
+    sim = Simulator(track, labels=LABELS, camera=CameraParams(edges=edges))
+    perception = cone_perception(sim, LABELS)
+    learner = ConeSizeLearner(perception.locator.dims)
+    cx, cy = track.world.cone_xy
+    for x in xs:
+        sim.reset(Pose2D(cx - x, cy - y, 0.0))
+        learner.observe(perception.locator, perception.detector.detect(sim.render()))
+    return learner
+
+
+@pytest.mark.parametrize("edges", ["inclusive", "antialiased"])
+def test_another_edge_convention_keeps_the_prior(edges):
+    """Boundary fill (half a pixel fatter) or anti-aliased edges: the fit is a few percent
+    off and within its own noise, so the prior (the truth) stays."""
+    learner = approach(PRIOR, edges)
+    d = learner.decision
+    assert d is not None and not d.adopted and learner.confirmed
+    assert learner.learned == learner.prior
+    assert max(d.z) < 1.5 < EVIDENCE_FACTOR
+    assert "kept the prior" in d.describe()
+
+
+@pytest.mark.parametrize("edges", ["centre", "inclusive", "antialiased"])
+@pytest.mark.parametrize("shape", [(0.45, 0.25, 0.06), (0.90, 0.22, 0.05)])
+def test_truly_other_cones_are_still_adopted(shape, edges):
+    learner = approach(shape, edges)
+    d = learner.decision
+    assert d is not None and d.adopted and not learner.confirmed
+    assert max(d.z) > 2 * EVIDENCE_FACTOR
+    assert learner.learned.height == pytest.approx(shape[0], rel=0.04)
+    assert learner.learned.r_base == pytest.approx(shape[1], rel=0.06)
+    assert "adopted the fit" in d.describe()
+
+
+def test_the_issues_fit_is_within_its_noise():
+    """#24: 10 views of another stand-in fitted 0.731 / 0.189 m for the 0.71 / 0.18 m cone
+    (prior = truth); with 1 px per edge at 5-9 m that is about 1.4 / 0.9 sigma: kept. The
+    squat cone's fit is 16 sigmas off: adopted."""
+    learner = ConeSizeLearner(ConeDims(0.71, 0.18, 0.04))
+    rng = np.random.default_rng(0)
+    sig = np.column_stack([np.linspace(0.019, 0.010, 10), np.linspace(0.014, 0.007, 10)])
+    wide = np.column_stack([0.731 + 0.004 * rng.standard_normal(10),
+                            0.189 + 0.003 * rng.standard_normal(10), sig])
+    d = learner.weigh(wide)
+    assert isinstance(d, SizeDecision) and not d.adopted
+    assert d.z[0] == pytest.approx(1.4, abs=0.3) and d.z[1] == pytest.approx(0.9, abs=0.3)
+    squat = np.column_stack([np.full(10, 0.45), np.full(10, 0.25), sig])
+    assert learner.weigh(squat).adopted
+
+
+def test_a_fits_sigma_shrinks_with_range():
+    """1 px of edge through the fit: about 2 % of the height at 9 m, half that at 5 m."""
+    sigmas = []
+    for x in (9.0, 5.0):
+        perception, det = view(PRIOR, x)
+        fit = fit_view(perception.locator, det)
+        sigmas.append(fit.sigma)
+    assert 0.01 < sigmas[0][0] / PRIOR[0] < 0.04
+    assert sigmas[1][0] < 0.7 * sigmas[0][0] and sigmas[1][1] < 0.7 * sigmas[0][1]

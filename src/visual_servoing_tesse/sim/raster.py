@@ -4,8 +4,9 @@ Pixel (u, v) has its centre at integer (u, v). OpenCV's polygon fill also paints
 pixels an edge only touches, half a pixel too wide on every side, so the runs of each
 row are computed exactly (``row_spans``) and handed to ``cv2.fillConvexPoly`` as a
 staircase of integer vertices it draws without adding a pixel (``span_fills``);
-``fill_convex`` does both for one polygon. ``face_witnesses`` prepares a convex solid's
-edges for finding its projected outline (``sim.renderer.Renderer._front_fills``).
+``fill_convex`` does both for one polygon; on the points ``grow_by_pixel`` returns it
+fills every pixel the polygon touches (``inclusive`` edges). ``face_witnesses`` prepares
+a convex solid's edges for finding its projected outline (``Renderer._front_fills``).
 """
 from __future__ import annotations
 
@@ -38,6 +39,17 @@ def fill_convex(labels: np.ndarray, uv: np.ndarray, label: int) -> None:
     fill = span_fills(rows, lo, hi, [len(rows)], labels.shape[1])[0]
     if fill is not None:
         paint(labels, fill, label)
+
+
+#: [px] the corners of a pixel's square around its centre
+PIXEL_CORNERS = np.array([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]])
+
+
+def grow_by_pixel(uv: np.ndarray) -> np.ndarray:
+    """(4N, 2) points whose convex hull is that of ``uv`` (N, 2) grown by a pixel's square
+    (the Minkowski sum): a pixel's centre lies in it iff the pixel's square touches the
+    hull of ``uv``, so ``fill_convex`` on these points fills every pixel the polygon touches."""
+    return (np.asarray(uv, dtype=float)[:, None, :] + PIXEL_CORNERS[None]).reshape(-1, 2)
 
 
 def paint(labels: np.ndarray, fill, label: int) -> None:

@@ -48,7 +48,7 @@ from visual_servoing_tesse import config
 from visual_servoing_tesse.geometry.camera import CameraMount, PinholeCamera
 from visual_servoing_tesse.labels import UNLABELED_RGB, LabelMap
 from visual_servoing_tesse.sim.raster import (CENTRE_EPS, downward_edges, face_witnesses,
-                                              fill_convex, paint, span_fills)
+                                              fill_convex, grow_by_pixel, paint, span_fills)
 from visual_servoing_tesse.sim.scene import L_HOOD, L_SKY, LABEL_NAMES, World, as_pose
 
 ENCODINGS = ("rgb8", "bgr8")
@@ -56,8 +56,6 @@ ENCODINGS = ("rgb8", "bgr8")
 EDGE_MODES = ("centre", "inclusive", "antialiased")
 #: samples per pixel side of the ``antialiased`` edges
 AA_SAMPLES = 4
-#: [px] the pixel square's corners (its centre at the origin): the ``inclusive`` growth
-_PIXEL_CORNERS = np.array([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]])
 
 
 @dataclass
@@ -307,8 +305,7 @@ class Renderer:
                 uv = self._clip_project(cam[a:b], self._solids[i].edges)
                 if uv is None:
                     continue
-            grown = (uv[:, None, :] + _PIXEL_CORNERS[None, :, :]).reshape(-1, 2)
-            fill_convex(labels, grown, self._labels[i])
+            fill_convex(labels, grow_by_pixel(uv), self._labels[i])
 
     def _front_fills(self, u: np.ndarray, v: np.ndarray, front: np.ndarray) -> dict:
         """{solid: fill (see ``span_fills``)} for the ``front`` solids that cover a pixel
