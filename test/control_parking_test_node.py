@@ -9,6 +9,10 @@ front bumper (robot.yaml's bumper_offset ahead of base_link_gt) and within
 the first drive command that moved the car. Also asserts that every drive command was
 finite and that /parking_error was published. Times are sim time (/clock).
 
+Optional:
+  ~gap_window         "LO,HI" [m]: the gap window instead of 0.46-0.61 (the edge-convention
+                      tests: the 0.53 m target +- 15 mm)
+
 Optional, for a real TESSE's surprises:
   ~expect_cone_size   "H,R" [m]: /homography_node/cone_size (latched geometry_msgs/Vector3)
                       must be published, height and base radius within 10 %
@@ -129,7 +133,8 @@ class ParkingTest(unittest.TestCase):
         bearing = math.degrees(math.atan2(cone[1], cone[0]))
         rospy.loginfo("control_parking_test: gap %.3f m, bearing %.2f deg, parked %.1f s after "
                       "start", gap, bearing, self.still_since - started)
-        self.assertTrue(0.46 <= gap <= 0.61, f"gap to bumper {gap:.3f} m")
+        lo, hi = (float(v) for v in str(rospy.get_param("~gap_window", "0.46,0.61")).split(","))
+        self.assertTrue(lo <= gap <= hi, f"gap to bumper {gap:.3f} m, not in {lo:g}-{hi:g} m")
         self.assertLessEqual(abs(bearing), max_bearing, f"bearing {bearing:.2f} deg")
         # A late subscriber (a dashboard opened now) gets the latched phase at once.
         phase = rospy.wait_for_message("/parking_controller/phase", String, timeout=5.0)

@@ -149,3 +149,31 @@ def test_a_fits_sigma_shrinks_with_range():
         sigmas.append(fit.sigma)
     assert 0.01 < sigmas[0][0] / PRIOR[0] < 0.04
     assert sigmas[1][0] < 0.7 * sigmas[0][0] and sigmas[1][1] < 0.7 * sigmas[0][1]
+
+
+@pytest.mark.parametrize("edges, offset, adopted", [("centre", 0.5, False),
+                                                    ("inclusive", 0.0, True),
+                                                    ("antialiased", 1.0, True)])
+def test_the_renderers_edge_offset_is_learned_and_parks_the_range(edges, offset, adopted):
+    """The views that kept the prior size also tell where the box edges lie; with that
+    offset the range at the parking target (base hidden: from the top and width) has no
+    bias left on any convention, only the pixels' quantisation (+-6 mm)."""
+    track = ParkingStart("t", cone_in_base=(9.0, 0.3)).make()
+    sim = Simulator(track, labels=LABELS, camera=CameraParams(edges=edges))
+    perception = cone_perception(sim, LABELS)
+    cx, cy = track.world.cone_xy
+    for x in np.linspace(9.0, 4.0, 14):
+        sim.reset(Pose2D(cx - x, cy - 0.3, 0.0))
+        perception(sim.render())
+    edge = perception.learner.decision.edge
+    assert edge.adopted is adopted and edge.in_use == pytest.approx(offset, abs=0.15)
+    assert perception.locator.edge_offset_px == edge.in_use
+    assert perception.learner.confirmed              # the size stays the prior's
+    target = 2.73                                    # [m] 0.53 m gap + the bumper's 2.2 m
+    errors = []
+    for dx in np.linspace(-0.03, 0.03, 13):
+        sim.reset(Pose2D(cx - target - dx, cy, 0.0))
+        xy = perception(sim.render())
+        assert perception.last_detection.touches_bottom
+        errors.append(xy[0] - target - dx)
+    assert abs(np.mean(errors)) < 0.002 and np.max(np.abs(errors)) < 0.008

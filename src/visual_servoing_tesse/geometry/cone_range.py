@@ -25,7 +25,8 @@ Pixel edges: a box edge of inclusive pixel index ``k`` is taken at ``k +- edge_o
 The default 0.5 is the boundary between the last cone pixel and the first other one,
 right for a renderer that fills the pixels whose centres are inside (GPUs, TESSE); a
 rasteriser that also fills every pixel an edge touches draws solids half a pixel
-fatter on each side, and 0.0 matches it.
+fatter on each side, and 0.0 matches it; anti-aliased edges seen through an exact-color
+mask about 1.0. ``geometry.cone_size`` learns it from the full views.
 """
 from __future__ import annotations
 
@@ -74,11 +75,13 @@ class ConeLocator:
         self._circle = np.column_stack([np.cos(phi), np.sin(phi)])
 
     # --- the model -------------------------------------------------------------------------
-    def with_dims(self, dims: ConeDims) -> ConeLocator:
-        """The same locator for a cone of another size (a learned one)."""
+    def with_dims(self, dims: ConeDims, edge_offset_px: Optional[float] = None) -> ConeLocator:
+        """The same locator for a cone of another size (a learned one), and another edge
+        offset when given (a learned one)."""
+        e = self.edge_offset_px if edge_offset_px is None else edge_offset_px
         return ConeLocator(self.camera, dims, hood_v=self.hood_v, refine=self.refine,
                            homography=self.homography, circle_points=len(self._circle),
-                           edge_offset_px=self.edge_offset_px)
+                           edge_offset_px=e)
 
     def silhouette(self, x0: float, y0: float, dims: Optional[ConeDims] = None) -> np.ndarray:
         """Convex polygon (N, 2) [px] of the cone standing at (x0, y0), unoccluded."""

@@ -25,11 +25,23 @@ half pixel between two edge conventions costs at most 1 sigma, and 3 leaves room
 of unknown convention per edge; the cones that are truly other (0.45 / 0.25 m squat, 0.90
 / 0.22 m tall, vs the prior's 0.71 / 0.18) stand 8-40 sigmas off. A kept prior is still
 watched: later (nearer) views may still adopt a size, never the other way round.
+
+The same views also tell the renderer's edge convention. A box edge is taken at the last
+cone pixel +- the locator's ``edge_offset_px`` (0.5 px: the pixel-centre rule); a renderer
+that fills boundary pixels puts the true edge at +0.0, anti-aliased edges seen through
+an exact-color detector at about +1.0. With the size decided, each full view's four edges
+are three unknowns' worth (the centre and the offset: ``fit_edge_offset``); the views'
+median offset replaces the prior offset under the same rule (``EdgeDecision``): beyond
+``evidence_factor`` sigmas, the sigma the views' scatter (standard error of the median)
+and a floor ``EDGE_MODEL_SIGMA_PX`` (0.1 px: the model's silhouette against a renderer's
+polygons; the pixel-centre renderer's own views fit +0.1 px) in quadrature. Up close,
+where the base is hidden and the range comes from the top and width, half a pixel is
+7 mm of range at the parking target: the offset is what keeps it there on any renderer.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import List, Optional, Tuple
 
 import numpy as np
@@ -44,6 +56,12 @@ PLAUSIBLE_HEIGHT = (1.0, 1.3)
 EDGE_SIGMA_PX = 1.0
 #: [-] a learned size is adopted when it differs from the prior by more than this many sigmas
 EVIDENCE_FACTOR = 3.0
+#: [px] floor of the learned edge offset's sigma: the model's silhouette vs a renderer's
+EDGE_MODEL_SIGMA_PX = 0.1
+#: [px] the edge offsets a renderer may have (beyond: a broken detector, not a convention)
+EDGE_OFFSET_RANGE = (-0.5, 1.5)
+#: which way each box edge (left, top, right, bottom) moves for a larger offset
+_OUTWARD = np.array([-1.0, -1.0, 1.0, 1.0])
 
 
 @dataclass(frozen=True)
@@ -52,6 +70,26 @@ class ViewFit:
     dims: ConeDims
     centre: Tuple[float, float]      # [m] base_link_gt
     sigma: Tuple[float, float]       # [m] of (height, r_base), for ``edge_sigma_px`` per edge
+
+
+@dataclass(frozen=True)
+class EdgeDecision:
+    """Where the box edges lie: the prior offset kept or the views' adopted, and why."""
+    adopted: bool
+    offset: float                    # [px] the views' median
+    sigma: float                     # [px]
+    prior: float                     # [px]
+    z: float                         # [-] |offset - prior| / sigma
+    views: int
+
+    @property
+    def in_use(self) -> float:
+        return self.offset if self.adopted else self.prior
+
+    def describe(self) -> str:
+        return (f"box edges {self.offset:+.2f} +- {self.sigma:.2f} px from the last cone pixel "
+                f"({self.views} views), the prior {self.prior:+.2f} px {self.z:.1f} sigma off: "
+                f"{'adopted' if self.adopted else 'kept'}")
 
 
 @dataclass(frozen=True)
@@ -64,13 +102,15 @@ class SizeDecision:
     z: Tuple[float, float]           # [-] |fit - prior| / sigma
     views: int
     factor: float                    # [-] the evidence factor it was judged by
+    edge: Optional[EdgeDecision] = None
 
     def describe(self) -> str:
         verdict = "adopted the fit" if self.adopted else "kept the prior"
-        return (f"{verdict} from {self.views} views: fit height {self.fit[0]:.3f} +- "
+        text = (f"{verdict} from {self.views} views: fit height {self.fit[0]:.3f} +- "
                 f"{self.sigma[0]:.3f} m, base radius {self.fit[1]:.3f} +- {self.sigma[1]:.3f} m;"
                 f" prior {self.prior[0]:.3f} / {self.prior[1]:.3f} m is {self.z[0]:.1f} / "
                 f"{self.z[1]:.1f} sigma off (adopts beyond {self.factor:g})")
+        return text if self.edge is None else f"{text}; {self.edge.describe()}"
 
 
 def _dims(prior: ConeDims, h: float, r: float) -> ConeDims:
@@ -147,6 +187,46 @@ def fit_view(locator: ConeLocator, det, iterations: int = 15, max_range: float =
                    (float(sigma[0]), float(sigma[1])))
 
 
+def fit_edge_offset(locator: ConeLocator, det, dims: Optional[ConeDims] = None,
+                    iterations: int = 10) -> Optional[float]:
+    """[px] the edge offset (box edge = last cone pixel +- it) with which a cone of ``dims``
+    (default the locator's) fits a full view's four edges (the centre and the offset by
+    least squares), or None (not a full view, no fit)."""
+    if not full_view(det):
+        return None
+    b = np.array(det.bbox, dtype=float)
+    e0 = locator.edge_offset_px
+    start = locator.from_ground_contact((0.5 * (b[0] + b[2]), b[3] + e0))
+    if start is None:
+        return None
+    p = np.array([start[0], start[1], e0])
+    x_min = locator.camera.mount.x + 0.1
+    for _ in range(iterations):
+        pred = locator.predicted_edges(p[0], p[1], dims=dims)
+        if pred is None:
+            return None
+        jac = np.empty((4, 3))
+        for j in range(2):
+            q = p.copy()
+            q[j] += 1e-4
+            pj = locator.predicted_edges(q[0], q[1], dims=dims)
+            if pj is None:
+                return None
+            jac[:, j] = (pj - pred) / 1e-4
+        jac[:, 2] = -_OUTWARD
+        dp = np.linalg.lstsq(jac, -(pred - b - _OUTWARD * p[2]), rcond=None)[0]
+        limit = np.array([0.5 * (p[0] - locator.camera.mount.x)] * 2 + [1.0])
+        p = p + np.clip(dp, -limit, limit)
+        p[0] = max(p[0], x_min)
+        if np.all(np.abs(dp) < 1e-6):
+            break
+    final = locator.predicted_edges(p[0], p[1], dims=dims)
+    if final is None or not np.all(np.isfinite(p)) or \
+            np.max(np.abs(final - b - _OUTWARD * p[2])) > 1.0:
+        return None
+    return float(p[2])
+
+
 def fit_scale(locator: ConeLocator, det, iterations: int = 15
               ) -> Optional[Tuple[float, Tuple[float, float]]]:
     """(scale, centre) of a cone of the prior's shape but unknown size from a view with the
@@ -215,7 +295,10 @@ class ConeSizeLearner:
         self.confirmed = False      # the evidence does not beat the prior: it is kept
         self.decision: Optional[SizeDecision] = None
         self.decisions = 0          # how many times the size in use was decided
+        self.edge_prior: Optional[float] = None     # [px] the locator's offset at the start
+        self.edge_offset: Optional[float] = None    # [px] the offset in use once decided
         self._fits: List[Tuple[float, float, float, float]] = []   # (h, r_base, sigmas)
+        self._dets: list = []       # the detections of those fits
 
     @property
     def watching(self) -> bool:
@@ -236,16 +319,35 @@ class ConeSizeLearner:
                             tuple(map(float, sigma)), tuple(map(float, prior)),
                             tuple(map(float, z)), n, self.evidence_factor)
 
+    def weigh_edges(self, locator: ConeLocator, dims: ConeDims, dets) -> Optional[EdgeDecision]:
+        """The verdict on the edge offset of a cone of ``dims`` in the views ``dets``."""
+        offsets = [fit_edge_offset(locator, d, dims) for d in dets]
+        offsets = np.array([e for e in offsets if e is not None])
+        if len(offsets) < max(3, len(dets) // 2):
+            return None
+        med = float(np.median(offsets))
+        scatter = 1.2533 * float(offsets.std(ddof=1)) / math.sqrt(len(offsets))
+        sigma = math.hypot(EDGE_MODEL_SIGMA_PX, scatter)
+        prior = float(self.edge_prior)
+        z = abs(med - prior) / sigma
+        plausible = EDGE_OFFSET_RANGE[0] <= med <= EDGE_OFFSET_RANGE[1]
+        return EdgeDecision(bool(plausible and z > self.evidence_factor), med, sigma, prior, z,
+                            len(offsets))
+
     def observe(self, locator: ConeLocator, det) -> Optional[ConeDims]:
-        """Feed one detection; the size when newly decided (the prior when kept), else None."""
+        """Feed one detection; the size when newly decided (the prior when kept), else None.
+        The edge offset decided with it: ``edge_offset``."""
         if not self.watching:
             return None
+        if self.edge_prior is None:
+            self.edge_prior = locator.edge_offset_px
         fit = fit_view(locator, det, max_range=self.max_range,
                        edge_sigma_px=self.edge_sigma_px)
         if fit is None:
             return None
         row = (fit.dims.height, fit.dims.r_base) + fit.sigma
         self._fits = (self._fits + [row])[-self.window:]
+        self._dets = (self._dets + [det])[-self.window:]
         if len(self._fits) < self.min_views:
             return None
         recent = np.array(self._fits[-self.min_views:])
@@ -256,11 +358,13 @@ class ConeSizeLearner:
         decision = self.weigh(recent)
         if not decision.adopted and self.confirmed:
             return None                  # the prior stays: nothing new to say
-        self.decision = decision
+        dims = self.prior if not decision.adopted else _dims(self.prior, *decision.fit)
+        edge = self.weigh_edges(locator, dims, self._dets[-self.min_views:])
+        self.decision = replace(decision, edge=edge)
         self.decisions += 1
         self.confirmed = not decision.adopted
-        self.learned = (self.prior if self.confirmed
-                        else _dims(self.prior, decision.fit[0], decision.fit[1]))
+        self.learned = dims
+        self.edge_offset = locator.edge_offset_px if edge is None else edge.in_use
         return self.learned
 
     def locate(self, locator: ConeLocator, det) -> Optional[Tuple[float, float]]:
@@ -289,4 +393,4 @@ class ConeSizeLearner:
     def adapt(self, locator: ConeLocator, det) -> Optional[ConeLocator]:
         """``observe``; a locator for the learned size when it was just adopted, else None."""
         dims = self.observe(locator, det)
-        return None if dims is None else locator.with_dims(dims)
+        return None if dims is None else locator.with_dims(dims, self.edge_offset)
