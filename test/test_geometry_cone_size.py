@@ -168,6 +168,8 @@ def test_the_renderers_edge_offset_is_learned_and_parks_the_range(edges, offset,
     edge = perception.learner.decision.edge
     assert edge.adopted is adopted and edge.in_use == pytest.approx(offset, abs=0.15)
     assert perception.locator.edge_offset_px == edge.in_use
+    perception.set_camera(perception.camera)         # a camera_info change keeps it
+    assert perception.locator.edge_offset_px == edge.in_use
     assert perception.learner.confirmed              # the size stays the prior's
     target = 2.73                                    # [m] 0.53 m gap + the bumper's 2.2 m
     errors = []

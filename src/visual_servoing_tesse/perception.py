@@ -17,7 +17,7 @@ image half, homography_node the ground half), the offline evaluation runner,
 
 Either half may be left out (a node that only detects has no homography params). A
 camera (K, size, mount) is given with ``set_camera``, when camera_info's is adopted;
-what was learned (the cone's size) survives a camera change.
+what was learned (the cone's size, the renderer's edge offset) survives a camera change.
 """
 from __future__ import annotations
 
@@ -121,6 +121,7 @@ class ConePipeline:
         self.learner = None
         if homography is not None:
             self.dims = homography.cone_prior
+            self.edge_offset = homography.edge_offset_px     # [px] learned with the size
             self.learner = ConeSizeLearner(self.dims) if homography.learn_cone_size else None
         self.last_detection: Optional[ConeDetection] = None
         self._reported = 0          # the learner's decisions reported so far
@@ -151,7 +152,7 @@ class ConePipeline:
             homography = GroundHomography(camera)
             self.locator = ConeLocator(camera, self.dims, refine=self.hom_p.refine,
                                        homography=homography,
-                                       edge_offset_px=self.hom_p.edge_offset_px)
+                                       edge_offset_px=self.edge_offset)
             self.homography = homography
         self.camera = camera
         # Level camera: the horizon is the principal point's row; the cone is below it.
@@ -171,7 +172,7 @@ class ConePipeline:
         if self.learner.watching:
             new = self.learner.adapt(self.locator, det)
             if new is not None:
-                self.locator, self.dims = new, new.dims
+                self.locator, self.dims, self.edge_offset = new, new.dims, new.edge_offset_px
         return self.learner.locate(self.locator, det)
 
     def newly_learned(self) -> bool:
