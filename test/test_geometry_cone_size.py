@@ -71,8 +71,9 @@ def test_scale_fit_with_the_base_hidden():
     from visual_servoing_tesse.geometry.cone_size import fit_scale
     perception, det = view(tuple(1.3 * v for v in PRIOR), 3.6, 0.0)
     assert det.touches_bottom
-    scale, (x, y) = fit_scale(perception.locator, det)
+    scale, (x, y), sigma = fit_scale(perception.locator, det)
     assert scale == pytest.approx(1.3, rel=0.05) and math.hypot(x - 3.6, y) < 0.1
+    assert 0.3 > EVIDENCE_FACTOR * sigma                # beyond the fit's noise: believed
     prior_xy = perception.locator.locate(det)
     assert prior_xy[0] > 3.9                             # the prior's size: metres too far
     xy = ConeSizeLearner(perception.locator.dims).locate(perception.locator, det)
@@ -81,6 +82,23 @@ def test_scale_fit_with_the_base_hidden():
     learner = ConeSizeLearner(perception.locator.dims)
     xy = learner.locate(perception.locator, det)
     assert math.hypot(xy[0] - 3.6, xy[1]) < 0.05
+
+
+@pytest.mark.parametrize("edges", ["inclusive", "antialiased"])
+def test_a_renderers_half_pixel_is_not_a_bigger_cone_with_the_base_hidden(edges):
+    """No full view yet, the base hidden at the parking range: the scale the box fits is
+    within its noise of 1, so the prior's place is kept (taking the nearer place parked the
+    inclusive renderer's cone_near start 35 mm long)."""
+    from visual_servoing_tesse.geometry.cone_size import fit_scale
+    track = ParkingStart("t", cone_in_base=(2.73, 0.05)).make()
+    sim = Simulator(track, labels=LABELS, camera=CameraParams(edges=edges))
+    perception = cone_perception(sim, LABELS)
+    det = perception.detector.detect(sim.render())
+    scale, _, sigma = fit_scale(perception.locator, det)
+    assert abs(scale - 1.0) < EVIDENCE_FACTOR * sigma
+    xy = ConeSizeLearner(perception.locator.dims).locate(perception.locator, det)
+    assert xy == perception.locator.locate(det)
+    assert math.hypot(xy[0] - 2.73, xy[1] - 0.05) < 0.015
 
 
 # --- the decision rule: the evidence must beat the prior by more than the fit's noise

@@ -227,11 +227,13 @@ def fit_edge_offset(locator: ConeLocator, det, dims: Optional[ConeDims] = None,
     return float(p[2])
 
 
-def fit_scale(locator: ConeLocator, det, iterations: int = 15
-              ) -> Optional[Tuple[float, Tuple[float, float]]]:
-    """(scale, centre) of a cone of the prior's shape but unknown size from a view with the
-    base hidden: its left, top and right edges are three equations for the centre and the
-    scale. None when an edge is cut by the border or the fit fails."""
+def fit_scale(locator: ConeLocator, det, iterations: int = 15,
+              edge_sigma_px: float = EDGE_SIGMA_PX
+              ) -> Optional[Tuple[float, Tuple[float, float], float]]:
+    """(scale, centre, the scale's sigma for ``edge_sigma_px`` per edge) of a cone of the
+    prior's shape but unknown size from a view with the base hidden: its left, top and
+    right edges are three equations for the centre and the scale. None when an edge is cut
+    by the border or the fit fails."""
     if not det.touches_bottom or det.touches_top or det.touches_left or det.touches_right:
         return None
     u_min, v_min, u_max, v_max = det.bbox
@@ -273,7 +275,11 @@ def fit_scale(locator: ConeLocator, det, iterations: int = 15
     final = model(p)
     if final is None or not np.all(np.isfinite(p)) or np.max(np.abs(final - edges)) > 1.0:
         return None
-    return float(p[2]), (float(p[0]), float(p[1]))
+    try:
+        sigma = edge_sigma_px * float(np.linalg.norm(np.linalg.inv(jac)[2]))
+    except np.linalg.LinAlgError:
+        return None
+    return float(p[2]), (float(p[0]), float(p[1])), sigma
 
 
 class ConeSizeLearner:
@@ -370,16 +376,19 @@ class ConeSizeLearner:
     def locate(self, locator: ConeLocator, det) -> Optional[Tuple[float, float]]:
         """``locator.locate`` that does not trust an unlearned size where it matters: with
         the base hidden and no size learned yet, the nearer of the prior's place and the
-        place of a cone of the prior's shape at the size the box fits (``fit_scale``; when
-        the box cannot say, a cone ``PLAUSIBLE_HEIGHT`` times the prior's height). A cone
-        nearer than thought makes the car back up, which brings the base into view, and
-        the size is learned; a cone that is the prior gets the prior's place."""
+        place of a cone of the prior's shape at the size the box fits (``fit_scale``, when
+        that scale is more than ``evidence_factor`` of its sigmas from 1: a renderer's
+        half pixel is not a bigger cone; when the box cannot say, a cone
+        ``PLAUSIBLE_HEIGHT`` times the prior's height). A cone nearer than thought makes
+        the car back up, which brings the base into view, and the size is learned; a cone
+        that is the prior gets the prior's place."""
         prior_xy = locator.locate(det)
         if self.learned is not None or not det.touches_bottom:
             return prior_xy
-        scaled = fit_scale(locator, det)
+        scaled = fit_scale(locator, det, edge_sigma_px=self.edge_sigma_px)
         if scaled is not None:
-            others = [scaled[1]]
+            scale, xy, sigma = scaled
+            others = [xy] if abs(scale - 1.0) > self.evidence_factor * sigma else []
         else:
             others = [locator.with_dims(ConeDims(locator.dims.height * f, locator.dims.r_base,
                                                  locator.dims.r_top)).locate(det)
