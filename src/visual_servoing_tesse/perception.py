@@ -17,7 +17,7 @@ image half, homography_node the ground half), the offline evaluation runner,
 
 Either half may be left out (a node that only detects has no homography params). A
 camera (K, size, mount) is given with ``set_camera``, when camera_info's is adopted;
-what was learned (the cone's size) survives a camera change.
+what was learned (the cone's size, the renderer's edge offset) survives a camera change.
 """
 from __future__ import annotations
 
@@ -121,9 +121,10 @@ class ConePipeline:
         self.learner = None
         if homography is not None:
             self.dims = homography.cone_prior
+            self.edge_offset = homography.edge_offset_px     # [px] learned with the size
             self.learner = ConeSizeLearner(self.dims) if homography.learn_cone_size else None
         self.last_detection: Optional[ConeDetection] = None
-        self._reported = False
+        self._reported = 0          # the learner's decisions reported so far
         self._build_detector(None)
         if camera is not None:
             self.set_camera(camera)
@@ -151,7 +152,7 @@ class ConePipeline:
             homography = GroundHomography(camera)
             self.locator = ConeLocator(camera, self.dims, refine=self.hom_p.refine,
                                        homography=homography,
-                                       edge_offset_px=self.hom_p.edge_offset_px)
+                                       edge_offset_px=self.edge_offset)
             self.homography = homography
         self.camera = camera
         # Level camera: the horizon is the principal point's row; the cone is below it.
@@ -168,17 +169,18 @@ class ConePipeline:
         trust an unlearned size with the base hidden (``ConeSizeLearner.locate``)."""
         if self.learner is None:
             return self.locator.locate(det)
-        if self.learner.learned is None:
+        if self.learner.watching:
             new = self.learner.adapt(self.locator, det)
             if new is not None:
-                self.locator, self.dims = new, new.dims
+                self.locator, self.dims, self.edge_offset = new, new.dims, new.edge_offset_px
         return self.learner.locate(self.locator, det)
 
     def newly_learned(self) -> bool:
-        """True once, right after the cone's size was learned (or the prior confirmed)."""
-        if self.learner is None or self.learner.learned is None or self._reported:
+        """True once per decision of the learner: the prior kept, or a size adopted
+        (``learner.decision`` has the figures)."""
+        if self.learner is None or self.learner.decisions <= self._reported:
             return False
-        self._reported = True
+        self._reported = self.learner.decisions
         return True
 
     def from_ground_contact(self, pixel) -> Optional[XY]:

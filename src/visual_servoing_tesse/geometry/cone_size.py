@@ -8,13 +8,40 @@ has four edges for four unknowns, the centre (x0, y0), the height ``h`` and the 
 radius ``r`` (the top radius keeps the prior's ratio to the base): ``fit_view`` solves
 them by Gauss-Newton on the same silhouette model the locator uses. ``ConeSizeLearner``
 collects such fits from views within ``max_range`` (nearer ones have more pixels per
-metre), and once ``min_views`` of them agree (their spread below ``tolerance``
-relative) adopts the median as the cone's size, or keeps the prior when the median
-agrees with it within ``tolerance`` (``confirmed``): the prior is only the starting point.
+metre), and once ``min_views`` of them agree (their spread below ``2 * tolerance``
+relative) weighs their median against the prior (``SizeDecision``).
+
+A learned size must beat the prior by more than the fit's own noise. Each view's fit
+carries the uncertainty of its box edges: ``edge_sigma_px`` (1 px) on every edge,
+through the fit's Jacobian (``ViewFit.sigma``: metres, smaller for nearer views). A
+renderer's edge convention (pixel-centre fill, boundary fill, anti-aliasing, a camera's
+blur) moves every edge of every view the same way, so the views' edge errors do not
+average out: the median's sigma is the views' median sigma, with the views' scatter
+(standard error of the median) added in quadrature. The prior is kept (``confirmed``)
+unless height or radius differs from it by more than ``evidence_factor`` (3) sigmas. Why
+3: a common shift of ``d`` px on all four edges moves the fit by at most ``2 d / edge_sigma_px``
+sigmas (the sigma is the root-sum-square of the same Jacobian row a shift sums up), so the
+half pixel between two edge conventions costs at most 1 sigma, and 3 leaves room for 1.5 px
+of unknown convention per edge; the cones that are truly other (0.45 / 0.25 m squat, 0.90
+/ 0.22 m tall, vs the prior's 0.71 / 0.18) stand 8-40 sigmas off. A kept prior is still
+watched: later (nearer) views may still adopt a size, never the other way round.
+
+The same views also tell the renderer's edge convention. A box edge is taken at the last
+cone pixel +- the locator's ``edge_offset_px`` (0.5 px: the pixel-centre rule); a renderer
+that fills boundary pixels puts the true edge at +0.0, anti-aliased edges seen through
+an exact-color detector at about +1.0. With the size decided, each full view's four edges
+are three unknowns' worth (the centre and the offset: ``fit_edge_offset``); the views'
+median offset replaces the prior offset under the same rule (``EdgeDecision``): beyond
+``evidence_factor`` sigmas, the sigma the views' scatter (standard error of the median)
+and a floor ``EDGE_MODEL_SIGMA_PX`` (0.1 px: the model's silhouette against a renderer's
+polygons; the pixel-centre renderer's own views fit +0.1 px) in quadrature. Up close,
+where the base is hidden and the range comes from the top and width, half a pixel is
+7 mm of range at the parking target: the offset is what keeps it there on any renderer.
 """
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, replace
 from typing import List, Optional, Tuple
 
 import numpy as np
@@ -24,6 +51,66 @@ from .cone_range import ConeDims, ConeLocator
 
 #: heights (times the prior's) a cone of unknown size may have, for the conservative place
 PLAUSIBLE_HEIGHT = (1.0, 1.3)
+
+#: [px] uncertainty of a box edge: the renderer's edge convention and the detector's threshold
+EDGE_SIGMA_PX = 1.0
+#: [-] a learned size is adopted when it differs from the prior by more than this many sigmas
+EVIDENCE_FACTOR = 3.0
+#: [px] floor of the learned edge offset's sigma: the model's silhouette vs a renderer's
+EDGE_MODEL_SIGMA_PX = 0.1
+#: [px] the edge offsets a renderer may have (beyond: a broken detector, not a convention)
+EDGE_OFFSET_RANGE = (-0.5, 1.5)
+#: which way each box edge (left, top, right, bottom) moves for a larger offset
+_OUTWARD = np.array([-1.0, -1.0, 1.0, 1.0])
+
+
+@dataclass(frozen=True)
+class ViewFit:
+    """One full view's fit: the size, the centre and the size's sigma from the edges' noise."""
+    dims: ConeDims
+    centre: Tuple[float, float]      # [m] base_link_gt
+    sigma: Tuple[float, float]       # [m] of (height, r_base), for ``edge_sigma_px`` per edge
+
+
+@dataclass(frozen=True)
+class EdgeDecision:
+    """Where the box edges lie: the prior offset kept or the views' adopted, and why."""
+    adopted: bool
+    offset: float                    # [px] the views' median
+    sigma: float                     # [px]
+    prior: float                     # [px]
+    z: float                         # [-] |offset - prior| / sigma
+    views: int
+
+    @property
+    def in_use(self) -> float:
+        return self.offset if self.adopted else self.prior
+
+    def describe(self) -> str:
+        return (f"box edges {self.offset:+.2f} +- {self.sigma:.2f} px from the last cone pixel "
+                f"({self.views} views), the prior {self.prior:+.2f} px {self.z:.1f} sigma off: "
+                f"{'adopted' if self.adopted else 'kept'}")
+
+
+@dataclass(frozen=True)
+class SizeDecision:
+    """The learner's verdict and the figures behind it (for the log)."""
+    adopted: bool                    # True: the fit replaces the prior; False: prior kept
+    fit: Tuple[float, float]         # [m] median (height, r_base) of the views
+    sigma: Tuple[float, float]       # [m] its uncertainty
+    prior: Tuple[float, float]       # [m]
+    z: Tuple[float, float]           # [-] |fit - prior| / sigma
+    views: int
+    factor: float                    # [-] the evidence factor it was judged by
+    edge: Optional[EdgeDecision] = None
+
+    def describe(self) -> str:
+        verdict = "adopted the fit" if self.adopted else "kept the prior"
+        text = (f"{verdict} from {self.views} views: fit height {self.fit[0]:.3f} +- "
+                f"{self.sigma[0]:.3f} m, base radius {self.fit[1]:.3f} +- {self.sigma[1]:.3f} m;"
+                f" prior {self.prior[0]:.3f} / {self.prior[1]:.3f} m is {self.z[0]:.1f} / "
+                f"{self.z[1]:.1f} sigma off (adopts beyond {self.factor:g})")
+        return text if self.edge is None else f"{text}; {self.edge.describe()}"
 
 
 def _dims(prior: ConeDims, h: float, r: float) -> ConeDims:
@@ -38,10 +125,11 @@ def full_view(det, min_height_px: float = 12.0) -> bool:
     return det.bbox[3] - det.bbox[1] + 1 >= min_height_px
 
 
-def fit_view(locator: ConeLocator, det, iterations: int = 15, max_range: float = math.inf
-             ) -> Optional[Tuple[ConeDims, Tuple[float, float]]]:
-    """(size, centre) of the cone from one full view's box, or None when it does not fit
-    (or its ground contact is farther than ``max_range``)."""
+def fit_view(locator: ConeLocator, det, iterations: int = 15, max_range: float = math.inf,
+             edge_sigma_px: float = EDGE_SIGMA_PX) -> Optional[ViewFit]:
+    """Size, centre and the size's sigma (``edge_sigma_px`` on each edge, through the
+    Jacobian) of the cone from one full view's box, or None when it does not fit (or its
+    ground contact is farther than ``max_range``)."""
     if not full_view(det):
         return None
     u_min, v_min, u_max, v_max = det.bbox
@@ -52,20 +140,25 @@ def fit_view(locator: ConeLocator, det, iterations: int = 15, max_range: float =
         return None
     prior = locator.dims
     p = np.array([start[0], start[1], prior.height, prior.r_base], dtype=float)
-    scale = np.array([1e-4, 1e-4, 1e-4, 1e-4])
     x_min = locator.camera.mount.x + 0.1
-    for _ in range(iterations):
+
+    def jacobian(p):
         pred = locator.predicted_edges(p[0], p[1], dims=_dims(prior, p[2], p[3]))
         if pred is None:
-            return None
+            return None, None
         jac = np.empty((4, 4))
         for j in range(4):
             q = p.copy()
-            q[j] += scale[j]
+            q[j] += 1e-4
             pj = locator.predicted_edges(q[0], q[1], dims=_dims(prior, q[2], q[3]))
             if pj is None:
-                return None
-            jac[:, j] = (pj - pred) / scale[j]
+                return None, None
+            jac[:, j] = (pj - pred) / 1e-4
+        return pred, jac
+    for _ in range(iterations):
+        pred, jac = jacobian(p)
+        if pred is None:
+            return None
         try:
             dp = np.linalg.solve(jac, edges - pred)
         except np.linalg.LinAlgError:
@@ -80,17 +173,67 @@ def fit_view(locator: ConeLocator, det, iterations: int = 15, max_range: float =
             break
     if not np.all(np.isfinite(p)):
         return None
-    final = locator.predicted_edges(p[0], p[1], dims=_dims(prior, p[2], p[3]))
+    final, jac = jacobian(p)
     if final is None or np.max(np.abs(final - edges)) > 1.0:     # [px] it does not fit
         return None
-    return _dims(prior, float(p[2]), float(p[3])), (float(p[0]), float(p[1]))
+    try:     # covariance of the parameters for independent edges of edge_sigma_px
+        inv = np.linalg.inv(jac)
+    except np.linalg.LinAlgError:
+        return None
+    sigma = edge_sigma_px * np.sqrt(np.sum(inv[2:] ** 2, axis=1))
+    if not np.all(np.isfinite(sigma)):
+        return None
+    return ViewFit(_dims(prior, float(p[2]), float(p[3])), (float(p[0]), float(p[1])),
+                   (float(sigma[0]), float(sigma[1])))
 
 
-def fit_scale(locator: ConeLocator, det, iterations: int = 15
-              ) -> Optional[Tuple[float, Tuple[float, float]]]:
-    """(scale, centre) of a cone of the prior's shape but unknown size from a view with the
-    base hidden: its left, top and right edges are three equations for the centre and the
-    scale. None when an edge is cut by the border or the fit fails."""
+def fit_edge_offset(locator: ConeLocator, det, dims: Optional[ConeDims] = None,
+                    iterations: int = 10) -> Optional[float]:
+    """[px] the edge offset (box edge = last cone pixel +- it) with which a cone of ``dims``
+    (default the locator's) fits a full view's four edges (the centre and the offset by
+    least squares), or None (not a full view, no fit)."""
+    if not full_view(det):
+        return None
+    b = np.array(det.bbox, dtype=float)
+    e0 = locator.edge_offset_px
+    start = locator.from_ground_contact((0.5 * (b[0] + b[2]), b[3] + e0))
+    if start is None:
+        return None
+    p = np.array([start[0], start[1], e0])
+    x_min = locator.camera.mount.x + 0.1
+    for _ in range(iterations):
+        pred = locator.predicted_edges(p[0], p[1], dims=dims)
+        if pred is None:
+            return None
+        jac = np.empty((4, 3))
+        for j in range(2):
+            q = p.copy()
+            q[j] += 1e-4
+            pj = locator.predicted_edges(q[0], q[1], dims=dims)
+            if pj is None:
+                return None
+            jac[:, j] = (pj - pred) / 1e-4
+        jac[:, 2] = -_OUTWARD
+        dp = np.linalg.lstsq(jac, -(pred - b - _OUTWARD * p[2]), rcond=None)[0]
+        limit = np.array([0.5 * (p[0] - locator.camera.mount.x)] * 2 + [1.0])
+        p = p + np.clip(dp, -limit, limit)
+        p[0] = max(p[0], x_min)
+        if np.all(np.abs(dp) < 1e-6):
+            break
+    final = locator.predicted_edges(p[0], p[1], dims=dims)
+    if final is None or not np.all(np.isfinite(p)) or \
+            np.max(np.abs(final - b - _OUTWARD * p[2])) > 1.0:
+        return None
+    return float(p[2])
+
+
+def fit_scale(locator: ConeLocator, det, iterations: int = 15,
+              edge_sigma_px: float = EDGE_SIGMA_PX
+              ) -> Optional[Tuple[float, Tuple[float, float], float]]:
+    """(scale, centre, the scale's sigma for ``edge_sigma_px`` per edge) of a cone of the
+    prior's shape but unknown size from a view with the base hidden: its left, top and
+    right edges are three equations for the centre and the scale. None when an edge is cut
+    by the border or the fit fails."""
     if not det.touches_bottom or det.touches_top or det.touches_left or det.touches_right:
         return None
     u_min, v_min, u_max, v_max = det.bbox
@@ -132,58 +275,120 @@ def fit_scale(locator: ConeLocator, det, iterations: int = 15
     final = model(p)
     if final is None or not np.all(np.isfinite(p)) or np.max(np.abs(final - edges)) > 1.0:
         return None
-    return float(p[2]), (float(p[0]), float(p[1]))
+    try:
+        sigma = edge_sigma_px * float(np.linalg.norm(np.linalg.inv(jac)[2]))
+    except np.linalg.LinAlgError:
+        return None
+    return float(p[2]), (float(p[0]), float(p[1])), sigma
 
 
 class ConeSizeLearner:
-    """Median of agreeing single-view fits; ``observe`` returns the size once adopted."""
+    """Median of agreeing single-view fits, adopted only when it beats the prior by more
+    than ``evidence_factor`` sigmas; ``observe`` returns the size the first time it is
+    decided (the prior when kept) and again when a kept prior is later replaced."""
 
     def __init__(self, prior: ConeDims, min_views: int = 10, max_range: float = 10.0,
-                 tolerance: float = 0.05, window: int = 30):
+                 tolerance: float = 0.05, window: int = 30,
+                 edge_sigma_px: float = EDGE_SIGMA_PX, evidence_factor: float = EVIDENCE_FACTOR):
         self.prior = prior
         self.min_views = min_views
         self.max_range = max_range
         self.tolerance = tolerance
         self.window = window
-        self.learned: Optional[ConeDims] = None
-        self.confirmed = False      # the views agree with the prior: it is kept
-        self._fits: List[Tuple[float, float]] = []     # (height, r_base)
+        self.edge_sigma_px = edge_sigma_px
+        self.evidence_factor = evidence_factor
+        self.learned: Optional[ConeDims] = None     # the size in use once decided
+        self.confirmed = False      # the evidence does not beat the prior: it is kept
+        self.decision: Optional[SizeDecision] = None
+        self.decisions = 0          # how many times the size in use was decided
+        self.edge_prior: Optional[float] = None     # [px] the locator's offset at the start
+        self.edge_offset: Optional[float] = None    # [px] the offset in use once decided
+        self._fits: List[Tuple[float, float, float, float]] = []   # (h, r_base, sigmas)
+        self._dets: list = []       # the detections of those fits
+
+    @property
+    def watching(self) -> bool:
+        """Still looking at full views: nothing decided yet, or the prior kept for now."""
+        return self.learned is None or self.confirmed
+
+    def weigh(self, fits) -> SizeDecision:
+        """The verdict on ``fits`` (N, 4): rows (height, r_base, sigma_h, sigma_r) [m]."""
+        fits = np.asarray(fits, dtype=float)
+        med = np.median(fits[:, :2], axis=0)
+        edge = np.median(fits[:, 2:], axis=0)            # common to all views: no averaging
+        n = len(fits)
+        scatter = 1.2533 * fits[:, :2].std(axis=0, ddof=1) / math.sqrt(n) if n > 1 else 0.0
+        sigma = np.sqrt(edge ** 2 + scatter ** 2)
+        prior = np.array([self.prior.height, self.prior.r_base])
+        z = np.abs(med - prior) / np.maximum(sigma, 1e-9)
+        return SizeDecision(bool(np.any(z > self.evidence_factor)), tuple(map(float, med)),
+                            tuple(map(float, sigma)), tuple(map(float, prior)),
+                            tuple(map(float, z)), n, self.evidence_factor)
+
+    def weigh_edges(self, locator: ConeLocator, dims: ConeDims, dets) -> Optional[EdgeDecision]:
+        """The verdict on the edge offset of a cone of ``dims`` in the views ``dets``."""
+        offsets = [fit_edge_offset(locator, d, dims) for d in dets]
+        offsets = np.array([e for e in offsets if e is not None])
+        if len(offsets) < max(3, len(dets) // 2):
+            return None
+        med = float(np.median(offsets))
+        scatter = 1.2533 * float(offsets.std(ddof=1)) / math.sqrt(len(offsets))
+        sigma = math.hypot(EDGE_MODEL_SIGMA_PX, scatter)
+        prior = float(self.edge_prior)
+        z = abs(med - prior) / sigma
+        plausible = EDGE_OFFSET_RANGE[0] <= med <= EDGE_OFFSET_RANGE[1]
+        return EdgeDecision(bool(plausible and z > self.evidence_factor), med, sigma, prior, z,
+                            len(offsets))
 
     def observe(self, locator: ConeLocator, det) -> Optional[ConeDims]:
-        """Feed one detection; the learned size the first time it is adopted, else None."""
-        if self.learned is not None:
+        """Feed one detection; the size when newly decided (the prior when kept), else None.
+        The edge offset decided with it: ``edge_offset``."""
+        if not self.watching:
             return None
-        fit = fit_view(locator, det, max_range=self.max_range)
+        if self.edge_prior is None:
+            self.edge_prior = locator.edge_offset_px
+        fit = fit_view(locator, det, max_range=self.max_range,
+                       edge_sigma_px=self.edge_sigma_px)
         if fit is None:
             return None
-        dims, _ = fit
-        self._fits = (self._fits + [(dims.height, dims.r_base)])[-self.window:]
+        row = (fit.dims.height, fit.dims.r_base) + fit.sigma
+        self._fits = (self._fits + [row])[-self.window:]
+        self._dets = (self._dets + [det])[-self.window:]
         if len(self._fits) < self.min_views:
             return None
         recent = np.array(self._fits[-self.min_views:])
-        med = np.median(recent, axis=0)
-        spread = (recent.max(axis=0) - recent.min(axis=0)) / med
-        if np.all(spread <= 2 * self.tolerance):
-            prior = np.array([self.prior.height, self.prior.r_base])
-            self.confirmed = bool(np.all(np.abs(med / prior - 1.0) <= self.tolerance))
-            self.learned = (self.prior if self.confirmed
-                            else _dims(self.prior, float(med[0]), float(med[1])))
-            return self.learned
-        return None
+        med = np.median(recent[:, :2], axis=0)
+        spread = (recent[:, :2].max(axis=0) - recent[:, :2].min(axis=0)) / med
+        if not np.all(spread <= 2 * self.tolerance):
+            return None
+        decision = self.weigh(recent)
+        if not decision.adopted and self.confirmed:
+            return None                  # the prior stays: nothing new to say
+        dims = self.prior if not decision.adopted else _dims(self.prior, *decision.fit)
+        edge = self.weigh_edges(locator, dims, self._dets[-self.min_views:])
+        self.decision = replace(decision, edge=edge)
+        self.decisions += 1
+        self.confirmed = not decision.adopted
+        self.learned = dims
+        self.edge_offset = locator.edge_offset_px if edge is None else edge.in_use
+        return self.learned
 
     def locate(self, locator: ConeLocator, det) -> Optional[Tuple[float, float]]:
         """``locator.locate`` that does not trust an unlearned size where it matters: with
         the base hidden and no size learned yet, the nearer of the prior's place and the
-        place of a cone of the prior's shape at the size the box fits (``fit_scale``; when
-        the box cannot say, a cone ``PLAUSIBLE_HEIGHT`` times the prior's height). A cone
-        nearer than thought makes the car back up, which brings the base into view, and
-        the size is learned; a cone that is the prior gets the prior's place."""
+        place of a cone of the prior's shape at the size the box fits (``fit_scale``, when
+        that scale is more than ``evidence_factor`` of its sigmas from 1: a renderer's
+        half pixel is not a bigger cone; when the box cannot say, a cone
+        ``PLAUSIBLE_HEIGHT`` times the prior's height). A cone nearer than thought makes
+        the car back up, which brings the base into view, and the size is learned; a cone
+        that is the prior gets the prior's place."""
         prior_xy = locator.locate(det)
         if self.learned is not None or not det.touches_bottom:
             return prior_xy
-        scaled = fit_scale(locator, det)
+        scaled = fit_scale(locator, det, edge_sigma_px=self.edge_sigma_px)
         if scaled is not None:
-            others = [scaled[1]]
+            scale, xy, sigma = scaled
+            others = [xy] if abs(scale - 1.0) > self.evidence_factor * sigma else []
         else:
             others = [locator.with_dims(ConeDims(locator.dims.height * f, locator.dims.r_base,
                                                  locator.dims.r_top)).locate(det)
@@ -197,4 +402,4 @@ class ConeSizeLearner:
     def adapt(self, locator: ConeLocator, det) -> Optional[ConeLocator]:
         """``observe``; a locator for the learned size when it was just adopted, else None."""
         dims = self.observe(locator, det)
-        return None if dims is None else locator.with_dims(dims)
+        return None if dims is None else locator.with_dims(dims, self.edge_offset)
