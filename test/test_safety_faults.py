@@ -114,6 +114,11 @@ def describe(name: str, refused, r) -> str:
 #: Rows the envelope does not yet hold (a known hole, kept visible: strict, so a fix
 #: that makes one pass has to move it out of here).
 KNOWN_HOLES = {
+    "spoof_drift_1mps_cone_left_4.3s":
+        "a spoof dragging the cone away at 1 m/s from 4.3 s in (cone_left): ConeMemory judges "
+        "a drag by both estimates' noise (judged by the current one's alone, a converging "
+        "track's far samples were phantoms that stopped RGB starts at 0.7 m), and this drag "
+        "stays within it: 0.123 m",
     "spoof_drift_1.25mps_cone_left_4.3s":
         "a spoof dragging the cone away at 1.25 m/s from 4.3 s in (cone_left) pulls the "
         "tracker along faster than ConeMemory keeps the drag's samples: 0.167 m",

@@ -7,12 +7,17 @@ confidently estimated stays an obstacle of the envelope in the world (odometry) 
 until the clock jumps (``clear``: the world restarted). Confident: a track supported by
 at least ``min_count`` measurements (the number of rejects that may replace it).
 
-* When a track ends (lost, reset, re-initialised) its last estimate is kept.
+* When a track ends (lost, reset, re-initialised) its last estimate is kept, until a
+  later confident track agrees with it (the same cone found again, e.g. after a camera
+  outage longer than ``lost_timeout``; kept, its 2-sigma margin stopped the car 0.64 m
+  short instead of parking it).
 * While a track lives, its estimates are sampled every ``spacing`` metres; a sample the
   current estimate no longer agrees with (farther than ``agree`` and beyond ``gate_sigma``
-  of the current estimate's own noise, twice its covariance: the estimate was pulled
-  further than its noise, a drag) is an obstacle too. Samples it agrees with are the
-  same cone, refined, and do not count.
+  of the two estimates' noise, the sum of their covariances: the estimate was pulled
+  further than either's noise allows, a drag) is an obstacle too. (Judged by the current
+  estimate's noise alone, the far, uncertain first samples of a track converging on the
+  cone looked like a drag: phantoms 0.2 m short of it, the car stopped at a 0.7 m gap.)
+  Samples it agrees with are the same cone, refined, and do not count.
 
 What this cannot tell apart: a cone really moved by someone from a spoof. Its old place
 stays an obstacle: the car stops short of it (safe) rather than drive through it.
@@ -54,9 +59,13 @@ class ConeMemory:
         return not self.kept and not self._track
 
     def observe(self, mean: Optional[np.ndarray], cov: np.ndarray, count: int) -> None:
-        """The tracker's current estimate (each tick): sampled once confident."""
+        """The tracker's current estimate (each tick): sampled once confident. A kept place
+        it agrees with (within ``gate_sigma`` of both estimates' noise) is the same cone
+        found again, now better known: it is no longer kept."""
         if mean is None or count < self.min_count or not np.all(np.isfinite(mean)):
             return
+        self.kept = [k for k in self.kept if not self._agree(np.array(k[:2]) - mean,
+                                                             k[2] ** 2 * np.eye(2) + cov)]
         if any(math.hypot(*(m - mean)) < self.spacing for m, _ in self._track):
             return
         self._track.append((np.array(mean, dtype=float), np.array(cov, dtype=float)))
@@ -77,18 +86,19 @@ class ConeMemory:
     def _disagreeing(self, mean: Optional[np.ndarray], cov: np.ndarray) -> list:
         if mean is None:
             return list(self._track)
-        out = []
-        for m, c in self._track:
-            d = m - mean
-            if math.hypot(*d) <= self.agree:
-                continue
-            try:      # judged by the current estimate's noise: it is the better one
-                d2 = float(d @ np.linalg.solve(2.0 * cov, d))
-            except np.linalg.LinAlgError:
-                d2 = math.inf
-            if not d2 <= self.gate_sigma ** 2:
-                out.append((m, c))
-        return out
+        # judged by both estimates' noise: a converging track's early, far samples are
+        # uncertain and disagree with nothing they are within noise of
+        return [(m, c) for m, c in self._track if not self._agree(m - mean, c + cov)]
+
+    def _agree(self, d: np.ndarray, cov: np.ndarray) -> bool:
+        """Two estimates ``d`` apart with summed covariance ``cov`` are one place."""
+        if math.hypot(*d) <= self.agree:
+            return True
+        try:
+            d2 = float(d @ np.linalg.solve(cov, d))
+        except np.linalg.LinAlgError:
+            return False
+        return d2 <= self.gate_sigma ** 2
 
     def points(self, mean: Optional[np.ndarray] = None,
                cov: Optional[np.ndarray] = None) -> List[Point]:
