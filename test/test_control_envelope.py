@@ -129,6 +129,33 @@ def test_cone_memory_keeps_confident_places_and_drags():
     assert mem.empty
 
 
+def test_cone_memory_a_converging_track_leaves_no_phantom():
+    """Far away the estimate is uncertain and may sit 0.3 m short; as the car nears it
+    converges on the cone. Its early samples agree within their own noise: no obstacle short
+    of the cone (judged by the final estimate's noise alone they were, and RGB starts 15 m
+    out stopped 0.2 m short)."""
+    mem = ConeMemory(gate_sigma=5.0, min_count=10)
+    for i in range(40):                                     # 9.7 m -> 10.0 m, std 0.3 -> 0.02
+        f = i / 39.0
+        mem.observe(np.array([9.7 + 0.3 * f, 0.0]), np.eye(2) * (0.3 - 0.28 * f) ** 2,
+                    count=10 + i)
+    final = np.eye(2) * 0.02 ** 2
+    assert mem.points(np.array([10.0, 0.0]), final) == []
+
+
+def test_cone_memory_a_kept_place_found_again_is_released_a_spoof_does_not_release_it():
+    mem = ConeMemory(gate_sigma=5.0, min_count=10)
+    cov = np.eye(2) * 0.02 ** 2
+    mem.end_track(np.array([10.0, 0.0]), cov, count=40)     # lost (a camera outage)
+    mem.observe(np.array([11.0, 0.0]), cov, count=12)       # a confident track 1 m farther
+    assert [p[:2] for p in mem.kept] == [(10.0, 0.0)]        # (a spoof): still an obstacle
+    mem.observe(np.array([10.03, 0.01]), cov, count=12)     # the cone found again
+    assert mem.kept == []
+    mem.end_track(np.array([10.0, 0.0]), cov, count=40)
+    mem.observe(np.array([10.03, 0.0]), cov, count=3)        # not confident: kept stays
+    assert (10.0, 0.0) in [p[:2] for p in mem.kept]
+
+
 def test_stopping_speed_counts_the_distance_driven_since_an_old_obstacle():
     t = Timing(ahead=0.25, v_past=0.0)
     v, t_r = stopping_speed(5.0, 0.0, t, S)
