@@ -222,6 +222,15 @@ class ParkingControllerNode:
             return t
         return now - node.measurement_latency
 
+    def plausible(self, x: float, y: float, topic: str) -> bool:
+        """The controller's plausibility check, with a throttled warning when it drops."""
+        if self.controller.plausible(x, y):
+            return True
+        rospy.logwarn_throttle(
+            2.0, f"{self.name}: absurd target ({x:.3g}, {y:.3g}) m on {topic} dropped "
+            f"(non-finite or beyond max_cone_range {self.params.safety.max_cone_range:g} m)")
+        return False
+
     def on_target(self, msg: PointStamped):
         if not self.stamped_seen:
             self.stamped_seen = True
@@ -229,11 +238,7 @@ class ParkingControllerNode:
         x, y = float(msg.point.x), float(msg.point.y)
         now = rospy.get_time()
         with self.lock:
-            if not self.controller.plausible(x, y):
-                rospy.logwarn_throttle(
-                    2.0, f"{self.name}: absurd target ({x:.3g}, {y:.3g}) m on "
-                    f"{self.params.node.target_topic} dropped (non-finite or beyond "
-                    f"max_cone_range {self.params.safety.max_cone_range:g} m)")
+            if not self.plausible(x, y, self.params.node.target_topic):
                 return
             stamp = msg.header.stamp
             age = now - self.skew.local(stamp.to_sec())
@@ -275,11 +280,7 @@ class ParkingControllerNode:
             # radius (robot.yaml) farther along the ray
             x, y = ground_contact_to_centre(x, y, self.params.safety.cone_radius)
         with self.lock:
-            if not self.controller.plausible(x, y):
-                rospy.logwarn_throttle(
-                    2.0, f"{self.name}: absurd target ({x:.3g}, {y:.3g}) m on "
-                    f"{self.params.node.cone_topic} dropped (non-finite or beyond "
-                    f"max_cone_range {self.params.safety.max_cone_range:g} m)")
+            if not self.plausible(x, y, self.params.node.cone_topic):
                 return
             self.controller.on_target(now - self.params.node.measurement_latency, x, y,
                                       now=now)

@@ -53,6 +53,8 @@ def fake_node(node_module):
         published=published, stamped_seen=True)      # (issue #23's course-topic fallback)
     node.stamp_time = lambda stamp, now: node_module.ParkingControllerNode.stamp_time(
         node, stamp, now)
+    node.plausible = lambda x, y, topic: node_module.ParkingControllerNode.plausible(
+        node, x, y, topic)
     return node
 
 
