@@ -81,6 +81,7 @@ class Controller:
         self._last_step: Optional[float] = None
         self.clock_jumps = 0      # how often time went backwards (the node logs each)
         self.learned_radius: Optional[float] = None   # [m] from perception (learned_cone)
+        self.ranged_radius: Optional[float] = None    # [m] the base radius perception last said
         self.seen_lane = SeenLane()     # line following: the line as seen, for cross_track()
         # The perception is not ours (no heartbeat, or the course's unstamped target: a
         # detector of ground contacts only): a cone under the hood is kept (``_lost``).
@@ -131,9 +132,23 @@ class Controller:
         self.memory.end_track(tr.mean, tr.cov, tr.count)
 
     def learned_cone(self, r_base: float) -> None:
-        """Perception measured the cone's base radius: the envelope keeps its clearance from
-        the larger of it and ``cone_radius`` (a measurement can only widen the margin)."""
-        if math.isfinite(r_base) and r_base > self.params.safety.cone_radius:
+        """Perception decided the cone's size (``~cone_size``): the envelope keeps its
+        clearance from the larger of the base radius and ``cone_radius`` (a measurement can
+        only widen the margin). The track's earlier samples were ranged with the size
+        perception used before, so they are no evidence of a drag (``ConeMemory.new_ranging``;
+        a squat cone's adoption moved the estimate 0.6 m farther, and those samples held the
+        car 0.7 m short of the target). For the same reason a size other than the one before
+        restarts the tracker: its estimate blends measurements ranged with the old size (it
+        converged 0.56 m over 5 s)."""
+        if not math.isfinite(r_base):
+            return
+        before = self.ranged_radius if self.ranged_radius is not None \
+            else self.params.safety.cone_radius
+        self.ranged_radius = r_base
+        if r_base != before:
+            self.tracker.reset()
+            self.memory.new_ranging()
+        if r_base > self.params.safety.cone_radius:
             self.learned_radius = r_base
 
     @property

@@ -54,6 +54,11 @@ class ConeMemory:
         self.kept: List[Point] = []                                # world [m], std [m]
         self._track: List[Tuple[np.ndarray, np.ndarray]] = []      # (mean, cov) samples
 
+    def new_ranging(self) -> None:
+        """Perception changed how it ranges the cone (it adopted a size): the current track's
+        samples were ranged the old way and are dropped (kept places stay: the safe side)."""
+        self._track = []
+
     @property
     def empty(self) -> bool:
         return not self.kept and not self._track

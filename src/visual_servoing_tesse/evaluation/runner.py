@@ -130,7 +130,14 @@ def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
     sim = cfg.make_sim(track, labels)
     params = cfg.controller_params("parking")
     controller = Controller(params)
-    perceive = cone_perception(sim, labels, cfg.params_dir, cfg.camera_mode)
+    pipeline = cone_perception(sim, labels, cfg.params_dir, cfg.camera_mode)
+
+    def perceive(image):
+        xy = pipeline(image)
+        if pipeline.newly_learned():      # homography_node's ~cone_size -> the controller
+            controller.learned_cone(pipeline.dims.r_base)
+        return xy
+
     crit = cfg.criteria
     c0 = sim.cone_in_base()
     t0 = sim.time
@@ -151,7 +158,7 @@ def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
         return s.time - t0 >= cfg.t_max
 
     trace = closed_loop(sim, perceive, controller, cfg, params.target_distance, done,
-                         bind_observer(observer, perceive))
+                         bind_observer(observer, pipeline))
     gt = sim.ground_truth()
     ok, reason = parking_outcome(gt.cone_base, gt.speed, crit)
     cx, cy = float(gt.cone_base[0]), float(gt.cone_base[1])
