@@ -353,7 +353,7 @@ class ParkingControllerNode:
     def on_cone_size(self, msg: Vector3):
         with self.lock:
             before = self.controller.safety.cone_radius
-            self.controller.learned_cone(float(msg.y))
+            self.controller.cone_size(float(msg.y))
             after = self.controller.safety.cone_radius
         if after > before:
             rospy.loginfo("%s: the cone's base radius was measured %.3f m (params %.3f m): "

@@ -256,3 +256,18 @@ def test_a_learned_larger_cone_widens_the_envelope_and_a_smaller_one_does_not():
     assert base < S.top_speed      # no cone known: the blind zone caps (test_blind_zone_...)
     ctl.learned_cone(math.nan)
     assert ctl.safety.cone_radius == 0.30
+
+
+def test_a_new_cone_size_restarts_the_tracker_and_the_track_samples_the_same_one_does_not():
+    ctl = Controller(PARAMS)
+    drive(ctl, 0.0, (4.0, 0.0))
+    assert ctl.tracker.has_estimate
+    ctl.cone_size(S.cone_radius)                    # the prior kept: nothing was ranged wrong
+    assert ctl.tracker.has_estimate
+    ctl.memory._track.append((np.array([4.0, 0.0]), np.eye(2) * 0.01))
+    ctl.cone_size(0.25)                             # a squat cone adopted
+    assert not ctl.tracker.has_estimate and ctl.memory._track == []
+    assert ctl.safety.cone_radius == 0.25           # and the envelope keeps its radius
+    drive(ctl, 0.05, (4.0, 0.0))
+    ctl.cone_size(0.25)                             # said again (latched): no restart
+    assert ctl.tracker.has_estimate

@@ -132,14 +132,17 @@ class Controller:
         self.memory.end_track(tr.mean, tr.cov, tr.count)
 
     def learned_cone(self, r_base: float) -> None:
-        """Perception decided the cone's size (``~cone_size``): the envelope keeps its
-        clearance from the larger of the base radius and ``cone_radius`` (a measurement can
-        only widen the margin). The track's earlier samples were ranged with the size
-        perception used before, so they are no evidence of a drag (``ConeMemory.new_ranging``;
-        a squat cone's adoption moved the estimate 0.6 m farther, and those samples held the
-        car 0.7 m short of the target). For the same reason a size other than the one before
-        restarts the tracker: its estimate blends measurements ranged with the old size (it
-        converged 0.56 m over 5 s)."""
+        """Perception measured the cone's base radius: the envelope keeps its clearance from
+        the larger of it and ``cone_radius`` (a measurement can only widen the margin)."""
+        if math.isfinite(r_base) and r_base > self.params.safety.cone_radius:
+            self.learned_radius = r_base
+
+    def cone_size(self, r_base: float) -> None:
+        """Perception decided the cone's size (homography_node's ``~cone_size``): the
+        envelope's radius (``learned_cone``), and, for a size other than the one before, a
+        restart of the tracker and of ConeMemory's track samples: both were ranged with the
+        old size (a squat cone's tracker, started before the adoption, converged 0.56 m over
+        5 s, and its early samples read as a drag held the car 1.25 m short)."""
         if not math.isfinite(r_base):
             return
         before = self.ranged_radius if self.ranged_radius is not None \
@@ -148,8 +151,7 @@ class Controller:
         if r_base != before:
             self.tracker.reset()
             self.memory.new_ranging()
-        if r_base > self.params.safety.cone_radius:
-            self.learned_radius = r_base
+        self.learned_cone(r_base)
 
     @property
     def safety(self):

@@ -135,7 +135,7 @@ def run_parking(start: ParkingStart, cfg: Optional[EvalConfig] = None,
     def perceive(image):
         xy = pipeline(image)
         if pipeline.newly_learned():      # homography_node's ~cone_size -> the controller
-            controller.learned_cone(pipeline.dims.r_base)
+            controller.cone_size(pipeline.dims.r_base)
         return xy
 
     crit = cfg.criteria
