@@ -23,6 +23,7 @@ from visual_servoing_tesse.evaluation.scenarios import ParkingStart
 from visual_servoing_tesse.geometry.pose import Pose2D
 from visual_servoing_tesse.robot import ROBOT_YAML, default_robot
 from visual_servoing_tesse.sim.simulator import Simulator
+from control_helpers import drive
 
 PARAMS = load_controller_params()
 V, S = PARAMS.vehicle, PARAMS.safety
@@ -169,16 +170,6 @@ def test_stopping_speed_counts_the_distance_driven_since_an_old_obstacle():
 
 
 # ------------------------------------------------------------------ the controller
-ORIGIN = Pose2D(0.0, 0.0, 0.0)
-
-
-def drive(ctl, t, cone, pose=ORIGIN, frame=True):
-    ctl.on_odometry(t, pose)
-    if frame:
-        ctl.on_frame(t)
-    if cone is not None:
-        ctl.on_target(t, *cone)
-    return ctl.step(t)
 
 
 def test_reaction_time_is_measured_from_the_control_period():

@@ -19,6 +19,7 @@ from visual_servoing_tesse.control.safety import (braking_speed, cone_clearance,
 from visual_servoing_tesse.control.tracker import ConeTracker
 from visual_servoing_tesse.geometry.pose import Pose2D
 from visual_servoing_tesse.robot import default_robot
+from control_helpers import drive
 
 PARAMS = load_controller_params()
 V, S = PARAMS.vehicle, PARAMS.safety
@@ -111,16 +112,6 @@ def test_both_yaml_files_pass_the_cross_rules():
 
 
 # ------------------------------------------------------------------ controller behaviour
-ORIGIN = Pose2D(0.0, 0.0, 0.0)
-
-
-def drive(ctl, t, cone, pose=ORIGIN, frame=True):
-    ctl.on_odometry(t, pose)
-    if frame:
-        ctl.on_frame(t)
-    if cone is not None:
-        ctl.on_target(t, *cone)
-    return ctl.step(t)
 
 
 def test_envelope_caps_an_aggressive_law():
