@@ -2,15 +2,12 @@
 target with a stale stamp is dropped (not re-dated as fresh), its arrival time reaches the
 controller (the measured latency), the reaction time is published and an adopted weaker
 braking is a WARN."""
-import importlib.util
 import math
-import os
 import threading
 import types
 
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 pytest.importorskip("rospy")
 pytest.importorskip("ackermann_msgs.msg", reason="workspace not built/sourced: make build")
 pytest.importorskip("visual_servoing_tesse.msg", reason="workspace not built/sourced")
@@ -20,15 +17,6 @@ from visual_servoing_tesse.control.controller import Controller  # noqa: E402
 from visual_servoing_tesse.control.params import load_controller_params  # noqa: E402
 
 PARAMS = load_controller_params()
-
-
-@pytest.fixture
-def node_module():
-    spec = importlib.util.spec_from_file_location(
-        "parking_controller_node", os.path.join(REPO, "src", "parking_controller.py"))
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 @pytest.fixture

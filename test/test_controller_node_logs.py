@@ -1,24 +1,12 @@
 """parking_controller's status log: start-up waits and a lane's end at INFO (once), a stop
 after that at WARN. Drives ParkingControllerNode.log_status with rospy's log calls caught."""
-import importlib.util
-import os
 import types
 
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 pytest.importorskip("rospy")
 pytest.importorskip("ackermann_msgs.msg", reason="workspace not built/sourced: make build")
 pytest.importorskip("visual_servoing_tesse.msg", reason="workspace not built/sourced")
-
-
-@pytest.fixture
-def node_module():
-    spec = importlib.util.spec_from_file_location(
-        "parking_controller_node", os.path.join(REPO, "src", "parking_controller.py"))
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 @pytest.fixture
