@@ -42,11 +42,13 @@ class KillTest(unittest.TestCase):
         v = math.hypot(msg.twist.twist.linear.x, msg.twist.twist.linear.y)
         with self.lock:
             self.speed = v
-            self.odom.append((rospy.get_time(), v))
+            # the simulator's stamp, not this node's clock: under load /clock may reach
+            # this node after the first odometry (rospy.get_time() is still 0 then)
+            self.odom.append((msg.header.stamp.to_sec(), v))
 
     def on_drive(self, msg):
         with self.lock:
-            self.drives.append((rospy.get_time(), msg.drive.speed))
+            self.drives.append((msg.header.stamp.to_sec() or rospy.get_time(), msg.drive.speed))
 
     def on_cone(self, msg):
         with self.lock:
@@ -66,7 +68,9 @@ class KillTest(unittest.TestCase):
         stop_within = float(rospy.get_param("~stop_within", 0.5))
         self.wait(f"the car faster than {min_speed} m/s",
                   lambda: self.speed is not None and self.speed > min_speed)
-        t_kill = rospy.get_time()
+        self.wait("this node's clock", lambda: rospy.get_time() > 0.0)
+        with self.lock:
+            t_kill = max(rospy.get_time(), self.odom[-1][0])
         ok, fail = rosnode.kill_nodes(["/parking_controller"])
         self.assertEqual(fail, [], f"rosnode kill failed: {fail}")
         self.wait("the car at rest", lambda: self.odom and self.odom[-1][1] < 0.05
