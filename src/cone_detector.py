@@ -43,9 +43,9 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera_info import CameraInfoGate, GateLog
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import ConeObservation
-from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
+from visual_servoing_tesse.frame_front import FrameFront
+from visual_servoing_tesse.ros_image import numpy_to_image
 from visual_servoing_tesse.ros_node import PreviewPublisher, quiet_at_shutdown, run_node
-from visual_servoing_tesse.throttle import KeyedThrottle
 from visual_servoing_tesse.vision.channel_order import ChannelOrderCheck, ChannelOrderWatch
 from visual_servoing_tesse.perception import ConePipeline
 from visual_servoing_tesse.vision.cone import draw_debug
@@ -75,7 +75,7 @@ class ConeDetectorNode:
         self.cone_rgb = labels.rgb(p.cone_label)
         # (the image half of the cone pipeline, (width, height) of the last usable camera_info
         # or None), swapped as one reference: camera_info and images arrive on different threads
-        self.current = (ConePipeline(labels, detector=p), None)
+        self.active = (ConePipeline(labels, detector=p), None)
         self.gate = CameraInfoGate(adopt_after=p.camera_info_adopt_after)
         self.gate_log = GateLog()         # one warning per kind of camera_info problem
         self.pub_heartbeat = rospy.Publisher(p.cone_heartbeat_topic, Header, queue_size=5)
@@ -83,11 +83,11 @@ class ConeDetectorNode:
         self.pub_box = rospy.Publisher(p.cone_box_topic, ConeObservation, queue_size=1)
         self.pub_debug = rospy.Publisher(p.cone_debug_image_topic, Image, queue_size=1)
         self.preview = PreviewPublisher(p.cone_preview_topic, p.preview)
-        self.warn = KeyedThrottle(2.0)    # [s] per kind of bad image
         # the channel-order check compares against the label palette: seg images only
-        self.order = (ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
-                      if p.color_order == "auto" and p.detector_mode == "seg" else None)
-        self.found_last = None            # did the last image hold the target label
+        order = (ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
+                 if p.color_order == "auto" and p.detector_mode == "seg" else None)
+        self.front = FrameFront("cone_detector", p.image_topic, p.camera_info_topic, order,
+                                rospy.logwarn, self.pub_heartbeat.publish)
         rospy.Subscriber(p.camera_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.image_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
         if p.detector_mode == "color":
@@ -109,9 +109,9 @@ class ConeDetectorNode:
         if not verdict.adopted:
             return
         cam = verdict.camera
-        first = self.current[1] is None
+        first = self.active[1] is None
         # the detector searches below the horizon (level camera: the principal point's row)
-        self.current = (ConePipeline(self.labels, detector=self.p, camera=cam),
+        self.active = (ConePipeline(self.labels, detector=self.p, camera=cam),
                         (cam.width, cam.height))
         what = (f"{cam.width}x{cam.height} camera, searching below the horizon, "
                 f"row {cam.k[1, 2]:.1f}")
@@ -122,52 +122,42 @@ class ConeDetectorNode:
             if warning:
                 rospy.logwarn("cone_detector: %s", warning)
 
+    # --- the front end's stage (frame_front.FrameStage)
+    def current(self):
+        return self.active
+
+    def corroborate(self, width: int, height: int) -> None:
+        self.use(self.gate.corroborate(width, height))
+
+    def run(self, pipeline, image):
+        return pipeline.detect(image)
+
+    def failed(self, size, exc) -> str:
+        return f"detection failed on a {size[0]}x{size[1]} image: {exc!r}"
+
+    def publish(self, det, header) -> None:
+        if det is None:
+            return      # nothing but the heartbeat for an image without a cone
+        # the box first: homography_node prefers it
+        self.pub_box.publish(observation_msg(det, header))
+        if not det.touches_bottom:
+            # the ground contact, only where it shows: a box cut by the hood (or the image
+            # bottom) ends above it (a course converter would put the cone metres too far);
+            # the box carries such a cone
+            out = PointStamped()
+            out.header = header
+            out.point.x, out.point.y = det.bottom_center_px
+            self.pub_px.publish(out)
+
     @quiet_at_shutdown
     def on_image(self, msg: Image) -> None:
-        try:
-            image = image_to_numpy(msg, desired="rgb8")
-        except ImageConversionError as exc:   # one warning per kind of problem per 2 s
-            if self.warn.due(exc.kind, rospy.get_time()):
-                rospy.logwarn("cone_detector: dropping image on %s: %s", self.p.image_topic, exc)
+        frame = self.front.frame(msg, rospy.get_time(), self)
+        if frame is None:
             return
-        if self.order is not None:    # RGB or BGR data? checked against the palette
-            image, note = self.order.apply(image, self.found_last, msg.encoding,
-                                           self.p.image_topic)
-            if note:
-                rospy.logwarn("cone_detector: %s", note)
-        size = (image.shape[1], image.shape[0])
-        if self.current[1] is not None and size != self.current[1]:
-            self.use(self.gate.corroborate(*size))
-        pipeline, expected = self.current
-        if expected is not None and size != expected:
-            rospy.logwarn_throttle(2.0, "cone_detector: dropping %dx%d image: camera_info on %s "
-                                   "says %dx%d", size[0], size[1], self.p.camera_info_topic,
-                                   *expected)
-            return
-        try:
-            det = pipeline.detect(image)
-        except Exception as exc:   # a bad frame must not kill the node
-            rospy.logwarn_throttle(2.0, "cone_detector: detection failed on a %dx%d image: %r",
-                                   size[0], size[1], exc)
-            return
-        self.found_last = det is not None
-        if det is not None:
-            # the box first: homography_node prefers it
-            self.pub_box.publish(observation_msg(det, msg.header))
-            if not det.touches_bottom:
-                # the ground contact, only where it shows: a box cut by the hood (or the
-                # image bottom) ends above it (a course converter would put the cone metres
-                # too far); the box carries such a cone
-                out = PointStamped()
-                out.header = msg.header
-                out.point.x, out.point.y = det.bottom_center_px
-                self.pub_px.publish(out)
-        self.pub_heartbeat.publish(msg.header)
-        self.preview.offer(image, msg.header)
+        self.preview.offer(frame.image, msg.header)
         if self.pub_debug.get_num_connections() > 0:
-            view = draw_debug(image, det, pipeline.detector.mask)
+            view = draw_debug(frame.image, frame.result, frame.pipeline.detector.mask)
             self.pub_debug.publish(numpy_to_image(view, "rgb8", header=msg.header))
-
 
 def main() -> None:
     run_node("cone_detector", ConeDetectorNode,

@@ -37,10 +37,10 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera_info import CameraInfoGate, GateLog
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import LaneLine
-from visual_servoing_tesse.ros_image import ImageConversionError, image_to_numpy, numpy_to_image
+from visual_servoing_tesse.frame_front import FrameFront
+from visual_servoing_tesse.ros_image import numpy_to_image
 from visual_servoing_tesse.ros_node import (PreviewPublisher, StartupWait, quiet_at_shutdown,
                                            run_node)
-from visual_servoing_tesse.throttle import KeyedThrottle
 from visual_servoing_tesse.vision.channel_order import ChannelOrderCheck, ChannelOrderWatch
 from visual_servoing_tesse.perception import LanePipeline
 from visual_servoing_tesse.vision.lane import LaneFinder
@@ -78,12 +78,12 @@ class LineFinderNode:
         self.pub = rospy.Publisher(p.lane_line_topic, LaneLine, queue_size=1)
         self.pub_debug = rospy.Publisher(p.lane_debug_image_topic, Image, queue_size=1)
         self.preview = PreviewPublisher(p.lane_preview_topic, p.preview)
-        self.warn = KeyedThrottle(2.0)    # [s] per kind of bad image
         # The palette check needs label colors: a color camera's image has none (paint mode
         # trusts the encoding).
-        self.order = (ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
-                      if p.color_order == "auto" and p.lane_mask == "label" else None)
-        self.found_last = None            # did the last image hold the target label
+        order = (ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
+                 if p.color_order == "auto" and p.lane_mask == "label" else None)
+        self.front = FrameFront("line_finder", p.image_topic, p.camera_info_topic, order,
+                                rospy.logwarn, self.pub_heartbeat.publish)
         rospy.Subscriber(p.camera_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(p.image_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
         if p.lane_mask == "paint":
@@ -116,53 +116,43 @@ class LineFinderNode:
             if warning:
                 rospy.logwarn("line_finder: %s", warning)
 
+    # --- the front end's stage (frame_front.FrameStage)
+    def current(self):
+        with self.lock:
+            finder = self.finder
+        return finder, (finder.camera.width, finder.camera.height)
+
+    def corroborate(self, width: int, height: int) -> None:
+        self.use(self.gate.corroborate(width, height))
+
+    def run(self, finder, image):
+        return finder.find(image)
+
+    def failed(self, size, exc) -> str:
+        return f"no line from this image: {exc!r}"
+
+    def publish(self, line, header) -> None:
+        if line is not None:
+            out = LaneLine()
+            out.header = header
+            out.m, out.b = line.m, line.b
+            self.pub.publish(out)
+
     @quiet_at_shutdown
     def on_image(self, msg: Image) -> None:
         with self.lock:
-            finder = self.finder
-        if finder is None:
+            waiting = self.finder is None
+        if waiting:
             self.waiting_info.log("line_finder: no camera_info yet on %s; dropping image",
                                   self.p.camera_info_topic)
             return
-        try:
-            image = image_to_numpy(msg, desired="rgb8")
-        except ImageConversionError as exc:   # one warning per kind of problem per 2 s
-            if self.warn.due(exc.kind, rospy.get_time()):
-                rospy.logwarn("line_finder: dropping image on %s: %s", self.p.image_topic, exc)
+        frame = self.front.frame(msg, rospy.get_time(), self)
+        if frame is None:
             return
-        if self.order is not None:    # RGB or BGR data? checked against the palette
-            image, note = self.order.apply(image, self.found_last, msg.encoding,
-                                           self.p.image_topic)
-            if note:
-                rospy.logwarn("line_finder: %s", note)
-        cam = finder.camera
-        if (image.shape[1], image.shape[0]) != (cam.width, cam.height):
-            self.use(self.gate.corroborate(image.shape[1], image.shape[0]))
-            with self.lock:
-                finder = self.finder
-            cam = finder.camera
-        if (image.shape[1], image.shape[0]) != (cam.width, cam.height):
-            rospy.logwarn_throttle(2.0, "line_finder: dropping %dx%d image: camera_info on %s "
-                                   "says %dx%d", image.shape[1], image.shape[0],
-                                   self.p.camera_info_topic, cam.width, cam.height)
-            return
-        try:
-            line = finder.find(image)
-        except Exception as exc:   # a bad frame must not kill the node
-            rospy.logwarn_throttle(2.0, "line_finder: no line from this image: %r", exc)
-            return
-        self.found_last = line is not None
-        if line is not None:
-            out = LaneLine()
-            out.header = msg.header
-            out.m, out.b = line.m, line.b
-            self.pub.publish(out)
-        self.pub_heartbeat.publish(msg.header)
-        self.preview.offer(image, msg.header)
+        self.preview.offer(frame.image, msg.header)
         if self.pub_debug.get_num_connections() > 0:
-            view = draw_debug(image, finder, line)
+            view = draw_debug(frame.image, frame.pipeline, frame.result)
             self.pub_debug.publish(numpy_to_image(view, "rgb8", header=msg.header))
-
 
 def main() -> None:
     run_node("line_finder", LineFinderNode,

@@ -36,7 +36,7 @@ class Stub:
 
 def cone_detector(module):
     node = module.ConeDetectorNode.__new__(module.ConeDetectorNode)
-    node.labels, node.p, node.current = None, None, (Stub(), None)
+    node.labels, node.p, node.active = None, None, (Stub(), None)
     module.ConePipeline = Stub
     return node
 
