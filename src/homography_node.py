@@ -30,6 +30,7 @@ pixels, cone boxes from an image of another size or outside it, non-finite lane
 lines, and anything before the first camera_info. Bad params: it exits at start-up
 (code 2) naming the key.
 """
+import math
 import threading
 
 import numpy as np
@@ -38,7 +39,7 @@ from geometry_msgs.msg import PointStamped, Vector3
 from sensor_msgs.msg import CameraInfo
 from visualization_msgs.msg import Marker
 
-from visual_servoing_tesse.clock_skew import ClockSkew
+from visual_servoing_tesse.clock_skew import StampFreshness
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.camera_info import CameraInfoGate, GateLog
@@ -88,8 +89,9 @@ class HomographyNode:
         self.last_box_time = None   # rospy.Time a box last arrived (wall/sim clock)
         self.gate = CameraInfoGate(p.camera_mount, p.camera_info_adopt_after)
         self.gate_log = GateLog()           # one warning per kind of camera_info problem
-        self.skew = ClockSkew()     # learned from the inputs' (the images') stamps
-        self.last_now = -1.0
+        # the skew learned from the inputs' (the images') stamps; no limit ahead: a stamp
+        # ahead of this clock is no older than max_age
+        self.fresh = StampFreshness(p.max_age, ahead=math.inf, limit="max_age")
         self.pub_cone = rospy.Publisher(p.cone_topic, cone_location, queue_size=1)
         self.pub_stamped = rospy.Publisher(p.cone_stamped_topic, PointStamped, queue_size=1)
         self.pub_marker = rospy.Publisher(p.cone_marker_topic, Marker, queue_size=1)
@@ -145,18 +147,14 @@ class HomographyNode:
                 # use_sim_time before the first /clock: no time to judge the stamp by (and
                 # learning the clock skew from it would latch a wrong offset)
                 return None
-            if now < self.last_now - 1e-3:
-                self.skew.reset()           # the clock went back (restarted simulator)
-            self.last_now = now
-            note = self.skew.observe(stamp, now)
+            note = self.fresh.observe(stamp, now, clock_back_resets=True)
             if note:
                 rospy.logwarn("homography_node: %s", note)
-            age = self.skew.age(stamp, now)
-            if age > self.p.max_age:
-                if self.skew.learning:
+            fresh = self.fresh.judge(stamp, now)
+            if fresh.why is not None:
+                if fresh.learning:
                     return None     # the first inputs: skew or staleness not told apart yet
-                rospy.logwarn_throttle(2.0, "homography_node: %s is %.2f s old (> max_age %.2f); "
-                                       "dropped", what, age, self.p.max_age)
+                rospy.logwarn_throttle(2.0, "homography_node: %s %s; dropped", what, fresh.why)
                 return None
         return camera
 

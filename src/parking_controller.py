@@ -56,7 +56,7 @@ from geometry_msgs.msg import PointStamped, Vector3
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Float32, Header, String
 
-from visual_servoing_tesse.clock_skew import ClockSkew
+from visual_servoing_tesse.clock_skew import StampFreshness
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import controller_params
@@ -65,9 +65,6 @@ from visual_servoing_tesse.msg import cone_location, parking_error
 from visual_servoing_tesse.ros_image import serialized_stamp
 from visual_servoing_tesse.ros_node import run_node, shutting_down
 
-#: [s] a stamp this far ahead of this node's clock is still fresh (this node's /clock trails
-#: the simulator's by a tick or so)
-STAMP_AHEAD = 0.1
 LANE_END_AFTER = 2.0   # [s] no lane line this long (car stopped): the lane has ended
 
 
@@ -89,7 +86,8 @@ class ParkingControllerNode:
         self.start_params = self.params
         node = self.params.node
         self.lock = threading.Lock()
-        self.skew = ClockSkew()     # learned from the heartbeats' (the images') stamps
+        # the skew learned from the heartbeats' (the images') stamps
+        self.fresh = StampFreshness(self.params.node.max_stamp_age, limit="max_stamp_age")
         self.controller = Controller(self.params)
         self.last_phase = None
         self.stopping = False       # stop_car ran: no more ticks
@@ -177,6 +175,7 @@ class ParkingControllerNode:
         with self.lock:
             self.params = new
             self.controller.set_params(new)
+            self.fresh.max_age = new.node.max_stamp_age
         if "refused" in config:
             config["refused"] = ""
         rospy.loginfo("%s: reconfigured %s", self.name, changes)
@@ -215,12 +214,9 @@ class ParkingControllerNode:
     # --- inputs: convert and hand over
     def stamp_time(self, stamp, now: float) -> float:
         """When the image behind a message arriving ``now`` with this stamp was taken."""
-        node = self.params.node
-        t = self.skew.local(stamp.to_sec())
-        if not stamp.is_zero() and not self.skew.learning and \
-                -STAMP_AHEAD <= now - t <= node.max_stamp_age:
-            return t
-        return now - node.measurement_latency
+        if self.fresh.judge(stamp.to_sec(), now).trusted:
+            return self.fresh.local(stamp.to_sec())
+        return now - self.params.node.measurement_latency
 
     def plausible(self, x: float, y: float, topic: str) -> bool:
         """The controller's plausibility check, with a throttled warning when it drops."""
@@ -241,14 +237,12 @@ class ParkingControllerNode:
             if not self.plausible(x, y, self.params.node.target_topic):
                 return
             stamp = msg.header.stamp
-            age = now - self.skew.local(stamp.to_sec())
-            if not stamp.is_zero() and not self.skew.learning and \
-                    not -STAMP_AHEAD <= age <= self.params.node.max_stamp_age:
+            fresh = self.fresh.judge(stamp.to_sec(), now)
+            if fresh.rejected:
                 # stale (or from the future): dropped, not re-dated as if fresh (issue #22)
                 rospy.logwarn_throttle(
-                    2.0, f"{self.name}: target {age:.2f} s old on "
-                    f"{self.params.node.target_topic} dropped (max_stamp_age "
-                    f"{self.params.node.max_stamp_age} s)")
+                    2.0, f"{self.name}: target on {self.params.node.target_topic} dropped: "
+                    f"{fresh.why}")
                 return
             self.controller.on_target(self.stamp_time(stamp, now), x, y, now=now)
 
@@ -300,7 +294,7 @@ class ParkingControllerNode:
         # from our homography_node is then dated by its stamp); never the pixels
         stamp = serialized_stamp(getattr(msg, "_buff", b""))
         if stamp is not None:
-            note = self.skew.observe(stamp, now)
+            note = self.fresh.observe(stamp, now)
             if note:
                 rospy.logwarn("%s: %s", self.name, note)
         with self.lock:
@@ -314,11 +308,9 @@ class ParkingControllerNode:
                                    f"{self.params.node.odometry_topic} dropped: {problem}")
             return
         now = rospy.get_time()
-        stamp = self.skew.local(msg.header.stamp.to_sec())
+        stamp = msg.header.stamp.to_sec()
         # On the images' clock (their stamps date the measurements) unless it is not ours.
-        fresh = not self.skew.learning and \
-            -STAMP_AHEAD <= now - stamp <= self.params.node.max_stamp_age
-        t = stamp if fresh else now
+        t = self.fresh.local(stamp) if self.fresh.judge(stamp, now).trusted else now
         with self.lock:
             self.controller.on_odometry(t, pose)
 
@@ -336,16 +328,17 @@ class ParkingControllerNode:
                                    f"{self.params.node.heartbeat_topic} does not count as a "
                                    "frame (the image's stamp is needed to judge its age)")
             return
-        note = self.skew.observe(msg.stamp.to_sec(), now)
+        note = self.fresh.observe(msg.stamp.to_sec(), now)
         if note:
             rospy.logwarn("%s: %s", self.name, note)
-        age = self.skew.age(msg.stamp.to_sec(), now)
-        if not -STAMP_AHEAD <= age <= self.params.node.max_stamp_age:
-            if self.skew.learning:
+        fresh = self.fresh.judge(msg.stamp.to_sec(), now)
+        if fresh.why is not None:
+            if fresh.learning:
                 return      # the first frames: skew or staleness is not told apart yet
-            rospy.logwarn_throttle(2.0, f"{self.name}: camera frame {age:.2f} s old on "
-                                   f"{self.params.node.heartbeat_topic} does not count "
-                                   f"(max_stamp_age {self.params.node.max_stamp_age} s)")
+            # the rule the stamp breaks: too old, or too far ahead (issue #26)
+            rospy.logwarn_throttle(2.0, f"{self.name}: camera frame on "
+                                   f"{self.params.node.heartbeat_topic} does not count: "
+                                   f"{fresh.why}")
             return
         with self.lock:
             self.controller.on_frame(now)
@@ -427,7 +420,7 @@ class ParkingControllerNode:
             if cte is not None and math.isfinite(cte):
                 self.cross_track_pub.publish(Float32(cte))
         if out.status == "clock_jump":
-            self.skew.reset()
+            self.fresh.reset()
             rospy.logwarn("%s: the clock went back (simulator restarted?): tracker, odometry "
                           "and watchdogs restarted", self.name)
         else:

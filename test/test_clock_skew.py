@@ -70,3 +70,53 @@ def test_stamps_clamped_at_the_simulators_start_are_not_taken_for_no_skew():
     notes = [x for x in notes if x]
     assert s.offset == pytest.approx(1.5, abs=0.01)
     assert any("behind" in x for x in notes)
+
+
+def learned(max_age=0.5, **kw):
+    from visual_servoing_tesse.clock_skew import StampFreshness
+    f = StampFreshness(max_age, limit="max_stamp_age", **kw)
+    for i in range(20):                      # stamps on this clock: offset 0
+        f.observe(100.0 + 0.1 * i, 100.02 + 0.1 * i)
+    assert not f.learning
+    return f
+
+
+def test_stamp_freshness_window():
+    f = learned()
+    assert f.judge(99.6, 100.0).trusted                         # 0.4 s old
+    assert f.judge(100.05, 100.0).trusted                       # 0.05 s ahead: allowed
+    old = f.judge(99.0, 100.0)
+    assert old.rejected and old.why == "1.00 s old (> max_stamp_age 0.5 s)"
+    zero = f.judge(0.0, 100.0)
+    assert zero.zero and not zero.trusted and not zero.rejected
+
+
+def test_a_stamp_too_far_ahead_names_the_ahead_rule_not_max_age():
+    """issue #26 item 6: a frame stamped 0.15 s ahead broke the 0.1 s-ahead window, not
+    max_stamp_age; the reason says so, with a positive figure."""
+    ahead = learned().judge(100.15, 100.0)
+    assert ahead.rejected and ahead.age == pytest.approx(-0.15)
+    assert ahead.why == ("stamped 0.15 s ahead of this node's clock (> the 0.1 s a stamp "
+                         "may lead it)")
+    assert "max_stamp_age" not in ahead.why
+
+
+def test_stamp_freshness_while_learning_trusts_nothing_and_rejects_nothing():
+    from visual_servoing_tesse.clock_skew import StampFreshness
+    f = StampFreshness(0.5)
+    v = f.judge(90.0, 100.0)
+    assert v.learning and v.why is not None and not v.rejected and not v.trusted
+
+
+def test_stamp_freshness_forgets_the_skew_when_the_clock_goes_back():
+    f = learned()
+    f.observe(200.0, 200.0, clock_back_resets=True)
+    assert not f.learning
+    f.observe(1.0, 1.0, clock_back_resets=True)                  # restarted simulator
+    assert f.learning
+
+
+def test_the_offline_window_is_the_nodes():
+    from visual_servoing_tesse.clock_skew import within
+    assert within(0.5, 0.5) and within(-0.1, 0.5)
+    assert not within(0.51, 0.5) and not within(-0.11, 0.5)

@@ -12,7 +12,7 @@ pytest.importorskip("rospy")
 pytest.importorskip("ackermann_msgs.msg", reason="workspace not built/sourced: make build")
 pytest.importorskip("visual_servoing_tesse.msg", reason="workspace not built/sourced")
 
-from visual_servoing_tesse.clock_skew import ClockSkew  # noqa: E402
+from visual_servoing_tesse.clock_skew import StampFreshness  # noqa: E402
 from visual_servoing_tesse.control.controller import Controller  # noqa: E402
 from visual_servoing_tesse.control.params import load_controller_params  # noqa: E402
 
@@ -31,11 +31,11 @@ def logs(node_module, monkeypatch):
 
 
 def fake_node(node_module):
-    skew = ClockSkew()
-    skew.offset = 0.0                        # learned: the stamps are on this clock
+    fresh = StampFreshness(PARAMS.node.max_stamp_age, limit="max_stamp_age")
+    fresh.skew.offset = 0.0                  # learned: the stamps are on this clock
     published = []
     node = types.SimpleNamespace(
-        params=PARAMS, name="/parking_controller", lock=threading.Lock(), skew=skew,
+        params=PARAMS, name="/parking_controller", lock=threading.Lock(), fresh=fresh,
         controller=Controller(PARAMS),
         reaction_pub=types.SimpleNamespace(publish=lambda m: published.append(m.data)),
         published=published, stamped_seen=True)      # (issue #23's course-topic fallback)

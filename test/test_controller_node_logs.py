@@ -76,10 +76,10 @@ class FakeController:
 
 @pytest.fixture
 def inputs_node(node_module, monkeypatch):
-    """A ParkingControllerNode's input half: real ClockSkew, a recording controller, the
+    """A ParkingControllerNode's input half: real StampFreshness, a recording controller, the
     clock at 100 s; its warnings (with their throttle periods) in ``node.warned``."""
     import threading
-    from visual_servoing_tesse.clock_skew import ClockSkew
+    from visual_servoing_tesse.clock_skew import StampFreshness
     rospy = node_module.rospy
     warned = []
     monkeypatch.setattr(rospy, "get_time", lambda: 100.0)
@@ -89,7 +89,8 @@ def inputs_node(node_module, monkeypatch):
     params = types.SimpleNamespace(node=types.SimpleNamespace(
         max_stamp_age=0.5, measurement_latency=0.1, heartbeat_topic="/cone_detector/heartbeat",
         odometry_topic="/tesse/odom"))
-    node = types.SimpleNamespace(name="/parking_controller", params=params, skew=ClockSkew(),
+    node = types.SimpleNamespace(name="/parking_controller", params=params,
+                                 fresh=StampFreshness(0.5, limit="max_stamp_age"),
                                  lock=threading.Lock(), controller=FakeController(),
                                  warned=warned, heartbeat_seen=True, stamped_seen=True)
     return node

@@ -9,11 +9,14 @@ first message on and constant; staleness comes later. ``ClockSkew`` watches the 
 constant it takes the smallest one as the offset (the skew plus the shortest transport
 delay) and from then on judges ``age`` against it: freshness by arrival. Otherwise the
 offset is 0 and a later jump in the delay is staleness, as it should be. ``reset`` on a
-clock jump. ROS-free: times are float seconds.
+clock jump. ``StampFreshness`` is the freshness rule built on it that every node applies
+(homography_node, parking_controller) and the offline loop mirrors. ROS-free: times are
+float seconds.
 """
 from __future__ import annotations
 
 import statistics
+from dataclasses import dataclass
 from typing import List, Optional
 
 
@@ -70,3 +73,80 @@ class ClockSkew:
     def age(self, stamp: float, now: float) -> float:
         """[s] how old a message is, skew removed."""
         return now - self.local(stamp)
+
+
+#: [s] a stamp this far ahead of this node's clock is still fresh (a node's /clock trails
+#: the simulator's by a tick or so)
+STAMP_AHEAD = 0.1
+
+
+def within(age: float, max_age: float, ahead: float = STAMP_AHEAD) -> bool:
+    """Is a message ``age`` seconds old (skew removed; negative: stamped ahead) fresh: not
+    older than ``max_age`` and not ahead by more than ``ahead``?"""
+    return -ahead <= age <= max_age
+
+
+@dataclass(frozen=True)
+class Freshness:
+    """One stamp judged by a ``StampFreshness``."""
+    age: float          # [s] skew removed; negative: stamped ahead of this node's clock
+    zero: bool          # stamp 0: no age to judge
+    learning: bool      # the skew is still being learned: skew and staleness not told apart
+    why: Optional[str]  # the rule the age breaks ("0.62 s old (> max_age 0.5 s)"), or None
+
+    @property
+    def trusted(self) -> bool:
+        """The stamp dates the message: set, skew known, inside the window."""
+        return not self.zero and not self.learning and self.why is None
+
+    @property
+    def rejected(self) -> bool:
+        """The message is stale or from the future beyond doubt: set, skew known, outside."""
+        return not self.zero and not self.learning and self.why is not None
+
+
+class StampFreshness:
+    """The freshness rule of stamped inputs, one per node: the stamps' skew to this node's
+    clock is learned (``ClockSkew``), then a message is fresh while its age is at most
+    ``max_age`` and it is stamped at most ``ahead`` seconds in the future. ``limit`` names
+    ``max_age`` in messages (the node's param name)."""
+
+    def __init__(self, max_age: float, ahead: float = STAMP_AHEAD, limit: str = "max_age",
+                 skew: Optional[ClockSkew] = None):
+        self.max_age = max_age      # [s]
+        self.ahead = ahead          # [s]
+        self.limit = limit
+        self.skew = skew if skew is not None else ClockSkew()
+        self.last_now: Optional[float] = None
+
+    @property
+    def learning(self) -> bool:
+        return self.skew.learning
+
+    def reset(self) -> None:
+        self.skew.reset()
+
+    def observe(self, stamp: float, now: float, clock_back_resets: bool = False
+                ) -> Optional[str]:
+        """Teach the skew one (stamp, arrival) pair; its diagnosis to log once, or None.
+        ``clock_back_resets``: a clock that went back (a restarted simulator) first forgets
+        the skew (for nodes that get no other word of the jump)."""
+        if clock_back_resets:
+            if self.last_now is not None and now < self.last_now - 1e-3:
+                self.skew.reset()
+            self.last_now = now
+        return self.skew.observe(stamp, now)
+
+    def local(self, stamp: float) -> float:
+        return self.skew.local(stamp)
+
+    def judge(self, stamp: float, now: float) -> Freshness:
+        """Judge a message stamped ``stamp`` (0: unset) that arrived ``now``."""
+        age = self.skew.age(stamp, now)
+        why = None
+        if age > self.max_age:
+            why = f"{age:.2f} s old (> {self.limit} {self.max_age:g} s)"
+        elif age < -self.ahead:
+            why = (f"stamped {-age:.2f} s ahead of this node's clock (> the {self.ahead:g} s "
+                   f"a stamp may lead it)")
+        return Freshness(age, stamp == 0.0, self.skew.learning, why)

@@ -11,6 +11,7 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
+from visual_servoing_tesse.clock_skew import within
 from visual_servoing_tesse.config import from_mapping, load_yaml
 from visual_servoing_tesse.control.command import DriveCommand
 from visual_servoing_tesse.control.controller import ControlOutput, Controller
@@ -42,18 +43,13 @@ class Trace:
         return np.array([r[i] for r in self.rows], dtype=object if name == "phase" else float)
 
 
-#: [s] how far ahead of the controller's clock a stamp may be and still count (the
-#: parking_controller node's STAMP_AHEAD; the node script imports rospy, so it is mirrored)
-STAMP_AHEAD = 0.1
-
-
 def dated(now: float, stamp: float, node) -> Optional[float]:
     """The time the controller gives a measurement stamped ``stamp`` arriving ``now``, or
     None when the node drops it: what parking_controller's ``on_target`` does, with one
     clock (no skew to learn, every stamp set): the stamp when it is not older than
-    ``max_stamp_age`` nor ahead by more than STAMP_AHEAD; a stale one is dropped, not
-    re-dated (issue #22). ``node``: NodeParams."""
-    if -STAMP_AHEAD <= now - stamp <= node.max_stamp_age:
+    ``max_stamp_age`` nor ahead by more than clock_skew.STAMP_AHEAD; a stale one is
+    dropped, not re-dated (issue #22). ``node``: NodeParams."""
+    if within(now - stamp, node.max_stamp_age):
         return stamp
     return None
 
@@ -61,7 +57,7 @@ def dated(now: float, stamp: float, node) -> Optional[float]:
 def heartbeat_counts(now: float, stamp: float, node) -> bool:
     """Does a heartbeat stamped ``stamp`` arriving ``now`` feed the camera watchdog (the
     node's ``on_heartbeat``: not older than max_stamp_age, not ahead)?"""
-    return -STAMP_AHEAD <= now - stamp <= node.max_stamp_age
+    return within(now - stamp, node.max_stamp_age)
 
 
 def drive_gate(params_dir: str) -> Tuple[DriveGate, float]:
