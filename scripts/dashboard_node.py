@@ -74,7 +74,7 @@ from visual_servoing_tesse.dashboard.validate import (RequestError, numeric_fiel
                                                       validate_key, validate_series)
 from visual_servoing_tesse.geometry.camera import (CameraMount, PinholeCamera, validate_k)
 from visual_servoing_tesse.geometry.homography import GroundHomography
-from visual_servoing_tesse.geometry.pose import yaw_from_quaternion
+from visual_servoing_tesse.ros_msgs import drive_msg, odometry_to_pose
 from visual_servoing_tesse.msg import ConeObservation, LaneLine, cone_location, parking_error
 from visual_servoing_tesse.ros_image import (ImageConversionError, compressed_to_numpy,
                                              image_to_numpy)
@@ -347,10 +347,10 @@ class Dashboard:
             self.phase = msg.data
 
     def on_odom(self, msg):
-        p, q = msg.pose.pose.position, msg.pose.pose.orientation
-        pose = (p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
-        if not all(math.isfinite(v) for v in pose):
+        pose, _problem = odometry_to_pose(msg)
+        if pose is None:
             return
+        pose = (pose.x, pose.y, pose.yaw)
         now = time.time()
         with self.lock:
             self.pose = pose
@@ -618,10 +618,8 @@ class Dashboard:
             self.publish(Command())
 
     def publish(self, cmd):
-        msg = AckermannDriveStamped()
-        msg.header.stamp = self.clock.now() or rospy.Time()   # zero: no clock yet
-        msg.header.frame_id = "base_link_gt"
-        msg.drive.speed, msg.drive.steering_angle = cmd.speed, cmd.steer
+        msg = drive_msg(cmd.speed, cmd.steer, "base_link_gt",
+                        self.clock.now() or rospy.Time())      # zero: no clock yet
         try:
             self.drive_pub.publish(msg)
         except rospy.ROSException:

@@ -32,6 +32,7 @@ import rosgraph
 import rospy
 from ackermann_msgs.msg import AckermannDriveStamped
 
+from visual_servoing_tesse.ros_msgs import drive_msg
 from visual_servoing_tesse.teleop import (YIELD_TO, Command, TeleopParams, apply_key,
                                           split_keys, status_line, yielding_to)
 from visual_servoing_tesse.topics import load_topics
@@ -85,12 +86,7 @@ class TerminalTeleop:
 
     # --- output
     def make_msg(self, cmd: Command) -> AckermannDriveStamped:
-        msg = AckermannDriveStamped()
-        msg.header.stamp = rospy.Time.now()
-        msg.header.frame_id = self.frame_id
-        msg.drive.speed = cmd.speed
-        msg.drive.steering_angle = cmd.steer
-        return msg
+        return drive_msg(cmd.speed, cmd.steer, self.frame_id)
 
     def tick(self, _event):
         with self.lock:

@@ -29,6 +29,7 @@ from ackermann_msgs.msg import AckermannDriveStamped
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.control.drive_gate import (FRESH, RELEASED, START, STOPPING, TIMEOUT,
                                                    watchdog_setup)
+from visual_servoing_tesse.ros_msgs import drive_msg
 from visual_servoing_tesse.ros_node import run_node, shutting_down
 from visual_servoing_tesse.throttle import KeyedThrottle
 
@@ -72,12 +73,7 @@ class DriveWatchdogNode:
             self.pub = None
 
     def _send(self, command, stamp=None):
-        msg = AckermannDriveStamped()
-        msg.header.stamp = rospy.Time.now() if stamp is None else stamp
-        msg.header.frame_id = self.frame_id
-        msg.drive.speed = command.speed
-        msg.drive.steering_angle = command.steer
-        self.pub.publish(msg)
+        self.pub.publish(drive_msg(command.speed, command.steer, self.frame_id, stamp))
 
     # --- callbacks
     def on_command(self, msg):

@@ -60,9 +60,9 @@ from visual_servoing_tesse.clock_skew import StampFreshness
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import controller_params
-from visual_servoing_tesse.geometry.pose import odometry_pose
 from visual_servoing_tesse.msg import cone_location, parking_error
 from visual_servoing_tesse.ros_image import serialized_stamp
+from visual_servoing_tesse.ros_msgs import drive_msg, odometry_to_pose
 from visual_servoing_tesse.ros_node import run_node, shutting_down
 
 LANE_END_AFTER = 2.0   # [s] no lane line this long (car stopped): the lane has ended
@@ -301,8 +301,7 @@ class ParkingControllerNode:
             self.controller.on_frame(now)
 
     def on_odom(self, msg):
-        p, q = msg.pose.pose.position, msg.pose.pose.orientation
-        pose, problem = odometry_pose(p.x, p.y, q.x, q.y, q.z, q.w)
+        pose, problem = odometry_to_pose(msg)
         if pose is None:
             rospy.logwarn_throttle(2.0, f"{self.name}: odometry on "
                                    f"{self.params.node.odometry_topic} dropped: {problem}")
@@ -355,12 +354,7 @@ class ParkingControllerNode:
 
     # --- outputs
     def publish_drive(self, speed: float, steer: float) -> None:
-        drive = AckermannDriveStamped()
-        drive.header.stamp = rospy.Time.now()
-        drive.header.frame_id = self.params.node.frame_id
-        drive.drive.speed = speed
-        drive.drive.steering_angle = steer
-        self.drive_pub.publish(drive)
+        self.drive_pub.publish(drive_msg(speed, steer, self.params.node.frame_id))
 
     def stop_car(self) -> None:
         """Zero speed (TESSE keeps executing the last command): on shutdown and fatal errors.
