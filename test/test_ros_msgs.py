@@ -17,7 +17,10 @@ def test_drive_msg_carries_speed_steer_frame_and_the_given_stamp():
     assert msg.header.stamp.to_sec() == pytest.approx(12.5)
 
 
-def odom(x=1.0, y=2.0, qz=math.sin(0.25), qw=math.cos(0.25)):
+HALF_TURN_QZ, HALF_TURN_QW = math.sin(0.25), math.cos(0.25)      # yaw 0.5 rad
+
+
+def odom(x=1.0, y=2.0, qz=HALF_TURN_QZ, qw=HALF_TURN_QW):
     position = types.SimpleNamespace(x=x, y=y, z=0.0)
     orientation = types.SimpleNamespace(x=0.0, y=0.0, z=qz, w=qw)
     return types.SimpleNamespace(pose=types.SimpleNamespace(
