@@ -82,6 +82,7 @@ from visual_servoing_tesse.robot import default_robot, robot_from_mapping
 from visual_servoing_tesse.teleop import (DRIVE_WATCHDOG, Command, TeleopParams, apply_key,
                                           yielding_to)
 from visual_servoing_tesse.topics import SHARED_KEYS, load_topics
+from visual_servoing_tesse.vision.cone import BoxPreference
 
 #: the plots a page starts with: (topics.yaml key, field)
 DEFAULT_SERIES = [("parking_error_topic", "x_error"), ("parking_error_topic", "y_error"),
@@ -212,6 +213,7 @@ class Dashboard:
         self.cone_base = None            # base_link_gt (x, y) and wall time
         self.cone_gt = None
         self.box = None                  # (stamp, (u0, v0, u1, v1), ground_px)
+        self.box_pref = BoxPreference(1.0)   # [s] a box this recent wins over the pixel
         self.lane = None                 # (stamp, m, b)
         self.lane_gt = None
         self.drive = None                # (speed, steer, who, wall)
@@ -375,14 +377,14 @@ class Dashboard:
 
     def on_cone_px(self, msg):
         with self.lock:
-            if self.box is not None and self.box[1] is not None \
-                    and time.time() - self.box[3] < 1.0:
+            if self.box_pref.preferred(time.time()):
                 return      # boxes arrive: they carry the same point
             self.box = (msg.header.stamp.to_sec(), None, (msg.point.x, msg.point.y),
                         time.time())
 
     def on_box(self, msg):
         with self.lock:
+            self.box_pref.box(time.time())
             self.box = (msg.header.stamp.to_sec(), (msg.u_min, msg.v_min, msg.u_max, msg.v_max),
                         (msg.bottom_u, msg.bottom_v), time.time())
 

@@ -46,7 +46,7 @@ from visual_servoing_tesse.geometry.camera_info import CameraInfoGate, GateLog
 from visual_servoing_tesse.msg import ConeObservation, LaneLine, cone_location
 from visual_servoing_tesse.perception import ConePipeline, LanePipeline
 from visual_servoing_tesse.ros_node import StartupWait, quiet_at_shutdown, run_node
-from visual_servoing_tesse.vision.cone import ConeDetection
+from visual_servoing_tesse.vision.cone import BoxPreference, ConeDetection
 from visual_servoing_tesse.node_params import HomographyNodeParams, read_node_params
 
 
@@ -86,7 +86,7 @@ class HomographyNode:
         self.pub_size = rospy.Publisher(p.cone_size_topic, Vector3, queue_size=1, latch=True)
         self.lock = threading.Lock()
         self.waiting_info = StartupWait()   # INFO at start-up, WARN if it lasts
-        self.last_box_time = None   # rospy.Time a box last arrived (wall/sim clock)
+        self.box_pref = BoxPreference(p.box_preferred_for)
         self.gate = CameraInfoGate(p.camera_mount, p.camera_info_adopt_after)
         self.gate_log = GateLog()           # one warning per kind of camera_info problem
         # the skew learned from the inputs' (the images') stamps; no limit ahead: a stamp
@@ -159,7 +159,7 @@ class HomographyNode:
         return camera
 
     def on_cone_box(self, msg) -> None:
-        self.last_box_time = rospy.Time.now()
+        self.box_pref.box(rospy.get_time())
         self.use(self.gate.corroborate(int(msg.image_width), int(msg.image_height)))
         camera = self._ready(msg.header, "cone box")
         if camera is None:
@@ -194,16 +194,8 @@ class HomographyNode:
         self.pub_size.publish(Vector3(d.height, d.r_base, d.r_top))
 
     def boxes_preferred(self) -> bool:
-        """Does the cone come as boxes too? A box publisher is connected, or a box was recent.
-
-        The pixel and the box of one image travel on two connections and may arrive in
-        either order; with the cone's base under the hood the pixel alone is wrong by
-        metres, so it is used only when no detector publishes boxes.
-        """
-        if self.box_sub.get_num_connections() > 0:
-            return True
-        return self.last_box_time is not None and self.p.box_preferred_for > 0 and (
-            rospy.Time.now() - self.last_box_time).to_sec() < self.p.box_preferred_for
+        """Does the cone come as boxes too (``vision.cone.BoxPreference``)?"""
+        return self.box_pref.preferred(rospy.get_time(), self.box_sub.get_num_connections() > 0)
 
     def on_cone_px(self, msg: PointStamped) -> None:
         cam = self._ready(msg.header, "cone pixel")

@@ -125,3 +125,15 @@ def test_search_below_the_horizon_only():
     assert det.mask[:int(hv)].max() == 0
     # Without the horizon the patch wins: it is larger and plausible.
     assert detector().detect(img).bbox[1] == 100
+
+
+def test_box_preference_window_and_connection():
+    from visual_servoing_tesse.vision.cone import BoxPreference
+    pref = BoxPreference(1.0)
+    assert not pref.preferred(5.0)
+    assert pref.preferred(5.0, connected=True)
+    pref.box(5.0)
+    assert pref.preferred(5.9) and not pref.preferred(6.0)
+    only_connection = BoxPreference(0.0)
+    only_connection.box(5.0)
+    assert not only_connection.preferred(5.0)

@@ -80,6 +80,27 @@ class ConeDetection:
         return not self.touches_bottom
 
 
+class BoxPreference:
+    """Box or pixel: one detector's cone comes as a box (ConeObservation) and as its ground
+    contact pixel, on two connections, in either order; with the cone's base under the
+    hood the pixel alone is wrong by metres. So the pixel is used only while no box
+    publisher is connected and no box arrived within ``window`` seconds (0: only a
+    connection counts). homography_node and the dashboard decide by it."""
+
+    def __init__(self, window: float):
+        self.window = window                    # [s]
+        self.last: Optional[float] = None       # [s] when the last box arrived
+
+    def box(self, now: float) -> None:
+        self.last = now
+
+    def preferred(self, now: float, connected: bool = False) -> bool:
+        """Are boxes preferred at ``now`` (``connected``: a box publisher is)?"""
+        if connected:
+            return True
+        return self.last is not None and self.window > 0 and now - self.last < self.window
+
+
 class ConeDetector:
     """Finds the cone by its label color: ``detect(image_rgb) -> ConeDetection | None``.
 
