@@ -30,7 +30,7 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.control.drive_gate import (FRESH, RELEASED, START, STOPPING, TIMEOUT,
                                                    watchdog_setup)
 from visual_servoing_tesse.ros_msgs import drive_msg
-from visual_servoing_tesse.ros_node import run_node, shutting_down
+from visual_servoing_tesse.ros_node import guard_timer, run_node
 from visual_servoing_tesse.throttle import KeyedThrottle
 
 
@@ -99,20 +99,17 @@ class DriveWatchdogNode:
         now = rospy.get_time()
         if now <= 0.0:
             return              # sim time before the first /clock: nothing to judge
-        try:
-            with self.lock:
-                decision = self.gate.on_tick(now)
-                if decision.command is not None:
-                    self._engage()
-                    self._send(decision.command)
-                elif not decision.engaged:
-                    self._release()
-                self._note(decision.reason, now)
-        except rospy.ROSException:
-            if not shutting_down():
-                self._fatal()
-        except Exception:   # noqa: BLE001 - a dead timer thread would leave a silent gate
-            self._fatal()
+        guard_timer(lambda: self._check(now), self._fatal)
+
+    def _check(self, now: float) -> None:
+        with self.lock:
+            decision = self.gate.on_tick(now)
+            if decision.command is not None:
+                self._engage()
+                self._send(decision.command)
+            elif not decision.engaged:
+                self._release()
+            self._note(decision.reason, now)
 
     def _fatal(self):
         """The check itself failed: a zero if possible, then exit so roslaunch respawns a

@@ -1,6 +1,4 @@
-"""Shared pytest fixtures: repo paths, the optional ../shared data, the controller node's
-module."""
-import importlib.util
+"""Shared pytest fixtures: repo paths, the optional ../shared data."""
 import os
 
 import pytest
@@ -20,14 +18,3 @@ def shared_dir() -> str:
     if not os.path.isdir(SHARED):
         pytest.skip(f"../shared not found at {SHARED}: course data tests skipped")
     return SHARED
-
-
-@pytest.fixture
-def node_module():
-    """src/parking_controller.py loaded as a module (its tests fake rospy around it; they
-    skip first where the workspace is not built)."""
-    spec = importlib.util.spec_from_file_location(
-        "parking_controller_node", os.path.join(REPO, "src", "parking_controller.py"))
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module

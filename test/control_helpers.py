@@ -13,3 +13,19 @@ def drive(ctl, t, cone, pose=ORIGIN, frame=True):
     if cone is not None:
         ctl.on_target(t, *cone)
     return ctl.step(t)
+
+
+class RecordingLog:
+    """The ``log`` of control.inputs / control.status_log, recording (level, text, every)."""
+
+    def __init__(self):
+        self.lines = []
+
+    def info(self, text):
+        self.lines.append(("INFO", text, None))
+
+    def warn(self, text, every=None, key=None):
+        self.lines.append(("WARN", text, every))
+
+    def texts(self, level=None):
+        return [t for lv, t, _ in self.lines if level is None or lv == level]

@@ -1,49 +1,41 @@
-"""parking_controller's status log: start-up waits and a lane's end at INFO (once), a stop
-after that at WARN. Drives ParkingControllerNode.log_status with rospy's log calls caught."""
+"""parking_controller's status log (control.status_log.StatusLog): start-up waits and a
+lane's end at INFO (once), a stop after that at WARN; and its inputs
+(control.inputs.ControllerInputs) that must not pass silently, nor count (issue 22)."""
+import math
+import threading
 import types
 
 import pytest
+from control_helpers import RecordingLog
 
-pytest.importorskip("rospy")
-pytest.importorskip("ackermann_msgs.msg", reason="workspace not built/sourced: make build")
-pytest.importorskip("visual_servoing_tesse.msg", reason="workspace not built/sourced")
+from visual_servoing_tesse.control.inputs import ControllerInputs, ground_contact_to_centre
+from visual_servoing_tesse.control.status_log import StatusLog
+from visual_servoing_tesse.geometry.pose import odometry_pose
 
-
-@pytest.fixture
-def logs(node_module, monkeypatch):
-    got = []
-    rospy = node_module.rospy
-    monkeypatch.setattr(rospy, "get_name", lambda: "/parking_controller")
-    monkeypatch.setattr(rospy, "loginfo", lambda text, *a: got.append(("INFO", text % a)))
-    monkeypatch.setattr(rospy, "logwarn", lambda text, *a: got.append(("WARN", text % a)))
-    monkeypatch.setattr(rospy, "logwarn_throttle",
-                        lambda _p, text, *a: got.append(("WARN", text % a if a else text)))
-    return got
+NAME = "/parking_controller"
 
 
-def fake_node(mode):
-    node = types.SimpleNamespace(mode=mode, target_timeout=0.5, heartbeat_topic="/hb",
+def node_params(mode):
+    return types.SimpleNamespace(mode=mode, target_timeout=0.5, heartbeat_topic="/hb",
                                  target_topic="/relative_cone_stamped", image_topic="/img")
-    return types.SimpleNamespace(params=types.SimpleNamespace(node=node),
-                                 name="/parking_controller", seen={"image": False, "target": False},
-                                 stop_logged=None, lane_lost_at=None)
 
 
-def run(module, node, events):
+def run(mode, events):
+    log = RecordingLog()
+    status_log = StatusLog(NAME, log)
     for now, status in events:
-        module.ParkingControllerNode.log_status(node, now, types.SimpleNamespace(status=status))
+        status_log.status(now, status, node_params(mode))
+    return [(lv, t) for lv, t, _ in log.lines]
 
 
-def test_line_follow_start_up_is_info_and_the_lane_end_is_logged_once(node_module, logs):
-    node = fake_node("line_follow")
+def test_line_follow_start_up_is_info_and_the_lane_end_is_logged_once():
     events = [(0.1 * i, "no_image") for i in range(5)] + \
              [(0.5 + 0.1 * i, "no_target") for i in range(5)] + \
              [(1.0 + 0.05 * i, "ok") for i in range(100)] + \
              [(6.0 + 0.05 * i, "no_target") for i in range(10)] + \
              [(6.5 + 0.05 * i, "ok") for i in range(10)] + \
              [(7.0 + 0.05 * i, "no_target") for i in range(100)]
-    run(node_module, node, events)
-    assert logs == [
+    assert run("line_follow", events) == [
         ("INFO", "/parking_controller: waiting for the first usable camera frame on /hb (or, while "
          "none has come, an image on /img)"),
         ("INFO", "/parking_controller: waiting for the first lane point on /relative_cone_stamped"),
@@ -53,19 +45,41 @@ def test_line_follow_start_up_is_info_and_the_lane_end_is_logged_once(node_modul
                  "until one is seen")]
 
 
-def test_parking_cone_lost_after_seen_is_a_warning(node_module, logs):
-    node = fake_node("parking")
-    run(node_module, node, [(0.0, "no_target"), (0.1, "no_target"), (0.2, "ok"),
-                            (0.3, "no_target")])
-    assert logs == [
+def test_a_lane_back_in_view_after_its_end_is_info():
+    events = [(0.0, "ok")] + [(0.1 + 0.1 * i, "no_target") for i in range(30)] + [(3.5, "ok")]
+    assert run("line_follow", events)[-1] == (
+        "INFO", "/parking_controller: lane line back in view: following again")
+
+
+def test_parking_cone_lost_after_seen_is_a_warning():
+    assert run("parking", [(0.0, "no_target"), (0.1, "no_target"), (0.2, "ok"),
+                           (0.3, "no_target")]) == [
         ("INFO", "/parking_controller: waiting for the first cone on /relative_cone_stamped"),
         ("WARN", "/parking_controller: stopped: no_target")]
+
+
+def test_the_envelope_log_warns_an_adopted_braking_and_a_grown_reaction_time():
+    log = RecordingLog()
+    status_log = StatusLog(NAME, log)
+    ok = types.SimpleNamespace(reaction_time=0.25, speed_limit=2.0, law_speed=1.0)
+    status_log.envelope(ok, "observed braking 2.00 +- 0.01 m/s^2 ...", nominal=0.25)
+    assert log.texts() == ["/parking_controller: observed braking 2.00 +- 0.01 m/s^2 ..."]
+    slow = types.SimpleNamespace(reaction_time=0.9, speed_limit=1.0, law_speed=2.0)
+    status_log.envelope(slow, None, nominal=0.25)
+    assert "reaction time 0.90 s" in log.texts()[-1]
+    assert "caps the speed at 1.00 m/s" in log.texts()[-1]
+    assert log.lines[-1][2] is not None, "the reaction-time warning must be throttled"
+    nan = types.SimpleNamespace(reaction_time=math.nan, speed_limit=0.0, law_speed=0.0)
+    status_log.envelope(nan, None, nominal=0.25)
+    assert len(log.lines) == 2
 
 
 # --- inputs that must not pass silently, nor count (issue 22)
 class FakeController:
     def __init__(self):
-        self.frames, self.odometry = [], []
+        self.frames, self.odometry, self.targets = [], [], []
+        self.hold_hidden = False
+        self.safety = types.SimpleNamespace(cone_radius=0.15)
 
     def on_frame(self, now):
         self.frames.append(now)
@@ -73,69 +87,109 @@ class FakeController:
     def on_odometry(self, t, pose):
         self.odometry.append((t, pose))
 
+    def plausible(self, x, y):
+        return math.isfinite(x) and math.isfinite(y) and math.hypot(x, y) < 30.0
 
-@pytest.fixture
-def inputs_node(node_module, monkeypatch):
-    """A ParkingControllerNode's input half: real StampFreshness, a recording controller, the
-    clock at 100 s; its warnings (with their throttle periods) in ``node.warned``."""
-    import threading
-    from visual_servoing_tesse.clock_skew import StampFreshness
-    rospy = node_module.rospy
-    warned = []
-    monkeypatch.setattr(rospy, "get_time", lambda: 100.0)
-    monkeypatch.setattr(rospy, "logwarn", lambda text, *a: warned.append((None, text % a)))
-    monkeypatch.setattr(rospy, "logwarn_throttle",
-                        lambda period, text, *a: warned.append((period, text % a if a else text)))
-    params = types.SimpleNamespace(node=types.SimpleNamespace(
-        max_stamp_age=0.5, measurement_latency=0.1, heartbeat_topic="/cone_detector/heartbeat",
-        odometry_topic="/tesse/odom"))
-    node = types.SimpleNamespace(name="/parking_controller", params=params,
-                                 fresh=StampFreshness(0.5, limit="max_stamp_age"),
-                                 lock=threading.Lock(), controller=FakeController(),
-                                 warned=warned, heartbeat_seen=True, stamped_seen=True)
-    return node
+    def on_target(self, t, x, y, now=None):
+        self.targets.append((t, x, y))
 
 
-def odom_msg(x=0.0, y=0.0, qz=0.0, qw=1.0, stamp=100.0):
-    from nav_msgs.msg import Odometry
-    import rospy
-    msg = Odometry()
-    msg.header.stamp = rospy.Time.from_sec(stamp)
-    msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
-    msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = qz, qw
-    return msg
+def inputs(mode="parking"):
+    """ControllerInputs over a recording controller; its log in ``.log``."""
+    node = types.SimpleNamespace(
+        mode=mode, max_stamp_age=0.5, measurement_latency=0.1,
+        heartbeat_topic="/cone_detector/heartbeat", odometry_topic="/tesse/odom",
+        target_topic="/relative_cone_stamped", cone_topic="/relative_cone")
+    params = types.SimpleNamespace(node=node, safety=types.SimpleNamespace(
+        cone_radius=0.15, max_cone_range=30.0))
+    return ControllerInputs(FakeController(), params, RecordingLog(), NAME, threading.Lock())
 
 
-def test_nan_odometry_is_dropped_with_a_throttled_warning(node_module, inputs_node):
-    on_odom = node_module.ParkingControllerNode.on_odom
-    on_odom(inputs_node, odom_msg(x=1.0, y=2.0))
-    assert len(inputs_node.controller.odometry) == 1 and inputs_node.warned == []
-    t, pose = inputs_node.controller.odometry[0]
+def test_nan_odometry_is_dropped_with_a_throttled_warning():
+    ins = inputs()
+    ins.odometry(*odometry_pose(1.0, 2.0, 0.0, 0.0, 0.0, 1.0), 100.0, 100.0)
+    assert len(ins.controller.odometry) == 1 and ins.log.lines == []
+    t, pose = ins.controller.odometry[0]
     assert (pose.x, pose.y, pose.yaw) == (1.0, 2.0, 0.0)
-    for bad in (odom_msg(x=float("nan")), odom_msg(qz=float("inf")),
-                odom_msg(y=float("-inf"), qw=float("nan"))):
-        on_odom(inputs_node, bad)
-    assert len(inputs_node.controller.odometry) == 1, "a NaN pose reached the tracker"
-    assert len(inputs_node.warned) == 3
-    assert all(period is not None and period > 0 for period, _ in inputs_node.warned), \
+    for bad in ((math.nan, 0.0, 0.0, 1.0), (0.0, 0.0, math.inf, 1.0),
+                (0.0, -math.inf, 0.0, math.nan)):
+        x, y, qz, qw = bad
+        ins.odometry(*odometry_pose(x, y, 0.0, 0.0, qz, qw), 100.0, 100.0)
+    assert len(ins.controller.odometry) == 1, "a NaN pose reached the tracker"
+    assert len(ins.log.lines) == 3
+    assert all(every is not None and every > 0 for _, _, every in ins.log.lines), \
         "every NaN odometry warning must be throttled"
-    assert inputs_node.warned[0][1] == \
+    assert ins.log.texts()[0] == \
         "/parking_controller: odometry on /tesse/odom dropped: non-finite x=nan"
-    assert "non-finite y=-inf, qw=nan" in inputs_node.warned[2][1]
+    assert "non-finite y=-inf, qw=nan" in ins.log.texts()[2]
 
 
-def test_a_heartbeat_stamped_zero_does_not_keep_the_camera_watchdog_alive(node_module,
-                                                                           inputs_node):
-    import rospy
-    from std_msgs.msg import Header
-    on_heartbeat = node_module.ParkingControllerNode.on_heartbeat
-    on_heartbeat(inputs_node, Header(stamp=rospy.Time.from_sec(99.98)))
-    assert inputs_node.controller.frames == [100.0], "a fresh stamped frame counts"
+def test_a_heartbeat_stamped_zero_does_not_keep_the_camera_watchdog_alive():
+    ins = inputs()
+    ins.heartbeat(99.98, 100.0)
+    assert ins.controller.frames == [100.0], "a fresh stamped frame counts"
     for _ in range(20):
-        on_heartbeat(inputs_node, Header(stamp=rospy.Time(0)))
-    assert inputs_node.controller.frames == [100.0], "a heartbeat stamped 0 counted as a frame"
-    assert len(inputs_node.warned) == 20 and all(p == inputs_node.warned[0][0]
-                                                 for p, _ in inputs_node.warned)
-    assert inputs_node.warned[0][0] is not None and inputs_node.warned[0][0] >= 2.0, \
+        ins.heartbeat(0.0, 100.0)
+    assert ins.controller.frames == [100.0], "a heartbeat stamped 0 counted as a frame"
+    assert len(ins.log.lines) == 20
+    assert all(every is not None and every >= 2.0 for _, _, every in ins.log.lines), \
         "the stamp-0 warning must be throttled"
-    assert "stamp 0 on /cone_detector/heartbeat does not count" in inputs_node.warned[0][1]
+    assert "stamp 0 on /cone_detector/heartbeat does not count" in ins.log.texts()[0]
+
+
+def learn(ins, now=100.0):
+    """Twenty heartbeats on this node's clock: the skew is learned as 0."""
+    for _ in range(20):
+        ins.heartbeat(now - 0.02, now)
+    assert not ins.fresh.learning
+
+
+def test_a_heartbeat_stamped_ahead_names_the_ahead_rule():
+    """issue #26 item 6: "camera frame -0.15 s old ... (max_stamp_age 0.5 s)" named a limit
+    that was not broken; the warning names the 0.1 s-ahead window."""
+    ins = inputs()
+    learn(ins)
+    ins.heartbeat(100.15, 100.0)
+    assert ins.log.texts() == [
+        "/parking_controller: camera frame on /cone_detector/heartbeat does not count: stamped "
+        "0.15 s ahead of this node's clock (> the 0.1 s a stamp may lead it)"]
+    ins.heartbeat(99.0, 100.0)
+    assert ins.log.texts()[-1].endswith("does not count: 1.00 s old (> max_stamp_age 0.5 s)")
+
+
+def test_a_stale_target_is_dropped_and_a_fresh_one_carries_its_stamp():
+    ins = inputs()
+    learn(ins, now=10.0)
+    ins.target(8.0, 0.0, 10.0 - 2.0, 10.0)                  # 2 s old: stale
+    assert ins.controller.targets == []
+    assert any("2.00 s old" in t and "dropped" in t for t in ins.log.texts())
+    ins.target(8.0, 0.0, 10.0 - 0.1, 10.0)                  # fresh: dated by its stamp
+    assert ins.controller.targets == [(9.9, 8.0, 0.0)]
+
+
+def test_a_target_while_the_skew_is_learned_is_dated_by_its_arrival():
+    ins = inputs()
+    ins.target(8.0, 0.0, 3.0, 10.0)
+    assert ins.controller.targets == [(10.0 - 0.1, 8.0, 0.0)]
+
+
+def test_the_course_target_drives_only_without_stamped_targets_and_not_twice():
+    ins = inputs()
+    ins.course_target(4.0, 0.0, 10.0, stamped_published=False)
+    ins.course_target(4.0, 0.0, 10.1, stamped_published=False)     # the skeleton's repeat
+    assert ins.controller.targets == [(9.9, 4.15, 0.0)]            # its centre: + r_base
+    ins.course_target(5.0, 0.0, 10.2, stamped_published=True)
+    assert len(ins.controller.targets) == 1
+    assert ins.controller.hold_hidden
+
+
+def test_ground_contact_to_centre():
+    assert ground_contact_to_centre(3.0, 4.0, 0.5) == pytest.approx((3.3, 4.4))
+    assert ground_contact_to_centre(0.0, 0.0, 0.5) == (0.0, 0.0)
+
+
+def test_images_feed_the_watchdog_until_a_heartbeat_arrives():
+    ins = inputs()
+    assert ins.image(9.95, 10.0) and ins.controller.frames == [10.0]
+    ins.heartbeat(10.05, 10.1)
+    assert not ins.image(10.1, 10.2) and ins.controller.frames == [10.0, 10.1]

@@ -103,3 +103,54 @@ class PreviewPublisher:
                                    rospy.get_name(), exc)
             return
         self.pub.publish(msg)
+
+
+class RosLog:
+    """The ``log`` the ROS-free node halves (control.inputs, control.status_log) write to:
+    ``info(text)``, ``warn(text)``, and ``warn(text, every=period, key=kind)`` at most once
+    per ``period`` seconds of this node's clock for each ``kind``."""
+
+    def __init__(self):
+        from .throttle import KeyedThrottle
+        self._throttle = KeyedThrottle
+        self._throttles = {}
+
+    def info(self, text: str) -> None:
+        import rospy
+        rospy.loginfo("%s", text)
+
+    def warn(self, text: str, every=None, key=None) -> None:
+        import rospy
+        if every is not None:
+            throttle = self._throttles.setdefault(every, self._throttle(every))
+            if not throttle.due(key if key is not None else text, rospy.get_time()):
+                return
+        rospy.logwarn("%s", text)
+
+
+def guard_timer(work, fatal) -> None:
+    """Run one timer callback's ``work()``; any exception calls ``fatal()`` (which logs,
+    stops and exits: a dead rospy.Timer thread would leave a live, silent node), except a
+    ROSException while the node shuts down (publish to a closed topic)."""
+    import rospy
+    try:
+        work()
+    except rospy.ROSException:
+        if not shutting_down():
+            fatal()
+    except Exception:   # noqa: BLE001 - see above
+        fatal()
+
+
+def parking_reconfigure_server(name: str, callback):
+    """dynamic_reconfigure's server of cfg/Parking.cfg calling ``callback(config, level)``,
+    or None (with a warning: the params stay fixed) where dynamic_reconfigure is missing."""
+    import rospy
+    try:
+        from dynamic_reconfigure.server import Server
+
+        from .cfg import ParkingConfig
+    except ImportError as exc:
+        rospy.logwarn("%s: dynamic_reconfigure unavailable (%s); params fixed", name, exc)
+        return None
+    return Server(ParkingConfig, callback)

@@ -409,3 +409,41 @@ def load_controller_params(*paths: str, params_dir: Optional[str] = None,
         data.update(load_yaml(path))
     data.update(overrides)
     return controller_params(data, where=" + ".join(paths), robot=default_robot())
+
+
+def reconfigured(params: ControllerParams, start: ControllerParams, config: dict
+                 ) -> Tuple[Optional[ControllerParams], dict, Optional[str]]:
+    """dynamic_reconfigure's ``config`` against the live ``params`` (``start``: those the
+    node started with): (the new params, or None when nothing changed or the change is
+    refused; the changed keys and values; why refused, or None). A refused change writes
+    the live values back into ``config``; its ``refused`` field gets the reason ("" after
+    an accepted change)."""
+    flat = params.as_flat()
+    changes = {k: config[k] for k in flat if k in config and config[k] != flat[k]}
+    if not changes:
+        return None, changes, None
+    try:
+        new = params.live_change(start, **changes)
+    except ConfigError as exc:
+        why = f"{changes} refused: {exc}"
+        for k in changes:
+            config[k] = flat[k]
+        if "refused" in config:
+            config["refused"] = why
+        return None, changes, why
+    if "refused" in config:
+        config["refused"] = ""
+    return new, changes, None
+
+
+def start_line(p: ControllerParams) -> str:
+    """parking_controller's start-up INFO: its mode, rate and what it aims at."""
+    node = p.node
+    if node.mode == "line_follow":
+        return (f"mode line_follow, {node.rate:.0f} Hz, speed {p.line.line_speed:.1f} m/s; "
+                f"cross-track estimate on {node.cross_track_topic}")
+    return (f"mode {node.mode}, {node.rate:.0f} Hz, target: cone {p.parking.target_gap:.2f} m "
+            f"ahead of the front bumper (target_gap), {p.target_distance:.2f} m from "
+            f"base_link_gt; never nearer than {p.safety.min_clearance:.2f} m to the cone, "
+            f"braking at {p.safety.max_decel:.1f} m/s^2 after at least "
+            f"{p.safety.reaction_time:.2f} s (robot.yaml)")
