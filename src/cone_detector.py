@@ -40,31 +40,19 @@ from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Header
 
 from visual_servoing_tesse.config import ConfigError
-from visual_servoing_tesse.geometry.camera_info import CameraInfoGate, GateLog
+from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import ConeObservation
+from visual_servoing_tesse.ros_msgs import observation_msg
 from visual_servoing_tesse.frame_front import FrameFront
 from visual_servoing_tesse.ros_image import numpy_to_image
-from visual_servoing_tesse.ros_node import PreviewPublisher, quiet_at_shutdown, run_node
+from visual_servoing_tesse.ros_node import (CameraInfoUse, PreviewPublisher, quiet_at_shutdown,
+                                           run_node)
 from visual_servoing_tesse.vision.channel_order import ChannelOrderCheck, ChannelOrderWatch
 from visual_servoing_tesse.perception import ConePipeline
 from visual_servoing_tesse.vision.cone import draw_debug
 from visual_servoing_tesse.node_params import ConeDetectorNodeParams, read_node_params
 
-
-
-def observation_msg(det, header):
-    """ConeDetection -> ConeObservation with the image's header."""
-    msg = ConeObservation()
-    msg.header = header
-    msg.image_width, msg.image_height = det.image_size
-    msg.u_min, msg.v_min, msg.u_max, msg.v_max = det.bbox
-    msg.bottom_u, msg.bottom_v = det.bottom_center_px
-    msg.centroid_u, msg.centroid_v = det.centroid_px
-    msg.area_px = det.area_px
-    msg.touches_bottom, msg.touches_left = det.touches_bottom, det.touches_left
-    msg.touches_right, msg.touches_top = det.touches_right, det.touches_top
-    return msg
 
 
 class ConeDetectorNode:
@@ -76,8 +64,8 @@ class ConeDetectorNode:
         # (the image half of the cone pipeline, (width, height) of the last usable camera_info
         # or None), swapped as one reference: camera_info and images arrive on different threads
         self.active = (ConePipeline(labels, detector=p), None)
-        self.gate = CameraInfoGate(adopt_after=p.camera_info_adopt_after)
-        self.gate_log = GateLog()         # one warning per kind of camera_info problem
+        self.camera_info = CameraInfoUse(
+            "cone_detector", CameraInfoGate(adopt_after=p.camera_info_adopt_after), self.adopt)
         self.pub_heartbeat = rospy.Publisher(p.cone_heartbeat_topic, Header, queue_size=5)
         self.pub_px = rospy.Publisher(p.cone_px_topic, PointStamped, queue_size=1)
         self.pub_box = rospy.Publisher(p.cone_box_topic, ConeObservation, queue_size=1)
@@ -88,7 +76,8 @@ class ConeDetectorNode:
                  if p.color_order == "auto" and p.detector_mode == "seg" else None)
         self.front = FrameFront("cone_detector", p.image_topic, p.camera_info_topic, order,
                                 rospy.logwarn, self.pub_heartbeat.publish)
-        rospy.Subscriber(p.camera_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
+        rospy.Subscriber(p.camera_info_topic, CameraInfo, self.camera_info.on_camera_info,
+                         queue_size=1)
         rospy.Subscriber(p.image_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
         if p.detector_mode == "color":
             rospy.loginfo("cone_detector: color segmentation (Module 1) on %s -> %s",
@@ -97,37 +86,20 @@ class ConeDetectorNode:
             rospy.loginfo("cone_detector: label %r %s on %s -> %s", p.cone_label,
                           labels.rgb(p.cone_label), p.image_topic, p.cone_px_topic)
 
-    def on_camera_info(self, msg: CameraInfo) -> None:
-        self.use(self.gate.offer(msg.K, msg.width, msg.height, rospy.get_time()))
-
-    def use(self, verdict) -> None:
-        """Act on the camera_info gate's verdict: a new detector for a newly adopted camera."""
-        now = rospy.get_time()
-        warning = self.gate_log.problem(verdict, now)
-        if warning:
-            rospy.logwarn("cone_detector: %s", warning)
-        if not verdict.adopted:
-            return
-        cam = verdict.camera
-        first = self.active[1] is None
-        # the detector searches below the horizon (level camera: the principal point's row)
+    def adopt(self, cam) -> str:
+        """A camera the gate adopted: the detector searches below its horizon (level
+        camera: the principal point's row)."""
         self.active = (ConePipeline(self.labels, detector=self.p, camera=cam),
-                        (cam.width, cam.height))
-        what = (f"{cam.width}x{cam.height} camera, searching below the horizon, "
+                       (cam.width, cam.height))
+        return (f"{cam.width}x{cam.height} camera, searching below the horizon, "
                 f"row {cam.k[1, 2]:.1f}")
-        if first:
-            rospy.loginfo("cone_detector: %s", what)
-        else:
-            warning = self.gate_log.changed(what, now)
-            if warning:
-                rospy.logwarn("cone_detector: %s", warning)
 
     # --- the front end's stage (frame_front.FrameStage)
     def current(self):
         return self.active
 
     def corroborate(self, width: int, height: int) -> None:
-        self.use(self.gate.corroborate(width, height))
+        self.camera_info.corroborate(width, height)
 
     def run(self, pipeline, image):
         return pipeline.detect(image)

@@ -1,34 +1,13 @@
 #!/usr/bin/env python3
 """homography_node: image pixels -> points on the ground in base_link_gt (Module 2).
 
-Builds ``GroundHomography`` from camera_info's K and the camera mount (``~robot``'s
-camera ``~camera``: params/robot.yaml, the handout's mount) by projecting ground points and
-``cv2.findHomography``. A camera_info whose K or size differs from the accepted one is
-held back and reported (``geometry.camera_info.CameraInfoGate``) until it persists for
-``~camera_info_adopt_after`` seconds (or cone boxes arrive from images of its size),
-then adopted with a warning and the homography rebuilt.
-
-  /relative_cone_box  (ConeObservation)  -> /relative_cone: the cone's centre, from all
-                      of its box (ground contact far away, top and width up close)
-  /relative_cone_px   (PointStamped)     -> /relative_cone: ground contact through the
-                      homography, moved back by the cone's base radius to its centre;
-                      ignored while a box publisher is connected or boxes arrive (they
-                      carry the same cone, right even when the hood hides its base);
-                      without boxes (a student's detector) a pixel on the hood's edge
-                      (``~hood_top``) is dropped: the cone's base is hidden there
-  /lane_line          (LaneLine)         -> /relative_cone: the point on the line at
-                      ``~lookahead_distance`` from base_link_gt
-  /relative_cone_stamped  geometry_msgs/PointStamped: the same point in ``~base_frame``
-                      with the image's stamp (what parking_controller subscribes to)
-  /cone_marker        visualization_msgs/Marker of the last point, in ``~base_frame``
-
-Each output answers one fresh input: nothing is republished, inputs older than
-``~max_age`` are dropped, and pixels at/above the horizon are rejected with a
-throttled warning. So is every other input that cannot be right: camera_info with
-an unusable K or size (the last good one stays), non-finite or off-image cone
-pixels, cone boxes from an image of another size or outside it, non-finite lane
-lines, and anything before the first camera_info. Bad params: it exits at start-up
-(code 2) naming the key.
+The cone's box (``/relative_cone_box``) or, without boxes, its ground-contact pixel
+(``/relative_cone_px``; ``vision.cone.BoxPreference``), and the lane line (``/lane_line``)
+become ``/relative_cone`` (the course's), ``/relative_cone_stamped`` (the image's stamp,
+``~base_frame``) and ``/cone_marker``, through ``perception.ConePipeline`` /
+``LanePipeline`` built from the camera_info the ``CameraInfoGate`` accepts. Each output
+answers one fresh input (``clock_skew.StampFreshness``, ``~max_age``); every input that
+cannot be right is dropped with a throttled warning. Wiring: docs/architecture.md.
 """
 import math
 import threading
@@ -41,39 +20,15 @@ from visualization_msgs.msg import Marker
 
 from visual_servoing_tesse.clock_skew import StampFreshness
 from visual_servoing_tesse.config import ConfigError
-from visual_servoing_tesse.geometry.camera import PinholeCamera
-from visual_servoing_tesse.geometry.camera_info import CameraInfoGate, GateLog
+from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.msg import ConeObservation, LaneLine, cone_location
 from visual_servoing_tesse.perception import ConePipeline, LanePipeline
-from visual_servoing_tesse.ros_node import StartupWait, quiet_at_shutdown, run_node
-from visual_servoing_tesse.vision.cone import BoxPreference, ConeDetection
+from visual_servoing_tesse.ros_node import (CameraInfoUse, StartupWait, quiet_at_shutdown,
+                                           run_node)
+from visual_servoing_tesse.ros_msgs import cone_marker, detection_from_observation
+from visual_servoing_tesse.vision.cone import BoxPreference, detection_problem, pixel_problem
 from visual_servoing_tesse.node_params import HomographyNodeParams, read_node_params
 
-
-
-def detection_from_msg(msg) -> ConeDetection:
-    """ConeObservation -> ConeDetection (the locator's input)."""
-    return ConeDetection(
-        bbox=(msg.u_min, msg.v_min, msg.u_max, msg.v_max),
-        bottom_center_px=(msg.bottom_u, msg.bottom_v), area_px=msg.area_px,
-        centroid_px=(msg.centroid_u, msg.centroid_v),
-        image_size=(msg.image_width, msg.image_height), touches_bottom=msg.touches_bottom,
-        touches_left=msg.touches_left, touches_right=msg.touches_right,
-        touches_top=msg.touches_top)
-
-
-def box_problem(msg, cam: PinholeCamera):
-    """Why a ConeObservation cannot come from ``cam``'s image, or None when it can."""
-    size = (int(msg.image_width), int(msg.image_height))
-    if size != (cam.width, cam.height):
-        return f"from a {size[0]}x{size[1]} image, camera_info says {cam.width}x{cam.height}"
-    if not (0 <= msg.u_min <= msg.u_max < cam.width and 0 <= msg.v_min <= msg.v_max < cam.height):
-        return (f"box ({msg.u_min},{msg.v_min})-({msg.u_max},{msg.v_max}) is not inside the "
-                f"{cam.width}x{cam.height} image")
-    floats = (msg.bottom_u, msg.bottom_v, msg.centroid_u, msg.centroid_v)
-    if not all(np.isfinite(v) for v in floats):
-        return f"non-finite pixel in {floats}"
-    return None
 
 
 class HomographyNode:
@@ -87,51 +42,35 @@ class HomographyNode:
         self.lock = threading.Lock()
         self.waiting_info = StartupWait()   # INFO at start-up, WARN if it lasts
         self.box_pref = BoxPreference(p.box_preferred_for)
-        self.gate = CameraInfoGate(p.camera_mount, p.camera_info_adopt_after)
-        self.gate_log = GateLog()           # one warning per kind of camera_info problem
-        # the skew learned from the inputs' (the images') stamps; no limit ahead: a stamp
-        # ahead of this clock is no older than max_age
+        self.camera_info = CameraInfoUse(
+            "homography_node", CameraInfoGate(p.camera_mount, p.camera_info_adopt_after),
+            self.adopt, first="built the ", again="rebuilt the ")
+        # skew learned from the images' stamps; none too far ahead: it is not older than max_age
         self.fresh = StampFreshness(p.max_age, ahead=math.inf, limit="max_age")
         self.pub_cone = rospy.Publisher(p.cone_topic, cone_location, queue_size=1)
         self.pub_stamped = rospy.Publisher(p.cone_stamped_topic, PointStamped, queue_size=1)
         self.pub_marker = rospy.Publisher(p.cone_marker_topic, Marker, queue_size=1)
-        rospy.Subscriber(p.camera_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
+        rospy.Subscriber(p.camera_info_topic, CameraInfo, self.camera_info.on_camera_info,
+                         queue_size=1)
         rospy.Subscriber(p.cone_px_topic, PointStamped, self.on_cone_px, queue_size=1)
         self.box_sub = rospy.Subscriber(p.cone_box_topic, ConeObservation, self.on_cone_box,
                                         queue_size=1)
         rospy.Subscriber(p.lane_line_topic, LaneLine, self.on_lane_line, queue_size=1)
 
     # ------------------------------------------------------------------ inputs
-    def on_camera_info(self, msg: CameraInfo) -> None:
-        self.use(self.gate.offer(msg.K, msg.width, msg.height, rospy.get_time()))
-
-    def use(self, verdict) -> None:
-        """Act on the camera_info gate's verdict: rebuild on a newly adopted camera."""
-        now = rospy.get_time()
-        warning = self.gate_log.problem(verdict, now)
-        if warning:
-            rospy.logwarn("homography_node: %s", warning)
-        if not verdict.adopted:
-            return
-        cam = verdict.camera
+    def adopt(self, cam):
+        """A camera the gate adopted: the homographies rebuilt; its description."""
         with self.lock:
-            first = self.cone.camera is None
             try:
                 self.cone.set_camera(cam)
                 self.lane.set_camera(cam)
             except ValueError as exc:
                 rospy.logwarn_throttle(5.0, "homography_node: no homography from camera_info "
                                        "(%dx%d): %s", cam.width, cam.height, exc)
-                return
+                return None
         k = cam.k
-        what = (f"homography for {cam.width}x{cam.height}, fx={k[0, 0]:.1f} fy={k[1, 1]:.1f} "
+        return (f"homography for {cam.width}x{cam.height}, fx={k[0, 0]:.1f} fy={k[1, 1]:.1f} "
                 f"cx={k[0, 2]:.1f} cy={k[1, 2]:.1f}")
-        if first:
-            rospy.loginfo("homography_node: built the %s", what)
-        else:
-            warning = self.gate_log.changed("rebuilt the " + what, now)
-            if warning:
-                rospy.logwarn("homography_node: %s", warning)
 
     def _ready(self, header, what: str):
         """The camera when the input may be used, else None (and a warning)."""
@@ -142,35 +81,33 @@ class HomographyNode:
                                   self.p.camera_info_topic, what)
             return None
         if self.p.max_age > 0 and not header.stamp.is_zero():
-            now, stamp = rospy.get_time(), header.stamp.to_sec()
+            now = rospy.get_time()
             if now <= 0.0:
                 # use_sim_time before the first /clock: no time to judge the stamp by (and
                 # learning the clock skew from it would latch a wrong offset)
                 return None
-            note = self.fresh.observe(stamp, now, clock_back_resets=True)
+            fresh, note, why = self.fresh.admit(header.stamp.to_sec(), now, True)
             if note:
                 rospy.logwarn("homography_node: %s", note)
-            fresh = self.fresh.judge(stamp, now)
-            if fresh.why is not None:
-                if fresh.learning:
-                    return None     # the first inputs: skew or staleness not told apart yet
-                rospy.logwarn_throttle(2.0, "homography_node: %s %s; dropped", what, fresh.why)
+            if why:
+                rospy.logwarn_throttle(2.0, "homography_node: %s %s; dropped", what, why)
+            if not fresh:
                 return None
         return camera
 
     def on_cone_box(self, msg) -> None:
         self.box_pref.box(rospy.get_time())
-        self.use(self.gate.corroborate(int(msg.image_width), int(msg.image_height)))
+        self.camera_info.corroborate(int(msg.image_width), int(msg.image_height))
         camera = self._ready(msg.header, "cone box")
         if camera is None:
             return
-        problem = box_problem(msg, camera)
-        if problem is not None:
-            rospy.logwarn_throttle(2.0, "homography_node: cone box rejected: %s", problem)
-            return
+        det = detection_from_observation(msg)
         try:   # learns the cone's size on the way; an unlearned one is not trusted up close
+            problem = detection_problem(det, camera.width, camera.height)
+            if problem is not None:
+                raise ValueError(problem)
             with self.lock:
-                xy = self.cone.locate(detection_from_msg(msg))
+                xy = self.cone.locate(det)
                 learned = self.cone.newly_learned()
         except ValueError as exc:
             rospy.logwarn_throttle(2.0, "homography_node: cone box rejected: %s", exc)
@@ -182,11 +119,10 @@ class HomographyNode:
                                    "ground point (at/above the horizon?)", msg.u_min, msg.v_min,
                                    msg.u_max, msg.v_max)
             return
-        self.publish(xy, msg.header, Marker.CYLINDER)
+        self.publish(xy, msg.header, cone=True)
 
     def report_size(self) -> None:
-        """The learner decided (the prior kept, or a size adopted): log the verdict with its
-        figures once, publish the size in use latched."""
+        """The size learner decided: its verdict logged once, the size in use latched."""
         d, learner = self.cone.dims, self.cone.learner
         rospy.loginfo("homography_node: cone size: %s; in use %.3f / %.3f m, published on %s",
                       learner.decision.describe(), d.height, d.r_base,
@@ -202,12 +138,9 @@ class HomographyNode:
         if cam is None:
             return
         u, v = msg.point.x, msg.point.y
-        if not (np.isfinite(u) and np.isfinite(v)):
-            rospy.logwarn_throttle(2.0, "homography_node: cone pixel is not finite (%s, %s)", u, v)
-            return
-        if not (-1.0 <= u <= cam.width and -1.0 <= v <= cam.height):
-            rospy.logwarn_throttle(2.0, "homography_node: cone pixel (%.1f, %.1f) is outside the "
-                                   "%dx%d image; dropped", u, v, cam.width, cam.height)
+        problem = pixel_problem(u, v, cam.width, cam.height)
+        if problem is not None:
+            rospy.logwarn_throttle(2.0, "homography_node: cone pixel %s", problem)
             return
         if not self.boxes_preferred() and self.p.on_hood(cam.k, u, v):
             # the blob ends at the hood: its base is hidden, this row is not its ground
@@ -223,7 +156,7 @@ class HomographyNode:
             return
         if self.boxes_preferred():
             return      # the same cone comes (or came) as a box
-        self.publish(xy, msg.header, Marker.CYLINDER)
+        self.publish(xy, msg.header, cone=True)
 
     def on_lane_line(self, msg) -> None:
         if self._ready(msg.header, "lane line") is None:
@@ -239,11 +172,11 @@ class HomographyNode:
             rospy.logwarn_throttle(2.0, "homography_node: lane line v = %.3g u + %.3g has no "
                                    "ground point %.1f m ahead", m, b, self.p.lookahead_distance)
             return
-        self.publish(xy, msg.header, Marker.SPHERE)
+        self.publish(xy, msg.header, cone=False)
 
     # ------------------------------------------------------------------ outputs
     @quiet_at_shutdown
-    def publish(self, xy, header, shape: int) -> None:
+    def publish(self, xy, header, cone: bool) -> None:
         out = cone_location()
         out.x_pos, out.y_pos = xy
         self.pub_cone.publish(out)
@@ -253,22 +186,9 @@ class HomographyNode:
         stamped.point.x, stamped.point.y = xy
         self.pub_stamped.publish(stamped)
         if self.pub_marker.get_num_connections() > 0:
-            self.pub_marker.publish(self.marker(xy, header.stamp, shape))
-
-    def marker(self, xy, stamp, shape: int) -> Marker:
-        m = Marker()
-        m.header.frame_id = self.p.base_frame
-        m.header.stamp = stamp
-        m.ns, m.id, m.type, m.action = "relative_cone", 0, shape, Marker.ADD
-        dims = self.cone.dims
-        h = dims.height if shape == Marker.CYLINDER else 0.2
-        m.pose.position.x, m.pose.position.y, m.pose.position.z = xy[0], xy[1], h / 2
-        m.pose.orientation.w = 1.0
-        d = 2 * dims.r_base if shape == Marker.CYLINDER else 0.3
-        m.scale.x, m.scale.y, m.scale.z = d, d, h
-        m.color.r, m.color.g, m.color.b, m.color.a = 1.0, 0.5, 0.0, 0.9
-        m.lifetime = rospy.Duration(0.5)
-        return m
+            dims = self.cone.dims
+            self.pub_marker.publish(cone_marker(xy, header.stamp, self.p.base_frame, cone,
+                                                dims.height, dims.r_base))
 
 
 def main() -> None:

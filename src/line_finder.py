@@ -34,13 +34,13 @@ from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Header
 
 from visual_servoing_tesse.config import ConfigError
-from visual_servoing_tesse.geometry.camera_info import CameraInfoGate, GateLog
+from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import LaneLine
 from visual_servoing_tesse.frame_front import FrameFront
 from visual_servoing_tesse.ros_image import numpy_to_image
-from visual_servoing_tesse.ros_node import (PreviewPublisher, StartupWait, quiet_at_shutdown,
-                                           run_node)
+from visual_servoing_tesse.ros_node import (CameraInfoUse, PreviewPublisher, StartupWait,
+                                           quiet_at_shutdown, run_node)
 from visual_servoing_tesse.vision.channel_order import ChannelOrderCheck, ChannelOrderWatch
 from visual_servoing_tesse.perception import LanePipeline
 from visual_servoing_tesse.vision.lane import LaneFinder
@@ -72,8 +72,8 @@ class LineFinderNode:
         self.lock = threading.Lock()
         self.waiting_info = StartupWait()   # INFO at start-up, WARN if it lasts
         self.finder = None
-        self.gate = CameraInfoGate(p.camera_mount, p.camera_info_adopt_after)
-        self.gate_log = GateLog()         # one warning per kind of camera_info problem
+        self.camera_info = CameraInfoUse(
+            "line_finder", CameraInfoGate(p.camera_mount, p.camera_info_adopt_after), self.adopt)
         self.pub_heartbeat = rospy.Publisher(p.lane_heartbeat_topic, Header, queue_size=5)
         self.pub = rospy.Publisher(p.lane_line_topic, LaneLine, queue_size=1)
         self.pub_debug = rospy.Publisher(p.lane_debug_image_topic, Image, queue_size=1)
@@ -84,7 +84,8 @@ class LineFinderNode:
                  if p.color_order == "auto" and p.lane_mask == "label" else None)
         self.front = FrameFront("line_finder", p.image_topic, p.camera_info_topic, order,
                                 rospy.logwarn, self.pub_heartbeat.publish)
-        rospy.Subscriber(p.camera_info_topic, CameraInfo, self.on_camera_info, queue_size=1)
+        rospy.Subscriber(p.camera_info_topic, CameraInfo, self.camera_info.on_camera_info,
+                         queue_size=1)
         rospy.Subscriber(p.image_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
         if p.lane_mask == "paint":
             rospy.loginfo("line_finder: white/yellow road paint on %s -> %s", p.image_topic,
@@ -93,28 +94,12 @@ class LineFinderNode:
             rospy.loginfo("line_finder: label %r %s on %s -> %s", p.lane_semantic_label,
                           self.lane_rgb, p.image_topic, p.lane_line_topic)
 
-    def on_camera_info(self, msg: CameraInfo) -> None:
-        self.use(self.gate.offer(msg.K, msg.width, msg.height, rospy.get_time()))
-
-    def use(self, verdict) -> None:
-        """Act on the camera_info gate's verdict: a new finder for a newly adopted camera."""
-        now = rospy.get_time()
-        warning = self.gate_log.problem(verdict, now)
-        if warning:
-            rospy.logwarn("line_finder: %s", warning)
-        if not verdict.adopted:
-            return
-        cam = verdict.camera
-        finder = LanePipeline(self.labels, finder=self.p, camera=cam).finder   # the image half
+    def adopt(self, cam) -> str:
+        """A camera the gate adopted: a finder (the lane pipeline's image half) for it."""
+        finder = LanePipeline(self.labels, finder=self.p, camera=cam).finder
         with self.lock:
-            first, self.finder = self.finder is None, finder
-        what = f"camera {cam.width}x{cam.height} fx={cam.k[0, 0]:.1f}"
-        if first:
-            rospy.loginfo("line_finder: %s", what)
-        else:
-            warning = self.gate_log.changed(what, now)
-            if warning:
-                rospy.logwarn("line_finder: %s", warning)
+            self.finder = finder
+        return f"camera {cam.width}x{cam.height} fx={cam.k[0, 0]:.1f}"
 
     # --- the front end's stage (frame_front.FrameStage)
     def current(self):
@@ -123,7 +108,7 @@ class LineFinderNode:
         return finder, (finder.camera.width, finder.camera.height)
 
     def corroborate(self, width: int, height: int) -> None:
-        self.use(self.gate.corroborate(width, height))
+        self.camera_info.corroborate(width, height)
 
     def run(self, finder, image):
         return finder.find(image)

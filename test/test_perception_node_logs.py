@@ -1,7 +1,8 @@
 """The perception nodes' camera_info log (issue 22): two cameras on one topic, whose images
 confirm each camera_info in turn, flip the adopted camera on every frame; each node must say
-so as one throttled warning per kind, not one per frame. Drives each node's ``use`` (the
-gate's verdicts) with rospy's log calls caught and its pipelines stubbed."""
+so as one throttled warning per kind, not one per frame. Drives each node's
+ros_node.CameraInfoUse with the gate's verdicts, rospy's log calls caught and its pipelines
+stubbed."""
 import importlib.util
 import os
 import threading
@@ -38,6 +39,7 @@ def cone_detector(module):
     node = module.ConeDetectorNode.__new__(module.ConeDetectorNode)
     node.labels, node.p, node.active = None, None, (Stub(), None)
     module.ConePipeline = Stub
+    node.camera_info = module.CameraInfoUse("cone_detector", None, node.adopt)
     return node
 
 
@@ -45,12 +47,15 @@ def line_finder(module):
     node = module.LineFinderNode.__new__(module.LineFinderNode)
     node.labels, node.p, node.finder, node.lock = None, None, None, threading.Lock()
     module.LanePipeline = Stub
+    node.camera_info = module.CameraInfoUse("line_finder", None, node.adopt)
     return node
 
 
 def homography_node(module):
     node = module.HomographyNode.__new__(module.HomographyNode)
     node.cone, node.lane, node.lock = Stub(), Stub(), threading.Lock()
+    node.camera_info = module.CameraInfoUse("homography_node", None, node.adopt,
+                                            first="built the ", again="rebuilt the ")
     return node
 
 
@@ -68,13 +73,11 @@ def test_a_flip_flopping_camera_is_one_throttled_warning(script, make, monkeypat
     monkeypatch.setattr(rospy, "logwarn_throttle",      # (the old code's problem lines)
                         lambda _p, text, *a: logged.append(("WARN", text % a)))
     node = make(module)
-    if hasattr(module, "GateLog"):
-        node.gate_log = module.GateLog()
     adopted = 0
     for t, verdict in flip_flop(seconds=12.0):
         clock[0] = t
         adopted += verdict.adopted
-        node.use(verdict)
+        node.camera_info.use(verdict)
     assert adopted >= 450                   # the camera changed on every image
     changed = [text for level, text in logged if "changed and persisted" in text]
     assert all(level == "WARN" for level, text in logged if text in changed)

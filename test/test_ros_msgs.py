@@ -34,3 +34,25 @@ def test_odometry_to_pose():
     assert (pose.x, pose.y) == (1.0, 2.0) and pose.yaw == pytest.approx(0.5)
     pose, problem = odometry_to_pose(odom(x=float("nan")))
     assert pose is None and problem == "non-finite x=nan"
+
+
+def test_a_cone_observation_round_trips_to_the_same_detection():
+    pytest.importorskip("visual_servoing_tesse.msg", reason="workspace not built/sourced")
+    from std_msgs.msg import Header
+    from visual_servoing_tesse.ros_msgs import detection_from_observation, observation_msg
+    from visual_servoing_tesse.vision.cone import ConeDetection
+    det = ConeDetection(bbox=(10, 20, 30, 40), bottom_center_px=(20.0, 40.5), area_px=100,
+                        centroid_px=(20.0, 30.0), image_size=(64, 48), touches_bottom=True,
+                        touches_left=False, touches_right=True, touches_top=False)
+    assert detection_from_observation(observation_msg(det, Header())) == det
+
+
+def test_cone_marker_shapes():
+    pytest.importorskip("visualization_msgs.msg")
+    import rospy
+    from visualization_msgs.msg import Marker
+    from visual_servoing_tesse.ros_msgs import cone_marker
+    cone = cone_marker((2.0, 1.0), rospy.Time(3), "base_link_gt", True, 0.5, 0.2)
+    assert cone.type == Marker.CYLINDER and cone.scale.z == 0.5 and cone.scale.x == 0.4
+    lane = cone_marker((2.0, 1.0), rospy.Time(3), "base_link_gt", False, 0.5, 0.2)
+    assert lane.type == Marker.SPHERE and lane.pose.position.z == pytest.approx(0.1)

@@ -1,4 +1,5 @@
 """Cone blob selection on seg images: exact label color, look-alikes, specks, edge flags."""
+import dataclasses
 import math
 
 import numpy as np
@@ -137,3 +138,20 @@ def test_box_preference_window_and_connection():
     only_connection = BoxPreference(0.0)
     only_connection.box(5.0)
     assert not only_connection.preferred(5.0)
+
+
+def test_detection_problem_and_pixel_problem():
+    from visual_servoing_tesse.vision.cone import (ConeDetection, detection_problem,
+                                                   pixel_problem)
+    det = ConeDetection(bbox=(10, 20, 30, 40), bottom_center_px=(20.0, 40.5), area_px=100,
+                        centroid_px=(20.0, 30.0), image_size=(64, 48), touches_bottom=False,
+                        touches_left=False, touches_right=False, touches_top=False)
+    assert detection_problem(det, 64, 48) is None
+    assert detection_problem(det, 640, 480) == "from a 64x48 image, camera_info says 640x480"
+    outside = dataclasses.replace(det, bbox=(10, 20, 70, 40))
+    assert "is not inside the 64x48 image" in detection_problem(outside, 64, 48)
+    nan = dataclasses.replace(det, centroid_px=(float("nan"), 30.0))
+    assert detection_problem(nan, 64, 48).startswith("non-finite pixel in")
+    assert pixel_problem(-1.0, 48.0, 64, 48) is None
+    assert pixel_problem(float("inf"), 1.0, 64, 48) == "is not finite (inf, 1.0)"
+    assert pixel_problem(65.0, 1.0, 64, 48) == "(65.0, 1.0) is outside the 64x48 image; dropped"

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import statistics
 from dataclasses import dataclass
-from typing import List, Optional
+from typing import List, Optional, Tuple
 
 
 class ClockSkew:
@@ -139,6 +139,18 @@ class StampFreshness:
 
     def local(self, stamp: float) -> float:
         return self.skew.local(stamp)
+
+    def admit(self, stamp: float, now: float, clock_back_resets: bool = False
+              ) -> Tuple[bool, Optional[str], Optional[str]]:
+        """``observe`` then ``judge`` one set stamp: (fresh, the skew's diagnosis to log
+        once or None, the rule a stale one breaks to warn of or None). While the skew is
+        learned a stamp outside the window is not fresh, silently: skew and staleness are
+        not told apart yet."""
+        note = self.observe(stamp, now, clock_back_resets)
+        fresh = self.judge(stamp, now)
+        if fresh.why is None:
+            return True, note, None
+        return False, note, (None if fresh.learning else fresh.why)
 
     def judge(self, stamp: float, now: float) -> Freshness:
         """Judge a message stamped ``stamp`` (0: unset) that arrived ``now``."""

@@ -1,6 +1,6 @@
-"""Message builders the nodes share: the drive command (and a releasable drive topic) and
-odometry -> pose (rospy and the message classes are imported lazily: the core stays
-importable without ROS)."""
+"""Message builders the nodes share: the drive command (and a releasable drive topic),
+odometry -> pose, ConeObservation <-> ConeDetection, the cone marker (rospy and the message
+classes are imported lazily: the core stays importable without ROS)."""
 from __future__ import annotations
 
 import threading
@@ -8,6 +8,7 @@ import time
 from typing import Optional, Tuple
 
 from .geometry.pose import Pose2D, odometry_pose
+from .vision.cone import ConeDetection
 
 
 def drive_msg(speed: float, steer: float, frame_id: str, stamp=None):
@@ -72,3 +73,49 @@ class DriveTopic:
             if not self.enabled:
                 self.pub = self._advertise()
                 self.enabled = True
+
+
+def observation_msg(det: ConeDetection, header):
+    """ConeDetection -> visual_servoing_tesse/ConeObservation with the image's header."""
+    from .msg import ConeObservation
+    msg = ConeObservation()
+    msg.header = header
+    msg.image_width, msg.image_height = det.image_size
+    msg.u_min, msg.v_min, msg.u_max, msg.v_max = det.bbox
+    msg.bottom_u, msg.bottom_v = det.bottom_center_px
+    msg.centroid_u, msg.centroid_v = det.centroid_px
+    msg.area_px = det.area_px
+    msg.touches_bottom, msg.touches_left = det.touches_bottom, det.touches_left
+    msg.touches_right, msg.touches_top = det.touches_right, det.touches_top
+    return msg
+
+
+def detection_from_observation(msg) -> ConeDetection:
+    """ConeObservation -> ConeDetection (the locator's input)."""
+    return ConeDetection(
+        bbox=(msg.u_min, msg.v_min, msg.u_max, msg.v_max),
+        bottom_center_px=(msg.bottom_u, msg.bottom_v), area_px=msg.area_px,
+        centroid_px=(msg.centroid_u, msg.centroid_v),
+        image_size=(msg.image_width, msg.image_height), touches_bottom=msg.touches_bottom,
+        touches_left=msg.touches_left, touches_right=msg.touches_right,
+        touches_top=msg.touches_top)
+
+
+def cone_marker(xy, stamp, frame_id: str, cone: bool, height: float, r_base: float):
+    """visualization_msgs/Marker of a point in ``frame_id``: the cone (``cone``: a cylinder
+    ``height`` [m] tall, ``r_base`` [m] radius) or the lane's lookahead point (a sphere)."""
+    import rospy
+    from visualization_msgs.msg import Marker
+    m = Marker()
+    m.header.frame_id = frame_id
+    m.header.stamp = stamp
+    shape = Marker.CYLINDER if cone else Marker.SPHERE
+    m.ns, m.id, m.type, m.action = "relative_cone", 0, shape, Marker.ADD
+    h = height if cone else 0.2
+    m.pose.position.x, m.pose.position.y, m.pose.position.z = xy[0], xy[1], h / 2
+    m.pose.orientation.w = 1.0
+    d = 2 * r_base if cone else 0.3
+    m.scale.x, m.scale.y, m.scale.z = d, d, h
+    m.color.r, m.color.g, m.color.b, m.color.a = 1.0, 0.5, 0.0, 0.9
+    m.lifetime = rospy.Duration(0.5)
+    return m

@@ -154,3 +154,47 @@ def parking_reconfigure_server(name: str, callback):
         rospy.logwarn("%s: dynamic_reconfigure unavailable (%s); params fixed", name, exc)
         return None
     return Server(ParkingConfig, callback)
+
+
+class CameraInfoUse:
+    """A perception node's camera_info: offered to its ``gate`` (CameraInfoGate), and each
+    camera the gate adopts handed to ``adopt(camera)``, which returns its description for
+    the log (None: unusable, the node warned). The first camera is logged at INFO
+    (``first`` + description), a later one as a WARN (``again`` + description), throttled
+    with the gate's problems (GateLog: one warning per kind)."""
+
+    def __init__(self, name: str, gate, adopt, first: str = "", again: str = ""):
+        from .geometry.camera_info import GateLog
+        self.name = name
+        self.gate = gate
+        self.adopt = adopt
+        self.first, self.again = first, again
+        self.log = GateLog()
+        self.adopted = False
+
+    def on_camera_info(self, msg) -> None:
+        import rospy
+        self.use(self.gate.offer(msg.K, msg.width, msg.height, rospy.get_time()))
+
+    def corroborate(self, width: int, height: int) -> None:
+        """An input of this size arrived (an image, a box): the gate may adopt by it."""
+        self.use(self.gate.corroborate(width, height))
+
+    def use(self, verdict) -> None:
+        import rospy
+        now = rospy.get_time()
+        warning = self.log.problem(verdict, now)
+        if warning:
+            rospy.logwarn("%s: %s", self.name, warning)
+        if not verdict.adopted:
+            return
+        what = self.adopt(verdict.camera)
+        if what is None:
+            return
+        if not self.adopted:
+            self.adopted = True
+            rospy.loginfo("%s: %s", self.name, self.first + what)
+            return
+        warning = self.log.changed(self.again + what, now)
+        if warning:
+            rospy.logwarn("%s: %s", self.name, warning)

@@ -161,14 +161,12 @@ class ControllerInputs:
                           "count as a frame (the image's stamp is needed to judge its age)",
                           every=10.0, key="heartbeat_zero")
             return
-        self._note(self.fresh.observe(stamp, now))
-        fresh = self.fresh.judge(stamp, now)
-        if fresh.why is not None:
-            if fresh.learning:
-                return      # the first frames: skew or staleness is not told apart yet
-            # the rule the stamp breaks: too old, or too far ahead (issue #26)
-            self.log.warn(f"{self.name}: camera frame on {topic} does not count: {fresh.why}",
+        fresh, note, why = self.fresh.admit(stamp, now)
+        self._note(note)
+        if why:     # the rule the stamp breaks: too old, or too far ahead (issue #26)
+            self.log.warn(f"{self.name}: camera frame on {topic} does not count: {why}",
                           every=2.0, key="stale_heartbeat")
+        if not fresh:
             return
         with self.lock:
             self.controller.on_frame(now)

@@ -80,6 +80,31 @@ class ConeDetection:
         return not self.touches_bottom
 
 
+def detection_problem(det: ConeDetection, width: int, height: int) -> Optional[str]:
+    """Why ``det`` cannot come from a ``width`` x ``height`` camera's image, or None."""
+    size = (int(det.image_size[0]), int(det.image_size[1]))
+    if size != (width, height):
+        return f"from a {size[0]}x{size[1]} image, camera_info says {width}x{height}"
+    u_min, v_min, u_max, v_max = det.bbox
+    if not (0 <= u_min <= u_max < width and 0 <= v_min <= v_max < height):
+        return (f"box ({u_min},{v_min})-({u_max},{v_max}) is not inside the "
+                f"{width}x{height} image")
+    floats = (*det.bottom_center_px, *det.centroid_px)
+    if not all(np.isfinite(v) for v in floats):
+        return f"non-finite pixel in {floats}"
+    return None
+
+
+def pixel_problem(u: float, v: float, width: int, height: int) -> Optional[str]:
+    """Why (u, v) cannot be a pixel of a ``width`` x ``height`` image (a pixel's edge,
+    -1 .. size, is allowed), or None."""
+    if not (np.isfinite(u) and np.isfinite(v)):
+        return f"is not finite ({u}, {v})"
+    if not (-1.0 <= u <= width and -1.0 <= v <= height):
+        return f"({u:.1f}, {v:.1f}) is outside the {width}x{height} image; dropped"
+    return None
+
+
 class BoxPreference:
     """Box or pixel: one detector's cone comes as a box (ConeObservation) and as its ground
     contact pixel, on two connections, in either order; with the cone's base under the
