@@ -3,7 +3,7 @@ import os
 
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 SHARED = os.path.normpath(os.path.join(REPO, "..", "shared"))
 
 

@@ -16,7 +16,7 @@ import xmlrpc.client
 import pytest
 from ros_helpers import free_port
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
 DOCTOR = os.path.join(REPO, ".catkin_ws", "devel", "lib", "visual_servoing_tesse",
                       "check_tesse.py")

@@ -12,7 +12,7 @@ import cv2
 import numpy as np
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 for _p in (os.path.join(REPO, "computer_vision"), os.path.join(REPO, "src"),
            os.path.join(REPO, "scripts")):
     if _p not in sys.path:

@@ -12,7 +12,7 @@ from visual_servoing_tesse.control.params import (FROM_ROBOT, LINE_FOLLOWER_YAML
                                                   controller_params, load_controller_params)
 from visual_servoing_tesse.robot import ROBOT_YAML, default_robot
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO as ROOT
 
 
 def test_yaml_files_load():

@@ -10,7 +10,7 @@ import cv2
 import numpy as np
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 CV_DIR = os.path.join(REPO, "computer_vision")
 for _p in (CV_DIR, os.path.join(REPO, "src")):
     if _p not in sys.path:

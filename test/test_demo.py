@@ -6,7 +6,7 @@ import subprocess
 import sys
 import time
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 DEMO = os.path.join(REPO, "scripts", "demo.py")
 
 

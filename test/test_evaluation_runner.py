@@ -15,7 +15,7 @@ from visual_servoing_tesse.evaluation.runner import (EvalConfig, ParkingStart,
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO as ROOT
 
 
 @pytest.fixture(scope="module")

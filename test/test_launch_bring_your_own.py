@@ -15,7 +15,7 @@ from visual_servoing_tesse.control.params import CAMERA_FILE_KEYS, CAMERA_TOPICS
 from visual_servoing_tesse.node_params import CAMERA_KEYS
 from visual_servoing_tesse.node_params import CAMERA_TOPICS as PERCEPTION_CAMERA_TOPICS
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
 
 needs_ws = pytest.mark.skipif(not os.path.isfile(SETUP),

@@ -11,7 +11,7 @@ import yaml
 from visual_servoing_tesse.node_params import (ConeDetectorNodeParams, HomographyNodeParams,
                                                LineFinderNodeParams, read_node_params)
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
 
 #: launch file -> its perception nodes

@@ -11,7 +11,7 @@ import subprocess
 import pytest
 import yaml
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
 TASK_LAUNCH_FILES = ["parking.launch", "line_follower.launch", "cone_detector.launch",
                      "homography_node.launch", "line_finder.launch"]

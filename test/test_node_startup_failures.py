@@ -16,7 +16,7 @@ import ros_helpers
 
 from visual_servoing_tesse.config import PARAMS_DIR, load_yaml
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 DEVEL = os.path.join(REPO, ".catkin_ws", "devel")
 SETUP = os.path.join(DEVEL, "setup.bash")
 RELAYS = os.path.join(DEVEL, "lib", "visual_servoing_tesse")

@@ -9,7 +9,7 @@ import threading
 
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 pytest.importorskip("rospy")
 pytest.importorskip("visual_servoing_tesse.msg", reason="workspace not built/sourced: make build")
 

@@ -10,7 +10,7 @@ from ros_helpers import free_port, own_rosmaster, sourced
 
 from visual_servoing_tesse.evaluation.timeseries import SeriesRecorder, numeric_fields, plot_series
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 
 
 class Inner:

@@ -30,7 +30,7 @@ from visual_servoing_tesse.sim.simulator import SHARED_TOPIC_KEYS, TopicParams, 
 
 from test_launch_camera import private_tree
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
 
 #: strings that are topic names of the stack (the TESSE bridge's, the course's, ours)
