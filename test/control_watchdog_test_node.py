@@ -16,6 +16,7 @@ The controller hears the camera only through the detector's heartbeat
    odometry is dropped with a WARN (it used to be silent). Every command is finite.
 """
 import math
+import os
 import sys
 import threading
 import time
@@ -30,6 +31,9 @@ from rosgraph_msgs.msg import Log
 from std_msgs.msg import Header
 
 from visual_servoing_tesse.msg import parking_error
+
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from node_helpers import wait_until  # noqa: E402
 
 
 class WatchdogTest(unittest.TestCase):
@@ -103,12 +107,7 @@ class WatchdogTest(unittest.TestCase):
             return [v for t, v in self.drives if t >= t0]
 
     def wait_for(self, predicate, timeout):
-        t0 = time.time()
-        while time.time() - t0 < timeout:
-            if predicate():
-                return True
-            time.sleep(0.05)
-        return False
+        return bool(wait_until(predicate, timeout))
 
     def test_watchdog(self):
         t0 = time.time()

@@ -11,8 +11,11 @@
    /tesse/drive back) and parks the car in
    the 0.46-0.61 m window.
 """
+import functools
 import json
 import math
+import os
+import sys
 import threading
 import time
 import unittest
@@ -30,20 +33,16 @@ from std_msgs.msg import String
 from visual_servoing_tesse.evaluation.metrics import ParkingCriteria, parking_outcome
 from visual_servoing_tesse.topics import load_topics
 
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from node_helpers import wait_until as poll  # noqa: E402
+
+# [s] their predicates ask the dashboard or the browser: polled at 5 Hz
+wait_until = functools.partial(poll, step=0.2)
+
 NODE = "/parking_controller"
 WATCHDOG = "/drive_watchdog"
 TOPICS = load_topics()
 CRITERIA = ParkingCriteria()   # the lab's window from robot.yaml's bumper, as make evaluate
-
-
-def wait_until(predicate, timeout, what, step=0.2):
-    deadline = time.time() + timeout
-    while time.time() < deadline and not rospy.is_shutdown():
-        value = predicate()
-        if value:
-            return value
-        time.sleep(step)
-    raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
 
 
 class ControllerPause(unittest.TestCase):

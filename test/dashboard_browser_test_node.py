@@ -13,6 +13,7 @@ dashboard:=true dashboard_port:=0), the test opens the dashboard page and, as a 
 5. a malformed request gets a 4xx and JSON, never a traceback.
 It saves the page's screenshot (controller running) to results/dashboard/dashboard_test.png.
 """
+import functools
 import json
 import math
 import os
@@ -37,19 +38,15 @@ from selenium import webdriver
 from selenium.webdriver.chrome.service import Service
 from selenium.webdriver.common.action_chains import ActionChains
 
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from node_helpers import wait_until as poll  # noqa: E402
+
+# [s] their predicates ask the dashboard or the browser: polled at 5 Hz
+wait_until = functools.partial(poll, step=0.2)
+
 CHROMIUM = "/usr/bin/chromium"
 CHROMEDRIVER = "/usr/bin/chromedriver"
 PARAM = "k_speed"
-
-
-def wait_until(pred, timeout, what, step=0.2):
-    end = time.time() + timeout
-    while time.time() < end:
-        value = pred()
-        if value:
-            return value
-        time.sleep(step)
-    raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
 
 
 def subscriptions(node: str):

@@ -30,6 +30,7 @@ from std_msgs.msg import Bool
 from visual_servoing_tesse.msg import ConeObservation, LaneLine, cone_location
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from node_helpers import wait_until  # noqa: E402
 from safety_harness import (STACK, Recorder, check_logs, judge_park,  # noqa: E402
                             pid_of, wait_parked, wait_stack)
 
@@ -96,12 +97,7 @@ class FaultTest(unittest.TestCase):
         return self.wall_limit - (time.time() - self.w0)
 
     def wait_until(self, pred, wall_timeout):
-        end = time.time() + min(wall_timeout, max(0.0, self.wall_left()))
-        while not rospy.is_shutdown() and time.time() < end:
-            if pred():
-                return True
-            time.sleep(0.02)
-        return pred()
+        return wait_until(pred, min(wall_timeout, max(0.0, self.wall_left())), step=0.02)
 
     def wait_sim(self, until):
         """Sleep until sim time ``until``."""

@@ -10,7 +10,8 @@ within 5 % of its true range; frames of another size than camera_info's give no 
 line, and the right size works again after them.
 """
 import math
-import threading
+import os
+import sys
 import unittest
 
 import numpy as np
@@ -25,31 +26,26 @@ from visual_servoing_tesse.sim.simulator import Simulator
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.geometry.pose import Pose2D
 
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from node_helpers import Collector  # noqa: E402
+
 CONE_SPOT = (8.0, -0.8)   # [m] in base_link_gt
 LOOKAHEAD = 6.0           # [m] homography_node's lookahead_distance: the lane points' range
 
 
 class RobustnessTest(unittest.TestCase):
     def setUp(self):
-        self.got = {}
-        self.lock = threading.Lock()
+        self.got = Collector()
         for topic, typ in (("/relative_cone_px", PointStamped), ("/lane_line", LaneLine),
                            ("/relative_cone", cone_location)):
-            rospy.Subscriber(topic, typ, self.keep(topic), queue_size=20)
+            rospy.Subscriber(topic, typ, self.got.callback(topic), queue_size=20)
         self.pub_image = rospy.Publisher("/tesse/seg_cam/rgb/image_raw", Image, queue_size=2)
         self.pub_info = rospy.Publisher("/tesse/seg_cam/camera_info", CameraInfo, queue_size=2)
         self.pub_px = rospy.Publisher("/relative_cone_px", PointStamped, queue_size=2)
         self.pub_line = rospy.Publisher("/lane_line", LaneLine, queue_size=2)
 
-    def keep(self, topic):
-        def cb(msg):
-            with self.lock:
-                self.got.setdefault(topic, []).append(msg)
-        return cb
-
     def count(self, topic):
-        with self.lock:
-            return len(self.got.get(topic, []))
+        return self.got.count(topic)
 
     def spin_publish(self, fn, seconds):
         end = rospy.get_time() + seconds
@@ -111,8 +107,7 @@ class RobustnessTest(unittest.TestCase):
         self.assertGreater(self.count("/relative_cone"), 0, "no /relative_cone after bad input")
         # The parking lot has lane paint too: line_finder's lookahead points share
         # /relative_cone (as in the course); they lie at the lookahead range.
-        with self.lock:
-            outs = list(self.got["/relative_cone"])
+        outs = self.got.all("/relative_cone")
         cones = [m for m in outs if abs(math.hypot(m.x_pos, m.y_pos) - LOOKAHEAD) > 0.05]
         self.assertTrue(cones, "only lookahead points on /relative_cone")
         for m in cones:

@@ -11,7 +11,8 @@ The car stands still (no drive commands). Params:
   ~count       messages to check
 """
 import math
-import threading
+import os
+import sys
 import unittest
 
 import numpy as np
@@ -23,35 +24,8 @@ from sensor_msgs.msg import Image
 
 from visual_servoing_tesse.msg import LaneLine, cone_location
 
-
-class Collector:
-    def __init__(self):
-        self.lock = threading.Lock()
-        self.msgs = {}
-
-    def callback(self, name):
-        def cb(msg):
-            with self.lock:
-                self.msgs.setdefault(name, []).append(msg)
-        return cb
-
-    def last(self, name):
-        with self.lock:
-            got = self.msgs.get(name, [])
-            return got[-1] if got else None
-
-    def count(self, name):
-        with self.lock:
-            return len(self.msgs.get(name, []))
-
-
-def wait_for(pred, timeout):
-    deadline = rospy.get_time() + timeout
-    while not rospy.is_shutdown() and rospy.get_time() < deadline:
-        if pred():
-            return True
-        rospy.sleep(0.05)
-    return pred()
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from node_helpers import Collector, wait_until  # noqa: E402
 
 
 def yaw_of(q) -> float:
@@ -87,7 +61,7 @@ class PerceptionSimTest(unittest.TestCase):
 
     def test_against_ground_truth(self):
         c = self.c
-        self.assertTrue(wait_for(lambda: c.count("cone") >= self.count, 60.0),
+        self.assertTrue(wait_until(lambda: c.count("cone") >= self.count, 60.0, sim=True),
                         f"only {c.count('cone')} /relative_cone messages in 60 s")
         with c.lock:
             outputs = list(c.msgs["cone"][-self.count:])
@@ -98,7 +72,8 @@ class PerceptionSimTest(unittest.TestCase):
 
     def check_cone(self, outputs):
         c = self.c
-        self.assertTrue(wait_for(lambda: c.last("gt_cone") is not None, 10.0), "no ground truth")
+        self.assertTrue(wait_until(lambda: c.last("gt_cone") is not None, 10.0, sim=True),
+                        "no ground truth")
         gt = c.last("gt_cone")
         self.assertEqual(gt.header.frame_id, "base_link_gt")
         rel = float(rospy.get_param("~rel_tolerance", 0.05))
@@ -122,14 +97,15 @@ class PerceptionSimTest(unittest.TestCase):
                 return {m.header.stamp for m in c.msgs["image"]}
         # The pixel (small, from cone_detector) may reach this node before this node's own
         # copy of its image (large, another connection): wait for that image a moment.
-        wait_for(lambda: px.header.stamp in image_stamps(), 5.0)
+        wait_until(lambda: px.header.stamp in image_stamps(), 5.0, sim=True)
         self.assertEqual(px.header.frame_id, c.last("image").header.frame_id)
         self.assertIn(px.header.stamp, image_stamps())
 
     def check_lane(self, outputs):
         c = self.c
-        self.assertTrue(wait_for(lambda: c.last("gt_lane") is not None
-                                 and c.last("gt_pose") is not None, 10.0), "no ground truth")
+        self.assertTrue(wait_until(lambda: c.last("gt_lane") is not None
+                                   and c.last("gt_pose") is not None, 10.0, sim=True),
+                        "no ground truth")
         lane = np.array([[p.pose.position.x, p.pose.position.y] for p in c.last("gt_lane").poses])
         pose = c.last("gt_pose").pose
         yaw = yaw_of(pose.orientation)

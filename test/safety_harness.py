@@ -21,6 +21,7 @@ import glob
 import math
 import os
 import re
+import sys
 import threading
 import time
 import xmlrpc.client
@@ -40,6 +41,9 @@ from visual_servoing_tesse.control.params import load_controller_params
 from visual_servoing_tesse.control.safety import cone_clearance
 from visual_servoing_tesse.evaluation.metrics import ParkingCriteria, parking_outcome
 
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from node_helpers import wait_until  # noqa: E402
+
 INJECTOR = "fault_injector"   # frame_id of everything a test node injects
 STACK = ("/tesse_sim", "/cone_detector", "/homography_node", "/parking_controller")
 
@@ -54,16 +58,6 @@ def pid_of(name):
         return pid if code == 1 else None
     except Exception:   # a node that is just dying or starting: no answer yet
         return None
-
-
-def wait_until(pred, wall_timeout, step=0.02):
-    """Poll ``pred`` until it holds or ``wall_timeout`` wall seconds passed."""
-    end = time.time() + wall_timeout
-    while not rospy.is_shutdown() and time.time() < end:
-        if pred():
-            return True
-        time.sleep(step)
-    return bool(pred())
 
 
 def wait_stack(names=STACK, wall_timeout=60.0):
