@@ -36,7 +36,7 @@ with one throttled warning per kind. Bad params or mapping CSV: it exits at star
 """
 import rospy
 from geometry_msgs.msg import PointStamped
-from sensor_msgs.msg import CameraInfo, Image
+from sensor_msgs.msg import Image
 from std_msgs.msg import Header
 
 from visual_servoing_tesse.config import ConfigError
@@ -44,11 +44,9 @@ from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import ConeObservation
 from visual_servoing_tesse.ros_msgs import observation_msg
-from visual_servoing_tesse.frame_front import FrameFront
-from visual_servoing_tesse.ros_image import numpy_to_image
-from visual_servoing_tesse.ros_node import (CameraInfoUse, PreviewPublisher, quiet_at_shutdown,
-                                           run_node)
-from visual_servoing_tesse.vision.channel_order import ChannelOrderCheck, ChannelOrderWatch
+from visual_servoing_tesse.ros_node import (CameraInfoUse, PreviewPublisher, camera_front,
+                                           offer_views, quiet_at_shutdown, run_node)
+from visual_servoing_tesse.vision.channel_order import ChannelOrderWatch
 from visual_servoing_tesse.perception import ConePipeline
 from visual_servoing_tesse.vision.cone import draw_debug
 from visual_servoing_tesse.node_params import ConeDetectorNodeParams, read_node_params
@@ -72,13 +70,9 @@ class ConeDetectorNode:
         self.pub_debug = rospy.Publisher(p.cone_debug_image_topic, Image, queue_size=1)
         self.preview = PreviewPublisher(p.cone_preview_topic, p.preview)
         # the channel-order check compares against the label palette: seg images only
-        order = (ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
-                 if p.color_order == "auto" and p.detector_mode == "seg" else None)
-        self.front = FrameFront("cone_detector", p.image_topic, p.camera_info_topic, order,
-                                rospy.logwarn, self.pub_heartbeat.publish)
-        rospy.Subscriber(p.camera_info_topic, CameraInfo, self.camera_info.on_camera_info,
-                         queue_size=1)
-        rospy.Subscriber(p.image_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
+        seg = p.color_order == "auto" and p.detector_mode == "seg"
+        camera_front(self, "cone_detector", p, ChannelOrderWatch.of_labels(labels) if seg else None,
+                     self.pub_heartbeat.publish)
         if p.detector_mode == "color":
             rospy.loginfo("cone_detector: color segmentation (Module 1) on %s -> %s",
                           p.image_topic, p.cone_px_topic)
@@ -97,9 +91,6 @@ class ConeDetectorNode:
     # --- the front end's stage (frame_front.FrameStage)
     def current(self):
         return self.active
-
-    def corroborate(self, width: int, height: int) -> None:
-        self.camera_info.corroborate(width, height)
 
     def run(self, pipeline, image):
         return pipeline.detect(image)
@@ -126,10 +117,9 @@ class ConeDetectorNode:
         frame = self.front.frame(msg, rospy.get_time(), self)
         if frame is None:
             return
-        self.preview.offer(frame.image, msg.header)
-        if self.pub_debug.get_num_connections() > 0:
-            view = draw_debug(frame.image, frame.result, frame.pipeline.detector.mask)
-            self.pub_debug.publish(numpy_to_image(view, "rgb8", header=msg.header))
+        offer_views(self.preview, self.pub_debug, frame.image, msg.header,
+                    lambda: draw_debug(frame.image, frame.result, frame.pipeline.detector.mask))
+
 
 def main() -> None:
     run_node("cone_detector", ConeDetectorNode,

@@ -15,7 +15,6 @@ import threading
 import numpy as np
 import rospy
 from geometry_msgs.msg import PointStamped, Vector3
-from sensor_msgs.msg import CameraInfo
 from visualization_msgs.msg import Marker
 
 from visual_servoing_tesse.clock_skew import StampFreshness
@@ -50,8 +49,7 @@ class HomographyNode:
         self.pub_cone = rospy.Publisher(p.cone_topic, cone_location, queue_size=1)
         self.pub_stamped = rospy.Publisher(p.cone_stamped_topic, PointStamped, queue_size=1)
         self.pub_marker = rospy.Publisher(p.cone_marker_topic, Marker, queue_size=1)
-        rospy.Subscriber(p.camera_info_topic, CameraInfo, self.camera_info.on_camera_info,
-                         queue_size=1)
+        self.camera_info.subscribe(p.camera_info_topic)
         rospy.Subscriber(p.cone_px_topic, PointStamped, self.on_cone_px, queue_size=1)
         self.box_sub = rospy.Subscriber(p.cone_box_topic, ConeObservation, self.on_cone_box,
                                         queue_size=1)

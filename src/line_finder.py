@@ -30,18 +30,17 @@ import threading
 import cv2
 import numpy as np
 import rospy
-from sensor_msgs.msg import CameraInfo, Image
+from sensor_msgs.msg import Image
 from std_msgs.msg import Header
 
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import LaneLine
-from visual_servoing_tesse.frame_front import FrameFront
-from visual_servoing_tesse.ros_image import numpy_to_image
 from visual_servoing_tesse.ros_node import (CameraInfoUse, PreviewPublisher, StartupWait,
-                                           quiet_at_shutdown, run_node)
-from visual_servoing_tesse.vision.channel_order import ChannelOrderCheck, ChannelOrderWatch
+                                           camera_front, offer_views, quiet_at_shutdown,
+                                           run_node)
+from visual_servoing_tesse.vision.channel_order import ChannelOrderWatch
 from visual_servoing_tesse.perception import LanePipeline
 from visual_servoing_tesse.vision.lane import LaneFinder
 from visual_servoing_tesse.node_params import LineFinderNodeParams, read_node_params
@@ -80,13 +79,9 @@ class LineFinderNode:
         self.preview = PreviewPublisher(p.lane_preview_topic, p.preview)
         # The palette check needs label colors: a color camera's image has none (paint mode
         # trusts the encoding).
-        order = (ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
-                 if p.color_order == "auto" and p.lane_mask == "label" else None)
-        self.front = FrameFront("line_finder", p.image_topic, p.camera_info_topic, order,
-                                rospy.logwarn, self.pub_heartbeat.publish)
-        rospy.Subscriber(p.camera_info_topic, CameraInfo, self.camera_info.on_camera_info,
-                         queue_size=1)
-        rospy.Subscriber(p.image_topic, Image, self.on_image, queue_size=1, buff_size=2 ** 24)
+        seg = p.color_order == "auto" and p.lane_mask == "label"
+        camera_front(self, "line_finder", p, ChannelOrderWatch.of_labels(labels) if seg else None,
+                     self.pub_heartbeat.publish)
         if p.lane_mask == "paint":
             rospy.loginfo("line_finder: white/yellow road paint on %s -> %s", p.image_topic,
                           p.lane_line_topic)
@@ -106,9 +101,6 @@ class LineFinderNode:
         with self.lock:
             finder = self.finder
         return finder, (finder.camera.width, finder.camera.height)
-
-    def corroborate(self, width: int, height: int) -> None:
-        self.camera_info.corroborate(width, height)
 
     def run(self, finder, image):
         return finder.find(image)
@@ -134,10 +126,9 @@ class LineFinderNode:
         frame = self.front.frame(msg, rospy.get_time(), self)
         if frame is None:
             return
-        self.preview.offer(frame.image, msg.header)
-        if self.pub_debug.get_num_connections() > 0:
-            view = draw_debug(frame.image, frame.pipeline, frame.result)
-            self.pub_debug.publish(numpy_to_image(view, "rgb8", header=msg.header))
+        offer_views(self.preview, self.pub_debug, frame.image, msg.header,
+                    lambda: draw_debug(frame.image, frame.pipeline, frame.result))
+
 
 def main() -> None:
     run_node("line_finder", LineFinderNode,

@@ -2,7 +2,7 @@
 
 One camera image goes: convert (``ros_image.image_to_numpy``, to rgb8) -> channel-order
 check (``vision.channel_order``, when the node has one) -> size check against camera_info
-(a different size first asks the camera_info gate to corroborate it) -> the node's
+(a different size is first offered to the camera_info gate, ``corroborate``) -> the node's
 pipeline -> its results -> the heartbeat. Every problem drops the frame (no heartbeat)
 with one throttled warning per kind; nothing raises out of ``frame``. ROS-free: the node
 passes the message, its clock, a warning function and a heartbeat function.
@@ -27,9 +27,6 @@ class FrameStage(Protocol):
     def current(self) -> Tuple[Any, Optional[Size]]:
         """The pipeline to run and the image size camera_info says (None: any size)."""
 
-    def corroborate(self, width: int, height: int) -> None:
-        """An image of another size arrived: hand it to the camera_info gate."""
-
     def run(self, pipeline: Any, image: np.ndarray) -> Any:
         """The pipeline's result for one RGB image (None: nothing found)."""
 
@@ -53,13 +50,15 @@ class FrameFront:
 
     def __init__(self, name: str, image_topic: str, camera_info_topic: str,
                  order: Optional[ChannelOrderWatch], warn: Callable[[str], None],
-                 heartbeat: Callable[[Any], None], period: float = 2.0):
+                 heartbeat: Callable[[Any], None], corroborate: Callable[[int, int], None],
+                 period: float = 2.0):
         self.name = name                        # the node's name, the warnings' prefix
         self.image_topic = image_topic
         self.camera_info_topic = camera_info_topic
         self.order = order
         self.warn = warn
         self.heartbeat = heartbeat              # called with the image's header
+        self.corroborate = corroborate          # (width, height) of an unexpected image
         self.throttle = KeyedThrottle(period)   # [s] one warning per kind per period
         self.found_last: Optional[bool] = None  # did the last frame's pipeline find something
 
@@ -83,7 +82,7 @@ class FrameFront:
         size = (image.shape[1], image.shape[0])
         pipeline, expected = stage.current()
         if expected is not None and size != expected:
-            stage.corroborate(*size)
+            self.corroborate(*size)
             pipeline, expected = stage.current()
         if expected is not None and size != expected:
             self._warn("size", now, f"dropping {size[0]}x{size[1]} image: camera_info on "

@@ -77,6 +77,29 @@ def run_node(name: str, factory, startup_errors=(ValueError,)) -> None:
     return node
 
 
+def camera_front(node, name: str, p, order, heartbeat) -> None:
+    """A perception node's ``frame_front.FrameFront`` as ``node.front``, over its camera
+    (``p.image_topic``, ``p.camera_info_topic``; warnings to rospy.logwarn, unexpected
+    sizes to ``node.camera_info``, a CameraInfoUse); then camera_info and the images
+    (``node.on_image``, a buffer large enough for a full frame) subscribed."""
+    import rospy
+    from sensor_msgs.msg import Image
+    from .frame_front import FrameFront
+    node.front = FrameFront(name, p.image_topic, p.camera_info_topic, order, rospy.logwarn,
+                            heartbeat, node.camera_info.corroborate)
+    node.camera_info.subscribe(p.camera_info_topic)
+    rospy.Subscriber(p.image_topic, Image, node.on_image, queue_size=1, buff_size=2 ** 24)
+
+
+def offer_views(preview, debug_pub, image, header, draw) -> None:
+    """A perception frame's views, after its results: the preview (``PreviewPublisher``)
+    and, only while ``debug_pub`` has subscribers, the rgb8 debug image ``draw()``."""
+    preview.offer(image, header)
+    if debug_pub.get_num_connections() > 0:
+        from .ros_image import numpy_to_image
+        debug_pub.publish(numpy_to_image(draw(), "rgb8", header=header))
+
+
 class PreviewPublisher:
     """A perception node's ``preview_topic`` (preview.py): a shrunk JPEG of the frames that
     are due, published only while somebody subscribes; call ``offer`` after the frame's
@@ -171,6 +194,12 @@ class CameraInfoUse:
         self.first, self.again = first, again
         self.log = GateLog()
         self.adopted = False
+
+    def subscribe(self, topic: str):
+        """Subscribe sensor_msgs/CameraInfo on ``topic``."""
+        import rospy
+        from sensor_msgs.msg import CameraInfo
+        return rospy.Subscriber(topic, CameraInfo, self.on_camera_info, queue_size=1)
 
     def on_camera_info(self, msg) -> None:
         import rospy

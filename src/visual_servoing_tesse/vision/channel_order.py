@@ -64,6 +64,11 @@ class ChannelOrderWatch:
         self._checked = 0
         self._misses = 0
 
+    @classmethod
+    def of_labels(cls, labels) -> ChannelOrderWatch:
+        """The watch over a seg image: the palette is every label's color (a LabelMap)."""
+        return cls(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
+
     def update(self, image_rgb: np.ndarray, found_target: Optional[bool]) -> Optional[bool]:
         """Called per image (``found_target``: did the last detection find the label; None
         before any). Returns the new ``swap`` when it changed, else None."""
