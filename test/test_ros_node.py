@@ -43,3 +43,33 @@ def test_a_node_stopped_while_it_starts_exits_quietly(monkeypatch):
     monkeypatch.setattr(ros_node, "shutting_down", lambda: False)
     with pytest.raises(rospy.ROSException):
         ros_node.run_node("n", factory)
+
+
+def test_ros_log_throttles_per_key_on_the_node_clock(monkeypatch):
+    clock, warned = [10.0], []
+    monkeypatch.setattr(rospy, "get_time", lambda: clock[0])
+    monkeypatch.setattr(rospy, "logwarn", lambda fmt, *a: warned.append(fmt % a))
+    log = ros_node.RosLog()
+    for text in ("a 1", "a 2", "b 1"):
+        log.warn(text, every=2.0, key=text[0])
+    log.warn("plain")
+    assert warned == ["a 1", "b 1", "plain"]
+    clock[0] = 12.5
+    log.warn("a 3", every=2.0, key="a")
+    assert warned[-1] == "a 3"
+
+
+def test_guard_timer_calls_fatal_on_a_bug_but_not_on_a_closed_topic_at_shutdown(monkeypatch):
+    fatal = []
+    ros_node.guard_timer(lambda: None, lambda: fatal.append("ok"))
+    assert fatal == []
+
+    def bug():
+        raise ValueError("bug")
+
+    ros_node.guard_timer(bug, lambda: fatal.append("bug"))
+    ros_node.guard_timer(closed_topic.__wrapped__, lambda: fatal.append("closed"))
+    assert fatal == ["bug", "closed"]      # a closed topic while running is a failure too
+    monkeypatch.setattr(rospy.core, "_in_shutdown", True)
+    ros_node.guard_timer(closed_topic.__wrapped__, lambda: fatal.append("at shutdown"))
+    assert fatal == ["bug", "closed"]
