@@ -45,7 +45,7 @@ class Trace:
 
 def dated(now: float, stamp: float, node) -> Optional[float]:
     """The time the controller gives a measurement stamped ``stamp`` arriving ``now``, or
-    None when the node drops it: what parking_controller's ``on_target`` does, with one
+    None when the node drops it: what ``control.inputs.ControllerInputs.target`` does, with one
     clock (no skew to learn, every stamp set): the stamp when it is not older than
     ``max_stamp_age`` nor ahead by more than clock_skew.STAMP_AHEAD; a stale one is
     dropped, not re-dated (issue #22). ``node``: NodeParams."""
@@ -55,8 +55,8 @@ def dated(now: float, stamp: float, node) -> Optional[float]:
 
 
 def heartbeat_counts(now: float, stamp: float, node) -> bool:
-    """Does a heartbeat stamped ``stamp`` arriving ``now`` feed the camera watchdog (the
-    node's ``on_heartbeat``: not older than max_stamp_age, not ahead)?"""
+    """Does a heartbeat stamped ``stamp`` arriving ``now`` feed the camera watchdog
+    (``ControllerInputs.heartbeat``: not older than max_stamp_age, not ahead)?"""
     return within(now - stamp, node.max_stamp_age)
 
 
