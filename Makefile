@@ -7,7 +7,7 @@ WS    := $(ROOT)/.catkin_ws
 SETUP := source $(WS)/devel/setup.bash
 PY    := $(VENV)/bin/python
 
-.PHONY: all deps build test lint compat pytest rostest test-oldest demo evaluate clean help
+.PHONY: all deps build test lint compat pytest rostest test-oldest test-debian11 demo evaluate clean help
 
 all: build
 
@@ -16,6 +16,7 @@ help:
 	@echo "make test     lint, compat, pytest, rostest (everything, from scratch if needed)"
 	@echo "make compat   Python 3.8: vermin finds no newer syntax or API, pip resolves its pins"
 	@echo "make test-oldest  pytest in .venv-oldest: the oldest supported numpy/OpenCV/... pins"
+	@echo "make test-debian11  pytest + rostests on Debian 11 (Python 3.9) in a cached chroot (root)"
 	@echo "make demo     headless parking + line following demo -> results/demo/"
 	@echo "make evaluate 50 random parking starts + line following at 3 speeds -> results/eval/"
 	@echo "make clean    remove the workspace build (keeps .venv)"
@@ -58,6 +59,11 @@ test-oldest: build
 	@VENV=.venv-oldest REQUIREMENTS=.catkin_ws/oldest-requirements.txt bash $(ROOT)/scripts/bootstrap.sh $(ROOT)
 	@echo "[test-oldest] pytest with $$($(ROOT)/.venv-oldest/bin/python -c 'import numpy, cv2; print("numpy", numpy.__version__, "OpenCV", cv2.__version__)')"
 	@$(SETUP) && cd $(ROOT) && $(ROOT)/.venv-oldest/bin/python -m pytest test
+
+# pytest and every rostest on Debian 11 (bullseye: Python 3.9, rospy 1.15.9) in a debootstrap
+# chroot cached in /var/cache/visual_servoing_tesse/debian11 (DEBIAN11_ROOT); needs root.
+test-debian11:
+	@bash $(ROOT)/scripts/test_debian11.sh $(ROOT)
 
 demo: build
 	@$(SETUP) && cd $(ROOT) && $(PY) scripts/demo.py --out $(ROOT)/results/demo $(DEMO_ARGS)
