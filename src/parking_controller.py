@@ -10,9 +10,10 @@ one per camera frame the detector could use, stamped with the image: only those 
 camera watchdog alive, so rejected or garbage frames stop the car like an outage).
 The course's topics are enough (issue #23, docs/safety.md): while no stamped target was
 ever seen (or is published) the target is ``cone_topic`` (/relative_cone, cone_location, no
-header: a student's or the skeleton's converter), dated by its arrival; while no
+header: a student's or the skeleton's converter); while no
 heartbeat was ever seen the camera watchdog counts the arrivals of the camera's image
-topic (``image_topic``, subscribed as rospy.AnyMsg: nothing deserialised).
+topic (``image_topic``, subscribed as rospy.AnyMsg: nothing deserialised). That target
+is dated by its converter's stamped input (``cone_px_topic`` / ``lane_line_topic``).
 Publishes ``drive_topic`` (ackermann_msgs/AckermannDriveStamped; with ``drive_watchdog``
 true, as the launch files set it, ``controller_drive_topic``, which drive_watchdog.py
 forwards to ``drive_topic`` or zeroes when the commands stop) from a steady
@@ -61,7 +62,7 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import controller_params
 from visual_servoing_tesse.geometry.pose import odometry_pose
-from visual_servoing_tesse.msg import cone_location, parking_error
+from visual_servoing_tesse.msg import LaneLine, cone_location, parking_error
 from visual_servoing_tesse.ros_image import serialized_stamp
 from visual_servoing_tesse.ros_node import run_node, shutting_down
 
@@ -116,6 +117,11 @@ class ParkingControllerNode:
         rospy.Subscriber(node.cone_topic, cone_location, self.on_course_target, queue_size=1)
         self.image_sub = rospy.Subscriber(node.image_topic, rospy.AnyMsg, self.on_image,
                                           queue_size=1, buff_size=2 ** 24)
+        # its converter's stamped input (the image's header) dates that unstamped point
+        source = node.cone_px_topic if node.mode == "parking" else node.lane_line_topic
+        if source:
+            rospy.Subscriber(source, PointStamped if node.mode == "parking" else LaneLine,
+                             self.on_course_source, queue_size=5)
         self.cross_track_pub = None
         if node.mode == "line_follow":
             self.cross_track_pub = rospy.Publisher(node.cross_track_topic, Float32, queue_size=10)
@@ -262,10 +268,10 @@ class ParkingControllerNode:
     def on_course_target(self, msg):
         """The course's /relative_cone (cone_location, no header): used only while no stamped
         target was ever seen and none is published (a student's or the skeleton's homography
-        node), dated by its arrival minus measurement_latency. Never both: one measurement
-        must not feed the tracker twice. A bit-identical repeat of the last point is the
-        skeleton's 10 Hz loop republishing it, not a measurement: dropped (fed at the car's
-        new pose it would drag the tracker along with the car)."""
+        node), dated by its converter's stamped input (``Controller.course_time``). Never
+        both: one measurement must not feed the tracker twice. A bit-identical repeat of the
+        last point is the skeleton's 10 Hz loop republishing it, not a measurement: dropped
+        (fed at the car's new pose it would drag the tracker along with the car)."""
         if self.stamped_seen or self.target_sub.get_num_connections() > 0:
             return
         x, y = float(msg.x_pos), float(msg.y_pos)
@@ -282,8 +288,14 @@ class ParkingControllerNode:
         with self.lock:
             if not self.plausible(x, y, self.params.node.cone_topic):
                 return
-            self.controller.on_target(now - self.params.node.measurement_latency, x, y,
-                                      now=now)
+            self.controller.on_course_target(now, x, y)
+
+    def on_course_source(self, msg):
+        """The course converter's stamped input: its image's time dates the next point."""
+        stamp, now = msg.header.stamp, rospy.get_time()
+        if now > 0.0 and not stamp.is_zero() and not self.skew.learning:
+            with self.lock:
+                self.controller.on_course_source(self.skew.local(stamp.to_sec()), now)
 
     def on_image(self, msg):
         """A camera image arrived (rospy.AnyMsg: not deserialised). The camera watchdog's

@@ -47,6 +47,8 @@ PAST_SPEED_SLACK = 1.0
 COMMAND_SPAN = 5.0
 #: [-] an estimate's clearance is taken this many of its standard deviations nearer
 MARGIN_SIGMA = 2.0
+#: [s] a converter input stamped this far ahead of its arrival is still fresh (clocks skew)
+SOURCE_AHEAD = 0.1
 
 
 @dataclass(frozen=True)
@@ -87,6 +89,7 @@ class Controller:
         # detector of ground contacts only): a cone under the hood is kept (``_lost``).
         # The node sets it; False (ours, the offline runner): lost_timeout as ever.
         self.hold_hidden = False
+        self._course_source: Optional[Tuple[float, float]] = None   # arrival, image time
         tp = params.tracker
         self.memory = ConeMemory(tp.gate_sigma, tp.reset_after)   # every cone place held
         self.braking = BrakingMonitor(params.safety.max_decel)
@@ -124,6 +127,7 @@ class Controller:
         self.braking.restart()
         self.odometry = OdometryHistory(span=self.odometry.span)
         self.images = Watchdog(self.params.node.image_timeout)
+        self._course_source = None
         self._last_step = None
         self._timing()
 
@@ -215,6 +219,48 @@ class Controller:
         if self.tracker.inits != before[0] and before[1] is not None:
             self.memory.end_track(*before[1:])     # re-initialised: the old track ends
         return ok
+
+    def on_course_source(self, t_image: float, arrival: float) -> None:
+        """A stamped input of the course's converter arrived (its /relative_cone_px or
+        /lane_line, the image's stamp ``t_image`` on this clock): the next new unstamped
+        target is made from it (``course_time``)."""
+        self._course_source = (arrival, t_image)
+
+    def course_time(self, arrival: float) -> Optional[float]:
+        """When the image behind an unstamped target arriving at ``arrival`` was taken: the
+        stamp of the converter's latest stamped input that arrived before it (the
+        skeleton's converter publishes its last input's point on its next 10 Hz tick); None
+        when that image is older than ``max_stamp_age`` (stale: dropped, as a stale stamped
+        target is, not re-dated as fresh); ``arrival - measurement_latency`` while no
+        stamped input was ever seen. A student's detector and the converter's hold make
+        the point 0.15-0.8 s old at 2x real time: dated as 0.05 s old, the tracker placed
+        the cone up to 1.2 m too far at 2 m/s and the car drove into it."""
+        node = self.params.node
+        src = self._course_source
+        if src is None:
+            return arrival - node.measurement_latency
+        a, t = src
+        if a <= arrival + CLOCK_JUMP and -SOURCE_AHEAD <= arrival - t <= node.max_stamp_age:
+            return min(t, arrival)
+        return None
+
+    def on_course_target(self, arrival: float, x: float, y: float) -> bool:
+        """The course's unstamped target (/relative_cone from a student's or the skeleton's
+        converter) arriving at ``arrival``, dated by ``course_time`` (dropped when stale);
+        parking: the cone's
+        centre from its ground contact. With ``hold_hidden``
+        (the course's perception) a centre within ``hidden_range`` is dropped: there the
+        cone's base is under the hood, so the detector's lowest pixel is the hood's edge,
+        not the ground contact, and its ground point is farther than the cone (fed to the
+        tracker it pulled the estimate forward: the car drove to 0.14 m of the cone's
+        surface). The tracker keeps the cone meanwhile (``_lost``)."""
+        if self.params.node.mode == "parking" and self.hold_hidden and \
+                math.hypot(x, y) <= self.params.tracker.hidden_range:
+            return False
+        t = self.course_time(arrival)
+        if t is None:
+            return False
+        return self.on_target(t, x, y, now=arrival)
 
     def cross_track(self, now: float) -> Optional[float]:
         """Line following: the car's signed distance [m] to the lane line it has seen

@@ -164,6 +164,10 @@ class NodeParams:
                                             "controller_drive_topic, drive_watchdog.py "
                                             "forwards to drive_topic; false: drive_topic")
     camera_topics: str = field("seg_cam", doc="seg_cam | rgb_cam: whose image (camera file)")
+    # the course's stamped inputs of a converter (the image's header): they date its
+    # unstamped cone_topic point (Controller.on_course_source); "" = not used
+    cone_px_topic: str = field("", doc="geometry_msgs/PointStamped cone pixel (parking)")
+    lane_line_topic: str = field("", doc="visual_servoing_tesse/LaneLine (line_follow)")
 
     def __post_init__(self):
         if self.mode not in MODES:
