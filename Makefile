@@ -23,8 +23,12 @@ help:
 deps:
 	@bash $(ROOT)/scripts/bootstrap.sh $(ROOT)
 
+# the course's own files (git-ignored): COURSE_DIR=DIR, or ../shared when it has reference/
+COURSE_DIR ?= $(if $(wildcard $(ROOT)/../shared/reference/),$(ROOT)/../shared,)
+
 build: deps
 	@bash $(ROOT)/scripts/build_workspace.sh $(ROOT)
+	@$(if $(COURSE_DIR),$(PY) $(ROOT)/scripts/course_files.py --from $(COURSE_DIR),true)
 
 lint: build
 	@echo "[lint] ruff"

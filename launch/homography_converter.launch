@@ -9,6 +9,6 @@
   <arg name="track" default="big_cone_parking"/>
   <arg name="scene" default="1"/>
   <arg name="bridge_args" default=""/>
-  <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+  <arg name="csv_path" default=""/>   <!-- label map: "" = the course's full mapping at the package root when there (scripts/course_files.py), else params/tesse_labels.csv -->
   <include file="$(find visual_servoing_tesse)/launch/homography_node.launch" pass_all_args="true"/>
 </launch>

@@ -11,7 +11,7 @@
   <arg name="track" default="line_follower_flat"/>
   <arg name="scene" default="1"/>         <!-- sim:=tesse: the bridge's initial_scene (1 = Windridge City) -->
   <arg name="bridge_args" default=""/>    <!-- sim:=tesse: "client_ip=... self_ip=..." (include/tesse.launch) -->
-  <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+  <arg name="csv_path" default=""/>   <!-- label map: "" = the course's full mapping at the package root when there (scripts/course_files.py), else params/tesse_labels.csv -->
 
   <include file="$(find visual_servoing_tesse)/launch/include/camera.launch">
     <arg name="camera" value="$(arg camera)"/>

@@ -23,7 +23,7 @@
   <arg name="lookahead_base" default="4.0"/>          <!-- [m] -->
   <arg name="lookahead_per_speed" default="0.5"/>     <!-- [s] -->
   <arg name="lookahead" default="$(eval float(arg('lookahead_base')) + float(arg('lookahead_per_speed')) * float(arg('speed')))"/>
-  <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+  <arg name="csv_path" default=""/>   <!-- label map: "" = the course's full mapping at the package root when there (scripts/course_files.py), else params/tesse_labels.csv -->
   <!-- the controller's drive topic: "" = params_tesse.yaml's (/tesse/drive); camera:=zed:
        params/racecar.yaml's (the racecar's navigation input of its ackermann_cmd_mux) -->
   <arg name="drive_topic" default=""/>

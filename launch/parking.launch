@@ -18,7 +18,7 @@
   <arg name="bridge_args" default=""/>    <!-- sim:=tesse: "client_ip=... self_ip=..." (include/tesse.launch) -->
   <arg name="sim_args" default=""/>
   <arg name="max_speed" default=""/>   <!-- [m/s] "" = params/parking.yaml's -->
-  <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+  <arg name="csv_path" default=""/>   <!-- label map: "" = the course's full mapping at the package root when there (scripts/course_files.py), else params/tesse_labels.csv -->
   <!-- the controller's drive topic: "" = params_tesse.yaml's (/tesse/drive); camera:=zed:
        params/racecar.yaml's (the racecar's navigation input of its ackermann_cmd_mux) -->
   <arg name="drive_topic" default=""/>

@@ -11,7 +11,7 @@
   <arg name="seed" default="-1"/>                  <!-- >= 0: a random start of that family -->
   <arg name="rate_factor" default="1.0"/>          <!-- sim s per wall s; 0 = flat out -->
   <arg name="encoding" default="rgb8"/>            <!-- rgb8 (TESSE) or bgr8 -->
-  <arg name="csv_path" default=""/>                <!-- "" = params/tesse_labels.csv -->
+  <arg name="csv_path" default=""/>                <!-- "" = the course's mapping at the package root when there, else params/tesse_labels.csv -->
   <arg name="use_sim_time" default="true"/>
   <arg name="rviz" default="false"/>
   <arg name="sim_args" default=""/>                <!-- extra section/key=value overrides -->

@@ -15,7 +15,7 @@ sim:
   clock_rate: 100.0         # [Hz] /clock ticks (sim time, at most physics_rate); fewer = faster
   rate_factor: 1.0          # [-] sim seconds per wall second; 0 = as fast as possible
   seed: -1                  # [-] -1: the track's named start; >= 0: a random start
-  csv_path: ""              # segmentation mapping CSV; "" = params/tesse_labels.csv
+  csv_path: ""              # segmentation mapping CSV; "" = the course's at the package root, else params/tesse_labels.csv
   raster_resolution: 0.02   # [m] cell of the world's ground-label raster
   start_time: 1.0           # [s] sim time at start (0 means "no time yet" to rospy)
   cone_height: -1.0         # [m] the simulated cone; -1 = robot.yaml's (tests draw others,

@@ -59,7 +59,8 @@ def parse_args(argv) -> argparse.Namespace:
     p.add_argument("--odom-topic", help="odometry (default: odometry_topic)")
     p.add_argument("--drive-topic", help="drive commands (default: drive_topic)")
     p.add_argument("--csv", default="", help="label mapping CSV, the palette (default: the "
-                   "project's params/tesse_labels.csv; the course's full CSV works too)")
+                   "nodes' default, the course's full mapping at the package root when "
+                   "there, else params/tesse_labels.csv)")
     p.add_argument("--cone-label", help="default: cone_detector.yaml's cone_label")
     p.add_argument("--lane-label", help="default: params_tesse.yaml's lane_semantic_label")
     p.add_argument("--world-frame", default="world")
@@ -312,7 +313,7 @@ def run(args) -> int:
     if c.status == OK:
         checks.append(rd.check_rate("image rate", s["image"], rd.rate_hz(rec.ros_times),
                                     MIN_IMAGE_RATE, "about 20 Hz"))
-        more, image_info = image_checks(rec, labels, s, args.csv or "params/tesse_labels.csv")
+        more, image_info = image_checks(rec, labels, s, labels.source)
         checks.extend(more)
         with rec.lock:
             image_stamps = [(t, deserialize(Image, b).header.stamp.to_sec())

@@ -79,12 +79,17 @@ def test_yaml_files(tmp_path):
 
 
 def test_course_params_file_has_the_keys_the_nodes_read():
-    """params_tesse.yaml (the course's seven keys) and topics.yaml hold exactly the shared
-    keys node_params lets through, and the line finder (the one node using all the course's)
+    """params_tesse.yaml (the course's nine keys, the depth camera's included; also at the
+    package root, as in the skeleton) and topics.yaml hold exactly the shared keys
+    node_params lets through, and the line finder (the one node using all the course's)
     reads its topics and lane label from them."""
     path = os.path.join(config.PARAMS_DIR, "params_tesse.yaml")
     course = load_yaml(path)
-    assert set(course) == set(topics.COURSE_KEYS) and len(course) == 7
+    assert set(course) == set(topics.COURSE_KEYS) and len(course) == 9
+    assert course["depth_cam_topic"] == "/tesse/depth_cam/mono/image_raw"
+    # findable where the course's skeleton has it: the package root
+    root = os.path.join(os.path.dirname(config.PARAMS_DIR), "params_tesse.yaml")
+    assert load_yaml(root) == course
     own = load_yaml(topics.TOPICS_YAML)
     assert set(own) == set(topics.TOPIC_KEYS)
     assert set(course) | set(own) == set(node_params.COMMON_KEYS) - {"csv_path"}

@@ -3,11 +3,12 @@ import os
 
 import pytest
 
-from visual_servoing_tesse.labels import DEFAULT_CSV, LabelError, LabelMap, load_labels
+from visual_servoing_tesse.labels import DEFAULT_CSV, LabelError, LabelMap, default_csv, load_labels
 
 
 def test_project_mapping_has_what_the_sim_renders():
-    labels = load_labels()
+    assert load_labels().source == default_csv()    # the course's when at the package root
+    labels = load_labels(DEFAULT_CSV)
     assert labels.source == DEFAULT_CSV
     assert labels.rgb("model") == (194, 253, 94)
     assert labels.rgb("Guard") == (184, 249, 72)
@@ -21,7 +22,7 @@ def test_project_mapping_has_what_the_sim_renders():
 def test_project_colors_agree_with_the_course_file(shared_dir):
     course = LabelMap.from_csv(os.path.join(
         shared_dir, "reference", "tesse_windridge_city_scene_segmentation_mapping.csv"))
-    ours = load_labels()
+    ours = load_labels(DEFAULT_CSV)
     assert len(course.labels()) > 100
     for name in ours.labels():
         assert course.rgb(name) == ours.rgb(name), name
@@ -29,7 +30,7 @@ def test_project_colors_agree_with_the_course_file(shared_dir):
 
 def test_unknown_label_names_the_file():
     with pytest.raises(LabelError, match=r"label 'cone' is not in the mapping .*tesse_labels.csv"):
-        load_labels().rgb("cone")
+        load_labels(DEFAULT_CSV).rgb("cone")
 
 
 @pytest.mark.parametrize("text,needle", [

@@ -122,7 +122,7 @@ def test_the_finder_sees_literals_in_code_and_skips_docstrings(tmp_path):
 def test_shared_files_and_loader():
     t = topics.load_topics()
     assert set(load_yaml(topics.COURSE_YAML)) == set(topics.COURSE_KEYS)
-    assert len(topics.COURSE_KEYS) == 7
+    assert len(topics.COURSE_KEYS) == 9     # the depth camera's two included
     assert set(load_yaml(topics.TOPICS_YAML)) == set(topics.TOPIC_KEYS)
     assert t.drive_topic == "/tesse/drive" and t.cone_px_topic == "/relative_cone_px"
     assert t.cone_heartbeat_topic == "/cone_detector/heartbeat"

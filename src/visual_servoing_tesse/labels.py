@@ -1,21 +1,31 @@
 """Segmentation label mapping: TESSE's CSV (``label,r,g,b,a``, no header) -> colors.
 
-The project ships its own mapping of the labels its simulator renders
-(``params/tesse_labels.csv``, TESSE's colors); every node takes a ``csv_path``
-param, so users can point it at the course's full
-``tesse_windridge_city_scene_segmentation_mapping.csv`` instead.
+Every node's default table (``default_csv``) is the course's full mapping,
+``tesse_windridge_city_scene_segmentation_mapping.csv`` (178 rows) at the package root
+where the course's skeleton has it, when it is there: it is the course's file, not the
+project's, so it is git-ignored and put there by ``scripts/course_files.py --from DIR``
+(``make build`` runs it when it finds ``../shared/reference/`` or is given
+``COURSE_DIR=``). Without it the default is the project's own table of the labels its
+simulator renders (``params/tesse_labels.csv``, TESSE's colors). Every node also takes a
+``csv_path`` param naming any other file.
 """
 from __future__ import annotations
 
 import csv
 import os
-from typing import Dict, Optional, Tuple
+from typing import Dict, List, Optional, Tuple
 
 RGB = Tuple[int, int, int]
 
+#: The package root (src/visual_servoing_tesse/ -> ../..).
+PACKAGE_ROOT = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", ".."))
 #: The project's own mapping file (installed with the package under params/).
-DEFAULT_CSV = os.path.normpath(
-    os.path.join(os.path.dirname(__file__), "..", "..", "params", "tesse_labels.csv"))
+DEFAULT_CSV = os.path.join(PACKAGE_ROOT, "params", "tesse_labels.csv")
+#: The course's full mapping's name, and where the skeleton keeps it (git-ignored here).
+COURSE_CSV_NAME = "tesse_windridge_city_scene_segmentation_mapping.csv"
+COURSE_CSV = os.path.join(PACKAGE_ROOT, COURSE_CSV_NAME)
+#: [-] rows of the course's mapping (REFERENCE.md)
+COURSE_CSV_ROWS = 178
 
 #: TESSE renders pixels of no label (the sky) white.
 UNLABELED_RGB: RGB = (255, 255, 255)
@@ -84,6 +94,25 @@ class LabelMap:
         return list(self._colors)
 
 
+def default_csv() -> str:
+    """Every node's default table: the course's full mapping at the package root when it is
+    there, else the project's own."""
+    return COURSE_CSV if os.path.isfile(COURSE_CSV) else DEFAULT_CSV
+
+
 def load_labels(path: Optional[str] = None) -> LabelMap:
-    """The mapping at ``path``, or the project's own when ``path`` is empty."""
-    return LabelMap.from_csv(path or DEFAULT_CSV)
+    """The mapping at ``path``, or ``default_csv()`` when ``path`` is empty."""
+    return LabelMap.from_csv(path or default_csv())
+
+
+def check_course_csv(path: str) -> List[List[str]]:
+    """The rows of a copy of the course's mapping, checked as the course ships it: exactly
+    COURSE_CSV_ROWS rows of ``label,r,g,b,a`` with integer channels 0..255 and no header
+    row; LabelError naming the file and line otherwise."""
+    LabelMap.from_csv(path)   # readable, five fields, integers in 0..255 (a header fails)
+    with open(path, newline="", encoding="utf-8-sig") as handle:
+        rows = [r for r in csv.reader(handle) if r and "".join(r).strip()]
+    if len(rows) != COURSE_CSV_ROWS:
+        raise LabelError(f"{path}: {len(rows)} rows, the course's mapping has "
+                         f"{COURSE_CSV_ROWS}: a partial or other file")
+    return rows

@@ -55,12 +55,12 @@ class PerceptionParams:
 def node_namespace(yaml_name: str, params_dir: str = PARAMS_DIR,
                    **overrides: Any) -> Dict[str, Any]:
     """A perception node's private namespace as its launch file fills it: the course's
-    params_tesse.yaml, the package's topics.yaml, the node's own YAML, ``csv_path`` (the
-    project's label map)."""
+    params_tesse.yaml, the package's topics.yaml, the node's own YAML, ``csv_path`` ("", as the
+    launch files give it: the nodes' default table, ``labels.default_csv``)."""
     ns = dict(load_yaml(os.path.join(params_dir, "params_tesse.yaml")))
     ns.update(load_yaml(os.path.join(params_dir, "topics.yaml")))
     ns.update(load_yaml(os.path.join(params_dir, yaml_name)))
-    ns["csv_path"] = os.path.join(params_dir, "tesse_labels.csv")
+    ns["csv_path"] = ""
     ns.update(overrides)
     return ns
 

@@ -30,6 +30,8 @@ class Topics:
     odometry_topic: str
     seg_cam_topic: str
     seg_cam_info_topic: str
+    depth_cam_topic: str
+    depth_cam_info_topic: str
     lane_line_topic: str
     lane_semantic_label: str
     # topics.yaml (the package's own)
@@ -63,9 +65,11 @@ class Topics:
         return dataclasses.replace(self, **changes)
 
 
-#: params_tesse.yaml's keys (the course's seven) and topics.yaml's, in declaration order.
+#: params_tesse.yaml's keys (the course's nine, the depth camera's included) and
+#: topics.yaml's, in declaration order.
 COURSE_KEYS = ("scan_topic", "drive_topic", "odometry_topic", "seg_cam_topic",
-               "seg_cam_info_topic", "lane_line_topic", "lane_semantic_label")
+               "seg_cam_info_topic", "depth_cam_topic", "depth_cam_info_topic",
+               "lane_line_topic", "lane_semantic_label")
 TOPIC_KEYS = tuple(f.name for f in dataclasses.fields(Topics) if f.name not in COURSE_KEYS)
 SHARED_KEYS = COURSE_KEYS + TOPIC_KEYS
 

@@ -51,7 +51,7 @@ class SimParams:
                                       doc="sim seconds per wall second; 0 = as fast as possible")
     seed: int = config.field(-1, lo=-1, hi=2**31 - 1, unit="-",
                              doc="-1: the track's named start; >= 0: a random start")
-    csv_path: str = ""                 # mapping CSV; empty = the project's params/tesse_labels.csv
+    csv_path: str = ""                 # mapping CSV; empty = labels.default_csv()
     raster_resolution: float = config.field(0.02, lo=0.005, hi=0.5, unit="m")
     start_time: float = config.field(1.0, lo=0.0, hi=1e9, unit="s")
     # The simulated cone: -1 = the robot's (params/robot.yaml, perception's prior); tests

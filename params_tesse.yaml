@@ -1,0 +1,1 @@
+params/params_tesse.yaml
