@@ -2,23 +2,29 @@
 
 From inside computer_vision/ (or anywhere):
 
-    python cv_test.py cone                  # every algorithm -> scores/test_scores_cone.csv
-    python cv_test.py citgo                 # template_matching + SIFT -> test_scores_citgo.csv
-    python cv_test.py map                   # the same on map scraps (localization)
+    python cv_test.py cone                  # all three algorithms -> scores/test_scores_cone.csv
+    python cv_test.py citgo                 # all three too (color scores low here, as in
+    python cv_test.py map                   # the course's harness) -> test_scores_<kind>.csv
     python cv_test.py cone color            # one algorithm: one line per image, then the summary
     python cv_test.py citgo SIFT --data DIR # DIR/test_images_citgo/test_citgo.csv
     python cv_test.py map --save-overlays ../results/overlays/map --worst 3
 
 Data, in this order: ``--data DIR``; else the course's folder beside this file (e.g.
-``computer_vision/test_images_citgo/``, copied there by the student: it is git-ignored);
-else the project's own generated set for that kind, rendered on first use into
-``computer_vision/generated/<kind>/`` (``--regenerate`` redoes it). The first line says which.
+``computer_vision/test_images_citgo/``, copied there by the student: it is git-ignored;
+a folder there without its CSV is an error, not skipped); else the project's own generated
+set for that kind, rendered on first use into ``computer_vision/generated/<kind>/``
+(``--regenerate`` redoes it), after one line saying the course's data is missing and how
+to get it (COURSE_DATA). The first ``data:`` line says which set is scored.
 
 The course's calling convention: the template is read in grayscale (``cv2.imread(path, 0)``)
-and, for ``map``, the roles swap: the basement map is the image, each scrap the template.
+and, for ``map``, the roles swap: the basement map (in color) is the image, each scrap (in
+grayscale) the template.
 Algorithms take the course's names (``color_segmentation``, ``template_matching``, ``SIFT``)
 or the short ones (``color``, ``template``, ``sift``). Scores files have the course's rows,
-``algorithm,./test_images_x/name,score``, so they diff against the staff's.
+``algorithm,./test_images_x/name,score`` (the score at full precision), the algorithms in
+the staff's files' order, so they diff against the staff's; the project's generated
+images are named by their own path (``./generated/<kind>/...``). Where SIFT finds too few
+matches it falls back to template matching (``cd_sift_ransac``): the output says so.
 """
 
 import argparse
@@ -39,17 +45,18 @@ import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
 from color_segmentation import cd_color_segmentation  # noqa: E402
-from sift_template import cd_sift_ransac, cd_template_matching  # noqa: E402
+from sift_template import cd_sift_ransac, cd_template_matching, sift_match  # noqa: E402
 
 Box = Tuple[Tuple[int, int], Tuple[int, int]]
 Detector = Callable[[np.ndarray, np.ndarray], Box]
 
-# The course's names, in the course's order.
+# The course's names, in the order of the staff's scores files.
 ALGORITHMS: Dict[str, Detector] = {
-    "color_segmentation": cd_color_segmentation,
     "template_matching": cd_template_matching,
     "SIFT": cd_sift_ransac,
+    "color_segmentation": cd_color_segmentation,
 }
+COURSE_ORDER = tuple(ALGORITHMS)
 ALIASES = {"color": "color_segmentation", "template": "template_matching", "sift": "SIFT"}
 
 
@@ -65,12 +72,14 @@ class Kind(NamedTuple):
 
 KINDS: Dict[str, Kind] = {
     "cone": Kind("test_images_cone", "test_images_cone.csv", "cone_template.png", False,
-                 ("color_segmentation", "template_matching", "SIFT")),
+                 COURSE_ORDER),
     "citgo": Kind("test_images_citgo", "test_citgo.csv", "citgo_template.png", False,
-                  ("template_matching", "SIFT")),
+                  COURSE_ORDER),
     "map": Kind("test_images_localization", "test_localization.csv", "basement_fixed.png",
-                True, ("template_matching", "SIFT")),
+                True, COURSE_ORDER),
 }
+#: Where the course's data comes from (said in one line when it is missing).
+COURSE_REPO = "https://github.com/mit-rss/visual_servoing (computer_vision/)"
 GENERATED = os.path.join(HERE, "generated")
 DEFAULT_DATA = os.path.join(GENERATED, "cone")
 GENERATED_COUNT = {"cone": 48, "citgo": 24, "map": 16}  # images in the project's own sets
@@ -174,12 +183,32 @@ def ensure_default_dataset(kind: str = "cone", regenerate: bool = False,
     return data_dir
 
 
+def course_data_note(kind: str, here: str = HERE) -> Optional[str]:
+    """None when the course's folder for ``kind`` is beside cv_test.py; else the one line
+    saying it is missing and how to get it. FileNotFoundError for a half-copied folder
+    (there, but without its CSV or template)."""
+    k = KINDS[kind]
+    folder = os.path.join(here, k.folder)
+    if os.path.isdir(folder):
+        for need in (k.csv, k.template):
+            if not os.path.isfile(os.path.join(folder, need)):
+                raise FileNotFoundError(
+                    f"{folder} has no {need}: a half-copied course folder; copy all of "
+                    f"{k.folder}/ (images, {k.csv}, {k.template}) or remove it")
+        return None
+    return (f"no course data for {kind} ({k.folder}/ beside cv_test.py): pass --data DIR "
+            f"(DIR/{k.folder}/{k.csv}) or copy the course's {k.folder}/ here (scripts/"
+            f"course_files.py --from DIR --datasets), from the course's starter repository "
+            f"{COURSE_REPO}; scoring the project's own generated set instead")
+
+
 def resolve_data(kind: str, data: Optional[str] = None, regenerate: bool = False,
                  here: str = HERE) -> Tuple[str, str]:
-    """(data folder, which it is): ``--data``, the course's folder beside cv_test, or ours."""
+    """(data folder, which it is): ``--data``, the course's folder beside cv_test, or ours
+    (a half-copied course folder: FileNotFoundError, ``course_data_note``)."""
     if data is not None:
         return data, "the given folder"
-    if os.path.isfile(csv_path(here, kind)):
+    if course_data_note(kind, here) is None:
         return here, "the course's data beside cv_test.py"
     return ensure_default_dataset(kind, regenerate), "the project's own generated set"
 
@@ -193,6 +222,16 @@ class Result(NamedTuple):
     score: float
     error: str = ""
     ms: float = 0.0
+    note: str = ""      # e.g. SIFT fell back to template matching, and why
+
+
+def sift_noting_fallback(img: np.ndarray, template: np.ndarray) -> Tuple[Box, str]:
+    """``cd_sift_ransac``'s box, and a note when it is template matching's (SIFT's own
+    match failed: too few matches, or no plausible fit)."""
+    box, how = sift_match(img, template)
+    if box is not None:
+        return box, ""
+    return cd_template_matching(img, template), f"fell back to template matching ({how})"
 
 
 def run_algorithm(detector: Detector, rows: Sequence[Tuple[str, Box]], template: np.ndarray,
@@ -200,28 +239,33 @@ def run_algorithm(detector: Detector, rows: Sequence[Tuple[str, Box]], template:
                   backdrop: Optional[np.ndarray] = None) -> List[Result]:
     """Score one detector on every row; a failure on an image scores 0 and keeps its reason.
 
-    ``swap`` (the course's ``map``): the template is the image searched and each row's image
-    is passed as the template. ``backdrop`` is what overlays are drawn on (default: the
-    image searched).
+    ``swap`` (the course's ``map``): as the course's harness, the image searched is the
+    template file read in color (``backdrop``; default ``template``) and each row's image,
+    read in grayscale, is passed as the template. ``backdrop`` is also what overlays are
+    drawn on.
     """
     results = []
     for path, truth in rows:
-        img = cv2.imread(path)
+        img = cv2.imread(path, cv2.IMREAD_GRAYSCALE if swap else cv2.IMREAD_COLOR)
         pred: Optional[Box] = None
-        error, ms = "", 0.0
+        error, ms, note = "", 0.0, ""
         try:
             if img is None:
                 raise OSError(f"cannot read image {path}")
-            args = (template, img) if swap else (img, template)
+            searched = backdrop if backdrop is not None else template
+            args = (searched, img) if swap else (img, template)
             t0 = time.perf_counter()
-            pred = detector(*args)
+            if detector is cd_sift_ransac:
+                pred, note = sift_noting_fallback(*args)
+            else:
+                pred = detector(*args)
             ms = (time.perf_counter() - t0) * 1e3
             score = iou(truth, pred)
         except Exception as exc:  # report and go on: one image must not sink the run
             error = f"{type(exc).__name__}: {exc}"
             print(f"  {os.path.basename(path)}: {error}", file=sys.stderr)
             pred, score = None, 0.0
-        results.append(Result(path, truth, pred, score, error, ms))
+        results.append(Result(path, truth, pred, score, error, ms, note))
     if overlay_dir is not None:
         run_overlays(results, overlay_dir, template, swap, backdrop)
     return results
@@ -249,18 +293,24 @@ def summary(scores: Sequence[float]) -> Tuple[float, float, float]:
 
 
 def course_name(path: str, data_dir: str) -> str:
-    """The CSV's own spelling of an image path: ``./test_images_x/name``."""
+    """The image's name as scores files and the per-image lines give it: the CSV's own
+    spelling (``./test_images_x/name``) for course-layout data, the path from this folder
+    (``./generated/<kind>/test_images_x/name``) for the project's generated sets, so a
+    score never names a course image that was not scored."""
+    if os.path.commonpath([os.path.abspath(path), GENERATED]) == GENERATED:
+        data_dir = HERE
     return "./" + os.path.relpath(path, data_dir).replace(os.sep, "/")
 
 
 def write_scores(out_csv: str, data_dir: str, by_algorithm: Dict[str, List[Result]]) -> None:
-    """The course's scores file: one ``algorithm,./test_images_x/name,score`` row per image."""
+    """The course's scores file: one ``algorithm,./test_images_x/name,score`` row per image,
+    the score at full precision (as the course's harness writes it)."""
     os.makedirs(os.path.dirname(out_csv) or ".", exist_ok=True)
     with open(out_csv, "w", newline="") as f:
         w = csv.writer(f)
         for name, results in by_algorithm.items():
             for r in results:
-                w.writerow([name, course_name(r.path, data_dir), f"{r.score:.6f}"])
+                w.writerow([name, course_name(r.path, data_dir), repr(float(r.score))])
 
 
 def summary_line(name: str, results: Sequence[Result]) -> str:
@@ -272,6 +322,9 @@ def summary_line(name: str, results: Sequence[Result]) -> str:
     failed = [r for r in results if r.error]
     if failed:
         text += f"  ({len(failed)} failed: {failed[0].error})"
+    noted = [r for r in results if r.note]
+    if noted:
+        text += f"  ({len(noted)}/{len(results)} {noted[0].note})"
     return text
 
 
@@ -308,7 +361,14 @@ def main(argv: Optional[List[str]] = None) -> int:
         return 2
     kind = KINDS[args.kind]
 
-    data_dir, which = resolve_data(args.kind, args.data, args.regenerate)
+    try:
+        note = None if args.data is not None else course_data_note(args.kind, HERE)
+    except FileNotFoundError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    if note:
+        print(note, flush=True)
+    data_dir, which = resolve_data(args.kind, args.data, args.regenerate, HERE)
     try:
         rows = load_dataset(data_dir, args.kind)
         template = load_template(data_dir, args.kind, color=args.color_template)
@@ -323,7 +383,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     backdrop = cv2.imread(template_path(data_dir, args.kind)) if kind.swap else None
 
     def run(name: str, overlay_dir: Optional[str]) -> List[Result]:
-        res = run_algorithm(ALGORITHMS[name], rows, template, None, kind.swap)
+        res = run_algorithm(ALGORITHMS[name], rows, template, None, kind.swap, backdrop)
         if overlay_dir is not None:  # overlays only of what was asked for
             run_overlays(_worst(res, args.worst), overlay_dir, template, kind.swap, backdrop)
         return res
@@ -341,8 +401,8 @@ def main(argv: Optional[List[str]] = None) -> int:
 
     res = run(algos[0], args.save_overlays)
     for r in res:
-        note = f"  (failed: {r.error})" if r.error else ""
-        print(f"{course_name(r.path, data_dir)} {r.score:.4f}{note}")
+        why = f"  (failed: {r.error})" if r.error else (f"  ({r.note})" if r.note else "")
+        print(f"{course_name(r.path, data_dir)} {r.score:.4f}{why}")
     mean, median, low = summary([r.score for r in res])
     print(f"mean {mean:.4f}")
     print(f"median {median:.4f}")

@@ -101,14 +101,15 @@ def test_cli_all_algorithms_writes_the_course_scores_csv(tiny_dataset, tmp_path)
     rows = _score_rows(tmp_path / "test_scores_cone.csv")
     # The course's rows: algorithm, the CSV's own image path, score; no header.
     assert len(rows) == 3 * 4
-    assert [r[0] for r in rows] == ["color_segmentation"] * 4 + ["template_matching"] * 4 + \
-        ["SIFT"] * 4
+    # in the staff's files' order, the score at full precision
+    assert [r[0] for r in rows] == ["template_matching"] * 4 + ["SIFT"] * 4 + \
+        ["color_segmentation"] * 4
     assert [r[1] for r in rows[:4]] == [f"./test_images_cone/test{i}.jpg" for i in range(1, 5)]
     for row in rows:
         assert len(row) == 3 and 0.0 <= float(row[2]) <= 1.0
     summary = [ln for ln in res.stdout.splitlines() if "ms/image" in ln]
-    assert [ln.split()[0] for ln in summary] == ["color_segmentation", "template_matching",
-                                                 "SIFT"]
+    assert [ln.split()[0] for ln in summary] == ["template_matching", "SIFT",
+                                                 "color_segmentation"]
     for ln in summary:
         assert {"mean", "median", "min"} <= set(ln.split())
 
@@ -143,7 +144,8 @@ def test_failing_algorithm_scores_zero_and_says_why(tiny_dataset, tmp_path, monk
 
 
 def test_the_harness_passes_a_grayscale_template_and_swaps_for_map(tmp_path, monkeypatch):
-    """What the detectors receive: (image, gray template); for map (gray map, color scrap)."""
+    """What the detectors receive, as the course's harness passes it: (image, gray
+    template); for map (the map in color, the scrap in gray)."""
     generate_logo = cv_test.generate("citgo", str(tmp_path / "c"), 2, seed=1)
     generate_map = cv_test.generate("map", str(tmp_path / "m"), 2, seed=1)
     assert os.path.isfile(generate_logo) and os.path.isfile(generate_map)
@@ -160,7 +162,7 @@ def test_the_harness_passes_a_grayscale_template_and_swaps_for_map(tmp_path, mon
     assert cv_test.main(["map", "SIFT", "--data", str(tmp_path / "m")]) == 0
     world = cv2.imread(os.path.join(tmp_path, "m", "test_images_localization",
                                     "basement_fixed.png"))
-    assert all(i == world.shape[:2] and len(t) == 3 for i, t in seen)  # gray map, color scrap
+    assert seen and all(i == world.shape and len(t) == 2 for i, t in seen)  # color map, gray scrap
 
 
 def _course_layout(tmp_path, with_data=()):
@@ -215,7 +217,9 @@ def test_course_way_on_the_dev_data(kind, tmp_path, shared_dir):
     assert res.returncode == 0, res.stderr
     assert res.stdout.startswith("data: the course's data beside cv_test.py")
     rows = _score_rows(cv / "scores" / f"test_scores_{kind}.csv")
-    assert [r[0] for r in rows] == ["template_matching"] * count + ["SIFT"] * count
+    # all three, as the course's harness scores them (color segmentation too, scoring low)
+    assert [r[0] for r in rows] == ["template_matching"] * count + ["SIFT"] * count + \
+        ["color_segmentation"] * count
     truth = [r[0] for r in csv.reader(open(os.path.join(cv, folder, cv_test.KINDS[kind].csv)))]
     assert [r[1] for r in rows[:count]] == truth  # the staff's spelling of each image
     best = max(np.mean([float(r[2]) for r in rows if r[0] == a])
@@ -235,3 +239,49 @@ def test_overlay_draws_both_boxes(tmp_path):
     vis = cv2.imread(str(out))
     assert tuple(vis[5, 10]) == (0, 255, 0)
     assert tuple(vis[10, 40]) == (255, 0, 255)
+
+
+def test_no_course_data_says_so_first_and_names_the_generated_images(tmp_path, monkeypatch,
+                                                                     capsys):
+    monkeypatch.setattr(cv_test, "HERE", str(tmp_path))
+    monkeypatch.setattr(cv_test, "GENERATED", str(tmp_path / "generated"))
+    monkeypatch.setitem(cv_test.GENERATED_COUNT, "map", 2)
+    assert cv_test.main(["map", "--scores-dir", str(tmp_path / "scores")]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("no course data for map (test_images_localization/ beside")
+    for need in ("--data DIR", "test_localization.csv", "github.com/mit-rss/visual_servoing",
+                 "course_files.py --from DIR --datasets", "generated set"):
+        assert need in lines[0], need
+    assert lines[1].startswith("data: the project's own generated set")
+    rows = _score_rows(tmp_path / "scores" / "test_scores_map.csv")
+    assert len(rows) == 3 * 2
+    # the images scored, not the course's names
+    assert {r[1].rsplit("/", 1)[0] for r in rows} == {
+        "./generated/map/test_images_localization"}
+
+
+@pytest.mark.parametrize("missing", ["test_citgo.csv", "citgo_template.png"])
+def test_a_half_copied_course_folder_is_an_error(tmp_path, monkeypatch, capsys, missing):
+    folder = tmp_path / "test_images_citgo"
+    cv_test.generate("citgo", str(tmp_path), 2, seed=1)
+    os.remove(folder / missing)
+    monkeypatch.setattr(cv_test, "HERE", str(tmp_path))
+    assert cv_test.main(["citgo", "--scores-dir", str(tmp_path / "scores")]) == 2
+    err = capsys.readouterr().err
+    assert f"has no {missing}: a half-copied course folder" in err
+    assert not (tmp_path / "scores").exists()
+
+
+def test_sift_falling_back_to_template_matching_is_said(tiny_dataset, tmp_path, monkeypatch,
+                                                        capsys):
+    monkeypatch.setattr(cv_test, "sift_match", lambda img, tmpl: (None, "few matches"))
+    assert cv_test.main(["cone", "--data", tiny_dataset, "--scores-dir", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    sift = [ln for ln in out.splitlines() if ln.startswith("SIFT")]
+    assert "(4/4 fell back to template matching (few matches))" in sift[0]
+    rows = _score_rows(tmp_path / "test_scores_cone.csv")
+    tm = [r[2] for r in rows if r[0] == "template_matching"]
+    assert [r[2] for r in rows if r[0] == "SIFT"] == tm      # the same boxes: template's
+    assert cv_test.main(["cone", "sift", "--data", tiny_dataset]) == 0
+    lines = capsys.readouterr().out.splitlines()[1:5]
+    assert all(ln.endswith("(fell back to template matching (few matches))") for ln in lines)
