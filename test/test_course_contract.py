@@ -87,3 +87,56 @@ def test_serialized_stamp():
     assert serialized_stamp(buff) == pytest.approx(12.5)
     assert serialized_stamp(struct.pack("<3I", 7, 0, 0)) is None     # unstamped
     assert serialized_stamp(b"\x01\x02") is None                      # truncated
+
+
+def driving_controller(speed: float = 2.0):
+    """A controller (the course's perception) on a car driving straight at ``speed`` from
+    x=0, odometry and frames every 0.05 s up to t=2; returns it and pose(t)."""
+    c = Controller(load_controller_params())
+    c.hold_hidden = True
+    t = 0.0
+    while t <= 2.0 + 1e-9:
+        c.on_odometry(t, Pose2D(speed * t, 0.0, 0.0))
+        c.on_frame(t)
+        t = round(t + 0.05, 3)
+    return c
+
+
+def test_the_course_point_is_dated_by_its_converters_stamped_input():
+    """The skeleton's converter publishes the point of its last /relative_cone_px on its next
+    10 Hz tick: the pixel's image stamp dates it, not its arrival (the point is 0.15-0.8 s
+    old at 2x real time; dated 0.05 s old, the cone was placed up to 1.2 m too far)."""
+    p = load_controller_params()
+    c = driving_controller()
+    # no stamped input ever seen: arrival - measurement_latency, as before
+    assert c.course_time(2.0) == pytest.approx(2.0 - p.node.measurement_latency)
+    # the cone at x=10: the image of t=1.6 saw it 10 - 3.2 m ahead; its point arrives at 2.0
+    c.on_course_source(1.6, 1.75)
+    assert c.course_time(2.0) == pytest.approx(1.6)
+    assert c.on_course_target(2.0, 10.0 - 2.0 * 1.6, 0.0)
+    np.testing.assert_allclose(c.tracker.world(), (10.0, 0.0), atol=1e-6)
+    # an input arriving in the point's own clock tick may not have reached the converter
+    c.on_course_source(1.7, 2.0)
+    assert c.course_time(2.0) == pytest.approx(1.6)
+    assert c.course_time(2.05) == pytest.approx(1.7)
+    # stale (older than max_stamp_age): dropped, never re-dated as fresh
+    c.on_course_source(2.0 - p.node.max_stamp_age - 0.1, 1.95)
+    assert c.course_time(2.0) is None
+    count = c.tracker.count
+    assert not c.on_course_target(2.0, 5.0, 0.0)
+    assert c.tracker.count == count
+
+
+def test_a_course_point_within_hidden_range_is_dropped():
+    """With the course's perception the cone's base is under the hood within hidden_range:
+    the lowest pixel is the hood's edge, its ground point farther than the cone."""
+    p = load_controller_params()
+    c = driving_controller()
+    c.on_course_source(1.95, 1.98)
+    near = p.tracker.hidden_range - 0.05
+    assert not c.on_course_target(2.0, near, 0.0)
+    assert not c.tracker.has_estimate
+    assert c.on_course_target(2.0, p.tracker.hidden_range + 0.5, 0.0)
+    ours = driving_controller()
+    ours.hold_hidden = False        # our perception: measured up close, nothing dropped
+    assert ours.on_course_target(2.0, near, 0.0)

@@ -49,6 +49,8 @@ COMMAND_SPAN = 5.0
 MARGIN_SIGMA = 2.0
 #: [s] a converter input stamped this far ahead of its arrival is still fresh (clocks skew)
 SOURCE_AHEAD = 0.1
+#: converter inputs remembered to date its points (the latest few suffice)
+COURSE_SOURCES = 8
 
 
 @dataclass(frozen=True)
@@ -89,7 +91,7 @@ class Controller:
         # detector of ground contacts only): a cone under the hood is kept (``_lost``).
         # The node sets it; False (ours, the offline runner): lost_timeout as ever.
         self.hold_hidden = False
-        self._course_source: Optional[Tuple[float, float]] = None   # arrival, image time
+        self._course_sources: list = []     # (arrival, image time) of the converter's input
         tp = params.tracker
         self.memory = ConeMemory(tp.gate_sigma, tp.reset_after)   # every cone place held
         self.braking = BrakingMonitor(params.safety.max_decel)
@@ -127,7 +129,7 @@ class Controller:
         self.braking.restart()
         self.odometry = OdometryHistory(span=self.odometry.span)
         self.images = Watchdog(self.params.node.image_timeout)
-        self._course_source = None
+        self._course_sources = []
         self._last_step = None
         self._timing()
 
@@ -224,23 +226,30 @@ class Controller:
         """A stamped input of the course's converter arrived (its /relative_cone_px or
         /lane_line, the image's stamp ``t_image`` on this clock): the next new unstamped
         target is made from it (``course_time``)."""
-        self._course_source = (arrival, t_image)
+        self._course_sources = self._course_sources[-(COURSE_SOURCES - 1):] + \
+            [(arrival, t_image)]
 
     def course_time(self, arrival: float) -> Optional[float]:
         """When the image behind an unstamped target arriving at ``arrival`` was taken: the
         stamp of the converter's latest stamped input that arrived before it (the
-        skeleton's converter publishes its last input's point on its next 10 Hz tick); None
+        skeleton's converter publishes its last input's point on its next 10 Hz tick; one
+        arriving in the same clock tick as the point counts only when no other did); None
         when that image is older than ``max_stamp_age`` (stale: dropped, as a stale stamped
         target is, not re-dated as fresh); ``arrival - measurement_latency`` while no
         stamped input was ever seen. A student's detector and the converter's hold make
         the point 0.15-0.8 s old at 2x real time: dated as 0.05 s old, the tracker placed
         the cone up to 1.2 m too far at 2 m/s and the car drove into it."""
         node = self.params.node
-        src = self._course_source
-        if src is None:
+        if not self._course_sources:
             return arrival - node.measurement_latency
-        a, t = src
-        if a <= arrival + CLOCK_JUMP and -SOURCE_AHEAD <= arrival - t <= node.max_stamp_age:
+        # an input that arrived in the same clock tick as the point may not have reached the
+        # converter's loop yet: the one before it then (older: the cone is placed nearer)
+        before = [s for s in self._course_sources if s[0] < arrival - 1e-9] or \
+            [s for s in self._course_sources if s[0] <= arrival + CLOCK_JUMP]
+        if not before:
+            return None
+        t = before[-1][1]
+        if -SOURCE_AHEAD <= arrival - t <= node.max_stamp_age:
             return min(t, arrival)
         return None
 
