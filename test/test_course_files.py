@@ -3,7 +3,6 @@ copies the full label mapping to the package root (checked: 178 rows, integer RG
 header), every node's default label table is then that file (else the project's own), and
 label lookups and the channel-order check work with both tables. Tests that need the
 course's files skip with a reason when ../shared is absent (conftest.shared_dir)."""
-import importlib.util
 import os
 
 import numpy as np
@@ -14,15 +13,11 @@ from visual_servoing_tesse.labels import (COURSE_CSV_NAME, DEFAULT_CSV, LabelErr
                                           check_course_csv, default_csv, load_labels)
 from visual_servoing_tesse.readiness import channel_order
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from script_helpers import load_script
 
 
 def course_files():
-    spec = importlib.util.spec_from_file_location(
-        "course_files", os.path.join(REPO, "scripts", "course_files.py"))
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("course_files")
 
 
 def course_csv(shared_dir):

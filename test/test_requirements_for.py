@@ -1,18 +1,14 @@
 """requirements.txt pins one version of each package for every supported Python."""
-import importlib.util
 import os
 
 import pytest
+from script_helpers import load_script
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def _module():
-    spec = importlib.util.spec_from_file_location(
-        "requirements_for", os.path.join(ROOT, "scripts", "requirements_for.py"))
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("requirements_for")
 
 
 def _pins(version: str) -> dict:
