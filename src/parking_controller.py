@@ -23,7 +23,7 @@ from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.inputs import ControllerInputs
 from visual_servoing_tesse.control.params import controller_params, reconfigured, start_line
 from visual_servoing_tesse.control.status_log import StatusLog
-from visual_servoing_tesse.msg import cone_location, parking_error
+from visual_servoing_tesse.msg import LaneLine, cone_location, parking_error
 from visual_servoing_tesse.ros_image import serialized_stamp
 from visual_servoing_tesse.ros_msgs import DriveTopic, odometry_to_pose
 from visual_servoing_tesse.ros_node import (RosLog, guard_timer, parking_reconfigure_server,
@@ -47,21 +47,22 @@ class ParkingControllerNode:
         # dynamic_reconfigure ``enabled`` false releases it (paused)
         self.drive = DriveTopic(node.command_topic, node.frame_id)
         self.error_pub = rospy.Publisher(node.error_topic, parking_error, queue_size=10)
-        # Latched: a dashboard or `rostopic echo` that comes later still gets the current phase.
+        # latched: a dashboard or `rostopic echo` that comes later gets the current phase
         self.phase_pub = rospy.Publisher(node.phase_topic, String, queue_size=1, latch=True)
-        # the envelope's measured reaction time [s] each tick, for rqt_plot (issue #22)
         self.reaction_pub = rospy.Publisher("~reaction_time", Float32, queue_size=10)
         self.cross_track_pub = (rospy.Publisher(node.cross_track_topic, Float32, queue_size=10)
                                 if node.mode == "line_follow" else None)
         rospy.on_shutdown(self.stop_car)
         self.target_sub = rospy.Subscriber(node.target_topic, PointStamped, self.on_target,
                                            queue_size=1)
-        # The course's contract (issue #23): /relative_cone (no header) drives while no
-        # stamped target arrives, and the image topic's own arrivals are the camera
-        # watchdog while no heartbeat was ever seen; ours win when present.
+        # the course's contract (issue #23): /relative_cone and the images; ours win
         rospy.Subscriber(node.cone_topic, cone_location, self.on_course_target, queue_size=1)
         self.image_sub = rospy.Subscriber(node.image_topic, rospy.AnyMsg, self.on_image,
                                           queue_size=1, buff_size=2 ** 24)
+        source = node.cone_px_topic if node.mode == "parking" else node.lane_line_topic
+        if source:
+            rospy.Subscriber(source, PointStamped if node.mode == "parking" else LaneLine,
+                             self.on_course_source, queue_size=5)
         rospy.Subscriber(node.odometry_topic, Odometry, self.on_odom, queue_size=5)
         rospy.Subscriber(node.heartbeat_topic, Header, self.on_heartbeat, queue_size=5)
         if node.cone_size_topic:
@@ -89,10 +90,8 @@ class ParkingControllerNode:
         return config
 
     def set_enabled(self, enabled: bool) -> None:
-        """``enabled`` false pauses: one zero command (TESSE keeps the last one), then the
-        drive topic is released (the publisher unregistered), so a teleop or the dashboard
-        may drive while the node stays up (a kill would only make roslaunch respawn it).
-        True takes the car back with a fresh tracker and phase (the car may have moved)."""
+        """False pauses: a zero, then the drive topic released (a teleop or the dashboard may
+        drive; a kill would respawn the node); true takes it back with a fresh tracker."""
         if enabled == self.drive.enabled:
             return
         if enabled:
@@ -117,6 +116,9 @@ class ParkingControllerNode:
         self.inputs.course_target(float(msg.x_pos), float(msg.y_pos), rospy.get_time(),
                                   self.target_sub.get_num_connections() > 0)
 
+    def on_course_source(self, msg):
+        self.inputs.course_source(msg.header.stamp.to_sec(), rospy.get_time())
+
     def on_image(self, msg):
         """A camera image (rospy.AnyMsg: not deserialised; only its stamp is read)."""
         stamp = serialized_stamp(getattr(msg, "_buff", b""))
@@ -133,7 +135,6 @@ class ParkingControllerNode:
     def on_cone_size(self, msg: Vector3):
         self.inputs.cone_size(float(msg.y))
 
-    # --- outputs
     def stop_car(self) -> None:
         """Zero speed (TESSE keeps the last command) on shutdown and fatal errors: the tick
         stopped first (it would override the zero), the zero given time to leave."""
@@ -146,7 +147,6 @@ class ParkingControllerNode:
         except Exception:   # noqa: BLE001 - the topic may already be closed
             pass
 
-    # --- the tick
     def tick(self, _event):
         if not self.stopping:
             guard_timer(self._tick, self._fatal)

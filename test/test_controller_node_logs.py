@@ -77,7 +77,7 @@ def test_the_envelope_log_warns_an_adopted_braking_and_a_grown_reaction_time():
 # --- inputs that must not pass silently, nor count (issue 22)
 class FakeController:
     def __init__(self):
-        self.frames, self.odometry, self.targets = [], [], []
+        self.frames, self.odometry, self.targets, self.sources = [], [], [], []
         self.hold_hidden = False
         self.safety = types.SimpleNamespace(cone_radius=0.15)
 
@@ -92,6 +92,12 @@ class FakeController:
 
     def on_target(self, t, x, y, now=None):
         self.targets.append((t, x, y))
+
+    def on_course_target(self, arrival, x, y):
+        self.targets.append((arrival, x, y))
+
+    def on_course_source(self, t_image, arrival):
+        self.sources.append((t_image, arrival))
 
 
 def inputs(mode="parking"):
@@ -177,10 +183,20 @@ def test_the_course_target_drives_only_without_stamped_targets_and_not_twice():
     ins = inputs()
     ins.course_target(4.0, 0.0, 10.0, stamped_published=False)
     ins.course_target(4.0, 0.0, 10.1, stamped_published=False)     # the skeleton's repeat
-    assert ins.controller.targets == [(9.9, 4.15, 0.0)]            # its centre: + r_base
+    assert ins.controller.targets == [(10.0, 4.15, 0.0)]           # its centre: + r_base
     ins.course_target(5.0, 0.0, 10.2, stamped_published=True)
     assert len(ins.controller.targets) == 1
     assert ins.controller.hold_hidden
+
+
+def test_the_course_converters_stamped_input_is_handed_over_once_the_skew_is_known():
+    ins = inputs()
+    ins.course_source(9.9, 10.0)
+    assert ins.controller.sources == []          # skew still learned: its stamp says nothing
+    learn(ins, now=10.0)
+    ins.course_source(0.0, 10.0)
+    ins.course_source(9.9, 10.0)
+    assert ins.controller.sources == [(9.9, 10.0)]
 
 
 def test_ground_contact_to_centre():

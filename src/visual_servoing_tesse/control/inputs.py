@@ -7,7 +7,9 @@ and ``warn(text, every=None, key=None)``, ``every`` [s] throttling per ``key``).
   skew is learned or the stamp unset; a stale one (or one from the future) is dropped.
 - The course's /relative_cone (``course_target``, no header) drives only while no stamped
   target was ever seen or is published; a course converter maps the cone's ground contact,
-  so in parking its centre is a base radius farther along the ray.
+  so in parking its centre is a base radius farther along the ray. It is dated by its
+  converter's stamped input (``course_source``: /relative_cone_px or /lane_line;
+  ``Controller.course_time``).
 - The camera watchdog counts heartbeats (``heartbeat``) with a fresh stamp, or, while no
   heartbeat was ever seen, the image topic's arrivals (``image``).
 - Odometry is dated by its stamp when fresh, else by its arrival.
@@ -96,8 +98,9 @@ class ControllerInputs:
 
     def course_target(self, x: float, y: float, now: float, stamped_published: bool) -> None:
         """The course's /relative_cone (no header): used only while no stamped target was
-        ever seen and none is published (``stamped_published``), dated by its arrival minus
-        measurement_latency. Never both: one measurement must not feed the tracker twice.
+        ever seen and none is published (``stamped_published``), dated by its converter's
+        stamped input (``Controller.course_time``). Never both: one measurement must not
+        feed the tracker twice.
         A bit-identical repeat of the last point is the skeleton's 10 Hz loop republishing
         it, not a measurement: dropped (fed at the car's new pose it would drag the tracker
         along with the car)."""
@@ -116,7 +119,14 @@ class ControllerInputs:
         with self.lock:
             if not self._plausible(x, y, node.cone_topic):
                 return
-            self.controller.on_target(now - node.measurement_latency, x, y, now=now)
+            self.controller.on_course_target(now, x, y)
+
+    def course_source(self, stamp: float, now: float) -> None:
+        """The course converter's stamped input (stamp 0: unset): its image's time dates
+        the next course target."""
+        if now > 0.0 and stamp != 0.0 and not self.fresh.learning:
+            with self.lock:
+                self.controller.on_course_source(self.fresh.local(stamp), now)
 
     def image(self, stamp: Optional[float], now: float) -> bool:
         """A camera image arrived (``stamp``: its header's, None when unreadable): the
