@@ -16,7 +16,7 @@ import math
 import os
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
-from typing import List, Optional, Tuple
+from typing import Any, List, Mapping, Optional, Tuple
 
 from visual_servoing_tesse.config import PARAMS_DIR, ConfigError
 from visual_servoing_tesse.control.params import (LINE_FOLLOWER_YAML, PARKING_YAML,
@@ -106,6 +106,9 @@ class EvalConfig:
     #: [Hz] odometry reaches the controller at this rate (None: the true pose at every
     #: event, as the runner always did; 50: params/sim.yaml's odom_rate)
     odom_rate: Optional[float] = None
+    #: flat controller keys over the YAML files in both modes (a gains overlay,
+    #: ``evaluation/tuning.py load_gains``: what launch's ``gains_file:=`` loads last)
+    gains: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self):
         if self.camera_mode not in CAMERA_MODES:
@@ -120,8 +123,10 @@ class EvalConfig:
 
     def controller_params(self, mode: str = "parking") -> ControllerParams:
         if mode == "parking":
-            return self.controller or load_controller_params(PARKING_YAML)
-        return load_controller_params(PARKING_YAML, LINE_FOLLOWER_YAML)
+            params = self.controller or load_controller_params(PARKING_YAML)
+        else:
+            params = load_controller_params(PARKING_YAML, LINE_FOLLOWER_YAML)
+        return params.replace(**self.gains) if self.gains else params
 
 
 @dataclass(frozen=True)
