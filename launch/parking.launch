@@ -22,6 +22,7 @@
   <!-- the controller's drive topic: "" = params_tesse.yaml's (/tesse/drive); camera:=zed:
        params/racecar.yaml's (the racecar's navigation input of its ackermann_cmd_mux) -->
   <arg name="drive_topic" default=""/>
+  <arg name="gains_file" default=""/>   <!-- a gains overlay for the controller (docs/tuning.md) -->
   <arg name="cone_detector" default="true"/>   <!-- false: no cone_detector; run your own (publishing /relative_cone_px) -->
   <arg name="homography" default="true"/>   <!-- false: no homography_node; run your own (publishing /relative_cone) -->
   <arg name="controller" default="true"/>   <!-- false: sim + perception only; start the
@@ -71,6 +72,7 @@
     <arg name="camera_file" value="$(arg camera_file)"/>
     <arg name="mode" value="parking"/>
     <arg name="max_speed" value="$(arg max_speed)"/>
+    <arg name="gains_file" value="$(arg gains_file)"/>
   </include>
 
   <include if="$(arg dashboard)" file="$(find visual_servoing_tesse)/launch/dashboard.launch">

@@ -20,6 +20,10 @@
   <arg name="camera_file" default="$(find visual_servoing_tesse)/params/camera_seg.yaml"/>
   <arg name="racecar" default="false"/>      <!-- true: params/racecar.yaml's drive_topic (the
        real racecar's ackermann_cmd_mux input; camera:=zed sets it) -->
+  <!-- a gains overlay (flat controller keys, loaded over parking.yaml and line_follower.yaml;
+       scripts/tune.py writes results/tune/best_parking.yaml, docs/tuning.md); a relative
+       path is taken from the directory roslaunch runs in. "" = none -->
+  <arg name="gains_file" default=""/>
 
   <!-- The drive watchdog (docs/safety.md): the controller publishes topics.yaml's
        controller_drive_topic, drive_watchdog forwards it to the vehicle's drive topic and
@@ -46,6 +50,7 @@
     <rosparam command="load" file="$(arg robot_file)" ns="robot"/>
     <rosparam if="$(eval mode == 'line_follow')" command="load"
               file="$(find visual_servoing_tesse)/params/line_follower.yaml"/>
+    <rosparam if="$(eval gains_file != '')" command="load" file="$(arg gains_file)"/>
     <param if="$(eval mode == 'line_follow')" name="line_speed" value="$(arg speed)"/>
     <param if="$(eval max_speed != '')" name="max_speed" value="$(arg max_speed)"/>
     <!-- a new launch starts controlling (a pause, dynparam enabled false, outlives a respawn) -->

@@ -51,6 +51,7 @@ from visual_servoing_tesse.evaluation.report import (  # noqa: E402
     stress_table_md, write_trace)
 from visual_servoing_tesse.evaluation.runner import (  # noqa: E402
     EvalConfig, ParkingStart, parking_starts, run_line_follow, run_parking)
+from visual_servoing_tesse.evaluation.tuning import law_of, load_gains  # noqa: E402
 from visual_servoing_tesse.sim.renderer import EDGE_MODES, CameraParams  # noqa: E402
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams  # noqa: E402
 from visual_servoing_tesse.sim.tracks import make_track  # noqa: E402
@@ -122,6 +123,10 @@ def build_parser() -> argparse.ArgumentParser:
                          "default centre)")
     ap.add_argument("--rgb-blur", type=float, default=0.0,
                     help="[px] the RGB camera's blur sigma (sim.yaml rgb_camera/blur; default 0)")
+    ap.add_argument("--gains", default=None,
+                    help="a gains overlay (scripts/tune.py's results/tune/best_parking.yaml): "
+                         "its controller keys over params/*.yaml in every run, as launch's "
+                         "gains_file:= (a line overlay's lookahead law too)")
     ap.add_argument("--out", default="results/eval", help="output folder")
     ap.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     return ap
@@ -203,8 +208,10 @@ def main(argv=None) -> int:
     args.camera = dataclasses.replace(args.camera, edges=args.edges)
     runs_dir = os.path.join(args.out, "runs")
     os.makedirs(runs_dir, exist_ok=True)
-    cfg = EvalConfig(camera=args.camera)
-    base = load_controller_params()
+    gains = load_gains(args.gains) if args.gains else {}
+    law = law_of(args.gains) if args.gains else {}
+    cfg = EvalConfig(camera=args.camera, gains=gains, **law)
+    base = load_controller_params().replace(**gains)
     jobs = [("parking", s, cfg) for s in parking_starts(args.parking, args.seed,
                                                         named=not args.no_named)]
     for v in args.parking_speeds:
@@ -228,7 +235,7 @@ def main(argv=None) -> int:
     rc = args.rgb_camera
     for i, s in enumerate(parking_starts(args.rgb, args.seed, named=False)):
         light = lighting[i % len(lighting)]
-        rgb_cfg = EvalConfig(camera=args.camera, camera_mode="rgb", rgb_camera=RgbCameraParams(
+        rgb_cfg = dataclasses.replace(cfg, camera_mode="rgb", rgb_camera=RgbCameraParams(
             width=rc.width, height=rc.height, vfov=rc.vfov, lighting_seed=light,
             blur=args.rgb_blur))
         jobs.append(("rgb", dataclasses.replace(s, name=f"{s.name}@light{light}"), rgb_cfg))
@@ -270,7 +277,8 @@ def main(argv=None) -> int:
     rgb.sort(key=lambda r: r.start.name)
     summary = {"camera": {"width": cam.width, "height": cam.height,
                           "vfov_deg": math.degrees(cam.vfov)},
-               "wall_time_s": wall, "workers": workers, "errors": errors}
+               "wall_time_s": wall, "workers": workers, "errors": errors,
+               "gains_file": args.gains, "gains": gains}
     text = [f"# Evaluation ({cam.width}x{cam.height}, {math.degrees(cam.vfov):.0f} deg vertical "
             f"FOV; {wall:.0f} s wall on {workers} workers)", ""]
     floor = base.safety.min_clearance

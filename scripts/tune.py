@@ -25,7 +25,6 @@ baseline. Ctrl-C keeps every finished trial. Writes to --out:
   summary.json            the chosen trial, the baseline, the front
 """
 import argparse
-import json
 import math
 import multiprocessing
 import os
@@ -288,8 +287,9 @@ def main(argv=None) -> int:
     t0 = time.time()
     budget = max(0, args.trials)
     if budget:
-        print(f"tune: {budget} trials of {len(suite)} scenarios ({', '.join(s.name for s in suite)})"
-              f" on {args.jobs} worker(s), study {study_name(args)!r} in {storage_url(args)}",
+        names = ", ".join(s.name for s in suite)
+        print(f"tune: {budget} complete trials of {len(suite)} scenarios ({names}) on "
+              f"{args.jobs} worker(s), study {study_name(args)!r} in {storage_url(args)}",
               flush=True)
         ctx = multiprocessing.get_context("spawn")
         claimed, finished, attempts = (ctx.Value("i", 0) for _ in range(3))

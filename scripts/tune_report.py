@@ -176,9 +176,9 @@ def report(args, study, suite, wall: float, url: str) -> int:
               f"  chosen:   {fmt(chosen)}"]
     if baseline is not None:
         header.append(f"  defaults: {fmt(baseline)}")
+    launch = "parking" if mode == "parking" else "line_follower"
     header += ["loaded over params/parking.yaml (and line_follower.yaml) by",
-               f"  roslaunch visual_servoing_tesse {'parking' if mode == 'parking' else 'line_follower'}"
-               f".launch gains_file:={overlay}",
+               f"  roslaunch visual_servoing_tesse {launch}.launch gains_file:={overlay}",
                f"  scripts/evaluate.py --gains {overlay}", ""]
     gains = dict(chosen.params)
     tuning.write_overlay(overlay, gains, header)
