@@ -7,7 +7,7 @@ WS    := $(ROOT)/.catkin_ws
 SETUP := source $(WS)/devel/setup.bash
 PY    := $(VENV)/bin/python
 
-.PHONY: all deps build test lint compat pytest rostest test-oldest demo evaluate clean help
+.PHONY: all deps build test lint compat pytest rostest test-oldest demo evaluate tune clean help
 
 all: build
 
@@ -18,6 +18,7 @@ help:
 	@echo "make test-oldest  pytest in .venv-oldest: the oldest supported numpy/OpenCV/... pins"
 	@echo "make demo     headless parking + line following demo -> results/demo/"
 	@echo "make evaluate 50 random parking starts + line following at 3 speeds -> results/eval/"
+	@echo "make tune     search the controller's gains (Optuna) -> results/tune/ (TUNE_ARGS=\"--trials 6 --jobs 2\")"
 	@echo "make clean    remove the workspace build (keeps .venv)"
 
 deps:
@@ -64,6 +65,11 @@ demo: build
 
 evaluate: build
 	@$(SETUP) && cd $(ROOT) && $(PY) scripts/evaluate.py --out $(ROOT)/results/eval $(EVAL_ARGS)
+
+# gain tuning (docs/tuning.md): an Optuna study in results/tune/study.db (resumed by the next
+# call), the front's plot, the importances and the chosen gains' overlay best_parking.yaml
+tune: build
+	@$(SETUP) && cd $(ROOT) && $(PY) scripts/tune.py --out $(ROOT)/results/tune $(TUNE_ARGS)
 
 clean:
 	rm -rf $(WS)/build $(WS)/devel

@@ -47,8 +47,9 @@ else
 fi
 
 # Debian packages for the dashboard's headless-browser test (test/dashboard_browser.test):
-# selenium drives them.
-TEST_DEB_PACKAGES=(chromium chromium-driver)
+# selenium drives them; and PostgreSQL for the tuning test of a study shared by workers
+# (test/test_tune_postgres.py starts its own server on a private port and data dir).
+TEST_DEB_PACKAGES=(chromium chromium-driver postgresql)
 missing=()
 for p in "${TEST_DEB_PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}\n' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

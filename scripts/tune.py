@@ -28,6 +28,7 @@ import argparse
 import math
 import multiprocessing
 import os
+import socket
 import sys
 import time
 
@@ -74,6 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="random parking starts in the suite (default 4: seeds 0-3)")
     ap.add_argument("--start-seed", type=int, default=0, help="first random start's seed")
     ap.add_argument("--no-named", action="store_true", help="no named parking starts")
+    ap.add_argument("--starts", default=None,
+                    help="only these named parking starts, comma-separated (default: all)")
     ap.add_argument("--line-speeds", type=parse_floats, default=[2.0, 4.0],
                     help="[m/s] line suite speeds (default 2,4)")
     ap.add_argument("--line-distance", type=float, default=100.0, help="[m] per line run")
@@ -109,9 +112,13 @@ def storage_url(args) -> str:
 
 
 def make_storage(url: str):
-    """An RDB storage; SQLite waits for a lock (several local workers) instead of failing."""
+    """An RDB storage; SQLite waits for a lock (several local workers) instead of failing.
+    A plain postgresql:// URL goes through psycopg2 (requirements.txt's driver; SQLAlchemy
+    2.1 would otherwise look for psycopg 3)."""
     if url.startswith("sqlite"):
         return optuna.storages.RDBStorage(url, engine_kwargs={"connect_args": {"timeout": 60}})
+    if url.startswith(("postgresql://", "postgres://")):
+        url = "postgresql+psycopg2://" + url.split("://", 1)[1]
     return optuna.storages.RDBStorage(url, heartbeat_interval=60, grace_period=180)
 
 
@@ -120,7 +127,9 @@ def suite_of(args):
     _, robot_kw = tuning.robot_config(args.robot_file)
     base = EvalConfig(camera=cam, camera_mode=args.camera, **robot_kw)
     if args.mode == "parking":
-        return tuning.parking_suite(args.parking, args.start_seed, not args.no_named, base)
+        named = [] if args.no_named else (
+            [n for n in args.starts.split(",") if n.strip()] if args.starts else None)
+        return tuning.parking_suite(args.parking, args.start_seed, named, base)
     return tuning.line_suite(args.line_speeds, args.line_distance, args.line_track, base)
 
 
@@ -249,6 +258,8 @@ def worker(args, worker_index: int, claimed, finished, attempts, budget: int,
             claimed.value += 1
             attempts.value += 1
         trial = study.ask()
+        # host:pid of the tune.py call/worker index: which machine and call ran it
+        trial.set_user_attr("worker", f"{socket.gethostname()}:{os.getppid()}/{worker_index}")
         tw = time.time()
         try:
             state, values, note = run_trial(study, trial, args, suite)
@@ -306,8 +317,15 @@ def main(argv=None) -> int:
                   "finished trial stays in the study", flush=True)
             for p in procs:
                 p.join()
+        broken = [p.exitcode for p in procs if p.exitcode not in (0, None)]
+        if broken:
+            print(f"tune: {len(broken)} worker(s) stopped with an error (above; exit codes "
+                  f"{broken})", file=sys.stderr, flush=True)
+    else:
+        broken = []
     from tune_report import report       # matplotlib only once the trials are done
-    return report(args, open_study(args), suite, time.time() - t0, storage_url(args))
+    rc = report(args, open_study(args), suite, time.time() - t0, storage_url(args))
+    return 1 if broken else rc
 
 
 if __name__ == "__main__":

@@ -86,13 +86,19 @@ def robot_config(robot_file: Optional[str]) -> Tuple[Optional[Robot], Dict[str, 
                    "criteria": ParkingCriteria(bumper_offset=robot.vehicle.bumper_offset)}
 
 
-def parking_suite(n_random: int = 4, seed: int = 0, named: bool = True,
+def parking_suite(n_random: int = 4, seed: int = 0, named: Optional[Sequence[str]] = None,
                   base: Optional[EvalConfig] = None) -> List[Scenario]:
-    """The named starts (``FIRST_STARTS`` first) and ``n_random`` random ones (seeds
-    ``seed`` .. ``seed + n_random - 1``, as ``scripts/evaluate.py --parking`` numbers them)."""
+    """Named starts (``named``; None: all of ``NAMED_PARKING``, ``FIRST_STARTS`` first) and
+    ``n_random`` random ones (seeds ``seed`` .. ``seed + n_random - 1``, as
+    ``scripts/evaluate.py --parking`` numbers them)."""
     base = base or EvalConfig()
-    names = [n for n in FIRST_STARTS if n in NAMED_PARKING] + [
-        n for n in NAMED_PARKING if n not in FIRST_STARTS] if named else []
+    if named is None:
+        named = [n for n in FIRST_STARTS if n in NAMED_PARKING] + [
+            n for n in NAMED_PARKING if n not in FIRST_STARTS]
+    unknown = sorted(set(named) - set(NAMED_PARKING))
+    if unknown:
+        raise ConfigError(f"unknown parking start(s) {unknown}; named: {list(NAMED_PARKING)}")
+    names = list(named)
     out = [Scenario(n, base, start=ParkingStart(n, n)) for n in names]
     out += [Scenario(f"random_{seed + i:03d}", base,
                      start=ParkingStart(f"random_{seed + i:03d}", "big_cone_parking", seed + i))
