@@ -137,3 +137,33 @@ def test_a_resumed_study_must_run_the_same_suite(tmp_path):
                           "--trials", "1", "--out", str(tmp_path)],
                          capture_output=True, text=True, cwd=REPO, timeout=300)
     assert out.returncode != 0 and "another suite" in out.stderr
+
+
+def test_ctrl_c_keeps_every_finished_trial(tmp_path):
+    """SIGINT to the call's process group (what Ctrl-C sends): the running trials end FAIL
+    ("interrupted"), the finished ones stay, the reports are written from them."""
+    import signal
+    import time
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    proc = subprocess.Popen([sys.executable, TUNE, "--starts", "cone_too_close", "--parking", "0",
+                             "--trials", "50", "--jobs", "2", "--out", str(tmp_path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            cwd=REPO, start_new_session=True)
+    deadline = time.time() + 300
+    done = 0
+    while time.time() < deadline and done < 2:
+        time.sleep(1.0)
+        try:
+            study = optuna.load_study(study_name="parking", storage=storage)
+            done = sum(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials)
+        except Exception:       # not created yet
+            pass
+    os.killpg(proc.pid, signal.SIGINT)
+    text = proc.communicate(timeout=300)[0]
+    assert done >= 2, text[-2000:]
+    study = optuna.load_study(study_name="parking", storage=storage)
+    states = [t.state for t in study.trials]
+    assert optuna.trial.TrialState.RUNNING not in states, text[-2000:]
+    assert states.count(optuna.trial.TrialState.COMPLETE) >= done
+    assert len(states) < 50
+    assert "Ctrl-C" in text and (tmp_path / "best_parking.yaml").is_file()
