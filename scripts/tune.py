@@ -18,7 +18,7 @@ so a second call resumes it; the first call enqueues today's defaults as trial 0
 baseline. Ctrl-C keeps every finished trial. Writes to --out:
 
   pareto.png              the front (time vs precision, colour: the closest approach to the cone)
-  importances.md/.png     parameter importances per objective (fANOVA)
+  importances.md/.png     parameter importances per objective (PED-ANOVA)
   chosen.md               the chosen trial's per-scenario figures next to the baseline's
   best_<mode>.yaml        the chosen gains as an overlay: roslaunch ... gains_file:=FILE,
                           scripts/evaluate.py --gains FILE

@@ -1,9 +1,9 @@
 """scripts/tune.py's reports from a study: the front's plot, importances, the chosen trial's
 table and its gains overlay (best_<mode>.yaml), summary.json."""
 import json
-import math
 import os
 import time
+import warnings
 
 import matplotlib
 
@@ -45,7 +45,7 @@ def pareto(complete):
         for u in complete)]
 
 
-def plot_front(path, mode, complete, front, baseline, chosen, counts, title):
+def plot_front(path, mode, suite, complete, front, baseline, chosen, counts, title):
     (n0, u0), (n1, u1) = tuning.OBJECTIVES[mode]
     # parking: x time to park, y gap error in mm; line: x time per 100 m, y RMS in cm
     xi, yi, yscale, yunit = (0, 1, 1000.0, "mm") if mode == "parking" else (1, 0, 100.0, "cm")
@@ -53,10 +53,12 @@ def plot_front(path, mode, complete, front, baseline, chosen, counts, title):
     fig, ax = plt.subplots(figsize=(8, 5.5))
     xs = [t.values[xi] for t in complete]
     ys = [t.values[yi] * yscale for t in complete]
-    cs = [t.user_attrs.get("min_clearance", math.nan) for t in complete]
+    floor = suite[0].cfg.controller_params("parking").safety.min_clearance
+    cs = [tuning.closest_approach(t.user_attrs.get("scenarios", []), floor) for t in complete]
     sc = ax.scatter(xs, ys, c=cs, cmap="viridis", s=36, edgecolors="none", zorder=2)
     if mode == "parking":
-        fig.colorbar(sc, ax=ax, label="closest approach to the cone over the suite [m]")
+        fig.colorbar(sc, ax=ax, label=f"closest approach to the cone [m]\n(starts outside "
+                                      f"min_clearance = {floor:g} m)")
     f = sorted(front, key=lambda t: t.values[xi])
     ax.step([t.values[xi] for t in f], [t.values[yi] * yscale for t in f], where="post",
             color="tab:red", lw=1.2, zorder=1, label=f"Pareto front ({len(f)} trials)")
@@ -76,19 +78,24 @@ def plot_front(path, mode, complete, front, baseline, chosen, counts, title):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="best")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
 
 
 def importances(study, mode, complete):
-    """{objective: {param: importance}} (fANOVA), {} with too few trials."""
+    """{objective: {param: importance}}: PED-ANOVA (Optuna's, no scikit-learn needed), how
+    much each gain decides whether a trial lands among the lowest values of an objective;
+    {} with too few trials."""
     out = {}
     if len(complete) < 4:
         return out
     for i, (name, _) in enumerate(tuning.OBJECTIVES[mode]):
         try:
-            out[name] = optuna.importance.get_param_importances(
-                study, target=lambda t, i=i: t.values[i], params=list(tuning.SPACES[mode]))
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")     # "low target values": what is wanted
+                out[name] = optuna.importance.get_param_importances(
+                    study, evaluator=optuna.importance.PedAnovaImportanceEvaluator(),
+                    target=lambda t, i=i: t.values[i], params=list(tuning.SPACES[mode]))
         except (RuntimeError, ValueError) as exc:
             out[name] = {"error": str(exc)}
     return out
@@ -155,11 +162,11 @@ def report(args, study, suite, wall: float, url: str) -> int:
         print("tune: no complete trial yet: nothing to report")
         return 1
     robot = args.robot_file or "params/robot.yaml"
-    plot_front(os.path.join(out, "pareto.png"), mode, complete, front, baseline, chosen,
+    plot_front(os.path.join(out, "pareto.png"), mode, suite, complete, front, baseline, chosen,
                counts, f"{name}: {len(suite)} scenarios, robot {os.path.basename(robot)}")
     imps = importances(study, mode, complete)
     plot_importances(os.path.join(out, "importances.png"), imps)
-    imp_md = [f"# Parameter importances (fANOVA, {len(complete)} complete trials of "
+    imp_md = [f"# Parameter importances (PED-ANOVA, {len(complete)} complete trials of "
               f"{name!r})", ""]
     for obj, vals in imps.items():
         imp_md += [f"## {obj}", ""] + ([f"- {vals['error']}"] if "error" in vals else

@@ -27,7 +27,7 @@ from ..config import ConfigError, load_yaml
 from ..control.params import FROM_ROBOT, ControllerParams, load_controller_params
 from ..robot import Robot, load_robot
 from .metrics import ParkingCriteria
-from .runner import run_line_follow, run_parking
+from .runner import CLEARANCE_TOLERANCE, run_line_follow, run_parking
 from .scenarios import NAMED_PARKING, EvalConfig, ParkingStart
 
 MODES = ("parking", "line")
@@ -179,6 +179,15 @@ def failure(row: Mapping[str, Any]) -> Optional[str]:
     if not row["ok"]:
         return f"failed {row['scenario']}: {row['reason']}"
     return None
+
+
+def closest_approach(rows: Sequence[Mapping[str, Any]], min_clearance: float) -> float:
+    """[m] the closest a trial's parking runs came to the cone, over the runs that start
+    outside ``min_clearance`` (a safe run nearer than that started there and backed away:
+    ``runner.clearance_floor``); nan without any."""
+    near = [r["min_clearance"] for r in rows if math.isfinite(r.get("min_clearance", math.nan))
+            and r["min_clearance"] >= min_clearance - CLEARANCE_TOLERANCE]
+    return min(near) if near else math.nan
 
 
 def dominated(partial: Sequence[float], others: Sequence[Sequence[float]],
