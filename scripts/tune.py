@@ -28,6 +28,7 @@ import argparse
 import math
 import multiprocessing
 import os
+import signal
 import socket
 import sys
 import time
@@ -264,6 +265,8 @@ def worker(args, worker_index: int, claimed, finished, attempts, budget: int,
         try:
             state, values, note = run_trial(study, trial, args, suite)
         except KeyboardInterrupt:
+            for sig in (signal.SIGINT, signal.SIGTERM):     # a second one must not lose it
+                signal.signal(sig, signal.SIG_IGN)
             trial.set_user_attr("failure", "interrupted (Ctrl-C)")
             study.tell(trial, state=TrialState.FAIL)
             return
@@ -281,7 +284,17 @@ def worker(args, worker_index: int, claimed, finished, attempts, budget: int,
         print(head + " | " + progress(study, args, finished.value, budget, t0), flush=True)
 
 
+def stop_on_signals() -> None:
+    """Ctrl-C (SIGINT) and SIGTERM raise KeyboardInterrupt, also in a call started in the
+    background (where the shell leaves SIGINT ignored): the running trial is told FAIL."""
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, interrupt)
+
+
 def _worker_main(args, i, claimed, finished, attempts, budget, t0) -> None:
+    stop_on_signals()
     try:
         worker(args, i, claimed, finished, attempts, budget, t0)
     except KeyboardInterrupt:
@@ -291,6 +304,7 @@ def _worker_main(args, i, claimed, finished, attempts, budget, t0) -> None:
 # ----------------------------------------------------------------------------- reports
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    stop_on_signals()
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     os.makedirs(args.out, exist_ok=True)
     suite = suite_of(args)
@@ -313,8 +327,11 @@ def main(argv=None) -> int:
             for p in procs:
                 p.join()
         except KeyboardInterrupt:
-            print("tune: Ctrl-C: the workers tell their running trial FAIL and stop; every "
-                  "finished trial stays in the study", flush=True)
+            print("tune: interrupted: the workers tell their running trial FAIL and stop; "
+                  "every finished trial stays in the study", flush=True)
+            for p in procs:
+                if p.is_alive():
+                    os.kill(p.pid, signal.SIGINT)   # a SIGTERM reached this process only
             for p in procs:
                 p.join()
         broken = [p.exitcode for p in procs if p.exitcode not in (0, None)]

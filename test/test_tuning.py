@@ -166,4 +166,4 @@ def test_ctrl_c_keeps_every_finished_trial(tmp_path):
     assert optuna.trial.TrialState.RUNNING not in states, text[-2000:]
     assert states.count(optuna.trial.TrialState.COMPLETE) >= done
     assert len(states) < 50
-    assert "Ctrl-C" in text and (tmp_path / "best_parking.yaml").is_file()
+    assert "interrupted" in text and (tmp_path / "best_parking.yaml").is_file()
