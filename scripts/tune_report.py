@@ -20,23 +20,31 @@ def report_dir(args, name: str) -> str:
     return args.out if name == args.mode else os.path.join(args.out, name)
 
 
-def pick(complete, baseline):
-    """The chosen trial: among those no worse than the baseline on every objective (all
-    complete ones when there is no baseline), the smallest sum of objectives relative to
-    the baseline's (the front's medians without one)."""
+def pick(mode, complete, baseline):
+    """The chosen trial: among those no worse than the baseline on every objective and on
+    the secondary figures (tuning.SECONDARY: parking's mean |bearing|), else among those no
+    worse on the objectives, else all complete ones, the smallest sum of objectives
+    relative to the baseline's (the medians without one)."""
     if not complete:
         return None
+    pool = []
     if baseline is not None:
         scale = baseline.values
         pool = [t for t in complete if all(v <= b for v, b in zip(t.values, scale))]
-    else:
-        pool = []
+        extra = _secondary(mode, baseline)
+        strict = [t for t in pool if all(v <= b for v, b in zip(_secondary(mode, t), extra))]
+        pool = strict or pool
     if not pool:
         pool = complete
         scale = [sorted(t.values[i] for t in complete)[len(complete) // 2]
                  for i in range(len(complete[0].values))]
     return min(pool, key=lambda t: (sum(v / max(s, 1e-9) for v, s in zip(t.values, scale)),
                                     t.number))
+
+
+def _secondary(mode, trial):
+    rows = trial.user_attrs.get("scenarios") or []
+    return tuning.secondary(mode, rows) if rows else (float("inf"),)
 
 
 def pareto(complete):
@@ -154,7 +162,7 @@ def report(args, study, suite, wall: float, url: str) -> int:
     complete = [t for t in trials if t.state == TrialState.COMPLETE]
     baseline = next((t for t in complete if t.user_attrs.get("baseline")), None)
     front = pareto(complete)
-    chosen = pick(complete, baseline)
+    chosen = pick(mode, complete, baseline)
     print(f"tune: study {name!r}: {counts[TrialState.COMPLETE]} complete, "
           f"{counts[TrialState.PRUNED]} pruned, {counts[TrialState.FAIL]} failed trials; "
           f"front {len(front)}")
@@ -174,7 +182,10 @@ def report(args, study, suite, wall: float, url: str) -> int:
     with open(os.path.join(out, "importances.md"), "w") as handle:
         handle.write("\n".join(imp_md) + "\n")
     vals = tuning.OBJECTIVES[mode]
-    fmt = lambda t: ", ".join(f"{n} {v:.4g} {u}" for (n, u), v in zip(vals, t.values))  # noqa: E731
+    def fmt(t):
+        both = list(zip(vals, t.values)) + list(zip(tuning.SECONDARY[mode],
+                                                    _secondary(mode, t)))
+        return ", ".join(f"{n} {v:.4g} {u}" for (n, u), v in both)
     overlay = os.path.join(out, f"best_{mode}.yaml")
     header = [f"gains chosen by scripts/tune.py (study {name!r}, trial #{chosen.number}, "
               f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())})",

@@ -172,6 +172,19 @@ def objectives(mode: str, rows: Sequence[Mapping[str, Any]]) -> Tuple[float, ...
     return tuple(float(sum(r[n] for r in rows) / len(rows)) for n in names)
 
 
+#: figures the chosen trial must not be worse on than the defaults besides the objectives
+#: (parking: the lab's other precision figure, the final bearing)
+SECONDARY = {"parking": (("abs_bearing_deg", "deg"),), "line": (("max_cross_track", "m"),)}
+
+
+def secondary(mode: str, rows: Sequence[Mapping[str, Any]]) -> Tuple[float, ...]:
+    """Means of the ``SECONDARY`` figures over a trial's scenarios (parking: mean |final
+    bearing| [deg]; line: mean max cross-track [m])."""
+    if mode == "parking":
+        return (float(sum(abs(r["bearing_deg"]) for r in rows) / len(rows)),)
+    return (float(sum(r["max_cross_track"] for r in rows) / len(rows)),)
+
+
 def failure(row: Mapping[str, Any]) -> Optional[str]:
     """Why a scenario's figures fail the trial ("unsafe: ...", "not parked: ..."), or None."""
     if not row["safe"]:
