@@ -39,6 +39,7 @@ sys.path.insert(0, os.path.join(HERE, "..", "src"))
 import optuna  # noqa: E402
 from optuna.trial import TrialState  # noqa: E402
 
+from evaluate import parse_speeds  # noqa: E402  (scripts/evaluate.py: "2,4" -> [2.0, 4.0])
 from visual_servoing_tesse.evaluation import tuning  # noqa: E402
 from visual_servoing_tesse.evaluation.scenarios import EvalConfig  # noqa: E402
 from visual_servoing_tesse.sim.renderer import EDGE_MODES, CameraParams  # noqa: E402
@@ -46,13 +47,6 @@ from visual_servoing_tesse.sim.renderer import EDGE_MODES, CameraParams  # noqa:
 DEFAULT_OUT = os.path.join("results", "tune")
 #: a call stops after this many trials per complete one asked for (all pruned or failed)
 MAX_ATTEMPTS = 4
-
-
-def parse_floats(text: str):
-    try:
-        return [float(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected numbers like 2,4, not {text!r}") from None
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -78,7 +72,7 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--no-named", action="store_true", help="no named parking starts")
     ap.add_argument("--starts", default=None,
                     help="only these named parking starts, comma-separated (default: all)")
-    ap.add_argument("--line-speeds", type=parse_floats, default=[2.0, 4.0],
+    ap.add_argument("--line-speeds", type=parse_speeds, default=[2.0, 4.0],
                     help="[m/s] line suite speeds (default 2,4)")
     ap.add_argument("--line-distance", type=float, default=100.0, help="[m] per line run")
     ap.add_argument("--line-track", default="line_follower_flat")
