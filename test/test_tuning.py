@@ -100,6 +100,16 @@ def test_a_scenario_scores_like_the_runner():
     assert 0.2 < row["min_clearance"] < load_controller_params().safety.min_clearance
 
 
+def test_a_line_scenario_scores_cross_track_and_pace():
+    s = tuning.line_suite([4.0], distance=20.0)[0]
+    row = tuning.run_scenario(s, tuning.defaults("line"))
+    assert row["ok"] and row["lookahead"] == pytest.approx(6.0)
+    assert 0.0 < row["rms_cross_track"] < 0.3
+    assert row["lap_time_per_100m"] == pytest.approx(100.0 / row["mean_speed"])
+    wide = tuning.run_scenario(s, dict(tuning.defaults("line"), lookahead_base=6.0))
+    assert wide["lookahead"] == pytest.approx(8.0)
+
+
 def tune(*args, cwd=REPO, timeout=600):
     out = subprocess.run([sys.executable, TUNE, "--starts", "cone_too_close", "--parking", "0",
                           *args], capture_output=True, text=True, cwd=cwd, timeout=timeout)

@@ -234,7 +234,7 @@ def write_overlay(path: str, gains: Mapping[str, float], header: Sequence[str] =
         args = " ".join(f"{k}:={_num(v)}" for k, v in sorted(law.items()))
         lines += ["# the lookahead law is line_follower.launch's (args, not controller keys):",
                   f"#   roslaunch visual_servoing_tesse line_follower.launch {args} "
-                  f"gains_file:={os.path.basename(path)}"]
+                  f"gains_file:={path}"]
         lines += [f"# {k}: {_num(v)}" for k, v in sorted(law.items())]
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     with open(path, "w") as handle:
