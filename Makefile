@@ -7,7 +7,7 @@ WS    := $(ROOT)/.catkin_ws
 SETUP := source $(WS)/devel/setup.bash
 PY    := $(VENV)/bin/python
 
-.PHONY: all deps build test lint compat pytest rostest test-oldest demo evaluate tune clean help
+.PHONY: all deps build test lint compat pytest rostest test-oldest demo evaluate clean help
 
 all: build
 
@@ -68,6 +68,7 @@ evaluate: build
 
 # gain tuning (docs/tuning.md): an Optuna study in results/tune/study.db (resumed by the next
 # call), the front's plot, the importances and the chosen gains' overlay best_parking.yaml
+.PHONY: tune
 tune: build
 	@$(SETUP) && cd $(ROOT) && $(PY) scripts/tune.py --out $(ROOT)/results/tune $(TUNE_ARGS)
 
