@@ -19,6 +19,7 @@ help:
 	@echo "make test-debian11  pytest + rostests on Debian 11 (Python 3.9) in a cached chroot (root)"
 	@echo "make demo     headless parking + line following demo -> results/demo/"
 	@echo "make evaluate 50 random parking starts + line following at 3 speeds -> results/eval/"
+	@echo "make tune     search the controller's gains (Optuna) -> results/tune/ (TUNE_ARGS=\"--trials 6 --jobs 2\")"
 	@echo "make clean    remove the workspace build (keeps .venv)"
 
 deps:
@@ -74,6 +75,12 @@ demo: build
 
 evaluate: build
 	@$(SETUP) && cd $(ROOT) && $(PY) scripts/evaluate.py --out $(ROOT)/results/eval $(EVAL_ARGS)
+
+# gain tuning (docs/tuning.md): an Optuna study in results/tune/study.db (resumed by the next
+# call), the front's plot, the importances and the chosen gains' overlay best_parking.yaml
+.PHONY: tune
+tune: build
+	@$(SETUP) && cd $(ROOT) && $(PY) scripts/tune.py --out $(ROOT)/results/tune $(TUNE_ARGS)
 
 clean:
 	rm -rf $(WS)/build $(WS)/devel
