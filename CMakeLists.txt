@@ -41,11 +41,13 @@ catkin_package(CATKIN_DEPENDS
   visualization_msgs
 )
 
-# Node and tool scripts. catkin also writes relays for them into the devel space whose
+# The nodes and tools a user runs: `rosrun visual_servoing_tesse <TAB>` lists exactly these.
+# catkin writes a relay for each into the devel space's lib/visual_servoing_tesse/ whose
 # interpreter is the one the workspace was built with (the project venv), so roslaunch and
-# rosrun find OpenCV whatever `python3` is on the user's PATH.
+# rosrun find OpenCV whatever `python3` is on the user's PATH. The source files are not
+# executable (rosrun's completion lists every executable file below the package's source
+# folder too, so each would show twice); run them through rosrun or .venv/bin/python.
 catkin_install_python(PROGRAMS
-  scripts/bad_arg.py
   scripts/benchmark_cv.py
   scripts/benchmark_dashboard.py
   scripts/benchmark_latency.py
@@ -56,7 +58,6 @@ catkin_install_python(PROGRAMS
   scripts/evaluate.py
   scripts/evaluate_perception.py
   scripts/image_republisher.py
-  scripts/launch_note.py
   scripts/plot_errors.py
   scripts/teleop.py
   scripts/tesse_sim_node.py
@@ -67,18 +68,29 @@ catkin_install_python(PROGRAMS
   src/parking_controller.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
+# Helpers that only launch files start: under share/visual_servoing_tesse/libexec/, which
+# roslaunch and rosrun search (catkin's share folder) but rosrun's TAB completion does not in
+# the devel space (it lists lib/visual_servoing_tesse/ and the source folder).
+catkin_install_python(PROGRAMS
+  scripts/launch_note.py
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/libexec)
+
 install(DIRECTORY cfg launch params rviz
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  # rostest files and the test nodes they start (test/*_node.py, not the pytest files)
+  # The test nodes the rostest files start (test/*_node.py, not the pytest files): devel-space
+  # relays under share/visual_servoing_tesse/test_nodes/ (found by roslaunch, out of rosrun's
+  # TAB completion), nothing installed: an install space holds what a user runs.
   file(GLOB TEST_NODES CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR} test/*_node.py)
   list(FILTER TEST_NODES EXCLUDE REGEX "^test/test_")
-  if(TEST_NODES)
-    catkin_install_python(PROGRAMS "${TEST_NODES}"
-      DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-  endif()
+  foreach(NODE ${TEST_NODES})
+    get_filename_component(NODE_NAME ${NODE} NAME)
+    set(PYTHON_SCRIPT ${PROJECT_SOURCE_DIR}/${NODE})
+    atomic_configure_file(${catkin_EXTRAS_DIR}/templates/script.py.in
+      ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}/test_nodes/${NODE_NAME} @ONLY)
+  endforeach()
   file(GLOB ROSTESTS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR} test/*.test)
   foreach(T ${ROSTESTS})
     add_rostest(${T})

@@ -3,7 +3,7 @@
 SHELL := /bin/bash
 ROOT  := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
 VENV  := $(ROOT)/.venv
-WS    := $(ROOT)/.catkin_ws
+WS    := $(ROOT)/catkin_ws
 SETUP := source $(WS)/devel/setup.bash
 PY    := $(VENV)/bin/python
 
@@ -55,7 +55,7 @@ test: lint compat pytest rostest
 # (Node scripts started by tests run through the workspace's relays, i.e. .venv.)
 test-oldest: build
 	@$(PY) $(ROOT)/scripts/requirements_for.py 3.10 $(ROOT)/requirements.txt > $(WS)/oldest-requirements.txt
-	@VENV=.venv-oldest REQUIREMENTS=.catkin_ws/oldest-requirements.txt bash $(ROOT)/scripts/bootstrap.sh $(ROOT)
+	@VENV=.venv-oldest REQUIREMENTS=catkin_ws/oldest-requirements.txt bash $(ROOT)/scripts/bootstrap.sh $(ROOT)
 	@echo "[test-oldest] pytest with $$($(ROOT)/.venv-oldest/bin/python -c 'import numpy, cv2; print("numpy", numpy.__version__, "OpenCV", cv2.__version__)')"
 	@$(SETUP) && cd $(ROOT) && $(ROOT)/.venv-oldest/bin/python -m pytest test
 

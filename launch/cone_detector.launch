@@ -12,6 +12,9 @@
   <arg name="scene" default="1"/>         <!-- sim:=tesse: the bridge's initial_scene (1 = Windridge City) -->
   <arg name="bridge_args" default=""/>    <!-- sim:=tesse: "client_ip=... self_ip=..." (include/tesse.launch) -->
   <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+  <!-- roslaunch ignores an argument name the file does not declare: refuse it, and values
+       that cannot work, before any node starts (launch/include/check_args.py) -->
+  <group if="$(eval exec(open(dirname() + '/include/check_args.py').read(), dict(given=locals(), launch_file=dirname() + '/cone_detector.launch')) or True)"/>
 
   <include file="$(find visual_servoing_tesse)/launch/include/camera.launch">
     <arg name="camera" value="$(arg camera)"/>

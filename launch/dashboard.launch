@@ -15,6 +15,9 @@
   <arg name="controller_speed" default="2.0"/>        <!-- [m/s] line_follow's speed -->
   <arg name="camera" default="seg"/>                  <!-- seg | rgb | zed: the raw camera topic and the mount -->
   <arg name="camera_file" default="$(eval find('visual_servoing_tesse') + '/params/camera_' + (camera if camera in ('seg', 'rgb', 'zed') else 'seg') + '.yaml')"/>
+  <!-- roslaunch ignores an argument name the file does not declare: refuse it, and values
+       that cannot work, before any node starts (launch/include/check_args.py) -->
+  <group if="$(eval exec(open(dirname() + '/include/check_args.py').read(), dict(given=locals(), launch_file=dirname() + '/dashboard.launch', numbers=dict(port='a TCP port, 0 = any free one', fps='1/s', scale='a fraction of the camera size', controller_speed='m/s'))) or True)"/>
   <node pkg="visual_servoing_tesse" type="dashboard_node.py" name="dashboard" output="screen">
     <param name="host" value="$(arg host)"/>
     <param name="port" value="$(arg port)"/>

@@ -10,5 +10,8 @@
   <arg name="scene" default="1"/>
   <arg name="bridge_args" default=""/>
   <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
+  <!-- roslaunch ignores an argument name the file does not declare: refuse it, and values
+       that cannot work, before any node starts (launch/include/check_args.py) -->
+  <group if="$(eval exec(open(dirname() + '/include/check_args.py').read(), dict(given=locals(), launch_file=dirname() + '/homography_converter.launch')) or True)"/>
   <include file="$(find visual_servoing_tesse)/launch/homography_node.launch" pass_all_args="true"/>
 </launch>

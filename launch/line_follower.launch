@@ -22,6 +22,9 @@
   <arg name="speed" default="2.0"/>                   <!-- [m/s] -->
   <arg name="lookahead_base" default="4.0"/>          <!-- [m] -->
   <arg name="lookahead_per_speed" default="0.5"/>     <!-- [s] -->
+  <!-- roslaunch ignores an argument name the file does not declare: refuse it, and values
+       that cannot work, before any node starts (launch/include/check_args.py) -->
+  <group if="$(eval exec(open(dirname() + '/include/check_args.py').read(), dict(given=locals(), launch_file=dirname() + '/line_follower.launch', numbers=dict(speed='m/s', lookahead_base='m', lookahead_per_speed='s'), positive=('speed',))) or True)"/>
   <arg name="lookahead" default="$(eval float(arg('lookahead_base')) + float(arg('lookahead_per_speed')) * float(arg('speed')))"/>
   <arg name="csv_path" default="$(find visual_servoing_tesse)/params/tesse_labels.csv"/>
   <!-- the controller's drive topic: "" = params_tesse.yaml's (/tesse/drive); camera:=zed:

@@ -29,6 +29,9 @@
   <arg name="dashboard" default="false"/>   <!-- true: the browser dashboard (dashboard.launch) -->
   <arg name="dashboard_host" default="127.0.0.1"/>
   <arg name="dashboard_port" default="8080"/>
+  <!-- roslaunch ignores an argument name the file does not declare: refuse it, and values
+       that cannot work, before any node starts (launch/include/check_args.py) -->
+  <group if="$(eval exec(open(dirname() + '/include/check_args.py').read(), dict(given=locals(), launch_file=dirname() + '/parking.launch', numbers=dict(max_speed='m/s', dashboard_port='a TCP port, 0 = any free one'), positive=('max_speed',))) or True)"/>
 
   <include file="$(find visual_servoing_tesse)/launch/include/camera.launch">
     <arg name="camera" value="$(arg camera)"/>

@@ -20,6 +20,9 @@
   <arg name="camera_file" default="$(find visual_servoing_tesse)/params/camera_seg.yaml"/>
   <arg name="racecar" default="false"/>      <!-- true: params/racecar.yaml's drive_topic (the
        real racecar's ackermann_cmd_mux input; camera:=zed sets it) -->
+  <!-- roslaunch ignores an argument name the file does not declare: refuse it, and values
+       that cannot work, before any node starts (launch/include/check_args.py) -->
+  <group if="$(eval exec(open(dirname() + '/include/check_args.py').read(), dict(given=locals(), launch_file=dirname() + '/parking_controller.launch', choices=dict(mode=('parking', 'line_follow')), numbers=dict(max_speed='m/s', speed='m/s'), positive=('max_speed', 'speed'))) or True)"/>
 
   <!-- The drive watchdog (docs/safety.md): the controller publishes topics.yaml's
        controller_drive_topic, drive_watchdog forwards it to the vehicle's drive topic and
@@ -56,8 +59,4 @@
     <!-- through the watchdog: it publishes controller_drive_topic, not drive_topic -->
     <param name="drive_watchdog" value="true"/>
   </node>
-  <group unless="$(eval mode in ('parking', 'line_follow'))">
-    <node pkg="visual_servoing_tesse" type="bad_arg.py" name="bad_mode_arg" required="true"
-          args="mode '$(arg mode)' parking line_follow"/>
-  </group>
 </launch>

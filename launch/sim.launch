@@ -16,6 +16,9 @@
   <arg name="rviz" default="false"/>
   <arg name="sim_args" default=""/>                <!-- extra section/key=value overrides -->
   <arg name="sim" default="builtin"/>              <!-- passed by include/tesse.launch -->
+  <!-- roslaunch ignores an argument name the file does not declare: refuse it, and values
+       that cannot work, before any node starts (launch/include/check_args.py) -->
+  <group if="$(eval exec(open(dirname() + '/include/check_args.py').read(), dict(given=locals(), launch_file=(dirname() + '/sim.launch', dirname() + '/include/tesse.launch'), numbers=dict(seed='an integer, -1 = the track itself', rate_factor='sim s per wall s'))) or True)"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
   <param name="/track" value="$(arg track)"/>

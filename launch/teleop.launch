@@ -11,6 +11,9 @@
   <arg name="max_speed" default="5.0"/>      <!-- [m/s] -->
   <arg name="rate" default="20.0"/>          <!-- [Hz] command rate -->
   <arg name="launch_prefix" default=""/>     <!-- e.g. "xterm -e" for a window of its own -->
+  <!-- roslaunch ignores an argument name the file does not declare: refuse it, and values
+       that cannot work, before any node starts (launch/include/check_args.py) -->
+  <group if="$(eval exec(open(dirname() + '/include/check_args.py').read(), dict(given=locals(), launch_file=dirname() + '/teleop.launch', numbers=dict(speed_step='m/s', steer_step='rad', max_speed='m/s', rate='Hz'), positive=('speed_step', 'steer_step', 'max_speed', 'rate'))) or True)"/>
   <node pkg="visual_servoing_tesse" type="teleop.py" name="teleop" output="screen"
         launch-prefix="$(arg launch_prefix)">
     <!-- drive_topic: the course's key, as the controller and the simulator read it -->

@@ -3,7 +3,7 @@
 dashboard, with it but no page open, with only a client of its camera stream (the server's
 side of a page), and with a page open in headless chromium on the same machine.
 
-    source .catkin_ws/devel/setup.bash
+    source catkin_ws/devel/setup.bash
     .venv/bin/python scripts/benchmark_dashboard.py [--frames 300] [--repeats 2] [--sim-seconds 20]
 
 Starts its own roscore on a free port. Latency: ``scripts/benchmark_latency.py`` (image

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Latency from image stamp to /relative_cone_px arrival, through ROS and the real node.
 
-    source .catkin_ws/devel/setup.bash
+    source catkin_ws/devel/setup.bash
     .venv/bin/python scripts/benchmark_latency.py [--frames 300] [--rate 20] [--camera rgb]
 
 Uses the ROS master at ROS_MASTER_URI when one is up, else starts its own ``roscore``
@@ -116,7 +116,7 @@ def main() -> int:
                            stdin=subprocess.DEVNULL) if shutil.which("rospack") else None
     if found is None or found.returncode != 0:
         raise SystemExit("benchmark_latency: starts cone_detector with rosrun: source the "
-                         "workspace first (source .catkin_ws/devel/setup.bash)")
+                         "workspace first (source catkin_ws/devel/setup.bash)")
 
     procs: list = []
     try:

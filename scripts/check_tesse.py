@@ -446,7 +446,7 @@ def main() -> int:
         argv = rospy.myargv(sys.argv)[1:]      # drop roslaunch's __name:= etc.
     except ImportError:
         print(Check(PROBLEM, "ROS", "rospy is not importable",
-                    "source the workspace (source .catkin_ws/devel/setup.bash)").line())
+                    "source the workspace (source catkin_ws/devel/setup.bash)").line())
         return 2
     args = parse_args(argv)
     try:

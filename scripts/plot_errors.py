@@ -17,7 +17,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, "src"))
 # Run unsourced (`.venv/bin/python scripts/plot_errors.py`), the workspace's generated
 # messages (visual_servoing_tesse/parking_error) are found in its devel space all the same.
-DEVEL_PY = os.path.join(REPO, ".catkin_ws", "devel", "lib", "python3", "dist-packages")
+DEVEL_PY = os.path.join(REPO, "catkin_ws", "devel", "lib", "python3", "dist-packages")
 if os.path.isdir(DEVEL_PY) and DEVEL_PY not in sys.path:
     sys.path.append(DEVEL_PY)
 
@@ -156,7 +156,7 @@ def live(topics, duration):
                 cls, real, _ = rostopic.get_topic_class(topic, blocking=True)
         except rostopic.ROSTopicException as exc:
             raise Unusable(f"{topic}: {exc}. Build the workspace (make build) or source it "
-                           "first: source .catkin_ws/devel/setup.bash") from None
+                           "first: source catkin_ws/devel/setup.bash") from None
         if cls is None:
             break
 

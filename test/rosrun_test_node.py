@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """rostest node: `rosrun visual_servoing_tesse NAME` finds exactly one executable per name.
 
-For every script CMakeLists.txt installs (the nodes, the tools, bad_arg.py): rosrun resolves
+For every script CMakeLists.txt installs for users (the nodes and the tools): rosrun resolves
 it to one file, the devel space's relay, with no menu and no "File system loop" (the
 workspace once linked the repo into its own src/, and rosrun's `find -L` looped through it).
 Then each node is started through rosrun as a user would (its params are loaded by
@@ -64,9 +64,11 @@ class RosrunTest(unittest.TestCase):
             self.assertEqual(res.returncode, 0, f"{name}: {res.stdout[-2000:]}{res.stderr[-2000:]}")
             self.assertIn("usage:", res.stdout, name)
             self.assertNotIn("Traceback", res.stdout + res.stderr, name)
-        res = rosrun(PKG, "bad_arg.py", "sim", "typo", "builtin", "tesse")
-        self.assertEqual(res.returncode, 1)
-        self.assertIn("sim:=typo is not one of: builtin, tesse", res.stderr)
+        # a launch helper resolves to its one relay under share/ (out of TAB completion)
+        res = rosrun("--prefix", "echo", PKG, "launch_note.py")
+        self.assertEqual(res.returncode, 0, res.stdout + res.stderr)
+        self.assertEqual(len(res.stdout.split()), 1, res.stdout)
+        self.assertIn(os.path.join("share", PKG, "libexec", "launch_note.py"), res.stdout)
 
     def test_nodes_start_through_rosrun(self):
         master = rosgraph.Master("/rosrun_test")

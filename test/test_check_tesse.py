@@ -17,8 +17,8 @@ import pytest
 from ros_helpers import free_port
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
-DOCTOR = os.path.join(REPO, ".catkin_ws", "devel", "lib", "visual_servoing_tesse",
+SETUP = os.path.join(REPO, "catkin_ws", "devel", "setup.bash")
+DOCTOR = os.path.join(REPO, "catkin_ws", "devel", "lib", "visual_servoing_tesse",
                       "check_tesse.py")
 IMAGE = "/tesse/seg_cam/rgb/image_raw"
 COURSE_CSV = os.path.join(REPO, "..", "shared", "reference",

@@ -16,7 +16,7 @@ from visual_servoing_tesse.node_params import CAMERA_KEYS
 from visual_servoing_tesse.node_params import CAMERA_TOPICS as PERCEPTION_CAMERA_TOPICS
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
+SETUP = os.path.join(REPO, "catkin_ws", "devel", "setup.bash")
 
 needs_ws = pytest.mark.skipif(not os.path.isfile(SETUP),
                               reason=f"catkin workspace not built ({SETUP}): make build")

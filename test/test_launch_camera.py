@@ -12,7 +12,7 @@ from visual_servoing_tesse.node_params import (ConeDetectorNodeParams, Homograph
                                                LineFinderNodeParams, read_node_params)
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
+SETUP = os.path.join(REPO, "catkin_ws", "devel", "setup.bash")
 
 #: launch file -> its perception nodes
 TASKS = {"parking.launch": ("cone_detector", "homography_node"),
@@ -91,9 +91,20 @@ def test_zed_drives_the_racecar(launch_file):
     assert p["/drive_watchdog/drive_topic"] == "/my_car/drive"
 
 
+def refused(*args):
+    """The last line roslaunch prints when it refuses a launch (exit code 1, no traceback)."""
+    cmd = f"source {SETUP} && exec roslaunch --nodes visual_servoing_tesse " + " ".join(args)
+    out = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 1, out.stdout + out.stderr
+    assert "Traceback" not in out.stdout + out.stderr, out.stderr
+    return out.stderr.strip().splitlines()[-1]
+
+
 def test_zed_with_a_simulator_fails_clearly():
-    assert "/bad_sim_for_zed" in nodes("parking.launch", "camera:=zed", "sim:=builtin")
-    assert "/bad_camera_arg" in nodes("cone_detector.launch", "camera:=mono")
+    assert refused("parking.launch", "camera:=zed", "sim:=builtin") == (
+        "launch argument sim:=builtin is not one of: none (camera:=zed is the real racecar)")
+    assert refused("cone_detector.launch", "camera:=mono") == (
+        "launch argument camera:=mono is not one of: seg, rgb, zed")
 
 
 def test_camera_file_overrides(tmp_path):

@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
+SETUP = os.path.join(REPO, "catkin_ws", "devel", "setup.bash")
 TASK_LAUNCH_FILES = ["parking.launch", "line_follower.launch", "cone_detector.launch",
                      "homography_node.launch", "line_finder.launch"]
 # The fake bridge's args: the public tesse_bridge.launch's, plus ports (not step_port: a
@@ -98,15 +98,18 @@ def test_name_the_bridge_does_not_declare_fails(fake_bridge):
 def test_unknown_bridge_arg_stops_the_launch(fake_bridge, bad):
     code, out, err = roslaunch(fake_bridge, "--nodes", "visual_servoing_tesse",
                                "parking.launch", "sim:=tesse", f'bridge_args:="{bad}"')
-    assert code == 0, err
-    assert "/bad_bridge_args" in out.split()
+    assert code == 1, out + err
+    assert err.strip().splitlines()[-1].startswith(
+        f"launch argument bridge_args:={bad} is not one of: client_ip=..."), err
+    assert "Traceback" not in out + err
 
 
 def test_bad_scene_stops_the_launch(fake_bridge):
     code, out, err = roslaunch(fake_bridge, "--nodes", "visual_servoing_tesse",
                                "parking.launch", "sim:=tesse", "scene:=windridge")
-    assert code == 0, err
-    assert "/bad_scene_arg" in out.split()
+    assert code == 1, out + err
+    assert err.strip().splitlines()[-1] == ("launch argument scene:=windridge is not one of: "
+                                            "a scene index (1 = Windridge City, 2 = test scene)")
 
 
 def test_builtin_sim_ignores_the_bridge_args(fake_bridge):

@@ -17,7 +17,7 @@ import ros_helpers
 from visual_servoing_tesse.config import PARAMS_DIR, load_yaml
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DEVEL = os.path.join(REPO, ".catkin_ws", "devel")
+DEVEL = os.path.join(REPO, "catkin_ws", "devel")
 SETUP = os.path.join(DEVEL, "setup.bash")
 RELAYS = os.path.join(DEVEL, "lib", "visual_servoing_tesse")
 CSV = os.path.join(PARAMS_DIR, "tesse_labels.csv")

@@ -73,7 +73,7 @@ def test_missing_bag_is_a_clear_error(tmp_path):
 
 
 # --- live recording, run unsourced as the README shows (.venv/bin/python scripts/...)
-DEVEL_SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
+DEVEL_SETUP = os.path.join(REPO, "catkin_ws", "devel", "setup.bash")
 PLOT = os.path.join(REPO, "scripts", "plot_errors.py")
 needs_ws = pytest.mark.skipif(not os.path.isfile(DEVEL_SETUP),
                               reason="catkin workspace not built: make build")

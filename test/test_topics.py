@@ -31,7 +31,7 @@ from visual_servoing_tesse.sim.simulator import SHARED_TOPIC_KEYS, TopicParams, 
 from test_launch_camera import private_tree
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
+SETUP = os.path.join(REPO, "catkin_ws", "devel", "setup.bash")
 
 #: strings that are topic names of the stack (the TESSE bridge's, the course's, ours)
 TOPIC_PREFIXES = ("/tesse", "/relative_cone", "/parking", "/lane", "/line_", "/cone_",

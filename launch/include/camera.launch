@@ -10,12 +10,7 @@
 <launch>
   <arg name="camera" default="seg"/>
   <arg name="sim" default="builtin"/>
-  <group unless="$(eval camera in ('seg', 'rgb', 'zed'))">
-    <node pkg="visual_servoing_tesse" type="bad_arg.py" name="bad_camera_arg" required="true"
-          args="camera '$(arg camera)' seg rgb zed"/>
-  </group>
-  <group if="$(eval camera == 'zed' and sim != 'none')">
-    <node pkg="visual_servoing_tesse" type="bad_arg.py" name="bad_sim_for_zed" required="true"
-          args="sim '$(arg sim)' 'none (camera:=zed is the real racecar)'"/>
-  </group>
+  <!-- a wrong camera, or camera:=zed with a simulator, stops the launch before any node
+       starts, with one line (check_args.py) -->
+  <group if="$(eval exec(open(dirname() + '/check_args.py').read(), dict(given=locals(), choices=dict(camera=('seg', 'rgb', 'zed')), checks=[(camera == 'zed' and sim != 'none', 'launch argument sim:=%s is not one of: none (camera:=zed is the real racecar)' % sim)])) or True)"/>
 </launch>

@@ -24,6 +24,9 @@
   <arg name="bad_bridge_args"
        value="$(eval ' '.join([a for a in str(bridge_args).split() if '=' not in a or a.split('=')[0] not in ('client_ip', 'self_ip', 'position_port', 'metadata_port', 'image_port', 'udp_port', 'step_port', 'width', 'height', 'vertical_fov', 'frame_rate', 'speedup_factor', 'use_sim_time', 'enable_collision', 'enable_step_mode')]))"/>
   <param name="/track" value="$(arg track)"/>
+  <!-- a wrong sim, scene or bridge_args entry stops the launch before any node starts, with
+       one line (check_args.py) -->
+  <group if="$(eval exec(open(dirname() + '/check_args.py').read(), dict(given=locals(), choices=dict(sim=('builtin', 'tesse', 'none')), checks=[(sim == 'tesse' and not str(scene).isdigit(), 'launch argument scene:=%s is not one of: a scene index (1 = Windridge City, 2 = test scene)' % scene), (sim == 'tesse' and str(bad_bridge_args) != '', 'launch argument bridge_args:=%s is not one of: client_ip=... self_ip=... position_port=... metadata_port=... image_port=... udp_port=... step_port=... width=... height=... vertical_fov=... frame_rate=... speedup_factor=... use_sim_time=... enable_collision=... enable_step_mode=...' % bad_bridge_args)])) or True)"/>
   <group if="$(eval sim == 'builtin')">
     <include file="$(find visual_servoing_tesse)/launch/sim.launch" pass_all_args="true"/>
   </group>
@@ -61,15 +64,5 @@
       <arg if="$(eval ' enable_step_mode=' in ' ' + str(bridge_args))" name="enable_step_mode"
            value="$(eval [a.split('=', 1)[1] for a in str(bridge_args).split() if a.startswith('enable_step_mode=')][-1])"/>
     </include>
-    <node if="$(eval not str(scene).isdigit())" pkg="visual_servoing_tesse" type="bad_arg.py"
-          name="bad_scene_arg" required="true"
-          args="scene '$(arg scene)' 'a scene index (1 = Windridge City, 2 = test scene)'"/>
-    <node if="$(eval str(arg('bad_bridge_args')) != '')"
-          pkg="visual_servoing_tesse" type="bad_arg.py" name="bad_bridge_args" required="true"
-          args="bridge_args '$(arg bad_bridge_args)' client_ip=... self_ip=... position_port=... metadata_port=... image_port=... udp_port=... step_port=... width=... height=... vertical_fov=... frame_rate=... speedup_factor=... use_sim_time=... enable_collision=... enable_step_mode=..."/>
-  </group>
-  <group unless="$(eval sim in ('builtin', 'tesse', 'none'))">
-    <node pkg="visual_servoing_tesse" type="bad_arg.py" name="bad_sim_arg" required="true"
-          args="sim '$(arg sim)' builtin tesse none"/>
   </group>
 </launch>

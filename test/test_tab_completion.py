@@ -1,0 +1,81 @@
+"""`rosrun visual_servoing_tesse <TAB>` offers the user's nodes and tools, each once, and no
+test node or launch helper; `roslaunch visual_servoing_tesse <TAB>` offers the launch files.
+
+Runs rosbash's own completion function (as an interactive shell with bash-completion does
+after `source catkin_ws/devel/setup.bash`): the workspace must be a visible folder (rosbash
+skips every path with a hidden part), the sources must not be executable (rosbash also lists
+every executable file below the package's source folder), and test nodes and helpers live
+under share/ (which roslaunch searches and the completion does not)."""
+import os
+import re
+import subprocess
+
+import pytest
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SETUP = os.path.join(REPO, "catkin_ws", "devel", "setup.bash")
+ROSBASH = [p for p in ("/opt/ros/noetic/share/rosbash/rosbash",
+                       "/usr/share/bash-completion/completions/rosbash",
+                       "/usr/share/rosbash/rosbash") if os.path.isfile(p)]
+PKG = "visual_servoing_tesse"
+
+pytestmark = [
+    pytest.mark.skipif(not os.path.isfile(SETUP),
+                       reason=f"catkin workspace not built ({SETUP}): make build"),
+    pytest.mark.skipif(not ROSBASH, reason="rosbash's completion script is not installed")]
+
+COMPLETE = r'''
+source "$1"; shift
+complete -p rosrun >/dev/null 2>&1 || source "$ROSBASH"
+fn=$(complete -p "$1" | sed -n 's/.*-F \([^ ]*\).*/\1/p')
+COMP_WORDS=("$@"); COMP_CWORD=$(( $# - 1 )); COMP_LINE="$*"; COMP_POINT=${#COMP_LINE}
+"$fn" "$1" "${COMP_WORDS[COMP_CWORD]}" "${COMP_WORDS[COMP_CWORD-1]}"
+printf '%s\n' "${COMPREPLY[@]}"
+'''
+
+
+def complete(*words):
+    out = subprocess.run(["bash", "-c", COMPLETE, "complete", SETUP, *words],
+                         capture_output=True, text=True, timeout=120,
+                         env=dict(os.environ, ROSBASH=ROSBASH[0]))
+    assert out.returncode == 0, out.stderr
+    return [w for w in out.stdout.split("\n") if w]
+
+
+def user_tools():
+    """The scripts in CMakeLists.txt's block for lib/visual_servoing_tesse/."""
+    with open(os.path.join(REPO, "CMakeLists.txt")) as handle:
+        text = handle.read()
+    block = re.search(r"catkin_install_python\(PROGRAMS(.*?)DESTINATION "
+                      r"\$\{CATKIN_PACKAGE_BIN_DESTINATION\}", text, re.S).group(1)
+    return sorted(os.path.basename(p) for p in block.split())
+
+
+def test_rosrun_offers_each_user_tool_once_and_nothing_else():
+    offered = complete("rosrun", PKG, "")
+    assert sorted(offered) == user_tools()
+    assert len(offered) == len(set(offered))
+    assert not [n for n in offered if n.endswith("_node.py") and "test" in n]
+    for hidden in ("launch_note.py", "rosrun_test_node.py", "fault_camera_outage_node.py",
+                   "safety_harness.py", "fault_harness.py", "Parking.cfg"):
+        assert hidden not in offered
+
+
+def test_rosrun_completes_a_prefix():
+    assert complete("rosrun", PKG, "park") == ["parking_controller.py"]
+
+
+def test_roslaunch_offers_the_launch_files():
+    offered = complete("roslaunch", PKG, "")
+    user = sorted(f for f in os.listdir(os.path.join(REPO, "launch")) if f.endswith(".launch"))
+    assert set(user) <= set(offered)
+    assert len([f for f in offered if f.endswith(".launch")]) == len(
+        set(f for f in offered if f.endswith(".launch")))
+
+
+def test_no_source_file_is_executable():
+    """An executable source would be offered a second time (beside its devel relay)."""
+    files = subprocess.run(["git", "ls-files", "-s"], cwd=REPO, capture_output=True,
+                           text=True, check=True).stdout.splitlines()
+    executable = [line.split("\t")[1] for line in files if line.startswith("100755")]
+    assert [f for f in executable if not f.startswith(".ci/")] == []
