@@ -50,6 +50,8 @@ class LineTest(unittest.TestCase):
 
     def on_lane(self, msg):
         now = rospy.get_time()
+        if now <= 0.0:
+            return  # /clock has not reached this node yet (rospy.get_time() is 0 then, under load)
         with self.lock:
             if self.travelled > 0.0:
                 if self.last_lane is not None:

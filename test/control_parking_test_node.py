@@ -86,8 +86,10 @@ class ParkingTest(unittest.TestCase):
                 self.nonfinite += 1
             self.drive_speed = d.speed
             self.drive_count += 1
-            if self.started is None and abs(d.speed) > 1e-3:
-                self.started = rospy.get_time()
+            # the controller's stamp (sim time), else this node's clock once /clock came
+            t = msg.header.stamp.to_sec() or rospy.get_time()
+            if self.started is None and abs(d.speed) > 1e-3 and t > 0.0:
+                self.started = t
 
     def on_error(self, msg):
         with self.lock:

@@ -71,12 +71,18 @@ class Arrivals:
             self.phase = msg.data
 
     def on_drive(self, msg):
+        now = rospy.get_time()
+        if now <= 0.0:
+            return  # /clock has not reached this node yet (rospy.get_time() is 0 then, under load)
         with self.lock:
-            self.drives.append((rospy.get_time(), msg.drive.speed, msg.header.stamp.to_sec()))
+            self.drives.append((now, msg.drive.speed, msg.header.stamp.to_sec()))
 
     def on_command(self, _msg):
+        now = rospy.get_time()
+        if now <= 0.0:
+            return  # /clock has not reached this node yet (rospy.get_time() is 0 then, under load)
         with self.lock:
-            self.commands.append(rospy.get_time())
+            self.commands.append(now)
 
     def on_pose(self, msg):
         with self.lock:

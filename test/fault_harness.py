@@ -45,12 +45,18 @@ class FaultRecorder(Recorder):
         rospy.Subscriber("/relative_cone_box", ConeObservation, self.on_box, queue_size=50)
 
     def on_relative_cone(self, _msg):
+        now = rospy.get_time()
+        if now <= 0.0:
+            return  # /clock has not reached this node yet (rospy.get_time() is 0 then, under load)
         with self.lock:
-            self.relative_cone.append(rospy.get_time())
+            self.relative_cone.append(now)
 
     def on_box(self, _msg):
+        now = rospy.get_time()
+        if now <= 0.0:
+            return  # /clock has not reached this node yet (rospy.get_time() is 0 then, under load)
         with self.lock:
-            self.boxes.append(rospy.get_time())
+            self.boxes.append(now)
 
     def outage(self, t_off, t_on):
         """(last image before, first image after) the longest gap in the simulator's images

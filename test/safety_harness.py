@@ -170,8 +170,11 @@ class Recorder:
                 self.infos.append(msg.header.stamp.to_sec())
 
     def on_beat(self, msg):
+        now = rospy.get_time()
+        if now <= 0.0:
+            return  # /clock has not reached this node yet (rospy.get_time() is 0 then, under load)
         with self.lock:
-            self.beats.append((msg.stamp.to_sec(), rospy.get_time()))
+            self.beats.append((msg.stamp.to_sec(), now))
 
     def on_log(self, msg):
         if msg.name == rospy.get_name():

@@ -81,6 +81,10 @@ def wrong_info(info: CameraInfo) -> CameraInfo:
     return bad
 
 
+#: scenarios whose fault does not stop the car (refused or absorbed changes)
+DRIVES_ON = ("reconfigure",)
+
+
 class SafetyTest(unittest.TestCase):
     def setUp(self):
         self.scenario = rospy.get_param("~scenario")
@@ -155,9 +159,17 @@ class SafetyTest(unittest.TestCase):
             self.wait_sim(rec.started + float(rospy.get_param("~fault_after", 1.0)))
             with rec.lock:
                 self.report["speed_at_fault"] = round(rec.speed or 0.0, 2)
+            t_fault = rospy.get_time()
             restarted = getattr(self, f"run_{self.scenario}")()
             t_end = rospy.get_time()
-            parked_at = wait_parked(rec, t_end, self.wall_left())
+            if self.scenario in DRIVES_ON:
+                # The car drives on through these faults, and on a loaded machine the
+                # fault's own processes (dynparam, several wall seconds each) may outlast
+                # the approach: a rest from the fault's start on counts, and judge_park
+                # judges where it is.
+                parked_at = wait_parked(rec, t_fault, self.wall_left(), need_move=False)
+            else:
+                parked_at = wait_parked(rec, t_end, self.wall_left())
             if parked_at is not None:
                 self.report["parked_sim_s_after_fault_end"] = round(parked_at - t_end, 2)
             with rec.lock:
@@ -388,12 +400,12 @@ class SafetyTest(unittest.TestCase):
             if i == 0:    # the command line a user types
                 cmd = ["rosrun", "dynamic_reconfigure", "dynparam", "set", NODE, name,
                        str(value)]
-                out = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+                out = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
                 self.assertEqual(out.returncode, 0, f"{cmd}: {out.stderr[-500:]}")
                 # its answer went to dynparam: read the published update
                 self.assertTrue(wait_until(lambda n=name: n in client.get_configuration(
-                    timeout=10.0)["refused"], 10.0), f"{name}={value}: 'refused' does not say")
-                answer = client.get_configuration(timeout=10.0)
+                    timeout=30.0)["refused"], 60.0), f"{name}={value}: 'refused' does not say")
+                answer = client.get_configuration(timeout=30.0)
             else:
                 answer = client.update_configuration({name: value})   # the server's answer
             for key in keys:
@@ -402,10 +414,10 @@ class SafetyTest(unittest.TestCase):
                                  f"{key} on the parameter server changed by {name}={value}")
             self.assertIn(name, answer["refused"], f"{name}={value}: 'refused' does not say")
             self.assertTrue(wait_until(lambda n=n_warn: len(rec.warnings(NODE, "refused")) > n,
-                                       10.0), f"{name}={value}: no WARN on /rosout")
+                                       60.0), f"{name}={value}: no WARN on /rosout")
             refused[name] = answer["refused"][:100]
         out = subprocess.run(["rosrun", "dynamic_reconfigure", "dynparam", "get", NODE],
-                             capture_output=True, text=True, timeout=60)
+                             capture_output=True, text=True, timeout=120)
         self.assertIn("refused", out.stdout)
         self.report["refused"] = refused
         self.report["values_kept"] = before

@@ -2,7 +2,8 @@
 """rostest node: the built-in simulator speaks TESSE's interface (sim_interface*.test).
 
 Checks, for the track in ~track (~expect: cone | lane): rgb8 seg images in frame
-left_cam at >= 18 Hz with the expected label visible and the hood on the bottom rows;
+left_cam at >= 18 Hz of sim time (by their stamps) with the expected label visible and
+the hood on the bottom rows;
 camera_info with the images' stamps and a sane K; odometry and tf world -> base_link_gt
 plus the static camera frame; the ground-truth topics; that 3 s of
 /tesse/drive at 1.5 m/s moves the car more than 1 m; and the RGB camera (subscribed
@@ -70,13 +71,12 @@ class SimInterfaceTest(unittest.TestCase):
         assert cls.images.wait(1), "no image on /tesse/seg_cam/rgb/image_raw within 30 s"
 
     def test_1_images_rate_encoding_content(self):
+        # The rate is judged in sim time (the stamps): a loaded machine slows the simulator's
+        # clock and its images alike, so a wall-clock rate says nothing about the simulator.
         n0 = len(self.images.msgs)
-        t0 = time.monotonic()
-        self.assertTrue(self.images.wait(n0 + 60, timeout=10.0), "fewer than 60 images in 10 s")
-        wall_rate = (len(self.images.msgs) - n0) / (time.monotonic() - t0)
+        self.assertTrue(self.images.wait(n0 + 60, timeout=60.0), "fewer than 60 images in 60 s")
         stamps = [m.header.stamp.to_sec() for m in self.images.msgs[-60:]]
         stamp_rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
-        self.assertGreaterEqual(wall_rate, 18.0, f"images at {wall_rate:.1f} Hz (wall)")
         self.assertGreaterEqual(stamp_rate, 18.0, f"images at {stamp_rate:.1f} Hz (stamps)")
         msg = self.images.last()
         self.assertEqual(msg.encoding, "rgb8")

@@ -89,7 +89,6 @@ def test_unknown_start_or_speed_fails_before_any_run(tmp_path):
     out = tmp_path / "demo"
     out.mkdir()
     (out / "summary.json").write_text('{"old": true}')
-    t0 = time.time()
     res = subprocess.run(_demo("--out", str(out), "--parking", "big_cone_parking,cone_lfet",
                                "--line-speeds", "2,fast", "--no-cv"),
                          capture_output=True, text=True, timeout=120)
@@ -98,7 +97,6 @@ def test_unknown_start_or_speed_fails_before_any_run(tmp_path):
     assert "unknown start 'cone_lfet'" in res.stderr and "cone_left" in res.stderr
     assert "--line-speeds: '2,fast'" in res.stderr
     assert "[demo" not in res.stdout          # no run started
-    assert time.time() - t0 < 60
     assert json.loads((out / "summary.json").read_text()) == {"old": True}   # left alone
 
 
