@@ -7,13 +7,14 @@ WS    := $(ROOT)/catkin_ws
 SETUP := source $(WS)/devel/setup.bash
 PY    := $(VENV)/bin/python
 
-.PHONY: all deps build test lint compat pytest rostest test-oldest demo evaluate clean help
+.PHONY: all deps build test test-quick lint compat pytest rostest test-oldest demo evaluate clean help
 
 all: build
 
 help:
 	@echo "make build    install ROS 1 + venv if missing, build $(WS)"
 	@echo "make test     lint, compat, pytest, rostest (everything, from scratch if needed)"
+	@echo "make test-quick  ruff + the library's unit tests (< 2 min), for the edit-test loop"
 	@echo "make compat   Python 3.8: vermin finds no newer syntax or API, pip resolves its pins"
 	@echo "make test-oldest  pytest in .venv-oldest: the oldest supported numpy/OpenCV/... pins"
 	@echo "make demo     headless parking + line following demo -> results/demo/"
@@ -67,3 +68,17 @@ evaluate: build
 
 clean:
 	rm -rf $(WS)/build $(WS)/devel
+
+# The edit-test loop (< 2 min on a quiet 2-core machine): ruff and the ROS-free library's unit
+# tests (no workspace, no ROS master, no whole simulated runs; those are in `make test`).
+QUICK_TESTS := test_config test_control_drive_gate test_control_line_errors test_control_parking \
+	test_control_pure_pursuit test_control_tracker test_geometry_camera test_geometry_camera_info \
+	test_geometry_cone_range test_geometry_homography test_labels test_lookahead_law \
+	test_readiness test_requirements_for test_ros_image test_sim_schedule test_sim_tracks \
+	test_sim_vehicle test_throttle test_vision_channel_order test_vision_cone test_vision_cone_rgb \
+	test_vision_lane test_evaluation_metrics test_clock_skew test_course_contract
+test-quick: deps
+	@echo "[test-quick] ruff"
+	@$(VENV)/bin/ruff check $(ROOT)
+	@echo "[test-quick] pytest: the library's unit tests ($(words $(QUICK_TESTS)) files; make test runs all)"
+	@cd $(ROOT) && $(PY) -m pytest -q -p no:cacheprovider $(addprefix test/,$(addsuffix .py,$(QUICK_TESTS)))

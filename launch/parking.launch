@@ -29,9 +29,16 @@
   <arg name="dashboard" default="false"/>   <!-- true: the browser dashboard (dashboard.launch) -->
   <arg name="dashboard_host" default="127.0.0.1"/>
   <arg name="dashboard_port" default="8080"/>
+  <!-- true: record /parking_error from the start of the run (plot_errors.py, started before
+       the other nodes) and write PLOT_OUT.png and .csv when the launch ends (Ctrl-C) -->
+  <arg name="plot" default="false"/>
+  <arg name="plot_out" default="$(optenv PWD /tmp)/results/plots/parking"/>
   <!-- roslaunch ignores an argument name the file does not declare: refuse it, and values
        that cannot work, before any node starts (launch/include/check_args.py) -->
   <group if="$(eval exec(open(dirname() + '/include/check_args.py').read(), dict(given=locals(), launch_file=dirname() + '/parking.launch', numbers=dict(max_speed='m/s', dashboard_port='a TCP port, 0 = any free one'), positive=('max_speed',))) or True)"/>
+
+  <node if="$(arg plot)" pkg="visual_servoing_tesse" type="plot_errors.py" name="plot_errors"
+        output="screen" args="--out $(arg plot_out)"/>
 
   <include file="$(find visual_servoing_tesse)/launch/include/camera.launch">
     <arg name="camera" value="$(arg camera)"/>

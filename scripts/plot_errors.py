@@ -4,6 +4,7 @@
   plot_errors.py                          # live /parking_error until Ctrl-C
   plot_errors.py --duration 30 --out results/plots/run1
   plot_errors.py --bag run.bag --topics /parking_error
+  roslaunch visual_servoing_tesse parking.launch plot:=true   # the whole run, from its start
 Live recording keeps what it has on Ctrl-C: the CSV and plot are written on shutdown.
 Several topics: one CSV and PNG per topic, and PREFIX_all.png with all of them.
 """
@@ -183,7 +184,9 @@ def live(topics, duration):
 
 
 def main(argv=None):
-    args = parse_args(argv if argv is not None else sys.argv[1:])
+    argv = argv if argv is not None else sys.argv[1:]
+    # started by roslaunch (parking.launch plot:=true): drop its __name:= / __log:= remaps
+    args = parse_args([a for a in argv if not (a.startswith("__") and ":=" in a)])
     topics = [t.strip() for t in args.topics.split(",") if t.strip()]
     if args.bag and not os.path.isfile(args.bag):
         print(f"plot_errors: no such bag file: {args.bag}", file=sys.stderr)

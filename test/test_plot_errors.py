@@ -245,3 +245,48 @@ def test_a_port_that_never_answers_is_no_master():
         assert mod.master_answers(f"http://127.0.0.1:{srv.getsockname()[1]}/", 0.5) is False
         assert time.monotonic() - t0 < 5.0
     assert socket.getdefaulttimeout() is None          # left as it was
+
+
+def test_every_series_stays_visible_where_they_coincide(tmp_path):
+    """parking: x_error equals distance_error while the cone is straight ahead; the later
+    series is drawn thinner and dashed over the earlier one, so neither hides the other."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    drawn = []
+    real_plot = plt.Axes.plot
+
+    def spy(ax, *args, **kwargs):
+        drawn.append(kwargs)
+        return real_plot(ax, *args, **kwargs)
+    plt.Axes.plot = spy
+    try:
+        same = [3.0, 2.0, 1.0, 0.5]
+        plot_series([0, 1, 2, 3], {"x_error": same, "y_error": [0.0] * 4,
+                                   "distance_error": same}, str(tmp_path / "p.png"))
+    finally:
+        plt.Axes.plot = real_plot
+    widths = [k["linewidth"] for k in drawn]
+    styles = [k["linestyle"] for k in drawn]
+    assert widths == sorted(widths, reverse=True) and widths[0] > widths[-1]
+    assert styles[0] == "-" and styles[2] != "-"
+
+
+@needs_ws
+@pytest.mark.parametrize("launch_file", ["parking.launch", "line_follower.launch"])
+def test_plot_true_starts_the_recorder_first(launch_file, tmp_path):
+    """plot:=true: plot_errors.py is the launch's first node (it subscribes before the
+    controller publishes) and writes where plot_out says; roslaunch's remaps are ignored."""
+    out = subprocess.run(_sourced(f"roslaunch --nodes visual_servoing_tesse {launch_file} "
+                                  f"plot:=true plot_out:={tmp_path}/run"),
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split()[0] == "/plot_errors"
+    args = subprocess.run(_sourced(f"roslaunch --args /plot_errors visual_servoing_tesse "
+                                   f"{launch_file} plot:=true plot_out:={tmp_path}/run"),
+                          capture_output=True, text=True, timeout=120)
+    assert f"--out {tmp_path}/run __name:=plot_errors" in args.stdout, args.stdout
+    res = subprocess.run([sys.executable, PLOT, "--bag", str(tmp_path / "none.bag"),
+                          "__name:=plot_errors", "__log:=/tmp/x.log"],
+                         capture_output=True, text=True)
+    assert res.returncode == 2 and "no such bag file" in res.stderr, res.stderr

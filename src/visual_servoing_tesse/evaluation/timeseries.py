@@ -76,9 +76,15 @@ def plot_series(times: Sequence[float], series: Dict[str, Iterable[float]], path
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(9, 4.5), dpi=110)
-    for name, values in series.items():
+    # Series that lie on top of each other (parking: x_error and distance_error while the
+    # cone is straight ahead) all stay visible: each later one thinner and dashed, over
+    # the earlier, wider ones.
+    styles = ["-", "--", ":", "-."]
+    n = len(series)
+    for i, (name, values) in enumerate(series.items()):
         ax.plot((series_times or {}).get(name, times), list(values), label=name,
-                linewidth=1.6)
+                linewidth=1.4 + 1.6 * (n - 1 - i) / max(1, n - 1),
+                linestyle=styles[i % len(styles)] if i else "-")
     ax.axhline(0.0, color="0.6", linewidth=0.8)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
