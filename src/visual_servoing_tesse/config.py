@@ -16,8 +16,22 @@ import yaml
 
 T = TypeVar("T")
 
+def _params_dir() -> str:
+    """The package's params/: beside src/ in the source tree (and the devel space, whose
+    Python path leads to the sources); in an install space the Python package and the
+    share folder are apart, so ROS's package index says where (rospkg)."""
+    beside = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "params"))
+    if os.path.isdir(beside):
+        return beside
+    try:
+        import rospkg
+        return os.path.join(rospkg.RosPack().get_path("visual_servoing_tesse"), "params")
+    except Exception:   # no ROS (or not on ROS_PACKAGE_PATH): the error names `beside`
+        return beside
+
+
 #: Folder of the package's parameter files.
-PARAMS_DIR = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "params"))
+PARAMS_DIR = _params_dir()
 
 
 class ConfigError(ValueError):

@@ -11,11 +11,12 @@ import csv
 import os
 from typing import Dict, Optional, Tuple
 
+from .config import PARAMS_DIR
+
 RGB = Tuple[int, int, int]
 
 #: The project's own mapping file (installed with the package under params/).
-DEFAULT_CSV = os.path.normpath(
-    os.path.join(os.path.dirname(__file__), "..", "..", "params", "tesse_labels.csv"))
+DEFAULT_CSV = os.path.join(PARAMS_DIR, "tesse_labels.csv")
 
 #: TESSE renders pixels of no label (the sky) white.
 UNLABELED_RGB: RGB = (255, 255, 255)
