@@ -68,6 +68,12 @@ catkin_install_python(PROGRAMS
   src/parking_controller.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
+# The tools' first import (scripts/unsourced_hint.py: a hint instead of a traceback when run
+# without ROS), beside their relays; not executable, so TAB completion does not offer it.
+configure_file(scripts/unsourced_hint.py
+  ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}/unsourced_hint.py COPYONLY)
+install(FILES scripts/unsourced_hint.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
 # Helpers that only launch files start: under share/visual_servoing_tesse/libexec/, which
 # roslaunch and rosrun search (catkin's share folder) but rosrun's TAB completion does not in
 # the devel space (it lists lib/visual_servoing_tesse/ and the source folder).

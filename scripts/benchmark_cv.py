@@ -23,6 +23,7 @@ correlation over the whole map), the IoU that exact match scores against the lab
 predicted (magenta) boxes: DIR/<set>/<algorithm>/<image>.png (course photos: keep them out of
 git; results/ is ignored).
 """
+import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run unsourced)
 
 import argparse
 import os

@@ -26,6 +26,7 @@ whether the order matters).
 Prints a table and writes ``--out`` (JSON).
 """
 from __future__ import annotations
+import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run unsourced)
 
 import argparse
 import json

@@ -16,6 +16,7 @@ exits 1 when a median is over its bound (5 ms at 720x480, 15 ms at 1280x720).
 640x360 and the node with the params of camera:=rgb (the color cone detector); bound 10 ms.
 """
 from __future__ import annotations
+import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run unsourced)
 
 import argparse
 import math

@@ -14,6 +14,7 @@ figures belong here, not in tests.
     .venv/bin/python scripts/benchmark_render.py --rgb-sizes 640x360 --lighting-seed 4 --jpeg 80
 """
 from __future__ import annotations
+import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run unsourced)
 
 import argparse
 import math

@@ -48,7 +48,7 @@ if [ -d $relays ]; then
   tools=$(sed -n '/^catkin_install_python(PROGRAMS/,/DESTINATION/p' CMakeLists.txt |
     sed -n '1,/CATKIN_PACKAGE_BIN_DESTINATION/p' | grep -o '[A-Za-z0-9_]*\.py' || true)
   for relay in $relays/*.py; do
-    [ -e "$relay" ] || continue
+    [ -x "$relay" ] || continue     # relays only (unsourced_hint.py is a module)
     grep -qx "${relay##*/}" <<<"$tools" || rm -f "$relay"
   done
 fi

@@ -22,6 +22,7 @@ Exit code: 0 all ok or warnings only, 1 a problem, 2 no ROS master or a bad argu
 It never publishes a command (its drive publisher only lets the subscriber connect).
 """
 from __future__ import annotations
+import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run unsourced)
 
 import argparse
 import os

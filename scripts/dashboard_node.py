@@ -45,8 +45,10 @@ page have no authentication: use an SSH tunnel, ssh -L 8080:127.0.0.1:8080 host)
 ``~port`` 0 picks a free port; the URL is set as ``~url`` for scripts and tests.
 """
 from __future__ import annotations
+import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run unsourced)
 
 import asyncio
+import errno
 import math
 import os
 import threading
@@ -704,7 +706,12 @@ async def serve(dash: Dashboard):
     try:
         await site.start()
     except OSError as exc:
-        rospy.logfatal("dashboard: cannot listen on %s:%d: %s", dash.host, dash.port, exc)
+        hint = ""
+        if exc.errno == errno.EADDRINUSE:
+            hint = (" (another program has the port: dashboard_port:=0 on parking.launch / "
+                    "line_follower.launch, or port:=0 on dashboard.launch, takes any free one)")
+        rospy.logfatal("dashboard: cannot listen on %s:%d: %s%s", dash.host, dash.port, exc,
+                       hint)
         await runner.cleanup()
         raise SystemExit(2) from None
     port = site._server.sockets[0].getsockname()[1]

@@ -19,6 +19,7 @@ there but not listed: a folder with the user's own files loses none of them. Ctr
 it: what was finished is kept and the summary says it was interrupted; a second Ctrl-C
 skips the plots and video. No file is ever left half-written.
 """
+import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run unsourced)
 import argparse
 import csv
 import json

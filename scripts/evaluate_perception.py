@@ -32,6 +32,7 @@ camera:=rgb (params/camera_rgb.yaml: Module 1's color cone detector); the cone t
 Exits 1 when any assertion fails, 0 otherwise.
 """
 from __future__ import annotations
+import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run unsourced)
 
 import argparse
 import csv

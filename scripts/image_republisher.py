@@ -4,6 +4,7 @@
 Useful to check that a node handles both encodings, and the wiring test of the
 image boundary. Params: ~encoding (target, default bgr8). Topics: in -> out.
 """
+import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run unsourced)
 import rospy
 from sensor_msgs.msg import Image
 

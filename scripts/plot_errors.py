@@ -8,6 +8,7 @@
 Live recording keeps what it has on Ctrl-C: the CSV and plot are written on shutdown.
 Several topics: one CSV and PNG per topic, and PREFIX_all.png with all of them.
 """
+import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run unsourced)
 import argparse
 import os
 import sys

@@ -18,6 +18,7 @@ the teleop publishes nothing and resets its command to zero
 (so stopping the controller never resumes an old teleop command); the status line says
 who drives.
 """
+import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run unsourced)
 import math
 import os
 import select

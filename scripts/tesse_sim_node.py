@@ -45,6 +45,7 @@ and how long to sleep: ``sim/schedule.py``; the messages: ``sim/ros_messages.py`
 file only reads params, publishes, subscribes and runs the loop.
 """
 from __future__ import annotations
+import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run unsourced)
 
 import math
 import sys
