@@ -28,6 +28,9 @@ add_message_files(FILES
 
 generate_messages(DEPENDENCIES std_msgs)
 
+# dynamic_reconfigure runs the .cfg with the Python interpreter, so it need not be executable
+# (an executable one would be offered by rosrun's TAB completion)
+#catkin_lint: ignore_once script_not_executable
 generate_dynamic_reconfigure_options(cfg/Parking.cfg)
 
 catkin_package(CATKIN_DEPENDS
@@ -77,6 +80,7 @@ install(FILES scripts/unsourced_hint.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINA
 # Helpers that only launch files start: under share/visual_servoing_tesse/libexec/, which
 # roslaunch and rosrun search (catkin's share folder) but rosrun's TAB completion does not in
 # the devel space (it lists lib/visual_servoing_tesse/ and the source folder).
+#catkin_lint: ignore_once wrong_bin_install_destination
 catkin_install_python(PROGRAMS
   scripts/launch_note.py
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/libexec)
