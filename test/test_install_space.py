@@ -6,6 +6,7 @@ only (no test node). Builds into its own folders (the workspace's build and deve
 they are): about a minute, plus the run."""
 import os
 import subprocess
+import threading
 import time
 
 import pytest
@@ -37,6 +38,7 @@ def install(tmp_path_factory):
 def clean_shell(install, command, port):
     """bash with nothing sourced but the install space (no devel, no source tree on paths)."""
     env = {"HOME": os.environ.get("HOME", "/tmp"), "PATH": "/usr/bin:/bin", "TERM": "dumb",
+           "PYTHONUNBUFFERED": "1",   # the nodes' log lines as they come, not at exit
            "ROS_MASTER_URI": f"http://127.0.0.1:{port}", "ROS_HOSTNAME": "127.0.0.1"}
     return subprocess.Popen(["bash", "-c", f"source {install}/setup.bash && exec {command}"],
                             env=env, cwd="/tmp", stdout=subprocess.PIPE,
@@ -58,24 +60,24 @@ def test_parking_launch_parks_from_the_install_space(install):
     port = free_port()
     proc = clean_shell(install, f"roslaunch -p {port} visual_servoing_tesse parking.launch",
                        port)
-    lines, parked = [], False
-    deadline = time.time() + 300
+    lines = []
+    reader = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
+    reader.start()
+    deadline = time.time() + 300      # wall: the run itself takes about 8 s of sim time
+    parked = False
     try:
-        for line in proc.stdout:
-            lines.append(line)
-            if "phase parked" in line:
-                parked = True
-                break
-            if time.time() > deadline:
-                break
+        while not parked and time.time() < deadline and proc.poll() is None:
+            time.sleep(0.5)
+            parked = any("phase parked" in line for line in list(lines))
     finally:
         proc.send_signal(2)
         try:
-            rest, _ = proc.communicate(timeout=60)
+            proc.wait(timeout=60)
         except subprocess.TimeoutExpired:
             proc.kill()
-            rest, _ = proc.communicate()
-    text = "".join(lines) + rest
+            proc.wait()
+        reader.join(timeout=10)
+    text = "".join(lines)
     assert parked, text[-4000:]
     assert "Traceback" not in text, text[-4000:]
     assert "[FATAL]" not in text and "[ERROR]" not in text, text[-4000:]
