@@ -28,8 +28,8 @@ picks what happens ``~fault_after`` s (sim) after the car first moves:
   sim_restart    ``kill -9`` of the simulator (respawned by the test's launch file): sim
                  time jumps back to the start and the car is back at the spawn. The
                  controller must warn exactly once about the clock, keep publishing (no gap in
-                 /tesse/drive longer than ``~max_drive_gap`` wall s once the simulator is
-                 back) and must not have restarted (same pid).
+                 /tesse/drive's stamps longer than ``~max_drive_gap`` sim s once the
+                 simulator is back) and must not have restarted (same pid).
   absurd_target  ``~duration`` s of /relative_cone_stamped at (1e20, 0) and (NaN, NaN),
                  20 Hz: dropped, with throttled 'absurd target' warnings (at most one per
                  2 s, at least one).
@@ -441,20 +441,23 @@ class SafetyTest(unittest.TestCase):
             rec.started = None      # the car is back at the spawn: a new approach
         self.report.update(sim_killed_at_sim_s=round(t_kill, 2), sim_back_at_sim_s=round(t_back, 2),
                            sim_down_wall_s=round(w_back - w_kill, 2))
-        self.w_back = w_back
+        self.w_back, self.t_back = w_back, t_back
         self.assertTrue(wait_until(lambda: rec.started is not None, 30.0),
                         "the car did not move again after the simulator restarted")
         return ("/tesse_sim",)
 
     def after_sim_restart(self):
         rec = self.rec
+        # The gaps by the commands' stamps (the restarted simulator's clock), not wall time:
+        # a loaded machine delays every process alike, a controller stuck in a sleep on the
+        # old clock leaves a gap in sim time.
         with rec.lock:
-            walls = [w for _, w, _ in rec.drives if w >= self.w_back - 1e-3]
-        walls = [self.w_back] + walls
-        gaps = [b - a for a, b in zip(walls, walls[1:])]
+            stamps = [t for t, w, _ in rec.drives if w >= self.w_back - 1e-3]
+        stamps = [self.t_back] + stamps
+        gaps = [b - a for a, b in zip(stamps, stamps[1:])]
         worst = max(gaps, default=math.inf)
-        self.report.update(drives_after_restart=len(walls) - 1,
-                           max_drive_gap_after_restart_wall_s=round(worst, 3))
+        self.report.update(drives_after_restart=len(stamps) - 1,
+                           max_drive_gap_after_restart_sim_s=round(worst, 3))
         self.assertLessEqual(worst, float(rospy.get_param("~max_drive_gap", 1.0)),
                              "the controller went silent after the simulator restarted")
         jumps = rec.warnings(NODE, "clock went back")
