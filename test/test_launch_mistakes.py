@@ -77,7 +77,7 @@ def test_every_user_launch_file_refuses_an_unknown_name(launch_file):
 
 @pytest.mark.parametrize("launch_file", USER_FILES)
 def test_every_declared_name_is_accepted(launch_file):
-    """Each file's own arg names pass the check (a name given with its default's type)."""
+    """Each file with its defaults passes its own check."""
     out = roslaunch(launch_file)
     assert out.returncode == 0, out.stderr
 
