@@ -22,6 +22,9 @@
   <arg name="speed" default="2.0"/>                   <!-- [m/s] -->
   <arg name="lookahead_base" default="4.0"/>          <!-- [m] -->
   <arg name="lookahead_per_speed" default="0.5"/>     <!-- [s] -->
+  <!-- roslaunch ignores an argument name the file does not declare: refuse it, and values
+       that cannot work, before any node starts (launch/include/check_args.py) -->
+  <group if="$(eval exec(open(dirname() + '/include/check_args.py').read(), dict(given=locals(), launch_file=dirname() + '/line_follower.launch', numbers=dict(speed='m/s', lookahead_base='m', lookahead_per_speed='s'), positive=('speed',))) or True)"/>
   <arg name="lookahead" default="$(eval float(arg('lookahead_base')) + float(arg('lookahead_per_speed')) * float(arg('speed')))"/>
   <arg name="csv_path" default=""/>   <!-- label map: "" = the course's full mapping at the package root when there (scripts/course_files.py), else params/tesse_labels.csv -->
   <!-- the controller's drive topic: "" = params_tesse.yaml's (/tesse/drive); camera:=zed:
@@ -35,6 +38,13 @@
   <arg name="dashboard" default="false"/>   <!-- true: the browser dashboard (dashboard.launch) -->
   <arg name="dashboard_host" default="127.0.0.1"/>
   <arg name="dashboard_port" default="8080"/>
+  <!-- true: record /parking_error from the start of the run (plot_errors.py, started before
+       the other nodes) and write PLOT_OUT.png and .csv when the launch ends (Ctrl-C) -->
+  <arg name="plot" default="false"/>
+  <arg name="plot_out" default="$(optenv PWD /tmp)/results/plots/line_follower"/>
+
+  <node if="$(arg plot)" pkg="visual_servoing_tesse" type="plot_errors.py" name="plot_errors"
+        output="screen" args="--out $(arg plot_out)"/>
 
   <include file="$(find visual_servoing_tesse)/launch/include/camera.launch">
     <arg name="camera" value="$(arg camera)"/>

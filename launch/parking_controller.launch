@@ -24,6 +24,9 @@
        scripts/tune.py writes results/tune/best_parking.yaml, docs/tuning.md); a relative
        path is taken from the directory roslaunch runs in. "" = none -->
   <arg name="gains_file" default=""/>
+  <!-- roslaunch ignores an argument name the file does not declare: refuse it, and values
+       that cannot work, before any node starts (launch/include/check_args.py) -->
+  <group if="$(eval exec(open(dirname() + '/include/check_args.py').read(), dict(given=locals(), launch_file=dirname() + '/parking_controller.launch', choices=dict(mode=('parking', 'line_follow')), numbers=dict(max_speed='m/s', speed='m/s'), positive=('max_speed', 'speed'))) or True)"/>
 
   <!-- The drive watchdog (docs/safety.md): the controller publishes topics.yaml's
        controller_drive_topic, drive_watchdog forwards it to the vehicle's drive topic and
@@ -61,8 +64,4 @@
     <!-- through the watchdog: it publishes controller_drive_topic, not drive_topic -->
     <param name="drive_watchdog" value="true"/>
   </node>
-  <group unless="$(eval mode in ('parking', 'line_follow'))">
-    <node pkg="visual_servoing_tesse" type="bad_arg.py" name="bad_mode_arg" required="true"
-          args="mode '$(arg mode)' parking line_follow"/>
-  </group>
 </launch>

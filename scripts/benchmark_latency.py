@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Latency from image stamp to /relative_cone_px arrival, through ROS and the real node.
 
-    source .catkin_ws/devel/setup.bash
+    source catkin_ws/devel/setup.bash
     .venv/bin/python scripts/benchmark_latency.py [--frames 300] [--rate 20] [--camera rgb]
 
 Uses the ROS master at ROS_MASTER_URI when one is up, else starts its own ``roscore``
@@ -16,6 +16,7 @@ exits 1 when a median is over its bound (5 ms at 720x480, 15 ms at 1280x720).
 640x360 and the node with the params of camera:=rgb (the color cone detector); bound 10 ms.
 """
 from __future__ import annotations
+import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run unsourced)
 
 import argparse
 import math
@@ -116,7 +117,7 @@ def main() -> int:
                            stdin=subprocess.DEVNULL) if shutil.which("rospack") else None
     if found is None or found.returncode != 0:
         raise SystemExit("benchmark_latency: starts cone_detector with rosrun: source the "
-                         "workspace first (source .catkin_ws/devel/setup.bash)")
+                         "workspace first (source catkin_ws/devel/setup.bash)")
 
     procs: list = []
     try:

@@ -22,6 +22,7 @@ Exit code: 0 all ok or warnings only, 1 a problem, 2 no ROS master or a bad argu
 It never publishes a command (its drive publisher only lets the subscriber connect).
 """
 from __future__ import annotations
+import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run unsourced)
 
 import argparse
 import os
@@ -447,7 +448,7 @@ def main() -> int:
         argv = rospy.myargv(sys.argv)[1:]      # drop roslaunch's __name:= etc.
     except ImportError:
         print(Check(PROBLEM, "ROS", "rospy is not importable",
-                    "source the workspace (source .catkin_ws/devel/setup.bash)").line())
+                    "source the workspace (source catkin_ws/devel/setup.bash)").line())
         return 2
     args = parse_args(argv)
     try:

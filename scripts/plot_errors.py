@@ -4,9 +4,11 @@
   plot_errors.py                          # live /parking_error until Ctrl-C
   plot_errors.py --duration 30 --out results/plots/run1
   plot_errors.py --bag run.bag --topics /parking_error
+  roslaunch visual_servoing_tesse parking.launch plot:=true   # the whole run, from its start
 Live recording keeps what it has on Ctrl-C: the CSV and plot are written on shutdown.
 Several topics: one CSV and PNG per topic, and PREFIX_all.png with all of them.
 """
+import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run unsourced)
 import argparse
 import os
 import sys
@@ -17,7 +19,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, "src"))
 # Run unsourced (`.venv/bin/python scripts/plot_errors.py`), the workspace's generated
 # messages (visual_servoing_tesse/parking_error) are found in its devel space all the same.
-DEVEL_PY = os.path.join(REPO, ".catkin_ws", "devel", "lib", "python3", "dist-packages")
+DEVEL_PY = os.path.join(REPO, "catkin_ws", "devel", "lib", "python3", "dist-packages")
 if os.path.isdir(DEVEL_PY) and DEVEL_PY not in sys.path:
     sys.path.append(DEVEL_PY)
 
@@ -156,7 +158,7 @@ def live(topics, duration):
                 cls, real, _ = rostopic.get_topic_class(topic, blocking=True)
         except rostopic.ROSTopicException as exc:
             raise Unusable(f"{topic}: {exc}. Build the workspace (make build) or source it "
-                           "first: source .catkin_ws/devel/setup.bash") from None
+                           "first: source catkin_ws/devel/setup.bash") from None
         if cls is None:
             break
 
@@ -183,7 +185,9 @@ def live(topics, duration):
 
 
 def main(argv=None):
-    args = parse_args(argv if argv is not None else sys.argv[1:])
+    argv = argv if argv is not None else sys.argv[1:]
+    # started by roslaunch (parking.launch plot:=true): drop its __name:= / __log:= remaps
+    args = parse_args([a for a in argv if not (a.startswith("__") and ":=" in a)])
     topics = [t.strip() for t in args.topics.split(",") if t.strip()]
     if args.bag and not os.path.isfile(args.bag):
         print(f"plot_errors: no such bag file: {args.bag}", file=sys.stderr)

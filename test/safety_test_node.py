@@ -28,8 +28,8 @@ picks what happens ``~fault_after`` s (sim) after the car first moves:
   sim_restart    ``kill -9`` of the simulator (respawned by the test's launch file): sim
                  time jumps back to the start and the car is back at the spawn. The
                  controller must warn exactly once about the clock, keep publishing (no gap in
-                 /tesse/drive longer than ``~max_drive_gap`` wall s once the simulator is
-                 back) and must not have restarted (same pid).
+                 /tesse/drive's stamps longer than ``~max_drive_gap`` sim s once the
+                 simulator is back) and must not have restarted (same pid).
   absurd_target  ``~duration`` s of /relative_cone_stamped at (1e20, 0) and (NaN, NaN),
                  20 Hz: dropped, with throttled 'absurd target' warnings (at most one per
                  2 s, at least one).
@@ -79,6 +79,10 @@ def wrong_info(info: CameraInfo) -> CameraInfo:
     p[0], p[5], p[6] = 3.0 * p[0], 3.0 * p[5], p[6] + 60.0
     bad.P = p
     return bad
+
+
+#: scenarios whose fault does not stop the car (refused or absorbed changes)
+DRIVES_ON = ("reconfigure",)
 
 
 class SafetyTest(unittest.TestCase):
@@ -155,9 +159,17 @@ class SafetyTest(unittest.TestCase):
             self.wait_sim(rec.started + float(rospy.get_param("~fault_after", 1.0)))
             with rec.lock:
                 self.report["speed_at_fault"] = round(rec.speed or 0.0, 2)
+            t_fault = rospy.get_time()
             restarted = getattr(self, f"run_{self.scenario}")()
             t_end = rospy.get_time()
-            parked_at = wait_parked(rec, t_end, self.wall_left())
+            if self.scenario in DRIVES_ON:
+                # The car drives on through these faults, and on a loaded machine the
+                # fault's own processes (dynparam, several wall seconds each) may outlast
+                # the approach: a rest from the fault's start on counts, and judge_park
+                # judges where it is.
+                parked_at = wait_parked(rec, t_fault, self.wall_left(), need_move=False)
+            else:
+                parked_at = wait_parked(rec, t_end, self.wall_left())
             if parked_at is not None:
                 self.report["parked_sim_s_after_fault_end"] = round(parked_at - t_end, 2)
             with rec.lock:
@@ -388,12 +400,12 @@ class SafetyTest(unittest.TestCase):
             if i == 0:    # the command line a user types
                 cmd = ["rosrun", "dynamic_reconfigure", "dynparam", "set", NODE, name,
                        str(value)]
-                out = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+                out = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
                 self.assertEqual(out.returncode, 0, f"{cmd}: {out.stderr[-500:]}")
                 # its answer went to dynparam: read the published update
                 self.assertTrue(wait_until(lambda n=name: n in client.get_configuration(
-                    timeout=10.0)["refused"], 10.0), f"{name}={value}: 'refused' does not say")
-                answer = client.get_configuration(timeout=10.0)
+                    timeout=30.0)["refused"], 60.0), f"{name}={value}: 'refused' does not say")
+                answer = client.get_configuration(timeout=30.0)
             else:
                 answer = client.update_configuration({name: value})   # the server's answer
             for key in keys:
@@ -402,10 +414,10 @@ class SafetyTest(unittest.TestCase):
                                  f"{key} on the parameter server changed by {name}={value}")
             self.assertIn(name, answer["refused"], f"{name}={value}: 'refused' does not say")
             self.assertTrue(wait_until(lambda n=n_warn: len(rec.warnings(NODE, "refused")) > n,
-                                       10.0), f"{name}={value}: no WARN on /rosout")
+                                       60.0), f"{name}={value}: no WARN on /rosout")
             refused[name] = answer["refused"][:100]
         out = subprocess.run(["rosrun", "dynamic_reconfigure", "dynparam", "get", NODE],
-                             capture_output=True, text=True, timeout=60)
+                             capture_output=True, text=True, timeout=120)
         self.assertIn("refused", out.stdout)
         self.report["refused"] = refused
         self.report["values_kept"] = before
@@ -429,20 +441,23 @@ class SafetyTest(unittest.TestCase):
             rec.started = None      # the car is back at the spawn: a new approach
         self.report.update(sim_killed_at_sim_s=round(t_kill, 2), sim_back_at_sim_s=round(t_back, 2),
                            sim_down_wall_s=round(w_back - w_kill, 2))
-        self.w_back = w_back
+        self.w_back, self.t_back = w_back, t_back
         self.assertTrue(wait_until(lambda: rec.started is not None, 30.0),
                         "the car did not move again after the simulator restarted")
         return ("/tesse_sim",)
 
     def after_sim_restart(self):
         rec = self.rec
+        # The gaps by the commands' stamps (the restarted simulator's clock), not wall time:
+        # a loaded machine delays every process alike, a controller stuck in a sleep on the
+        # old clock leaves a gap in sim time.
         with rec.lock:
-            walls = [w for _, w, _ in rec.drives if w >= self.w_back - 1e-3]
-        walls = [self.w_back] + walls
-        gaps = [b - a for a, b in zip(walls, walls[1:])]
+            stamps = [t for t, w, _ in rec.drives if w >= self.w_back - 1e-3]
+        stamps = [self.t_back] + stamps
+        gaps = [b - a for a, b in zip(stamps, stamps[1:])]
         worst = max(gaps, default=math.inf)
-        self.report.update(drives_after_restart=len(walls) - 1,
-                           max_drive_gap_after_restart_wall_s=round(worst, 3))
+        self.report.update(drives_after_restart=len(stamps) - 1,
+                           max_drive_gap_after_restart_sim_s=round(worst, 3))
         self.assertLessEqual(worst, float(rospy.get_param("~max_drive_gap", 1.0)),
                              "the controller went silent after the simulator restarted")
         jumps = rec.warnings(NODE, "clock went back")

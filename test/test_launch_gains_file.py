@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SETUP = os.path.join(REPO, ".catkin_ws", "devel", "setup.bash")
+SETUP = os.path.join(REPO, "catkin_ws", "devel", "setup.bash")
 
 pytestmark = pytest.mark.skipif(not os.path.isfile(SETUP),
                                 reason=f"catkin workspace not built ({SETUP}): make build")

@@ -15,12 +15,14 @@ import csv
 import os
 from typing import Dict, List, Optional, Tuple
 
+from .config import PARAMS_DIR
+
 RGB = Tuple[int, int, int]
 
-#: The package root (src/visual_servoing_tesse/ -> ../..).
-PACKAGE_ROOT = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", ".."))
+#: The package root: the folder holding params/ (the sources, or the install space's share folder).
+PACKAGE_ROOT = os.path.dirname(PARAMS_DIR)
 #: The project's own mapping file (installed with the package under params/).
-DEFAULT_CSV = os.path.join(PACKAGE_ROOT, "params", "tesse_labels.csv")
+DEFAULT_CSV = os.path.join(PARAMS_DIR, "tesse_labels.csv")
 #: The course's full mapping's name, and where the skeleton keeps it (git-ignored here).
 COURSE_CSV_NAME = "tesse_windridge_city_scene_segmentation_mapping.csv"
 COURSE_CSV = os.path.join(PACKAGE_ROOT, COURSE_CSV_NAME)
