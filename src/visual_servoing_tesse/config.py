@@ -18,16 +18,15 @@ T = TypeVar("T")
 
 def _params_dir() -> str:
     """The package's params/: beside src/ in the source tree (and the devel space, whose
-    Python path leads to the sources); in an install space the Python package and the
-    share folder are apart, so ROS's package index says where (rospkg)."""
-    beside = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "params"))
+    Python path leads to the sources); in a catkin install space the Python package is in
+    <prefix>/lib/python3*/dist-packages/ and params/ in <prefix>/share/visual_servoing_tesse/."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    beside = os.path.normpath(os.path.join(here, "..", "..", "params"))
     if os.path.isdir(beside):
         return beside
-    try:
-        import rospkg
-        return os.path.join(rospkg.RosPack().get_path("visual_servoing_tesse"), "params")
-    except Exception:   # no ROS (or not on ROS_PACKAGE_PATH): the error names `beside`
-        return beside
+    prefix = os.path.normpath(os.path.join(here, "..", "..", "..", ".."))
+    installed = os.path.join(prefix, "share", "visual_servoing_tesse", "params")
+    return installed if os.path.isdir(installed) else beside   # (the error names `beside`)
 
 
 #: Folder of the package's parameter files.
