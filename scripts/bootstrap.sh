@@ -69,6 +69,10 @@ if ! "$ros_python" -c 'import rospy, catkin_pkg' 2>/dev/null; then
   say "error: $ros_python cannot import rospy and catkin_pkg; is ROS 1 installed?"
   exit 1
 fi
+# Debian 11's ros_comm calls Thread.isAlive() (gone since Python 3.9): say so, with the fix.
+if ! isalive=$(bash "$root/scripts/fix_ros_isalive.sh" --check 2>&1); then
+  say "warning: $isalive"
+fi
 venv=${VENV:-.venv}
 requirements=${REQUIREMENTS:-requirements.txt}
 stamp=$venv/.requirements.sha

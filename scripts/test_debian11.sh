@@ -72,6 +72,8 @@ mount_in /sys -t sysfs sysfs
 mount_in /dev --rbind /dev
 mount --make-rslave "$chroot_dir/dev"
 cp -L /etc/resolv.conf "$chroot_dir/etc/resolv.conf"
+# roslaunch resolves localhost and this machine's name (its master URI): the same hosts file
+cp -L /etc/hosts "$chroot_dir/etc/hosts"
 # The chroot trusts what this machine trusts (a local CA of a proxy in front of PyPI, say).
 mkdir -p "$chroot_dir/usr/local/share/ca-certificates"
 for crt in /usr/local/share/ca-certificates/*.crt; do
@@ -114,6 +116,11 @@ in_chroot bash -c 'command -v make >/dev/null && command -v g++ >/dev/null && co
   apt-get install -y -qq --no-install-recommends make g++ cmake git procps python3 >/dev/null; }'
 in_chroot update-ca-certificates >/dev/null 2>&1 || true
 say "$(in_chroot bash -c '. /etc/os-release; echo "$PRETTY_NAME, $(python3 --version)"')"
+# bullseye's ros_comm 1.15.9 calls Thread.isAlive(), which Python 3.9 removed: every node's
+# Ctrl-C and every roslaunch shutdown ends in an AttributeError traceback. bootstrap.sh names
+# the fix on a Debian 11 machine; in this throwaway chroot it is applied (after the debs are in).
+in_chroot bash -c "cd /build/visual_servoing_tesse && make deps" 
+in_chroot bash /build/visual_servoing_tesse/scripts/fix_ros_isalive.sh
 say "make ${targets[*]} in the chroot"
 rc=0
 in_chroot bash -c "cd /build/visual_servoing_tesse && make build && make ${targets[*]}" || rc=$?
