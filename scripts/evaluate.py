@@ -11,7 +11,9 @@ Runs the named parking starts (unless --no-named) plus N random ones (cone 3-18 
 inside the camera's view), the parking speed comparison (one start at each of
 --parking-speeds) and line following on --line-track at each of --line-speeds (on the
 seg camera, and on the RGB camera under each of --rgb-line-seeds' lightings), on
---workers processes; prints one progress line per run. Writes to --out:
+--jobs processes (default: every core; the runs are independent and the results
+are the same on any number); prints one line per run and a progress bar, and the wall
+time at the end. Writes to --out:
 
   runs/*.csv                  per-run traces (t, pose, commands, published and true errors)
   parking_errors_speeds.png   x/y/distance errors over time at several speeds
@@ -32,7 +34,6 @@ import argparse
 import dataclasses
 import json
 import math
-import multiprocessing
 import os
 import re
 import sys
@@ -46,6 +47,7 @@ from visual_servoing_tesse.control.params import load_controller_params  # noqa:
 from visual_servoing_tesse.control.safety import cone_clearance  # noqa: E402
 from visual_servoing_tesse.evaluation import plots  # noqa: E402
 from visual_servoing_tesse.evaluation.metrics import min_finite, success_table  # noqa: E402
+from visual_servoing_tesse.evaluation.pool import Progress, available_cores, run_jobs  # noqa: E402
 from visual_servoing_tesse.evaluation.report import (  # noqa: E402
     clearance_line, format_table, line_run_json, line_table_md, parking_run_json, speeds_table_md,
     stress_table_md, write_trace)
@@ -123,7 +125,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--rgb-blur", type=float, default=0.0,
                     help="[px] the RGB camera's blur sigma (sim.yaml rgb_camera/blur; default 0)")
     ap.add_argument("--out", default="results/eval", help="output folder")
-    ap.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    ap.add_argument("--jobs", "--workers", dest="jobs", type=int, default=available_cores(),
+                    help="processes running the runs (default: every core, %(default)s here)")
     return ap
 
 
@@ -235,20 +238,24 @@ def main(argv=None) -> int:
 
     cam = args.camera
     rgb_note = f", RGB camera {rc.width}x{rc.height} for the rgb runs" if args.rgb > 0 else ""
-    print(f"evaluate: {len(jobs)} runs on {args.workers} workers, camera {cam.width}x{cam.height}"
+    workers = max(1, min(args.jobs, len(jobs)))
+    print(f"evaluate: {len(jobs)} runs on {workers} processes, camera {cam.width}x{cam.height}"
           f" @ {math.degrees(cam.vfov):.0f} deg{rgb_note}, -> {args.out}", flush=True)
     t_start = time.perf_counter()
     parking, speeds, lines, stressed, rgb = [], [], [], [], []
-    workers = max(1, args.workers)
-    pool = multiprocessing.Pool(workers) if workers > 1 else None
-    results = pool.imap_unordered(_task, jobs) if pool else map(_task, jobs)
     errors = []
-    for i, (kind, r, wall) in enumerate(results, 1):
+    run_wall = 0.0      # [s] the runs' own wall times added up: what one process would take
+    progress = Progress(len(jobs))
+    # the longest runs first, so no worker is left with one at the end
+    longest_first = sorted(range(len(jobs)), key=lambda i: (jobs[i][0] != "line", i))
+    for n, (_, (kind, r, wall)) in enumerate(run_jobs(_task, [jobs[i] for i in longest_first],
+                                                      workers), 1):
+        run_wall += wall
         if kind == "error":
             errors.append(r)
-            print(f"[{i:3d}/{len(jobs)}] ERROR {r}", flush=True)
+            progress.step(f"[{n:3d}/{len(jobs)}] ERROR {r}")
             continue
-        print(f"[{i:3d}/{len(jobs)}] {_describe(kind, r, wall)}", flush=True)
+        progress.step(f"[{n:3d}/{len(jobs)}] {_describe(kind, r, wall)}")
         if kind == "line":
             lines.append(r)
             tag = "" if r.camera == "seg" else f"_rgb{_seed_of(r.camera)}"
@@ -257,9 +264,8 @@ def main(argv=None) -> int:
         else:
             {"parking": parking, "speed": speeds, "stress": stressed, "rgb": rgb}[kind].append(r)
             write_trace(os.path.join(runs_dir, f"{kind}_{r.start.name}.csv"), r.trace)
-    if pool:
-        pool.close()
-        pool.join()
+    progress.close()
+    errors.sort()
     wall = time.perf_counter() - t_start
 
     order = {s.name: i for i, s in enumerate(j[1] for j in jobs if j[0] == "parking")}
@@ -270,7 +276,8 @@ def main(argv=None) -> int:
     rgb.sort(key=lambda r: r.start.name)
     summary = {"camera": {"width": cam.width, "height": cam.height,
                           "vfov_deg": math.degrees(cam.vfov)},
-               "wall_time_s": wall, "workers": workers, "errors": errors}
+               "wall_time_s": wall, "workers": workers, "runs_wall_time_s": run_wall,
+               "errors": errors}
     text = [f"# Evaluation ({cam.width}x{cam.height}, {math.degrees(cam.vfov):.0f} deg vertical "
             f"FOV; {wall:.0f} s wall on {workers} workers)", ""]
     floor = base.safety.min_clearance
@@ -335,7 +342,8 @@ def main(argv=None) -> int:
     with open(os.path.join(args.out, "summary.md"), "w") as handle:
         handle.write("\n".join(text))
     print("\n".join(text[2:]))
-    print(f"evaluate: done in {wall:.0f} s wall -> {args.out}")
+    print(f"evaluate: done in {wall:.0f} s wall on {workers} processes; the runs took "
+          f"{run_wall:.0f} s added up ({run_wall / max(wall, 1e-9):.1f}x) -> {args.out}")
     if errors:
         print(f"evaluate: {len(errors)} run(s) raised an error (see above)", file=sys.stderr)
         return 1

@@ -90,7 +90,7 @@ def test_evaluate_command_line(tmp_path):
     out = tmp_path / "eval"
     cmd = [sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), "--parking", "1",
            "--no-named", "--seed", "5", "--parking-speeds", "2", "--speed-start", "cone_ahead",
-           "--line-speeds", "", "--workers", "1", "--camera", "640x360@60", "--stress", "1",
+           "--line-speeds", "", "--jobs", "1", "--camera", "640x360@60", "--stress", "1",
            "--rgb", "1", "--rgb-lighting", "3", "--out", str(out)]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
