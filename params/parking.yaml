@@ -40,6 +40,7 @@ search_steer: 0.35                 # [rad] steering of the search circle
 line_speed: 2.0                    # [m/s] (line_follower.launch sets it from its speed arg)
 min_lookahead: 1.0                 # [m] nearer lookahead points are rejected
 curvature_slowdown: 0.0            # [m] speed = line_speed / (1 + this * |curvature|)
+line_cross_track_gain: 0.2         # [1/m^2] curvature per metre off the seen line (toward it)
 
 # --- cone tracker on odometry (control/tracker.py)
 sigma_range: 0.05                  # [m] range noise std at 0 m

@@ -100,8 +100,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--speed-start", default="27",
                     help="start of the speed comparison: a track name or a random seed "
                          "(default 27: cone 13.5 m away, 34 deg right)")
-    ap.add_argument("--line-speeds", type=parse_speeds, default=[2.0, 3.0, 4.0],
-                    help="line-following speeds [m/s] (default 2,3,4; empty: none)")
+    ap.add_argument("--line-speeds", type=parse_speeds, default=[2.0, 3.0, 4.0, 6.0],
+                    help="line-following speeds [m/s] (default 2,3,4,6; empty: none)")
     ap.add_argument("--line-track", default="line_follower_flat")
     ap.add_argument("--line-distance", type=float, default=175.0, help="[m] along the lane")
     ap.add_argument("--rgb-line-seeds", type=parse_seeds, default=[0, 4],

@@ -1,4 +1,5 @@
 """Line following: pure pursuit on a lookahead point, closed loop on bends with a perfect lane."""
+import dataclasses
 import math
 
 import numpy as np
@@ -51,10 +52,26 @@ def lookahead_on(path, pose, distance):
     return pose.point_to_base(*ahead[i])
 
 
-@pytest.mark.parametrize("radius,speed,lookahead", [(25.0, 2.0, 6.0), (25.0, 4.0, 9.0),
-                                                    (30.0, 4.0, 9.0)])
-def test_follows_a_bend_with_perfect_lookahead(radius, speed, lookahead):
+def test_cross_track_correction_steers_back_toward_the_line():
+    v = PARAMS.vehicle
+    lp = dataclasses.replace(PARAMS.line, line_cross_track_gain=0.2)
+    plain = line_follow_law(6.0, 0.5, v, lp)
+    assert line_follow_law(6.0, 0.5, v, lp, None).steer == plain.steer
+    assert line_follow_law(6.0, 0.5, v, lp, float("nan")).steer == plain.steer
+    left = line_follow_law(6.0, 0.5, v, lp, 0.1)       # the car 0.1 m left of the line
+    k_plain = pursuit_curvature(6.0 + v.cg_to_rear, 0.5)
+    assert math.tan(left.steer) / v.wheelbase == pytest.approx(k_plain - 0.02)
+    assert line_follow_law(6.0, 0.5, v, lp, -0.1).steer > plain.steer
+    off = dataclasses.replace(lp, line_cross_track_gain=0.0)
+    assert line_follow_law(6.0, 0.5, v, off, 0.1).steer == plain.steer
+
+
+def bend_errors(radius, speed, lookahead, gain=None):
+    """[m] the car's distance to a straight-then-arc path each tick after the speed-up,
+    chasing a perfect lookahead point."""
     params = PARAMS.replace(line_speed=speed)
+    if gain is not None:
+        params = params.replace(line_cross_track_gain=gain)
     ctl = Controller(params)
     car = Bicycle()
     path = arc_path(radius)
@@ -71,11 +88,26 @@ def test_follows_a_bend_with_perfect_lookahead(radius, speed, lookahead):
         t += 0.05
         d = np.hypot(path[:, 0] - car.x, path[:, 1] - car.y)
         errors.append(d.min())
-    errors = np.array(errors[int(10 / speed / 0.05):])   # after the speed-up
+    return np.array(errors[int(10 / speed / 0.05):])   # after the speed-up
+
+
+@pytest.mark.parametrize("radius,speed,lookahead", [(25.0, 2.0, 6.0), (25.0, 4.0, 9.0),
+                                                    (30.0, 4.0, 9.0)])
+def test_follows_a_bend_with_perfect_lookahead(radius, speed, lookahead):
+    errors = bend_errors(radius, speed, lookahead, gain=0.0)
     # Entering the bend pure pursuit cuts it by about lookahead^2 / (8 R); in it, ~0.04 m.
     assert np.sqrt(np.mean(errors ** 2)) < 0.2
     assert errors.max() < 1.2 * lookahead ** 2 / (8 * radius)
     assert np.median(errors) < 0.06
+
+
+@pytest.mark.parametrize("radius,speed,lookahead", [(25.0, 2.0, 5.0), (25.0, 6.0, 7.0)])
+def test_cross_track_gain_cuts_the_bend_less(radius, speed, lookahead):
+    plain = bend_errors(radius, speed, lookahead, gain=0.0)
+    fed_back = bend_errors(radius, speed, lookahead)          # line_follower.yaml's gain
+    assert PARAMS.line.line_cross_track_gain > 0.0
+    assert fed_back.max() < 0.7 * plain.max()
+    assert np.sqrt(np.mean(fed_back ** 2)) < 0.7 * np.sqrt(np.mean(plain ** 2))
 
 
 def test_line_follow_stops_when_the_line_is_lost():

@@ -369,8 +369,8 @@ class Controller:
             return ControlOutput(DriveCommand(0.0, self.state.steer_now), errors,
                                  self.state.phase.value, "no_image", target)
         if p.node.mode == "line_follow":
-            cmd = None if target is None else line_follow_law(target[0], target[1], p.vehicle,
-                                                              p.line)
+            cmd = None if target is None else line_follow_law(
+                target[0], target[1], p.vehicle, p.line, self.cross_track(now))
             if cmd is None:
                 return ControlOutput(DriveCommand(0.0, self.state.steer_now), errors, "idle",
                                      "no_target", target)

@@ -67,6 +67,9 @@ class LineFollowParams:
     min_lookahead: float = field(lo=0.1, hi=50.0, unit="m", doc="closer targets are rejected")
     curvature_slowdown: float = field(lo=0.0, hi=100.0, unit="m",
                                       doc="v = line_speed / (1 + this * |curvature|)")
+    line_cross_track_gain: float = field(lo=0.0, hi=1.0, unit="1/m^2",
+                                         doc="curvature added per metre the car is off the "
+                                             "seen line (toward it)")
 
 
 @dataclass
