@@ -10,9 +10,12 @@ Sets: the course's dev data beside the repo (``../shared/datasets/{cone,citgo,ma
 skipped when absent) and the project's own generated sets (``computer_vision/generated/``).
 Images are called the course's way (grayscale template; for ``map`` the gray basement map is
 the image and each scrap the template). Timing: OpenCV on one thread (``cv2.setNumThreads(1)``),
-one warm-up call per image, then the median over ``--repeat`` calls per image of the process's
-CPU time (``time.process_time``: on a shared machine the wall clock also counts the time spent
-waiting for a CPU; the load average is printed). ms/img is the median over the images.
+one warm-up call per image, then ``--repeat`` rounds, each one call per image in turn
+(interleaved: a burst of load hits every image alike instead of one image's calls), of the
+process's CPU time (``time.process_time``: on a shared machine the wall clock also counts the
+time spent waiting for a CPU; the load average is printed). ms/img is the median over the
+rounds of each round's median over the images; +- is half the spread (p25-p75) of those
+round medians. Color segmentation on the course photos (cone_dev) has a bound: 1.5 ms.
 ``--stress`` scores color segmentation on the cone sets changed the way other photos differ
 (exposure, gamma, white balance, a farther cone, JPEG, blur, noise, a shadow over half the cone,
 a glare spot on it, an orange box elsewhere), to check its choices beyond the 10 dev photos.
@@ -63,19 +66,33 @@ def sets(which: str):
     return out
 
 
+#: [ms] color segmentation per course photo (cone_dev), median: the issue's bound
+COLOR_SEGMENTATION_BOUND_MS = 1.5
+
+
 def measure(det, images, template, swap: bool, repeat: int):
-    """Per image: (prediction, median ms over ``repeat`` calls after a warm-up)."""
-    out = []
-    for img in images:
-        args = (template, img) if swap else (img, template)
-        pred = det(*args)  # warm-up, and the prediction scored
+    """(per image: (prediction, its median ms), [rounds][images] ms): a warm-up call per
+    image (the prediction scored), then ``repeat`` interleaved rounds of one call per image."""
+    calls = [(template, img) if swap else (img, template) for img in images]
+    preds = [det(*args) for args in calls]      # warm-up, and the predictions scored
+    rounds = []
+    for _ in range(max(1, repeat)):
         times = []
-        for _ in range(repeat):
+        for args in calls:
             t0 = time.process_time()  # CPU time: waiting for a busy machine's CPUs is not ours
             det(*args)
             times.append((time.process_time() - t0) * 1e3)
-        out.append((pred, statistics.median(times)))
-    return out
+        rounds.append(times)
+    per_image = [statistics.median(r[i] for r in rounds) for i in range(len(calls))]
+    return list(zip(preds, per_image)), rounds
+
+
+def round_figure(rounds) -> tuple:
+    """([ms] median over the rounds of each round's median over the images, [ms] half the
+    p25-p75 spread of those round medians)."""
+    medians = np.array([np.median(r) for r in rounds])
+    p25, p75 = np.percentile(medians, [25, 75])
+    return float(np.median(medians)), float(0.5 * (p75 - p25))
 
 
 def _scaled(i, k):
@@ -290,7 +307,8 @@ def main() -> int:
     """Print one line per set and algorithm; optionally write overlays of the worst images."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sets", choices=["all", "dev", "own"], default="all")
-    ap.add_argument("--repeat", type=int, default=5, help="timed calls per image")
+    ap.add_argument("--repeat", type=int, default=15,
+                    help="interleaved rounds of one timed call per image (default 15)")
     ap.add_argument("--overlays", metavar="DIR", default=None,
                     help="write the worst images per set and algorithm here")
     ap.add_argument("--worst", type=int, default=3, help="how many worst images (--overlays)")
@@ -313,9 +331,11 @@ def main() -> int:
     cv2.setNumThreads(1)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"OpenCV {cv2.__version__}, {cv2.getNumThreads()} thread; load average {load:.2f} "
-          f"on {os.cpu_count()} CPUs; ms/img = CPU ms per call, median over images")
+          f"on {os.cpu_count()} CPUs; ms/img = CPU ms per call, median of {args.repeat} "
+          f"interleaved rounds' medians over the images, +- half their p25-p75 spread")
     print(f"{'set':10s} {'algorithm':18s} {'n':>3s} {'mean':>6s} {'median':>6s} {'min':>6s} "
-          f"{'ms/img':>7s}  {'staff mean':>10s}  worst images")
+          f"{'ms/img':>7s} {'+-':>5s}  {'staff mean':>10s}  worst images")
+    verdicts = []
     for label, kind, data in sets(args.sets):
         k = cv_test.KINDS[kind]
         rows = cv_test.load_dataset(data, kind)
@@ -323,16 +343,22 @@ def main() -> int:
         images = [cv2.imread(p) for p, _ in rows]
         backdrop = cv2.imread(cv_test.template_path(data, kind)) if k.swap else None
         for name in k.algorithms:
-            res = measure(cv_test.ALGORITHMS[name], images, template, k.swap, args.repeat)
+            res, rounds = measure(cv_test.ALGORITHMS[name], images, template, k.swap,
+                                  args.repeat)
             scores = [cv_test.iou(truth, pred) for (_, truth), (pred, _) in zip(rows, res)]
             mean, median, low = cv_test.summary(scores)
-            ms = statistics.median(t for _, t in res)
+            ms, spread = round_figure(rounds)
+            if label == "cone_dev" and name == "color_segmentation":
+                verdicts.append(f"color segmentation on the course photos: {ms:.2f} +- "
+                                f"{spread:.2f} ms per photo (median), bound "
+                                f"{COLOR_SEGMENTATION_BOUND_MS:g} ms: "
+                                + ("within" if ms <= COLOR_SEGMENTATION_BOUND_MS else "OVER"))
             order = np.argsort(scores)[:args.worst]
             worst = ", ".join(f"{os.path.basename(rows[i][0])} {scores[i]:.2f}" for i in order)
             staff = STAFF.get((kind, name)) if label.endswith("_dev") else None
             staff_txt = f"{staff:10.3f}" if staff is not None else f"{'':10s}"
             print(f"{label:10s} {name:18s} {len(rows):3d} {mean:6.3f} {median:6.3f} {low:6.3f} "
-                  f"{ms:7.2f}  {staff_txt}  {worst}", flush=True)
+                  f"{ms:7.2f} {spread:5.2f}  {staff_txt}  {worst}", flush=True)
             if args.overlays:
                 for i in order:
                     shown = backdrop if k.swap else images[i]
@@ -341,6 +367,9 @@ def main() -> int:
                     cv_test.save_overlay(shown, rows[i][1], res[i][0], out, scores[i])
     if args.overlays:
         print(f"overlays of the {args.worst} worst images per set and algorithm in {args.overlays}")
+    for line in verdicts or ["color segmentation bound not checked: no course photos measured "
+                             f"(cone_dev absent at {SHARED}, or --sets own)"]:
+        print(line)
     return 0
 
 
