@@ -14,6 +14,15 @@ p99 / max per image size and the in-process cost of conversion + detection, and
 exits 1 when a median is over its bound (5 ms at 720x480, 15 ms at 1280x720).
 ``--camera rgb``: the RGB camera's frames (``Simulator.render_rgb``, lighting seed 0) at
 640x360 and the node with the params of camera:=rgb (the color cone detector); bound 10 ms.
+
+``--stages``: no ROS transport, no master: the per-frame work of cone_detector and
+homography_node in this process, stage by stage, at 640x360 and 1280x720 (median ms over
+``--frames`` frames of the same five cone spots): deserialise (the Image message from its
+bytes), convert (``image_to_numpy``), detect (the channel-order watch and the detector),
+fit (``ConePipeline.locate``: the box -> the cone's place, the cone-size learner),
+publish (serialising the detector's box, pixel and heartbeat and the homography node's
+cone_location and stamped point), preview (a subscribed preview: the shrunk JPEG of each
+due frame, averaged over all frames; nobody subscribed costs a connection count).
 """
 from __future__ import annotations
 
@@ -47,11 +56,17 @@ from visual_servoing_tesse.perception import (  # noqa: E402
     ConePipeline, camera_file, node_namespace)
 from visual_servoing_tesse.node_params import (  # noqa: E402
     ConeDetectorNodeParams, read_node_params)
+from visual_servoing_tesse.perception import load_perception_params  # noqa: E402
+from visual_servoing_tesse.preview import PreviewParams, PreviewThrottle, encode_jpeg, shrink  # noqa: E402
+from visual_servoing_tesse.vision.channel_order import (  # noqa: E402
+    ChannelOrderCheck, ChannelOrderWatch)
 
 NODE = "latency_bench_cone_detector"
 NS = "/latency_bench"
 SIZES = [("720x480", 720, 480, 60.0, 5.0), ("1280x720", 1280, 720, 50.0, 15.0)]
 RGB_SIZES = [("640x360", 640, 360, 60.0, 10.0)]
+STAGE_SIZES = [("640x360", 640, 360, 60.0), ("1280x720", 1280, 720, 50.0)]
+STAGES = ("deserialise", "convert", "detect", "fit", "publish", "preview")
 SPOTS = [(3.0, 0.2), (5.0, -1.0), (7.0, 0.0), (10.0, 1.5), (15.0, -1.0)]
 
 
@@ -104,13 +119,92 @@ def in_process_cost(images, detector, repeats: int = 50) -> float:
     return 1e3 * float(np.median(times))
 
 
+def stage_breakdown(w: int, h: int, fov: float, labels, n_frames: int) -> dict:
+    """Median [ms] per stage of ``STAGES`` (the module docstring's ``--stages``), and their
+    per-frame total, over ``n_frames`` frames."""
+    import io
+    from geometry_msgs.msg import PointStamped
+    from sensor_msgs.msg import Image
+    from std_msgs.msg import Header
+    from visual_servoing_tesse.msg import ConeObservation, cone_location
+    images, k = frames(w, h, fov, labels)
+    pp = load_perception_params()
+    pipe = ConePipeline(labels, pp.cone_detector, pp.homography, PinholeCamera(k, w, h))
+    order = ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
+    preview, throttle = PreviewParams(), PreviewThrottle(PreviewParams().rate)
+    wire = []
+    for im in images:
+        buf = io.BytesIO()
+        numpy_to_image(im, "rgb8").serialize(buf)
+        wire.append(buf.getvalue())
+    times = {name: [] for name in STAGES + ("total",)}
+    found = None
+    for i in range(n_frames):
+        t = [time.perf_counter()]
+        msg = Image()
+        msg.deserialize(wire[i % len(wire)])
+        msg.header.stamp = rospy_time(i / 20.0)
+        t.append(time.perf_counter())
+        image = image_to_numpy(msg, desired="rgb8")
+        t.append(time.perf_counter())
+        image, _ = order.apply(image, found, msg.encoding, "bench")
+        det = pipe.detect(image)
+        found = det is not None
+        t.append(time.perf_counter())
+        xy = pipe.locate(det) if det is not None else None
+        t.append(time.perf_counter())
+        out = io.BytesIO()
+        msg.header.serialize(out)
+        if det is not None:
+            ConeObservation(header=msg.header, u_min=det.bbox[0]).serialize(out)
+            px = PointStamped(header=msg.header)
+            px.point.x, px.point.y = det.bottom_center_px
+            px.serialize(out)
+        if xy is not None:
+            cone_location(x_pos=xy[0], y_pos=xy[1]).serialize(out)
+            stamped = PointStamped(header=Header(stamp=msg.header.stamp, frame_id="base_link_gt"))
+            stamped.point.x, stamped.point.y = xy
+            stamped.serialize(out)
+        t.append(time.perf_counter())
+        if throttle.due(msg.header.stamp.to_sec()):
+            encode_jpeg(shrink(image, preview.scale), preview.quality)
+        t.append(time.perf_counter())
+        for name, a, b in zip(STAGES, t[:-1], t[1:]):
+            times[name].append(b - a)
+        times["total"].append(t[-1] - t[0])
+    # preview: the mean (one frame in two is due); the others: the median frame
+    return {name: 1e3 * float(np.mean(v) if name == "preview" else np.median(v))
+            for name, v in times.items()}
+
+
+def rospy_time(seconds: float):
+    import rospy
+    return rospy.Time.from_sec(seconds)
+
+
+def print_stages(n_frames: int) -> int:
+    labels = load_labels()
+    print(f"per-frame work in one process, median ms over {n_frames} frames (preview: mean; "
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs)")
+    print(f"{'image':<10}" + "".join(f"{n:>12}" for n in STAGES) + f"{'total':>10}")
+    for name, w, h, fov in STAGE_SIZES:
+        ms = stage_breakdown(w, h, fov, labels, n_frames)
+        print(f"{name:<10}" + "".join(f"{ms[n]:>12.3f}" for n in STAGES)
+              + f"{ms['total']:>10.3f}", flush=True)
+    return 0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--frames", type=int, default=300, help="frames per image size")
     ap.add_argument("--rate", type=float, default=20.0, help="[Hz] publish rate (TESSE: 20)")
     ap.add_argument("--camera", choices=("seg", "rgb"), default="seg",
                     help="seg camera frames and params (default) or the RGB camera's")
+    ap.add_argument("--stages", action="store_true",
+                    help="only the in-process per-stage breakdown (no ROS master needed)")
     args = ap.parse_args()
+    if args.stages:
+        return print_stages(args.frames)
     rgb = args.camera == "rgb"
     found = subprocess.run(["rospack", "find", "visual_servoing_tesse"], capture_output=True,
                            stdin=subprocess.DEVNULL) if shutil.which("rospack") else None

@@ -103,3 +103,29 @@ def test_width_only_fallback():
     est = loc.from_width(left, right)
     assert est == pytest.approx((6.0, 0.05), abs=0.05)
     assert np.isfinite(est).all()
+
+
+def _clip_below_loop(poly, v_occ):
+    """Sutherland-Hodgman against one row, vertex by vertex: the reference."""
+    out = []
+    n = len(poly)
+    for i in range(n):
+        a, b = poly[i], poly[(i + 1) % n]
+        a_in, b_in = a[1] <= v_occ, b[1] <= v_occ
+        if a_in:
+            out.append(a)
+        if a_in != b_in:
+            t = (v_occ - a[1]) / (b[1] - a[1])
+            out.append(a + t * (b - a))
+    return np.array(out).reshape(-1, 2)
+
+
+def test_clip_below_matches_the_vertex_loop_exactly():
+    import cv2
+    from visual_servoing_tesse.geometry.cone_range import _clip_below
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        pts = rng.uniform(0.0, 100.0, (12, 2)).astype(np.float32)
+        poly = cv2.convexHull(pts).reshape(-1, 2).astype(np.float64)
+        v_occ = float(rng.uniform(-10.0, 110.0))
+        np.testing.assert_array_equal(_clip_below(poly, v_occ), _clip_below_loop(poly, v_occ))

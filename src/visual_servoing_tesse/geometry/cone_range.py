@@ -31,7 +31,7 @@ mask about 1.0. ``geometry.cone_size`` learns it from the full views.
 from __future__ import annotations
 
 import math
-from typing import List, Optional, Tuple
+from typing import Optional, Tuple
 
 import cv2
 import numpy as np
@@ -44,18 +44,22 @@ XY = Tuple[float, float]
 
 
 def _clip_below(poly: np.ndarray, v_occ: float) -> np.ndarray:
-    """Part of convex polygon ``poly`` (N, 2) with v <= v_occ (Sutherland-Hodgman, one edge)."""
-    out: List[np.ndarray] = []
-    n = len(poly)
-    for i in range(n):
-        a, b = poly[i], poly[(i + 1) % n]
-        a_in, b_in = a[1] <= v_occ, b[1] <= v_occ
-        if a_in:
-            out.append(a)
-        if a_in != b_in:
-            t = (v_occ - a[1]) / (b[1] - a[1])
-            out.append(a + t * (b - a))
-    return np.array(out).reshape(-1, 2)
+    """Part of convex polygon ``poly`` (N, 2) with v <= v_occ (Sutherland-Hodgman, one edge),
+    vectorised: each vertex inside is kept, and each edge that crosses the row adds its
+    crossing right after its first vertex."""
+    a = np.asarray(poly, dtype=float).reshape(-1, 2)
+    b = np.roll(a, -1, axis=0)
+    a_in, b_in = a[:, 1] <= v_occ, b[:, 1] <= v_occ
+    cross = a_in != b_in
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (v_occ - a[cross, 1]) / (b[cross, 1] - a[cross, 1])
+    hits = a[cross] + t[:, None] * (b[cross] - a[cross])
+    # the output in the loop's order: per vertex i, a_i (if inside), then edge i's crossing
+    slots = np.empty((len(a), 2, 2))
+    slots[:, 0] = a
+    slots[cross, 1] = hits
+    keep = np.column_stack([a_in, cross]).ravel()
+    return slots.reshape(-1, 2)[keep]
 
 
 class ConeLocator:
@@ -86,13 +90,14 @@ class ConeLocator:
     def silhouette(self, x0: float, y0: float, dims: Optional[ConeDims] = None) -> np.ndarray:
         """Convex polygon (N, 2) [px] of the cone standing at (x0, y0), unoccluded."""
         d = dims or self.dims
-        base = np.column_stack([x0 + d.r_base * self._circle[:, 0],
-                                y0 + d.r_base * self._circle[:, 1],
-                                np.zeros(len(self._circle))])
-        top = np.column_stack([x0 + d.r_top * self._circle[:, 0],
-                               y0 + d.r_top * self._circle[:, 1],
-                               np.full(len(self._circle), d.height)])
-        uv = self.camera.project(np.vstack([base, top]))
+        n, c = len(self._circle), self._circle
+        rim = np.zeros((2 * n, 3))          # the base circle, then the top circle
+        rim[:n, 0] = x0 + d.r_base * c[:, 0]
+        rim[:n, 1] = y0 + d.r_base * c[:, 1]
+        rim[n:, 0] = x0 + d.r_top * c[:, 0]
+        rim[n:, 1] = y0 + d.r_top * c[:, 1]
+        rim[n:, 2] = d.height
+        uv = self.camera.project(rim)
         hull = cv2.convexHull(uv.astype(np.float32)).reshape(-1, 2)
         return hull.astype(np.float64)
 
