@@ -43,3 +43,16 @@ def test_seen_lane_collects_new_points_only_and_answers_for_a_pose():
     assert all(math.isfinite(v) for p in lane.points for v in p)
     lane.clear()
     assert lane.update(None, Pose2D(0.0, 0.0, 0.0)) is None
+
+
+def test_the_seen_line_covers_the_car_only_past_its_first_point():
+    from visual_servoing_tesse.control.line_errors import SeenLane, past_first
+    from visual_servoing_tesse.geometry.pose import Pose2D
+    pts = [(5.0, 0.0), (6.0, 0.0), (7.0, 0.1)]
+    assert not past_first(pts, 0.0, 0.3) and past_first(pts, 5.0, 0.3)
+    assert past_first(pts, 6.5, -0.2) and not past_first(pts[:1], 6.0, 0.0)
+    lane = SeenLane()
+    for i, p in enumerate(pts):
+        lane.update((float(i),) + p, None)
+    assert not lane.covers(Pose2D(1.0, 0.0, 0.0)) and lane.covers(Pose2D(5.5, 0.0, 0.0))
+    assert not lane.covers(None)

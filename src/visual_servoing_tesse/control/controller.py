@@ -369,8 +369,12 @@ class Controller:
             return ControlOutput(DriveCommand(0.0, self.state.steer_now), errors,
                                  self.state.phase.value, "no_image", target)
         if p.node.mode == "line_follow":
+            # the car's distance to the seen line, once it drives where that line was seen
+            offset = self.cross_track(now)
+            if not self.seen_lane.covers(self._pose_at(now)):
+                offset = None
             cmd = None if target is None else line_follow_law(
-                target[0], target[1], p.vehicle, p.line, self.cross_track(now))
+                target[0], target[1], p.vehicle, p.line, offset)
             if cmd is None:
                 return ControlOutput(DriveCommand(0.0, self.state.steer_now), errors, "idle",
                                      "no_target", target)

@@ -45,6 +45,16 @@ def signed_distance_to_polyline(points: Sequence[Point], x: float, y: float) -> 
     return None if best is None else best[1]
 
 
+def past_first(points: Sequence[Point], x: float, y: float) -> bool:
+    """Is (x, y) past the polyline's first point along its first segment? Before it the
+    distance extends that segment back to the car, and the noise of the first points seen
+    tilts it (tenths of a metre on the RGB camera)."""
+    if len(points) < 2:
+        return False
+    (ax, ay), (bx, by) = points[0], points[1]
+    return (x - ax) * (bx - ax) + (y - ay) * (by - ay) >= 0.0
+
+
 class SeenLane:
     """The lane line as the lookahead points drew it (odometry frame), newest last."""
 
@@ -53,6 +63,10 @@ class SeenLane:
         self.max_points = max(2, int(length / spacing))
         self.points: List[Point] = []
         self._last_t: Optional[float] = None
+
+    def covers(self, pose) -> bool:
+        """Has the car reached the stretch of line it has seen (``past_first``)?"""
+        return pose is not None and past_first(self.points, pose.x, pose.y)
 
     def clear(self) -> None:
         self.points.clear()
