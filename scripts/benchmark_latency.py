@@ -62,8 +62,10 @@ from visual_servoing_tesse.vision.channel_order import (  # noqa: E402
     ChannelOrderCheck, ChannelOrderWatch)
 
 NODE = "latency_bench_cone_detector"
+FLOOR = "latency_bench_floor"     # scripts/latency_floor_node.py: answers each image at once
 NS = "/latency_bench"
-SIZES = [("720x480", 720, 480, 60.0, 5.0), ("1280x720", 1280, 720, 50.0, 15.0)]
+SIZES = [("640x360", 640, 360, 60.0, 5.0), ("720x480", 720, 480, 60.0, 5.0),
+         ("1280x720", 1280, 720, 50.0, 15.0)]
 RGB_SIZES = [("640x360", 640, 360, 60.0, 10.0)]
 STAGE_SIZES = [("640x360", 640, 360, 60.0), ("1280x720", 1280, 720, 50.0)]
 STAGES = ("deserialise", "convert", "detect", "fit", "publish", "preview")
@@ -238,21 +240,27 @@ def main() -> int:
         rospy.set_param(f"/{NODE}", ns)
         procs.append(subprocess.Popen(["rosrun", "visual_servoing_tesse", "cone_detector.py",
                                        f"__name:={NODE}"], stdin=subprocess.DEVNULL))
+        # the floor: the same images through the same transport, answered at once
+        procs.append(subprocess.Popen([sys.executable, os.path.join(HERE, "latency_floor_node.py"),
+                                       f"__name:={FLOOR}", f"~image:={params.image_topic}"],
+                                      stdin=subprocess.DEVNULL))
 
-        arrivals = {}
+        arrivals, floor_arrivals = {}, {}
         lock = threading.Lock()
 
-        def on_point(msg: PointStamped) -> None:
+        def on_point(msg: PointStamped, into=arrivals) -> None:
             now = time.time()
             with lock:
-                arrivals[msg.header.stamp.to_nsec()] = now
+                into[msg.header.stamp.to_nsec()] = now
 
         rospy.Subscriber(params.cone_px_topic, PointStamped, on_point, queue_size=100)
+        rospy.Subscriber(f"/{FLOOR}/point", PointStamped,
+                         lambda m: on_point(m, floor_arrivals), queue_size=100)
         pub = rospy.Publisher(params.image_topic, Image, queue_size=2)
         pub_info = rospy.Publisher(params.camera_info_topic, CameraInfo, queue_size=1,
                                    latch=True)
         deadline = time.time() + 30.0
-        while pub.get_num_connections() == 0 or not rospy.get_published_topics(NS):
+        while pub.get_num_connections() < 2 or not rospy.get_published_topics(NS):
             if time.time() > deadline:
                 raise SystemExit("cone_detector did not subscribe within 30 s "
                                  "(is the workspace sourced?)")
@@ -261,7 +269,7 @@ def main() -> int:
         labels = load_labels()
         failed = False
         print(f"{'image':<10}{'frames':>7}{'got':>6}{'median':>9}{'p90':>8}{'p99':>8}"
-              f"{'max':>8}{'bound':>8}{'compute':>9}   [ms]")
+              f"{'max':>8}{'bound':>8}{'compute':>9}{'floor':>8}{'ratio':>7}   [ms]")
         for name, w, h, fov, bound in RGB_SIZES if rgb else SIZES:
             images, k = frames(w, h, fov, labels, rgb)
             info = CameraInfo(width=w, height=h, K=[float(v) for v in k.ravel()])
@@ -285,7 +293,10 @@ def main() -> int:
             time.sleep(0.5)
             with lock:
                 lat = [1e3 * (arrivals[s] - s * 1e-9) for s in sent if s in arrivals]
+                floor = [1e3 * (floor_arrivals[s] - s * 1e-9) for s in sent
+                         if s in floor_arrivals]
             lat = np.array(lat)
+            floor_med = float(np.median(floor)) if floor else float("nan")
             cost = in_process_cost(images, ConePipeline(
                 labels, detector=params, camera=PinholeCamera(k, w, h)).detector)
             if len(lat) == 0:
@@ -295,7 +306,8 @@ def main() -> int:
             med = float(np.median(lat))
             print(f"{name:<10}{len(sent):>7}{len(lat):>6}{med:>9.2f}"
                   f"{np.percentile(lat, 90):>8.2f}{np.percentile(lat, 99):>8.2f}"
-                  f"{lat.max():>8.2f}{bound:>8.1f}{cost:>9.2f}")
+                  f"{lat.max():>8.2f}{bound:>8.1f}{cost:>9.2f}{floor_med:>8.2f}"
+                  f"{med / floor_med:>7.2f}")
             failed |= med > bound or len(lat) < 0.95 * len(sent)
         print("FAIL" if failed else "PASS: medians within bounds")
         return 1 if failed else 0
