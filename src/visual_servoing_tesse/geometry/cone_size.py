@@ -342,11 +342,15 @@ class ConeSizeLearner:
 
     def observe(self, locator: ConeLocator, det) -> Optional[ConeDims]:
         """Feed one detection; the size when newly decided (the prior when kept), else None.
-        The edge offset decided with it: ``edge_offset``."""
+        The edge offset decided with it: ``edge_offset``. With the prior kept, every new
+        view re-weighs the offset over the window's views; a changed verdict (adopted, or
+        the adopted value moved by more than its sigma) is a new decision too."""
         if not self.watching:
             return None
         if self.edge_prior is None:
             self.edge_prior = locator.edge_offset_px
+        if any(d.bbox == det.bbox for d in self._dets):
+            return None     # the same box again (the car at rest): the same pixels' error
         fit = fit_view(locator, det, max_range=self.max_range,
                        edge_sigma_px=self.edge_sigma_px)
         if fit is None:
@@ -363,14 +367,34 @@ class ConeSizeLearner:
             return None
         decision = self.weigh(recent)
         if not decision.adopted and self.confirmed:
-            return None                  # the prior stays: nothing new to say
+            return self._reweigh_edges(locator)     # the prior size stays; its edges?
         dims = self.prior if not decision.adopted else _dims(self.prior, *decision.fit)
-        edge = self.weigh_edges(locator, dims, self._dets[-self.min_views:])
+        edge = self.weigh_edges(locator, dims, self._dets)
         self.decision = replace(decision, edge=edge)
         self.decisions += 1
         self.confirmed = not decision.adopted
         self.learned = dims
         self.edge_offset = locator.edge_offset_px if edge is None else edge.in_use
+        return self.learned
+
+    def _reweigh_edges(self, locator: ConeLocator) -> Optional[ConeDims]:
+        """The prior size kept: the edge offset over the window's views (nearer, more of
+        them); the prior's size again when the offset in use changes, else None. An adopted
+        offset stays adopted (its value follows the views); a kept one is adopted once the
+        views beat it by ``evidence_factor`` sigmas."""
+        edge = self.weigh_edges(locator, self.prior, self._dets)
+        last = self.decision.edge if self.decision is not None else None
+        if edge is None:
+            return None
+        if last is not None and last.adopted and not edge.adopted and \
+                EDGE_OFFSET_RANGE[0] <= edge.offset <= EDGE_OFFSET_RANGE[1]:
+            edge = replace(edge, adopted=True)
+        if last is not None and edge.adopted == last.adopted and \
+                (not edge.adopted or abs(edge.offset - last.offset) <= edge.sigma):
+            return None
+        self.decision = replace(self.decision, edge=edge)
+        self.decisions += 1
+        self.edge_offset = edge.in_use
         return self.learned
 
     def locate(self, locator: ConeLocator, det) -> Optional[Tuple[float, float]]:
