@@ -197,3 +197,33 @@ def test_the_renderers_edge_offset_is_learned_and_parks_the_range(edges, offset,
         assert perception.last_detection.touches_bottom
         errors.append(xy[0] - target - dx)
     assert abs(np.mean(errors)) < 0.002 and np.max(np.abs(errors)) < 0.008
+
+
+@pytest.mark.parametrize("edges, at_rest, offset, adopted", [("centre", 9.45, 0.5, False),
+                                                             ("inclusive", 9.70, 0.0, True)])
+def test_a_start_at_rest_is_one_view_and_nearer_views_decide_the_edges(edges, at_rest, offset,
+                                                                       adopted):
+    """The car waits at a start whose one box fits an offset far from the truth (centre at
+    9.45 m: +0.88 px; inclusive at 9.70 m: +0.22 px). Twelve images of that box are one
+    view, not twelve (the same pixels' error: counted twelve times they adopted +0.88 px on
+    the pixel-centre renderer and kept 0.5 on the inclusive one); the drive-up's views then
+    decide, and the offset in use is the renderer's."""
+    track = ParkingStart("t", cone_in_base=(at_rest, 0.3)).make()
+    sim = Simulator(track, labels=LABELS, camera=CameraParams(edges=edges))
+    perception = cone_perception(sim, LABELS)
+    cx, cy = track.world.cone_xy
+    sim.reset(Pose2D(cx - at_rest, cy - 0.3, 0.0))
+    image = sim.render()
+    for _ in range(12):
+        perception(image)
+    assert perception.learner.decision is None and len(perception.learner._dets) == 1
+    for x in np.arange(at_rest - 0.2, 4.0, -0.2):
+        sim.reset(Pose2D(cx - x, cy - 0.3, 0.0))
+        perception(sim.render())
+    learner = perception.learner
+    assert learner.confirmed and learner.learned == learner.prior
+    assert learner.decision.edge.adopted is adopted      # what was last decided (logged)
+    edge = learner.weigh_edges(perception.locator, learner.prior, learner._dets)
+    assert edge.views >= 20 and edge.adopted is adopted      # the window's views agree
+    assert perception.locator.edge_offset_px == pytest.approx(offset, abs=0.1)
+    assert "box edges" in learner.decision.describe()
