@@ -107,3 +107,16 @@ def test_lookahead_degenerate_and_unreachable():
     a = (uv[1, 0] - uv[0, 0]) / (uv[1, 1] - uv[0, 1])
     m, b = line_from_u_of_v(a, uv[0, 0] - a * uv[0, 1])
     assert lane_lookahead(hom, cam, m, b, 6.0) is None
+
+
+def test_a_principal_point_on_the_horizon_row_zero_still_maps():
+    """Pixel (0, 0) on the horizon (principal point at the corner, level camera): the
+    homography's h[2, 2] is 0 and OpenCV 4.8's fit returns 1e16 entries; the map holds."""
+    cam = PinholeCamera(k=np.array([[165.0, 0, 0], [0, 165.0, 0], [0, 0, 1]]), width=16,
+                        height=165, mount=CameraMount(x=0.0, y=0.0, z=1.0))
+    hom = GroundHomography(cam)
+    x, y = hom.pixel_to_ground((0.0, 82.5))           # 1 m high, f 165 px: 2 m ahead
+    assert abs(x - 2.0) < 1e-9 and abs(y) < 1e-9
+    assert hom.pixel_to_ground((0.0, 0.2)) is None    # within the horizon margin
+    uv = hom.grounds_to_pixel([[5.0, 1.0]])[0]
+    assert np.allclose(uv, cam.project(np.array([[5.0, 1.0, 0.0]]))[0], atol=1e-6)

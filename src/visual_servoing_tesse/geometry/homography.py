@@ -43,6 +43,15 @@ def ground_calibration_points(camera: PinholeCamera) -> np.ndarray:
     return np.column_stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)])
 
 
+def _fits(h: np.ndarray, pixels: np.ndarray, ground_xy: np.ndarray) -> bool:
+    """Does ``h`` send every calibration pixel to its ground point (within 1e-6 of the span)?"""
+    p = np.column_stack([pixels, np.ones(len(pixels))]) @ h.T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xy = p[:, :2] / p[:, 2:3]
+    span = float(np.ptp(ground_xy, axis=0).max())
+    return bool(np.all(np.isfinite(xy)) and np.abs(xy - ground_xy).max() <= 1e-6 * span)
+
+
 class GroundHomography:
     """Pixel <-> ground-plane point for a camera fixed on the car (the handout's homography)."""
 
@@ -54,11 +63,17 @@ class GroundHomography:
         if not np.all(np.isfinite(pixels)):
             raise ValueError("calibration ground points must all be in front of the camera")
         h, _ = cv2.findHomography(pixels.astype(np.float64), ground[:, :2].astype(np.float64))
-        if h is None or not np.all(np.isfinite(h)):
-            raise ValueError("cv2.findHomography failed on the projected ground points")
-        self.matrix = h / h[2, 2]                       # pixel -> ground
+        if h is None or not np.all(np.isfinite(h)) or not _fits(h, pixels, ground[:, :2]):
+            # The fit can fail where the pixel origin lies on the horizon (OpenCV 4.8 returns
+            # 1e16 entries for a principal point on row 0): the camera model's own matrix,
+            # (K [r1 r2 t])^-1, is the same map without a fit.
+            h = np.linalg.inv(camera.k @ camera.extrinsic[:, [0, 1, 3]])
+            if not np.all(np.isfinite(h)) or not _fits(h, pixels, ground[:, :2]):
+                raise ValueError("no homography maps the projected ground points back")
+        # scaled to unit norm, not by h[2, 2]: that entry is 0 when pixel (0, 0) is on the horizon
+        self.matrix = h / np.linalg.norm(h)              # pixel -> ground
         self.inverse = np.linalg.inv(self.matrix)       # ground -> pixel
-        self.inverse /= self.inverse[2, 2]
+        self.inverse /= np.linalg.norm(self.inverse)
         # The horizon is the image line the homography sends to infinity: w(u, v) = 0.
         # Ground pixels are on the side of it where the calibration pixels are.
         w = self._w(pixels)
