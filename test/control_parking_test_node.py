@@ -53,6 +53,11 @@ class ParkingTest(unittest.TestCase):
         self.errors = 0
         self.started = None          # sim time of the first moving command
         self.still_since = None
+        # the controller's phase (latched): a rest counts only in one of ~final_phases, not a
+        # stop for a stale image (a loaded machine's simulator falls behind: frames 1 s old)
+        self.phase = None
+        rospy.Subscriber(rospy.get_param("~phase_topic", "/parking_controller/phase"), String,
+                         self.on_phase, queue_size=5)
         rospy.Subscriber("/tesse_sim/ground_truth/cone", PointStamped, self.on_cone, queue_size=5)
         rospy.Subscriber("/tesse/odom", Odometry, self.on_odom, queue_size=5)
         rospy.Subscriber("/tesse/drive", AckermannDriveStamped, self.on_drive, queue_size=5)
@@ -70,6 +75,10 @@ class ParkingTest(unittest.TestCase):
         if msg.level == Log.WARN:
             with self.lock:
                 self.warnings.append((msg.name, msg.msg))
+
+    def on_phase(self, msg):
+        with self.lock:
+            self.phase = msg.data
 
     def on_cone(self, msg):
         with self.lock:
@@ -103,18 +112,19 @@ class ParkingTest(unittest.TestCase):
         settle = float(rospy.get_param("~settle", 1.5))
         max_bearing = float(rospy.get_param("~max_bearing_deg", 5.0))
         wall_limit = float(rospy.get_param("~wall_limit", 150.0))
+        final = rospy.get_param("~final_phases", ["parked"])
         w0 = time.time()
         parked_at = None
         while not rospy.is_shutdown() and time.time() - w0 < wall_limit:
             time.sleep(0.05)
             now = rospy.get_time()
             with self.lock:
-                started, speed, cmd = self.started, self.speed, self.drive_speed
+                started, speed, cmd, phase = self.started, self.speed, self.drive_speed, self.phase
             if started is None or speed is None:
                 continue
             if now - started > time_limit + settle + 5.0:
                 break
-            if speed < 0.05 and cmd is not None and abs(cmd) < 1e-6:
+            if speed < 0.05 and cmd is not None and abs(cmd) < 1e-6 and phase in final:
                 self.still_since = self.still_since or now
                 if now - self.still_since >= settle:
                     parked_at = now
@@ -140,7 +150,6 @@ class ParkingTest(unittest.TestCase):
         self.assertLessEqual(abs(bearing), max_bearing, f"bearing {bearing:.2f} deg")
         # A late subscriber (a dashboard opened now) gets the latched phase at once.
         phase = rospy.wait_for_message("/parking_controller/phase", String, timeout=5.0)
-        final = rospy.get_param("~final_phases", ["parked"])
         self.assertIn(phase.data, final, "the controller's latched ~phase")
         self.check_expectations()
 
