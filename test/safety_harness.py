@@ -321,8 +321,11 @@ def check_logs(tc, rec, report, allow_error=()):
     report["log_files_scanned"] = len(paths)
     report["rospy_transport_tracebacks"] = len(noise)
     for path, record in noise:   # the first line only: it names what rospy retried
+        # (without its "Traceback (most recent call last):" tail, which the rostest runner
+        # would take for a crash of this node)
+        first = record.splitlines()[0].split(": Traceback")[0]
         rospy.logwarn("safety_test: rospy transport noise in %s: %s",
-                      os.path.basename(path), record.splitlines()[0][:160])
+                      os.path.basename(path), first[:160])
     tc.assertFalse(bad, f"ERROR/FATAL or Traceback on /rosout: {bad[:3]}")
     tc.assertFalse(tracebacks, f"Traceback in the logs: {tracebacks[:2]}")
 
