@@ -298,7 +298,9 @@ def scan_logs(paths):
             if "Traceback" not in record:
                 continue
             frames = re.findall(r'File "([^"]+)"', record)
-            internal = record.startswith("[rospy.internal]") and frames and all(
+            # rospy's own loggers (rospy.internal, rospy.topics: Debian 11's 1.15.9 logs a
+            # socket closed twice) with every frame inside rospy: transport noise, not ours
+            internal = record.startswith("[rospy.") and frames and all(
                 "/rospy/" in f or "/rosgraph/" in f for f in frames)
             (noise if internal else ours).append((path, record))
     return ours, noise
