@@ -61,7 +61,7 @@ cleanup() {
   done
 }
 trap cleanup EXIT
-mount_in() {   # mount_in <how...> <target below the chroot>
+mount_in() {   # mount_in <target below the chroot> <mount arguments...>
   local target=$chroot_dir$1; shift
   mkdir -p "$target"
   mount "$@" "$target"
@@ -119,7 +119,7 @@ say "$(in_chroot bash -c '. /etc/os-release; echo "$PRETTY_NAME, $(python3 --ver
 # bullseye's ros_comm 1.15.9 calls Thread.isAlive(), which Python 3.9 removed: every node's
 # Ctrl-C and every roslaunch shutdown ends in an AttributeError traceback. bootstrap.sh names
 # the fix on a Debian 11 machine; in this throwaway chroot it is applied (after the debs are in).
-in_chroot bash -c "cd /build/visual_servoing_tesse && make deps" 
+in_chroot bash -c "cd /build/visual_servoing_tesse && make deps"
 in_chroot bash /build/visual_servoing_tesse/scripts/fix_ros_isalive.sh
 say "make ${targets[*]} in the chroot"
 rc=0
