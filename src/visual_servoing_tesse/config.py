@@ -16,6 +16,7 @@ import yaml
 
 T = TypeVar("T")
 
+
 def _params_dir() -> str:
     """The package's params/: beside src/ in the source tree (and the devel space, whose
     Python path leads to the sources); in a catkin install space the Python package is in
