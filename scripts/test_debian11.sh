@@ -116,13 +116,15 @@ in_chroot bash -c 'command -v make >/dev/null && command -v g++ >/dev/null && co
   apt-get install -y -qq --no-install-recommends make g++ cmake git procps python3 >/dev/null; }'
 in_chroot update-ca-certificates >/dev/null 2>&1 || true
 say "$(in_chroot bash -c '. /etc/os-release; echo "$PRETTY_NAME, $(python3 --version)"')"
-# bullseye's ros_comm 1.15.9 calls Thread.isAlive(), which Python 3.9 removed: every node's
-# Ctrl-C and every roslaunch shutdown ends in an AttributeError traceback. bootstrap.sh names
-# the fix on a Debian 11 machine; in this throwaway chroot it is applied (after the debs are in).
-in_chroot bash -c "cd /build/visual_servoing_tesse && make deps"
-in_chroot bash /build/visual_servoing_tesse/scripts/fix_ros_isalive.sh
-say "make ${targets[*]} in the chroot"
 rc=0
-in_chroot bash -c "cd /build/visual_servoing_tesse && make build && make ${targets[*]}" || rc=$?
+in_chroot bash -c "cd /build/visual_servoing_tesse && make build" || rc=$?
+if [ $rc -eq 0 ]; then
+  # bullseye's ros_comm 1.15.9 calls Thread.isAlive(), which Python 3.9 removed: every node's
+  # Ctrl-C and every roslaunch shutdown ends in an AttributeError traceback. bootstrap.sh names
+  # the fix on a Debian 11 machine; in this throwaway chroot it is applied (the debs are in now).
+  in_chroot bash /build/visual_servoing_tesse/scripts/fix_ros_isalive.sh
+  say "make ${targets[*]} in the chroot"
+  in_chroot bash -c "cd /build/visual_servoing_tesse && make ${targets[*]}" || rc=$?
+fi
 say "finished in $((SECONDS - start)) s, exit $rc"
 exit $rc
