@@ -252,12 +252,17 @@ def worker(args, worker_index: int, claimed, finished, attempts, budget: int,
                 return
             claimed.value += 1
             attempts.value += 1
+        # Ctrl-C reaches this worker only while a trial runs (blocked while the study asks and
+        # is told): an interrupt inside ask() or tell() would leave the trial RUNNING forever
+        signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
         trial = study.ask()
         # host:pid of the tune.py call/worker index: which machine and call ran it
         trial.set_user_attr("worker", f"{socket.gethostname()}:{os.getppid()}/{worker_index}")
         tw = time.time()
         try:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
             state, values, note = run_trial(study, trial, args, suite)
+            signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
         except KeyboardInterrupt:
             for sig in (signal.SIGINT, signal.SIGTERM):     # a second one must not lose it
                 signal.signal(sig, signal.SIG_IGN)
@@ -276,6 +281,11 @@ def worker(args, worker_index: int, claimed, finished, attempts, budget: int,
                 + (_fmt_values(args.mode, values) if values else note)
                 + f" ({time.time() - tw:.0f} s)")
         print(head + " | " + progress(study, args, finished.value, budget, t0), flush=True)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)   # a pending Ctrl-C lands here
+
+
+#: what stops a call: Ctrl-C and kill's default
+STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
 def stop_on_signals() -> None:
@@ -283,7 +293,7 @@ def stop_on_signals() -> None:
     background (where the shell leaves SIGINT ignored): the running trial is told FAIL."""
     def interrupt(signum, frame):
         raise KeyboardInterrupt
-    for sig in (signal.SIGINT, signal.SIGTERM):
+    for sig in STOP_SIGNALS:
         signal.signal(sig, interrupt)
 
 
