@@ -12,6 +12,7 @@ setup(**generate_distutils_setup(
         "visual_servoing_tesse.sim",
         "visual_servoing_tesse.evaluation",
         "visual_servoing_tesse.dashboard",
+        "visual_servoing_tesse.ros",
     ],
     package_dir={"": "src"},
     package_data={"visual_servoing_tesse.dashboard": ["web/*.html", "web/*.js", "web/*.css",

@@ -44,7 +44,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "src"))
 
 from visual_servoing_tesse.labels import load_labels  # noqa: E402
-from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image  # noqa: E402
+from visual_servoing_tesse.ros.image import image_to_numpy, numpy_to_image  # noqa: E402
 from visual_servoing_tesse.sim.simulator import Simulator  # noqa: E402
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams  # noqa: E402

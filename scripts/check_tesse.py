@@ -36,7 +36,7 @@ from visual_servoing_tesse import readiness as rd
 from visual_servoing_tesse.config import PARAMS_DIR, ConfigError, load_yaml
 from visual_servoing_tesse.topics import load_topics
 from visual_servoing_tesse.labels import LabelError, load_labels
-from visual_servoing_tesse.ros_image import ENCODINGS, ImageConversionError, image_to_numpy
+from visual_servoing_tesse.ros.image import ENCODINGS, ImageConversionError, image_to_numpy
 from visual_servoing_tesse.readiness import OK, PROBLEM, WARNING, Check
 
 KEEP_IMAGES = 8        # last images kept (converted for the color checks)

@@ -12,7 +12,7 @@ buttons, and a start/stop button for the controller.
 
 Cost: with no page open it subscribes only the controller's latched ``phase_topic``
 (std_msgs/String, a message per phase change) and asks the master who publishes the
-drive topic once a second; not even ``/clock`` (dashboard/ros_clock.py: each subscriber
+drive topic once a second; not even ``/clock`` (ros/dashboard_clock.py: each subscriber
 of it costs the simulator a writer thread woken at every tick). A page subscribes /clock and
 the small topics (odometry, detections, errors, drive, ground truth); a camera stream
 subscribes the preview of the mode's perception node (``~preview_topic``, default topics.yaml's
@@ -67,8 +67,8 @@ from sensor_msgs.msg import CameraInfo, CompressedImage, Image
 from std_msgs.msg import Float32, String
 
 from visual_servoing_tesse.dashboard import overlay as ovl
-from visual_servoing_tesse.dashboard.ros_clock import PageClock
-from visual_servoing_tesse.dashboard.ros_controller import ControllerLink
+from visual_servoing_tesse.ros.dashboard_clock import PageClock
+from visual_servoing_tesse.ros.dashboard_link import ControllerLink
 from visual_servoing_tesse.dashboard.series import SeriesStore
 from visual_servoing_tesse.dashboard.server import make_app
 from visual_servoing_tesse.dashboard.validate import (RequestError, numeric_fields,
@@ -76,9 +76,9 @@ from visual_servoing_tesse.dashboard.validate import (RequestError, numeric_fiel
                                                       validate_key, validate_series)
 from visual_servoing_tesse.geometry.camera import (CameraMount, PinholeCamera, validate_k)
 from visual_servoing_tesse.geometry.homography import GroundHomography
-from visual_servoing_tesse.ros_msgs import drive_msg, odometry_to_pose
+from visual_servoing_tesse.ros.msgs import drive_msg, odometry_to_pose
 from visual_servoing_tesse.msg import ConeObservation, LaneLine, cone_location, parking_error
-from visual_servoing_tesse.ros_image import (ImageConversionError, compressed_to_numpy,
+from visual_servoing_tesse.ros.image import (ImageConversionError, compressed_to_numpy,
                                              image_to_numpy)
 from visual_servoing_tesse.robot import default_robot, robot_from_mapping
 from visual_servoing_tesse.teleop import (DRIVE_WATCHDOG, Command, TeleopParams, apply_key,

@@ -13,7 +13,7 @@ same core the nodes run (``perception.ConePipeline``: ``ConeDetector`` + ``ConeL
 * cone: the car still, the cone at 13 spots 2.5-15 m ahead of base_link_gt (left, right,
   centre; the nearest five with the base hidden by the hood), for 720x480 / 60 deg,
   640x360 / 60 deg, 1280x720 / 50 deg and 720x480 bgr8 images (converted by the node's
-  ``ros_image`` boundary). Asserts: every spot seen, every error <= 5 % of the range,
+  ``ros.image`` boundary). Asserts: every spot seen, every error <= 5 % of the range,
   median error <= 5 cm. The "contact" column is the course's way alone (box bottom
   through the homography, moved back by the base radius) for comparison. As the
   homography node does, the cone's size is first learned from full views on an approach
@@ -51,7 +51,7 @@ sys.path.insert(0, os.path.join(HERE, "..", "src"))
 from visual_servoing_tesse.labels import load_labels  # noqa: E402
 from visual_servoing_tesse.perception import (  # noqa: E402
     cone_pipeline, lane_pipeline, load_perception_params)
-from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image  # noqa: E402
+from visual_servoing_tesse.ros.image import image_to_numpy, numpy_to_image  # noqa: E402
 from visual_servoing_tesse.sim.simulator import Simulator  # noqa: E402
 from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams  # noqa: E402
@@ -100,7 +100,7 @@ def parse_shape(text: str):
 
 
 def through_boundary(image: np.ndarray, encoding: str) -> np.ndarray:
-    """The image as a node gets it: an Image of ``encoding``, converted to rgb8 by ros_image."""
+    """The image as a node gets it: an Image of ``encoding``, converted to rgb8 by ros.image."""
     msg = numpy_to_image(image, encoding, msg=types.SimpleNamespace())
     return image_to_numpy(msg, desired="rgb8")
 
@@ -140,7 +140,7 @@ LEARN_SPOTS = [(10.0 - 0.5 * i, 0.3) for i in range(12)]
 
 
 def frame(sim, enc, rgb: bool = False) -> np.ndarray:
-    """What the node gets now: the seg (or RGB) camera's image through the ros_image boundary."""
+    """What the node gets now: the seg (or RGB) camera's image through the ros.image boundary."""
     return through_boundary(sim.render_rgb() if rgb else sim.render(), enc)
 
 

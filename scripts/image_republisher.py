@@ -8,7 +8,7 @@ import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run
 import rospy
 from sensor_msgs.msg import Image
 
-from visual_servoing_tesse.ros_image import (ENCODINGS, ImageConversionError, image_to_numpy,
+from visual_servoing_tesse.ros.image import (ENCODINGS, ImageConversionError, image_to_numpy,
                                              numpy_to_image)
 
 

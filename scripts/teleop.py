@@ -33,7 +33,7 @@ import rosgraph
 import rospy
 from ackermann_msgs.msg import AckermannDriveStamped
 
-from visual_servoing_tesse.ros_msgs import drive_msg
+from visual_servoing_tesse.ros.msgs import drive_msg
 from visual_servoing_tesse.teleop import (YIELD_TO, Command, TeleopParams, apply_key,
                                           split_keys, status_line, yielding_to)
 from visual_servoing_tesse.topics import load_topics

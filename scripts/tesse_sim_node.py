@@ -41,7 +41,7 @@ Faults of a real TESSE setup, for the tests (and for trying check_tesse.py):
 The loop runs on the wall clock (it is the clock master, so no rospy.Timer): step the
 physics by 1/physics_rate of sim time, publish what is due, and sleep so that sim time
 runs ``rate_factor`` times faster than wall time (0 = as fast as possible). What is due
-and how long to sleep: ``sim/schedule.py``; the messages: ``sim/ros_messages.py``; this
+and how long to sleep: ``sim/schedule.py``; the messages: ``ros/sim_messages.py``; this
 file only reads params, publishes, subscribes and runs the loop.
 """
 from __future__ import annotations
@@ -67,10 +67,10 @@ from visualization_msgs.msg import MarkerArray
 
 from visual_servoing_tesse import config
 from visual_servoing_tesse.labels import LabelError, load_labels
-from visual_servoing_tesse.ros_image import numpy_to_image
+from visual_servoing_tesse.ros.image import numpy_to_image
 from visual_servoing_tesse.robot import robot_from_mapping
-from visual_servoing_tesse.ros_node import shutting_down
-from visual_servoing_tesse.sim import ros_messages as msgs
+from visual_servoing_tesse.ros.node import shutting_down
+from visual_servoing_tesse.ros import sim_messages as msgs
 from visual_servoing_tesse.sim.schedule import Pacer, RateMeter, Schedule
 from visual_servoing_tesse.sim.simulator import SimParams, Simulator, TopicParams, ros_section
 from visual_servoing_tesse.topics import SHARED_KEYS

@@ -43,8 +43,8 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import ConeObservation
-from visual_servoing_tesse.ros_msgs import observation_msg
-from visual_servoing_tesse.ros_node import (CameraInfoUse, PreviewPublisher, camera_front,
+from visual_servoing_tesse.ros.msgs import observation_msg
+from visual_servoing_tesse.ros.node import (CameraInfoUse, PreviewPublisher, camera_front,
                                            offer_views, quiet_at_shutdown, run_node)
 from visual_servoing_tesse.vision.channel_order import ChannelOrderWatch
 from visual_servoing_tesse.perception import ConePipeline

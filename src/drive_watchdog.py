@@ -29,8 +29,8 @@ from ackermann_msgs.msg import AckermannDriveStamped
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.control.drive_gate import (FRESH, RELEASED, START, STOPPING, TIMEOUT,
                                                    watchdog_setup)
-from visual_servoing_tesse.ros_msgs import drive_msg
-from visual_servoing_tesse.ros_node import guard_timer, run_node
+from visual_servoing_tesse.ros.msgs import drive_msg
+from visual_servoing_tesse.ros.node import guard_timer, run_node
 from visual_servoing_tesse.throttle import KeyedThrottle
 
 

@@ -22,9 +22,9 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.msg import ConeObservation, LaneLine, cone_location
 from visual_servoing_tesse.perception import ConePipeline, LanePipeline
-from visual_servoing_tesse.ros_node import (CameraInfoUse, StartupWait, quiet_at_shutdown,
+from visual_servoing_tesse.ros.node import (CameraInfoUse, StartupWait, quiet_at_shutdown,
                                            run_node)
-from visual_servoing_tesse.ros_msgs import cone_marker, detection_from_observation
+from visual_servoing_tesse.ros.msgs import cone_marker, detection_from_observation
 from visual_servoing_tesse.vision.cone import BoxPreference, detection_problem, pixel_problem
 from visual_servoing_tesse.node_params import HomographyNodeParams, read_node_params
 

@@ -37,7 +37,7 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import LaneLine
-from visual_servoing_tesse.ros_node import (CameraInfoUse, PreviewPublisher, StartupWait,
+from visual_servoing_tesse.ros.node import (CameraInfoUse, PreviewPublisher, StartupWait,
                                            camera_front, offer_views, quiet_at_shutdown,
                                            run_node)
 from visual_servoing_tesse.vision.channel_order import ChannelOrderWatch

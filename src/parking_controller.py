@@ -24,9 +24,9 @@ from visual_servoing_tesse.control.inputs import ControllerInputs
 from visual_servoing_tesse.control.params import controller_params, reconfigured, start_line
 from visual_servoing_tesse.control.status_log import StatusLog
 from visual_servoing_tesse.msg import LaneLine, cone_location, parking_error
-from visual_servoing_tesse.ros_image import serialized_stamp
-from visual_servoing_tesse.ros_msgs import DriveTopic, odometry_to_pose
-from visual_servoing_tesse.ros_node import (RosLog, guard_timer, parking_reconfigure_server,
+from visual_servoing_tesse.ros.image import serialized_stamp
+from visual_servoing_tesse.ros.msgs import DriveTopic, odometry_to_pose
+from visual_servoing_tesse.ros.node import (RosLog, guard_timer, parking_reconfigure_server,
                                            run_node)
 
 

@@ -8,7 +8,7 @@ import rospy
 import rostest
 from sensor_msgs.msg import Image
 
-from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image
+from visual_servoing_tesse.ros.image import image_to_numpy, numpy_to_image
 
 
 class ImageRepublisherTest(unittest.TestCase):

@@ -21,7 +21,7 @@ from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import CameraInfo, Image
 
 from visual_servoing_tesse.msg import LaneLine, cone_location
-from visual_servoing_tesse.ros_image import numpy_to_image
+from visual_servoing_tesse.ros.image import numpy_to_image
 from visual_servoing_tesse.sim.simulator import Simulator
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.geometry.pose import Pose2D

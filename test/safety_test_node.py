@@ -56,7 +56,7 @@ from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Bool
 
-from visual_servoing_tesse.ros_image import image_to_numpy, numpy_to_image
+from visual_servoing_tesse.ros.image import image_to_numpy, numpy_to_image
 
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 from safety_harness import (INJECTOR, STACK, Recorder, check_logs, judge_park,  # noqa: E402

@@ -25,7 +25,7 @@ from nav_msgs.msg import Odometry, Path
 from sensor_msgs.msg import CameraInfo, Image
 
 from visual_servoing_tesse.labels import load_labels
-from visual_servoing_tesse.ros_image import image_to_numpy
+from visual_servoing_tesse.ros.image import image_to_numpy
 
 WAIT = 30.0   # [s] wall, for the simulator to come up
 

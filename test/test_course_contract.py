@@ -16,7 +16,7 @@ from visual_servoing_tesse.control.params import load_controller_params
 from visual_servoing_tesse.geometry.camera import intrinsics_from_fov
 from visual_servoing_tesse.geometry.pose import Pose2D
 from visual_servoing_tesse.perception import load_perception_params
-from visual_servoing_tesse.ros_image import serialized_stamp
+from visual_servoing_tesse.ros.image import serialized_stamp
 from visual_servoing_tesse.topics import load_topics
 
 

@@ -251,7 +251,7 @@ def test_page_clock_is_sim_time_from_its_ticks_or_the_wall_clock():
     import time
     import rospy
     from rosgraph_msgs.msg import Clock
-    from visual_servoing_tesse.dashboard.ros_clock import PageClock
+    from visual_servoing_tesse.ros.dashboard_clock import PageClock
     wall = PageClock(use_sim_time=False)
     wall.start()                                  # nothing to subscribe without sim time
     assert not wall.running and abs(wall.now_sec() - time.time()) < 1.0
@@ -349,7 +349,7 @@ def test_controller_link_answers_a_refusal_with_the_controllers_reason(monkeypat
     controller does (the old value back, the reason in ``refused``)."""
     import threading
     pytest.importorskip("rospy")
-    from visual_servoing_tesse.dashboard import ros_controller
+    from visual_servoing_tesse.ros import dashboard_link
 
     class Client:
         def update_configuration(self, changes):
@@ -358,8 +358,8 @@ def test_controller_link_answers_a_refusal_with_the_controllers_reason(monkeypat
                         "refused": f"{changes} refused: k_speed above the envelope's rule"}
             return {"k_speed": 1.0, "steps": 2, "refused": "", **changes}
 
-    monkeypatch.setattr(ros_controller.rospy, "loginfo", lambda *a: None)
-    link = ros_controller.ControllerLink.__new__(ros_controller.ControllerLink)
+    monkeypatch.setattr(dashboard_link.rospy, "loginfo", lambda *a: None)
+    link = dashboard_link.ControllerLink.__new__(dashboard_link.ControllerLink)
     link.node, link.lock, link.client, link.specs = "/parking_controller", threading.Lock(), \
         Client(), SPECS
     assert link.set_param({"name": "k_speed", "value": 2.5}) == {"name": "k_speed",

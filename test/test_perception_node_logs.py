@@ -1,7 +1,7 @@
 """The perception nodes' camera_info log (issue 22): two cameras on one topic, whose images
 confirm each camera_info in turn, flip the adopted camera on every frame; each node must say
 so as one throttled warning per kind, not one per frame. Drives each node's
-ros_node.CameraInfoUse with the gate's verdicts, rospy's log calls caught and its pipelines
+ros.node.CameraInfoUse with the gate's verdicts, rospy's log calls caught and its pipelines
 stubbed."""
 import importlib.util
 import os

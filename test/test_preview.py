@@ -1,14 +1,14 @@
-"""The perception nodes' preview (preview.py, ros_node.PreviewPublisher) and the
-CompressedImage conversions of ros_image.py."""
+"""The perception nodes' preview (preview.py, ros.node.PreviewPublisher) and the
+CompressedImage conversions of ros/image.py."""
 import types
 
 import numpy as np
 import pytest
 
-from visual_servoing_tesse import ros_node
+from visual_servoing_tesse.ros import node as ros_node
 from visual_servoing_tesse.config import ConfigError, from_mapping
 from visual_servoing_tesse.preview import PreviewParams, PreviewThrottle, shrink
-from visual_servoing_tesse.ros_image import (JPEG_FORMAT, ImageConversionError,
+from visual_servoing_tesse.ros.image import (JPEG_FORMAT, ImageConversionError,
                                              compressed_to_numpy, numpy_to_compressed)
 
 

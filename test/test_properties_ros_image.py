@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from visual_servoing_tesse.ros_image import (ENCODINGS, ImageConversionError, image_problem,
+from visual_servoing_tesse.ros.image import (ENCODINGS, ImageConversionError, image_problem,
                                              image_to_numpy, numpy_to_image,
                                              serialized_image_problem)
 

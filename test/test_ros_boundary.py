@@ -1,6 +1,7 @@
-"""The core is ROS-free: only the ROS boundary modules import rospy, the ROS client
+"""The core is ROS-free: only the ``ros/`` subpackage imports rospy, the ROS client
 libraries or message classes (at module level or inside a function); every other module
-under src/visual_servoing_tesse/ runs with no ROS installed."""
+under src/visual_servoing_tesse/ runs with no ROS installed. The node scripts (src/*.py,
+scripts/) are the other side of the boundary and are not checked."""
 import ast
 import os
 
@@ -8,15 +9,8 @@ from paths import REPO
 
 PACKAGE = os.path.join(REPO, "src", "visual_servoing_tesse")
 
-#: the modules that talk to ROS (paths below src/visual_servoing_tesse/)
-BOUNDARY = {
-    "ros_node.py",               # rospy itself: run_node, logs, timers, camera_info use
-    "ros_msgs.py",               # message builders: drive, odometry, ConeObservation, marker
-    "ros_image.py",              # Image / CompressedImage <-> ndarray
-    "sim/ros_messages.py",       # the simulator node's messages
-    "dashboard/ros_clock.py",    # the dashboard's clock
-    "dashboard/ros_controller.py",   # the dashboard's controller start/stop
-}
+#: the boundary subpackage (below src/visual_servoing_tesse/)
+BOUNDARY = "ros/"
 
 ROS_TOP = {"rospy", "rosgraph", "rosnode", "rospkg", "roslaunch", "rosbag", "genpy",
            "dynamic_reconfigure", "tf", "tf2_ros", "message_filters"}
@@ -56,7 +50,7 @@ def offenders() -> dict:
                 continue
             path = os.path.join(root, f)
             module = os.path.relpath(path, PACKAGE).replace(os.sep, "/")
-            if module in BOUNDARY:
+            if module.startswith(BOUNDARY):
                 continue
             found = ros_imports(path, module)
             if found:
@@ -64,8 +58,8 @@ def offenders() -> dict:
     return out
 
 
-def test_only_the_boundary_modules_import_ros():
-    assert offenders() == {}, "ROS imports outside the boundary modules (BOUNDARY)"
+def test_only_the_ros_subpackage_imports_ros():
+    assert offenders() == {}, "ROS imports outside the ros/ subpackage"
 
 
 def test_the_check_sees_lazy_and_relative_imports(tmp_path):
@@ -75,6 +69,9 @@ def test_the_check_sees_lazy_and_relative_imports(tmp_path):
     assert sorted(w for _, w in ros_imports(str(f), "control/m.py")) == [
         "rospy", "std_msgs.msg", "visual_servoing_tesse.msg"]
 
-def test_every_boundary_module_exists():
-    for module in BOUNDARY:
-        assert os.path.isfile(os.path.join(PACKAGE, module)), module
+def test_the_boundary_holds_the_ros_modules():
+    """The subpackage is where the ROS code is: most of its modules import ROS themselves."""
+    folder = os.path.join(PACKAGE, BOUNDARY)
+    modules = [f for f in os.listdir(folder) if f.endswith(".py") and f != "__init__.py"]
+    importing = [f for f in modules if ros_imports(os.path.join(folder, f), BOUNDARY + f)]
+    assert len(modules) >= 6 and len(importing) >= 5, (modules, importing)

@@ -4,7 +4,7 @@ import types
 import numpy as np
 import pytest
 
-from visual_servoing_tesse.ros_image import (ImageConversionError, convert_channels,
+from visual_servoing_tesse.ros.image import (ImageConversionError, convert_channels,
                                              image_problem, image_to_numpy, numpy_to_image,
                                              serialized_image_problem)
 

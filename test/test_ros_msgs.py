@@ -1,4 +1,4 @@
-"""ros_msgs: the one drive-command builder and odometry -> pose conversion."""
+"""ros.msgs: the one drive-command builder and odometry -> pose conversion."""
 import math
 import types
 
@@ -10,7 +10,7 @@ pytest.importorskip("ackermann_msgs.msg", reason="workspace not built/sourced: m
 
 def test_drive_msg_carries_speed_steer_frame_and_the_given_stamp():
     import rospy
-    from visual_servoing_tesse.ros_msgs import drive_msg
+    from visual_servoing_tesse.ros.msgs import drive_msg
     msg = drive_msg(1.5, -0.25, "base_link_gt", rospy.Time.from_sec(12.5))
     assert (msg.drive.speed, msg.drive.steering_angle) == (1.5, -0.25)
     assert msg.header.frame_id == "base_link_gt"
@@ -28,7 +28,7 @@ def odom(x=1.0, y=2.0, qz=HALF_TURN_QZ, qw=HALF_TURN_QW):
 
 
 def test_odometry_to_pose():
-    from visual_servoing_tesse.ros_msgs import odometry_to_pose
+    from visual_servoing_tesse.ros.msgs import odometry_to_pose
     pose, problem = odometry_to_pose(odom())
     assert problem is None
     assert (pose.x, pose.y) == (1.0, 2.0) and pose.yaw == pytest.approx(0.5)
@@ -39,7 +39,7 @@ def test_odometry_to_pose():
 def test_a_cone_observation_round_trips_to_the_same_detection():
     pytest.importorskip("visual_servoing_tesse.msg", reason="workspace not built/sourced")
     from std_msgs.msg import Header
-    from visual_servoing_tesse.ros_msgs import detection_from_observation, observation_msg
+    from visual_servoing_tesse.ros.msgs import detection_from_observation, observation_msg
     from visual_servoing_tesse.vision.cone import ConeDetection
     det = ConeDetection(bbox=(10, 20, 30, 40), bottom_center_px=(20.0, 40.5), area_px=100,
                         centroid_px=(20.0, 30.0), image_size=(64, 48), touches_bottom=True,
@@ -51,7 +51,7 @@ def test_cone_marker_shapes():
     pytest.importorskip("visualization_msgs.msg")
     import rospy
     from visualization_msgs.msg import Marker
-    from visual_servoing_tesse.ros_msgs import cone_marker
+    from visual_servoing_tesse.ros.msgs import cone_marker
     cone = cone_marker((2.0, 1.0), rospy.Time(3), "base_link_gt", True, 0.5, 0.2)
     assert cone.type == Marker.CYLINDER and cone.scale.z == 0.5 and cone.scale.x == 0.4
     lane = cone_marker((2.0, 1.0), rospy.Time(3), "base_link_gt", False, 0.5, 0.2)

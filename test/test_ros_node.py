@@ -2,8 +2,8 @@
 run_node: a node stopped while it starts exits quietly."""
 import pytest
 
-from visual_servoing_tesse import ros_node
-from visual_servoing_tesse.ros_node import quiet_at_shutdown, shutting_down
+from visual_servoing_tesse.ros import node as ros_node
+from visual_servoing_tesse.ros.node import quiet_at_shutdown, shutting_down
 
 rospy = pytest.importorskip("rospy")
 

@@ -1,6 +1,6 @@
 """The per-frame front end of the perception nodes (cone_detector, line_finder).
 
-One camera image goes: convert (``ros_image.image_to_numpy``, to rgb8) -> channel-order
+One camera image goes: convert (``ros.image.image_to_numpy``, to rgb8) -> channel-order
 check (``vision.channel_order``, when the node has one) -> size check against camera_info
 (a different size is first offered to the camera_info gate, ``corroborate``) -> the node's
 pipeline -> its results -> the heartbeat. Every problem drops the frame (no heartbeat)
@@ -14,7 +14,7 @@ from typing import Any, Callable, Optional, Protocol, Tuple
 
 import numpy as np
 
-from .ros_image import ImageConversionError, image_to_numpy
+from .ros.image import ImageConversionError, image_to_numpy
 from .throttle import KeyedThrottle
 from .vision.channel_order import ChannelOrderWatch
 

@@ -7,8 +7,8 @@ import threading
 import time
 from typing import Optional, Tuple
 
-from .geometry.pose import Pose2D, odometry_pose
-from .vision.cone import ConeDetection
+from ..geometry.pose import Pose2D, odometry_pose
+from ..vision.cone import ConeDetection
 
 
 def drive_msg(speed: float, steer: float, frame_id: str, stamp=None):
@@ -77,7 +77,7 @@ class DriveTopic:
 
 def observation_msg(det: ConeDetection, header):
     """ConeDetection -> visual_servoing_tesse/ConeObservation with the image's header."""
-    from .msg import ConeObservation
+    from ..msg import ConeObservation
     msg = ConeObservation()
     msg.header = header
     msg.image_width, msg.image_height = det.image_size

@@ -84,7 +84,7 @@ def camera_front(node, name: str, p, order, heartbeat) -> None:
     (``node.on_image``, a buffer large enough for a full frame) subscribed."""
     import rospy
     from sensor_msgs.msg import Image
-    from .frame_front import FrameFront
+    from ..frame_front import FrameFront
     node.front = FrameFront(name, p.image_topic, p.camera_info_topic, order, rospy.logwarn,
                             heartbeat, node.camera_info.corroborate)
     node.camera_info.subscribe(p.camera_info_topic)
@@ -96,7 +96,7 @@ def offer_views(preview, debug_pub, image, header, draw) -> None:
     and, only while ``debug_pub`` has subscribers, the rgb8 debug image ``draw()``."""
     preview.offer(image, header)
     if debug_pub.get_num_connections() > 0:
-        from .ros_image import numpy_to_image
+        from .image import numpy_to_image
         debug_pub.publish(numpy_to_image(draw(), "rgb8", header=header))
 
 
@@ -108,7 +108,7 @@ class PreviewPublisher:
     def __init__(self, topic: str, params):
         import rospy
         from sensor_msgs.msg import CompressedImage
-        from .preview import PreviewThrottle
+        from ..preview import PreviewThrottle
         self.p = params
         self.throttle = PreviewThrottle(params.rate)
         self.pub = rospy.Publisher(topic, CompressedImage, queue_size=1)
@@ -117,8 +117,8 @@ class PreviewPublisher:
         if self.pub.get_num_connections() == 0 or not self.throttle.due(header.stamp.to_sec()):
             return
         import rospy
-        from .preview import shrink
-        from .ros_image import ImageConversionError, numpy_to_compressed
+        from ..preview import shrink
+        from .image import ImageConversionError, numpy_to_compressed
         try:
             msg = numpy_to_compressed(shrink(rgb, self.p.scale), header, self.p.quality)
         except ImageConversionError as exc:     # the view only: never the node's business
@@ -134,7 +134,7 @@ class RosLog:
     per ``period`` seconds of this node's clock for each ``kind``."""
 
     def __init__(self):
-        from .throttle import KeyedThrottle
+        from ..throttle import KeyedThrottle
         self._throttle = KeyedThrottle
         self._throttles = {}
 
@@ -172,7 +172,7 @@ def parking_reconfigure_server(name: str, callback):
     try:
         from dynamic_reconfigure.server import Server
 
-        from .cfg import ParkingConfig
+        from ..cfg import ParkingConfig
     except ImportError as exc:
         rospy.logwarn("%s: dynamic_reconfigure unavailable (%s); params fixed", name, exc)
         return None
@@ -187,7 +187,7 @@ class CameraInfoUse:
     with the gate's problems (GateLog: one warning per kind)."""
 
     def __init__(self, name: str, gate, adopt, first: str = "", again: str = ""):
-        from .geometry.camera_info import GateLog
+        from ..geometry.camera_info import GateLog
         self.name = name
         self.gate = gate
         self.adopt = adopt

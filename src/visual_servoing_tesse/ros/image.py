@@ -191,7 +191,7 @@ JPEG_FORMAT = "rgb8; jpeg compressed bgr8"
 
 def numpy_to_compressed(rgb: np.ndarray, header=None, quality: int = 70, msg=None):
     """(H, W, 3) uint8 RGB array -> sensor_msgs/CompressedImage holding a JPEG."""
-    from .preview import encode_jpeg
+    from ..preview import encode_jpeg
     if msg is None:
         from sensor_msgs.msg import CompressedImage  # lazily: the core stays ROS-free
         msg = CompressedImage()

@@ -3,7 +3,7 @@
 Message building only (no publishers, no clock): each function takes the simulator's
 plain values and the frame names and returns a message, so the node stays a loop of
 "what is due -> build -> publish". Unlike the rest of ``sim/`` this module needs ROS
-(it imports the message classes); images themselves are built by ``ros_image.py``.
+(it imports the message classes); images themselves are built by ``ros/image.py``.
 """
 from __future__ import annotations
 
