@@ -132,7 +132,8 @@ def stage_breakdown(w: int, h: int, fov: float, labels, n_frames: int) -> dict:
     from visual_servoing_tesse.msg import ConeObservation, cone_location
     images, k = frames(w, h, fov, labels)
     pp = load_perception_params()
-    pipe = ConePipeline(labels, pp.cone_detector, pp.homography, PinholeCamera(k, w, h))
+    pipe = ConePipeline(labels, pp.cone_detector, pp.homography,
+                        PinholeCamera(k, w, h, pp.homography.camera_mount))
     order = ChannelOrderWatch(ChannelOrderCheck(labels.rgb(n) for n in labels.labels()))
     preview, throttle = PreviewParams(), PreviewThrottle(PreviewParams().rate)
     wire = []
@@ -298,8 +299,9 @@ def main() -> int:
                          if s in floor_arrivals]
             lat = np.array(lat)
             floor_med = float(np.median(floor)) if floor else float("nan")
-            cost = in_process_cost(images, ConePipeline(
-                labels, detector=params, camera=PinholeCamera(k, w, h)).detector)
+            cam = PinholeCamera(k, w, h, params.camera_mount)
+            cost = in_process_cost(images, ConePipeline(labels, detector=params,
+                                                        camera=cam).detector)
             if len(lat) == 0:
                 print(f"{name:<10}{len(sent):>7}{0:>6}  no /relative_cone_px arrived")
                 failed = True

@@ -46,6 +46,10 @@ from visual_servoing_tesse.evaluation.runner import (  # noqa: E402
 from visual_servoing_tesse.evaluation.video import VideoSink, annotate  # noqa: E402
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams  # noqa: E402
 from visual_servoing_tesse.sim.tracks import PARKING_TRACK_NAMES, make_track  # noqa: E402
+from visual_servoing_tesse.robot import default_robot  # noqa: E402
+
+#: where the simulator's camera sits (params/robot.yaml's seg camera): the videos' projection
+SEG_MOUNT = default_robot().camera()
 
 PARKING_STARTS = ("big_cone_parking", "cone_left", "cone_right", "cone_near", "cone_far",
                   "cone_too_close")
@@ -349,7 +353,8 @@ def main(argv=None) -> int:
             i += 1
             rec = None
             if name == "big_cone_parking" and not args.no_video:
-                rec = Recorder(video, cfg.camera.pinhole(), "parking: big_cone_parking", every=2)
+                rec = Recorder(video, cfg.camera.pinhole(SEG_MOUNT), "parking: big_cone_parking",
+                               every=2)
             r = run_parking(ParkingStart(name, name), cfg, observer=rec)
             parking.append(r)
             trace(f"parking_{name}.csv", r)
@@ -374,8 +379,8 @@ def main(argv=None) -> int:
             i += 1
             rec = None
             if j == len(line_speeds) // 2 and not args.no_video:
-                rec = Recorder(video, cfg.camera.pinhole(), f"line following at {v:g} m/s", every=2,
-                               limit=300)
+                rec = Recorder(video, cfg.camera.pinhole(SEG_MOUNT), f"line following at {v:g} m/s",
+                               every=2, limit=300)
             r = run_line_follow("line_follower_flat", v, args.line_distance, cfg,
                                 observer=rec)
             lines.append(r)
@@ -390,7 +395,7 @@ def main(argv=None) -> int:
             c = EvalConfig(camera_mode="rgb", rgb_camera=RgbCameraParams(lighting_seed=light))
             rec = None
             if not args.no_video and not len(rgb_video):
-                sim_cam = c.rgb_camera.camera_params(c.camera).pinhole()
+                sim_cam = c.rgb_camera.camera_params(c.camera).pinhole(SEG_MOUNT)
                 rec = Recorder(rgb_video, sim_cam, f"RGB camera, lighting {light}: color "
                                "cone detector", every=2)
             r = run_parking(ParkingStart(f"big_cone_parking@rgb_light{light}",

@@ -16,6 +16,9 @@ from visual_servoing_tesse.dashboard.validate import (ParamSpec, RequestError, a
                                                       validate_param, validate_series)
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.homography import GroundHomography
+from visual_servoing_tesse.robot import default_robot
+
+SEG_MOUNT = default_robot().camera()      # params/robot.yaml's seg camera
 
 SPECS = param_specs([
     {"name": "k_speed", "type": "double", "min": 0.05, "max": 5.0, "description": "gain"},
@@ -113,7 +116,7 @@ def test_half_size_stream_draws_the_overlay_where_the_full_size_one_does():
 
 
 def test_ground_helpers_agree_with_the_camera():
-    cam = PinholeCamera.from_fov(720, 480, math.radians(60))
+    cam = PinholeCamera.from_fov(720, 480, math.radians(60), SEG_MOUNT)
     hom = GroundHomography(cam)
     uv = ovl.target_pixel(cam, (8.0, 1.0))
     np.testing.assert_allclose(hom.pixel_to_ground(uv), (8.0, 1.0), atol=1e-6)

@@ -10,6 +10,8 @@ from visual_servoing_tesse.geometry.cone_range import ConeLocator
 from visual_servoing_tesse.robot import default_robot
 from visual_servoing_tesse.vision.cone import ConeDetection, ConeDetector, ConeDetectorParams
 
+SEG_MOUNT = default_robot().camera()      # params/robot.yaml's seg camera
+
 CAMERAS = [(720, 480, 60), (640, 360, 60), (1280, 720, 50)]
 
 
@@ -19,7 +21,7 @@ def detect(cam, xy):
 
 
 def test_edges_of_the_model_in_closed_form():
-    cam = PinholeCamera.from_fov(720, 480, math.radians(60))
+    cam = PinholeCamera.from_fov(720, 480, math.radians(60), SEG_MOUNT)
     loc = ConeLocator(cam)
     d = loc.dims
     assert d == default_robot().cone          # the prior: robot.yaml's cone
@@ -35,7 +37,7 @@ def test_edges_of_the_model_in_closed_form():
 
 
 def test_ground_contact_route_is_exact_on_exact_edges():
-    cam = PinholeCamera.from_fov(720, 480, math.radians(60))
+    cam = PinholeCamera.from_fov(720, 480, math.radians(60), SEG_MOUNT)
     loc = ConeLocator(cam, refine=False)
     for x0, y0 in [(6.0, 0.05), (10.0, 1.0), (15.0, -2.0)]:
         left, _, right, bottom = loc.predicted_edges(x0, y0)
@@ -46,7 +48,7 @@ def test_ground_contact_route_is_exact_on_exact_edges():
 @pytest.mark.parametrize("w,h,fov", CAMERAS)
 @pytest.mark.parametrize("xy", [(5.5, 0.0), (7.0, 1.5), (10.0, -1.0), (15.0, 0.5)])
 def test_far_cone_with_visible_base(w, h, fov, xy):
-    cam = PinholeCamera.from_fov(w, h, math.radians(fov))
+    cam = PinholeCamera.from_fov(w, h, math.radians(fov), SEG_MOUNT)
     det = detect(cam, xy)
     assert det is not None and not det.touches_bottom
     rng = math.hypot(*xy)
@@ -58,7 +60,7 @@ def test_far_cone_with_visible_base(w, h, fov, xy):
 @pytest.mark.parametrize("w,h,fov", CAMERAS)
 @pytest.mark.parametrize("xy", [(2.6, 0.0), (2.8, 0.3), (3.2, -0.4), (3.8, 0.0)])
 def test_close_cone_with_hidden_base(w, h, fov, xy):
-    cam = PinholeCamera.from_fov(w, h, math.radians(fov))
+    cam = PinholeCamera.from_fov(w, h, math.radians(fov), SEG_MOUNT)
     det = detect(cam, xy)
     assert det is not None and det.touches_bottom
     loc = ConeLocator(cam)
@@ -71,7 +73,7 @@ def test_close_cone_with_hidden_base(w, h, fov, xy):
 
 
 def test_close_cone_cut_by_the_image_side():
-    cam = PinholeCamera.from_fov(720, 480, math.radians(60))
+    cam = PinholeCamera.from_fov(720, 480, math.radians(60), SEG_MOUNT)
     xy = (3.0, 1.35)    # the left part is out of the frame
     det = detect(cam, xy)
     assert det is not None and det.touches_left and det.touches_bottom
@@ -80,7 +82,7 @@ def test_close_cone_cut_by_the_image_side():
 
 
 def test_locate_rejects_a_detection_of_another_size():
-    cam = PinholeCamera.from_fov(720, 480, math.radians(60))
+    cam = PinholeCamera.from_fov(720, 480, math.radians(60), SEG_MOUNT)
     det = ConeDetection((10, 10, 20, 30), (15.0, 30.5), 150, (15.0, 20.0), (640, 360),
                         False, False, False, False)
     with pytest.raises(ValueError):
@@ -97,7 +99,7 @@ def test_a_cone_taller_than_the_camera_is_no_start_up_error():
 
 
 def test_width_only_fallback():
-    cam = PinholeCamera.from_fov(720, 480, math.radians(60))
+    cam = PinholeCamera.from_fov(720, 480, math.radians(60), SEG_MOUNT)
     loc = ConeLocator(cam, refine=False)
     left, _, right, _ = loc.predicted_edges(6.0, 0.05)
     est = loc.from_width(left, right)

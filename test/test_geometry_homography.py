@@ -7,6 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from visual_servoing_tesse.geometry.camera import CameraMount, PinholeCamera
+from visual_servoing_tesse.robot import default_robot
 from visual_servoing_tesse.geometry.homography import (LANE_SLOPE_MAX, GroundHomography,
                                                        lane_lookahead, line_from_u_of_v)
 
@@ -14,7 +15,8 @@ CAMERAS = [(720, 480, 60), (640, 360, 60), (1280, 720, 50)]
 
 
 def make(w=720, h=480, fov=60, mount=None):
-    cam = PinholeCamera.from_fov(w, h, math.radians(fov), mount)     # None: robot.yaml's
+    cam = PinholeCamera.from_fov(w, h, math.radians(fov),
+                                 mount or default_robot().camera())   # None: robot.yaml's
     return cam, GroundHomography(cam)
 
 

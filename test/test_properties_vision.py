@@ -18,6 +18,9 @@ from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.vision.cone import ConeDetector, ConeDetectorParams
 from visual_servoing_tesse.vision.lane import LaneFinder, LaneFinderParams
 from visual_servoing_tesse.vision.paint import PaintMask, PaintMaskParams
+from visual_servoing_tesse.robot import default_robot
+
+SEG_MOUNT = default_robot().camera()      # params/robot.yaml's seg camera
 
 CONE = (194, 253, 94)
 LANE = (22, 20, 182)
@@ -114,7 +117,8 @@ lane_params = st.builds(
 def test_lane_find_never_raises_and_lines_are_finite(data, image, default, hood, with_camera):
     h, w = image.shape[:2]
     params = LaneFinderParams() if default else data.draw(lane_params)
-    cam = data.draw(cameras(w, h)) if with_camera else None
+    cam = data.draw(cameras(w, h)) if with_camera else PinholeCamera.from_fov(
+        w, h, math.radians(60), SEG_MOUNT)
     finder = LaneFinder(LANE, params, camera=cam, hood_rgb=HOOD if hood else None)
     line = finder.find(image)
     if finder.mask is not None:
@@ -127,7 +131,7 @@ def test_lane_find_never_raises_and_lines_are_finite(data, image, default, hood,
 @given(image=images, dw=st.integers(1, 5))
 def test_lane_find_on_an_image_of_another_size_raises_value_error(image, dw):
     h, w = image.shape[:2]
-    cam = PinholeCamera.from_fov(w + dw, h, math.radians(60))
+    cam = PinholeCamera.from_fov(w + dw, h, math.radians(60), SEG_MOUNT)
     with pytest.raises(ValueError, match="camera is"):
         LaneFinder(LANE, LaneFinderParams(), camera=cam).find(image)
 
@@ -139,7 +143,7 @@ def test_lane_find_on_drawn_stripes_gives_finite_lines(seed, h, w, n):
     """Lane-colored stripes from the bottom toward the horizon (the Hough and fit paths)."""
     rng = np.random.default_rng(seed)
     img = np.full((h, w, 3), 90, np.uint8)
-    cam = PinholeCamera.from_fov(w, h, math.radians(rng.uniform(30, 100)))
+    cam = PinholeCamera.from_fov(w, h, math.radians(rng.uniform(30, 100)), SEG_MOUNT)
     horizon = int(cam.horizon_v())
     for _ in range(n):
         p0 = (int(rng.integers(0, w)), h - 1)
@@ -155,7 +159,8 @@ def test_lane_find_on_drawn_stripes_gives_finite_lines(seed, h, w, n):
 def test_paint_find_never_raises_and_lines_are_finite(data, image, with_camera, frames):
     """The paint mask source (RGB camera) on any image, a few frames in a row (it tracks)."""
     h, w = image.shape[:2]
-    cam = data.draw(cameras(w, h)) if with_camera else None
+    cam = data.draw(cameras(w, h)) if with_camera else PinholeCamera.from_fov(
+        w, h, math.radians(60), SEG_MOUNT)
     p = PaintMaskParams(near_m=data.draw(st.floats(0.0, 10.0)),
                         max_width_m=data.draw(st.floats(0.1, 2.0)))
     finder = LaneFinder(PaintMask(p), LaneFinderParams(), camera=cam, corridor=p.corridor())

@@ -16,6 +16,8 @@ from visual_servoing_tesse.sim.scene import (
     GroundPatch, GuardRail, Polyline, World, cone_solid, disk_polygon, rail_solids, rect_polygon)
 from visual_servoing_tesse.sim.tracks import make_track
 
+SEG_MOUNT = default_robot().camera()      # params/robot.yaml's seg camera
+
 NO_HOOD = dict(hood_top=50.0, hood_curve=0.0)
 
 CONE = default_robot().cone          # the cone a World draws unless told otherwise
@@ -90,7 +92,7 @@ def test_ground_projection_other_size_and_fov(labels):
     world = World(patches=[GroundPatch(scene.L_CROSSWALK, square(12.0, 1.5))], resolution=0.01)
     r = Renderer(world, cam, labels)
     img = r.render_labels(Pose2D(0.0, 0.0, 0.0))
-    pin = PinholeCamera.from_fov(1280, 720, math.radians(45))
+    pin = PinholeCamera.from_fov(1280, 720, math.radians(45), SEG_MOUNT)
     np.testing.assert_allclose(label_centroid(img, scene.L_CROSSWALK),
                                pin.project([[12.0, 1.5, 0.0]])[0], atol=1.0)
 

@@ -12,8 +12,10 @@ from visual_servoing_tesse.sim.scene import Polyline
 from visual_servoing_tesse.sim.tracks import (
     TRACK_NAMES, make_track, parking_world, random_parking_start)
 
+SEG_MOUNT = default_robot().camera()      # params/robot.yaml's seg camera
+
 ROBOT = default_robot()
-CAM = PinholeCamera.from_fov(720, 480, math.pi / 3)
+CAM = PinholeCamera.from_fov(720, 480, math.pi / 3, SEG_MOUNT)
 BUMPER, CONE_HEIGHT = ROBOT.vehicle.bumper_offset, ROBOT.cone.height
 PARKING_TARGET = (BUMPER + 0.46, BUMPER + 0.61)
 

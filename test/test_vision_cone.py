@@ -9,8 +9,11 @@ import synthetic_seg as ss
 from visual_servoing_tesse.config import ConfigError, from_mapping
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.vision.cone import ConeDetector, ConeDetectorParams, draw_debug
+from visual_servoing_tesse.robot import default_robot
 
-CAM = PinholeCamera.from_fov(720, 480, math.radians(60))
+SEG_MOUNT = default_robot().camera()      # params/robot.yaml's seg camera
+
+CAM = PinholeCamera.from_fov(720, 480, math.radians(60), SEG_MOUNT)
 
 
 def detector(**kw):

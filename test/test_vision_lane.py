@@ -10,9 +10,12 @@ from visual_servoing_tesse.geometry.homography import (LANE_SLOPE_MAX, GroundHom
                                                        lane_lookahead)
 from visual_servoing_tesse.vision.ground_curve import fit_curve, trimmed_fit
 from visual_servoing_tesse.vision.lane import LaneFinder, LaneFinderParams
+from visual_servoing_tesse.robot import default_robot
+
+SEG_MOUNT = default_robot().camera()      # params/robot.yaml's seg camera
 
 LOOK = 6.0
-CAM = PinholeCamera.from_fov(720, 480, math.radians(60))
+CAM = PinholeCamera.from_fov(720, 480, math.radians(60), SEG_MOUNT)
 HOM = GroundHomography(CAM)
 
 
@@ -79,7 +82,7 @@ def test_no_lane_no_line():
 
 @pytest.mark.parametrize("w,h,fov", [(640, 360, 60), (1280, 720, 50)])
 def test_other_sizes_and_fov(w, h, fov):
-    cam = PinholeCamera.from_fov(w, h, math.radians(fov))
+    cam = PinholeCamera.from_fov(w, h, math.radians(fov), SEG_MOUNT)
     hom = GroundHomography(cam)
     for lane in (ss.Lane(y0=-0.5, dashed=True, gap=4.5, radius=25.0),
                  ss.Lane(y0=0.4, double=True, separation=0.27)):

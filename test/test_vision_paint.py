@@ -14,9 +14,12 @@ from visual_servoing_tesse.labels import load_labels
 from visual_servoing_tesse.perception import LanePipeline, load_perception_params
 from visual_servoing_tesse.vision.lane import LabelMask, LaneFinder, LaneFinderParams
 from visual_servoing_tesse.vision.paint import PaintMask, PaintMaskParams, keep_runs, row_groups
+from visual_servoing_tesse.robot import default_robot
+
+SEG_MOUNT = default_robot().camera()      # params/robot.yaml's seg camera
 
 LOOK = 6.0
-CAM = PinholeCamera.from_fov(720, 480, math.radians(60))
+CAM = PinholeCamera.from_fov(720, 480, math.radians(60), SEG_MOUNT)
 HOM = GroundHomography(CAM)
 
 
@@ -110,7 +113,7 @@ def test_tracking_follows_the_lane_past_a_crosswalk():
 
 
 def test_other_camera_sizes():
-    cam = PinholeCamera.from_fov(640, 360, math.radians(60))
+    cam = PinholeCamera.from_fov(640, 360, math.radians(60), SEG_MOUNT)
     lane = ss.Lane(y0=0.3, dashed=True, gap=4.5, dash_phase=1.0)
     assert lookahead_offset(sr.Scene(lane=lane), cam=cam,
                             hom=GroundHomography(cam), f=finder(cam)) <= 0.05

@@ -6,10 +6,8 @@ centre on the ground. The optical frame is x right, y down, z forward. Pixels ar
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 
@@ -70,19 +68,15 @@ def validate_k(k) -> np.ndarray:
     return k
 
 
-def seg_cam_mount() -> CameraMount:
-    """The robot's seg camera mount (params/robot.yaml): a camera's default mount."""
-    from visual_servoing_tesse.robot import default_robot   # robot.py builds CameraMounts
-    return default_robot().camera()
-
-
 @dataclass
 class PinholeCamera:
-    """K plus mount: projects base-frame points to pixels and back-projects pixels to rays."""
+    """K plus mount: projects base-frame points to pixels and back-projects pixels to rays.
+
+    The mount is the caller's (a robot description's camera, ``robot.Robot.camera``)."""
     k: np.ndarray
     width: int
     height: int
-    mount: CameraMount = dataclasses.field(default_factory=seg_cam_mount)
+    mount: CameraMount
 
     def __post_init__(self):
         if not (int(self.width) > 0 and int(self.height) > 0):
@@ -96,10 +90,9 @@ class PinholeCamera:
 
     @classmethod
     def from_fov(cls, width: int, height: int, vfov_rad: float,
-                 mount: Optional[CameraMount] = None) -> PinholeCamera:
-        """K from the vertical FOV; ``mount`` default: the robot's seg camera."""
-        return cls(intrinsics_from_fov(width, height, vfov_rad), width, height,
-                   mount or seg_cam_mount())
+                 mount: CameraMount) -> PinholeCamera:
+        """K from the vertical FOV, at ``mount``."""
+        return cls(intrinsics_from_fov(width, height, vfov_rad), width, height, mount)
 
     def project(self, points_base) -> np.ndarray:
         """(N,3) base-frame points -> (N,2) pixels. Points behind the camera give NaN."""

@@ -14,7 +14,7 @@ confirm). It is then adopted, with a warning. ROS-free: the nodes feed it values
 ``GateLog`` decides what a node logs of the verdicts: a camera_info that keeps jumping,
 or two cameras on one topic whose images flip the adopted one back and forth, is one
 warning per kind (unusable, implausible, jumped, changed) per ``period``, each saying
-how many like it were not logged (it used to be 148 warnings in 12 s).
+how many like it were not logged.
 """
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ from typing import Optional, Tuple
 import numpy as np
 
 from ..throttle import KeyedThrottle, more_like_it
-from .camera import CameraMount, PinholeCamera, seg_cam_mount
+from .camera import CameraMount, PinholeCamera
 
 #: relative change of an intrinsic that counts as "the same camera_info" (float noise)
 SAME_TOLERANCE = 1e-6
@@ -69,7 +69,9 @@ def implausible(cam: PinholeCamera) -> Optional[str]:
 class CameraInfoGate:
     """Decides which camera_info to trust; see the module's docstring."""
 
-    def __init__(self, mount: Optional[CameraMount] = None, adopt_after: float = 5.0):
+    def __init__(self, mount: CameraMount, adopt_after: float = 5.0):
+        """``mount``: where the camera sits (the node's robot description), given to every
+        camera the gate builds."""
         self.mount = mount
         self.adopt_after = adopt_after
         self.camera: Optional[PinholeCamera] = None
@@ -93,7 +95,7 @@ class CameraInfoGate:
             self._candidate = None         # the accepted one is back: the candidate did not last
             return GateResult(self.camera)
         try:
-            cam = PinholeCamera(key[2], key[0], key[1], self.mount or seg_cam_mount())
+            cam = PinholeCamera(key[2], key[0], key[1], self.mount)
         except ValueError as exc:
             return GateResult(self.camera, problem=f"unusable camera_info ({width}x{height}): "
                                                    f"{exc}", kind="unusable")

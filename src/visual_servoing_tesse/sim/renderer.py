@@ -46,6 +46,7 @@ import numpy as np
 
 from visual_servoing_tesse import config
 from visual_servoing_tesse.geometry.camera import CameraMount, PinholeCamera
+from visual_servoing_tesse.robot import default_robot
 from visual_servoing_tesse.labels import UNLABELED_RGB, LabelMap
 from visual_servoing_tesse.sim.raster import (CENTRE_EPS, downward_edges, face_witnesses,
                                               fill_convex, grow_by_pixel, paint, span_fills)
@@ -81,8 +82,8 @@ class CameraParams:
             raise config.ConfigError(f"camera edges must be one of {EDGE_MODES}, "
                                      f"not {self.edges!r}")
 
-    def pinhole(self, mount: Optional[CameraMount] = None) -> PinholeCamera:
-        """This camera at ``mount`` (default: the robot's seg camera)."""
+    def pinhole(self, mount: CameraMount) -> PinholeCamera:
+        """This camera at ``mount``."""
         return PinholeCamera.from_fov(self.width, self.height, self.vfov, mount)
 
 
@@ -103,7 +104,8 @@ class Renderer:
                  mount: Optional[CameraMount] = None):
         self.world = world
         self.params = camera
-        self.camera = camera.pinhole(mount)
+        # the simulator's default robot (params/robot.yaml) unless the caller gives a mount
+        self.camera = camera.pinhole(mount or default_robot().camera())
         self.width, self.height = camera.width, camera.height
         self.palette = make_palette(labels)
         # Colorizing = one gather of 4-byte colors (channel order chosen once for the

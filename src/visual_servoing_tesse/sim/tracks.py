@@ -34,6 +34,7 @@ import numpy as np
 
 from visual_servoing_tesse.geometry.camera import PinholeCamera
 from visual_servoing_tesse.geometry.pose import Pose2D, as_pose
+from visual_servoing_tesse.robot import default_robot
 from visual_servoing_tesse.sim.scene import (
     L_BUILDING, L_CURB, L_ROAD, L_ROUNDABOUT, L_SIDEWALK, GroundPatch, GuardRail, Marking,
     Polyline, Road, World, box_solid, disk_polygon, rail_solids, rect_polygon)
@@ -200,7 +201,9 @@ def line_world(resolution: float = 0.02) -> World:
 
 # ----------------------------------------------------------------------------- starts
 def _default_camera() -> PinholeCamera:
-    return PinholeCamera.from_fov(720, 480, math.pi / 3)
+    """The camera random starts are chosen for: the seg camera of the simulator's default
+    robot (params/robot.yaml), 720x480 at 60 deg."""
+    return PinholeCamera.from_fov(720, 480, math.pi / 3, default_robot().camera())
 
 
 def random_parking_start(rng: np.random.Generator, world: Optional[World] = None,

@@ -46,7 +46,6 @@ from visual_servoing_tesse.vision.cone import label_mask
 from visual_servoing_tesse.vision.ground_curve import GroundCurve, fit_line, trimmed_fit
 
 RGB = Tuple[int, int, int]
-TESSE_VFOV = math.pi / 3   # [rad] the bridge's default, used only when no camera is given
 
 
 @dataclass
@@ -156,8 +155,7 @@ class LaneFinder:
         if cam is None or (cam.width, cam.height) != (width, height):
             if cam is not None:
                 raise ValueError(f"image is {width}x{height}, camera is {cam.width}x{cam.height}")
-            cam = PinholeCamera.from_fov(width, height, TESSE_VFOV)
-            self.camera = cam
+            raise ValueError("LaneFinder needs a camera (K, size and mount)")
         return cam
 
     def band_rows(self, cam: PinholeCamera) -> Tuple[int, int]:
