@@ -7,8 +7,8 @@
      The lookahead distance grows with the speed, lookahead = lookahead_base +
      lookahead_per_speed * speed (5 m at 2 m/s, 6 m at 4 m/s), and is given to both the
      homography node (lookahead_distance) and the line finder (finder/tangent_at_m: the
-     tangent of the fitted lane curve is output at that range). The law is written only here:
-     the offline evaluation reads these two arg defaults (evaluation/scenarios.py
+     tangent of the fitted lane curve is output at that range). The two numbers are
+     params/lookahead.yaml's, which the offline evaluation reads too (evaluation/scenarios.py
      lookahead_law). Perception nodes respawn. -->
 <launch>
   <arg name="robot_file" default="$(find visual_servoing_tesse)/params/robot.yaml"/>   <!-- the robot description (docs/real_racecar.md: your own car) -->
@@ -20,8 +20,9 @@
   <arg name="bridge_args" default=""/>    <!-- sim:=tesse: "client_ip=... self_ip=..." (include/tesse.launch) -->
   <arg name="sim_args" default=""/>
   <arg name="speed" default="2.0"/>                   <!-- [m/s] -->
-  <arg name="lookahead_base" default="4.0"/>          <!-- [m] -->
-  <arg name="lookahead_per_speed" default="0.5"/>     <!-- [s] -->
+  <!-- the lookahead law's two numbers: params/lookahead.yaml's (launch/include/yaml_arg.py) -->
+  <arg name="lookahead_base" default="$(eval (lambda ns, src: exec(src, ns) or ns['value'])(dict(path=find('visual_servoing_tesse') + '/params/lookahead.yaml', key='lookahead_base'), open(dirname() + '/include/yaml_arg.py').read()))"/>          <!-- [m] -->
+  <arg name="lookahead_per_speed" default="$(eval (lambda ns, src: exec(src, ns) or ns['value'])(dict(path=find('visual_servoing_tesse') + '/params/lookahead.yaml', key='lookahead_per_speed'), open(dirname() + '/include/yaml_arg.py').read()))"/>     <!-- [s] -->
   <!-- roslaunch ignores an argument name the file does not declare: refuse it, and values
        that cannot work, before any node starts (launch/include/check_args.py) -->
   <group if="$(eval exec(open(dirname() + '/include/check_args.py').read(), dict(given=locals(), launch_file=dirname() + '/line_follower.launch', numbers=dict(speed='m/s', lookahead_base='m', lookahead_per_speed='s'), positive=('speed',))) or True)"/>

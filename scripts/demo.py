@@ -425,7 +425,7 @@ def main(argv=None) -> int:
     again = []      # a list, not an Event: a signal handler must not take a lock
     signal.signal(signal.SIGINT, lambda *_: again.append(True))
     files = []
-    write_outputs(out, parking, by_speed, lines, video, files, rgb_video,
+    write_outputs(out, parking, by_speed, lines, video, files, cfg.criteria, rgb_video,
                   stop=lambda: bool(again), claim=written.path)
     if again:
         summary["interrupted"] = True
@@ -447,7 +447,7 @@ def main(argv=None) -> int:
     return 0 if ok else 1
 
 
-def write_outputs(out, parking, by_speed, lines, video, files, rgb_video=None,
+def write_outputs(out, parking, by_speed, lines, video, files, crit, rgb_video=None,
                   stop=lambda: False, claim=None):
     """Plots and video of whatever finished, each written whole or not at all; the names
     written go into ``files`` as they are done. Once ``stop()`` is true no further file is
@@ -462,13 +462,14 @@ def write_outputs(out, parking, by_speed, lines, video, files, rgb_video=None,
     big = [r for r in parking if r.start.name == "big_cone_parking"]
     if big:
         keep("parking_errors.png", lambda tmp: plots.plot_parking_errors(
-            big, tmp, title="big_cone_parking: /parking_error as rqt_plot shows it "
+            big, tmp, crit, title="big_cone_parking: /parking_error as rqt_plot shows it "
                             "(dashed: ground truth)"))
     if by_speed:
-        keep("parking_errors_speeds.png", lambda tmp: plots.plot_parking_errors(by_speed, tmp))
+        keep("parking_errors_speeds.png", lambda tmp: plots.plot_parking_errors(by_speed, tmp,
+                                                                                  crit))
     if parking:
         keep("parking_trajectories.png",
-             lambda tmp: plots.plot_parking_trajectories(parking, tmp))
+             lambda tmp: plots.plot_parking_trajectories(parking, tmp, crit))
     if lines:
         keep("line_cross_track.png", lambda tmp: plots.plot_line_errors(lines, tmp))
         lane = make_track("line_follower_flat").lane_centerline

@@ -193,16 +193,16 @@ def _describe(kind, r, wall) -> str:
 
 
 
-def rgb_table(results) -> list:
+def rgb_table(results, target_gap: float) -> list:
     """Success rows per lighting seed of the RGB starts (``...@lightN``), then all of them."""
     by_light = {}
     for r in results:
         by_light.setdefault(int(r.start.name.split("@light")[1]), []).append(r)
     rows = []
     for light in sorted(by_light):
-        row = success_table(by_light[light])[-1]
+        row = success_table(by_light[light], target_gap)[-1]
         rows.append(dict(row, kind=f"lighting {light}"))
-    rows.append(success_table(results)[-1])
+    rows.append(success_table(results, target_gap)[-1])
     return rows
 
 
@@ -288,13 +288,14 @@ def main(argv=None) -> int:
     text = [f"# Evaluation ({cam.width}x{cam.height}, {math.degrees(cam.vfov):.0f} deg vertical "
             f"FOV; {wall:.0f} s wall on {workers} workers)", ""]
     floor = base.safety.min_clearance
+    crit = cfg.criteria
     summary["min_clearance_floor_m"] = floor
     if parking:
-        rows = success_table(parking)
+        rows = success_table(parking, crit.target_gap)
         summary["parking"] = {"table": rows, "runs": [parking_run_json(r) for r in parking]}
         inside = [r for r in parking if _start_clearance(r, base) < floor]
         outside = [r for r in parking if r not in inside]
-        text += ["## Parking", "", format_table(rows), "",
+        text += ["## Parking", "", format_table(rows, crit.target_gap), "",
                  f"Closest approach of the car's footprint to the cone's surface: "
                  f"{min(r.min_clearance for r in outside):.3f} m over the "
                  f"{len(outside)} runs that start outside the envelope's floor "
@@ -303,12 +304,13 @@ def main(argv=None) -> int:
                            f"comes no nearer than {r.min_clearance:.3f} m" for r in inside)
                  + ".", "", clearance_line(parking, floor, "parking runs"), ""]
         plots.plot_parking_trajectories(parking, os.path.join(args.out,
-                                                              "parking_trajectories.png"))
+                                                              "parking_trajectories.png"), crit)
         plots.plot_success_table(rows, os.path.join(args.out, "parking_success.png"))
     if speeds:
         summary["parking_speeds"] = [parking_run_json(r) for r in speeds]
         summary["parking_speeds_min_clearance_m"] = min_finite(r.min_clearance for r in speeds)
-        plots.plot_parking_errors(speeds, os.path.join(args.out, "parking_errors_speeds.png"))
+        plots.plot_parking_errors(speeds, os.path.join(args.out, "parking_errors_speeds.png"),
+                                  crit)
         text += ["## Parking at different speeds (" + speeds[0].start.name.split("@")[0] + ")",
                  ""] + speeds_table_md(speeds) + ["", clearance_line(speeds, floor), ""]
     if lines:
@@ -336,14 +338,15 @@ def main(argv=None) -> int:
         text += stress_table_md(stressed, STRESS_K_SPEED) + [
             "", clearance_line(stressed, floor, "stress runs"), ""]
     if rgb:
-        rows = rgb_table(rgb)
+        rows = rgb_table(rgb, crit.target_gap)
         summary["rgb_parking"] = {"camera": {"width": rc.width, "height": rc.height,
                                              "vfov_deg": math.degrees(rc.vfov)},
                                   "table": rows, "runs": [parking_run_json(r) for r in rgb]}
         text += [f"## RGB parking ({rc.width}x{rc.height}, {math.degrees(rc.vfov):.0f} deg; "
                  f"color cone detector; {len(rgb)} random starts over "
                  f"{len({r.start.name.split('@light')[1] for r in rgb})} lighting seeds)", "",
-                 format_table(rows), "", clearance_line(rgb, floor, "RGB parking runs"), ""]
+                 format_table(rows, crit.target_gap), "",
+                 clearance_line(rgb, floor, "RGB parking runs"), ""]
     with open(os.path.join(args.out, "summary.json"), "w") as handle:
         json.dump(summary, handle, indent=2)
     with open(os.path.join(args.out, "summary.md"), "w") as handle:

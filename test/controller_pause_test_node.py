@@ -30,6 +30,7 @@ from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
+from visual_servoing_tesse.control.params import load_controller_params
 from visual_servoing_tesse.evaluation.metrics import ParkingCriteria, parking_outcome
 from visual_servoing_tesse.topics import load_topics
 
@@ -42,7 +43,8 @@ wait_until = functools.partial(poll, step=0.2)
 NODE = "/parking_controller"
 WATCHDOG = "/drive_watchdog"
 TOPICS = load_topics()
-CRITERIA = ParkingCriteria()   # the lab's window from robot.yaml's bumper, as make evaluate
+# the lab's window from robot.yaml's bumper, as make evaluate
+CRITERIA = ParkingCriteria.for_controller(load_controller_params())
 
 
 class ControllerPause(unittest.TestCase):

@@ -259,7 +259,7 @@ def judge_park(tc, rec, parked_at, min_clearance=None, max_bearing_deg=5.0):
     params/robot.yaml) and never came too near; returns the figures."""
     p = rec.params
     floor = p.safety.min_clearance if min_clearance is None else min_clearance
-    crit = ParkingCriteria(max_bearing_deg=max_bearing_deg)
+    crit = ParkingCriteria.for_controller(p, max_bearing_deg=max_bearing_deg)
     with rec.lock:
         cone, nonfinite, started, speed = rec.cone, rec.nonfinite, rec.started, rec.speed
     out = rec.figures()

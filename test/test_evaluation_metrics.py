@@ -7,16 +7,20 @@ import pytest
 
 from visual_servoing_tesse.evaluation.metrics import (ParkingCriteria, parking_outcome, rms,
                                                       start_kind, success_table)
+from visual_servoing_tesse.control.params import load_controller_params
 from visual_servoing_tesse.evaluation.report import format_table
 from visual_servoing_tesse.robot import default_robot
 
-CRIT = ParkingCriteria()
+CRIT = ParkingCriteria.for_controller(load_controller_params())
 B = CRIT.bumper_offset          # robot.yaml's bumper
 
 
-def test_the_bumper_is_the_robots():
+def test_the_bumper_is_the_robots_and_the_gap_the_controllers():
     assert CRIT.bumper_offset == default_robot().vehicle.bumper_offset
-    assert ParkingCriteria(bumper_offset=1.0).bumper_offset == 1.0
+    assert CRIT.target_gap == load_controller_params().parking.target_gap
+    assert ParkingCriteria(target_gap=0.5, bumper_offset=1.0).bumper_offset == 1.0
+    with pytest.raises(TypeError):
+        ParkingCriteria()           # no file is read for a default: the caller gives both
 
 
 @pytest.mark.parametrize("cone,speed,ok,why", [
@@ -47,11 +51,11 @@ def test_success_table_groups_random_starts():
     runs = [fake("cone_near", True, 0.53, 0.4, 5.0), fake("random_000", True, 0.54, -0.2, 7.0),
             fake("random_001", False, 0.70, 3.0, math.nan),
             fake("random_002", True, 0.52, 0.1, 9.0)]
-    rows = {r["kind"]: r for r in success_table(runs)}
+    rows = {r["kind"]: r for r in success_table(runs, 0.53)}
     assert start_kind("random_017") == "random"
     assert rows["random"]["runs"] == 3 and rows["random"]["successes"] == 2
     assert rows["random"]["median_abs_bearing_deg"] == pytest.approx(0.2)
     assert rows["random"]["median_time_to_park_s"] == pytest.approx(8.0)
     assert rows["all"]["rate"] == pytest.approx(0.75)
-    text = format_table(list(rows.values()))
+    text = format_table(list(rows.values()), 0.53)
     assert text.count("\n") == len(rows) + 1 and "| random | 3 | 2 | 67% |" in text

@@ -74,8 +74,9 @@ def test_line_follow_short():
 
 def test_plots_write_pngs(parked, tmp_path):
     line = run_line_follow("line_dashed", speed=3.0, distance=10.0)
-    paths = [plots.plot_parking_errors([parked], str(tmp_path / "e.png")),
-             plots.plot_parking_trajectories([parked], str(tmp_path / "t.png")),
+    crit = EvalConfig().criteria
+    paths = [plots.plot_parking_errors([parked], str(tmp_path / "e.png"), crit),
+             plots.plot_parking_trajectories([parked], str(tmp_path / "t.png"), crit),
              plots.plot_line_errors([line], str(tmp_path / "l.png")),
              plots.plot_success_table([{"kind": "x", "runs": 1, "successes": 1, "rate": 1.0,
                                         "median_gap_m": 0.5, "median_abs_bearing_deg": 0.1,

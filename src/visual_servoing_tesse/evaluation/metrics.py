@@ -1,39 +1,32 @@
 """Scoring: when is a car parked, and the summaries the evaluation reports."""
 from __future__ import annotations
 
-import functools
 import math
-from dataclasses import dataclass, field
-from typing import Dict, Iterable, List, Optional, Tuple
+from dataclasses import dataclass
+from typing import Any, Dict, Iterable, List, Optional, Tuple
 
 import numpy as np
-
-from ..robot import default_robot
-
-
-def _robot_bumper() -> float:
-    return default_robot().vehicle.bumper_offset
-
-
-@functools.lru_cache(maxsize=1)
-def _controller_target_gap() -> float:
-    """What the controller aims for: params/parking.yaml's target_gap."""
-    from ..control.params import load_controller_params
-    return load_controller_params().parking.target_gap
 
 
 @dataclass(frozen=True)
 class ParkingCriteria:
     """The lab's parking success: stopped, cone centre 0.46-0.61 m (1.5-2 ft) ahead of the
-    bumper, facing it, within the time limit (the runner's ``t_max``). The bumper is the
-    robot's (params/robot.yaml) and the target gap the controller's (params/parking.yaml)
-    unless given."""
+    bumper, facing it, within the time limit (the runner's ``t_max``). The bumper (the
+    robot's) and the target gap (the controller's) are the caller's: ``for_controller``
+    takes both from a controller's params."""
+    target_gap: float               # [m] what the controller aims for (parking.yaml's)
+    bumper_offset: float            # [m] front bumper ahead of base_link_gt (robot.yaml's)
     gap_min: float = 0.46           # [m] cone centre ahead of the front bumper
     gap_max: float = 0.61           # [m]
-    target_gap: float = field(default_factory=_controller_target_gap)  # [m] what it aims for
     max_bearing_deg: float = 5.0    # [deg] |bearing of the cone| from base_link_gt's x axis
     stopped_speed: float = 0.05     # [m/s] |speed| below this counts as stopped
-    bumper_offset: float = field(default_factory=_robot_bumper)  # [m] ahead of base_link_gt
+
+    @classmethod
+    def for_controller(cls, params: Any, **kw: Any) -> ParkingCriteria:
+        """The criteria of a controller's params (``control.params.ControllerParams``): its
+        target gap, its car's bumper; ``kw`` sets the other fields."""
+        return cls(target_gap=params.parking.target_gap,
+                   bumper_offset=params.vehicle.bumper_offset, **kw)
 
 
 def parking_outcome(cone_base, speed: float, crit: ParkingCriteria) -> Tuple[bool, str]:
@@ -64,15 +57,15 @@ def start_kind(name: str) -> str:
     return "random" if name.startswith("random") else name
 
 
-def success_table(results: Iterable, target_gap: Optional[float] = None) -> List[Dict]:
+def success_table(results: Iterable, target_gap: float) -> List[Dict]:
     """Rows {kind, runs, successes, rate, median_gap_error, median_abs_bearing, median_time,
     min_clearance_m (the closest any run came to the cone), too_close (runs that came
     within their floor: failures whatever their end)}.
 
-    ``median_gap_error_m`` is the median |gap - target_gap| (default: the controller's,
-    params/parking.yaml); the last row is "all".
+    ``median_gap_error_m`` is the median |gap - target_gap| (the controller's,
+    ``ParkingCriteria.target_gap``); the last row is "all".
     """
-    target = ParkingCriteria().target_gap if target_gap is None else target_gap
+    target = target_gap
     groups: Dict[str, list] = {}
     results = list(results)
     for r in results:

@@ -30,8 +30,10 @@ def _save(fig, path: str) -> str:
     return path
 
 
-def plot_parking_errors(results: Sequence, path: str, title: str = "") -> str:
-    """x_error, y_error and distance_error vs time for runs from one start at several speeds."""
+def plot_parking_errors(results: Sequence, path: str, crit: ParkingCriteria,
+                        title: str = "") -> str:
+    """x_error, y_error and distance_error vs time for runs from one start at several speeds
+    (green: ``crit``'s success window)."""
     names = ("x_error", "y_error", "distance_error")
     fig, axes = plt.subplots(len(names), 1, figsize=(9, 8), sharex=True)
     colors = plt.cm.viridis(np.linspace(0.0, 0.85, max(1, len(results))))
@@ -43,7 +45,6 @@ def plot_parking_errors(results: Sequence, path: str, title: str = "") -> str:
         for ax, name in zip(axes, names):
             ax.plot(t, tr.column(name), color=c, lw=1.6, label=label)
             ax.plot(t, tr.column("true_" + name), color=c, lw=0.8, ls="--")
-    crit = ParkingCriteria()
     mid = 0.5 * (crit.gap_min + crit.gap_max)
     for ax, name in zip(axes, names):
         if name != "y_error":
@@ -68,14 +69,16 @@ def _fit_figure(ax_extent: Sequence[float], width: float = 9.0) -> plt.Figure:
     return plt.figure(figsize=(width, height))
 
 
-def plot_parking_trajectories(results: Sequence, path: str, title: str = "") -> str:
+def plot_parking_trajectories(results: Sequence, path: str, crit: ParkingCriteria,
+                              title: str = "") -> str:
     """Top-down paths of base_link_gt around the cone, each named start labelled at its
-    start point (random starts: thin, unlabelled); a red cross marks a failed run's end."""
+    start point (random starts: thin, unlabelled); a red cross marks a failed run's end;
+    dotted: the ring of ``crit``'s success window."""
     named = [r for r in results if not r.start.name.startswith("random")]
     randoms = [r for r in results if r.start.name.startswith("random")]
     xs = np.concatenate([r.trace.column("x") for r in results] or [np.zeros(1)])
     ys = np.concatenate([r.trace.column("y") for r in results] or [np.zeros(1)])
-    ring = ParkingCriteria().bumper_offset + ParkingCriteria().gap_max
+    ring = crit.bumper_offset + crit.gap_max
     if results:   # the cone and its success ring are inside the view too
         cx, cy = results[0].cone_world
         xs = np.concatenate([xs, [cx - ring, cx + ring]])
@@ -112,7 +115,6 @@ def plot_parking_trajectories(results: Sequence, path: str, title: str = "") -> 
         ax.annotate(str(k), (x0, y0), xytext=(-3, 5), textcoords="offset points",
                     fontsize=9, fontweight="bold", color=c, ha="right")
     if cone is not None:
-        crit = ParkingCriteria()
         for radius in (crit.bumper_offset + crit.gap_min, crit.bumper_offset + crit.gap_max):
             ax.add_patch(Circle(cone, radius, fill=False, ls=":", color="gray", lw=0.8))
         ax.add_patch(Circle(cone, 0.18, color="orange", zorder=5))

@@ -7,7 +7,6 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from .metrics import ParkingCriteria
 
 
 def parking_run_json(r) -> dict:
@@ -89,10 +88,10 @@ def line_table_md(results) -> list:
     return lines
 
 
-def format_table(rows: List[Dict], target_gap: Optional[float] = None) -> str:
+def format_table(rows: List[Dict], target_gap: float) -> str:
     """A Markdown table of ``success_table`` rows (``target_gap``: the one they were scored
-    against; default the controller's, params/parking.yaml)."""
-    target = ParkingCriteria().target_gap if target_gap is None else target_gap
+    against, ``ParkingCriteria.target_gap``)."""
+    target = target_gap
     head = (f"| start | runs | parked | rate | median gap [m] | median gap error (to {target:.2f})"
             " [m] | median abs bearing [deg] | max abs bearing [deg] | median time to park [s] "
             "| min clearance [m] |")

@@ -3,9 +3,10 @@
 ``EvalConfig`` (camera, camera_mode seg|rgb, controller params, rates, latency, limits,
 the run's faults: ``evaluation/faults.py``),
 ``ParkingStart`` (a named start, a seeded random one, or the cone placed in base_link_gt)
-and ``parking_starts``; ``lookahead_for_speed`` is line_follower.launch's lookahead law,
-with the two numbers read from that file's arg defaults (``lookahead_law``), the one
-place they are written.
+and ``parking_starts``; ``lookahead_for_speed`` is the lookahead law of line following,
+with the two numbers of params/lookahead.yaml (``lookahead_law``), which line_follower.launch
+passes to the nodes. What ``EvalConfig`` leaves unset (the controller, the parking criteria,
+the law) it reads from its ``params_dir`` when built.
 The runner (``evaluation/runner.py``) plays them through ``evaluation/loop.py``.
 """
 from __future__ import annotations
@@ -14,13 +15,12 @@ import dataclasses
 import functools
 import math
 import os
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from typing import Any, List, Mapping, Optional, Tuple
 
-from visual_servoing_tesse.config import PARAMS_DIR, ConfigError
-from visual_servoing_tesse.control.params import (LINE_FOLLOWER_YAML, PARKING_YAML,
-                                                  ControllerParams, load_controller_params)
+from visual_servoing_tesse.config import PARAMS_DIR, from_mapping, load_yaml
+from visual_servoing_tesse.config import field as config_field
+from visual_servoing_tesse.control.params import ControllerParams, load_controller_params
 from visual_servoing_tesse.geometry.pose import Pose2D
 from visual_servoing_tesse.labels import LabelMap
 from visual_servoing_tesse.robot import VehicleParams
@@ -41,38 +41,36 @@ NAMED_PARKING = ("big_cone_parking", "cone_ahead", "cone_left", "cone_right", "c
 CAMERA_MODES = ("seg", "rgb")
 
 
-#: the launch file whose ``lookahead_base`` and ``lookahead_per_speed`` args are the law
-LINE_FOLLOWER_LAUNCH = os.path.join(os.path.dirname(PARAMS_DIR), "launch", "line_follower.launch")
+#: the lookahead law's file in a params folder
+LOOKAHEAD_YAML = "lookahead.yaml"
+#: the controller's files in a params folder: parking.yaml, and line following's overrides
+PARKING_YAML, LINE_FOLLOWER_YAML = "parking.yaml", "line_follower.yaml"
+
+
+@dataclass(frozen=True)
+class LookaheadLaw:
+    """lookahead = base + per_speed * speed (params/lookahead.yaml)."""
+    lookahead_base: float = config_field(lo=0.1, hi=100.0, unit="m")
+    lookahead_per_speed: float = config_field(lo=0.0, hi=10.0, unit="s")
 
 
 @functools.lru_cache(maxsize=None)
-def lookahead_law(path: str = LINE_FOLLOWER_LAUNCH) -> Tuple[float, float]:
-    """``(base [m], per_speed [s])``: the defaults of line_follower.launch's
-    ``lookahead_base`` and ``lookahead_per_speed`` args (lookahead = base + per_speed * v)."""
-    try:
-        args = {a.get("name"): a.get("default") for a in ET.parse(path).getroot().iter("arg")}
-        return float(args["lookahead_base"]), float(args["lookahead_per_speed"])
-    except (OSError, ET.ParseError, KeyError, TypeError, ValueError) as exc:
-        raise ConfigError(f"{path}: no numeric lookahead_base / lookahead_per_speed arg "
-                          f"defaults ({exc!r})") from None
+def lookahead_law(params_dir: str = PARAMS_DIR) -> Tuple[float, float]:
+    """``(base [m], per_speed [s])`` of ``params_dir``'s lookahead.yaml (lookahead = base +
+    per_speed * v): the numbers line_follower.launch gives the nodes."""
+    path = os.path.join(params_dir, LOOKAHEAD_YAML)
+    law = from_mapping(LookaheadLaw, load_yaml(path), where=path)
+    return law.lookahead_base, law.lookahead_per_speed
 
 
 def lookahead_for_speed(speed: float, base: Optional[float] = None,
                         per_speed: Optional[float] = None) -> float:
     """[m] lookahead distance for a line-following speed (what line_follower.launch computes;
-    ``base`` and ``per_speed`` default to its args')."""
+    ``base`` and ``per_speed`` default to params/lookahead.yaml's)."""
     law_base, law_per_speed = lookahead_law()
     base = law_base if base is None else base
     per_speed = law_per_speed if per_speed is None else per_speed
     return base + per_speed * max(0.0, speed)
-
-
-def _law_base() -> float:
-    return lookahead_law()[0]
-
-
-def _law_per_speed() -> float:
-    return lookahead_law()[1]
 
 
 @dataclass
@@ -81,7 +79,7 @@ class EvalConfig:
     camera: CameraParams = field(default_factory=CameraParams)
     camera_mode: str = "seg"        # "seg" | "rgb": the camera perception sees (launch camera:=)
     rgb_camera: RgbCameraParams = field(default_factory=RgbCameraParams)   # camera_mode rgb
-    controller: Optional[ControllerParams] = None    # None: params/parking.yaml
+    controller: Optional[ControllerParams] = None    # None: params_dir's parking.yaml
     vehicle: Optional[VehicleParams] = None          # the simulated car; None: robot.yaml's
     image_rate: float = 20.0        # [Hz] seg images (TESSE bridge: ~20)
     control_rate: float = 20.0      # [Hz] drive commands (the node's rospy.Timer)
@@ -89,12 +87,13 @@ class EvalConfig:
     control_phase: float = 0.025    # [s] control ticks are offset from the images by this
     t_max: float = 40.0             # [s] a parking run ends here at the latest
     hold: float = 1.0               # [s] parked and stopped this long ends a parking run
-    criteria: ParkingCriteria = field(default_factory=ParkingCriteria)
+    #: None: the parking controller's (its target gap, its car's bumper)
+    criteria: Optional[ParkingCriteria] = None
     outages: Tuple[Tuple[float, float], ...] = ()   # (start, duration) [s] without images
     stamp_error: float = 0.0        # [s] added to the measurement times the controller is told
-    # line following: lookahead = base + per_speed * v (line_follower.launch's args)
-    lookahead_base: float = field(default_factory=_law_base)            # [m]
-    lookahead_per_speed: float = field(default_factory=_law_per_speed)  # [s]
+    # line following: lookahead = base + per_speed * v (None: params_dir's lookahead.yaml)
+    lookahead_base: Optional[float] = None          # [m]
+    lookahead_per_speed: Optional[float] = None     # [s]
     params_dir: str = PARAMS_DIR
     cone_shape: Optional[Tuple[float, float, float]] = None   # [m] h, r_base, r_top of the
                                                               # simulated cone (None: default)
@@ -114,6 +113,13 @@ class EvalConfig:
         if self.camera_mode not in CAMERA_MODES:
             raise ValueError(f"camera_mode must be one of {CAMERA_MODES}, "
                              f"got {self.camera_mode!r}")
+        base, per_speed = lookahead_law(self.params_dir)
+        if self.lookahead_base is None:
+            self.lookahead_base = base
+        if self.lookahead_per_speed is None:
+            self.lookahead_per_speed = per_speed
+        if self.criteria is None:
+            self.criteria = ParkingCriteria.for_controller(self._controller())
 
     def make_sim(self, track: Track, labels: LabelMap) -> Simulator:
         vehicle_sim = VehicleSimParams(keep_last_command=True) \
@@ -122,11 +128,24 @@ class EvalConfig:
                          rgb_camera=self.rgb_camera, vehicle_sim=vehicle_sim)
 
     def controller_params(self, mode: str = "parking") -> ControllerParams:
-        if mode == "parking":
-            params = self.controller or load_controller_params(PARKING_YAML)
-        else:
-            params = load_controller_params(PARKING_YAML, LINE_FOLLOWER_YAML)
+        """The controller of a run in ``mode`` (parking | line_follow), as
+        parking_controller.launch loads it: ``controller`` (default: parking.yaml), in
+        line_follow with line_follower.yaml's keys over it, then ``gains``."""
+        params = self._controller()
+        if mode != "parking":
+            params = params.replace(**_line_follower_keys(self.params_dir))
         return params.replace(**self.gains) if self.gains else params
+
+    def _controller(self) -> ControllerParams:
+        return self.controller or load_controller_params(
+            os.path.join(self.params_dir, PARKING_YAML), params_dir=self.params_dir)
+
+
+@functools.lru_cache(maxsize=None)
+def _line_follower_keys(params_dir: str) -> Mapping[str, Any]:
+    """line_follower.yaml's keys (what parking_controller.launch loads over parking.yaml in
+    mode line_follow)."""
+    return load_yaml(os.path.join(params_dir, LINE_FOLLOWER_YAML))
 
 
 @dataclass(frozen=True)

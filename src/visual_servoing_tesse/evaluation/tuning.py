@@ -83,7 +83,7 @@ def robot_config(robot_file: Optional[str]) -> Tuple[Optional[Robot], Dict[str, 
     robot = load_robot(robot_file)
     controller = load_controller_params().with_robot(robot)
     return robot, {"vehicle": robot.vehicle, "controller": controller,
-                   "criteria": ParkingCriteria(bumper_offset=robot.vehicle.bumper_offset)}
+                   "criteria": ParkingCriteria.for_controller(controller)}
 
 
 def parking_suite(n_random: int = 4, seed: int = 0, named: Optional[Sequence[str]] = None,
