@@ -50,11 +50,10 @@ from visual_servoing_tesse.sim.renderer import CameraParams  # noqa: E402
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams  # noqa: E402
 from visual_servoing_tesse.geometry.pose import Pose2D  # noqa: E402
 from visual_servoing_tesse.geometry.camera import PinholeCamera  # noqa: E402
-from visual_servoing_tesse.config import load_yaml  # noqa: E402
+from visual_servoing_tesse.config import PARAMS_DIR  # noqa: E402
 from visual_servoing_tesse.topics import load_topics  # noqa: E402
-from visual_servoing_tesse.robot import ROBOT_YAML  # noqa: E402
-from visual_servoing_tesse.perception import (  # noqa: E402
-    ConePipeline, camera_file, node_namespace)
+from visual_servoing_tesse.namespace import launch_namespace  # noqa: E402
+from visual_servoing_tesse.perception import ConePipeline  # noqa: E402
 from visual_servoing_tesse.node_params import (  # noqa: E402
     ConeDetectorNodeParams, read_node_params)
 from visual_servoing_tesse.perception import load_perception_params  # noqa: E402
@@ -225,18 +224,18 @@ def main() -> int:
 
         # The node's params, as its launch file loads them, with the bench's topics.
         shared = load_topics()
-        ns = node_namespace("cone_detector.yaml", seg_cam_topic=f"{NS}/image",
-                            seg_cam_info_topic=f"{NS}/camera_info",
-                            cone_px_topic=NS + shared.cone_px_topic,
-                            cone_box_topic=NS + shared.cone_box_topic,
-                            cone_debug_image_topic=NS + shared.cone_debug_image_topic,
-                            cone_heartbeat_topic=NS + shared.cone_heartbeat_topic,
-                            cone_preview_topic=f"/{NODE}/preview/compressed",
-                            robot=load_yaml(ROBOT_YAML))
-        if rgb:   # camera:=rgb's file over the node's YAML, as the launch files load it
-            cam = load_yaml(camera_file("rgb"))
-            cam.pop("camera_topics")      # the bench's topics, under the seg camera's keys
-            ns.update(cam)
+        ns = launch_namespace("cone_detector.yaml", params_dir=PARAMS_DIR,
+                              camera="rgb" if rgb else None, csv_path="",
+                              seg_cam_topic=f"{NS}/image",
+                              seg_cam_info_topic=f"{NS}/camera_info",
+                              cone_px_topic=NS + shared.cone_px_topic,
+                              cone_box_topic=NS + shared.cone_box_topic,
+                              cone_debug_image_topic=NS + shared.cone_debug_image_topic,
+                              cone_heartbeat_topic=NS + shared.cone_heartbeat_topic,
+                              cone_preview_topic=f"/{NODE}/preview/compressed")
+        # camera:=rgb's file over the node's YAML, as the launch files load it, with the
+        # bench's topics under the seg camera's keys
+        ns["camera_topics"] = "seg_cam"
         params = read_node_params(ConeDetectorNodeParams, ns)
         rospy.init_node("latency_bench", anonymous=True, disable_signals=True)
         rospy.set_param(f"/{NODE}", ns)
@@ -255,7 +254,7 @@ def main() -> int:
             with lock:
                 into[msg.header.stamp.to_nsec()] = now
 
-        rospy.Subscriber(params.cone_px_topic, PointStamped, on_point, queue_size=100)
+        rospy.Subscriber(params.topics.cone_px_topic, PointStamped, on_point, queue_size=100)
         rospy.Subscriber(f"/{FLOOR}/point", PointStamped,
                          lambda m: on_point(m, floor_arrivals), queue_size=100)
         pub = rospy.Publisher(params.image_topic, Image, queue_size=2)

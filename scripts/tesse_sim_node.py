@@ -72,19 +72,21 @@ from visual_servoing_tesse.robot import robot_from_mapping
 from visual_servoing_tesse.ros.node import shutting_down
 from visual_servoing_tesse.ros import sim_messages as msgs
 from visual_servoing_tesse.sim.schedule import Pacer, RateMeter, Schedule
-from visual_servoing_tesse.sim.simulator import SimParams, Simulator, TopicParams, ros_section
-from visual_servoing_tesse.topics import SHARED_KEYS
+from visual_servoing_tesse.sim.simulator import RosParams, SimParams, Simulator
+from visual_servoing_tesse.topics import SHARED_KEYS, Topics, read_topics
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
 from visual_servoing_tesse.sim.tracks import make_track
 from visual_servoing_tesse.sim.vehicle import VehicleSimParams
 
 SECTIONS = {"sim": SimParams, "camera": CameraParams, "rgb_camera": RgbCameraParams,
-            "vehicle": VehicleSimParams, "ros": TopicParams}
+            "vehicle": VehicleSimParams, "ros": RosParams}
 
 
 def read_params(private: dict, overrides) -> dict:
-    """Typed params per section from the private namespace plus ``section/key=value`` args."""
+    """Typed params per section from the private namespace plus ``section/key=value`` args
+    (``ros/<topic key>=...``: a topic name, e.g. ``ros/seg_cam_info_topic=/nowhere``); the
+    topic names under ``topics``."""
     data = {k: dict(v) if isinstance(v, dict) else v for k, v in private.items()}
     if "robot" not in data:
         raise config.ConfigError("~robot: missing (the launch file loads params/robot.yaml "
@@ -102,11 +104,15 @@ def read_params(private: dict, overrides) -> dict:
         if not sep or section not in SECTIONS or not name:
             raise config.ConfigError(f"node argument {arg!r} is not section/key=value "
                                      f"with a section in {sorted(SECTIONS)}")
-        data.setdefault(section, {})[name] = yaml.safe_load(value) if value else ""
-    data["ros"] = ros_section(data.get("ros", {}), shared)
+        value = yaml.safe_load(value) if value else ""
+        if section == "ros" and name in SHARED_KEYS:
+            shared[name] = value
+        else:
+            data.setdefault(section, {})[name] = value
     out = {name: config.from_mapping(cls, data.get(name, {}), where=f"~{name}")
            for name, cls in SECTIONS.items()}
     out["robot"] = robot
+    out["topics"] = read_topics(shared)
     return out
 
 
@@ -114,7 +120,8 @@ class SimNode:
     def __init__(self):
         params = read_params(rospy.get_param("~", {}), rospy.myargv(sys.argv)[1:])
         self.p: SimParams = params["sim"]
-        self.topics: TopicParams = params["ros"]
+        self.ros: RosParams = params["ros"]
+        self.topics: Topics = params["topics"]
         track_name = rospy.get_param("/track", "big_cone_parking")
         seed = None if self.p.seed < 0 else self.p.seed
         labels = load_labels(self.p.csv_path or None)
@@ -149,25 +156,26 @@ class SimNode:
             if sub is not None and setter is not None:
                 sub.unregister()
                 self._set_own_time = setter
-        t = self.topics
-        self.pub_image = rospy.Publisher(t.image_topic, Image, queue_size=2)
-        self.pub_info = rospy.Publisher(t.camera_info_topic, CameraInfo, queue_size=2)
-        self.pub_rgb = rospy.Publisher(t.rgb_image_topic, Image, queue_size=2)
-        self.pub_rgb_info = rospy.Publisher(t.rgb_camera_info_topic, CameraInfo, queue_size=2)
-        self.pub_odom = rospy.Publisher(t.odom_topic, Odometry, queue_size=10)
-        self.pub_cone = rospy.Publisher(t.gt_cone_topic, PointStamped, queue_size=10)
-        self.pub_pose = rospy.Publisher(t.gt_pose_topic, PoseStamped, queue_size=10)
-        self.pub_cte = rospy.Publisher(t.gt_cross_track_topic, Float32, queue_size=10)
-        self.pub_lane = rospy.Publisher(t.gt_lane_topic, Path, queue_size=1, latch=True)
-        self.pub_markers = rospy.Publisher(t.markers_topic, MarkerArray, queue_size=1, latch=True)
-        self.pub_rtf = rospy.Publisher(t.rtf_topic, Float32, queue_size=1)
+        t, n = self.ros, self.topics
+        self.pub_image = rospy.Publisher(n.seg_cam_topic, Image, queue_size=2)
+        self.pub_info = rospy.Publisher(n.seg_cam_info_topic, CameraInfo, queue_size=2)
+        self.pub_rgb = rospy.Publisher(n.rgb_cam_topic, Image, queue_size=2)
+        self.pub_rgb_info = rospy.Publisher(n.rgb_cam_info_topic, CameraInfo, queue_size=2)
+        self.pub_odom = rospy.Publisher(n.odometry_topic, Odometry, queue_size=10)
+        self.pub_cone = rospy.Publisher(n.gt_cone_topic, PointStamped, queue_size=10)
+        self.pub_pose = rospy.Publisher(n.gt_pose_topic, PoseStamped, queue_size=10)
+        self.pub_cte = rospy.Publisher(n.gt_cross_track_topic, Float32, queue_size=10)
+        self.pub_lane = rospy.Publisher(n.gt_lane_topic, Path, queue_size=1, latch=True)
+        self.pub_markers = rospy.Publisher(n.sim_markers_topic, MarkerArray, queue_size=1,
+                                           latch=True)
+        self.pub_rtf = rospy.Publisher(n.rtf_topic, Float32, queue_size=1)
         self.pub_clock = rospy.Publisher("/clock", Clock, queue_size=10) if self.use_sim_time \
             else None
         self.tf = tf2_ros.TransformBroadcaster()
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
-        rospy.Subscriber(t.drive_topic, AckermannDriveStamped, self.on_drive, queue_size=10)
+        rospy.Subscriber(n.drive_topic, AckermannDriveStamped, self.on_drive, queue_size=10)
         self.camera_enabled = True
-        rospy.Subscriber(t.camera_enabled_topic, Bool, self.on_camera_enabled, queue_size=10)
+        rospy.Subscriber(n.camera_enabled_topic, Bool, self.on_camera_enabled, queue_size=10)
         self.info = msgs.camera_info(self.sim.camera, t.camera_frame)
         self.rgb_info = msgs.camera_info(self.sim.rgb_camera, t.camera_frame)
         rospy.loginfo("tesse_sim: track %s%s, start %s, %dx%d %s at %.0f Hz, rate_factor %.2f",
@@ -175,7 +183,7 @@ class SimNode:
                       self.sim.camera.width, self.sim.camera.height, self.sim.encoding,
                       self.p.image_rate, self.p.rate_factor)
         rospy.loginfo("tesse_sim: RGB camera %dx%d on %s, lighting seed %d (%s, %s)",
-                      rgb.width, rgb.height, t.rgb_image_topic, rgb.params.lighting_seed,
+                      rgb.width, rgb.height, n.rgb_cam_topic, rgb.params.lighting_seed,
                       rgb.lighting.name, rgb.lighting.kind)
 
     # ------------------------------------------------------------ inputs
@@ -206,10 +214,10 @@ class SimNode:
     def stamp(self) -> rospy.Time:
         """Header stamp of what is published now (``ros/stamp_offset`` added: clock skew)."""
         now = self.sim.time if self.use_sim_time else rospy.get_time()
-        return rospy.Time.from_sec(max(1e-3, now + self.topics.stamp_offset))
+        return rospy.Time.from_sec(max(1e-3, now + self.ros.stamp_offset))
 
     def publish_static(self) -> None:
-        t, track = self.topics, self.sim.track
+        t, track = self.ros, self.sim.track
         self.static_tf.sendTransform(msgs.camera_transform(self.sim.camera.mount, self.stamp(),
                                                            t.base_frame, t.camera_frame))
         if track.lane is not None:
@@ -218,7 +226,7 @@ class SimNode:
                                               t.world_frame, t.base_frame))
 
     def publish_odom(self, stamp: rospy.Time) -> None:
-        t = self.topics
+        t = self.ros
         odom, tf, pose = msgs.odometry(self.sim.state, self.sim.body_velocity(), stamp,
                                        t.world_frame, t.base_frame)
         self.pub_odom.publish(odom)
@@ -227,13 +235,13 @@ class SimNode:
 
     def publish_image(self, stamp: rospy.Time) -> None:
         """The seg image and camera_info (unless the camera is off), then the ground truth."""
-        t = self.topics
+        t = self.ros
         if self.camera_enabled:
             image = self.sim.render()
             header = Header(stamp=stamp, frame_id=t.camera_frame)
             msg = numpy_to_image(image, self.sim.encoding, header=header)
-            if self.topics.encoding_label:
-                msg.encoding = self.topics.encoding_label     # fault: a mislabelled image
+            if self.ros.encoding_label:
+                msg.encoding = self.ros.encoding_label     # fault: a mislabelled image
             self.pub_image.publish(msg)
             self.info.header.stamp = stamp
             self.pub_info.publish(self.info)

@@ -64,21 +64,21 @@ class ConeDetectorNode:
         self.active = (ConePipeline(labels, detector=p), None)
         self.camera_info = CameraInfoUse(
             "cone_detector", CameraInfoGate(p.camera_mount, p.camera_info_adopt_after), self.adopt)
-        self.pub_heartbeat = rospy.Publisher(p.cone_heartbeat_topic, Header, queue_size=5)
-        self.pub_px = rospy.Publisher(p.cone_px_topic, PointStamped, queue_size=1)
-        self.pub_box = rospy.Publisher(p.cone_box_topic, ConeObservation, queue_size=1)
-        self.pub_debug = rospy.Publisher(p.cone_debug_image_topic, Image, queue_size=1)
-        self.preview = PreviewPublisher(p.cone_preview_topic, p.preview)
+        self.pub_heartbeat = rospy.Publisher(p.topics.cone_heartbeat_topic, Header, queue_size=5)
+        self.pub_px = rospy.Publisher(p.topics.cone_px_topic, PointStamped, queue_size=1)
+        self.pub_box = rospy.Publisher(p.topics.cone_box_topic, ConeObservation, queue_size=1)
+        self.pub_debug = rospy.Publisher(p.topics.cone_debug_image_topic, Image, queue_size=1)
+        self.preview = PreviewPublisher(p.topics.cone_preview_topic, p.preview)
         # the channel-order check compares against the label palette: seg images only
         seg = p.color_order == "auto" and p.detector_mode == "seg"
         camera_front(self, "cone_detector", p, ChannelOrderWatch.of_labels(labels) if seg else None,
                      self.pub_heartbeat.publish)
         if p.detector_mode == "color":
             rospy.loginfo("cone_detector: color segmentation (Module 1) on %s -> %s",
-                          p.image_topic, p.cone_px_topic)
+                          p.image_topic, p.topics.cone_px_topic)
         else:
             rospy.loginfo("cone_detector: label %r %s on %s -> %s", p.cone_label,
-                          labels.rgb(p.cone_label), p.image_topic, p.cone_px_topic)
+                          labels.rgb(p.cone_label), p.image_topic, p.topics.cone_px_topic)
 
     def adopt(self, cam) -> str:
         """A camera the gate adopted: the detector searches below its horizon (level

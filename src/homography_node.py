@@ -37,7 +37,7 @@ class HomographyNode:
         # the ground halves of the perception pipelines (perception.py); under self.lock
         self.cone = ConePipeline(None, homography=p)
         self.lane = LanePipeline(None, homography=p)
-        self.pub_size = rospy.Publisher(p.cone_size_topic, Vector3, queue_size=1, latch=True)
+        self.pub_size = rospy.Publisher(p.topics.cone_size_topic, Vector3, queue_size=1, latch=True)
         self.lock = threading.Lock()
         self.waiting_info = StartupWait()   # INFO at start-up, WARN if it lasts
         self.box_pref = BoxPreference(p.box_preferred_for)
@@ -46,14 +46,14 @@ class HomographyNode:
             self.adopt, first="built the ", again="rebuilt the ")
         # skew learned from the images' stamps; none too far ahead: it is not older than max_age
         self.fresh = StampFreshness(p.max_age, ahead=math.inf, limit="max_age")
-        self.pub_cone = rospy.Publisher(p.cone_topic, cone_location, queue_size=1)
-        self.pub_stamped = rospy.Publisher(p.cone_stamped_topic, PointStamped, queue_size=1)
-        self.pub_marker = rospy.Publisher(p.cone_marker_topic, Marker, queue_size=1)
+        self.pub_cone = rospy.Publisher(p.topics.cone_topic, cone_location, queue_size=1)
+        self.pub_stamped = rospy.Publisher(p.topics.cone_stamped_topic, PointStamped, queue_size=1)
+        self.pub_marker = rospy.Publisher(p.topics.cone_marker_topic, Marker, queue_size=1)
         self.camera_info.subscribe(p.camera_info_topic)
-        rospy.Subscriber(p.cone_px_topic, PointStamped, self.on_cone_px, queue_size=1)
-        self.box_sub = rospy.Subscriber(p.cone_box_topic, ConeObservation, self.on_cone_box,
+        rospy.Subscriber(p.topics.cone_px_topic, PointStamped, self.on_cone_px, queue_size=1)
+        self.box_sub = rospy.Subscriber(p.topics.cone_box_topic, ConeObservation, self.on_cone_box,
                                         queue_size=1)
-        rospy.Subscriber(p.lane_line_topic, LaneLine, self.on_lane_line, queue_size=1)
+        rospy.Subscriber(p.topics.lane_line_topic, LaneLine, self.on_lane_line, queue_size=1)
 
     # ------------------------------------------------------------------ inputs
     def adopt(self, cam):

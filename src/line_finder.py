@@ -73,10 +73,10 @@ class LineFinderNode:
         self.finder = None
         self.camera_info = CameraInfoUse(
             "line_finder", CameraInfoGate(p.camera_mount, p.camera_info_adopt_after), self.adopt)
-        self.pub_heartbeat = rospy.Publisher(p.lane_heartbeat_topic, Header, queue_size=5)
-        self.pub = rospy.Publisher(p.lane_line_topic, LaneLine, queue_size=1)
-        self.pub_debug = rospy.Publisher(p.lane_debug_image_topic, Image, queue_size=1)
-        self.preview = PreviewPublisher(p.lane_preview_topic, p.preview)
+        self.pub_heartbeat = rospy.Publisher(p.topics.lane_heartbeat_topic, Header, queue_size=5)
+        self.pub = rospy.Publisher(p.topics.lane_line_topic, LaneLine, queue_size=1)
+        self.pub_debug = rospy.Publisher(p.topics.lane_debug_image_topic, Image, queue_size=1)
+        self.preview = PreviewPublisher(p.topics.lane_preview_topic, p.preview)
         # The palette check needs label colors: a color camera's image has none (paint mode
         # trusts the encoding).
         seg = p.color_order == "auto" and p.lane_mask == "label"
@@ -84,10 +84,10 @@ class LineFinderNode:
                      self.pub_heartbeat.publish)
         if p.lane_mask == "paint":
             rospy.loginfo("line_finder: white/yellow road paint on %s -> %s", p.image_topic,
-                          p.lane_line_topic)
+                          p.topics.lane_line_topic)
         else:
             rospy.loginfo("line_finder: label %r %s on %s -> %s", p.lane_semantic_label,
-                          self.lane_rgb, p.image_topic, p.lane_line_topic)
+                          self.lane_rgb, p.image_topic, p.topics.lane_line_topic)
 
     def adopt(self, cam) -> str:
         """A camera the gate adopted: a finder (the lane pipeline's image half) for it."""

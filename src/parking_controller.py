@@ -35,7 +35,7 @@ class ParkingControllerNode:
         # (dynamic_reconfigure writes its string "refused" into ~ too: a respawned node sees it)
         self.params = self.start_params = controller_params(
             rospy.get_param("~"), where=rospy.get_name(), ignore=("refused", "enabled"))
-        node = self.params.node
+        node, topics = self.params.node, self.params.node.topics
         self.name = rospy.get_name()
         self.lock = threading.Lock()
         self.controller = Controller(self.params)
@@ -48,25 +48,25 @@ class ParkingControllerNode:
         self.drive = DriveTopic(node.command_topic, node.frame_id)
         self.error_pub = rospy.Publisher(node.error_topic, parking_error, queue_size=10)
         # latched: a dashboard or `rostopic echo` that comes later gets the current phase
-        self.phase_pub = rospy.Publisher(node.phase_topic, String, queue_size=1, latch=True)
+        self.phase_pub = rospy.Publisher(topics.phase_topic, String, queue_size=1, latch=True)
         self.reaction_pub = rospy.Publisher("~reaction_time", Float32, queue_size=10)
-        self.cross_track_pub = (rospy.Publisher(node.cross_track_topic, Float32, queue_size=10)
+        self.cross_track_pub = (rospy.Publisher(topics.cross_track_topic, Float32, queue_size=10)
                                 if node.mode == "line_follow" else None)
         rospy.on_shutdown(self.stop_car)
         self.target_sub = rospy.Subscriber(node.target_topic, PointStamped, self.on_target,
                                            queue_size=1)
         # the course's contract (issue #23): /relative_cone and the images; ours win
-        rospy.Subscriber(node.cone_topic, cone_location, self.on_course_target, queue_size=1)
+        rospy.Subscriber(topics.cone_topic, cone_location, self.on_course_target, queue_size=1)
         self.image_sub = rospy.Subscriber(node.image_topic, rospy.AnyMsg, self.on_image,
                                           queue_size=1, buff_size=2 ** 24)
-        source = node.cone_px_topic if node.mode == "parking" else node.lane_line_topic
+        source = topics.cone_px_topic if node.mode == "parking" else topics.lane_line_topic
         if source:
             rospy.Subscriber(source, PointStamped if node.mode == "parking" else LaneLine,
                              self.on_course_source, queue_size=5)
-        rospy.Subscriber(node.odometry_topic, Odometry, self.on_odom, queue_size=5)
+        rospy.Subscriber(topics.odometry_topic, Odometry, self.on_odom, queue_size=5)
         rospy.Subscriber(node.heartbeat_topic, Header, self.on_heartbeat, queue_size=5)
-        if node.cone_size_topic:
-            rospy.Subscriber(node.cone_size_topic, Vector3, self.on_cone_size, queue_size=1)
+        if topics.cone_size_topic:
+            rospy.Subscriber(topics.cone_size_topic, Vector3, self.on_cone_size, queue_size=1)
         self.reconfigure = parking_reconfigure_server(self.name, self.on_reconfigure)
         # a respawned controller starts by stopping (a paused one already did, and released)
         self.drive.publish(0.0, 0.0)

@@ -100,7 +100,7 @@ def run_against_sim(launch_args: str, doctor_args=(ARGS,)):
 
 # fault name -> (sim.launch args, expected exit, {check: (status, text the line names)})
 FAULTS = {
-    "missing camera_info": ('sim_args:="ros/camera_info_topic=/nowhere"', 1,
+    "missing camera_info": ('sim_args:="ros/seg_cam_info_topic=/nowhere"', 1,
                             {"camera_info topic": ("problem", "/tesse/seg_cam/camera_info: no "
                                              "publisher; published sensor_msgs/CameraInfo "
                                              "topics: /nowhere")}),

@@ -1,27 +1,28 @@
-"""Typed parameters of the three perception nodes (cone_detector, homography_node, line_finder).
+"""The one reader of a node's private namespace: typed params and the topic names.
 
-Each node's launch file loads ``params/<node>.yaml``, the course's
-``params/params_tesse.yaml`` and the package's ``params/topics.yaml`` (every topic name,
-given once: ``topics.py``) into the node's private namespace, plus ``csv_path``;
-and ``params/robot.yaml`` into ``~robot`` (the camera mounts, the cone prior:
-``robot.Robot``), of which ``camera`` (set by params/camera_<seg|rgb|zed>.yaml) picks the mount.
-``read_node_params`` turns that namespace into the node's dataclass: a missing,
-misspelled or out-of-range key fails at start-up naming it (``config.from_mapping``);
-the common keys a node does not use are accepted and ignored. The topic fields have no
-default: they come from the two shared files, so a missing file fails naming the key. The
-camera's topics: ``camera_topics`` (set by the camera file) picks the seg camera's course
-keys (``seg_cam_topic``, ``seg_cam_info_topic``) or topics.yaml's RGB camera keys.
+Each launch file loads the course's ``params/params_tesse.yaml`` and the package's
+``params/topics.yaml`` (every topic name, given once) into every node's private namespace,
+then the node's own files (``namespace.launch_namespace`` builds the same mapping offline).
+``read_topics`` turns the two shared files' keys into the one ``topics.Topics`` object; a
+node's own override of one (a ``<param>``) wins, a missing one fails naming it.
+``read_node_params`` reads a perception node's (cone_detector, homography_node, line_finder)
+params: its YAML, ``csv_path``, ``params/robot.yaml`` in ``~robot`` (the camera mounts, the
+cone prior: ``robot.Robot``, of which ``camera``, set by params/camera_<seg|rgb|zed>.yaml,
+picks the mount) and ``topics``. A missing, misspelled or out-of-range key fails at
+start-up naming it (``config.from_mapping``). The camera's topics: ``camera_topics`` (set by
+the camera file) picks the seg camera's course keys (``seg_cam_topic``,
+``seg_cam_info_topic``) or topics.yaml's RGB camera keys.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Dict, Mapping, Type, TypeVar
+from typing import Any, Dict, Mapping, Optional, Type, TypeVar
 
 from visual_servoing_tesse.config import ConfigError, field, from_mapping
 from visual_servoing_tesse.geometry.camera import CameraMount
 from visual_servoing_tesse.preview import PreviewParams
 from visual_servoing_tesse.robot import ConeDims, robot_from_mapping
-from visual_servoing_tesse.topics import SHARED_KEYS
+from visual_servoing_tesse.topics import SHARED_KEYS, Topics, read_topics
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
 from visual_servoing_tesse.vision.cone_rgb import ColorConeParams
 from visual_servoing_tesse.vision.lane import LaneFinderParams
@@ -62,28 +63,19 @@ def adopt_after_field():
 
 
 class _CameraTopics:
-    """``image_topic`` / ``camera_info_topic``: the keys ``camera_topics`` names."""
+    """``image_topic`` / ``camera_info_topic``: the topics ``camera_topics`` names."""
 
     @property
     def image_topic(self) -> str:
-        return getattr(self, f"{self.camera_topics}_topic")
+        return getattr(self.topics, f"{self.camera_topics}_topic")
 
     @property
     def camera_info_topic(self) -> str:
-        return getattr(self, f"{self.camera_topics}_info_topic")
+        return getattr(self.topics, f"{self.camera_topics}_info_topic")
 
 
 @dataclass
 class ConeDetectorNodeParams(_CameraTopics):
-    seg_cam_topic: str                       # params_tesse.yaml
-    seg_cam_info_topic: str
-    rgb_cam_topic: str                       # topics.yaml (camera_topics: rgb_cam)
-    rgb_cam_info_topic: str
-    cone_px_topic: str                       # topics.yaml: the outputs
-    cone_box_topic: str
-    cone_debug_image_topic: str
-    cone_heartbeat_topic: str                # std_msgs/Header per usable frame (the watchdog's)
-    cone_preview_topic: str                  # CompressedImage JPEG while subscribed (dashboard)
     csv_path: str
     cone_label: str = "model"
     hood_label: str = "body"                 # "" = no hood color check
@@ -96,6 +88,7 @@ class ConeDetectorNodeParams(_CameraTopics):
     color_detector: Dict[str, Any] = None    # ColorConeParams fields (color)
     camera: str = "seg_cam"                  # whose mount (of robot.yaml's cameras): color mode
     robot: Dict[str, Any] = None             # ~robot: params/robot.yaml -> robot.Robot
+    topics: Optional[Topics] = None          # the namespace's topic names (read_topics)
 
     @property
     def camera_mount(self) -> CameraMount:
@@ -104,17 +97,6 @@ class ConeDetectorNodeParams(_CameraTopics):
 
 @dataclass
 class HomographyNodeParams(_CameraTopics):
-    seg_cam_info_topic: str                  # params_tesse.yaml
-    lane_line_topic: str
-    seg_cam_topic: str
-    rgb_cam_topic: str                       # topics.yaml
-    rgb_cam_info_topic: str
-    cone_px_topic: str
-    cone_box_topic: str
-    cone_topic: str
-    cone_stamped_topic: str                  # PointStamped, header stamp = image's
-    cone_marker_topic: str
-    cone_size_topic: str                     # Vector3 (height, r_base, r_top) learned, latched
     camera_topics: str = "seg_cam"           # seg_cam | rgb_cam: whose camera_info (camera file)
     base_frame: str = "base_link_gt"
     lookahead_distance: float = field(6.0, lo=0.5, hi=100.0, unit="m")
@@ -138,6 +120,7 @@ class HomographyNodeParams(_CameraTopics):
                                   doc="a cone pixel this close above the hood edge is on it")
     camera: str = "seg_cam"                  # whose mount (of robot.yaml's cameras) to use
     robot: Dict[str, Any] = None             # ~robot: params/robot.yaml -> robot.Robot
+    topics: Optional[Topics] = None          # the namespace's topic names (read_topics)
 
     @property
     def camera_mount(self) -> CameraMount:
@@ -157,15 +140,6 @@ class HomographyNodeParams(_CameraTopics):
 
 @dataclass
 class LineFinderNodeParams(_CameraTopics):
-    seg_cam_topic: str                       # params_tesse.yaml
-    seg_cam_info_topic: str
-    lane_line_topic: str
-    lane_semantic_label: str
-    rgb_cam_topic: str                       # topics.yaml
-    rgb_cam_info_topic: str
-    lane_debug_image_topic: str
-    lane_heartbeat_topic: str                # std_msgs/Header per usable frame (the watchdog's)
-    lane_preview_topic: str                  # CompressedImage JPEG while subscribed (dashboard)
     csv_path: str
     hood_label: str = "body"
     camera_topics: str = "seg_cam"           # seg_cam | rgb_cam: whose image topic (camera file)
@@ -178,10 +152,16 @@ class LineFinderNodeParams(_CameraTopics):
                                              # paint: white/yellow road paint (RGB camera)
     finder: Dict[str, Any] = None            # LaneFinderParams fields
     paint: Dict[str, Any] = None             # PaintMaskParams fields (lane_mask: paint)
+    topics: Optional[Topics] = None          # the namespace's topic names (read_topics)
 
     @property
     def camera_mount(self) -> CameraMount:
         return self.robot.camera(self.camera)
+
+    @property
+    def lane_semantic_label(self) -> str:
+        """The lane's label in the seg image (params_tesse.yaml's, the course's key)."""
+        return self.topics.lane_semantic_label
 
 
 #: Nested sections -> how to read them (a dataclass, or the robot description's reader).
@@ -198,9 +178,13 @@ def read_node_params(cls: Type[T], private: Mapping[str, Any], where: str = "~")
     """
     if not isinstance(private, Mapping):
         raise ConfigError(f"{where}: expected a mapping, got {type(private).__name__}")
+    if "topics" in private:
+        raise ConfigError(f"{where}: unknown parameter 'topics' (the topic names are "
+                          f"params_tesse.yaml's and topics.yaml's keys)")
     params = from_mapping(cls, private, where=where,
                           ignore=tuple(k for k in COMMON_KEYS + CAMERA_KEYS
                                        if k not in cls.__annotations__))
+    params.topics = read_topics(private, where)
     for name, section_cls in SECTIONS.items():
         if name in cls.__annotations__:
             value = getattr(params, name)

@@ -22,18 +22,18 @@ what was learned (the cone's size, the renderer's edge offset) survives a camera
 from __future__ import annotations
 
 import dataclasses
-import os
 from dataclasses import dataclass
-from typing import Any, Dict, Optional, Tuple, Union
+from typing import Optional, Tuple, Union
 
 import numpy as np
 
-from .config import PARAMS_DIR, load_yaml
+from .config import PARAMS_DIR
 from .geometry.camera import PinholeCamera
 from .geometry.cone_range import ConeLocator
 from .geometry.cone_size import ConeSizeLearner
 from .geometry.homography import GroundHomography, lane_lookahead
 from .labels import LabelMap
+from .namespace import launch_namespace
 from .vision.cone import ConeDetection, ConeDetector
 from .vision.cone_rgb import ColorConeDetector
 from .vision.lane import LabelMask, LaneFinder
@@ -52,51 +52,13 @@ class PerceptionParams:
     line_finder: LineFinderNodeParams
 
 
-def node_namespace(yaml_name: str, params_dir: str = PARAMS_DIR,
-                   **overrides: Any) -> Dict[str, Any]:
-    """A perception node's private namespace as its launch file fills it: the course's
-    params_tesse.yaml, the package's topics.yaml, the node's own YAML, ``csv_path`` ("", as the
-    launch files give it: the nodes' default table, ``labels.default_csv``)."""
-    ns = dict(load_yaml(os.path.join(params_dir, "params_tesse.yaml")))
-    ns.update(load_yaml(os.path.join(params_dir, "topics.yaml")))
-    ns.update(load_yaml(os.path.join(params_dir, yaml_name)))
-    ns["csv_path"] = ""
-    ns.update(overrides)
-    return ns
-
-
-#: The launch files' ``camera:=`` values: params/camera_<camera>.yaml per camera.
-CAMERAS = ("seg", "rgb", "zed")
-
-
-def camera_file(camera: str, params_dir: str = PARAMS_DIR) -> str:
-    """params/camera_<camera>.yaml; ValueError for a camera the launch files do not know."""
-    if camera not in CAMERAS:
-        raise ValueError(f"camera must be one of {CAMERAS}, got {camera!r}")
-    return os.path.join(params_dir, f"camera_{camera}.yaml")
-
-
-def _merge(base: Dict[str, Any], over: Dict[str, Any]) -> Dict[str, Any]:
-    """``base`` updated by ``over``, nested mappings key by key (as rosparam load does)."""
-    out = dict(base)
-    for key, value in over.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = _merge(out[key], value)
-        else:
-            out[key] = value
-    return out
-
-
 def load_perception_params(params_dir: str = PARAMS_DIR, camera: str = "seg"
                            ) -> PerceptionParams:
     """Typed params of cone_detector, homography_node and line_finder from ``params_dir``,
-    each with ``~robot`` (robot.yaml) and the camera file of ``camera`` over its own YAML,
-    as the launch files load them."""
-    cam = load_yaml(camera_file(camera, params_dir))
-    robot = {"robot": load_yaml(os.path.join(params_dir, "robot.yaml"))}
-
+    each with ``~robot`` (robot.yaml) and the camera file of ``camera`` over its own YAML and
+    ``csv_path`` "" (the nodes' default table), as the launch files load them."""
     def read(cls, name):
-        ns = _merge(node_namespace(name, params_dir, **robot), cam)
+        ns = launch_namespace(name, params_dir=params_dir, camera=camera, csv_path="")
         return read_node_params(cls, ns, where=f"{name} (camera {camera}): ")
     return PerceptionParams(read(ConeDetectorNodeParams, "cone_detector.yaml"),
                             read(HomographyNodeParams, "homography.yaml"),

@@ -82,6 +82,14 @@ def topics_from_mapping(data: Mapping[str, Any], where: str = "~",
                         where=where)
 
 
+def read_topics(private: Mapping[str, Any], where: str = "~") -> Topics:
+    """The topic names in a node's private namespace (params_tesse.yaml and topics.yaml as
+    the launch file loads them, with the node's own overrides): every node's reader; the
+    namespace's other keys are the node's own."""
+    return topics_from_mapping(private, where=where,
+                               ignore=tuple(k for k in private if k not in SHARED_KEYS))
+
+
 def load_topics(params_dir: Optional[str] = None, **overrides: Any) -> Topics:
     """The topic names as the launch files load them: ``params_dir``'s params_tesse.yaml
     and topics.yaml (the package's by default), then ``overrides``."""

@@ -28,7 +28,7 @@ from typing import Any, Mapping, Optional
 
 from ..config import ConfigError, field, from_mapping
 from ..robot import robot_from_mapping
-from ..topics import SHARED_KEYS
+from ..topics import SHARED_KEYS, read_topics
 from .command import DriveCommand
 
 #: Why the gate sends what it sends (``Decision.reason``).
@@ -73,16 +73,17 @@ def watchdog_setup(private: Mapping[str, Any], where: str = "drive_watchdog") ->
     if robot is None:
         raise ConfigError(f"{where}: missing 'robot' (params/robot.yaml; the launch file loads "
                           f"it into the node's ~robot)")
+    topics = read_topics(data, where)
     for key in ("controller_drive_topic", "drive_topic"):
-        if not isinstance(data.get(key), str) or not data[key]:
-            raise ConfigError(f"{where}: missing topic name '{key}' (params/topics.yaml, "
+        if not getattr(topics, key):
+            raise ConfigError(f"{where}: topic name '{key}' is empty (params/topics.yaml, "
                               f"params/params_tesse.yaml)")
     params = from_mapping(DriveWatchdogParams, data, where=where, ignore=SHARED_KEYS)
-    if data["controller_drive_topic"] == data["drive_topic"]:
+    if topics.controller_drive_topic == topics.drive_topic:
         raise ConfigError(f"{where}: controller_drive_topic and drive_topic are both "
-                          f"{data['drive_topic']!r}: the watchdog would forward to itself")
+                          f"{topics.drive_topic!r}: the watchdog would forward to itself")
     safety = robot_from_mapping(robot, where=f"{where}/robot").safety
-    return DriveWatchdogSetup(params, data["controller_drive_topic"], data["drive_topic"],
+    return DriveWatchdogSetup(params, topics.controller_drive_topic, topics.drive_topic,
                               safety.command_hold)
 
 

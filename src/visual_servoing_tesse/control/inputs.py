@@ -117,7 +117,7 @@ class ControllerInputs:
             # radius (robot.yaml) farther along the ray
             x, y = ground_contact_to_centre(x, y, self.params.safety.cone_radius)
         with self.lock:
-            if not self._plausible(x, y, node.cone_topic):
+            if not self._plausible(x, y, node.topics.cone_topic):
                 return
             self.controller.on_course_target(now, x, y)
 
@@ -149,7 +149,7 @@ class ControllerInputs:
         """An odometry pose (None: dropped for ``problem``) stamped ``stamp``; on the
         images' clock (their stamps date the measurements) unless it is not ours."""
         if pose is None:
-            self.log.warn(f"{self.name}: odometry on {self.params.node.odometry_topic} "
+            self.log.warn(f"{self.name}: odometry on {self.params.node.topics.odometry_topic} "
                           f"dropped: {problem}", every=2.0, key="odometry")
             return
         t = self.fresh.local(stamp) if self.fresh.judge(stamp, now).trusted else now

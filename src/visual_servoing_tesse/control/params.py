@@ -6,9 +6,10 @@ splits it into one object per concern and fails loudly on a key that belongs to
 none of them or a required one that is missing. The car (``vehicle``) and the cone's
 base radius (``safety.cone_radius``) are not in it: they are the robot's
 (params/robot.yaml, ``robot.Robot``; the node gets it in ``~robot``), nor are the topic
-names: params/params_tesse.yaml and params/topics.yaml (``topics.py``), which the launch
-file loads into the node's namespace too; the keys of theirs the controller does not use
-are ignored, an unknown key of its own fails.
+names: params/params_tesse.yaml and params/topics.yaml, which the launch file loads into the
+node's namespace too; the node's reader (``controller_params``) reads them into
+``node.topics`` (``topics.Topics``, the same object every node reads), offline code
+(``load_controller_params``) builds a controller without them (``node.topics`` None).
 """
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 
 from ..config import PARAMS_DIR, ConfigError, field, from_mapping, load_yaml
 from ..robot import SEG_CAM, Robot, VehicleParams, default_robot, robot_from_mapping
-from ..topics import SHARED_KEYS
+from ..topics import SHARED_KEYS, Topics, read_topics
 
 #: The camera files' keys (params/camera_<seg|rgb|zed>.yaml, node_params.CAMERA_KEYS): the
 #: launch files load one into the controller's namespace too, for ``camera_topics`` and the
@@ -132,20 +133,6 @@ class NodeParams:
     """Wiring, rates and watchdogs of the parking_controller node and the runner."""
     mode: str = field(doc="parking | line_follow")
     rate: float = field(lo=1.0, hi=200.0, unit="Hz")
-    # topic names: params_tesse.yaml (drive, odometry) and topics.yaml (the rest)
-    cone_stamped_topic: str = field(doc="the target: geometry_msgs/PointStamped in "
-                                        "base_link_gt, header stamp = the image's (homography)")
-    cone_topic: str = field(doc="the course's target: cone_location in base_link_gt, no "
-                                "header; used while no stamped target arrives")
-    drive_topic: str = field()
-    parking_error_topic: str = field()
-    odometry_topic: str = field()
-    cone_heartbeat_topic: str = field(doc="std_msgs/Header per usable frame (parking)")
-    lane_heartbeat_topic: str = field(doc="std_msgs/Header per usable frame (line_follow)")
-    cone_size_topic: str = field(doc="geometry_msgs/Vector3 (height, r_base, r_top) the "
-                                     "homography node learned ('' = none)")
-    cross_track_topic: str = field(doc="std_msgs/Float32, line_follow's cross-track estimate")
-    phase_topic: str = field(doc="std_msgs/String, latched: the control law's phase")
     image_timeout: float = field(lo=0.1, hi=2.0, unit="s",
                                  doc="stop when no usable camera frame this long")
     target_timeout: float = field(lo=0.05, hi=2.0, unit="s",
@@ -157,20 +144,12 @@ class NodeParams:
     max_stamp_age: float = field(lo=0.0, hi=10.0, unit="s",
                                  doc="a stamp older than this (or ahead of now) is not used")
     frame_id: str = field(doc="frame of the drive command header")
-    controller_drive_topic: str = field(doc="where the commands go when drive_watchdog is "
-                                            "true (topics.yaml): the watchdog forwards them")
-    # the camera's image topic: its arrivals are the camera watchdog while no heartbeat
-    # was ever seen (a student's perception node publishes none)
-    seg_cam_topic: str = field(doc="sensor_msgs/Image (params_tesse.yaml or the camera file)")
-    rgb_cam_topic: str = field(doc="sensor_msgs/Image (topics.yaml)")
     drive_watchdog: bool = field(False, doc="true (the launch files): publish on "
                                             "controller_drive_topic, drive_watchdog.py "
                                             "forwards to drive_topic; false: drive_topic")
     camera_topics: str = field("seg_cam", doc="seg_cam | rgb_cam: whose image (camera file)")
-    # the course's stamped inputs of a converter (the image's header): they date its
-    # unstamped cone_topic point (Controller.on_course_source); "" = not used
-    cone_px_topic: str = field("", doc="geometry_msgs/PointStamped cone pixel (parking)")
-    lane_line_topic: str = field("", doc="visual_servoing_tesse/LaneLine (line_follow)")
+    #: the topic names of the node's namespace (``topics.read_topics``); None offline
+    topics: Optional[Topics] = None
 
     def __post_init__(self):
         if self.mode not in MODES:
@@ -179,29 +158,35 @@ class NodeParams:
             raise ConfigError(f"camera_topics must be one of {CAMERA_TOPICS}, got "
                               f"{self.camera_topics!r}")
 
+    # The topics the node's roles use (of ``topics``): the camera's image (its arrivals are
+    # the camera watchdog while no heartbeat was ever seen: a student's perception node
+    # publishes none), the target, the commands' and the heartbeat's.
     @property
     def image_topic(self) -> str:
         """The camera's image topic (``camera_topics``' key)."""
-        return getattr(self, f"{self.camera_topics}_topic")
+        return getattr(self.topics, f"{self.camera_topics}_topic")
 
     @property
     def target_topic(self) -> str:
-        return self.cone_stamped_topic
+        """geometry_msgs/PointStamped in base_link_gt, header stamp = the image's."""
+        return self.topics.cone_stamped_topic
 
     @property
     def command_topic(self) -> str:
         """Where the node publishes its commands: the watchdog's input, or the vehicle's."""
-        return self.controller_drive_topic if self.drive_watchdog else self.drive_topic
+        t = self.topics
+        return t.controller_drive_topic if self.drive_watchdog else t.drive_topic
 
     @property
     def error_topic(self) -> str:
-        return self.parking_error_topic
+        return self.topics.parking_error_topic
 
     @property
     def heartbeat_topic(self) -> str:
         """The camera watchdog's: the mode's perception node (cone_detector's when parking,
         line_finder's when following the line)."""
-        return self.cone_heartbeat_topic if self.mode == "parking" else self.lane_heartbeat_topic
+        t = self.topics
+        return t.cone_heartbeat_topic if self.mode == "parking" else t.lane_heartbeat_topic
 
 
 @dataclass
@@ -229,8 +214,9 @@ class ControllerParams:
         without the robot's facts)."""
         out: dict = {}
         for name, _ in _PARTS:
-            out.update(dataclasses.asdict(getattr(self, name)))
-        for key in FROM_ROBOT:
+            part = getattr(self, name)
+            out.update({f.name: getattr(part, f.name) for f in dataclasses.fields(part)})
+        for key in FROM_ROBOT | {"topics"}:
             out.pop(key, None)
         return out
 
@@ -244,11 +230,12 @@ class ControllerParams:
             raise ConfigError(f"unknown controller parameter(s) {unknown}{note}")
         data.update(flat)
         facts = {k: getattr(self.safety, k) for k in SAFETY_FROM_ROBOT}
-        return _build(data, "replace", (), self.vehicle, facts)
+        return _build(data, "replace", (), self.vehicle, facts, self.node.topics)
 
     def with_robot(self, robot: Robot) -> ControllerParams:
         """The same params for another robot (its car, cone, camera and safety facts)."""
-        return _build(self.as_flat(), "with_robot", (), robot.vehicle, robot_safety(robot))
+        return _build(self.as_flat(), "with_robot", (), robot.vehicle, robot_safety(robot),
+                      self.node.topics)
 
     def live_change(self, start: ControllerParams, **flat: Any) -> ControllerParams:
         """``replace`` for a change made while the car drives (dynamic_reconfigure).
@@ -360,11 +347,14 @@ _PARTS = (("node", NodeParams), ("parking", ParkingParams), ("line", LineFollowP
 
 
 def controller_params(data: Mapping[str, Any], where: str = "parking_controller",
-                      ignore: tuple = (), robot: Optional[Robot] = None) -> ControllerParams:
+                      ignore: tuple = (), robot: Optional[Robot] = None,
+                      topics: bool = True) -> ControllerParams:
     """Split one flat mapping into ControllerParams; ConfigError on unknown/missing keys.
 
     The robot: ``robot``, else ``data['robot']`` (the node's ``~robot``, params/robot.yaml
-    as the launch file loads it); one of them is required.
+    as the launch file loads it); one of them is required. The topic names (``topics``,
+    the node's namespace): params_tesse.yaml's and topics.yaml's keys in ``data``, each
+    required, into ``node.topics`` (``topics=False``: none, ``node.topics`` None).
     """
     data = dict(data)
     robot_data = data.pop("robot", None)
@@ -373,15 +363,16 @@ def controller_params(data: Mapping[str, Any], where: str = "parking_controller"
             raise ConfigError(f"{where}: missing 'robot' (params/robot.yaml; the launch file "
                               f"loads it into the node's ~robot)")
         robot = robot_from_mapping(robot_data, where=f"{where}/robot")
-    return _build(data, where, ignore, robot.vehicle, robot_safety(robot))
+    names = read_topics(data, where) if topics else None
+    return _build(data, where, ignore, robot.vehicle, robot_safety(robot), names)
 
 
 def _build(data: Mapping[str, Any], where: str, ignore: tuple, vehicle: VehicleParams,
-           facts: Mapping[str, float]) -> ControllerParams:
+           facts: Mapping[str, float], topics: Optional[Topics]) -> ControllerParams:
     names = {}
     for part, cls in _PARTS:
         for f in dataclasses.fields(cls):
-            if f.name not in FROM_ROBOT:
+            if f.name not in FROM_ROBOT and f.name != "topics":
                 names[f.name] = part
     unknown = sorted(set(data) - set(names) - set(ignore) - set(SHARED_KEYS)
                      - set(CAMERA_FILE_KEYS))
@@ -396,26 +387,25 @@ def _build(data: Mapping[str, Any], where: str, ignore: tuple, vehicle: VehicleP
         if part == "safety":
             own.update(facts)
         built[part] = from_mapping(cls, own, where=where)
+    built["node"].topics = topics
     return ControllerParams(**built)
 
 
-def load_controller_params(*paths: str, params_dir: Optional[str] = None,
-                           **overrides: Any) -> ControllerParams:
-    """Controller params from the topic files (``params_dir``'s params_tesse.yaml and
-    topics.yaml, the package's by default), then YAML files merged in order (later files
-    override), then overrides, for the package's robot (params/robot.yaml).
+def load_controller_params(*paths: str, **overrides: Any) -> ControllerParams:
+    """Controller params from YAML files merged in order (later files override), then
+    overrides, for the package's robot (params/robot.yaml), without topic names (offline:
+    ``node.topics`` None).
 
     With no path: params/parking.yaml. ``load_controller_params(PARKING_YAML,
     LINE_FOLLOWER_YAML)`` is what launch/line_follower.launch loads.
     """
     paths = paths or (PARKING_YAML,)
-    shared_dir = params_dir or PARAMS_DIR
     data: dict = {}
-    for path in [os.path.join(shared_dir, n) for n in ("params_tesse.yaml", "topics.yaml")] \
-            + list(paths):
+    for path in paths:
         data.update(load_yaml(path))
     data.update(overrides)
-    return controller_params(data, where=" + ".join(paths), robot=default_robot())
+    return controller_params(data, where=" + ".join(paths), robot=default_robot(),
+                             topics=False)
 
 
 def reconfigured(params: ControllerParams, start: ControllerParams, config: dict

@@ -138,7 +138,7 @@ class EvalConfig:
 
     def _controller(self) -> ControllerParams:
         return self.controller or load_controller_params(
-            os.path.join(self.params_dir, PARKING_YAML), params_dir=self.params_dir)
+            os.path.join(self.params_dir, PARKING_YAML))
 
 
 @functools.lru_cache(maxsize=None)

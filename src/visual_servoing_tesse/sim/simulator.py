@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Dict, Mapping, Optional, Union
+from typing import Optional, Union
 
 import numpy as np
 
@@ -77,24 +77,10 @@ class SimParams:
 
 
 @dataclass
-class TopicParams:
-    """Topic and frame names the node speaks (``ros:`` section of params/sim.yaml). The
-    topic names have no default: they are the shared files' (params/params_tesse.yaml,
-    params/topics.yaml, loaded into the node's namespace; ``SHARED_TOPIC_KEYS``), a
-    ``ros/<field>=...`` node argument still overrides one (fault tests)."""
-    image_topic: str
-    camera_info_topic: str
-    rgb_image_topic: str                 # the RGB camera (rgb8), published while subscribed
-    rgb_camera_info_topic: str
-    odom_topic: str
-    drive_topic: str
-    gt_cone_topic: str
-    gt_pose_topic: str
-    gt_lane_topic: str
-    gt_cross_track_topic: str
-    markers_topic: str
-    rtf_topic: str
-    camera_enabled_topic: str            # std_msgs/Bool in: fault injection
+class RosParams:
+    """Frame names and interface faults of the node (``ros:`` section of params/sim.yaml).
+    Its topic names are the shared files' (params/params_tesse.yaml, params/topics.yaml:
+    ``topics.Topics``); a ``ros/<topic key>=...`` node argument overrides one (fault tests)."""
     world_frame: str = "world"
     base_frame: str = "base_link_gt"
     camera_frame: str = "left_cam"
@@ -104,25 +90,6 @@ class TopicParams:
                                            "stamps 1.5 s behind the nodes' clocks)")
     encoding_label: str = ""           # encoding written into Images ("" = the true one);
                                        # rgb8 data labelled bgr8 = a public bridge's bug
-
-
-#: TopicParams field -> the shared key (topics.SHARED_KEYS) it is read from.
-SHARED_TOPIC_KEYS = {
-    "image_topic": "seg_cam_topic", "camera_info_topic": "seg_cam_info_topic",
-    "rgb_image_topic": "rgb_cam_topic", "rgb_camera_info_topic": "rgb_cam_info_topic",
-    "odom_topic": "odometry_topic", "drive_topic": "drive_topic",
-    "gt_cone_topic": "gt_cone_topic", "gt_pose_topic": "gt_pose_topic",
-    "gt_lane_topic": "gt_lane_topic", "gt_cross_track_topic": "gt_cross_track_topic",
-    "markers_topic": "sim_markers_topic", "rtf_topic": "rtf_topic",
-    "camera_enabled_topic": "camera_enabled_topic"}
-
-
-def ros_section(ros: Mapping[str, Any], shared: Mapping[str, Any]) -> Dict[str, Any]:
-    """The ``ros:`` section's mapping with its topic names taken from ``shared`` (the
-    namespace's params_tesse.yaml and topics.yaml keys) where ``ros`` does not set them."""
-    out = {field: shared[key] for field, key in SHARED_TOPIC_KEYS.items() if key in shared}
-    out.update(ros)
-    return out
 
 
 @dataclass(frozen=True)
