@@ -6,10 +6,11 @@ import pytest
 
 from visual_servoing_tesse import config, node_params, topics
 from visual_servoing_tesse.config import ConfigError, from_mapping, load_params, load_yaml
+from visual_servoing_tesse.namespace import launch_namespace
 from visual_servoing_tesse.robot import ROBOT_YAML, default_robot, load_robot, robot_from_mapping
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
-from visual_servoing_tesse.sim.simulator import SimParams, TopicParams
+from visual_servoing_tesse.sim.simulator import RosParams, SimParams
 from visual_servoing_tesse.sim.vehicle import VehicleSimParams
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
 from visual_servoing_tesse.vision.cone_rgb import ColorConeParams
@@ -95,11 +96,12 @@ def test_course_params_file_has_the_keys_the_nodes_read():
     assert set(course) | set(own) == set(node_params.COMMON_KEYS) - {"csv_path"}
     assert course["seg_cam_topic"] == "/tesse/seg_cam/rgb/image_raw"
     assert course["drive_topic"] == "/tesse/drive"
-    private = {**load_yaml(os.path.join(config.PARAMS_DIR, "line_finder.yaml")), **course,
-               **own, "csv_path": "labels.csv", "robot": load_yaml(ROBOT_YAML)}
+    private = launch_namespace("line_finder.yaml", params_dir=config.PARAMS_DIR,
+                               csv_path="labels.csv")
     p = node_params.read_node_params(node_params.LineFinderNodeParams, private)
     assert p.lane_semantic_label == "Decal_Road_Border_left(Clone)"
-    assert (p.seg_cam_topic, p.lane_line_topic) == (course["seg_cam_topic"], "/lane_line")
+    assert (p.topics.seg_cam_topic, p.topics.lane_line_topic) == \
+        (course["seg_cam_topic"], "/lane_line")
 
 
 #: YAML file (section) -> the dataclass declaring its keys' defaults and bounds.
@@ -115,7 +117,7 @@ DEFAULTS_DECLARED_IN = [
     ("sim.yaml", "camera", CameraParams),
     ("sim.yaml", "rgb_camera", RgbCameraParams),
     ("sim.yaml", "vehicle", VehicleSimParams),
-    ("sim.yaml", "ros", TopicParams),
+    ("sim.yaml", "ros", RosParams),
 ]
 
 

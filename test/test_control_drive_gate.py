@@ -10,7 +10,7 @@ from visual_servoing_tesse.control.command import DriveCommand
 from visual_servoing_tesse.control.drive_gate import (DriveGate, DriveWatchdogParams,
                                                       watchdog_setup)
 from visual_servoing_tesse.robot import ROBOT_YAML, default_robot
-from visual_servoing_tesse.topics import COURSE_YAML, TOPICS_YAML
+from visual_servoing_tesse import namespace
 
 WATCHDOG_YAML = os.path.join(PARAMS_DIR, "drive_watchdog.yaml")
 
@@ -172,10 +172,7 @@ def test_bad_construction_fails():
 
 def launch_namespace(**changes):
     """The node's private namespace as launch/parking_controller.launch loads it."""
-    data = {**load_yaml(COURSE_YAML), **load_yaml(TOPICS_YAML), **load_yaml(WATCHDOG_YAML),
-            "robot": load_yaml(ROBOT_YAML)}
-    data.update(changes)
-    return data
+    return namespace.launch_namespace("drive_watchdog.yaml", params_dir=PARAMS_DIR, **changes)
 
 
 def test_setup_from_the_launch_namespace():
@@ -193,13 +190,15 @@ def test_setup_from_the_launch_namespace():
     ({"rate": 1.0}, "'rate' = 1.0 Hz is outside"),
     ({"release_after": 0.0}, "'release_after' = 0.0 s is outside"),
     ({"controller_drive_topic": "/tesse/drive"}, "forward to itself"),
-    ({"drive_topic": ""}, "missing topic name 'drive_topic'"),
+    ({"drive_topic": ""}, "topic name 'drive_topic' is empty"),
     ({"robot": None}, "missing 'robot'")])
 def test_setup_refuses(change, match):
     with pytest.raises(ConfigError, match=match):
         watchdog_setup(launch_namespace(**change))
     with pytest.raises(ConfigError, match="missing required parameter 'rate'"):
         watchdog_setup({k: v for k, v in launch_namespace().items() if k != "rate"})
+    with pytest.raises(ConfigError, match="missing required parameter 'drive_topic'"):
+        watchdog_setup({k: v for k, v in launch_namespace().items() if k != "drive_topic"})
 
 
 def test_the_robot_fact_sets_the_timeout():

@@ -1,4 +1,5 @@
 """Controller parameters: YAML -> typed objects, loud failures, and the dynamic_reconfigure cfg."""
+import dataclasses
 import importlib.util
 import math
 import os
@@ -10,7 +11,9 @@ import pytest
 from visual_servoing_tesse.config import PARAMS_DIR, ConfigError, load_yaml
 from visual_servoing_tesse.control.params import (FROM_ROBOT, LINE_FOLLOWER_YAML, PARKING_YAML,
                                                   controller_params, load_controller_params)
-from visual_servoing_tesse.robot import ROBOT_YAML, default_robot
+from visual_servoing_tesse.namespace import launch_namespace
+from visual_servoing_tesse.robot import default_robot
+from visual_servoing_tesse.topics import load_topics
 
 from paths import REPO as ROOT
 
@@ -28,10 +31,11 @@ def test_yaml_files_load():
 def test_unknown_missing_and_out_of_range_keys_fail():
     # the node's namespace: params_tesse.yaml, topics.yaml and parking.yaml flat, robot.yaml
     # in ~robot
-    data = {**load_yaml(os.path.join(PARAMS_DIR, "params_tesse.yaml")),
-            **load_yaml(os.path.join(PARAMS_DIR, "topics.yaml")),
-            **load_yaml(PARKING_YAML), "robot": load_yaml(ROBOT_YAML)}
-    assert controller_params(data) == load_controller_params()
+    data = launch_namespace("parking.yaml", params_dir=PARAMS_DIR)
+    p = controller_params(data)
+    assert p.node.topics == load_topics()
+    assert dataclasses.replace(p, node=dataclasses.replace(p.node, topics=None)) == \
+        load_controller_params()
     with pytest.raises(ConfigError, match="unknown"):
         controller_params({**data, "k_sped": 1.0})
     missing = dict(data)
@@ -58,7 +62,7 @@ def test_replace_validates():
     assert p.replace(k_speed=2.0).parking.k_speed == 2.0
     with pytest.raises(ConfigError):
         p.replace(no_such_key=1)
-    assert controller_params(p.as_flat(), robot=default_robot()) == p
+    assert controller_params(p.as_flat(), robot=default_robot(), topics=False) == p
 
 
 @pytest.mark.skipif(importlib.util.find_spec("dynamic_reconfigure") is None,

@@ -10,11 +10,12 @@ import struct
 import numpy as np
 import pytest
 
-from visual_servoing_tesse.config import ConfigError
+from visual_servoing_tesse.config import PARAMS_DIR, ConfigError
 from visual_servoing_tesse.control.controller import Controller
-from visual_servoing_tesse.control.params import load_controller_params
+from visual_servoing_tesse.control.params import controller_params, load_controller_params
 from visual_servoing_tesse.geometry.camera import intrinsics_from_fov
 from visual_servoing_tesse.geometry.pose import Pose2D
+from visual_servoing_tesse.namespace import launch_namespace
 from visual_servoing_tesse.perception import load_perception_params
 from visual_servoing_tesse.ros.image import serialized_stamp
 from visual_servoing_tesse.topics import load_topics
@@ -58,10 +59,12 @@ def test_a_cone_under_the_hood_is_kept_without_measurements():
 
 def test_the_controllers_image_topic_follows_the_camera_file():
     t = load_topics()
-    assert load_controller_params().node.image_topic == t.seg_cam_topic
-    rgb = load_controller_params(camera_topics="rgb_cam").node
+    ns = launch_namespace("parking.yaml", params_dir=PARAMS_DIR)
+    assert controller_params(ns).node.image_topic == t.seg_cam_topic
+    rgb = controller_params(launch_namespace("parking.yaml", params_dir=PARAMS_DIR,
+                                             camera="rgb")).node
     assert rgb.image_topic == t.rgb_cam_topic
-    assert rgb.cone_topic == t.cone_topic == "/relative_cone"
+    assert rgb.topics.cone_topic == t.cone_topic == "/relative_cone"
     with pytest.raises(ConfigError, match="camera_topics must be one of"):
         load_controller_params(camera_topics="ir_cam")
     # a camera file's other keys are the perception's: not unknown to the controller

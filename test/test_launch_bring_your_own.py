@@ -12,6 +12,7 @@ import yaml
 
 from visual_servoing_tesse.control.params import CAMERA_FILE_KEYS, CAMERA_TOPICS, \
     controller_params
+from visual_servoing_tesse.namespace import private_tree
 from visual_servoing_tesse.node_params import CAMERA_KEYS
 from visual_servoing_tesse.node_params import CAMERA_TOPICS as PERCEPTION_CAMERA_TOPICS
 
@@ -37,19 +38,6 @@ def nodes(launch_file, *args):
 def params(launch_file, *args):
     return yaml.safe_load(roslaunch("--dump-params", "visual_servoing_tesse", launch_file,
                                     *args).stdout)
-
-
-def private_tree(dumped, node):
-    out = {}
-    prefix = f"/{node}/"
-    for key, value in dumped.items():
-        if key.startswith(prefix):
-            *path, leaf = key[len(prefix):].split("/")
-            d = out
-            for p in path:
-                d = d.setdefault(p, {})
-            d[leaf] = value
-    return out
 
 
 PARKING = {"/tesse_sim", "/cone_detector", "/homography_node", "/parking_controller"}
@@ -112,7 +100,7 @@ def test_the_controller_watches_the_launch_files_camera(launch_file, camera, top
     ns = private_tree(params(launch_file, *args), "parking_controller")
     node = controller_params(ns, ignore=("enabled", "drive_watchdog")).node
     assert node.image_topic == topic
-    assert node.cone_topic == "/relative_cone"
+    assert node.topics.cone_topic == "/relative_cone"
 
 
 def test_camera_file_keys_match_the_perception_nodes():

@@ -8,6 +8,7 @@ import subprocess
 import pytest
 import yaml
 
+from visual_servoing_tesse.namespace import private_tree
 from visual_servoing_tesse.node_params import (ConeDetectorNodeParams, HomographyNodeParams,
                                                LineFinderNodeParams, read_node_params)
 
@@ -124,19 +125,6 @@ def test_camera_file_overrides(tmp_path):
 #: node name -> its params class
 PARAMS_CLASS = {"cone_detector": ConeDetectorNodeParams, "homography_node": HomographyNodeParams,
                 "line_finder": LineFinderNodeParams}
-
-
-def private_tree(dumped, node):
-    """A node's private namespace from ``roslaunch --dump-params`` (flat keys made a tree)."""
-    ns = {}
-    for key, value in dumped.items():
-        if key.startswith(f"/{node}/"):
-            *path, leaf = key[len(node) + 2:].split("/")
-            d = ns
-            for part in path:
-                d = d.setdefault(part, {})
-            d[leaf] = value
-    return ns
 
 
 def node_params_of(dumped, node):

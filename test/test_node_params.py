@@ -3,8 +3,9 @@ import os
 
 import pytest
 
-from visual_servoing_tesse.config import PARAMS_DIR, ConfigError, load_yaml
+from visual_servoing_tesse.config import PARAMS_DIR, ConfigError
 from visual_servoing_tesse.geometry.camera import CameraMount
+from visual_servoing_tesse.namespace import launch_namespace
 from visual_servoing_tesse.robot import default_robot
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
 from visual_servoing_tesse.vision.lane import LaneFinderParams
@@ -18,14 +19,9 @@ NODES = [(ConeDetectorNodeParams, "cone_detector.yaml"),
 
 
 def private_namespace(yaml_name):
-    """What the launch files load into ~: params_tesse.yaml, topics.yaml, the node's file,
-    csv_path, and robot.yaml into ~robot."""
-    ns = dict(load_yaml(os.path.join(PARAMS_DIR, "params_tesse.yaml")))
-    ns.update(load_yaml(os.path.join(PARAMS_DIR, "topics.yaml")))
-    ns.update(load_yaml(os.path.join(PARAMS_DIR, yaml_name)))
-    ns["csv_path"] = os.path.join(PARAMS_DIR, "tesse_labels.csv")
-    ns["robot"] = load_yaml(os.path.join(PARAMS_DIR, "robot.yaml"))
-    return ns
+    """What the launch files load into ~ (``namespace.launch_namespace``), with a csv_path."""
+    return launch_namespace(yaml_name, params_dir=PARAMS_DIR,
+                            csv_path=os.path.join(PARAMS_DIR, "tesse_labels.csv"))
 
 
 def with_mount(ns, mount):

@@ -6,7 +6,6 @@ rosmaster this module starts on a free port; each case loads the node's private
 namespace the way its launch file does, then breaks one thing. Skipped when the
 workspace is not built.
 """
-import copy
 import os
 import subprocess
 import time
@@ -14,7 +13,8 @@ import time
 import pytest
 import ros_helpers
 
-from visual_servoing_tesse.config import PARAMS_DIR, load_yaml
+from visual_servoing_tesse.config import PARAMS_DIR
+from visual_servoing_tesse.namespace import launch_namespace
 
 from paths import REPO
 DEVEL = os.path.join(REPO, "catkin_ws", "devel")
@@ -37,36 +37,19 @@ def master():
         yield proxy, env
 
 
-def yaml_of(*names):
-    data = {}
-    for name in names:
-        data.update(copy.deepcopy(load_yaml(os.path.join(PARAMS_DIR, name))))
-    return data
-
-
-def robot():
-    """params/robot.yaml, as the launch files load it into ~robot."""
-    return yaml_of("robot.yaml")
-
-
 def perception(node_yaml):
-    """What the perception launch files load: params_tesse.yaml, topics.yaml, the node's
-    file, csv_path; and robot.yaml into ~robot."""
-    return {**yaml_of("params_tesse.yaml", "topics.yaml", node_yaml), "csv_path": CSV,
-            "robot": robot()}
+    """What the perception launch files load (``namespace.launch_namespace``), csv_path."""
+    return launch_namespace(node_yaml, params_dir=PARAMS_DIR, csv_path=CSV)
 
 
 def controller():
-    """What parking_controller.launch loads: params_tesse.yaml, topics.yaml, parking.yaml,
-    robot.yaml into ~robot."""
-    return {**yaml_of("params_tesse.yaml", "topics.yaml", "parking.yaml"), "robot": robot()}
+    """What parking_controller.launch loads into parking_controller."""
+    return launch_namespace("parking.yaml", params_dir=PARAMS_DIR)
 
 
 def watchdog():
-    """What parking_controller.launch loads into drive_watchdog: params_tesse.yaml,
-    topics.yaml, drive_watchdog.yaml, robot.yaml into ~robot."""
-    return {**yaml_of("params_tesse.yaml", "topics.yaml", "drive_watchdog.yaml"),
-            "robot": robot()}
+    """What parking_controller.launch loads into drive_watchdog."""
+    return launch_namespace("drive_watchdog.yaml", params_dir=PARAMS_DIR)
 
 
 def malformed_csv(tmp):
@@ -100,7 +83,7 @@ def put(path, value):
     return change
 
 
-SIM = lambda: {**yaml_of("params_tesse.yaml", "topics.yaml", "sim.yaml"), "robot": robot()}   # noqa: E731  (sections: sim,
+SIM = lambda: launch_namespace("sim.yaml", params_dir=PARAMS_DIR)   # noqa: E731  (sections: sim,
 #                                                  camera, vehicle, ros; robot.yaml in robot)
 
 # (node script, base namespace, change, what the message must name)

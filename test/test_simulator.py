@@ -8,7 +8,7 @@ import pytest
 
 from visual_servoing_tesse import config
 from visual_servoing_tesse.labels import LabelMap
-from visual_servoing_tesse.sim.simulator import SimParams, Simulator, TopicParams, ros_section
+from visual_servoing_tesse.sim.simulator import RosParams, SimParams, Simulator
 from visual_servoing_tesse.topics import load_topics
 from visual_servoing_tesse.sim.renderer import CameraParams
 from visual_servoing_tesse.robot import ConeDims, default_robot
@@ -81,12 +81,9 @@ def test_params_file_matches_the_dataclasses(repo_root):
     sim = config.from_mapping(SimParams, data["sim"], "sim.yaml:sim")
     cam = config.from_mapping(CameraParams, data["camera"], "sim.yaml:camera")
     veh = config.from_mapping(VehicleSimParams, data["vehicle"], "sim.yaml:vehicle")
-    shared = dataclasses.asdict(load_topics())     # sim.launch loads them into ~ as well
-    ros = config.from_mapping(TopicParams, ros_section(data["ros"], shared), "sim.yaml:ros")
-    with pytest.raises(config.ConfigError, match="missing required parameter 'image_topic'"):
-        config.from_mapping(TopicParams, data["ros"], "sim.yaml:ros")   # no shared files
-    moved = ros_section({**data["ros"], "drive_topic": "/elsewhere"}, shared)
-    assert moved["drive_topic"] == "/elsewhere"           # sim_args ros/drive_topic=... wins
+    ros = config.from_mapping(RosParams, data["ros"], "sim.yaml:ros")
+    with pytest.raises(config.ConfigError, match="image_topic"):
+        config.from_mapping(RosParams, {"image_topic": "/x"})   # topic names: Topics'
     assert (cam.width, cam.height, cam.encoding) == (720, 480, "rgb8")
     assert cam.vfov == pytest.approx(math.pi / 3, abs=1e-6)
     assert veh.command_timeout == 0.5 and not veh.keep_last_command
@@ -97,9 +94,8 @@ def test_params_file_matches_the_dataclasses(repo_root):
     with pytest.raises(config.ConfigError, match="cone_height"):
         config.from_mapping(SimParams, {"cone_height": 0.0})
     assert sim.image_rate == 20.0
-    assert ros.image_topic == "/tesse/seg_cam/rgb/image_raw"
-    assert ros.rgb_image_topic == "/tesse/left_cam/rgb/image_raw"
-    assert ros.rgb_camera_info_topic == "/tesse/left_cam/camera_info"
+    assert (ros.world_frame, ros.base_frame, ros.camera_frame) == \
+        ("world", "base_link_gt", "left_cam")
     rgb = config.from_mapping(RgbCameraParams, data["rgb_camera"], "sim.yaml:rgb_camera")
     assert rgb.camera_params(cam) == CameraParams()       # the seg camera's size and mount
     with pytest.raises(config.ConfigError):
@@ -117,10 +113,10 @@ def test_rviz_config_shows_the_sim_topics(repo_root):
         cfg = yaml.safe_load(handle)
     displays = cfg["Visualization Manager"]["Displays"]
     topics = {d.get("Topic") or d.get("Marker Topic") or d.get("Image Topic") for d in displays}
-    ros = config.from_mapping(TopicParams, ros_section({}, dataclasses.asdict(load_topics())))
-    assert {ros.image_topic, ros.odom_topic, ros.markers_topic, ros.gt_lane_topic,
-            ros.gt_cone_topic, "/cone_marker"} <= topics
-    assert cfg["Visualization Manager"]["Global Options"]["Fixed Frame"] == ros.world_frame
+    t = load_topics()
+    assert {t.seg_cam_topic, t.odometry_topic, t.sim_markers_topic, t.gt_lane_topic,
+            t.gt_cone_topic, t.cone_marker_topic} <= topics
+    assert cfg["Visualization Manager"]["Global Options"]["Fixed Frame"] == RosParams().world_frame
 
 
 def test_step_tolerates_float_noise_and_zero():

@@ -1,8 +1,9 @@
 """Topic names are given once: params/params_tesse.yaml (the course's) + params/topics.yaml
 (the package's), loaded by the launch files into every node that talks on topics.
 
-* no node's own YAML names a topic; the typed params have no topic-name defaults, so a
-  missing shared file fails at start-up naming the key; an unknown key still fails;
+* no node's own YAML names a topic; every node reads the names into one ``topics.Topics``
+  (``topics.read_topics``), which has no defaults, so a missing shared file fails at
+  start-up naming the key; an unknown key still fails;
 * every topic literal appears in exactly one place among params/*.yaml, launch/*.launch,
   src/ and scripts/ (string literals in code via ``ast``, docstrings excluded; YAML values;
   launch-file attribute values);
@@ -21,14 +22,10 @@ import xml.etree.ElementTree as ET
 import pytest
 
 from visual_servoing_tesse import node_params, topics
-from visual_servoing_tesse.config import PARAMS_DIR, ConfigError, from_mapping, load_yaml
-from visual_servoing_tesse.control.params import (LINE_FOLLOWER_YAML, PARKING_YAML,
-                                                  controller_params, load_controller_params)
-from visual_servoing_tesse.perception import load_perception_params, node_namespace
-from visual_servoing_tesse.robot import ROBOT_YAML
-from visual_servoing_tesse.sim.simulator import SHARED_TOPIC_KEYS, TopicParams, ros_section
-
-from test_launch_camera import private_tree
+from visual_servoing_tesse.config import PARAMS_DIR, ConfigError, load_yaml
+from visual_servoing_tesse.control.params import controller_params
+from visual_servoing_tesse.namespace import launch_namespace, private_tree
+from visual_servoing_tesse.perception import load_perception_params
 
 from paths import REPO
 SETUP = os.path.join(REPO, "catkin_ws", "devel", "setup.bash")
@@ -161,23 +158,33 @@ PERCEPTION = [(node_params.ConeDetectorNodeParams, "cone_detector.yaml"),
               (node_params.LineFinderNodeParams, "line_finder.yaml")]
 
 
+def namespace(yaml_name, **params):
+    """A node's namespace as its launch file fills it (the package's params)."""
+    return launch_namespace(yaml_name, params_dir=PARAMS_DIR, csv_path="", **params)
+
+
+def test_topic_names_are_declared_once():
+    """One dataclass holds the topic names (``topics.Topics``): no node's params class
+    re-declares one."""
+    from visual_servoing_tesse.control.params import NodeParams
+    from visual_servoing_tesse.sim.simulator import RosParams
+    for cls in [c for c, _ in PERCEPTION] + [NodeParams, RosParams]:
+        own = [f.name for f in dataclasses.fields(cls) if f.name.endswith("_topic")]
+        assert not own, f"{cls.__name__} re-declares {own}"
+
+
 @pytest.mark.parametrize("cls, name", PERCEPTION)
 def test_perception_topics_are_required_and_shared(cls, name):
-    """No topic default: each topic field is a shared key, and leaving it out fails."""
-    fields = {f.name: f for f in dataclasses.fields(cls)}
-    topic_fields = [k for k in fields if k.endswith("_topic")]
-    assert topic_fields
-    for key in topic_fields:
-        assert key in topics.SHARED_KEYS, key
-        assert fields[key].default is dataclasses.MISSING, key
-    ns = node_namespace(name, robot=load_yaml(ROBOT_YAML))
+    """No topic default: every shared key is read into ``topics``, leaving one out fails."""
+    ns = namespace(name)
     p = node_params.read_node_params(cls, ns)
-    shared = topics.load_topics()
-    for key in topic_fields:
-        assert getattr(p, key) == getattr(shared, key)
+    assert p.topics == topics.load_topics()
+    for key in topics.SHARED_KEYS:
         short = {k: v for k, v in ns.items() if k != key}
         with pytest.raises(ConfigError, match=f"missing required parameter '{key}'"):
             node_params.read_node_params(cls, short)
+    moved = node_params.read_node_params(cls, {**ns, "cone_px_topic": "/x"})   # a <param>
+    assert moved.topics.cone_px_topic == "/x"
     with pytest.raises(ConfigError, match=r"unknown parameter\(s\) \['cone_px_topc'\]"):
         node_params.read_node_params(cls, {**ns, "cone_px_topc": "/x"})
 
@@ -192,38 +199,47 @@ def test_camera_file_picks_the_topic_pair():
     assert rgb.homography.camera_info_topic == t.rgb_cam_info_topic
     zed = load_perception_params(camera="zed").cone_detector
     assert zed.image_topic.startswith("/zed/")          # the ZED file sets the course key
-    ns = node_namespace("cone_detector.yaml", robot=load_yaml(ROBOT_YAML), camera_topics="ir")
+    ns = namespace("cone_detector.yaml", camera_topics="ir")
     with pytest.raises(ConfigError, match="camera_topics must be one of"):
         node_params.read_node_params(node_params.ConeDetectorNodeParams, ns)
 
 
 def test_controller_topics_and_heartbeat_by_mode():
     t = topics.load_topics()
-    park = load_controller_params().node
-    line = load_controller_params(PARKING_YAML, LINE_FOLLOWER_YAML).node
+    park = controller_params(launch_namespace("parking.yaml", params_dir=PARAMS_DIR)).node
+    line = controller_params(launch_namespace("parking.yaml", "line_follower.yaml",
+                                              params_dir=PARAMS_DIR)).node
+    assert park.topics == line.topics == t
     assert park.heartbeat_topic == t.cone_heartbeat_topic
     assert line.heartbeat_topic == t.lane_heartbeat_topic
     assert park.target_topic == line.target_topic == t.cone_stamped_topic
-    assert (park.drive_topic, park.odometry_topic) == (t.drive_topic, t.odometry_topic)
-    assert (park.error_topic, park.cross_track_topic, park.phase_topic) == \
-        (t.parking_error_topic, t.cross_track_topic, t.phase_topic)
-    data = {**load_yaml(PARKING_YAML), "robot": load_yaml(ROBOT_YAML)}
+    assert park.error_topic == t.parking_error_topic
+    assert park.command_topic == t.drive_topic
+    assert dataclasses.replace(park, drive_watchdog=True).command_topic == \
+        t.controller_drive_topic
+    data = launch_namespace("parking.yaml", params_dir=PARAMS_DIR)
+    short = {k: v for k, v in data.items() if k != "cone_stamped_topic"}
     with pytest.raises(ConfigError, match="missing required parameter 'cone_stamped_topic'"):
-        controller_params(data)                       # parking.yaml alone: no topic names
-    shared = dataclasses.asdict(t)
-    assert controller_params({**shared, **data}) == load_controller_params()
+        controller_params(short)
+    offline = controller_params(short, topics=False)     # offline: no topic names at all
+    assert offline.node.topics is None
     with pytest.raises(ConfigError, match=r"unknown parameter\(s\) \['heartbeat_topic'\]"):
-        controller_params({**shared, **data, "heartbeat_topic": "/x"})
+        controller_params({**data, "heartbeat_topic": "/x"})
 
 
 def test_sim_topics_come_from_the_shared_files():
-    t = dataclasses.asdict(topics.load_topics())
-    assert set(SHARED_TOPIC_KEYS) == {f.name for f in dataclasses.fields(TopicParams)
-                                      if f.name.endswith("_topic")}
-    ros = load_yaml(os.path.join(PARAMS_DIR, "sim.yaml"))["ros"]
-    p = from_mapping(TopicParams, ros_section(ros, t))
-    for field, key in SHARED_TOPIC_KEYS.items():
-        assert getattr(p, field) == t[key]
+    """The simulator reads the same Topics; ``ros/<topic key>=...`` moves one (a fault)."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(
+        "tesse_sim_node", os.path.join(REPO, "scripts", "tesse_sim_node.py"))
+    sim_node = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(sim_node)
+    ns = launch_namespace("sim.yaml", params_dir=PARAMS_DIR)
+    assert sim_node.read_params(ns, [])["topics"] == topics.load_topics()
+    moved = sim_node.read_params(ns, ["ros/seg_cam_info_topic=/nowhere"])
+    assert moved["topics"].seg_cam_info_topic == "/nowhere"
+    with pytest.raises(ConfigError, match="camera_info_topic"):
+        sim_node.read_params(ns, ["ros/camera_info_topic=/nowhere"])
 
 
 def dump_params(package_dir, launch_file, *args):
@@ -265,8 +281,6 @@ def test_course_drive_topic_moves_controller_sim_teleop_dashboard(tmp_path):
     def ns(node):
         return private_tree(p, node)
     ctrl = ns("parking_controller")
-    assert controller_params(ctrl, ignore=("enabled",)).node.drive_topic == "/my_car/drive"
-    sim = ns("tesse_sim")
-    shared = {k: sim[k] for k in topics.SHARED_KEYS}
-    assert from_mapping(TopicParams, ros_section(sim["ros"], shared)).drive_topic == \
+    assert controller_params(ctrl, ignore=("enabled",)).node.topics.drive_topic == \
         "/my_car/drive"
+    assert topics.read_topics(ns("tesse_sim")).drive_topic == "/my_car/drive"
