@@ -56,7 +56,6 @@ import rospy
 import rospy.impl.simtime
 import rospy.rostime
 import tf2_ros
-import yaml
 from ackermann_msgs.msg import AckermannDriveStamped
 from geometry_msgs.msg import PointStamped, PoseStamped
 from nav_msgs.msg import Odometry, Path
@@ -68,57 +67,18 @@ from visualization_msgs.msg import MarkerArray
 from visual_servoing_tesse import config
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.ros.image import numpy_to_image
-from visual_servoing_tesse.robot import robot_from_mapping
 from visual_servoing_tesse.ros.node import shutting_down
 from visual_servoing_tesse.ros import sim_messages as msgs
 from visual_servoing_tesse.sim.schedule import Pacer, RateMeter, Schedule
 from visual_servoing_tesse.sim.simulator import RosParams, SimParams, Simulator
-from visual_servoing_tesse.topics import SHARED_KEYS, Topics, read_topics
-from visual_servoing_tesse.sim.renderer import CameraParams
-from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams
+from visual_servoing_tesse.sim.node_params import read_sim_params
+from visual_servoing_tesse.topics import Topics
 from visual_servoing_tesse.sim.tracks import make_track
-from visual_servoing_tesse.sim.vehicle import VehicleSimParams
-
-SECTIONS = {"sim": SimParams, "camera": CameraParams, "rgb_camera": RgbCameraParams,
-            "vehicle": VehicleSimParams, "ros": RosParams}
-
-
-def read_params(private: dict, overrides) -> dict:
-    """Typed params per section from the private namespace plus ``section/key=value`` args
-    (``ros/<topic key>=...``: a topic name, e.g. ``ros/seg_cam_info_topic=/nowhere``); the
-    topic names under ``topics``."""
-    data = {k: dict(v) if isinstance(v, dict) else v for k, v in private.items()}
-    if "robot" not in data:
-        raise config.ConfigError("~robot: missing (the launch file loads params/robot.yaml "
-                                 "into the node's ~robot)")
-    robot = robot_from_mapping(data.pop("robot"), where="~robot")
-    # the topic names: params_tesse.yaml and topics.yaml, loaded flat into ~ by sim.launch
-    shared = {k: data.pop(k) for k in SHARED_KEYS if k in data}
-    unknown = sorted(set(data) - set(SECTIONS))
-    if unknown:
-        raise config.ConfigError(f"~: unknown parameter section(s) {unknown}; "
-                                 f"known: {sorted(SECTIONS) + ['robot']}")
-    for arg in overrides:
-        key, sep, value = arg.partition("=")
-        section, _, name = key.partition("/")
-        if not sep or section not in SECTIONS or not name:
-            raise config.ConfigError(f"node argument {arg!r} is not section/key=value "
-                                     f"with a section in {sorted(SECTIONS)}")
-        value = yaml.safe_load(value) if value else ""
-        if section == "ros" and name in SHARED_KEYS:
-            shared[name] = value
-        else:
-            data.setdefault(section, {})[name] = value
-    out = {name: config.from_mapping(cls, data.get(name, {}), where=f"~{name}")
-           for name, cls in SECTIONS.items()}
-    out["robot"] = robot
-    out["topics"] = read_topics(shared)
-    return out
 
 
 class SimNode:
     def __init__(self):
-        params = read_params(rospy.get_param("~", {}), rospy.myargv(sys.argv)[1:])
+        params = read_sim_params(rospy.get_param("~", {}), rospy.myargv(sys.argv)[1:])
         self.p: SimParams = params["sim"]
         self.ros: RosParams = params["ros"]
         self.topics: Topics = params["topics"]

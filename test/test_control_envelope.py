@@ -42,7 +42,7 @@ def test_the_safety_facts_are_robot_yamls_and_parking_yaml_cannot_override_them(
     assert not ROBOT_FACTS & set(load_yaml(PARKING_YAML))
     for key, value in (("max_decel", 20.0), ("reaction_time", 0.05), ("top_speed", 30.0)):
         with pytest.raises(ConfigError, match=f"{key}.*robot.yaml"):
-            controller_params({**data, key: value}, ignore=("drive_topic",))
+            controller_params({**data, key: value}, topics=False)
         with pytest.raises(ConfigError, match="robot.yaml"):
             load_controller_params(PARKING_YAML, **{key: value})
     # another robot's facts reach the envelope

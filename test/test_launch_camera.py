@@ -196,8 +196,8 @@ def test_every_controller_drives_through_the_watchdog(launch_file, args):
     p = params(launch_file, *args)
     ctrl = controller_params(private_tree(p, "parking_controller"), ignore=("enabled",)).node
     wd = watchdog_setup(private_tree(p, "drive_watchdog"))
-    assert ctrl.command_topic == wd.input_topic != ctrl.drive_topic
-    assert wd.output_topic == ctrl.drive_topic
+    assert ctrl.command_topic == wd.input_topic != ctrl.topics.drive_topic
+    assert wd.output_topic == ctrl.topics.drive_topic
     assert wd.timeout == default_robot().safety.command_hold
     with open(os.path.join(REPO, "launch", "parking_controller.launch")) as handle:
         text = handle.read()

@@ -229,17 +229,16 @@ def test_controller_topics_and_heartbeat_by_mode():
 
 def test_sim_topics_come_from_the_shared_files():
     """The simulator reads the same Topics; ``ros/<topic key>=...`` moves one (a fault)."""
-    import importlib.util
-    spec = importlib.util.spec_from_file_location(
-        "tesse_sim_node", os.path.join(REPO, "scripts", "tesse_sim_node.py"))
-    sim_node = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(sim_node)
+    from visual_servoing_tesse.sim.node_params import read_sim_params
     ns = launch_namespace("sim.yaml", params_dir=PARAMS_DIR)
-    assert sim_node.read_params(ns, [])["topics"] == topics.load_topics()
-    moved = sim_node.read_params(ns, ["ros/seg_cam_info_topic=/nowhere"])
+    assert read_sim_params(ns, [])["topics"] == topics.load_topics()
+    moved = read_sim_params(ns, ["ros/seg_cam_info_topic=/nowhere"])
     assert moved["topics"].seg_cam_info_topic == "/nowhere"
     with pytest.raises(ConfigError, match="camera_info_topic"):
-        sim_node.read_params(ns, ["ros/camera_info_topic=/nowhere"])
+        read_sim_params(ns, ["ros/camera_info_topic=/nowhere"])
+    short = {k: v for k, v in ns.items() if k != "rtf_topic"}
+    with pytest.raises(ConfigError, match="missing required parameter 'rtf_topic'"):
+        read_sim_params(short, [])
 
 
 def dump_params(package_dir, launch_file, *args):

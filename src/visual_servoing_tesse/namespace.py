@@ -41,15 +41,16 @@ def merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> Dict[str, Any]:
 
 
 def launch_namespace(*yaml_names: str, params_dir: str, camera: Optional[str] = None,
-                     robot: bool = True, **params: Any) -> Dict[str, Any]:
+                     with_robot: bool = True, **params: Any) -> Dict[str, Any]:
     """The private namespace a launch file gives a node: ``params_dir``'s params_tesse.yaml
     and topics.yaml, then ``yaml_names`` (e.g. ``"parking.yaml", "line_follower.yaml"``),
-    robot.yaml into ``robot`` (when ``robot``), the camera file of ``camera`` (None: none),
-    then ``params`` (a ``<param>``: a key ``a/b`` sets ``ns["a"]["b"]``)."""
+    robot.yaml into ``robot`` (when ``with_robot``), the camera file of ``camera`` (None:
+    none), then ``params`` (a ``<param>``: a key ``a/b`` sets ``ns["a"]["b"]``; ``robot=``
+    replaces the robot description)."""
     ns: Dict[str, Any] = {}
     for name in SHARED_FILES + yaml_names:
         ns = merge(ns, load_yaml(os.path.join(params_dir, name)))
-    if robot:
+    if with_robot:
         ns["robot"] = load_yaml(os.path.join(params_dir, "robot.yaml"))
     if camera is not None:
         ns = merge(ns, load_yaml(camera_file(camera, params_dir)))
