@@ -10,11 +10,10 @@ import subprocess
 import pytest
 import yaml
 
-from visual_servoing_tesse.control.params import CAMERA_FILE_KEYS, CAMERA_TOPICS, \
-    controller_params
+from visual_servoing_tesse.control.params import controller_params
 from visual_servoing_tesse.namespace import private_tree
-from visual_servoing_tesse.node_params import CAMERA_KEYS
-from visual_servoing_tesse.node_params import CAMERA_TOPICS as PERCEPTION_CAMERA_TOPICS
+from visual_servoing_tesse.namespace import CAMERA_KEYS
+from visual_servoing_tesse.topics import SHARED_KEYS
 
 from paths import REPO
 SETUP = os.path.join(REPO, "catkin_ws", "devel", "setup.bash")
@@ -103,6 +102,10 @@ def test_the_controller_watches_the_launch_files_camera(launch_file, camera, top
     assert node.topics.cone_topic == "/relative_cone"
 
 
-def test_camera_file_keys_match_the_perception_nodes():
-    assert set(CAMERA_FILE_KEYS) == set(CAMERA_KEYS)
-    assert tuple(CAMERA_TOPICS) == tuple(PERCEPTION_CAMERA_TOPICS)
+def test_camera_file_keys_are_the_declared_ones():
+    """Every camera file holds only ``namespace.CAMERA_KEYS`` (and topic names), which the
+    perception nodes and the controller both accept."""
+    for camera in ("seg", "rgb", "zed"):
+        with open(os.path.join(REPO, "params", f"camera_{camera}.yaml")) as handle:
+            data = yaml.safe_load(handle)
+        assert set(data) - set(SHARED_KEYS) <= set(CAMERA_KEYS), camera

@@ -21,6 +21,17 @@ CAMERAS = ("seg", "rgb", "zed")
 #: The files every node gets first (params_tesse.yaml: the course's; topics.yaml: ours).
 SHARED_FILES = ("params_tesse.yaml", "topics.yaml")
 
+#: Keys of the camera files, which the launch files load into every perception node after
+#: its own YAML (each node takes those it has) and into the controller (for
+#: ``camera_topics``: its camera watchdog's image topic).
+CAMERA_KEYS = ("camera", "camera_topics", "detector_mode", "color_detector", "lane_mask",
+               "paint", "hood_top")
+
+#: ``camera_topics`` values: the image and camera_info keys a camera file picks
+#: (seg_cam: params_tesse.yaml's seg_cam_topic / seg_cam_info_topic; rgb_cam: topics.yaml's
+#: rgb_cam_topic / rgb_cam_info_topic)
+CAMERA_TOPICS = ("seg_cam", "rgb_cam")
+
 
 def camera_file(camera: str, params_dir: str) -> str:
     """params/camera_<camera>.yaml; ValueError for a camera the launch files do not know."""

@@ -20,6 +20,7 @@ from typing import Any, Dict, Mapping, Optional, Type, TypeVar
 
 from visual_servoing_tesse.config import ConfigError, field, from_mapping
 from visual_servoing_tesse.geometry.camera import CameraMount
+from visual_servoing_tesse.namespace import CAMERA_KEYS, CAMERA_TOPICS
 from visual_servoing_tesse.preview import PreviewParams
 from visual_servoing_tesse.robot import ConeDims, robot_from_mapping
 from visual_servoing_tesse.topics import SHARED_KEYS, Topics, read_topics
@@ -40,16 +41,6 @@ COLOR_ORDERS = ("auto", "as_labelled")
 #: topics.yaml (topics.SHARED_KEYS), and csv_path (all three launch files pass it, whether
 #: the node needs the label map or not).
 COMMON_KEYS = SHARED_KEYS + ("csv_path",)
-
-#: Keys of the camera files (params/camera_<seg|rgb|zed>.yaml), which the launch files load
-#: into every perception node after its own YAML: each node takes those it has.
-CAMERA_KEYS = ("camera", "camera_topics", "detector_mode", "color_detector", "lane_mask",
-               "paint", "hood_top")
-
-#: ``camera_topics`` values: the image and camera_info keys a camera file picks
-#: (seg_cam: params_tesse.yaml's seg_cam_topic / seg_cam_info_topic; rgb_cam: topics.yaml's
-#: rgb_cam_topic / rgb_cam_info_topic)
-CAMERA_TOPICS = ("seg_cam", "rgb_cam")
 
 #: ``detector_mode`` values of cone_detector: the seg label's color, or Module 1's color
 #: segmentation on a color camera

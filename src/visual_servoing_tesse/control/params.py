@@ -21,15 +21,8 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 
 from ..config import PARAMS_DIR, ConfigError, field, from_mapping, load_yaml
 from ..robot import SEG_CAM, Robot, VehicleParams, default_robot, robot_from_mapping
+from ..namespace import CAMERA_KEYS, CAMERA_TOPICS
 from ..topics import SHARED_KEYS, Topics, read_topics
-
-#: The camera files' keys (params/camera_<seg|rgb|zed>.yaml, node_params.CAMERA_KEYS): the
-#: launch files load one into the controller's namespace too, for ``camera_topics`` and the
-#: camera's image topic (the watchdog without a heartbeat); the rest is the perception's.
-CAMERA_FILE_KEYS = ("camera", "camera_topics", "detector_mode", "color_detector", "lane_mask",
-                    "paint", "hood_top")
-#: ``camera_topics`` values (node_params.CAMERA_TOPICS)
-CAMERA_TOPICS = ("seg_cam", "rgb_cam")
 
 #: The parking controller's parameter file (line following loads it, then its overrides).
 PARKING_YAML = os.path.join(PARAMS_DIR, "parking.yaml")
@@ -375,7 +368,7 @@ def _build(data: Mapping[str, Any], where: str, ignore: tuple, vehicle: VehicleP
             if f.name not in FROM_ROBOT and f.name != "topics":
                 names[f.name] = part
     unknown = sorted(set(data) - set(names) - set(ignore) - set(SHARED_KEYS)
-                     - set(CAMERA_FILE_KEYS))
+                     - set(CAMERA_KEYS))
     if unknown:
         robot = sorted(set(unknown) & FROM_ROBOT)
         note = f" ({robot}: the robot's, in params/robot.yaml)" if robot else ""
