@@ -431,7 +431,7 @@ def start_line(p: ControllerParams) -> str:
     node = p.node
     if node.mode == "line_follow":
         return (f"mode line_follow, {node.rate:.0f} Hz, speed {p.line.line_speed:.1f} m/s; "
-                f"cross-track estimate on {node.cross_track_topic}")
+                f"cross-track estimate on {node.topics.cross_track_topic}")
     return (f"mode {node.mode}, {node.rate:.0f} Hz, target: cone {p.parking.target_gap:.2f} m "
             f"ahead of the front bumper (target_gap), {p.target_distance:.2f} m from "
             f"base_link_gt; never nearer than {p.safety.min_clearance:.2f} m to the cone, "
