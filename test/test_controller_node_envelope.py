@@ -9,9 +9,12 @@ from control_helpers import RecordingLog
 
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.inputs import ControllerInputs
-from visual_servoing_tesse.control.params import load_controller_params, reconfigured, start_line
+from visual_servoing_tesse.config import PARAMS_DIR
+from visual_servoing_tesse.control.params import controller_params, reconfigured, start_line
+from visual_servoing_tesse.namespace import launch_namespace
 
-PARAMS = load_controller_params()
+#: the node's params, its topic names included (as parking_controller.launch loads them)
+PARAMS = controller_params(launch_namespace("parking.yaml", params_dir=PARAMS_DIR))
 
 
 def inputs():

@@ -104,8 +104,8 @@ def inputs(mode="parking"):
     """ControllerInputs over a recording controller; its log in ``.log``."""
     node = types.SimpleNamespace(
         mode=mode, max_stamp_age=0.5, measurement_latency=0.1,
-        heartbeat_topic="/cone_detector/heartbeat", odometry_topic="/tesse/odom",
-        target_topic="/relative_cone_stamped", cone_topic="/relative_cone")
+        heartbeat_topic="/cone_detector/heartbeat", target_topic="/relative_cone_stamped",
+        topics=types.SimpleNamespace(odometry_topic="/tesse/odom", cone_topic="/relative_cone"))
     params = types.SimpleNamespace(node=node, safety=types.SimpleNamespace(
         cone_radius=0.15, max_cone_range=30.0))
     return ControllerInputs(FakeController(), params, RecordingLog(), NAME, threading.Lock())
