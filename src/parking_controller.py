@@ -19,11 +19,12 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import Float32, Header, String
 
 from visual_servoing_tesse.config import ConfigError
+from visual_servoing_tesse.control.command import Status
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.inputs import ControllerInputs
-from visual_servoing_tesse.control.params import controller_params, reconfigured, start_line
+from visual_servoing_tesse.control.params import controller_params, reconfigured
 from visual_servoing_tesse.control.status_log import StatusLog
-from visual_servoing_tesse.msg import LaneLine, cone_location, parking_error
+from visual_servoing_tesse.msg import cone_location, parking_error
 from visual_servoing_tesse.ros.image import serialized_stamp
 from visual_servoing_tesse.ros.msgs import DriveTopic, odometry_to_pose
 from visual_servoing_tesse.ros.node import (RosLog, guard_timer, parking_reconfigure_server,
@@ -39,9 +40,10 @@ class ParkingControllerNode:
         self.name = rospy.get_name()
         self.lock = threading.Lock()
         self.controller = Controller(self.params)
+        mode = self.controller.mode     # control.modes: what the mode does differently
         log = RosLog()
         self.inputs = ControllerInputs(self.controller, self.params, log, self.name, self.lock)
-        self.status_log = StatusLog(self.name, log)
+        self.status_log = StatusLog(self.name, log, mode)
         self.last_phase = None
         self.stopping = False       # stop_car ran: no more ticks
         # dynamic_reconfigure ``enabled`` false releases it (paused)
@@ -51,7 +53,7 @@ class ParkingControllerNode:
         self.phase_pub = rospy.Publisher(node.phase_topic, String, queue_size=1, latch=True)
         self.reaction_pub = rospy.Publisher("~reaction_time", Float32, queue_size=10)
         self.cross_track_pub = (rospy.Publisher(node.cross_track_topic, Float32, queue_size=10)
-                                if node.mode == "line_follow" else None)
+                                if mode.follows_lane else None)
         rospy.on_shutdown(self.stop_car)
         self.target_sub = rospy.Subscriber(node.target_topic, PointStamped, self.on_target,
                                            queue_size=1)
@@ -59,10 +61,9 @@ class ParkingControllerNode:
         rospy.Subscriber(node.cone_topic, cone_location, self.on_course_target, queue_size=1)
         self.image_sub = rospy.Subscriber(node.image_topic, rospy.AnyMsg, self.on_image,
                                           queue_size=1, buff_size=2 ** 24)
-        source = node.cone_px_topic if node.mode == "parking" else node.lane_line_topic
+        source = node.lane_line_topic if mode.follows_lane else node.cone_px_topic
         if source:
-            rospy.Subscriber(source, PointStamped if node.mode == "parking" else LaneLine,
-                             self.on_course_source, queue_size=5)
+            rospy.Subscriber(source, rospy.AnyMsg, self.on_course_source, queue_size=5)
         rospy.Subscriber(node.odometry_topic, Odometry, self.on_odom, queue_size=5)
         rospy.Subscriber(node.heartbeat_topic, Header, self.on_heartbeat, queue_size=5)
         if node.cone_size_topic:
@@ -72,7 +73,7 @@ class ParkingControllerNode:
         self.drive.publish(0.0, 0.0)
         # reset=True: a clock that jumps back (restarted simulator) must not kill the timer
         self.timer = rospy.Timer(rospy.Duration(1.0 / node.rate), self.tick, reset=True)
-        rospy.loginfo("%s: %s", self.name, start_line(self.params))
+        rospy.loginfo("%s: %s", self.name, mode.start_line(self.params))
 
     # --- live parameters
     def on_reconfigure(self, config, _level):
@@ -116,8 +117,8 @@ class ParkingControllerNode:
         self.inputs.course_target(float(msg.x_pos), float(msg.y_pos), rospy.get_time(),
                                   self.target_sub.get_num_connections() > 0)
 
-    def on_course_source(self, msg):
-        self.inputs.course_source(msg.header.stamp.to_sec(), rospy.get_time())
+    def on_course_source(self, msg):    # rospy.AnyMsg: only the header's stamp is read
+        self.inputs.course_source(serialized_stamp(msg._buff) or 0.0, rospy.get_time())
 
     def on_image(self, msg):
         """A camera image (rospy.AnyMsg: not deserialised; only its stamp is read)."""
@@ -175,12 +176,11 @@ class ParkingControllerNode:
         node = self.params.node
         self.status_log.envelope(out, note, 1.0 / node.rate + self.params.safety.command_hold)
         e = out.errors
-        if e is not None and all(math.isfinite(v) for v in (e.x_error, e.y_error,
-                                                              e.distance_error)):
+        if e is not None and all(map(math.isfinite, (e.x_error, e.y_error, e.distance_error))):
             self.error_pub.publish(parking_error(e.x_error, e.y_error, e.distance_error))
         if cte is not None and math.isfinite(cte):
             self.cross_track_pub.publish(Float32(cte))
-        if out.status == "clock_jump":
+        if out.status == Status.CLOCK_JUMP:
             self.inputs.clock_jump()
             rospy.logwarn("%s: the clock went back (simulator restarted?): tracker, odometry "
                           "and watchdogs restarted", self.name)

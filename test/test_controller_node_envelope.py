@@ -9,7 +9,7 @@ from control_helpers import RecordingLog
 
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.inputs import ControllerInputs
-from visual_servoing_tesse.control.params import load_controller_params, reconfigured, start_line
+from visual_servoing_tesse.control.params import load_controller_params, reconfigured
 
 PARAMS = load_controller_params()
 
@@ -49,4 +49,5 @@ def test_a_refused_change_writes_the_live_value_back():
 
 
 def test_start_line_names_the_mode_and_the_target():
-    assert start_line(PARAMS).startswith(f"mode parking, {PARAMS.node.rate:.0f} Hz, target: cone ")
+    line = Controller(PARAMS).mode.start_line(PARAMS)
+    assert line.startswith(f"mode parking, {PARAMS.node.rate:.0f} Hz, target: cone ")

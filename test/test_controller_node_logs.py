@@ -8,33 +8,35 @@ import types
 import pytest
 from control_helpers import RecordingLog
 
-from visual_servoing_tesse.control.inputs import ControllerInputs, ground_contact_to_centre
+from visual_servoing_tesse.control.command import Status
+from visual_servoing_tesse.control.inputs import ControllerInputs
+from visual_servoing_tesse.control.modes import ground_contact_to_centre, mode_of
 from visual_servoing_tesse.control.status_log import StatusLog
 from visual_servoing_tesse.geometry.pose import odometry_pose
 
 NAME = "/parking_controller"
 
 
-def node_params(mode):
-    return types.SimpleNamespace(mode=mode, target_timeout=0.5, heartbeat_topic="/hb",
-                                 target_topic="/relative_cone_stamped", image_topic="/img")
+NODE = types.SimpleNamespace(target_timeout=0.5, heartbeat_topic="/hb",
+                             target_topic="/relative_cone_stamped", image_topic="/img")
+OK, NO_IMAGE, NO_TARGET = Status.OK, Status.NO_IMAGE, Status.NO_TARGET
 
 
 def run(mode, events):
     log = RecordingLog()
-    status_log = StatusLog(NAME, log)
+    status_log = StatusLog(NAME, log, mode_of(mode))
     for now, status in events:
-        status_log.status(now, status, node_params(mode))
+        status_log.status(now, status, NODE)
     return [(lv, t) for lv, t, _ in log.lines]
 
 
 def test_line_follow_start_up_is_info_and_the_lane_end_is_logged_once():
-    events = [(0.1 * i, "no_image") for i in range(5)] + \
-             [(0.5 + 0.1 * i, "no_target") for i in range(5)] + \
-             [(1.0 + 0.05 * i, "ok") for i in range(100)] + \
-             [(6.0 + 0.05 * i, "no_target") for i in range(10)] + \
-             [(6.5 + 0.05 * i, "ok") for i in range(10)] + \
-             [(7.0 + 0.05 * i, "no_target") for i in range(100)]
+    events = [(0.1 * i, NO_IMAGE) for i in range(5)] + \
+             [(0.5 + 0.1 * i, NO_TARGET) for i in range(5)] + \
+             [(1.0 + 0.05 * i, OK) for i in range(100)] + \
+             [(6.0 + 0.05 * i, NO_TARGET) for i in range(10)] + \
+             [(6.5 + 0.05 * i, OK) for i in range(10)] + \
+             [(7.0 + 0.05 * i, NO_TARGET) for i in range(100)]
     assert run("line_follow", events) == [
         ("INFO", "/parking_controller: waiting for the first usable camera frame on /hb (or, while "
          "none has come, an image on /img)"),
@@ -46,21 +48,21 @@ def test_line_follow_start_up_is_info_and_the_lane_end_is_logged_once():
 
 
 def test_a_lane_back_in_view_after_its_end_is_info():
-    events = [(0.0, "ok")] + [(0.1 + 0.1 * i, "no_target") for i in range(30)] + [(3.5, "ok")]
+    events = [(0.0, OK)] + [(0.1 + 0.1 * i, NO_TARGET) for i in range(30)] + [(3.5, OK)]
     assert run("line_follow", events)[-1] == (
         "INFO", "/parking_controller: lane line back in view: following again")
 
 
 def test_parking_cone_lost_after_seen_is_a_warning():
-    assert run("parking", [(0.0, "no_target"), (0.1, "no_target"), (0.2, "ok"),
-                           (0.3, "no_target")]) == [
+    assert run("parking", [(0.0, NO_TARGET), (0.1, NO_TARGET), (0.2, OK),
+                           (0.3, NO_TARGET)]) == [
         ("INFO", "/parking_controller: waiting for the first cone on /relative_cone_stamped"),
         ("WARN", "/parking_controller: stopped: no_target")]
 
 
 def test_the_envelope_log_warns_an_adopted_braking_and_a_grown_reaction_time():
     log = RecordingLog()
-    status_log = StatusLog(NAME, log)
+    status_log = StatusLog(NAME, log, mode_of("parking"))
     ok = types.SimpleNamespace(reaction_time=0.25, speed_limit=2.0, law_speed=1.0)
     status_log.envelope(ok, "observed braking 2.00 +- 0.01 m/s^2 ...", nominal=0.25)
     assert log.texts() == ["/parking_controller: observed braking 2.00 +- 0.01 m/s^2 ..."]
@@ -76,7 +78,8 @@ def test_the_envelope_log_warns_an_adopted_braking_and_a_grown_reaction_time():
 
 # --- inputs that must not pass silently, nor count (issue 22)
 class FakeController:
-    def __init__(self):
+    def __init__(self, mode):
+        self.mode = mode_of(mode)
         self.frames, self.odometry, self.targets, self.sources = [], [], [], []
         self.hold_hidden = False
         self.safety = types.SimpleNamespace(cone_radius=0.15)
@@ -108,7 +111,7 @@ def inputs(mode="parking"):
         target_topic="/relative_cone_stamped", cone_topic="/relative_cone")
     params = types.SimpleNamespace(node=node, safety=types.SimpleNamespace(
         cone_radius=0.15, max_cone_range=30.0))
-    return ControllerInputs(FakeController(), params, RecordingLog(), NAME, threading.Lock())
+    return ControllerInputs(FakeController(mode), params, RecordingLog(), NAME, threading.Lock())
 
 
 def test_nan_odometry_is_dropped_with_a_throttled_warning():

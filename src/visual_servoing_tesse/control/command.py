@@ -3,11 +3,15 @@
 ``DriveCommand`` becomes an ``ackermann_msgs/AckermannDriveStamped`` (speed,
 steering_angle); ``ControlErrors`` becomes the course's ``/parking_error``. Each law's
 module says how it fills the errors (``parking.parking_errors``,
-``pure_pursuit.line_follow_errors``).
+``pure_pursuit.line_follow_errors``). ``ControlOutput`` is one controller tick's result,
+``Status`` why its command is what it is.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from enum import Enum
+from typing import Optional, Tuple
 
 
 @dataclass(frozen=True)
@@ -37,3 +41,29 @@ class ControlErrors:
     x_error: float
     y_error: float
     distance_error: float
+
+
+class Status(str, Enum):
+    """Why a tick's command is what it is; the value is the word the logs show."""
+    OK = "ok"
+    NO_IMAGE = "no_image"                 # no usable camera frame for image_timeout
+    NO_TARGET = "no_target"               # no cone / lookahead point to drive to
+    CLOCK_JUMP = "clock_jump"             # time went back: everything restarted
+    CONTROLLER_STOPPED = "controller_stopped"   # offline loop: the controller is stopped
+
+    def __str__(self) -> str:
+        return self.value
+
+
+@dataclass(frozen=True)
+class ControlOutput:
+    """One tick's result: the command, the errors to publish and why (for logs/plots)."""
+    command: DriveCommand
+    errors: Optional[ControlErrors]
+    phase: str
+    status: Status
+    target: Optional[Tuple[float, float]]      # the point the law used, base_link_gt [m]
+    speed_limit: float = math.inf              # [m/s] the safety envelope's forward cap
+    law_speed: float = 0.0                     # [m/s] what the law asked before the envelope
+    reaction_time: float = math.nan            # [s] t_r the envelope used (binding obstacle)
+    max_decel: float = math.nan                # [m/s^2] braking it planned with

@@ -16,24 +16,25 @@ number, and commands zero speed when
   the car starts over from what it sees next.
 
 Absurd measurements (non-finite, or farther than ``max_cone_range``) are dropped.
-Times are seconds on one clock (ROS time in the node, simulated time offline).
+Times are seconds on one clock (ROS time in the node, simulated time offline). What the
+two modes do differently (the target, the law, its errors, what bounds the envelope) is
+their mode object's (``control.modes``, ``Controller.mode``).
 """
 from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
 from typing import Optional, Tuple
 
 from ..geometry.pose import Pose2D
-from .command import ControlErrors, DriveCommand
+from .command import ControlOutput, DriveCommand, Status
 from .line_errors import SeenLane
+from .modes import mode_of
 from .params import ControllerParams
-from .parking import ParkingState, Phase, parking_errors, parking_law, search_command
-from .pure_pursuit import line_follow_errors, line_follow_law
+from .parking import ParkingState, Phase
 from .braking import BrakingMonitor
 from .memory import ConeMemory, sigma
-from .safety import Timing, envelope_limit, limit_speed
+from .safety import Timing, limit_speed
 from .tracker import ConeTracker, OdometryHistory
 from .watchdog import RecentMax, Watchdog
 
@@ -53,20 +54,6 @@ SOURCE_AHEAD = 0.1
 COURSE_SOURCES = 8
 
 
-@dataclass(frozen=True)
-class ControlOutput:
-    """One tick's result: the command, the errors to publish and why (for logs/plots)."""
-    command: DriveCommand
-    errors: Optional[ControlErrors]
-    phase: str
-    status: str                                # "ok", "no_image", "no_target", ...
-    target: Optional[Tuple[float, float]]      # the point the law used, base_link_gt [m]
-    speed_limit: float = math.inf              # [m/s] the safety envelope's forward cap
-    law_speed: float = 0.0                     # [m/s] what the law asked before the envelope
-    reaction_time: float = math.nan            # [s] t_r the envelope used (binding obstacle)
-    max_decel: float = math.nan                # [m/s^2] braking it planned with
-
-
 def _finite(v: float) -> float:
     return v if math.isfinite(v) else 0.0
 
@@ -76,6 +63,7 @@ class Controller:
 
     def __init__(self, params: ControllerParams):
         self.params = params
+        self.mode = mode_of(params.node.mode)     # control.modes: what the mode does
         self.tracker = ConeTracker(params.tracker)
         self.odometry = OdometryHistory(span=2.0)
         self.images = Watchdog(params.node.image_timeout)
@@ -101,6 +89,7 @@ class Controller:
     def set_params(self, params: ControllerParams) -> None:
         """Swap parameters live (dynamic_reconfigure); the tracker's estimate is kept."""
         self.params = params
+        self.mode = mode_of(params.node.mode)
         self.tracker.params = params.tracker
         self.images.timeout = params.node.image_timeout
         self.memory.gate_sigma = params.tracker.gate_sigma
@@ -208,19 +197,7 @@ class Controller:
         if now >= t:
             self.latencies.add(now, now - t)
         self._raw = (t, x, y)
-        pose = self._pose_at(t)
-        if self.params.node.mode == "line_follow":
-            if pose is not None:
-                wx, wy = pose.point_to_world(x, y)
-                self._line_world = (t, wx, wy)
-            return True
-        if pose is None:
-            return True
-        before = (self.tracker.inits, self.tracker.mean, self.tracker.cov, self.tracker.count)
-        ok = self.tracker.update(t, pose, x, y)
-        if self.tracker.inits != before[0] and before[1] is not None:
-            self.memory.end_track(*before[1:])     # re-initialised: the old track ends
-        return ok
+        return self.mode.measure(self, t, x, y, self._pose_at(t))
 
     def on_course_source(self, t_image: float, arrival: float) -> None:
         """A stamped input of the course's converter arrived (its /relative_cone_px or
@@ -263,8 +240,7 @@ class Controller:
         not the ground contact, and its ground point is farther than the cone (fed to the
         tracker it pulled the estimate forward: the car drove to 0.14 m of the cone's
         surface). The tracker keeps the cone meanwhile (``_lost``)."""
-        if self.params.node.mode == "parking" and self.hold_hidden and \
-                math.hypot(x, y) <= self.params.tracker.hidden_range:
+        if self.mode.drops_course_target(self, x, y):
             return False
         t = self.course_time(arrival)
         if t is None:
@@ -277,25 +253,6 @@ class Controller:
         return self.seen_lane.update(self._line_world, self._pose_at(now))
 
     # ------------------------------------------------------------------ the tick
-    def _target(self, now: float) -> Optional[Tuple[float, float]]:
-        """The target in the car's current frame, or None."""
-        node = self.params.node
-        pose = self._pose_at(now)
-        if node.mode == "line_follow":
-            if self._raw is None or now - self._raw[0] > node.target_timeout:
-                return None
-            if pose is not None and self._line_world is not None:
-                return pose.point_to_base(self._line_world[1], self._line_world[2])
-            return self._raw[1], self._raw[2]
-        if pose is not None and not self._lost(now, pose):
-            return self.tracker.relative(pose)
-        if self.tracker.has_estimate and self._lost(now, pose):
-            self._end_track()
-            self.tracker.reset()
-        if self._raw is not None and now - self._raw[0] <= node.target_timeout:
-            return self._raw[1], self._raw[2]   # no odometry: only a fresh measurement
-        return None
-
     def _lost(self, now: float, pose: Optional[Pose2D]) -> bool:
         """The tracker lost the cone, unless ``hold_hidden`` and it is estimated within
         ``hidden_range`` (its base under the hood, where a ground-contact detector sees it
@@ -342,7 +299,7 @@ class Controller:
                             max(0.0, now - latest[0]), 0.0))
             else:
                 out.append((x, y, max(0.0, now - t), 0.0))   # uncorrected: as old as it is
-        if not out and target is None and self.params.node.mode == "parking":
+        if not out and target is None:
             s = self.safety
             seen_after = self.frame_gaps.value() + self.latencies.value()
             out.append((s.nearest_ground + s.cone_radius, 0.0, seen_after, 0.0))
@@ -369,22 +326,8 @@ class Controller:
         return self._envelope(now, target, steer)[0]
 
     def _envelope(self, now: float, target, steer: float = 0.0) -> Tuple[float, float]:
-        p = self.params
         steer = max(abs(self.state.steer_now), abs(_finite(steer)))
-        if p.node.mode == "line_follow":
-            free = math.hypot(*target) if target is not None else 0.0
-            age = 0.0
-            if self._raw is not None:
-                latest = self.odometry.latest()
-                age = now - (latest[0] if latest is not None and self._line_world is not None
-                             else self._raw[0])
-            return envelope_limit((), p.vehicle, self.safety,
-                                  self.timing(max(0.0, age), now), free_road=free,
-                                  road_age=max(0.0, age))
-        obstacles = self._obstacles(now, target)
-        oldest = max((o[2] for o in obstacles), default=0.0)
-        return envelope_limit(obstacles, p.vehicle, self.safety, self.timing(oldest, now),
-                              steer=steer)
+        return self.mode.envelope(self, now, target, steer)
 
     def step(self, now: float) -> ControlOutput:
         """The command for time ``now`` (call at the control rate)."""
@@ -392,7 +335,7 @@ class Controller:
             self.restart()
             self.clock_jumps += 1
             return ControlOutput(DriveCommand(0.0, self.state.steer_now), None, "idle",
-                                 "clock_jump", None, 0.0, 0.0)
+                                 Status.CLOCK_JUMP, None, 0.0, 0.0)
         if self._last_step is not None:
             self.periods.add(now, max(0.0, now - self._last_step))
         out = self._decide(now)
@@ -412,34 +355,10 @@ class Controller:
                              t_r, self.safety.max_decel)
 
     def _decide(self, now: float) -> ControlOutput:
-        p = self.params
-        target = self._target(now)
-        errors = None
-        if target is not None:
-            if p.node.mode == "line_follow":
-                errors = line_follow_errors(target[0], target[1])
-            else:
-                errors = parking_errors(target[0], target[1], p.target_distance)
+        """The mode's target, errors and law; zero speed while the camera is silent."""
+        target = self.mode.target(self, now)
+        errors = None if target is None else self.mode.errors(target, self.params)
         if not self.images.alive(now):
             return ControlOutput(DriveCommand(0.0, self.state.steer_now), errors,
-                                 self.state.phase.value, "no_image", target)
-        if p.node.mode == "line_follow":
-            # the car's distance to the seen line, once it drives where that line was seen
-            offset = self.cross_track(now)
-            if not self.seen_lane.covers(self._pose_at(now)):
-                offset = None
-            cmd = None if target is None else line_follow_law(
-                target[0], target[1], p.vehicle, p.line, offset)
-            if cmd is None:
-                return ControlOutput(DriveCommand(0.0, self.state.steer_now), errors, "idle",
-                                     "no_target", target)
-            return ControlOutput(cmd, errors, "follow", "ok", target)
-        if target is None:
-            cmd = search_command(p.parking)
-            phase = Phase.SEARCH if cmd.speed != 0.0 else Phase.IDLE
-            self.state = ParkingState(phase, self.state.steer_now)
-            return ControlOutput(cmd, None, phase.value, "no_target", None)
-        if self.state.phase in (Phase.IDLE, Phase.SEARCH):
-            self.state = ParkingState(Phase.APPROACH, self.state.steer_now)
-        cmd, self.state = parking_law(target[0], target[1], self.state, p.vehicle, p.parking)
-        return ControlOutput(cmd, errors, self.state.phase.value, "ok", target)
+                                 self.state.phase.value, Status.NO_IMAGE, target)
+        return self.mode.law(self, target, errors, now)

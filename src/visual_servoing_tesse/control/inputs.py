@@ -6,31 +6,20 @@ and ``warn(text, every=None, key=None)``, ``every`` [s] throttling per ``key``).
   (``clock_skew.StampFreshness``), by its arrival minus ``measurement_latency`` while the
   skew is learned or the stamp unset; a stale one (or one from the future) is dropped.
 - The course's /relative_cone (``course_target``, no header) drives only while no stamped
-  target was ever seen or is published; a course converter maps the cone's ground contact,
-  so in parking its centre is a base radius farther along the ray. It is dated by its
-  converter's stamped input (``course_source``: /relative_cone_px or /lane_line;
-  ``Controller.course_time``).
+  target was ever seen or is published; in parking its point (the cone's ground contact)
+  is moved a base radius out to the centre (``modes.ParkingMode.course_point``). It is
+  dated by its converter's stamped input (``course_source``: /relative_cone_px or
+  /lane_line; ``Controller.course_time``).
 - The camera watchdog counts heartbeats (``heartbeat``) with a fresh stamp, or, while no
   heartbeat was ever seen, the image topic's arrivals (``image``).
 - Odometry is dated by its stamp when fresh, else by its arrival.
 """
 from __future__ import annotations
 
-import math
 from typing import Optional, Tuple
 
 from ..clock_skew import StampFreshness
 from ..geometry.pose import Pose2D
-
-
-def ground_contact_to_centre(x: float, y: float, r_base: float) -> Tuple[float, float]:
-    """The course's /relative_cone is the cone's ground contact (the pixel where it meets
-    the ground, through the homography): its centre lies ``r_base`` farther along the ray."""
-    r = math.hypot(x, y)
-    if not (math.isfinite(r) and r > 1e-6):
-        return x, y
-    k = (r + r_base) / r
-    return x * k, y * k
 
 
 class ControllerInputs:
@@ -112,10 +101,7 @@ class ControllerInputs:
             return          # the skeleton's loop republishing its last point
         self.last_course = (x, y)
         node = self.params.node
-        if node.mode == "parking":
-            # a course converter maps the cone's ground contact: its centre is a base
-            # radius (robot.yaml) farther along the ray
-            x, y = ground_contact_to_centre(x, y, self.params.safety.cone_radius)
+        x, y = self.controller.mode.course_point(x, y, self.params)
         with self.lock:
             if not self._plausible(x, y, node.cone_topic):
                 return

@@ -442,15 +442,3 @@ def reconfigured(params: ControllerParams, start: ControllerParams, config: dict
         config["refused"] = ""
     return new, changes, None
 
-
-def start_line(p: ControllerParams) -> str:
-    """parking_controller's start-up INFO: its mode, rate and what it aims at."""
-    node = p.node
-    if node.mode == "line_follow":
-        return (f"mode line_follow, {node.rate:.0f} Hz, speed {p.line.line_speed:.1f} m/s; "
-                f"cross-track estimate on {node.cross_track_topic}")
-    return (f"mode {node.mode}, {node.rate:.0f} Hz, target: cone {p.parking.target_gap:.2f} m "
-            f"ahead of the front bumper (target_gap), {p.target_distance:.2f} m from "
-            f"base_link_gt; never nearer than {p.safety.min_clearance:.2f} m to the cone, "
-            f"braking at {p.safety.max_decel:.1f} m/s^2 after at least "
-            f"{p.safety.reaction_time:.2f} s (robot.yaml)")

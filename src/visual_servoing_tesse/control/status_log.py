@@ -11,24 +11,28 @@ from __future__ import annotations
 import math
 from typing import Optional
 
+from .command import Status
+
 LANE_END_AFTER = 2.0   # [s] no lane line this long (car stopped): the lane has ended
 
 
 class StatusLog:
-    """One node's status and envelope log; ``status`` and ``envelope`` once per tick."""
+    """One node's status and envelope log; ``status`` and ``envelope`` once per tick.
+    ``mode``: the controller's (control.modes), for its words and whether a lane ends."""
 
-    def __init__(self, name: str, log):
+    def __init__(self, name: str, log, mode):
         self.name = name
         self.log = log
+        self.mode = mode
         self.seen = {"image": False, "target": False}   # start-up waits log at INFO, once
         self.stop_logged: Optional[str] = None   # the INFO stop already said, if any
         self.lane_lost_at: Optional[float] = None   # [s] when the lane line went out of view
 
-    def status(self, now: float, status: str, node) -> None:
-        """The controller's ``status`` at ``now``; ``node``: its NodeParams (mode, topics,
+    def status(self, now: float, status: Status, node) -> None:
+        """The controller's ``status`` at ``now``; ``node``: its NodeParams (topics,
         target_timeout)."""
-        name, mode = self.name, node.mode
-        if status == "ok":
+        name = self.name
+        if status == Status.OK:
             if self.stop_logged == "lane_end":
                 self.log.info(f"{name}: lane line back in view: following again")
             elif self.lane_lost_at is not None:
@@ -38,7 +42,7 @@ class StatusLog:
             self.seen["image"] = self.seen["target"] = True
             self.stop_logged = self.lane_lost_at = None
             return
-        if status == "no_image" and not self.seen["image"]:
+        if status == Status.NO_IMAGE and not self.seen["image"]:
             if self.stop_logged != "wait_image":
                 self.log.info(f"{name}: waiting for the first usable camera frame on "
                               f"{node.heartbeat_topic} (or, while none has come, an image on "
@@ -46,13 +50,13 @@ class StatusLog:
                 self.stop_logged = "wait_image"
             return
         self.seen["image"] = True
-        if status == "no_target" and not self.seen["target"]:
+        if status == Status.NO_TARGET and not self.seen["target"]:
             if self.stop_logged != "wait_target":
-                what = "lane point" if mode == "line_follow" else "cone"
-                self.log.info(f"{name}: waiting for the first {what} on {node.target_topic}")
+                self.log.info(f"{name}: waiting for the first {self.mode.target_word} on "
+                              f"{node.target_topic}")
                 self.stop_logged = "wait_target"
             return
-        if status == "no_target" and mode == "line_follow":
+        if status == Status.NO_TARGET and self.mode.follows_lane:
             # a short dropout mid-lane is a problem (WARN once it is over); a lane that
             # stays out of view has ended (INFO)
             if self.lane_lost_at is None:

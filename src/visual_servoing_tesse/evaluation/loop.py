@@ -13,8 +13,8 @@ import numpy as np
 
 from visual_servoing_tesse.clock_skew import within
 from visual_servoing_tesse.config import from_mapping, load_yaml
-from visual_servoing_tesse.control.command import DriveCommand
-from visual_servoing_tesse.control.controller import ControlOutput, Controller
+from visual_servoing_tesse.control.command import ControlOutput, DriveCommand, Status
+from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.drive_gate import DriveGate, DriveWatchdogParams
 from visual_servoing_tesse.geometry.pose import Pose2D
 from visual_servoing_tesse.robot import default_robot
@@ -191,11 +191,10 @@ def closed_loop(sim: Simulator, perceive, controller: Controller, cfg: EvalConfi
                 sim.set_command(out.command.speed, out.command.steer)
             else:       # stamped now: the node stamps rospy.Time.now()
                 _drive(sim, gate.on_command(now, now, out.command.speed, out.command.steer))
-            est = controller.cross_track(now) if controller.params.node.mode == \
-                "line_follow" else None
+            est = controller.cross_track(now) if controller.mode.follows_lane else None
         else:
             out = ControlOutput(DriveCommand(sim.vehicle.speed_cmd, sim.vehicle.steer_cmd),
-                                None, "stopped", "controller_stopped", None)
+                                None, "stopped", Status.CONTROLLER_STOPPED, None)
             est = None
         trace.rows.append(_sample(sim, out, target_distance, measured_since_tick)
                           + (math.nan if est is None else est,))
