@@ -57,11 +57,12 @@ class HomographyNode:
 
     # ------------------------------------------------------------------ inputs
     def adopt(self, cam):
-        """A camera the gate adopted: the homographies rebuilt; its description."""
+        """A camera the gate adopted (mounted by ``~camera``): its one homography, for both
+        pipelines; its description."""
         with self.lock:
             try:
                 self.cone.set_camera(cam)
-                self.lane.set_camera(cam)
+                self.lane.set_camera(cam, self.cone.homography)
             except ValueError as exc:
                 rospy.logwarn_throttle(5.0, "homography_node: no homography from camera_info "
                                        "(%dx%d): %s", cam.width, cam.height, exc)
@@ -140,7 +141,9 @@ class HomographyNode:
         if problem is not None:
             rospy.logwarn_throttle(2.0, "homography_node: cone pixel %s", problem)
             return
-        if not self.boxes_preferred() and self.p.on_hood(cam.k, u, v):
+        if self.boxes_preferred():
+            return      # the same cone comes (or came) as a box: the pixel is not projected
+        if self.p.on_hood(cam.k, u, v):
             # the blob ends at the hood: its base is hidden, this row is not its ground
             # contact (metres too far); the controller's tracker keeps the cone meanwhile
             rospy.logwarn_throttle(5.0, "homography_node: cone pixel (%.1f, %.1f) is on the "
@@ -152,8 +155,6 @@ class HomographyNode:
             rospy.logwarn_throttle(2.0, "homography_node: cone pixel (%.1f, %.1f) is at or above "
                                    "the horizon (row %.1f); dropped", u, v, cam.horizon_v())
             return
-        if self.boxes_preferred():
-            return      # the same cone comes (or came) as a box
         self.publish(xy, msg.header, cone=True)
 
     def on_lane_line(self, msg) -> None:

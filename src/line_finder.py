@@ -41,7 +41,7 @@ from visual_servoing_tesse.ros.node import (CameraInfoUse, PreviewPublisher, Sta
                                            camera_front, offer_views, quiet_at_shutdown,
                                            run_node)
 from visual_servoing_tesse.vision.channel_order import ChannelOrderWatch
-from visual_servoing_tesse.perception import LanePipeline
+from visual_servoing_tesse.perception import lane_finder
 from visual_servoing_tesse.vision.lane import LaneFinder
 from visual_servoing_tesse.node_params import LineFinderNodeParams, read_node_params
 
@@ -90,8 +90,8 @@ class LineFinderNode:
                           self.lane_rgb, p.image_topic, p.lane_line_topic)
 
     def adopt(self, cam) -> str:
-        """A camera the gate adopted: a finder (the lane pipeline's image half) for it."""
-        finder = LanePipeline(self.labels, finder=self.p, camera=cam).finder
+        """A camera the gate adopted (mounted by ``~camera``): a finder for it."""
+        finder = lane_finder(self.labels, self.p, cam)
         with self.lock:
             self.finder = finder
         return f"camera {cam.width}x{cam.height} fx={cam.k[0, 0]:.1f}"

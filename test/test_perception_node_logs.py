@@ -30,8 +30,9 @@ class Stub:
     def __init__(self, *_args, camera=None, **_kwargs):
         self.camera = camera
         self.finder = self
+        self.homography = None
 
-    def set_camera(self, camera):
+    def set_camera(self, camera, homography=None):
         self.camera = camera
 
 
@@ -46,7 +47,7 @@ def cone_detector(module):
 def line_finder(module):
     node = module.LineFinderNode.__new__(module.LineFinderNode)
     node.labels, node.p, node.finder, node.lock = None, None, None, threading.Lock()
-    module.LanePipeline = Stub
+    module.lane_finder = lambda _labels, _p, camera: Stub(camera=camera)
     node.camera_info = module.CameraInfoUse("line_finder", None, node.adopt)
     return node
 

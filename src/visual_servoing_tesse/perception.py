@@ -16,8 +16,11 @@ image half, homography_node the ground half), the offline evaluation runner,
   RGB image, ``vision.paint.PaintMask``, with the finder's tracking corridor).
 
 Either half may be left out (a node that only detects has no homography params). A
-camera (K, size, mount) is given with ``set_camera``, when camera_info's is adopted;
-what was learned (the cone's size, the renderer's edge offset) survives a camera change.
+camera (K, size and its mount) is given with ``set_camera``, when camera_info's is adopted,
+and used as it is by every part: the node's ``CameraInfoGate`` mounts it by the node's
+params, ``cone_pipeline`` / ``lane_pipeline`` mount an offline camera by theirs
+(``mounted``). What was learned (the cone's size, the renderer's edge offset) survives a
+camera change.
 """
 from __future__ import annotations
 
@@ -103,6 +106,33 @@ def load_perception_params(params_dir: str = PARAMS_DIR, camera: str = "seg"
                             read(LineFinderNodeParams, "line_finder.yaml"))
 
 
+def mounted(camera: PinholeCamera, *halves) -> PinholeCamera:
+    """``camera`` on the mount of a pipeline's halves' params (``camera_mount``; None: a
+    half left out). ValueError when they disagree: the launch files load one camera file
+    into every perception node, so both halves see the camera on one mount."""
+    mounts = [h.camera_mount for h in halves if h is not None]
+    if any(m != mounts[0] for m in mounts[1:]):
+        raise ValueError(f"the pipeline's params name different camera mounts: {mounts}")
+    return camera if not mounts else dataclasses.replace(camera, mount=mounts[0])
+
+
+def lane_finder(labels: LabelMap, params: LineFinderNodeParams, camera: PinholeCamera,
+                lookahead: Optional[float] = None) -> LaneFinder:
+    """line_finder's ``LaneFinder`` for ``camera`` (mounted): the params' mask source
+    (``lane_mask``) and, for paint, its tracking corridor; its tangent at ``lookahead``
+    [m] when given."""
+    finder_p = params.finder if lookahead is None else dataclasses.replace(
+        params.finder, tangent_at_m=lookahead)
+    if params.lane_mask == "paint":
+        source, corridor = PaintMask(params.paint), params.paint.corridor()
+    else:
+        hood = labels.rgb(params.hood_label) if params.hood_label else None
+        source = LabelMask(labels.rgb(params.lane_semantic_label), finder_p.color_tolerance,
+                           hood)
+        corridor = None
+    return LaneFinder(source, finder_p, corridor=corridor, camera=camera)
+
+
 class ConePipeline:
     """Camera image -> the cone's ``ConeDetection`` -> its centre (x, y) in base_link_gt.
 
@@ -135,8 +165,6 @@ class ConePipeline:
         if p is None:
             return
         if p.detector_mode == "color":
-            if camera is not None:
-                camera = dataclasses.replace(camera, mount=p.camera_mount)
             self.detector = ColorConeDetector(p.color_detector, horizon_v=horizon_v,
                                               camera=camera)
             return
@@ -144,12 +172,12 @@ class ConePipeline:
         self.detector = ConeDetector(self.labels.rgb(p.cone_label), p.detector, hood_rgb=hood,
                                      horizon_v=horizon_v)
 
-    def set_camera(self, camera: PinholeCamera) -> None:
-        """Use this camera (K and size; the mount from the homography params when given).
-        Raises ValueError when no homography can be made of it."""
+    def set_camera(self, camera: PinholeCamera,
+                   homography: Optional[GroundHomography] = None) -> None:
+        """Use this camera (K, size, mount); ``homography``: its ground homography when
+        already built. Raises ValueError when no homography can be made of it."""
         if self.hom_p is not None:
-            camera = dataclasses.replace(camera, mount=self.hom_p.camera_mount)
-            homography = GroundHomography(camera)
+            homography = homography or GroundHomography(camera)
             self.locator = ConeLocator(camera, self.dims, refine=self.hom_p.refine,
                                        homography=homography,
                                        edge_offset_px=self.edge_offset)
@@ -210,23 +238,14 @@ class LanePipeline:
         if camera is not None:
             self.set_camera(camera)
 
-    def set_camera(self, camera: PinholeCamera) -> None:
+    def set_camera(self, camera: PinholeCamera,
+                   homography: Optional[GroundHomography] = None) -> None:
+        """Use this camera (K, size, mount); ``homography``: its ground homography when
+        already built (homography_node's cone half made it)."""
         if self.lf_p is not None:
-            p = self.lf_p
-            finder_p = p.finder if self.lookahead is None else dataclasses.replace(
-                p.finder, tangent_at_m=self.lookahead)
-            if p.lane_mask == "paint":
-                source, corridor = PaintMask(p.paint), p.paint.corridor()
-            else:
-                hood = self.labels.rgb(p.hood_label) if p.hood_label else None
-                source = LabelMask(self.labels.rgb(p.lane_semantic_label),
-                                   finder_p.color_tolerance, hood)
-                corridor = None
-            self.finder = LaneFinder(source, finder_p, corridor=corridor,
-                                     camera=dataclasses.replace(camera, mount=p.camera_mount))
+            self.finder = lane_finder(self.labels, self.lf_p, camera, self.lookahead)
         if self.hom_p is not None:
-            camera = dataclasses.replace(camera, mount=self.hom_p.camera_mount)
-            self.homography = GroundHomography(camera)
+            self.homography = homography or GroundHomography(camera)
         self.camera = camera
 
     def find(self, image_rgb: np.ndarray):
@@ -245,10 +264,11 @@ class LanePipeline:
 
 def cone_pipeline(labels: LabelMap, camera: PinholeCamera,
                   params: Optional[PerceptionParams] = None) -> ConePipeline:
-    """The whole cone pipeline (detector and ground half) for ``camera``, from the
-    package's params unless given: what the offline tools run."""
+    """The whole cone pipeline (detector and ground half) for ``camera`` on the params'
+    mount, from the package's params unless given: what the offline tools run."""
     params = params or load_perception_params()
-    return ConePipeline(labels, params.cone_detector, params.homography, camera)
+    det, hom = params.cone_detector, params.homography
+    return ConePipeline(labels, det, hom, mounted(camera, det, hom))
 
 
 def lane_pipeline(labels: LabelMap, camera: PinholeCamera, lookahead: Optional[float] = None,
@@ -256,4 +276,5 @@ def lane_pipeline(labels: LabelMap, camera: PinholeCamera, lookahead: Optional[f
     """The whole lane pipeline for ``camera``; ``lookahead`` [m] overrides the params' (as
     line_follower.launch sets it from the speed, for both nodes)."""
     params = params or load_perception_params()
-    return LanePipeline(labels, params.line_finder, params.homography, camera, lookahead)
+    lf, hom = params.line_finder, params.homography
+    return LanePipeline(labels, lf, hom, mounted(camera, lf, hom), lookahead)

@@ -59,6 +59,10 @@ class ParkingParams:
     search_speed: float = field(lo=0.0, hi=5.0, unit="m/s", doc="0: stay stopped, no cone")
     search_steer: float = field(lo=-1.2, hi=1.2, unit="rad", doc="steering while searching")
 
+    def goal_distance(self, vehicle: VehicleParams) -> float:
+        """[m] the cone centre's wanted distance from base_link_gt: bumper offset + gap."""
+        return vehicle.bumper_offset + self.target_gap
+
 
 @dataclass
 class LineFollowParams:
@@ -221,8 +225,8 @@ class ControllerParams:
 
     @property
     def target_distance(self) -> float:
-        """[m] wanted cone distance from base_link_gt (bumper offset + gap)."""
-        return self.vehicle.bumper_offset + self.parking.target_gap
+        """[m] wanted cone distance from base_link_gt (``ParkingParams.goal_distance``)."""
+        return self.parking.goal_distance(self.vehicle)
 
     def as_flat(self) -> dict:
         """The flat mapping ``controller_params`` reads (the YAML / dynamic_reconfigure view:

@@ -168,7 +168,7 @@ def parking_law(x: float, y: float, state: ParkingState, vehicle: VehicleParams,
     """
     if not (math.isfinite(x) and math.isfinite(y)):
         return STOP, ParkingState(Phase.IDLE, state.steer_now)
-    d_goal = vehicle.bumper_offset + params.target_gap
+    d_goal = params.goal_distance(vehicle)
     r, phi = math.hypot(x, y), math.atan2(y, x)
     err = r - d_goal
     phase = state.phase
