@@ -63,8 +63,7 @@ class ConeDetectorNode:
         # or None), swapped as one reference: camera_info and images arrive on different threads
         self.active = (ConePipeline(labels, detector=p), None)
         self.camera_info = CameraInfoUse(
-            "cone_detector", CameraInfoGate(p.camera_mount, p.camera_info_adopt_after),
-            self.adopt)
+            "cone_detector", CameraInfoGate(p.camera_mount, p.camera_info_adopt_after), self.adopt)
         self.pub_heartbeat = rospy.Publisher(p.cone_heartbeat_topic, Header, queue_size=5)
         self.pub_px = rospy.Publisher(p.cone_px_topic, PointStamped, queue_size=1)
         self.pub_box = rospy.Publisher(p.cone_box_topic, ConeObservation, queue_size=1)

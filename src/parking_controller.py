@@ -6,6 +6,7 @@ Inputs go through ``control.inputs.ControllerInputs``; a steady rospy.Timer step
 ``control.status_log.StatusLog`` says why the car stands. Topics, params, live params,
 pausing and the safe exits: docs/architecture.md ("parking_controller"), docs/safety.md.
 """
+import contextlib
 import math
 import os
 import sys
@@ -44,8 +45,7 @@ class ParkingControllerNode:
         log = RosLog()
         self.inputs = ControllerInputs(self.controller, self.params, log, self.name, self.lock)
         self.status_log = StatusLog(self.name, log, mode)
-        self.last_phase = None
-        self.stopping = False       # stop_car ran: no more ticks
+        self.last_phase, self.stopping = None, False    # stopping: stop_car ran, no more ticks
         # dynamic_reconfigure ``enabled`` false releases it (paused)
         self.drive = DriveTopic(node.command_topic, node.frame_id)
         self.error_pub = rospy.Publisher(node.error_topic, parking_error, queue_size=10)
@@ -73,7 +73,9 @@ class ParkingControllerNode:
         self.drive.publish(0.0, 0.0)
         # reset=True: a clock that jumps back (restarted simulator) must not kill the timer
         self.timer = rospy.Timer(rospy.Duration(1.0 / node.rate), self.tick, reset=True)
-        rospy.loginfo("%s: %s", self.name, mode.start_line(self.params))
+        pub = self.cross_track_pub
+        rospy.loginfo("%s: %s%s", self.name, mode.start_line(self.params),
+                      f"; cross-track estimate on {pub.resolved_name}" if pub else "")
 
     # --- live parameters
     def on_reconfigure(self, config, _level):
@@ -142,11 +144,9 @@ class ParkingControllerNode:
         self.stopping = True
         if getattr(self, "timer", None) is not None:
             self.timer.shutdown()
-        try:
+        with contextlib.suppress(Exception):    # the topic may already be closed
             self.drive.publish(0.0, 0.0)
             time.sleep(0.2)
-        except Exception:   # noqa: BLE001 - the topic may already be closed
-            pass
 
     def tick(self, _event):
         if not self.stopping:

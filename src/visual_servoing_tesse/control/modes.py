@@ -173,9 +173,8 @@ class LineFollowMode:
                               free_road=free, road_age=age)
 
     def start_line(self, p: ControllerParams) -> str:
-        node = p.node
-        return (f"mode {self.name}, {node.rate:.0f} Hz, speed {p.line.line_speed:.1f} m/s; "
-                f"cross-track estimate on {node.cross_track_topic}")
+        """parking_controller's start-up INFO: rate and speed."""
+        return f"mode {self.name}, {p.node.rate:.0f} Hz, speed {p.line.line_speed:.1f} m/s"
 
 
 _MODES = {m.name: m for m in (ParkingMode(), LineFollowMode())}
