@@ -6,10 +6,11 @@
      the drive topic, so
      roslaunch visual_servoing_tesse parking_controller.launch takes over without a fight. -->
 <launch>
-  <arg name="speed_step" default="0.5"/>     <!-- [m/s] per key press -->
-  <arg name="steer_step" default="0.1"/>     <!-- [rad] per key press -->
-  <arg name="max_speed" default="5.0"/>      <!-- [m/s] -->
-  <arg name="rate" default="20.0"/>          <!-- [Hz] command rate -->
+  <!-- "" (unset) = the default, declared once: visual_servoing_tesse/teleop.py TeleopParams -->
+  <arg name="speed_step" default=""/>        <!-- [m/s] per key press -->
+  <arg name="steer_step" default=""/>        <!-- [rad] per key press -->
+  <arg name="max_speed" default=""/>         <!-- [m/s] -->
+  <arg name="rate" default=""/>              <!-- [Hz] command rate -->
   <arg name="launch_prefix" default=""/>     <!-- e.g. "xterm -e" for a window of its own -->
   <!-- roslaunch ignores an argument name the file does not declare: refuse it, and values
        that cannot work, before any node starts (launch/include/check_args.py) -->
@@ -18,10 +19,10 @@
         launch-prefix="$(arg launch_prefix)">
     <!-- drive_topic: the course's key, as the controller and the simulator read it -->
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
-    <param name="speed_step" value="$(arg speed_step)"/>
-    <param name="steer_step" value="$(arg steer_step)"/>
-    <param name="max_speed" value="$(arg max_speed)"/>
-    <param name="rate" value="$(arg rate)"/>
+    <param if="$(eval speed_step != '')" name="speed_step" value="$(arg speed_step)"/>
+    <param if="$(eval steer_step != '')" name="steer_step" value="$(arg steer_step)"/>
+    <param if="$(eval max_speed != '')" name="max_speed" value="$(arg max_speed)"/>
+    <param if="$(eval rate != '')" name="rate" value="$(arg rate)"/>
     <rosparam param="yield_to">[/parking_controller, /drive_watchdog]</rosparam>
   </node>
 </launch>

@@ -19,7 +19,6 @@ the teleop publishes nothing and resets its command to zero
 who drives.
 """
 import unsourced_hint  # noqa: F401  (a one-line hint, not a traceback, when run unsourced)
-import math
 import os
 import select
 import signal
@@ -34,28 +33,19 @@ import rospy
 from ackermann_msgs.msg import AckermannDriveStamped
 
 from visual_servoing_tesse.ros.msgs import drive_msg
-from visual_servoing_tesse.teleop import (YIELD_TO, Command, TeleopParams, apply_key,
-                                          split_keys, status_line, yielding_to)
+from visual_servoing_tesse.teleop import (Command, apply_key, read_terminal_teleop, split_keys,
+                                          status_line, yielding_to)
 from visual_servoing_tesse.topics import load_topics
 
 
 class TerminalTeleop:
     def __init__(self, fd: int):
         self.fd = fd
-        self.p = TeleopParams(
-            speed_step=float(rospy.get_param("~speed_step", 0.5)),
-            steer_step=float(rospy.get_param("~steer_step", 0.1)),
-            max_speed=float(rospy.get_param("~max_speed", 5.0)),
-            max_reverse=float(rospy.get_param("~max_reverse", 2.0)),
-            max_steer=float(rospy.get_param("~max_steer", 2 * math.pi / 9)),
-        )
-        rate = float(rospy.get_param("~rate", 20.0))
-        if not (math.isfinite(rate) and rate > 0):
-            raise ValueError(f"~rate must be positive, got {rate}")
         # teleop.launch loads params_tesse.yaml into ~; rosrun alone: the package's file
-        self.topic = rospy.get_param("~drive_topic", None) or load_topics().drive_topic
-        self.frame_id = rospy.get_param("~frame_id", "base_link_gt")
-        self.yield_to = list(rospy.get_param("~yield_to", list(YIELD_TO)))
+        private = dict(rospy.get_param("~", {}))
+        private.setdefault("drive_topic", load_topics().drive_topic)
+        node, self.p = read_terminal_teleop(private, where=rospy.get_name() + "/")
+        self.topic, self.frame_id, self.yield_to = node.drive_topic, node.frame_id, node.yield_to
         self.lock = threading.Lock()
         self.cmd = Command()
         self.driver = None          # the node we yield to, while it publishes
@@ -64,7 +54,7 @@ class TerminalTeleop:
         self.pub = rospy.Publisher(self.topic, AckermannDriveStamped, queue_size=10)
         self.master = rosgraph.Master(rospy.get_name())
         rospy.core.add_preshutdown_hook(lambda _reason: self.send_zero())
-        self.timer = rospy.Timer(rospy.Duration(1.0 / rate), self.tick)
+        self.timer = rospy.Timer(rospy.Duration(1.0 / self.p.rate), self.tick)
         threading.Thread(target=self.watch_controller, daemon=True).start()
 
     # --- who drives

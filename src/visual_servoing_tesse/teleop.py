@@ -14,9 +14,12 @@ brakes 0.5 s after the last command if nobody publishes).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Iterable, List, Optional, Sequence, Tuple
+from typing import Any, Iterable, List, Mapping, Optional, Sequence, Tuple
+
+from .config import ConfigError, field
 
 #: key name -> action; the only keys a teleop accepts.
 KEYS = {
@@ -43,17 +46,49 @@ ARROWS = {
 
 @dataclass(frozen=True)
 class TeleopParams:
-    speed_step: float = 0.5          # [m/s] per key press
-    steer_step: float = 0.1          # [rad] per key press
-    max_speed: float = 5.0           # [m/s] forward limit
-    max_reverse: float = 2.0         # [m/s] reverse limit (positive number)
-    max_steer: float = 2 * math.pi / 9   # [rad] 40 deg, positive = left
+    """What a key does, for both teleops: teleop.py's ``~`` (teleop.launch sets the keys a
+    launch argument names), the dashboard's ``~teleop``. The defaults are these."""
+    speed_step: float = field(0.5, lo=0.01, hi=10.0, unit="m/s", doc="per key press")
+    steer_step: float = field(0.1, lo=0.001, hi=1.0, unit="rad", doc="per key press")
+    max_speed: float = field(5.0, lo=0.01, hi=50.0, unit="m/s", doc="forward limit")
+    max_reverse: float = field(2.0, lo=0.01, hi=50.0, unit="m/s",
+                               doc="reverse limit (a positive number)")
+    max_steer: float = field(2 * math.pi / 9, lo=0.01, hi=math.pi / 2, unit="rad",
+                             doc="40 deg, positive = left")
+    rate: float = field(20.0, lo=1.0, hi=200.0, unit="Hz",
+                        doc="the command is published this often while the teleop drives")
 
     def __post_init__(self):
-        for name in ("speed_step", "steer_step", "max_speed", "max_reverse", "max_steer"):
-            v = getattr(self, name)
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ValueError(f"teleop param {name} must be a positive number, got {v!r}")
+                raise ValueError(f"teleop param {f.name} must be a positive number, got {v!r}")
+
+
+@dataclass(frozen=True)
+class TerminalTeleopParams:
+    """scripts/teleop.py's own keys (beside ``TeleopParams``' in the same namespace)."""
+    drive_topic: str                         # params_tesse.yaml's (teleop.launch loads it)
+    frame_id: str = "base_link_gt"
+    yield_to: Optional[List[str]] = None     # None: YIELD_TO
+
+
+def read_terminal_teleop(private: Mapping[str, Any], where: str = "~"
+                         ) -> Tuple[TerminalTeleopParams, TeleopParams]:
+    """scripts/teleop.py's namespace -> its two parts, each through the package's one
+    reader (``node_params.read_node_params``): a key of neither fails naming it."""
+    from .node_params import read_node_params
+    keys = {f.name for f in dataclasses.fields(TeleopParams)}
+    node = read_node_params(TerminalTeleopParams,
+                            {k: v for k, v in private.items() if k not in keys}, where=where)
+    steps = read_node_params(TeleopParams, {k: v for k, v in private.items() if k in keys},
+                             where=where)
+    if node.yield_to is None:
+        node = dataclasses.replace(node, yield_to=list(YIELD_TO))
+    elif not (isinstance(node.yield_to, list) and all(isinstance(n, str) for n in node.yield_to)):
+        raise ConfigError(f"{where}: 'yield_to' must be a list of node names, "
+                          f"got {node.yield_to!r}")
+    return node, steps
 
 
 @dataclass(frozen=True)
