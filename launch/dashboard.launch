@@ -31,5 +31,7 @@
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/params_tesse.yaml"/>
     <rosparam command="load" file="$(find visual_servoing_tesse)/params/topics.yaml"/>
     <rosparam command="load" file="$(arg camera_file)"/>
+    <!-- homography_node's params: its box_preferred_for picks box or pixel for the overlay -->
+    <rosparam command="load" file="$(find visual_servoing_tesse)/params/homography.yaml" ns="homography"/>
   </node>
 </launch>

@@ -106,3 +106,31 @@ def lane_on_ground(camera: PinholeCamera, homography: GroundHomography, m: float
         return None
     slope = (y1 - y0) / (x1 - x0)
     return [(near, y0 + slope * (near - x0)), (far, y0 + slope * (far - x0))]
+
+
+MATCH_STAMP = 0.3   # [s] a box or lane line is drawn on a frame whose stamp is this close
+SHOWN_FOR = 1.0     # [s] and for this long after it arrived (the target too)
+
+
+def draw_frame(rgb: np.ndarray, size: Tuple[int, int], stamp: float, now: float,
+               snap) -> np.ndarray:
+    """The frame ``rgb`` of the image stamped ``stamp`` (a camera of ``size`` (width,
+    height) pixels, shrunk or not) with ``snap``'s (``state.Snapshot``) sightings of that
+    image drawn on it; the target and the horizon only while the adopted camera_info has
+    that size."""
+    s = rgb.shape[1] / size[0]
+    ov = Overlay()
+    sight, lane, cone = snap.sighting, snap.lane, snap.cone
+    if sight is not None and abs(sight.stamp - stamp) < MATCH_STAMP and \
+            now - sight.received < SHOWN_FOR:
+        ov.box, ov.ground_px = sight.box, sight.ground_px
+    if lane is not None and abs(lane.stamp - stamp) < MATCH_STAMP and \
+            now - lane.received < SHOWN_FOR:
+        ov.lane = (lane.m, lane.b)
+    camera = None if snap.homography is None else snap.homography.camera
+    horizon = None
+    if camera is not None and (camera.width, camera.height) == tuple(size):
+        horizon = camera.horizon_v() * s
+        if cone is not None and now - cone.received < SHOWN_FOR:
+            ov.target_px = target_pixel(camera, cone.base)
+    return draw_overlay(rgb, ov.scaled(s), horizon)

@@ -22,6 +22,7 @@ from typing import Optional
 
 import rospy
 
+from visual_servoing_tesse.dashboard.state import ControllerStatus
 from visual_servoing_tesse.dashboard.validate import (RequestError, applied_value, param_specs,
                                                       validate_param)
 
@@ -48,6 +49,13 @@ class ControllerLink:
 
     def has_params(self) -> bool:
         return self.client is not None
+
+    def status(self, driver: Optional[str], present: Optional[str]) -> ControllerStatus:
+        """For the page: ``driver`` drives, ``present`` (the node) is up."""
+        return ControllerStatus(running=driver is not None, node=self.node,
+                                paused=driver is None and present is not None,
+                                started_here=self.child_running(), mode=self.mode,
+                                params=self.has_params())
 
     def _connect(self) -> None:
         try:
