@@ -77,8 +77,13 @@ def read_terminal_teleop(private: Mapping[str, Any], where: str = "~"
                          ) -> Tuple[TerminalTeleopParams, TeleopParams]:
     """scripts/teleop.py's namespace -> its two parts, each through the package's one
     reader (``node_params.read_node_params``): a key of neither fails naming it."""
-    from .node_params import read_node_params
+    from .node_params import COMMON_KEYS, read_node_params
     keys = {f.name for f in dataclasses.fields(TeleopParams)}
+    known = keys | {f.name for f in dataclasses.fields(TerminalTeleopParams)}
+    unknown = sorted(set(private) - known - set(COMMON_KEYS))
+    if unknown:
+        raise ConfigError(f"{where}: unknown parameter(s) {unknown}; known: "
+                          f"{', '.join(sorted(known))}")
     node = read_node_params(TerminalTeleopParams,
                             {k: v for k, v in private.items() if k not in keys}, where=where)
     steps = read_node_params(TeleopParams, {k: v for k, v in private.items() if k in keys},
