@@ -18,13 +18,12 @@ import cv2
 import rosgraph
 import rospkg
 import rospy
-from std_msgs.msg import Float32, String
+from std_msgs.msg import String
 
 from visual_servoing_tesse.config import load_yaml
 from visual_servoing_tesse.dashboard.params import DashboardConfig, read_dashboard
 from visual_servoing_tesse.dashboard.state import PageStatus, Scene, state_json
 from visual_servoing_tesse.dashboard.validate import validate_action
-from visual_servoing_tesse.msg import parking_error
 from visual_servoing_tesse.ros.dashboard_camera import CameraStream, lower_priority
 from visual_servoing_tesse.ros.dashboard_clock import PageClock
 from visual_servoing_tesse.ros.dashboard_link import ControllerLink
@@ -35,11 +34,6 @@ from visual_servoing_tesse.ros.dashboard_web import serve
 from visual_servoing_tesse.teleop import DRIVE_WATCHDOG, Command, yielding_to
 from visual_servoing_tesse.topics import SHARED_KEYS, load_topics
 
-#: the plots a page starts with: (topics.yaml key, field)
-DEFAULT_SERIES = [("parking_error_topic", "x_error"), ("parking_error_topic", "y_error"),
-                  ("parking_error_topic", "distance_error"), ("gt_cross_track_topic", "data")]
-#: topics.yaml key -> its type, plottable before anything publishes it
-KNOWN_TYPES = {"parking_error_topic": parking_error, "gt_cross_track_topic": Float32}
 LINGER = 5.0       # [s] topics stay subscribed after the last page closes (a reload keeps them)
 
 
@@ -75,9 +69,7 @@ class Dashboard:
         # the controller drives through the drive watchdog (launch/parking_controller.launch)
         self.command_topic = rospy.resolve_name(t.controller_drive_topic)
         self.phase_topic = rospy.resolve_name(t.phase_topic)
-        self.plots = Plots(self.master, self.clock,
-                           [(getattr(t, key), f) for key, f in DEFAULT_SERIES],
-                           {getattr(t, key): cls for key, cls in KNOWN_TYPES.items()})
+        self.plots = Plots(self.master, self.clock, t)
         self.camera = CameraStream(cfg, self.scene, self.master, self.stop)
         self.teleop = PageTeleop(t.drive_topic, cfg.teleop, self.clock, self.stop)
         # made here, before main lowers this thread's priority: the link's launcher thread
@@ -114,8 +106,7 @@ class Dashboard:
 
     def subscribe(self):
         self.clock.start()
-        subs = subscribe_scene(self.cfg.topics, self.scene, self.camera.info)
-        subs.append(self.camera.subscribe_info())
+        subs = subscribe_scene(self.cfg.topics, self.scene, self.camera)
         with self.lock:
             self.subs = subs
         self.plots.start()

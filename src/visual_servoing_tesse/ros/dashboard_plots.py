@@ -5,23 +5,32 @@ from __future__ import annotations
 
 import math
 import threading
-from typing import Dict, Optional, Sequence, Tuple
+from typing import Dict, Optional, Tuple
 
 import rospy
+from std_msgs.msg import Float32
 
 from ..dashboard.series import SeriesStore
 from ..dashboard.validate import RequestError, numeric_fields, read_field, validate_series
+from ..msg import parking_error
+
+
+#: the plots a page starts with: (topics.yaml key, field)
+DEFAULT_SERIES = [("parking_error_topic", "x_error"), ("parking_error_topic", "y_error"),
+                  ("parking_error_topic", "distance_error"), ("gt_cross_track_topic", "data")]
+#: topics.yaml key -> its type, plottable before anything publishes it
+KNOWN_TYPES = {"parking_error_topic": parking_error, "gt_cross_track_topic": Float32}
 
 
 class Plots:
-    """``default_series``: (topic, field) every page starts with; ``known_types``: topic ->
-    message class, plottable before anything publishes it."""
+    """``topics`` (``topics.Topics``) name the default series and the known types."""
 
-    def __init__(self, master, clock, default_series: Sequence[Tuple[str, str]],
-                 known_types: Dict[str, type]):
+    def __init__(self, master, clock, topics):
         self.master, self.clock = master, clock
-        self.default_series = list(default_series)
-        self.known_types = dict(known_types)
+        #: (topic, field) every page starts with
+        self.default_series = [(getattr(topics, key), f) for key, f in DEFAULT_SERIES]
+        #: topic -> message class, plottable before anything publishes it
+        self.known_types = {getattr(topics, key): cls for key, cls in KNOWN_TYPES.items()}
         self.series = SeriesStore()
         self.lock = threading.Lock()
         self.subs: Dict[str, Tuple[rospy.Subscriber, list]] = {}   # topic -> (sub, fields)

@@ -15,9 +15,10 @@ from ..msg import ConeObservation, LaneLine, cone_location
 from .msgs import odometry_to_pose
 
 
-def subscribe_scene(topics, scene, camera_info) -> list:
-    """The subscribers feeding ``scene`` from ``topics`` (``topics.Topics``); a box's image
-    size goes to ``camera_info`` (``node.CameraInfoUse``: the gate may adopt by it)."""
+def subscribe_scene(topics, scene, camera) -> list:
+    """The subscribers feeding ``scene`` from ``topics`` (``topics.Topics``), and the
+    camera_info of ``camera`` (``dashboard_camera.CameraStream``), to whose gate a box's
+    image size goes too (it may adopt by it)."""
     s = scene
 
     def sub(topic, cls, callback, queue_size=5):
@@ -33,7 +34,7 @@ def subscribe_scene(topics, scene, camera_info) -> list:
         s.set_drive(msg.drive.speed, msg.drive.steering_angle, who, time.time())
 
     def on_box(m):
-        camera_info.corroborate(int(m.image_width), int(m.image_height))
+        camera.info.corroborate(int(m.image_width), int(m.image_height))
         s.set_cone_box(m.header.stamp.to_sec(), (m.u_min, m.v_min, m.u_max, m.v_max),
                        (m.bottom_u, m.bottom_v), time.time())
 
@@ -52,4 +53,5 @@ def subscribe_scene(topics, scene, camera_info) -> list:
             [(q.pose.position.x, q.pose.position.y) for q in m.poses]), queue_size=1),
         sub(topics.rtf_topic, Float32, lambda m: s.set_rtf(m.data), queue_size=1),
         sub(topics.cone_box_topic, ConeObservation, on_box),
+        camera.subscribe_info(),
     ]
