@@ -1,3 +1,3 @@
-"""The browser dashboard: request validation, plot series, the camera overlay and the
-aiohttp server (ROS-free), and ``ros.dashboard_link`` (the link to the controller over ROS).
-The node is scripts/dashboard_node.py."""
+"""The browser dashboard, ROS-free: its params, the state model and the page's JSON, the
+camera overlay, request validation, plot series and the aiohttp server. Its ROS side is
+``ros/dashboard_*.py`` and the node scripts/dashboard_node.py."""
