@@ -162,20 +162,23 @@ SECTIONS = {"detector": ConeDetectorParams, "finder": LaneFinderParams, "preview
 
 
 def read_node_params(cls: Type[T], private: Mapping[str, Any], where: str = "~") -> T:
-    """``cls`` from a node's private namespace; its sections become their typed objects.
+    """``cls`` from a node's private namespace; its sections become their typed objects,
+    its ``topics`` field (when it has one) the namespace's topic names (``read_topics``).
 
     ``where`` (the node's name, e.g. ``/cone_detector/``) prefixes every error, so a
     message names the parameter as ``rosparam`` shows it.
     """
     if not isinstance(private, Mapping):
         raise ConfigError(f"{where}: expected a mapping, got {type(private).__name__}")
-    if "topics" in private:
+    with_topics = "topics" in cls.__annotations__
+    if with_topics and "topics" in private:
         raise ConfigError(f"{where}: unknown parameter 'topics' (the topic names are "
                           f"params_tesse.yaml's and topics.yaml's keys)")
     params = from_mapping(cls, private, where=where,
                           ignore=tuple(k for k in COMMON_KEYS + CAMERA_KEYS
                                        if k not in cls.__annotations__))
-    params.topics = read_topics(private, where)
+    if with_topics:
+        params.topics = read_topics(private, where)
     for name, section_cls in SECTIONS.items():
         if name in cls.__annotations__:
             value = getattr(params, name)

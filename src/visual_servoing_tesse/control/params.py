@@ -53,6 +53,10 @@ class ParkingParams:
     search_speed: float = field(lo=0.0, hi=5.0, unit="m/s", doc="0: stay stopped, no cone")
     search_steer: float = field(lo=-1.2, hi=1.2, unit="rad", doc="steering while searching")
 
+    def goal_distance(self, vehicle: VehicleParams) -> float:
+        """[m] the cone centre's wanted distance from base_link_gt: bumper offset + gap."""
+        return vehicle.bumper_offset + self.target_gap
+
 
 @dataclass
 class LineFollowParams:
@@ -199,8 +203,8 @@ class ControllerParams:
 
     @property
     def target_distance(self) -> float:
-        """[m] wanted cone distance from base_link_gt (bumper offset + gap)."""
-        return self.vehicle.bumper_offset + self.parking.target_gap
+        """[m] wanted cone distance from base_link_gt (``ParkingParams.goal_distance``)."""
+        return self.parking.goal_distance(self.vehicle)
 
     def as_flat(self) -> dict:
         """The flat mapping ``controller_params`` reads (the YAML / dynamic_reconfigure view:
@@ -425,15 +429,3 @@ def reconfigured(params: ControllerParams, start: ControllerParams, config: dict
         config["refused"] = ""
     return new, changes, None
 
-
-def start_line(p: ControllerParams) -> str:
-    """parking_controller's start-up INFO: its mode, rate and what it aims at."""
-    node = p.node
-    if node.mode == "line_follow":
-        return (f"mode line_follow, {node.rate:.0f} Hz, speed {p.line.line_speed:.1f} m/s; "
-                f"cross-track estimate on {node.topics.cross_track_topic}")
-    return (f"mode {node.mode}, {node.rate:.0f} Hz, target: cone {p.parking.target_gap:.2f} m "
-            f"ahead of the front bumper (target_gap), {p.target_distance:.2f} m from "
-            f"base_link_gt; never nearer than {p.safety.min_clearance:.2f} m to the cone, "
-            f"braking at {p.safety.max_decel:.1f} m/s^2 after at least "
-            f"{p.safety.reaction_time:.2f} s (robot.yaml)")
