@@ -20,6 +20,7 @@ help:
 	@echo "make test-debian11  pytest + rostests on Debian 11 (Python 3.9) in a cached chroot (root)"
 	@echo "make demo     headless parking + line following demo -> results/demo/"
 	@echo "make evaluate 50 random parking starts + line following at 3 speeds -> results/eval/"
+	@echo "make briefing docs/briefing.md's figures -> docs/briefing/ (CHECK=1: fail if they changed)"
 	@echo "make tune     search the controller's gains (Optuna) -> results/tune/ (TUNE_ARGS=\"--trials 6 --jobs 2\")"
 	@echo "make clean    remove the workspace build (keeps .venv)"
 
@@ -76,6 +77,12 @@ demo: build
 
 evaluate: build
 	@$(SETUP) && cd $(ROOT) && $(PY) scripts/evaluate.py --out $(ROOT)/results/eval $(EVAL_ARGS)
+
+# docs/briefing.md's figures into docs/briefing/ (PNGs + figures.json); CHECK=1 recomputes
+# them and fails, naming the figure, where they differ from the committed figures.json
+.PHONY: briefing
+briefing: build
+	@$(SETUP) && cd $(ROOT) && $(PY) scripts/briefing.py $(if $(CHECK),--check) $(BRIEFING_ARGS)
 
 # gain tuning (docs/tuning.md): an Optuna study in results/tune/study.db (resumed by the next
 # call), the front's plot, the importances and the chosen gains' overlay best_parking.yaml

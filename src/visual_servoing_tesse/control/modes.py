@@ -111,10 +111,17 @@ class ParkingMode:
 
 class LineFollowMode:
     """Follow the lane: pure pursuit on the lookahead point, held in the world on odometry;
-    the envelope brakes within the free road up to that point."""
+    the envelope brakes within the free road up to that point.
+
+    ``law`` has ``line_follow_law``'s signature; the offline runner gives its controller a
+    mode of its own with another (``parking_on_line.ParkingOnLookahead``, which keeps state:
+    that instance then serves that controller only)."""
     name = "line_follow"
     target_word = "lane point"
     follows_lane = True        # the cross-track estimate; a lane that stays unseen has ended
+
+    def __init__(self, law=line_follow_law):
+        self.line_law = law
 
     def measure(self, ctl, t: float, x: float, y: float, pose) -> bool:
         """A plausible lookahead point at ``t``, placed in the world when ``pose`` is known."""
@@ -151,7 +158,7 @@ class LineFollowMode:
         offset = ctl.cross_track(now)
         if not ctl.seen_lane.covers(ctl._pose_at(now)):
             offset = None
-        cmd = None if target is None else line_follow_law(
+        cmd = None if target is None else self.line_law(
             target[0], target[1], p.vehicle, p.line, offset)
         if cmd is None:
             return ControlOutput(DriveCommand(0.0, ctl.state.steer_now), errors, "idle",

@@ -36,6 +36,8 @@ import numpy as np
 
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import ControllerParams
+from visual_servoing_tesse.control.modes import LineFollowMode
+from visual_servoing_tesse.control.parking_on_line import ParkingOnLookahead
 from visual_servoing_tesse.control.safety import cone_clearance
 from visual_servoing_tesse.labels import LabelMap, load_labels
 from visual_servoing_tesse.sim.lighting import Lighting
@@ -213,6 +215,8 @@ def run_line_follow(track: Union[str, Track] = "line_follower_flat", speed: floa
     lookahead = lookahead_for_speed(speed, cfg.lookahead_base, cfg.lookahead_per_speed)
     params = cfg.controller_params("line_follow").replace(line_speed=speed)
     controller = Controller(params)
+    if cfg.line_law != "pure_pursuit":    # the handout's law, for comparison (no node option)
+        controller.mode = LineFollowMode(ParkingOnLookahead(params.parking))
     lane = lane_perception(sim, labels, lookahead, cfg.params_dir, cfg.camera_mode)
     s0 = sim.ground_truth().along_track
     lost, run = [], [0, 0]    # along-track of lost images; current and longest lost streak

@@ -40,6 +40,9 @@ NAMED_PARKING = ("big_cone_parking", "cone_ahead", "cone_left", "cone_right", "c
 #: EvalConfig.camera_mode values
 CAMERA_MODES = ("seg", "rgb")
 
+#: EvalConfig.line_law values
+LINE_LAWS = ("pure_pursuit", "parking")
+
 
 #: the launch file whose ``lookahead_base`` and ``lookahead_per_speed`` args are the law
 LINE_FOLLOWER_LAUNCH = os.path.join(os.path.dirname(PARAMS_DIR), "launch", "line_follower.launch")
@@ -109,11 +112,16 @@ class EvalConfig:
     #: flat controller keys over the YAML files in both modes (a gains overlay,
     #: ``evaluation/tuning.py load_gains``: what launch's ``gains_file:=`` loads last)
     gains: Mapping[str, Any] = field(default_factory=dict)
+    #: mode line_follow's law: "pure_pursuit" (the node's) or "parking" (the handout's:
+    #: the parking law on the lookahead point, ``control.parking_on_line``)
+    line_law: str = "pure_pursuit"
 
     def __post_init__(self):
         if self.camera_mode not in CAMERA_MODES:
             raise ValueError(f"camera_mode must be one of {CAMERA_MODES}, "
                              f"got {self.camera_mode!r}")
+        if self.line_law not in LINE_LAWS:
+            raise ValueError(f"line_law must be one of {LINE_LAWS}, got {self.line_law!r}")
 
     def make_sim(self, track: Track, labels: LabelMap) -> Simulator:
         vehicle_sim = VehicleSimParams(keep_last_command=True) \
