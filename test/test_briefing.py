@@ -102,3 +102,16 @@ def test_make_briefing_passes_check_to_the_script():
                        capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert r.returncode == 0
     assert "scripts/briefing.py --check --only homography" in r.stdout
+
+
+def test_parking_error_comments_keep_the_course_md5():
+    """msg/parking_error.msg documents its fields in comments: the md5 stays the course's."""
+    genmsg = pytest.importorskip("genmsg")
+    from genmsg import msg_loader
+    ctx = genmsg.MsgContext.create_default()
+    path = os.path.join(ROOT, "msg", "parking_error.msg")
+    spec = msg_loader.load_msg_from_file(ctx, path, "visual_servoing_tesse/parking_error")
+    assert genmsg.compute_md5(ctx, spec) == "4810d4b49fe73bd2860279ae911c9e0e"
+    with open(path) as fh:
+        text = fh.read()
+    assert "distance_error = sqrt(x_error^2 + y_error^2)" in text

@@ -13,6 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from visual_servoing_tesse.control.command import ControlErrors
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import load_controller_params
 from visual_servoing_tesse.control.parking import (
@@ -194,9 +195,13 @@ def test_steer_for_curvature_inverts_the_bicycle():
 
 
 def test_errors_definition():
+    """The cone minus the goal (D_GOAL straight ahead), and that vector's length."""
     e = parking_errors(3.0, 0.4, D_GOAL)
     np.testing.assert_allclose([e.x_error, e.y_error, e.distance_error],
-                               [3.0 - D_GOAL, 0.4, math.hypot(3.0, 0.4) - D_GOAL])
+                               [3.0 - D_GOAL, 0.4, math.hypot(3.0 - D_GOAL, 0.4)])
+    near = parking_errors(D_GOAL - 0.2, 0.0, D_GOAL)      # too close: x_error has the sign
+    np.testing.assert_allclose([near.x_error, near.distance_error], [-0.2, 0.2])
+    assert parking_errors(D_GOAL, 0.0, D_GOAL) == ControlErrors(0.0, 0.0, 0.0)
 
 
 def test_line_follow_errors_definition():

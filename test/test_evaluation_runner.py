@@ -45,8 +45,9 @@ def test_too_close_start_backs_up():
     r = run_parking(ParkingStart("cone_too_close", "cone_too_close"))
     assert r.success, r.reason
     assert np.all(r.trace.column("cmd_speed") <= 1e-9)
-    start = r.trace.column("true_distance_error")[0]
-    assert np.nanmin(r.trace.column("true_distance_error")) >= start - 0.01
+    cx, cy = r.cone_world                       # the cone's range from base_link_gt, true
+    rng = np.hypot(cx - r.trace.column("x"), cy - r.trace.column("y"))
+    assert np.nanmin(rng) >= rng[0] - 0.01
 
 
 def test_small_camera_near_side_start_maneuvers():

@@ -28,15 +28,16 @@ STOP = DriveCommand(0.0, 0.0)
 class ControlErrors:
     """What /parking_error carries [m] (the message keeps its course name in both modes).
 
-    The target is a point (x, y) in base_link_gt: the cone when parking, the lookahead
-    point on the lane line when line following.
+    One meaning per field in both modes (msg/parking_error.msg says the same): the target
+    T = (x, y) in base_link_gt is the cone when parking and the lookahead point on the
+    lane line when line following; the goal G = (d, 0) is where the law wants T, straight
+    ahead at d = target_distance (parking: the target gap + the bumper offset) or at the
+    lookahead point's own distance hypot(x, y) (line following). Then
 
-    * parking: ``x_error`` = x - d* (d* = target_distance from base_link_gt),
-      ``y_error`` = y, ``distance_error`` = hypot(x, y) - d* (signed: positive = too far).
-    * line_follow: with ld = hypot(x, y) the lookahead distance, ``x_error`` = x - ld
-      (<= 0: how far the point lies off the car's axis, along it), ``y_error`` = y (the
-      point's lateral offset, positive left), ``distance_error`` = hypot(x - ld, y)
-      (the distance from the point straight ahead at ld to the lookahead point, >= 0).
+    * ``x_error`` = x - d (parking: + = too far, - = too close; line following: <= 0),
+    * ``y_error`` = y (+ = the target is left of the car's axis),
+    * ``distance_error`` = hypot(x_error, y_error) >= 0, the distance from G to T
+      (the handout's "distance (sqrt(x^2 + y^2)) error"); 0 = T where the law wants it.
     """
     x_error: float
     y_error: float

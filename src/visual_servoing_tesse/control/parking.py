@@ -55,8 +55,10 @@ class Phase(Enum):
 
 
 def parking_errors(x: float, y: float, target_distance: float) -> ControlErrors:
-    """Errors of the cone at (x, y) in base_link_gt against the goal (target_distance, 0)."""
-    return ControlErrors(x - target_distance, y, math.hypot(x, y) - target_distance)
+    """Errors of the cone at (x, y) in base_link_gt against the goal (target_distance, 0)
+    (``ControlErrors``: the cone minus the goal, and that vector's length)."""
+    dx = x - target_distance
+    return ControlErrors(dx, y, math.hypot(dx, y))
 
 
 

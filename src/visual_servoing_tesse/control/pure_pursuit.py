@@ -55,6 +55,7 @@ def line_follow_law(x: float, y: float, vehicle: VehicleParams,
 
 
 def line_follow_errors(x: float, y: float) -> ControlErrors:
-    """Errors of the lookahead point (x, y) against the point straight ahead at its distance."""
+    """Errors of the lookahead point (x, y) against the goal straight ahead at its distance
+    (``ControlErrors``: the point minus the goal, and that vector's length)."""
     ld = math.hypot(x, y)
     return ControlErrors(x - ld, y, math.hypot(x - ld, y))

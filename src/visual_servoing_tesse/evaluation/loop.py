@@ -257,7 +257,7 @@ def _sample(sim: Simulator, out, target_distance: float, measured: bool) -> tupl
     e = out.errors
     if gt.cone_base is not None:
         cx, cy = float(gt.cone_base[0]), float(gt.cone_base[1])
-        true = (cx - target_distance, cy, math.hypot(cx, cy) - target_distance)
+        true = (cx - target_distance, cy, math.hypot(cx - target_distance, cy))
     else:
         true = (nan, nan, nan)
     return (gt.time, gt.pose.x, gt.pose.y, gt.pose.yaw, gt.speed, gt.steer,
