@@ -17,9 +17,10 @@ Each figure writes its PNG(s) into ``--out`` (default docs/briefing/) and its nu
 ``figures.json`` there, rounded: metres to 1 mm, seconds to 0.01 s, degrees to 0.01 deg,
 IoU to 0.001. ``--check`` recomputes the figures (no PNG written) and exits 1, naming the
 figure and the number, when a number differs from the committed figures.json by more than
-``ABS_TOL + REL_TOL * |committed|`` (0.002 + 0.5 %: one control tick, 0.05 s, in a time to
+``ABS_TOL + REL_TOL * |committed|`` (0.002 + 0.2 %: one control tick, 0.05 s, in a time to
 park is beyond it), when a text or count differs at all, or when a key is missing or new.
-The whole set takes about 6 min of CPU (2 jobs by default); ``--only`` picks figures.
+The whole set is 24 closed-loop runs (21 min wall on a 2-core machine at load 30, 2 jobs by
+default); ``--only`` picks figures.
 """
 from __future__ import annotations
 
@@ -54,7 +55,7 @@ from visual_servoing_tesse.evaluation.scenarios import lookahead_law  # noqa: E4
 OUT = os.path.join(ROOT, "docs", "briefing")
 DATA = "figures.json"
 ABS_TOL = 0.002
-REL_TOL = 0.005
+REL_TOL = 0.002
 DPI = 80
 
 #: the course's spawn, parked at three speed caps [m/s]
@@ -252,20 +253,12 @@ def fig_line_speeds(res, out: Optional[str]) -> dict:
     if out:
         fig, ax = plt.subplots(figsize=(9, 3.8))
         colors = plt.cm.plasma(np.linspace(0.0, 0.75, len(runs)))
-        for r, c in zip(runs, colors):
-            s = r.trace.column("along_track") - r.trace.column("along_track")[0]
-            ax.plot(s, r.trace.column("cross_track"), color=c, lw=1.2,
-                    label=f"{r.speed:.0f} m/s, lookahead {r.lookahead:.1f} m: RMS "
-                          f"{r.rms_cross_track:.3f} m, max {r.max_cross_track:.3f} m")
-        _bends(ax)
-        ax.axhline(0.0, color="k", lw=0.5)
-        ax.set_xlabel("distance along the lane [m]")
-        ax.set_ylabel("cross-track error [m] (left +)")
-        ax.set_title("line_follower_flat, pure pursuit (the package's line mode), lookahead "
-                     "4 m + 0.5 s x speed\nground truth of base_link_gt to the lane centre line; "
-                     "grey: bends", fontsize=10)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        _cross_track_panel(
+            ax, [(r, f"{r.speed:.0f} m/s, lookahead {r.lookahead:.1f} m: RMS "
+                     f"{r.rms_cross_track:.3f} m, max {r.max_cross_track:.3f} m", c)
+                 for r, c in zip(runs, colors)],
+            "line_follower_flat, pure pursuit (the package's line mode), lookahead 4 m + "
+            "0.5 s x speed\nground truth of base_link_gt to the lane centre line; grey: bends")
         _save(fig, os.path.join(out, "line_speeds.png"))
     return {f"speed_{v:g}": line_numbers(r) for v, r in zip(LINE_SPEEDS, runs)}
 
@@ -278,10 +271,24 @@ def _bends(ax) -> None:
     s = 0.0
     for seg in LINE_SEGMENTS:
         length = seg[1] if seg[0] == "straight" else seg[1] * abs(seg[2])
-        if seg[0] == "arc" and s + length > start:
+        if seg[0] == "arc" and s + length > start and s - start < LINE_DISTANCE:
             ax.axvspan(max(0.0, s - start), min(LINE_DISTANCE, s + length - start),
                        color="0.88", zorder=0)
         s += length
+
+
+def _cross_track_panel(ax, lines, title: str, legend_loc: str = "best") -> None:
+    """Cross-track error along the lane of each (run, label, color), the bends shaded."""
+    for r, text, color in lines:
+        s = r.trace.column("along_track") - r.trace.column("along_track")[0]
+        ax.plot(s, r.trace.column("cross_track"), color=color, lw=1.1, label=text)
+    _bends(ax)
+    ax.axhline(0.0, color="k", lw=0.5)
+    ax.set_xlabel("distance along the lane [m]")
+    ax.set_ylabel("cross-track error [m] (left +)")
+    ax.set_title(title, fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc=legend_loc)
 
 
 def _sweep_line_specs():
@@ -298,18 +305,11 @@ def fig_line_lookaheads(res, out: Optional[str]) -> dict:
     if out:
         fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8), gridspec_kw={"width_ratios": [2, 1]})
         colors = plt.cm.cividis(np.linspace(0.0, 0.85, len(SWEEP_LOOKAHEADS)))
-        for lk, c in zip(SWEEP_LOOKAHEADS, colors):
-            r = res[Line(SWEEP_SPEED, lk, gains=(("line_cross_track_gain", 0.2),))]
-            s = r.trace.column("along_track") - r.trace.column("along_track")[0]
-            a.plot(s, r.trace.column("cross_track"), color=c, lw=1.1,
-                   label=f"lookahead {lk:g} m: RMS {r.rms_cross_track:.3f} m")
-        _bends(a)
-        a.axhline(0.0, color="k", lw=0.5)
-        a.set_xlabel("distance along the lane [m]")
-        a.set_ylabel("cross-track error [m] (left +)")
-        a.set_title(f"{SWEEP_SPEED:g} m/s, pure pursuit + cross-track gain 0.2 1/m^2", fontsize=10)
-        a.grid(alpha=0.3)
-        a.legend(fontsize=8)
+        runs = [res[Line(SWEEP_SPEED, lk, gains=(("line_cross_track_gain", 0.2),))]
+                for lk in SWEEP_LOOKAHEADS]
+        _cross_track_panel(a, [(r, f"lookahead {lk:g} m: RMS {r.rms_cross_track:.3f} m", c)
+                               for r, lk, c in zip(runs, SWEEP_LOOKAHEADS, colors)],
+                           f"{SWEEP_SPEED:g} m/s, pure pursuit + cross-track gain 0.2 1/m^2")
         for g, m in zip(SWEEP_CROSS_TRACK_GAINS, ("o", "s")):
             row = [nums[f"gain_{g:g}_lookahead_{lk:g}"] for lk in SWEEP_LOOKAHEADS]
             rms = [n["rms_cross_track_m"] for n in row]
@@ -369,15 +369,15 @@ def _law_specs():
         lk = lookahead_for_speed(v)
         out += [Line(v), Line(v, gains=(("line_cross_track_gain", 0.0),)),
                 Line(v, law="parking", gains=parking_law_gains(v, lk)),
-                Line(v, law="parking", gains=parking_law_gains(v, lk, k_heading=1.0 / lk))]
+                Line(v, law="parking_approach", gains=parking_law_gains(v, lk, k_heading=1.0 / lk))]
     return out
 
 
 LAW_KEYS = ("pure_pursuit", "pure_pursuit_no_cross_track", "parking_law",
-            "parking_law_k_heading_1_over_L")
+            "parking_approach_k_heading_1_over_L")
 LAW_NAMES = ("pure pursuit + cross-track term (the package)", "pure pursuit alone",
              "parking law on the lookahead point (k_heading 1.0)",
-             "parking law on the lookahead point, k_heading = 1/L")
+             "its approach rule alone, k_heading = 1/L")
 
 
 def fig_lookahead_law(res, out: Optional[str]) -> dict:
@@ -393,18 +393,11 @@ def fig_lookahead_law(res, out: Optional[str]) -> dict:
         fig, (a, b) = plt.subplots(1, 2, figsize=(10.5, 3.9), gridspec_kw={"width_ratios": [2, 1]})
         colors = ("tab:blue", "tab:cyan", "tab:red", "tab:orange")
         i = LAW_SPEEDS.index(3.0)
-        for name, spec, c in zip(LAW_NAMES, specs[i * per:(i + 1) * per], colors):
-            r = res[spec]
-            s = r.trace.column("along_track") - r.trace.column("along_track")[0]
-            a.plot(s, r.trace.column("cross_track"), color=c, lw=1.1,
-                   label=f"{name}: RMS {r.rms_cross_track:.3f} m")
-        _bends(a)
-        a.axhline(0.0, color="k", lw=0.5)
-        a.set_xlabel("distance along the lane [m]")
-        a.set_ylabel("cross-track error [m] (left +)")
-        a.set_title("3 m/s, lookahead 5.5 m: the handout's law beside pure pursuit", fontsize=10)
-        a.grid(alpha=0.3)
-        a.legend(fontsize=7, loc="lower left")
+        runs = [res[spec] for spec in specs[i * per:(i + 1) * per]]
+        _cross_track_panel(a, [(r, f"{name}: RMS {r.rms_cross_track:.3f} m", c)
+                               for r, name, c in zip(runs, LAW_NAMES, colors)],
+                           "3 m/s, lookahead 5.5 m: the handout's law beside pure pursuit",
+                           "lower left")
         width = 0.8 / per
         for k, (key, c) in enumerate(zip(LAW_KEYS, colors)):
             vals = [nums[f"speed_{v:g}_{key}"]["rms_cross_track_m"] for v in LAW_SPEEDS]
@@ -547,7 +540,7 @@ def _module1_iou_plot(results, path: str) -> None:
 
 def _module1_worst(results, path: str) -> None:
     import cv2
-    fig, axes = plt.subplots(1, len(CV_WORST), figsize=(11.5, 3.4))
+    fig, axes = plt.subplots(1, len(CV_WORST), figsize=(11.5, 3.7))
     for ax, key in zip(axes, CV_WORST):
         rs, backdrop = results[key]
         r = min(rs, key=lambda x: x.score)

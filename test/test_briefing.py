@@ -1,6 +1,6 @@
 """scripts/briefing.py: docs/briefing/figures.json is what the package produces now.
 
-The full check (every figure: about 4 min of CPU, tens of minutes on a loaded machine) is
+The full check (every figure: 24 closed-loop runs, 21 min wall at load 30 on 2 cores) is
 ``make briefing CHECK=1``; here the cheap figures are recomputed (homography: static renders;
 module1_failures: Module 1 on the project's generated sets, about 15 s of CPU), a changed
 number must fail naming its figure, and the runner's line-law option is exercised.
@@ -63,7 +63,7 @@ def test_a_changed_number_fails_naming_its_figure(tmp_path):
 
 def test_differences_tolerance_texts_and_keys():
     diff = briefing.differences
-    assert diff("f", {"a": 6.95}, {"a": 6.95 + 0.03}) == []           # within 0.002 + 0.5 %
+    assert diff("f", {"a": 6.95}, {"a": 6.95 + 0.01}) == []           # within 0.002 + 0.2 %
     assert diff("f", {"a": 7.00}, {"a": 6.95})                         # one 0.05 s tick
     assert diff("f", {"w": "test1.jpg"}, {"w": "test2.jpg"})
     assert diff("f", {"n": 3}, {"n": 4}) and diff("f", {"ok": True}, {"ok": False})

@@ -11,10 +11,16 @@ turns toward the line. Pure pursuit (``pure_pursuit.line_follow_law``, the packa
 mode) differs only in the curvature: the arc ``2 y / L^2`` = ``2 sin(phi) / L`` through the
 point, from the rear axle, plus a cross-track term.
 
+The whole parking law also plans: when its forward plan says the point cannot be reached
+facing it before the parking distance (a point off to the side on a bend, with a weak
+``k_heading``), it backs up, which a carrot that moves on never needs. ``maneuvers=False``
+runs the approach rule alone (``parking._approach``: the same speed and curvature, no
+phases).
+
 ``ParkingOnLookahead`` has ``line_follow_law``'s signature, so a controller whose mode is
 ``modes.LineFollowMode(ParkingOnLookahead(params.parking))`` runs it in mode line_follow
-(the offline runner's ``EvalConfig.line_law = "parking"``). It is for comparison, not a
-node option.
+(the offline runner's ``EvalConfig.line_law``: "parking", "parking_approach"). It is for
+comparison, not a node option.
 """
 from __future__ import annotations
 
@@ -24,15 +30,16 @@ from typing import Optional
 from ..robot import VehicleParams
 from .command import DriveCommand
 from .params import LineFollowParams, ParkingParams
-from .parking import ParkingState, Phase, parking_law
+from .parking import ParkingState, Phase, _approach, parking_law
 
 
 class ParkingOnLookahead:
     """``parking_law`` on each lookahead point, its state kept between ticks (the wheels
     are taken to be at the last commanded angle)."""
 
-    def __init__(self, parking: ParkingParams):
+    def __init__(self, parking: ParkingParams, maneuvers: bool = True):
         self.parking = parking
+        self.maneuvers = maneuvers
         self.state = ParkingState(Phase.APPROACH, 0.0)
 
     def __call__(self, x: float, y: float, vehicle: VehicleParams, params: LineFollowParams,
@@ -43,6 +50,9 @@ class ParkingOnLookahead:
             return None
         if math.hypot(x, y) < params.min_lookahead:
             return None
+        if not self.maneuvers:
+            d_goal = vehicle.bumper_offset + self.parking.target_gap
+            return _approach(math.hypot(x, y), math.atan2(y, x), d_goal, vehicle, self.parking)
         cmd, state = parking_law(x, y, self.state, vehicle, self.parking)
         self.state = ParkingState(state.phase, cmd.steer)
         return cmd

@@ -216,7 +216,8 @@ def run_line_follow(track: Union[str, Track] = "line_follower_flat", speed: floa
     params = cfg.controller_params("line_follow").replace(line_speed=speed)
     controller = Controller(params)
     if cfg.line_law != "pure_pursuit":    # the handout's law, for comparison (no node option)
-        controller.mode = LineFollowMode(ParkingOnLookahead(params.parking))
+        controller.mode = LineFollowMode(ParkingOnLookahead(params.parking,
+                                                            cfg.line_law == "parking"))
     lane = lane_perception(sim, labels, lookahead, cfg.params_dir, cfg.camera_mode)
     s0 = sim.ground_truth().along_track
     lost, run = [], [0, 0]    # along-track of lost images; current and longest lost streak

@@ -41,7 +41,7 @@ NAMED_PARKING = ("big_cone_parking", "cone_ahead", "cone_left", "cone_right", "c
 CAMERA_MODES = ("seg", "rgb")
 
 #: EvalConfig.line_law values
-LINE_LAWS = ("pure_pursuit", "parking")
+LINE_LAWS = ("pure_pursuit", "parking", "parking_approach")
 
 
 #: the launch file whose ``lookahead_base`` and ``lookahead_per_speed`` args are the law
@@ -112,8 +112,9 @@ class EvalConfig:
     #: flat controller keys over the YAML files in both modes (a gains overlay,
     #: ``evaluation/tuning.py load_gains``: what launch's ``gains_file:=`` loads last)
     gains: Mapping[str, Any] = field(default_factory=dict)
-    #: mode line_follow's law: "pure_pursuit" (the node's) or "parking" (the handout's:
-    #: the parking law on the lookahead point, ``control.parking_on_line``)
+    #: mode line_follow's law: "pure_pursuit" (the node's), "parking" (the handout's: the
+    #: parking law on the lookahead point, ``control.parking_on_line``) or
+    #: "parking_approach" (its approach rule alone, no back-up maneuvers)
     line_law: str = "pure_pursuit"
 
     def __post_init__(self):
