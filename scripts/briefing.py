@@ -51,12 +51,15 @@ from visual_servoing_tesse.evaluation.pool import run_jobs  # noqa: E402
 from visual_servoing_tesse.evaluation.runner import (  # noqa: E402
     EvalConfig, ParkingStart, lookahead_for_speed, run_line_follow, run_parking)
 from visual_servoing_tesse.evaluation.scenarios import lookahead_law  # noqa: E402
+from visual_servoing_tesse.topics import load_topics  # noqa: E402
 
+#: /parking_error, from params/topics.yaml (the plots' axis labels)
+ERROR_TOPIC = load_topics().parking_error_topic
 OUT = os.path.join(ROOT, "docs", "briefing")
 DATA = "figures.json"
-ABS_TOL = 0.002
-REL_TOL = 0.002
-DPI = 80
+ABS_TOL = 0.002     # [the number's own unit: m, s, deg, IoU] --check: allowed difference ...
+REL_TOL = 0.002     # [-] ... plus this fraction of the committed number
+DPI = 80            # [dots per inch] of the PNGs
 
 #: the course's spawn, parked at three speed caps [m/s]
 PARKING_SPEEDS = (1.0, 2.0, 3.0)
@@ -220,7 +223,7 @@ def fig_parking_speeds(res, out: Optional[str]) -> dict:
                 ax.plot(t, r.trace.column("true_" + n), color=c, lw=0.8, ls="--")
         for ax, n in zip(axes, names):
             ax.axhline(0.0, color="k", lw=0.5)
-            ax.set_ylabel(f"/parking_error/{n} [m]", fontsize=9)
+            ax.set_ylabel(f"{ERROR_TOPIC}/{n} [m]", fontsize=9)
             ax.grid(alpha=0.3)
         axes[0].legend(fontsize=8)
         axes[0].set_title("big_cone_parking (cone 9.0 m ahead, 2.2 m right) at three speed caps\n"
@@ -427,7 +430,7 @@ def fig_parking_error_fields(res, out: Optional[str]) -> dict:
         if out:
             fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.2))
             a.plot(_t(park.trace), park.trace.column(field), lw=1.4,
-                   label=f"/parking_error/{field}")
+                   label=f"{ERROR_TOPIC}/{field}")
             a.plot(_t(park.trace), park.trace.column("true_" + field), lw=0.8, ls="--",
                    label="ground truth")
             a.set_title(f"mode parking: big_cone_parking, max_speed {FIELD_PARKING_SPEED:g} m/s",
@@ -435,7 +438,7 @@ def fig_parking_error_fields(res, out: Optional[str]) -> dict:
             t = _t(line.trace)
             keep = t <= 40.0
             b.plot(t[keep], line.trace.column(field)[keep], lw=1.0, color="tab:purple",
-                   label=f"/parking_error/{field}")
+                   label=f"{ERROR_TOPIC}/{field}")
             b.set_title(f"mode line_follow: line_follower_flat, {FIELD_LINE_SPEED:g} m/s "
                         "(first 40 s)", fontsize=10)
             for ax in (a, b):
