@@ -40,6 +40,9 @@ NAMED_PARKING = ("big_cone_parking", "cone_ahead", "cone_left", "cone_right", "c
 #: EvalConfig.camera_mode values
 CAMERA_MODES = ("seg", "rgb")
 
+#: EvalConfig.line_law values
+LINE_LAWS = ("pure_pursuit", "parking", "parking_approach")
+
 
 #: the lookahead law's file in a params folder
 LOOKAHEAD_YAML = "lookahead.yaml"
@@ -108,6 +111,10 @@ class EvalConfig:
     #: flat controller keys over the YAML files in both modes (a gains overlay,
     #: ``evaluation/tuning.py load_gains``: what launch's ``gains_file:=`` loads last)
     gains: Mapping[str, Any] = field(default_factory=dict)
+    #: mode line_follow's law: "pure_pursuit" (the node's), "parking" (the handout's: the
+    #: parking law on the lookahead point, ``control.parking_on_line``) or
+    #: "parking_approach" (its approach rule alone, no back-up maneuvers)
+    line_law: str = "pure_pursuit"
 
     def __post_init__(self):
         if self.camera_mode not in CAMERA_MODES:
@@ -120,6 +127,8 @@ class EvalConfig:
             self.lookahead_per_speed = per_speed
         if self.criteria is None:
             self.criteria = ParkingCriteria.for_controller(self._controller())
+        if self.line_law not in LINE_LAWS:
+            raise ValueError(f"line_law must be one of {LINE_LAWS}, got {self.line_law!r}")
 
     def make_sim(self, track: Track, labels: LabelMap) -> Simulator:
         vehicle_sim = VehicleSimParams(keep_last_command=True) \
