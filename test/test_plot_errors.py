@@ -200,16 +200,13 @@ def test_two_topics_from_a_bag_also_share_one_plot(tmp_path):
 
 def _plot_module():
     """scripts/plot_errors.py as a module (it is a script, not in the package)."""
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("plot_errors_script", PLOT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    from script_helpers import load_script
+    return load_script("plot_errors")
 
 
 def test_ctrl_c_inside_the_master_check_is_not_swallowed(monkeypatch):
     # rosgraph.is_master_online() has a bare except: a Ctrl-C landing inside its XMLRPC
-    # call used to be swallowed, and plot_errors waited for ever. Here every check gets
+    # call is swallowed there, and a caller that only polls it waits for ever. Here every check gets
     # the SIGINT in the middle and swallows what it raises, as that call would.
     import signal
     import time
