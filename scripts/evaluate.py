@@ -28,6 +28,11 @@ time at the end. Writes to --out:
                               RGB camera (--rgb-camera, 640x360@60) and the color cone
                               detector, the lighting seeds of --rgb-lighting taken in turn:
                               parked per lighting seed and overall
+  (edge conventions)          --conventions N starts (the named ones, then random) again under
+                              each other edge convention (sim.yaml camera/edges) and N random
+                              RGB starts at each --convention-blurs [px]: per convention the
+                              starts within +-10 mm of the target, the worst gap error, the
+                              largest bearing (the main parking set is the first row)
   summary.md, summary.json    success table (per kind of start), medians, line metrics
 """
 import argparse
@@ -48,11 +53,12 @@ from visual_servoing_tesse.control.safety import cone_clearance  # noqa: E402
 from visual_servoing_tesse.evaluation import plots  # noqa: E402
 from visual_servoing_tesse.evaluation.metrics import min_finite, success_table  # noqa: E402
 from visual_servoing_tesse.evaluation.pool import Progress, available_cores, run_jobs  # noqa: E402
+from visual_servoing_tesse.evaluation.metrics import ParkingCriteria  # noqa: E402
 from visual_servoing_tesse.evaluation.report import (  # noqa: E402
-    clearance_line, format_table, line_run_json, line_table_md, parking_run_json, speeds_table_md,
-    stress_table_md, write_trace)
+    clearance_line, convention_rows, conventions_table_md, format_table, line_run_json,
+    line_table_md, parking_run_json, speeds_table_md, stress_table_md, write_trace)
 from visual_servoing_tesse.evaluation.runner import (  # noqa: E402
-    EvalConfig, ParkingStart, parking_starts, run_line_follow, run_parking)
+    NAMED_PARKING, EvalConfig, ParkingStart, parking_starts, run_line_follow, run_parking)
 from visual_servoing_tesse.evaluation.tuning import law_of, load_gains  # noqa: E402
 from visual_servoing_tesse.sim.renderer import EDGE_MODES, CameraParams  # noqa: E402
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams  # noqa: E402
@@ -62,6 +68,9 @@ from visual_servoing_tesse.sim.tracks import make_track  # noqa: E402
 #: RGB parking: the lighting presets 0-5 (sim/lighting.py: bright 0 5, dark 3 4) and four
 #: random lightings
 RGB_LIGHTING = (0, 1, 2, 3, 4, 5, 11, 23, 42, 77)
+
+#: [m] the conventions section counts the starts parked within this of the target gap (#24)
+CONVENTION_WINDOW = 0.010
 
 #: the safety stress test: a speed cap and gains far above the defaults, inside their bounds
 STRESS_MAX_SPEED = 10.0
@@ -125,6 +134,12 @@ def build_parser() -> argparse.ArgumentParser:
                          "default centre)")
     ap.add_argument("--rgb-blur", type=float, default=0.0,
                     help="[px] the RGB camera's blur sigma (sim.yaml rgb_camera/blur; default 0)")
+    ap.add_argument("--conventions", type=int, default=20,
+                    help="parking starts (the named ones, then random) run again under each "
+                         "other edge convention and on the RGB camera at each "
+                         "--convention-blurs (default 20; 0: none)")
+    ap.add_argument("--convention-blurs", type=parse_speeds, default=[0.5, 1.0, 1.5],
+                    help="[px] RGB blur sigmas of the conventions section (default 0.5,1,1.5)")
     ap.add_argument("--gains", default=None,
                     help="a gains overlay (scripts/tune.py's results/tune/best_parking.yaml): "
                          "its controller keys over params/*.yaml in every run, as launch's "
@@ -206,6 +221,38 @@ def rgb_table(results) -> list:
     return rows
 
 
+def convention_jobs(args, cfg: EvalConfig, lighting) -> list:
+    """The conventions section's runs: ``args.conventions`` starts under each edge convention
+    but ``args.edges`` (named ``<start>@<edges>``), and as many random RGB starts at each
+    blur of ``args.convention_blurs`` (``<start>@light<seed>@blur<px>``)."""
+    n = args.conventions
+    if n <= 0:
+        return []
+    jobs = []
+    for edges in (e for e in EDGE_MODES if e != args.edges):
+        cam = dataclasses.replace(args.camera, edges=edges)
+        starts = parking_starts(max(0, n - len(NAMED_PARKING)), args.seed)[:n]
+        jobs += [("convention", dataclasses.replace(s, name=f"{s.name}@{edges}"),
+                  dataclasses.replace(cfg, camera=cam)) for s in starts]
+    rc = args.rgb_camera
+    for blur in args.convention_blurs:
+        for i, s in enumerate(parking_starts(n, args.seed, named=False)):
+            light = lighting[i % len(lighting)]
+            rgb_cfg = dataclasses.replace(cfg, camera_mode="rgb", rgb_camera=RgbCameraParams(
+                width=rc.width, height=rc.height, vfov=rc.vfov, lighting_seed=light,
+                blur=blur))
+            jobs.append(("convention", dataclasses.replace(
+                s, name=f"{s.name}@light{light}@blur{blur:g}"), rgb_cfg))
+    return jobs
+
+
+def convention_of(name: str) -> str:
+    """The conventions section's row of a run named by ``convention_jobs``."""
+    if "@blur" in name:
+        return f"RGB, blur {name.split('@blur')[1]} px"
+    return name.split("@", 1)[1]
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     args.camera = dataclasses.replace(args.camera, edges=args.edges)
@@ -243,13 +290,15 @@ def main(argv=None) -> int:
             blur=args.rgb_blur))
         jobs.append(("rgb", dataclasses.replace(s, name=f"{s.name}@light{light}"), rgb_cfg))
 
+    jobs += convention_jobs(args, cfg, lighting)
+
     cam = args.camera
     rgb_note = f", RGB camera {rc.width}x{rc.height} for the rgb runs" if args.rgb > 0 else ""
     workers = max(1, min(args.jobs, len(jobs)))
     print(f"evaluate: {len(jobs)} runs on {workers} processes, camera {cam.width}x{cam.height}"
           f" @ {math.degrees(cam.vfov):.0f} deg{rgb_note}, -> {args.out}", flush=True)
     t_start = time.perf_counter()
-    parking, speeds, lines, stressed, rgb = [], [], [], [], []
+    parking, speeds, lines, stressed, rgb, conventions = [], [], [], [], [], []
     errors = []
     run_wall = 0.0      # [s] the runs' own wall times added up: what one process would take
     progress = Progress(len(jobs))
@@ -269,7 +318,8 @@ def main(argv=None) -> int:
             write_trace(os.path.join(runs_dir, f"line_{r.track}_{r.speed:g}mps{tag}.csv"),
                         r.trace)
         else:
-            {"parking": parking, "speed": speeds, "stress": stressed, "rgb": rgb}[kind].append(r)
+            {"parking": parking, "speed": speeds, "stress": stressed, "rgb": rgb,
+             "convention": conventions}[kind].append(r)
             write_trace(os.path.join(runs_dir, f"{kind}_{r.start.name}.csv"), r.trace)
     progress.close()
     errors.sort()
@@ -344,6 +394,16 @@ def main(argv=None) -> int:
                  f"color cone detector; {len(rgb)} random starts over "
                  f"{len({r.start.name.split('@light')[1] for r in rgb})} lighting seeds)", "",
                  format_table(rows), "", clearance_line(rgb, floor, "RGB parking runs"), ""]
+    if conventions:
+        groups = {f"{args.edges} (the parking set)": parking} if parking else {}
+        for r in sorted(conventions, key=lambda r: r.start.name):
+            groups.setdefault(convention_of(r.start.name), []).append(r)
+        rows = convention_rows(groups, ParkingCriteria().target_gap, CONVENTION_WINDOW)
+        summary["conventions"] = {"window_m": CONVENTION_WINDOW, "rows": rows,
+                                  "runs": [parking_run_json(r) for r in conventions]}
+        text += [f"## Edge conventions ({args.conventions} starts each: the named ones, then "
+                 f"random; RGB: random, lightings in turn)", "",
+                 conventions_table_md(rows, CONVENTION_WINDOW), ""]
     with open(os.path.join(args.out, "summary.json"), "w") as handle:
         json.dump(summary, handle, indent=2)
     with open(os.path.join(args.out, "summary.md"), "w") as handle:

@@ -312,7 +312,7 @@ class Controller:
         step = self.params.vehicle.max_steer_rate * dt
         prev = self.state.steer_now
         new = prev + max(-step, min(step, steer - prev))
-        self.state = ParkingState(self.state.phase, new)
+        self.state = dataclasses.replace(self.state, steer_now=new)
 
     def _obstacles(self, now: float, target) -> list:
         """Every hypothesis of where the cone is: (x, y) in the car's frame now, the age
@@ -441,5 +441,6 @@ class Controller:
             return ControlOutput(cmd, None, phase.value, "no_target", None)
         if self.state.phase in (Phase.IDLE, Phase.SEARCH):
             self.state = ParkingState(Phase.APPROACH, self.state.steer_now)
-        cmd, self.state = parking_law(target[0], target[1], self.state, p.vehicle, p.parking)
+        cmd, self.state = parking_law(target[0], target[1], self.state, p.vehicle, p.parking,
+                                      1.0 / p.node.rate)
         return ControlOutput(cmd, errors, self.state.phase.value, "ok", target)

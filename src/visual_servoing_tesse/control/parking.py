@@ -13,14 +13,22 @@ coupled through the turning radius: the bearing can only be removed while the ca
 moves, so the law chooses the direction of travel from a short forward plan.
 
 * APPROACH: speed ~ k_speed * (r - d*) (either sign), curvature
-  ``sin(phi)/r + sign(v) k_heading phi`` which makes the bearing decay
-  exponentially with the distance driven (length scale 1/k_heading).
+  ``sin(phi)/r + sign(v) k phi`` which makes the bearing decay exponentially with
+  the distance driven (length scale 1/k), where ``k = max(k_heading, TERMINAL_GAIN /
+  |r - d*|)``: within 1/k_heading of the goal the bearing shrinks in proportion to the
+  distance left (a circular arc onto the cone), so it is gone when the car arrives
+  (with k_heading alone a start 3 m out at 30 deg arrived at 0.8 deg).
 * BACKUP: when the plan says that approaching from here cannot remove the bearing
   before r reaches d* (cone near and off to the side, or nearer than the target),
   reverse with the opposite lock: the range grows and the nose swings toward the
   cone. Stop backing up once the plan aligns ``maneuver_margin`` before d*.
 * TURN: the cone behind the car (|phi| > 90 deg): creep forward at full lock.
 * PARKED: stopped; leave only beyond the (wider) unpark tolerances: no dithering.
+  Entered inside gap_tolerance and angle_tolerance once the distance error is within
+  ``stop_lead`` (half a control period's travel at min_speed plus the braking
+  distance from it) or changed sign since the last tick: the car stops at the tick
+  nearest the target, not the first one inside the window (that one left the gaps
+  +3 mm long on average, up to +9 mm).
 
 Before each move the law waits for the wheels: speed is scaled down while the
 (rate-limited) steering angle is still far from the one the law wants.
@@ -43,6 +51,12 @@ TURN_ENTER = math.radians(95.0)
 TURN_EXIT = math.radians(80.0)
 #: Steering error [rad] at which the speed has dropped to zero while the wheels turn.
 STEER_WAIT_BAND = 0.35
+#: [-] near the goal the bearing's decay length is the distance left over this
+TERMINAL_GAIN = 1.0
+#: [m] ... never shorter than this (a noisy bearing at the goal must not swing the wheels)
+TERMINAL_FLOOR = 0.05
+#: [s] the control period the stop rule assumes when not told (parking.yaml rate: 20 Hz)
+CONTROL_PERIOD = 0.05
 
 
 class Phase(Enum):
@@ -71,12 +85,15 @@ def steer_for_curvature(curvature: float, vehicle: VehicleParams) -> float:
 
 
 def approach_curvature(r: float, phi: float, direction: float, k_heading: float,
-                       k_max: float, cg_to_rear: float = 0.0) -> float:
-    """Curvature making dphi/ds = -k_heading * phi while moving in ``direction`` (+1/-1).
+                       k_max: float, cg_to_rear: float = 0.0,
+                       remaining: float = math.inf) -> float:
+    """Curvature making dphi/ds = -k * phi while moving in ``direction`` (+1/-1), with
+    k = max(k_heading, TERMINAL_GAIN / remaining) for ``remaining`` [m] to the goal.
 
     From dphi/ds = sin(phi - beta)/r - k, linearised in the slip beta = asin(l_r k).
     """
     r = max(r, 1e-3)
+    k_heading = max(k_heading, TERMINAL_GAIN / max(remaining, TERMINAL_FLOOR))
     k = (math.sin(phi) / r + direction * k_heading * phi) / (1.0 + cg_to_rear * math.cos(phi) / r)
     return max(-k_max, min(k_max, k))
 
@@ -113,7 +130,8 @@ def plan_aligns(x: float, y: float, goal_range: float, vehicle: VehicleParams,
             return False
         if (r - goal_range) * direction <= 0.0:
             return abs(phi) < tol
-        k = approach_curvature(r, phi, direction, params.k_heading, k_max, vehicle.cg_to_rear)
+        k = approach_curvature(r, phi, direction, params.k_heading, k_max, vehicle.cg_to_rear,
+                               abs(r - goal_range))
         step = min(params.plan_step, max(abs(r - goal_range), 0.2 * params.plan_step))
         x, y = _move(x, y, direction * step, k, vehicle.cg_to_rear)
         r, phi = math.hypot(x, y), math.atan2(y, x)
@@ -126,6 +144,17 @@ class ParkingState:
     """What the law remembers between ticks."""
     phase: Phase = Phase.IDLE
     steer_now: float = 0.0   # [rad] best guess of the wheels' angle (rate-limited command)
+    last_error: float = math.nan   # [m] the distance error the law saw on its last tick
+
+
+def stop_lead(vehicle: VehicleParams, params: ParkingParams,
+              period: float = CONTROL_PERIOD) -> float:
+    """[m] the distance error at which the approach stops: half a control period's travel
+    at ``min_speed`` (the approach's speed near the goal) plus the braking distance from
+    it, so the car comes to rest within half a tick's travel of the target (4 mm at
+    0.15 m/s and 20 Hz)."""
+    v = params.min_speed
+    return 0.5 * v * period + v * v / (2.0 * vehicle.max_decel)
 
 
 def _wait_for_wheels(speed: float, steer: float, steer_now: float) -> float:
@@ -142,7 +171,7 @@ def _approach(r: float, phi: float, d_goal: float, vehicle: VehicleParams,
     cap *= 1.0 - params.heading_slowdown * min(1.0, abs(phi) / (math.pi / 2))
     speed = min(cap, max(params.min_speed, params.k_speed * abs(err)))
     k = approach_curvature(r, phi, direction, params.k_heading, vehicle.max_curvature,
-                           vehicle.cg_to_rear)
+                           vehicle.cg_to_rear, abs(err))
     return DriveCommand(direction * speed, steer_for_curvature(k, vehicle))
 
 
@@ -160,8 +189,10 @@ def _turn(r: float, phi: float, vehicle: VehicleParams, params: ParkingParams) -
 
 
 def parking_law(x: float, y: float, state: ParkingState, vehicle: VehicleParams,
-                params: ParkingParams) -> Tuple[DriveCommand, ParkingState]:
-    """One tick of the parking law for the cone at (x, y) in base_link_gt.
+                params: ParkingParams, period: float = CONTROL_PERIOD
+                ) -> Tuple[DriveCommand, ParkingState]:
+    """One tick of the parking law for the cone at (x, y) in base_link_gt, called every
+    ``period`` [s].
 
     Returns the command and the next state (its ``steer_now`` is the caller's to
     update, see control.controller).
@@ -175,7 +206,7 @@ def parking_law(x: float, y: float, state: ParkingState, vehicle: VehicleParams,
 
     def done(cmd: DriveCommand, ph: Phase) -> Tuple[DriveCommand, ParkingState]:
         speed = _wait_for_wheels(cmd.speed, cmd.steer, state.steer_now)
-        return DriveCommand(speed, cmd.steer), ParkingState(ph, state.steer_now)
+        return DriveCommand(speed, cmd.steer), ParkingState(ph, state.steer_now, err)
 
     if phase == Phase.PARKED:
         if abs(err) <= params.unpark_gap and abs(phi) <= params.unpark_angle:
@@ -183,8 +214,11 @@ def parking_law(x: float, y: float, state: ParkingState, vehicle: VehicleParams,
         phase = Phase.APPROACH
     if abs(phi) > TURN_ENTER or (phase == Phase.TURN and abs(phi) > TURN_EXIT):
         return done(_turn(r, phi, vehicle, params), Phase.TURN)
-    if abs(err) < params.gap_tolerance and abs(phi) < params.angle_tolerance:
-        return DriveCommand(0.0, state.steer_now), ParkingState(Phase.PARKED, state.steer_now)
+    crossed = math.isfinite(state.last_error) and (err > 0.0) != (state.last_error > 0.0)
+    if abs(err) < params.gap_tolerance and abs(phi) < params.angle_tolerance and (
+            crossed or abs(err) <= stop_lead(vehicle, params, period)):
+        return DriveCommand(0.0, state.steer_now), ParkingState(Phase.PARKED, state.steer_now,
+                                                                err)
     if phase == Phase.BACKUP:
         give_up = r > d_goal + params.maneuver_margin + params.plan_horizon
         if give_up or plan_aligns(x, y, d_goal + params.maneuver_margin, vehicle, params):

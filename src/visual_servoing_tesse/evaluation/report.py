@@ -45,6 +45,38 @@ def clearance_line(results, floor: float, what: str = "runs") -> str:
     return text + f"{len(bad)} came within it and fail: {', '.join(bad)}."
 
 
+def convention_rows(groups: Dict[str, list], target_gap: float, window: float) -> List[Dict]:
+    """One row per convention (``groups``: its name -> its ParkingResults): starts, parked,
+    within ``window`` [m] of ``target_gap``, the worst gap error and the largest bearing
+    (with their starts), the median time to park."""
+    rows = []
+    for name, results in groups.items():
+        worst = max(results, key=lambda r: abs(r.gap - target_gap))
+        turned = max(results, key=lambda r: abs(r.bearing_deg))
+        times = [r.time_to_park for r in results if math.isfinite(r.time_to_park)]
+        rows.append({"convention": name, "runs": len(results),
+                     "parked": sum(r.success for r in results),
+                     "within": sum(abs(r.gap - target_gap) <= window for r in results),
+                     "worst_gap_error_m": worst.gap - target_gap, "worst_start": worst.start.name,
+                     "max_abs_bearing_deg": abs(turned.bearing_deg),
+                     "max_bearing_start": turned.start.name,
+                     "median_time_to_park_s": float(np.median(times)) if times else None})
+    return rows
+
+
+def conventions_table_md(rows: List[Dict], window: float) -> str:
+    """The conventions section's Markdown table (``convention_rows``)."""
+    lines = [f"| convention | starts | parked | within +-{1000 * window:g} mm | worst gap error "
+             "[mm] | max abs bearing [deg] | median time to park [s] |", "|" + "---|" * 7]
+    for r in rows:
+        t = r["median_time_to_park_s"]
+        lines.append(f"| {r['convention']} | {r['runs']} | {r['parked']} | {r['within']} "
+                     f"| {1000 * r['worst_gap_error_m']:+.1f} ({r['worst_start']}) "
+                     f"| {r['max_abs_bearing_deg']:.2f} ({r['max_bearing_start']}) "
+                     f"| {'-' if t is None else format(t, '.1f')} |")
+    return "\n".join(lines)
+
+
 def line_run_json(r) -> dict:
     """One LineResult as a JSON-able dict."""
     return {"track": r.track, "speed": r.speed, "lookahead_m": r.lookahead,

@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import List, Optional, Tuple
+from typing import List, Optional, Tuple, Union
 
 import numpy as np
 
@@ -111,6 +111,19 @@ class SizeDecision:
                 f" prior {self.prior[0]:.3f} / {self.prior[1]:.3f} m is {self.z[0]:.1f} / "
                 f"{self.z[1]:.1f} sigma off (adopts beyond {self.factor:g})")
         return text if self.edge is None else f"{text}; {self.edge.describe()}"
+
+
+@dataclass(frozen=True)
+class HiddenEdgeDecision:
+    """The edge offset decided from views with the base hidden (no size decided: the
+    prior's kept), and why (for the log)."""
+    edge: EdgeDecision
+    prior: ConeDims
+    adopted: bool = False            # the size: the prior's
+
+    def describe(self) -> str:
+        return (f"no full view yet: the prior {self.prior.height:.3f} / "
+                f"{self.prior.r_base:.3f} m kept; base hidden: {self.edge.describe()}")
 
 
 def _dims(prior: ConeDims, h: float, r: float) -> ConeDims:
@@ -187,42 +200,57 @@ def fit_view(locator: ConeLocator, det, iterations: int = 15, max_range: float =
                    (float(sigma[0]), float(sigma[1])))
 
 
+def hidden_view(det) -> bool:
+    """Does the box show the cone down to the hood, its other three edges free?"""
+    return det.touches_bottom and not (det.touches_top or det.touches_left or
+                                       det.touches_right)
+
+
 def fit_edge_offset(locator: ConeLocator, det, dims: Optional[ConeDims] = None,
                     iterations: int = 10) -> Optional[float]:
     """[px] the edge offset (box edge = last cone pixel +- it) with which a cone of ``dims``
-    (default the locator's) fits a full view's four edges (the centre and the offset by
-    least squares), or None (not a full view, no fit)."""
-    if not full_view(det):
+    (default the locator's) fits a view (the centre and the offset by least squares), or
+    None (no fit). A full view gives four edges; one with the base under the hood
+    (``hidden_view``) three (left, top, right of the silhouette clipped at the hood's row):
+    three equations for three unknowns, which a cone of another size satisfies as well with
+    another offset, near the same range the same place (what the offset is used for)."""
+    if full_view(det):
+        use, v_occ = np.ones(4, dtype=bool), None
+    elif hidden_view(det):
+        use, v_occ = np.array([True, True, True, False]), det.bbox[3] + 0.5
+    else:
         return None
     b = np.array(det.bbox, dtype=float)
     e0 = locator.edge_offset_px
-    start = locator.from_ground_contact((0.5 * (b[0] + b[2]), b[3] + e0))
+    start = locator.from_ground_contact((0.5 * (b[0] + b[2]), b[3] + e0)) if v_occ is None \
+        else locator.locate(det)
     if start is None:
         return None
+    out = _OUTWARD[use]
     p = np.array([start[0], start[1], e0])
     x_min = locator.camera.mount.x + 0.1
     for _ in range(iterations):
-        pred = locator.predicted_edges(p[0], p[1], dims=dims)
+        pred = locator.predicted_edges(p[0], p[1], v_occ, dims=dims)
         if pred is None:
             return None
-        jac = np.empty((4, 3))
+        jac = np.empty((int(use.sum()), 3))
         for j in range(2):
             q = p.copy()
             q[j] += 1e-4
-            pj = locator.predicted_edges(q[0], q[1], dims=dims)
+            pj = locator.predicted_edges(q[0], q[1], v_occ, dims=dims)
             if pj is None:
                 return None
-            jac[:, j] = (pj - pred) / 1e-4
-        jac[:, 2] = -_OUTWARD
-        dp = np.linalg.lstsq(jac, -(pred - b - _OUTWARD * p[2]), rcond=None)[0]
+            jac[:, j] = (pj - pred)[use] / 1e-4
+        jac[:, 2] = -out
+        dp = np.linalg.lstsq(jac, -(pred[use] - b[use] - out * p[2]), rcond=None)[0]
         limit = np.array([0.5 * (p[0] - locator.camera.mount.x)] * 2 + [1.0])
         p = p + np.clip(dp, -limit, limit)
         p[0] = max(p[0], x_min)
         if np.all(np.abs(dp) < 1e-6):
             break
-    final = locator.predicted_edges(p[0], p[1], dims=dims)
+    final = locator.predicted_edges(p[0], p[1], v_occ, dims=dims)
     if final is None or not np.all(np.isfinite(p)) or \
-            np.max(np.abs(final - b - _OUTWARD * p[2])) > 1.0:
+            np.max(np.abs(final[use] - b[use] - out * p[2])) > 1.0:
         return None
     return float(p[2])
 
@@ -299,12 +327,15 @@ class ConeSizeLearner:
         self.evidence_factor = evidence_factor
         self.learned: Optional[ConeDims] = None     # the size in use once decided
         self.confirmed = False      # the evidence does not beat the prior: it is kept
-        self.decision: Optional[SizeDecision] = None
+        self.decision: Optional[Union[SizeDecision, HiddenEdgeDecision]] = None
         self.decisions = 0          # how many times the size in use was decided
         self.edge_prior: Optional[float] = None     # [px] the locator's offset at the start
         self.edge_offset: Optional[float] = None    # [px] the offset in use once decided
         self._fits: List[Tuple[float, float, float, float]] = []   # (h, r_base, sigmas)
         self._dets: list = []       # the detections of those fits
+        self._hidden: list = []     # distinct views with the base hidden, nothing decided
+        self._hidden_offsets: List[float] = []     # [px] their edge offsets (prior size)
+        self.hidden_edge: Optional[EdgeDecision] = None    # the offset they decided
 
     @property
     def watching(self) -> bool:
@@ -328,9 +359,14 @@ class ConeSizeLearner:
     def weigh_edges(self, locator: ConeLocator, dims: ConeDims, dets) -> Optional[EdgeDecision]:
         """The verdict on the edge offset of a cone of ``dims`` in the views ``dets``."""
         offsets = [fit_edge_offset(locator, d, dims) for d in dets]
-        offsets = np.array([e for e in offsets if e is not None])
+        offsets = [e for e in offsets if e is not None]
         if len(offsets) < max(3, len(dets) // 2):
             return None
+        return self.weigh_offsets(offsets)
+
+    def weigh_offsets(self, offsets) -> EdgeDecision:
+        """The verdict on the views' fitted edge offsets [px] against the prior offset."""
+        offsets = np.asarray(offsets, dtype=float)
         med = float(np.median(offsets))
         scatter = 1.2533 * float(offsets.std(ddof=1)) / math.sqrt(len(offsets))
         sigma = math.hypot(EDGE_MODEL_SIGMA_PX, scatter)
@@ -349,6 +385,8 @@ class ConeSizeLearner:
             return None
         if self.edge_prior is None:
             self.edge_prior = locator.edge_offset_px
+        if self.learned is None and hidden_view(det):
+            return self._observe_hidden(locator, det)
         if any(d.bbox == det.bbox for d in self._dets):
             return None     # the same box again (the car at rest): the same pixels' error
         fit = fit_view(locator, det, max_range=self.max_range,
@@ -376,6 +414,35 @@ class ConeSizeLearner:
         self.learned = dims
         self.edge_offset = locator.edge_offset_px if edge is None else edge.in_use
         return self.learned
+
+    def _observe_hidden(self, locator: ConeLocator, det) -> Optional[ConeDims]:
+        """No size decided yet and the base under the hood (a start too near for a full
+        view): the edge offset of a cone of the prior's size over the window's distinct
+        hidden views, the same rule as the full views' (``weigh_offsets``; kept, adopted
+        beyond ``evidence_factor`` sigmas, an adopted one following the views). The prior's
+        size when the offset in use changes (or on the first verdict), else None."""
+        if any(d.bbox == det.bbox for d in self._hidden):
+            return None
+        offset = fit_edge_offset(locator, det, self.prior)
+        if offset is None:
+            return None
+        self._hidden = (self._hidden + [det])[-self.window:]
+        self._hidden_offsets = (self._hidden_offsets + [offset])[-self.window:]
+        if len(self._hidden_offsets) < self.min_views:
+            return None
+        edge = self.weigh_offsets(self._hidden_offsets)
+        last = self.hidden_edge
+        if last is not None:
+            if last.adopted and EDGE_OFFSET_RANGE[0] <= edge.offset <= EDGE_OFFSET_RANGE[1]:
+                edge = replace(edge, adopted=True)
+            if edge.adopted == last.adopted and \
+                    (not edge.adopted or abs(edge.offset - last.offset) <= edge.sigma):
+                return None
+        self.hidden_edge = edge
+        self.decision = HiddenEdgeDecision(edge, self.prior)
+        self.decisions += 1
+        self.edge_offset = edge.in_use
+        return self.prior
 
     def _reweigh_edges(self, locator: ConeLocator) -> Optional[ConeDims]:
         """The prior size kept: the edge offset over the window's views (nearer, more of
