@@ -16,7 +16,8 @@ from hypothesis import strategies as st
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.params import load_controller_params
 from visual_servoing_tesse.control.parking import (
-    ParkingState, Phase, parking_errors, parking_law, plan_aligns, steer_for_curvature)
+    ParkingState, Phase, approach_curvature, parking_errors, parking_law, plan_aligns,
+    steer_for_curvature, stop_lead)
 from visual_servoing_tesse.control.pure_pursuit import line_follow_errors
 from visual_servoing_tesse.geometry.pose import Pose2D
 from visual_servoing_tesse.sim.tracks import PARKING_CONE_XY
@@ -215,3 +216,42 @@ def test_parks_at_other_speeds(speed):
     params = PARAMS.replace(max_speed=speed)
     t, gap, bearing, phase, _ = park((14.0, -3.0), params=params)
     assert phase == "parked" and 0.46 <= gap <= 0.61 and abs(bearing) <= 2.0
+
+
+def test_the_stop_is_the_tick_nearest_the_target():
+    """Inside the window the approach goes on until the error is within stop_lead (half a
+    tick at min_speed plus the braking from it) or changed sign: parking on the first
+    tick inside the 10 mm window left the gaps +3 mm long on average."""
+    p = PARAMS.parking
+    lead = stop_lead(VEH, p, 0.05)
+    assert lead == pytest.approx(0.5 * p.min_speed * 0.05 + p.min_speed ** 2 / (2 * VEH.max_decel))
+    assert lead < p.gap_tolerance
+    state = ParkingState(Phase.APPROACH, 0.0, 0.015)
+    cmd, state = parking_law(D_GOAL + 0.009, 0.0, state, VEH, p)
+    assert state.phase == Phase.APPROACH and cmd.speed > 0      # inside the window, not yet
+    cmd, state = parking_law(D_GOAL + lead - 1e-4, 0.0, state, VEH, p)
+    assert state.phase == Phase.PARKED and cmd.speed == 0.0
+    crossed = ParkingState(Phase.APPROACH, 0.0, 0.007)          # jumped over the lead band
+    _, state = parking_law(D_GOAL - 0.008, 0.0, crossed, VEH, p)
+    assert state.phase == Phase.PARKED
+
+
+@pytest.mark.parametrize("cone", [(5.7, -1.8), (4.9, 1.2), (6.2, -2.5), (9.0, 2.2)])
+def test_parks_within_5_mm_and_a_quarter_degree(cone):
+    """The starts that parked at 0.6-0.8 deg (random_025/032/036, 3-4 m out at 20-30 deg):
+    the bearing's decay length shrinks with the distance left, so it is gone on arrival;
+    the stop rule puts the gap within half a tick's travel (3.75 mm) plus the braking."""
+    t, gap, bearing, phase, _ = park(cone)
+    assert phase == "parked"
+    assert abs(gap - PARAMS.parking.target_gap) < 0.005, gap
+    assert abs(bearing) < 0.25, bearing
+
+
+def test_the_terminal_gain_steers_harder_near_the_goal():
+    k_far = approach_curvature(4.0, 0.02, 1.0, 1.0, 1.0, remaining=2.0)
+    k_near = approach_curvature(4.0, 0.02, 1.0, 1.0, 1.0, remaining=0.2)
+    k_floor = approach_curvature(4.0, 0.02, 1.0, 1.0, 1.0, remaining=0.001)
+    assert k_far == pytest.approx(approach_curvature(4.0, 0.02, 1.0, 1.0, 1.0))
+    assert k_near > 2 * k_far
+    assert k_floor == pytest.approx(approach_curvature(4.0, 0.02, 1.0, 1.0, 1.0,
+                                                       remaining=0.05))

@@ -129,3 +129,27 @@ def test_clip_below_matches_the_vertex_loop_exactly():
         poly = cv2.convexHull(pts).reshape(-1, 2).astype(np.float64)
         v_occ = float(rng.uniform(-10.0, 110.0))
         np.testing.assert_array_equal(_clip_below(poly, v_occ), _clip_below_loop(poly, v_occ))
+
+
+def test_the_carried_contact_follows_odometry_and_weighs_nearer_views_more():
+    """ContactCarry: ground-contact places seen from several poses, carried to a later
+    pose; each view's sigma is 1 px of the bottom edge at its depth, so the nearer views
+    count more; a hidden-base place far from it shows as many sigmas."""
+    from visual_servoing_tesse.geometry.cone_range import ContactCarry
+    from visual_servoing_tesse.geometry.pose import Pose2D
+    cam = PinholeCamera.from_fov(720, 480, math.radians(60.0))
+    carry = ContactCarry(cam)
+    cone = (10.0, 1.0)                                   # world
+    for i, x in enumerate((0.0, 2.0, 4.0)):
+        pose = Pose2D(x, 0.0, 0.0)
+        bias = 0.2 if i == 0 else 0.0                    # the farthest view 0.2 m off
+        rel = pose.point_to_base(cone[0] + bias, cone[1])
+        carry.observe(pose, rel, rel[0] - cam.mount.x - 0.18)
+    later = Pose2D(6.0, 0.3, 0.1)
+    x, y, sigma = carry.place(later)
+    truth = later.point_to_base(*cone)
+    assert math.hypot(x - truth[0], y - truth[1]) < 0.05      # the far view weighs little
+    assert 0.005 < sigma < 0.05
+    diff, z = carry.check(later, (truth[0] - 0.2, truth[1]))
+    assert diff == pytest.approx(-0.2, abs=0.05) and abs(z) > 3
+    assert ContactCarry(cam).place(later) is None

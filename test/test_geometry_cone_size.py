@@ -227,3 +227,29 @@ def test_a_start_at_rest_is_one_view_and_nearer_views_decide_the_edges(edges, at
     assert edge.views >= 20 and edge.adopted is adopted      # the window's views agree
     assert perception.locator.edge_offset_px == pytest.approx(offset, abs=0.1)
     assert "box edges" in learner.decision.describe()
+
+
+@pytest.mark.parametrize("edges, adopted, near", [("centre", False, 0.5), ("inclusive", True, 0.1),
+                                                  ("antialiased", True, 1.1)])
+def test_with_no_full_view_the_hidden_views_decide_the_edges(edges, adopted, near):
+    """A start too near for a full view (cone_near): the base-hidden views' left, top and
+    right edges fit a prior-size cone's centre and the edge offset; the offset is adopted
+    beyond 3 sigmas (inclusive, anti-aliased: cone_near parked -9 / +11 mm with 0.5 px),
+    the pixel-centre renderer's is kept; the size stays undecided (the prior in use)."""
+    from visual_servoing_tesse.geometry.cone_size import HiddenEdgeDecision, hidden_view
+    learner, got = None, None
+    for i in range(11):
+        track = ParkingStart("t", cone_in_base=(4.0 - 0.1 * i, 0.1)).make()
+        sim = Simulator(track, labels=LABELS, camera=CameraParams(edges=edges))
+        p = cone_perception(sim, LABELS)
+        det = p.detector.detect(sim.render())
+        assert hidden_view(det)
+        learner = learner or ConeSizeLearner(p.locator.dims)
+        got = learner.adapt(p.locator, det) or got
+    assert learner.learned is None and learner.watching
+    assert isinstance(learner.decision, HiddenEdgeDecision)
+    edge = learner.hidden_edge
+    assert edge.adopted is adopted and edge.offset == pytest.approx(near, abs=0.2)
+    assert (got is not None) and got.dims == learner.prior
+    assert got.edge_offset_px == pytest.approx(near if adopted else 0.5, abs=0.2)
+    assert "base hidden" in learner.decision.describe()

@@ -211,3 +211,52 @@ class ConeLocator:
         if not np.all(np.isfinite(x)):
             return None
         return float(x[0]), float(x[1])
+
+
+class ContactCarry:
+    """The cone's place from its ground contact, measured while the base was in view and
+    carried in the odometry frame to where the hood hides it: a check on the place the
+    cone's top and width give there (which rests on the cone's height).
+
+    ``observe(pose, xy, depth)`` takes one view's ground-contact centre (``from_ground_contact``,
+    base_link_gt) at the car's ``pose`` (odometry) and the camera depth [m] of the base's
+    nearest point; ``place(pose)`` is the inverse-variance mean of the last ``window``
+    views in the car's frame at ``pose`` with its sigma, each view's sigma its range for
+    ``edge_sigma_px`` of the bottom edge (``depth^2 / (fy * camera height)``: 45 mm at 4.5 m
+    on the 720x480 / 60 deg camera at 1.03 m). ``check(pose, xy)`` compares a hidden-base
+    place with it: (range difference [m], in sigmas)."""
+
+    def __init__(self, camera: PinholeCamera, window: int = 30, edge_sigma_px: float = 1.0):
+        self.camera = camera
+        self.window = window
+        self.edge_sigma_px = edge_sigma_px
+        self._points: list = []     # (world x, world y, sigma [m])
+
+    def observe(self, pose, xy: XY, depth: float) -> None:
+        if not (depth > 0.0 and all(math.isfinite(v) for v in xy)):
+            return
+        sigma = self.edge_sigma_px * depth ** 2 / (self.camera.k[1, 1] * self.camera.mount.z)
+        wx, wy = pose.point_to_world(*xy)
+        self._points = (self._points + [(wx, wy, sigma)])[-self.window:]
+
+    @property
+    def views(self) -> int:
+        return len(self._points)
+
+    def place(self, pose) -> Optional[Tuple[float, float, float]]:
+        """(x, y, sigma) [m] of the carried contact in the frame of ``pose``, or None."""
+        if not self._points:
+            return None
+        p = np.array(self._points)
+        w = 1.0 / p[:, 2] ** 2
+        wx, wy = float(np.sum(w * p[:, 0]) / w.sum()), float(np.sum(w * p[:, 1]) / w.sum())
+        x, y = pose.point_to_base(wx, wy)
+        return x, y, float(1.0 / math.sqrt(w.sum()))
+
+    def check(self, pose, xy: XY) -> Optional[Tuple[float, float]]:
+        """(range of ``xy`` - the carried contact's range [m], that in the carried sigmas)."""
+        carried = self.place(pose)
+        if carried is None:
+            return None
+        diff = math.hypot(*xy) - math.hypot(carried[0], carried[1])
+        return diff, diff / max(carried[2], 1e-9)
