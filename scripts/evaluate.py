@@ -134,10 +134,10 @@ def build_parser() -> argparse.ArgumentParser:
                          "default centre)")
     ap.add_argument("--rgb-blur", type=float, default=0.0,
                     help="[px] the RGB camera's blur sigma (sim.yaml rgb_camera/blur; default 0)")
-    ap.add_argument("--conventions", type=int, default=20,
+    ap.add_argument("--conventions", type=int, default=10,
                     help="parking starts (the named ones, then random) run again under each "
                          "other edge convention and on the RGB camera at each "
-                         "--convention-blurs (default 20; 0: none)")
+                         "--convention-blurs (default 10; 0: none)")
     ap.add_argument("--convention-blurs", type=parse_speeds, default=[0.5, 1.0, 1.5],
                     help="[px] RGB blur sigmas of the conventions section (default 0.5,1,1.5)")
     ap.add_argument("--gains", default=None,

@@ -3,6 +3,7 @@ import math
 from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
 from visual_servoing_tesse.evaluation.report import (line_table_md, speeds_table_md,
                                                      stress_table_md)
@@ -42,3 +43,20 @@ def test_speeds_and_line_tables_one_row_per_run():
                           longest_lost=0.1)
     assert line_table_md([rgb])[2] == ("| rgb dusk (seed 4) | 3 | 5.5 | 175 | 0.076 | 0.185 "
                                        "| 3 | 0.10 |")
+
+
+def test_the_conventions_table_counts_the_window_and_names_the_worst_starts():
+    from visual_servoing_tesse.evaluation.report import convention_rows, conventions_table_md
+
+    def run(name, gap, bearing, ttp=6.0, ok=True):
+        return SimpleNamespace(start=SimpleNamespace(name=name), gap=gap, bearing_deg=bearing,
+                               time_to_park=ttp, success=ok)
+    groups = {"centre": [run("a", 0.531, 0.1), run("b", 0.5385, -0.3, math.nan)],
+              "inclusive": [run("a@inclusive", 0.519, 0.6, 5.0, False)]}
+    rows = convention_rows(groups, 0.53, 0.010)
+    assert [r["within"] for r in rows] == [2, 0] and [r["parked"] for r in rows] == [2, 0]
+    assert rows[0]["worst_start"] == "b" and rows[0]["worst_gap_error_m"] == pytest.approx(0.0085)
+    assert rows[0]["median_time_to_park_s"] == 6.0 and rows[1]["max_bearing_start"] == "a@inclusive"
+    table = conventions_table_md(rows, 0.010).splitlines()
+    assert len(table) == 4 and "within +-10 mm" in table[0]
+    assert "+8.5 (b)" in table[2] and "-11.0 (a@inclusive)" in table[3]
