@@ -229,7 +229,7 @@ def test_a_start_at_rest_is_one_view_and_nearer_views_decide_the_edges(edges, at
     assert "box edges" in learner.decision.describe()
 
 
-@pytest.mark.parametrize("edges, adopted, near", [("centre", False, 0.5), ("inclusive", True, 0.1),
+@pytest.mark.parametrize("edges, adopted, near", [("centre", False, 0.75), ("inclusive", True, 0.1),
                                                   ("antialiased", True, 1.1)])
 def test_with_no_full_view_the_hidden_views_decide_the_edges(edges, adopted, near):
     """A start too near for a full view (cone_near): the base-hidden views' left, top and
