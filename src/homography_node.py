@@ -22,9 +22,9 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.msg import ConeObservation, LaneLine, cone_location
 from visual_servoing_tesse.perception import ConePipeline, LanePipeline
-from visual_servoing_tesse.ros_node import (CameraInfoUse, StartupWait, quiet_at_shutdown,
+from visual_servoing_tesse.ros.node import (CameraInfoUse, StartupWait, quiet_at_shutdown,
                                            run_node)
-from visual_servoing_tesse.ros_msgs import cone_marker, detection_from_observation
+from visual_servoing_tesse.ros.msgs import cone_marker, detection_from_observation
 from visual_servoing_tesse.vision.cone import BoxPreference, detection_problem, pixel_problem
 from visual_servoing_tesse.node_params import HomographyNodeParams, read_node_params
 
@@ -37,7 +37,7 @@ class HomographyNode:
         # the ground halves of the perception pipelines (perception.py); under self.lock
         self.cone = ConePipeline(None, homography=p)
         self.lane = LanePipeline(None, homography=p)
-        self.pub_size = rospy.Publisher(p.cone_size_topic, Vector3, queue_size=1, latch=True)
+        self.pub_size = rospy.Publisher(p.topics.cone_size_topic, Vector3, queue_size=1, latch=True)
         self.lock = threading.Lock()
         self.waiting_info = StartupWait()   # INFO at start-up, WARN if it lasts
         self.box_pref = BoxPreference(p.box_preferred_for)
@@ -46,22 +46,23 @@ class HomographyNode:
             self.adopt, first="built the ", again="rebuilt the ")
         # skew learned from the images' stamps; none too far ahead: it is not older than max_age
         self.fresh = StampFreshness(p.max_age, ahead=math.inf, limit="max_age")
-        self.pub_cone = rospy.Publisher(p.cone_topic, cone_location, queue_size=1)
-        self.pub_stamped = rospy.Publisher(p.cone_stamped_topic, PointStamped, queue_size=1)
-        self.pub_marker = rospy.Publisher(p.cone_marker_topic, Marker, queue_size=1)
+        self.pub_cone = rospy.Publisher(p.topics.cone_topic, cone_location, queue_size=1)
+        self.pub_stamped = rospy.Publisher(p.topics.cone_stamped_topic, PointStamped, queue_size=1)
+        self.pub_marker = rospy.Publisher(p.topics.cone_marker_topic, Marker, queue_size=1)
         self.camera_info.subscribe(p.camera_info_topic)
-        rospy.Subscriber(p.cone_px_topic, PointStamped, self.on_cone_px, queue_size=1)
-        self.box_sub = rospy.Subscriber(p.cone_box_topic, ConeObservation, self.on_cone_box,
+        rospy.Subscriber(p.topics.cone_px_topic, PointStamped, self.on_cone_px, queue_size=1)
+        self.box_sub = rospy.Subscriber(p.topics.cone_box_topic, ConeObservation, self.on_cone_box,
                                         queue_size=1)
-        rospy.Subscriber(p.lane_line_topic, LaneLine, self.on_lane_line, queue_size=1)
+        rospy.Subscriber(p.topics.lane_line_topic, LaneLine, self.on_lane_line, queue_size=1)
 
     # ------------------------------------------------------------------ inputs
     def adopt(self, cam):
-        """A camera the gate adopted: the homographies rebuilt; its description."""
+        """A camera the gate adopted (mounted by ``~camera``): its one homography, for both
+        pipelines; its description."""
         with self.lock:
             try:
                 self.cone.set_camera(cam)
-                self.lane.set_camera(cam)
+                self.lane.set_camera(cam, self.cone.homography)
             except ValueError as exc:
                 rospy.logwarn_throttle(5.0, "homography_node: no homography from camera_info "
                                        "(%dx%d): %s", cam.width, cam.height, exc)
@@ -140,7 +141,9 @@ class HomographyNode:
         if problem is not None:
             rospy.logwarn_throttle(2.0, "homography_node: cone pixel %s", problem)
             return
-        if not self.boxes_preferred() and self.p.on_hood(cam.k, u, v):
+        if self.boxes_preferred():
+            return      # the same cone comes (or came) as a box: the pixel is not projected
+        if self.p.on_hood(cam.k, u, v):
             # the blob ends at the hood: its base is hidden, this row is not its ground
             # contact (metres too far); the controller's tracker keeps the cone meanwhile
             rospy.logwarn_throttle(5.0, "homography_node: cone pixel (%.1f, %.1f) is on the "
@@ -152,8 +155,6 @@ class HomographyNode:
             rospy.logwarn_throttle(2.0, "homography_node: cone pixel (%.1f, %.1f) is at or above "
                                    "the horizon (row %.1f); dropped", u, v, cam.horizon_v())
             return
-        if self.boxes_preferred():
-            return      # the same cone comes (or came) as a box
         self.publish(xy, msg.header, cone=True)
 
     def on_lane_line(self, msg) -> None:

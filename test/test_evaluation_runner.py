@@ -45,8 +45,9 @@ def test_too_close_start_backs_up():
     r = run_parking(ParkingStart("cone_too_close", "cone_too_close"))
     assert r.success, r.reason
     assert np.all(r.trace.column("cmd_speed") <= 1e-9)
-    start = r.trace.column("true_distance_error")[0]
-    assert np.nanmin(r.trace.column("true_distance_error")) >= start - 0.01
+    cx, cy = r.cone_world                       # the cone's range from base_link_gt, true
+    rng = np.hypot(cx - r.trace.column("x"), cy - r.trace.column("y"))
+    assert np.nanmin(rng) >= rng[0] - 0.01
 
 
 def test_small_camera_near_side_start_maneuvers():
@@ -74,8 +75,9 @@ def test_line_follow_short():
 
 def test_plots_write_pngs(parked, tmp_path):
     line = run_line_follow("line_dashed", speed=3.0, distance=10.0)
-    paths = [plots.plot_parking_errors([parked], str(tmp_path / "e.png")),
-             plots.plot_parking_trajectories([parked], str(tmp_path / "t.png")),
+    crit = EvalConfig().criteria
+    paths = [plots.plot_parking_errors([parked], str(tmp_path / "e.png"), crit),
+             plots.plot_parking_trajectories([parked], str(tmp_path / "t.png"), crit),
              plots.plot_line_errors([line], str(tmp_path / "l.png")),
              plots.plot_success_table([{"kind": "x", "runs": 1, "successes": 1, "rate": 1.0,
                                         "median_gap_m": 0.5, "median_abs_bearing_deg": 0.1,

@@ -8,6 +8,7 @@ import subprocess
 import pytest
 import yaml
 
+from visual_servoing_tesse.namespace import private_tree
 from visual_servoing_tesse.node_params import (ConeDetectorNodeParams, HomographyNodeParams,
                                                LineFinderNodeParams, read_node_params)
 
@@ -126,19 +127,6 @@ PARAMS_CLASS = {"cone_detector": ConeDetectorNodeParams, "homography_node": Homo
                 "line_finder": LineFinderNodeParams}
 
 
-def private_tree(dumped, node):
-    """A node's private namespace from ``roslaunch --dump-params`` (flat keys made a tree)."""
-    ns = {}
-    for key, value in dumped.items():
-        if key.startswith(f"/{node}/"):
-            *path, leaf = key[len(node) + 2:].split("/")
-            d = ns
-            for part in path:
-                d = d.setdefault(part, {})
-            d[leaf] = value
-    return ns
-
-
 def node_params_of(dumped, node):
     """The node's typed params from ``roslaunch --dump-params``."""
     return read_node_params(PARAMS_CLASS[node], private_tree(dumped, node), where=f"/{node}/")
@@ -208,8 +196,8 @@ def test_every_controller_drives_through_the_watchdog(launch_file, args):
     p = params(launch_file, *args)
     ctrl = controller_params(private_tree(p, "parking_controller"), ignore=("enabled",)).node
     wd = watchdog_setup(private_tree(p, "drive_watchdog"))
-    assert ctrl.command_topic == wd.input_topic != ctrl.drive_topic
-    assert wd.output_topic == ctrl.drive_topic
+    assert ctrl.command_topic == wd.input_topic != ctrl.topics.drive_topic
+    assert wd.output_topic == ctrl.topics.drive_topic
     assert wd.timeout == default_robot().safety.command_hold
     with open(os.path.join(REPO, "launch", "parking_controller.launch")) as handle:
         text = handle.read()

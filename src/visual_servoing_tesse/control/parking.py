@@ -69,8 +69,10 @@ class Phase(Enum):
 
 
 def parking_errors(x: float, y: float, target_distance: float) -> ControlErrors:
-    """Errors of the cone at (x, y) in base_link_gt against the goal (target_distance, 0)."""
-    return ControlErrors(x - target_distance, y, math.hypot(x, y) - target_distance)
+    """Errors of the cone at (x, y) in base_link_gt against the goal (target_distance, 0)
+    (``ControlErrors``: the cone minus the goal, and that vector's length)."""
+    dx = x - target_distance
+    return ControlErrors(dx, y, math.hypot(dx, y))
 
 
 
@@ -199,7 +201,7 @@ def parking_law(x: float, y: float, state: ParkingState, vehicle: VehicleParams,
     """
     if not (math.isfinite(x) and math.isfinite(y)):
         return STOP, ParkingState(Phase.IDLE, state.steer_now)
-    d_goal = vehicle.bumper_offset + params.target_gap
+    d_goal = params.goal_distance(vehicle)
     r, phi = math.hypot(x, y), math.atan2(y, x)
     err = r - d_goal
     phase = state.phase
