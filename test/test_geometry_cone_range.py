@@ -139,7 +139,7 @@ def test_the_carried_contact_follows_odometry_and_weighs_nearer_views_more():
     count more; a hidden-base place far from it shows as many sigmas."""
     from visual_servoing_tesse.geometry.cone_range import ContactCarry
     from visual_servoing_tesse.geometry.pose import Pose2D
-    cam = PinholeCamera.from_fov(720, 480, math.radians(60.0))
+    cam = PinholeCamera.from_fov(720, 480, math.radians(60.0), SEG_MOUNT)
     carry = ContactCarry(cam)
     cone = (10.0, 1.0)                                   # world
     for i, x in enumerate((0.0, 2.0, 4.0)):
