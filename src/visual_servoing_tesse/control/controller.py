@@ -269,7 +269,7 @@ class Controller:
         step = self.params.vehicle.max_steer_rate * dt
         prev = self.state.steer_now
         new = prev + max(-step, min(step, steer - prev))
-        self.state = ParkingState(self.state.phase, new)
+        self.state = dataclasses.replace(self.state, steer_now=new)
 
     def _obstacles(self, now: float, target) -> list:
         """Every hypothesis of where the cone is: (x, y) in the car's frame now, the age

@@ -87,7 +87,8 @@ class ParkingMode:
             return ControlOutput(cmd, None, phase.value, Status.NO_TARGET, None)
         if ctl.state.phase in (Phase.IDLE, Phase.SEARCH):
             ctl.state = ParkingState(Phase.APPROACH, ctl.state.steer_now)
-        cmd, ctl.state = parking_law(target[0], target[1], ctl.state, p.vehicle, p.parking)
+        cmd, ctl.state = parking_law(target[0], target[1], ctl.state, p.vehicle, p.parking,
+                                     1.0 / p.node.rate)
         return ControlOutput(cmd, errors, ctl.state.phase.value, Status.OK, target)
 
     def envelope(self, ctl, now: float, target: Optional[XY], steer: float
