@@ -14,7 +14,7 @@ line following the mean RMS cross-track [m] and the mean time per 100 m [s]. A r
 within min_clearance of the cone fails the trial (state FAIL, "unsafe"); a start not parked,
 or a trial whose first --prune-after scenarios are already dominated by a finished trial,
 ends early (PRUNED). The study lives in --storage (default sqlite results/tune/study.db),
-so a second call resumes it; the first call enqueues today's defaults as trial 0, the
+so a second call resumes it; the first call enqueues the params' defaults as trial 0, the
 baseline. Ctrl-C keeps every finished trial. Writes to --out:
 
   pareto.png              the front (time vs precision, colour: the closest approach to the cone)
@@ -153,7 +153,7 @@ def open_study(args, worker: int = 0):
 
 def prepare(args, suite) -> None:
     """Create the study (or check a resumed one runs the same suite); a new one gets
-    today's defaults as its first trial (the baseline)."""
+    the params' defaults as its first trial (the baseline)."""
     study = open_study(args)
     key = suite_key(args, suite)
     old = study.user_attrs.get("suite")

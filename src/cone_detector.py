@@ -37,15 +37,12 @@ with one throttled warning per kind. Bad params or mapping CSV: it exits at star
 import rospy
 from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import Image
-from std_msgs.msg import Header
 
 from visual_servoing_tesse.config import ConfigError
-from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import ConeObservation
 from visual_servoing_tesse.ros.msgs import observation_msg
-from visual_servoing_tesse.ros.node import (CameraInfoUse, PreviewPublisher, camera_front,
-                                           offer_views, quiet_at_shutdown, run_node)
+from visual_servoing_tesse.ros.node import camera_front, offer_views, quiet_at_shutdown, run_node
 from visual_servoing_tesse.vision.channel_order import ChannelOrderWatch
 from visual_servoing_tesse.perception import ConePipeline
 from visual_servoing_tesse.vision.cone import draw_debug
@@ -62,17 +59,13 @@ class ConeDetectorNode:
         # (the image half of the cone pipeline, (width, height) of the last usable camera_info
         # or None), swapped as one reference: camera_info and images arrive on different threads
         self.active = (ConePipeline(labels, detector=p), None)
-        self.camera_info = CameraInfoUse(
-            "cone_detector", CameraInfoGate(p.camera_mount, p.camera_info_adopt_after), self.adopt)
-        self.pub_heartbeat = rospy.Publisher(p.topics.cone_heartbeat_topic, Header, queue_size=5)
-        self.pub_px = rospy.Publisher(p.topics.cone_px_topic, PointStamped, queue_size=1)
-        self.pub_box = rospy.Publisher(p.topics.cone_box_topic, ConeObservation, queue_size=1)
-        self.pub_debug = rospy.Publisher(p.topics.cone_debug_image_topic, Image, queue_size=1)
-        self.preview = PreviewPublisher(p.topics.cone_preview_topic, p.preview)
+        t = p.topics
+        self.pub_px = rospy.Publisher(t.cone_px_topic, PointStamped, queue_size=1)
+        self.pub_box = rospy.Publisher(t.cone_box_topic, ConeObservation, queue_size=1)
         # the channel-order check compares against the label palette: seg images only
         seg = p.color_order == "auto" and p.detector_mode == "seg"
         camera_front(self, "cone_detector", p, ChannelOrderWatch.of_labels(labels) if seg else None,
-                     self.pub_heartbeat.publish)
+                     t.cone_heartbeat_topic, t.cone_debug_image_topic, t.cone_preview_topic)
         if p.detector_mode == "color":
             rospy.loginfo("cone_detector: color segmentation (Module 1) on %s -> %s",
                           p.image_topic, p.topics.cone_px_topic)

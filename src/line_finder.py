@@ -31,15 +31,12 @@ import cv2
 import numpy as np
 import rospy
 from sensor_msgs.msg import Image
-from std_msgs.msg import Header
 
 from visual_servoing_tesse.config import ConfigError
-from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import LaneLine
-from visual_servoing_tesse.ros.node import (CameraInfoUse, PreviewPublisher, StartupWait,
-                                           camera_front, offer_views, quiet_at_shutdown,
-                                           run_node)
+from visual_servoing_tesse.ros.node import (StartupWait, camera_front, offer_views,
+                                           quiet_at_shutdown, run_node)
 from visual_servoing_tesse.vision.channel_order import ChannelOrderWatch
 from visual_servoing_tesse.perception import lane_finder
 from visual_servoing_tesse.vision.lane import LaneFinder
@@ -71,17 +68,13 @@ class LineFinderNode:
         self.lock = threading.Lock()
         self.waiting_info = StartupWait()   # INFO at start-up, WARN if it lasts
         self.finder = None
-        self.camera_info = CameraInfoUse(
-            "line_finder", CameraInfoGate(p.camera_mount, p.camera_info_adopt_after), self.adopt)
-        self.pub_heartbeat = rospy.Publisher(p.topics.lane_heartbeat_topic, Header, queue_size=5)
-        self.pub = rospy.Publisher(p.topics.lane_line_topic, LaneLine, queue_size=1)
-        self.pub_debug = rospy.Publisher(p.topics.lane_debug_image_topic, Image, queue_size=1)
-        self.preview = PreviewPublisher(p.topics.lane_preview_topic, p.preview)
+        t = p.topics
+        self.pub = rospy.Publisher(t.lane_line_topic, LaneLine, queue_size=1)
         # The palette check needs label colors: a color camera's image has none (paint mode
         # trusts the encoding).
         seg = p.color_order == "auto" and p.lane_mask == "label"
         camera_front(self, "line_finder", p, ChannelOrderWatch.of_labels(labels) if seg else None,
-                     self.pub_heartbeat.publish)
+                     t.lane_heartbeat_topic, t.lane_debug_image_topic, t.lane_preview_topic)
         if p.lane_mask == "paint":
             rospy.loginfo("line_finder: white/yellow road paint on %s -> %s", p.image_topic,
                           p.topics.lane_line_topic)

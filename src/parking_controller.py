@@ -57,7 +57,7 @@ class ParkingControllerNode:
         rospy.on_shutdown(self.stop_car)
         self.target_sub = rospy.Subscriber(node.target_topic, PointStamped, self.on_target,
                                            queue_size=1)
-        # the course's contract (issue #23): /relative_cone and the images; ours win
+        # the course's contract: /relative_cone and the images; ours win
         rospy.Subscriber(topics.cone_topic, cone_location, self.on_course_target, queue_size=1)
         self.image_sub = rospy.Subscriber(node.image_topic, rospy.AnyMsg, self.on_image,
                                           queue_size=1, buff_size=2 ** 24)

@@ -11,6 +11,8 @@ last, so the seg rate is measured without it): rgb8 left_cam images and camera_i
 the seg images' stamps.
 """
 import math
+import os
+import sys
 import threading
 import time
 import unittest
@@ -27,26 +29,29 @@ from sensor_msgs.msg import CameraInfo, Image
 from visual_servoing_tesse.labels import load_labels
 from visual_servoing_tesse.ros.image import image_to_numpy
 
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from node_helpers import wait_until  # noqa: E402
+
 WAIT = 30.0   # [s] wall, for the simulator to come up
 
 
 class Recorder:
+    """The latest ``keep`` messages of one topic (not node_helpers.Collector, which keeps
+    every message: a minute of 1 MB images would be kept whole)."""
+
     def __init__(self, topic, kind, keep=400):
-        self.msgs, self.wall, self.keep = [], [], keep
+        self.msgs, self.keep = [], keep
         self.lock = threading.Lock()
         rospy.Subscriber(topic, kind, self.callback, queue_size=50, buff_size=2 ** 25)
 
     def callback(self, msg):
         with self.lock:
             self.msgs.append(msg)
-            self.wall.append(time.monotonic())
-            del self.msgs[:-self.keep], self.wall[:-self.keep]
+            del self.msgs[:-self.keep]
 
     def wait(self, n=1, timeout=WAIT):
-        deadline = time.monotonic() + timeout
-        while len(self.msgs) < n and time.monotonic() < deadline and not rospy.is_shutdown():
-            time.sleep(0.05)
-        return len(self.msgs) >= n
+        """At least ``n`` messages within ``timeout`` wall seconds (a wait, not a verdict)."""
+        return bool(wait_until(lambda: len(self.msgs) >= n, timeout))
 
     def last(self):
         with self.lock:
@@ -143,9 +148,7 @@ class SimInterfaceTest(unittest.TestCase):
         self.assertTrue(self.odom.wait(1))
         p0 = self.odom.last().pose.pose.position
         pub = rospy.Publisher("/tesse/drive", AckermannDriveStamped, queue_size=10)
-        deadline = time.monotonic() + 10.0
-        while pub.get_num_connections() == 0 and time.monotonic() < deadline:
-            time.sleep(0.05)
+        wait_until(lambda: pub.get_num_connections() > 0, 10.0)
         self.assertGreater(pub.get_num_connections(), 0, "nobody subscribes to /tesse/drive")
         cmd = AckermannDriveStamped()
         cmd.drive.speed = 1.5

@@ -15,6 +15,7 @@ from visual_servoing_tesse.dashboard.state import (CONE_SHOWN_FOR, DRIVE_SHOWN_F
                                                    TeleopStatus, state_json)
 from visual_servoing_tesse.geometry.camera import CameraMount, PinholeCamera
 from visual_servoing_tesse.geometry.homography import GroundHomography
+from visual_servoing_tesse.namespace import launch_namespace
 from visual_servoing_tesse.teleop import YIELD_TO, TeleopParams, read_terminal_teleop
 from visual_servoing_tesse.topics import load_topics
 
@@ -127,12 +128,10 @@ def test_frame_overlay_draws_what_belongs_to_that_frame():
 
 def namespace(**extra):
     """The dashboard's namespace as dashboard.launch loads it."""
-    ns = {"host": "127.0.0.1", "port": 0, "fps": 10, "scale": 0.5,
-          "controller_mode": "parking", "controller_speed": 2.0,
-          "robot": load_yaml(os.path.join(REPO, "params", "robot.yaml")),
-          "homography": load_yaml(os.path.join(REPO, "params", "homography.yaml"))}
-    for name in ("params_tesse.yaml", "topics.yaml", "camera_seg.yaml"):
-        ns.update(load_yaml(os.path.join(REPO, "params", name)))
+    params = os.path.join(REPO, "params")
+    ns = launch_namespace(params_dir=params, camera="seg", host="127.0.0.1", port=0, fps=10,
+                          scale=0.5, controller_mode="parking", controller_speed=2.0,
+                          homography=load_yaml(os.path.join(params, "homography.yaml")))
     ns.update(extra)
     return ns
 

@@ -44,13 +44,7 @@ def test_ctrl_c_keeps_what_finished(tmp_path):
                              "--rgb-lighting", ""],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     # wait for the first run's progress line, then interrupt the second
-    deadline = time.time() + 300
-    seen = ""
-    while time.time() < deadline:
-        line = proc.stdout.readline()
-        seen += line
-        if "parking cone_too_close" in line:
-            break
+    seen = _wait_for(proc, "parking cone_too_close")
     time.sleep(1.0)
     proc.send_signal(signal.SIGINT)
     rest, _ = proc.communicate(timeout=120)

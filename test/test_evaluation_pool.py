@@ -7,7 +7,7 @@ import sys
 
 from visual_servoing_tesse.evaluation.pool import Progress, bar_text, run_jobs
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO as ROOT
 
 #: a small subset: two random parking starts, one speed run, a short line, one RGB start
 SUBSET = ["--parking", "2", "--no-named", "--seed", "7", "--parking-speeds", "2",

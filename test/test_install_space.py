@@ -13,7 +13,7 @@ import pytest
 
 from ros_helpers import free_port
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 WS = os.path.join(REPO, "catkin_ws")
 PY = os.path.join(REPO, ".venv", "bin", "python")
 

@@ -8,7 +8,7 @@ import subprocess
 import pytest
 import yaml
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 SETUP = os.path.join(REPO, "catkin_ws", "devel", "setup.bash")
 
 pytestmark = pytest.mark.skipif(not os.path.isfile(SETUP),

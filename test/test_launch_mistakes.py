@@ -8,7 +8,7 @@ import xml.etree.ElementTree as ElementTree
 
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 SETUP = os.path.join(REPO, "catkin_ws", "devel", "setup.bash")
 LAUNCH = os.path.join(REPO, "launch")
 #: the launch files a user starts (launch/include/ holds the shared parts)

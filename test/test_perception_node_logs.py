@@ -14,6 +14,7 @@ pytest.importorskip("rospy")
 pytest.importorskip("visual_servoing_tesse.msg", reason="workspace not built/sourced: make build")
 
 from test_geometry_camera_info import flip_flop  # noqa: E402
+from visual_servoing_tesse.ros.node import CameraInfoUse  # noqa: E402
 
 
 def load(script):
@@ -40,7 +41,7 @@ def cone_detector(module):
     node = module.ConeDetectorNode.__new__(module.ConeDetectorNode)
     node.labels, node.p, node.active = None, None, (Stub(), None)
     module.ConePipeline = Stub
-    node.camera_info = module.CameraInfoUse("cone_detector", None, node.adopt)
+    node.camera_info = CameraInfoUse("cone_detector", None, node.adopt)
     return node
 
 
@@ -48,15 +49,15 @@ def line_finder(module):
     node = module.LineFinderNode.__new__(module.LineFinderNode)
     node.labels, node.p, node.finder, node.lock = None, None, None, threading.Lock()
     module.lane_finder = lambda _labels, _p, camera: Stub(camera=camera)
-    node.camera_info = module.CameraInfoUse("line_finder", None, node.adopt)
+    node.camera_info = CameraInfoUse("line_finder", None, node.adopt)
     return node
 
 
 def homography_node(module):
     node = module.HomographyNode.__new__(module.HomographyNode)
     node.cone, node.lane, node.lock = Stub(), Stub(), threading.Lock()
-    node.camera_info = module.CameraInfoUse("homography_node", None, node.adopt,
-                                            first="built the ", again="rebuilt the ")
+    node.camera_info = CameraInfoUse("homography_node", None, node.adopt,
+                                     first="built the ", again="rebuilt the ")
     return node
 
 
@@ -71,7 +72,7 @@ def test_a_flip_flopping_camera_is_one_throttled_warning(script, make, monkeypat
     monkeypatch.setattr(rospy, "get_time", lambda: clock[0])
     monkeypatch.setattr(rospy, "loginfo", lambda text, *a: logged.append(("INFO", text % a)))
     monkeypatch.setattr(rospy, "logwarn", lambda text, *a: logged.append(("WARN", text % a)))
-    monkeypatch.setattr(rospy, "logwarn_throttle",      # (the old code's problem lines)
+    monkeypatch.setattr(rospy, "logwarn_throttle",      # (homography_node's own lines)
                         lambda _p, text, *a: logged.append(("WARN", text % a)))
     node = make(module)
     adopted = 0

@@ -12,7 +12,7 @@ import subprocess
 
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 SETUP = os.path.join(REPO, "catkin_ws", "devel", "setup.bash")
 ROSBASH = [p for p in ("/opt/ros/noetic/share/rosbash/rosbash",
                        "/usr/share/bash-completion/completions/rosbash",

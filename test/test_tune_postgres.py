@@ -14,10 +14,11 @@ import time
 
 import pytest
 
+from paths import REPO
+
 optuna = pytest.importorskip("optuna")
 psycopg2 = pytest.importorskip("psycopg2")
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TUNE = os.path.join(REPO, "scripts", "tune.py")
 
 

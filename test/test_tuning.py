@@ -14,7 +14,7 @@ from visual_servoing_tesse.control.params import load_controller_params
 from visual_servoing_tesse.evaluation import tuning
 from visual_servoing_tesse.evaluation.scenarios import EvalConfig
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 TUNE = os.path.join(REPO, "scripts", "tune.py")
 
 

@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from paths import REPO
 TOOLS = ["benchmark_cv", "benchmark_dashboard", "benchmark_latency", "benchmark_render",
          "check_tesse", "dashboard_node", "demo", "evaluate_perception", "image_republisher",
          "plot_errors", "teleop", "tesse_sim_node"]

@@ -23,7 +23,7 @@ from visual_servoing_tesse.geometry.camera import CameraMount
 from visual_servoing_tesse.namespace import CAMERA_KEYS, CAMERA_TOPICS
 from visual_servoing_tesse.preview import PreviewParams
 from visual_servoing_tesse.robot import ConeDims, robot_from_mapping
-from visual_servoing_tesse.topics import SHARED_KEYS, Topics, read_topics
+from visual_servoing_tesse.topics import SHARED_KEYS, CameraTopics, Topics, read_topics
 from visual_servoing_tesse.vision.cone import ConeDetectorParams
 from visual_servoing_tesse.vision.cone_rgb import ColorConeParams
 from visual_servoing_tesse.vision.lane import LaneFinderParams
@@ -53,20 +53,17 @@ def adopt_after_field():
                  doc="a changed camera_info is used once it persisted this long")
 
 
-class _CameraTopics:
-    """``image_topic`` / ``camera_info_topic``: the topics ``camera_topics`` names."""
+class _Camera(CameraTopics):
+    """The camera's topics (``topics.CameraTopics``) and ``camera_mount``, the mount of
+    ``camera`` in ``~robot``."""
 
     @property
-    def image_topic(self) -> str:
-        return getattr(self.topics, f"{self.camera_topics}_topic")
-
-    @property
-    def camera_info_topic(self) -> str:
-        return getattr(self.topics, f"{self.camera_topics}_info_topic")
+    def camera_mount(self) -> CameraMount:
+        return self.robot.camera(self.camera)
 
 
 @dataclass
-class ConeDetectorNodeParams(_CameraTopics):
+class ConeDetectorNodeParams(_Camera):
     csv_path: str
     cone_label: str = "model"
     hood_label: str = "body"                 # "" = no hood color check
@@ -81,13 +78,9 @@ class ConeDetectorNodeParams(_CameraTopics):
     robot: Dict[str, Any] = None             # ~robot: params/robot.yaml -> robot.Robot
     topics: Optional[Topics] = None          # the namespace's topic names (read_topics)
 
-    @property
-    def camera_mount(self) -> CameraMount:
-        return self.robot.camera(self.camera)
-
 
 @dataclass
-class HomographyNodeParams(_CameraTopics):
+class HomographyNodeParams(_Camera):
     camera_topics: str = "seg_cam"           # seg_cam | rgb_cam: whose camera_info (camera file)
     base_frame: str = "base_link_gt"
     lookahead_distance: float = field(6.0, lo=0.5, hi=100.0, unit="m")
@@ -113,10 +106,6 @@ class HomographyNodeParams(_CameraTopics):
     robot: Dict[str, Any] = None             # ~robot: params/robot.yaml -> robot.Robot
     topics: Optional[Topics] = None          # the namespace's topic names (read_topics)
 
-    @property
-    def camera_mount(self) -> CameraMount:
-        return self.robot.camera(self.camera)
-
     def on_hood(self, k, u: float, v: float) -> bool:
         """Is pixel (u, v) on (or below) the hood edge, for intrinsics ``k``?"""
         x_n = (u - k[0][2]) / k[0][0]
@@ -130,7 +119,7 @@ class HomographyNodeParams(_CameraTopics):
 
 
 @dataclass
-class LineFinderNodeParams(_CameraTopics):
+class LineFinderNodeParams(_Camera):
     csv_path: str
     hood_label: str = "body"
     camera_topics: str = "seg_cam"           # seg_cam | rgb_cam: whose image topic (camera file)
@@ -144,10 +133,6 @@ class LineFinderNodeParams(_CameraTopics):
     finder: Dict[str, Any] = None            # LaneFinderParams fields
     paint: Dict[str, Any] = None             # PaintMaskParams fields (lane_mask: paint)
     topics: Optional[Topics] = None          # the namespace's topic names (read_topics)
-
-    @property
-    def camera_mount(self) -> CameraMount:
-        return self.robot.camera(self.camera)
 
     @property
     def lane_semantic_label(self) -> str:

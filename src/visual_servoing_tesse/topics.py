@@ -65,6 +65,19 @@ class Topics:
         return dataclasses.replace(self, **changes)
 
 
+class CameraTopics:
+    """``image_topic`` / ``camera_info_topic``: the camera topics of ``self.topics`` that
+    ``self.camera_topics`` (``seg_cam`` | ``rgb_cam``, set by the camera file) names."""
+
+    @property
+    def image_topic(self) -> str:
+        return getattr(self.topics, f"{self.camera_topics}_topic")
+
+    @property
+    def camera_info_topic(self) -> str:
+        return getattr(self.topics, f"{self.camera_topics}_info_topic")
+
+
 #: params_tesse.yaml's keys (the course's nine, the depth camera's included) and
 #: topics.yaml's, in declaration order.
 COURSE_KEYS = ("scan_topic", "drive_topic", "odometry_topic", "seg_cam_topic",

@@ -78,7 +78,8 @@ class ControllerInputs:
                 return
             fresh = self.fresh.judge(stamp, now)
             if fresh.rejected:
-                # stale (or from the future): dropped, not re-dated as if fresh (issue #22)
+                # stale (or from the future): dropped; re-dated by its arrival it would pass
+                # for a fresh measurement
                 self.log.warn(f"{self.name}: target on {node.target_topic} dropped: "
                               f"{fresh.why}", every=2.0, key="stale_target")
                 return
@@ -159,7 +160,7 @@ class ControllerInputs:
             return
         fresh, note, why = self.fresh.admit(stamp, now)
         self._note(note)
-        if why:     # the rule the stamp breaks: too old, or too far ahead (issue #26)
+        if why:     # the rule the stamp breaks: too old, or too far ahead
             self.log.warn(f"{self.name}: camera frame on {topic} does not count: {why}",
                           every=2.0, key="stale_heartbeat")
         if not fresh:

@@ -22,7 +22,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 from ..config import PARAMS_DIR, ConfigError, field, from_mapping, load_yaml
 from ..robot import SEG_CAM, Robot, VehicleParams, default_robot, robot_from_mapping
 from ..namespace import CAMERA_KEYS, CAMERA_TOPICS
-from ..topics import SHARED_KEYS, Topics, read_topics
+from ..topics import SHARED_KEYS, CameraTopics, Topics, read_topics
 
 #: The parking controller's parameter file (line following loads it, then its overrides).
 PARKING_YAML = os.path.join(PARAMS_DIR, "parking.yaml")
@@ -126,7 +126,7 @@ class SafetyParams:
 
 
 @dataclass
-class NodeParams:
+class NodeParams(CameraTopics):
     """Wiring, rates and watchdogs of the parking_controller node and the runner."""
     mode: str = field(doc="parking | line_follow")
     rate: float = field(lo=1.0, hi=200.0, unit="Hz")
@@ -155,14 +155,10 @@ class NodeParams:
             raise ConfigError(f"camera_topics must be one of {CAMERA_TOPICS}, got "
                               f"{self.camera_topics!r}")
 
-    # The topics the node's roles use (of ``topics``): the camera's image (its arrivals are
-    # the camera watchdog while no heartbeat was ever seen: a student's perception node
-    # publishes none), the target, the commands' and the heartbeat's.
-    @property
-    def image_topic(self) -> str:
-        """The camera's image topic (``camera_topics``' key)."""
-        return getattr(self.topics, f"{self.camera_topics}_topic")
-
+    # The topics the node's roles use (of ``topics``): the camera's image (``image_topic``,
+    # CameraTopics': its arrivals are the camera watchdog while no heartbeat was ever seen,
+    # a student's perception node publishes none), the target, the commands' and the
+    # heartbeat's.
     @property
     def target_topic(self) -> str:
         """geometry_msgs/PointStamped in base_link_gt, header stamp = the image's."""

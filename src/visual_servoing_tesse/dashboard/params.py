@@ -15,7 +15,7 @@ from ..geometry.camera import CameraMount
 from ..node_params import (CAMERA_TOPICS, HomographyNodeParams, adopt_after_field,
                            read_node_params)
 from ..teleop import TeleopParams
-from ..topics import Topics
+from ..topics import CameraTopics, Topics
 
 #: ``controller_mode`` values: what the Start button launches
 CONTROLLER_MODES = ("parking", "line_follow")
@@ -58,8 +58,9 @@ class DashboardParams:
 
 
 @dataclass(frozen=True)
-class DashboardConfig:
-    """Everything the dashboard reads, typed."""
+class DashboardConfig(CameraTopics):
+    """Everything the dashboard reads, typed (``image_topic``, ``camera_info_topic``: the
+    raw camera's, ``topics.CameraTopics``)."""
     p: DashboardParams
     topics: Topics
     teleop: TeleopParams
@@ -67,12 +68,8 @@ class DashboardConfig:
     mount: CameraMount
 
     @property
-    def image_topic(self) -> str:
-        return getattr(self.topics, f"{self.p.camera_topics}_topic")
-
-    @property
-    def camera_info_topic(self) -> str:
-        return getattr(self.topics, f"{self.p.camera_topics}_info_topic")
+    def camera_topics(self) -> str:
+        return self.p.camera_topics
 
     @property
     def preview_topic(self) -> str:

@@ -48,7 +48,7 @@ def dated(now: float, stamp: float, node) -> Optional[float]:
     None when the node drops it: what ``control.inputs.ControllerInputs.target`` does, with one
     clock (no skew to learn, every stamp set): the stamp when it is not older than
     ``max_stamp_age`` nor ahead by more than clock_skew.STAMP_AHEAD; a stale one is
-    dropped, not re-dated (issue #22). ``node``: NodeParams."""
+    dropped, not re-dated by its arrival. ``node``: NodeParams."""
     if within(now - stamp, node.max_stamp_age):
         return stamp
     return None

@@ -32,7 +32,7 @@ from .scenarios import NAMED_PARKING, EvalConfig, ParkingStart
 
 MODES = ("parking", "line")
 
-#: gain -> (lo, hi, log scale): today's defaults (params/parking.yaml) lie inside each range.
+#: gain -> (lo, hi, log scale): the params' defaults (params/parking.yaml) lie inside each range.
 #: Parking's tolerances stay below the unpark band (unpark_gap 0.07 m, unpark_angle 0.052 rad).
 PARKING_SPACE: Dict[str, Tuple[float, float, bool]] = {
     "max_speed": (1.0, 4.0, False),          # [m/s]
@@ -211,7 +211,7 @@ def dominated(partial: Sequence[float], others: Sequence[Sequence[float]],
 
 
 def defaults(mode: str, cfg: Optional[EvalConfig] = None) -> Dict[str, float]:
-    """Today's values of the searched gains (params/*.yaml, line_follower.launch's law)."""
+    """The params' values of the searched gains (params/*.yaml, line_follower.launch's law)."""
     cfg = cfg or EvalConfig()
     if mode == "parking":
         flat = cfg.controller_params("parking").as_flat()

@@ -77,16 +77,27 @@ def run_node(name: str, factory, startup_errors=(ValueError,)) -> None:
     return node
 
 
-def camera_front(node, name: str, p, order, heartbeat) -> None:
-    """A perception node's ``frame_front.FrameFront`` as ``node.front``, over its camera
-    (``p.image_topic``, ``p.camera_info_topic``; warnings to rospy.logwarn, unexpected
-    sizes to ``node.camera_info``, a CameraInfoUse); then camera_info and the images
-    (``node.on_image``, a buffer large enough for a full frame) subscribed."""
+def camera_front(node, name: str, p, order, heartbeat_topic: str, debug_topic: str,
+                 preview_topic: str) -> None:
+    """A perception node's camera side, set on ``node``: ``camera_info`` (a CameraInfoUse of
+    a gate on ``p``'s camera mount, handing adopted cameras to ``node.adopt``),
+    ``pub_heartbeat`` (std_msgs/Header), ``pub_debug`` (rgb8 Image), ``preview``
+    (PreviewPublisher) and ``front``, the ``frame_front.FrameFront`` over ``p.image_topic``
+    (``order``: its channel-order check or None; warnings to rospy.logwarn). Then
+    camera_info and the images (``node.on_image``, a buffer large enough for a full frame)
+    are subscribed: make the node's own publishers first."""
     import rospy
     from sensor_msgs.msg import Image
+    from std_msgs.msg import Header
     from ..frame_front import FrameFront
+    from ..geometry.camera_info import CameraInfoGate
+    node.camera_info = CameraInfoUse(
+        name, CameraInfoGate(p.camera_mount, p.camera_info_adopt_after), node.adopt)
+    node.pub_heartbeat = rospy.Publisher(heartbeat_topic, Header, queue_size=5)
+    node.pub_debug = rospy.Publisher(debug_topic, Image, queue_size=1)
+    node.preview = PreviewPublisher(preview_topic, p.preview)
     node.front = FrameFront(name, p.image_topic, p.camera_info_topic, order, rospy.logwarn,
-                            heartbeat, node.camera_info.corroborate)
+                            node.pub_heartbeat.publish, node.camera_info.corroborate)
     node.camera_info.subscribe(p.camera_info_topic)
     rospy.Subscriber(p.image_topic, Image, node.on_image, queue_size=1, buff_size=2 ** 24)
 
