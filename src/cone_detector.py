@@ -42,7 +42,7 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import ConeObservation
 from visual_servoing_tesse.ros.msgs import observation_msg
-from visual_servoing_tesse.ros.node import camera_front, offer_views, quiet_at_shutdown, run_node
+from visual_servoing_tesse.ros.node import camera_frame, camera_front, quiet_at_shutdown, run_node
 from visual_servoing_tesse.vision.channel_order import ChannelOrderWatch
 from visual_servoing_tesse.perception import ConePipeline
 from visual_servoing_tesse.vision.cone import draw_debug
@@ -107,11 +107,7 @@ class ConeDetectorNode:
 
     @quiet_at_shutdown
     def on_image(self, msg: Image) -> None:
-        frame = self.front.frame(msg, rospy.get_time(), self)
-        if frame is None:
-            return
-        offer_views(self.preview, self.pub_debug, frame.image, msg.header,
-                    lambda: draw_debug(frame.image, frame.result, frame.pipeline.detector.mask))
+        camera_frame(self, msg, lambda f: draw_debug(f.image, f.result, f.pipeline.detector.mask))
 
 
 def main() -> None:

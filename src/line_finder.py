@@ -35,7 +35,7 @@ from sensor_msgs.msg import Image
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import LaneLine
-from visual_servoing_tesse.ros.node import (StartupWait, camera_front, offer_views,
+from visual_servoing_tesse.ros.node import (StartupWait, camera_frame, camera_front,
                                            quiet_at_shutdown, run_node)
 from visual_servoing_tesse.vision.channel_order import ChannelOrderWatch
 from visual_servoing_tesse.perception import lane_finder
@@ -116,11 +116,7 @@ class LineFinderNode:
             self.waiting_info.log("line_finder: no camera_info yet on %s; dropping image",
                                   self.p.camera_info_topic)
             return
-        frame = self.front.frame(msg, rospy.get_time(), self)
-        if frame is None:
-            return
-        offer_views(self.preview, self.pub_debug, frame.image, msg.header,
-                    lambda: draw_debug(frame.image, frame.pipeline, frame.result))
+        camera_frame(self, msg, lambda f: draw_debug(f.image, f.pipeline, f.result))
 
 
 def main() -> None:

@@ -102,13 +102,18 @@ def camera_front(node, name: str, p, order, heartbeat_topic: str, debug_topic: s
     rospy.Subscriber(p.image_topic, Image, node.on_image, queue_size=1, buff_size=2 ** 24)
 
 
-def offer_views(preview, debug_pub, image, header, draw) -> None:
-    """A perception frame's views, after its results: the preview (``PreviewPublisher``)
-    and, only while ``debug_pub`` has subscribers, the rgb8 debug image ``draw()``."""
-    preview.offer(image, header)
-    if debug_pub.get_num_connections() > 0:
+def camera_frame(node, msg, draw) -> None:
+    """One camera image through ``node.front`` (``camera_front``'s; ``node`` is its stage);
+    for a frame that went through, after its results: the preview and, only while
+    ``node.pub_debug`` has subscribers, the rgb8 debug image ``draw(frame)``."""
+    import rospy
+    frame = node.front.frame(msg, rospy.get_time(), node)
+    if frame is None:
+        return
+    node.preview.offer(frame.image, msg.header)
+    if node.pub_debug.get_num_connections() > 0:
         from .image import numpy_to_image
-        debug_pub.publish(numpy_to_image(draw(), "rgb8", header=header))
+        node.pub_debug.publish(numpy_to_image(draw(frame), "rgb8", header=msg.header))
 
 
 class PreviewPublisher:
