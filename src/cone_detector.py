@@ -1,38 +1,15 @@
 #!/usr/bin/env python3
-"""cone_detector: the cone in the camera image -> /relative_cone_px (and /relative_cone_box).
+"""cone_detector: the cone in the camera image -> /relative_cone_px and /relative_cone_box.
 
-Subscribes the camera (``~seg_cam_topic``, or ``~rgb_cam_topic`` with ``~camera_topics``
-rgb_cam; rgb8, bgr8, rgba8 or bgra8) and finds the cone by ``~detector_mode``: ``seg``
-(default), the cone label's exact color in the seg image
-(``vision.cone.ConeDetector``); ``color``, Module 1's color segmentation on an RGB camera
-(``vision.cone_rgb.ColorConeDetector``, the code of computer_vision/color_segmentation.py;
-the hood is placed from K). camera_info's K gives the horizon row: the cone (lower than the
-camera) is searched below it only; until camera_info arrives the whole image is searched.
-Per image with a cone:
-
-  /relative_cone_px   geometry_msgs/PointStamped  the box's bottom centre (u, v) in
-                      x, y: the cone's ground contact, as the course defines it; header
-                      = the image's header (stamp and frame_id). Only while the base
-                      shows: not for a box the hood or the image bottom cuts (its lowest
-                      row is not the ground contact: a course converter would put the
-                      cone metres too far; the box carries that cone)
-  /relative_cone_box  visual_servoing_tesse/ConeObservation  box, blob and which edges
-                      the hood or border cut (for the close-range estimate)
-  /cone_debug_img     sensor_msgs/Image rgb8: mask, box, point (only with subscribers)
-  /cone_detector/heartbeat  std_msgs/Header, the image's: one per frame that was usable (a
-                      cone or a clean "no cone"), the controller's camera watchdog
-  /cone_detector/preview/compressed  sensor_msgs/CompressedImage: the frame shrunk to a
-                      small JPEG, at most ~preview/rate a second, only while subscribed
-                      (the dashboard's live view, so it need not subscribe the raw camera;
-                      preview.py)
-
-Nothing but the heartbeat is published for an image without a cone. A camera_info
-that differs from the accepted one is held back until it persists
-(``geometry.camera_info.CameraInfoGate``). Bad input never stops the node:
-an image it cannot convert (encoding, zero size, step, short data) or whose size
-disagrees with camera_info, and camera_info with an unusable K or size, are dropped
-with one throttled warning per kind. Bad params or mapping CSV: it exits at start-up
-(code 2) with one message naming the key or file.
+The camera (``seg_cam_topic``, or ``rgb_cam_topic`` with ``camera_topics: rgb_cam``) goes
+through ``frame_front.FrameFront``; the cone is found by ``detector_mode`` (``seg``: the
+cone label's color, ``vision.cone.ConeDetector``; ``color``: Module 1's color
+segmentation, ``vision.cone_rgb.ColorConeDetector``), below the horizon of the camera the
+``CameraInfoGate`` adopted (the whole image before one is). Per image with a cone: the box
+(ConeObservation) and, while its base shows, the box's bottom centre (PointStamped [px],
+the image's header); per usable frame the heartbeat; ``/cone_debug_img`` and the preview
+only while subscribed. Bad input is dropped with a throttled warning; bad params exit 2 at start-up.
+Wiring: docs/architecture.md.
 """
 import rospy
 from geometry_msgs.msg import PointStamped

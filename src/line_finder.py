@@ -1,29 +1,15 @@
 #!/usr/bin/env python3
 """line_finder: the road's centre marker in the camera image -> /lane_line (Module 4).
 
-Subscribes the camera on ``seg_cam_topic`` (``rgb_cam_topic`` with ``camera_topics:
-rgb_cam``; rgb8 or bgr8) and its camera_info (K: the fit works on the ground, so it needs
-the camera), masks the lane (``lane_mask: label``, the
-default: ``lane_semantic_label``'s color from the CSV in the seg image; ``lane_mask: paint``:
-white or yellow road paint in an RGB image, ``vision.paint``) and reduces it to one
-``LaneLine`` (``vision.lane.LaneFinder``): y = m x + b in image
-pixels, the header the image's. The line is the centre marker's tangent at the
-lookahead range; a near-vertical line has a large |m| (evaluate it by row,
-x = (y - b) / m, see ``geometry.homography``). ``/lane_debug_img`` (with subscribers)
-shows the dilated mask, the Hough segments and the line.
-
-Per usable frame (a line or a clean "no line") it publishes the image's header on
-``/line_finder/heartbeat`` (std_msgs/Header), the controller's camera watchdog. While
-somebody subscribes ``/line_finder/preview/compressed`` (the dashboard's live view) it also
-sends the frame shrunk to a small JPEG (sensor_msgs/CompressedImage, at most
-``~preview/rate`` a second; preview.py). A camera_info that
-differs from the accepted one is held back until it persists
-(``geometry.camera_info.CameraInfoGate``).
-
-Bad input never stops the node: images before the first camera_info, images it
-cannot convert or whose size disagrees with camera_info, and camera_info with an
-unusable K or size are dropped with one throttled warning per kind. Bad params or
-mapping CSV: it exits at start-up (code 2) naming the key or file.
+The camera (``seg_cam_topic``, or ``rgb_cam_topic`` with ``camera_topics: rgb_cam``) goes
+through ``frame_front.FrameFront`` once camera_info's camera is adopted (the fit works on
+the ground); the lane is masked by ``lane_mask`` (``label``: ``lane_semantic_label``'s
+color in the seg image; ``paint``: white or yellow road paint, ``vision.paint``) and
+reduced to one ``LaneLine``, y = m x + b in image pixels (the centre marker's tangent at
+the lookahead range; a near-vertical line has a large |m|), the image's header. Per
+usable frame the heartbeat; ``/lane_debug_img`` and the preview only while subscribed.
+Bad input is dropped with a throttled warning; bad params exit 2 at start-up.
+Wiring: docs/architecture.md.
 """
 import threading
 
