@@ -4,14 +4,16 @@
 This node plays the controller on /parking_controller/drive and the car on /tesse/drive:
 
 1. commands at 20 Hz are forwarded unchanged (stamp, speed, steering angle);
-2. when they stop, zero speed (steering kept) follows command_hold (robot.yaml, 0.2 s)
-   after the last one's stamp (within ``~slack``, wall time); zeros go on for
-   release_after, then /drive_watchdog no longer publishes /tesse/drive (the master's list);
+2. when they stop, zero speed (steering kept) follows, not before command_hold (robot.yaml,
+   0.2 s) after the last one's stamp (how much later is logged: wall time measures the
+   machine); zeros, then /drive_watchdog stops publishing /tesse/drive (the master's list);
 3. the next command takes the topic back and is forwarded;
 4. a NaN command gives zero at once, and so do commands stamped 1 s in the past;
 5. SIGINT (rosnode kill) of the watchdog while it forwards: a last zero.
 """
 import math
+import os
+import sys
 import threading
 import time
 import unittest
@@ -23,6 +25,9 @@ import rostest
 from ackermann_msgs.msg import AckermannDriveStamped
 
 from visual_servoing_tesse.robot import default_robot
+
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from node_helpers import wait_until  # noqa: E402
 
 HOLD = default_robot().safety.command_hold
 WATCHDOG = "/drive_watchdog"
@@ -69,12 +74,7 @@ class Wiring(unittest.TestCase):
         return any(t == "/tesse/drive" and WATCHDOG in nodes for t, nodes in pubs)
 
     def wait(self, cond, timeout, what):
-        end = time.time() + timeout
-        while time.time() < end:
-            if cond():
-                return
-            time.sleep(0.02)
-        self.fail(f"timed out waiting for {what}")
+        wait_until(cond, timeout, what, step=0.02)
 
     def test_wiring(self):
         self.wait(lambda: self.pub.get_num_connections() > 0, 30.0, "the watchdog to subscribe")
@@ -88,8 +88,10 @@ class Wiring(unittest.TestCase):
         self.assertGreater(len(fwd), 5, "commands not forwarded")
         self.assertTrue(all(g[1] in stamps and g[2] == 1.5 and
                             math.isclose(g[3], 0.1, rel_tol=1e-6) for g in fwd), fwd[:3])
-        # 2. silence: zero after the hold, zeros for a while, then released (wall time: the
-        # slack is generous, the timing is judged in sim time by drive_watchdog_*.test)
+        # 2. silence: zero after the hold (not before it), zeros, then released. Wall time,
+        # no simulator: how late the zero comes measures this machine, so it is logged, not
+        # judged (drive_watchdog_*.test judge it in sim time; test_control_drive_gate.py the
+        # release).
         t_last = stamps[-1]
         self.wait(lambda: not self.holds(), 5.0, "/tesse/drive released after the zeros")
         after = self.since(t_last)
@@ -97,13 +99,11 @@ class Wiring(unittest.TestCase):
         self.assertTrue(zeros, "no zero after the commands stopped")
         self.assertGreaterEqual(zeros[0][0] - t_last, HOLD - 0.01,
                                 f"zero {zeros[0][0] - t_last:.3f} s after the last command")
-        self.assertLessEqual(zeros[0][0] - t_last, HOLD + float(rospy.get_param("~slack", 0.5)),
-                             f"first zero {zeros[0][0] - t_last:.3f} s after the last command")
         self.assertTrue(all(math.isclose(g[3], 0.1, rel_tol=1e-6) for g in zeros))
         self.assertFalse([g for g in after if g[2] != 0.0 and g[1] > t_last],
                          "a moving command after silence")
+        self.assertGreaterEqual(len(zeros), 2, f"{len(zeros)} zero(s) before the release")
         span = zeros[-1][0] - zeros[0][0]
-        self.assertGreater(span, 0.3, f"zeros only for {span:.2f} s before the release")
         rospy.loginfo("drive_watchdog_wiring: first zero %.3f s after the last command, "
                       "zeros for %.2f s, then released", zeros[0][0] - t_last, span)
         # 3. the next command takes it back

@@ -5,8 +5,9 @@ Counts cone_detector's ``~heartbeat`` (one per usable frame) and everything on
 /relative_cone_px and /relative_cone_box until ``~frames`` heartbeats arrived (within
 ``~timeout`` s of wall time); asserts the heartbeats came and no cone was published.
 """
+import os
+import sys
 import threading
-import time
 import unittest
 
 import rospy
@@ -15,6 +16,9 @@ from geometry_msgs.msg import PointStamped
 from std_msgs.msg import Header
 
 from visual_servoing_tesse.msg import ConeObservation
+
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from node_helpers import wait_until  # noqa: E402
 
 
 class NoConeTest(unittest.TestCase):
@@ -32,12 +36,8 @@ class NoConeTest(unittest.TestCase):
         rospy.Subscriber("/relative_cone_px", PointStamped, counter("px"), queue_size=50)
         rospy.Subscriber("/relative_cone_box", ConeObservation, counter("box"), queue_size=50)
         frames = int(rospy.get_param("~frames", 40))
-        deadline = time.time() + float(rospy.get_param("~timeout", 90.0))
-        while time.time() < deadline and not rospy.is_shutdown():
-            with lock:
-                if count["beat"] >= frames:
-                    break
-            time.sleep(0.1)
+        wait_until(lambda: count["beat"] >= frames, float(rospy.get_param("~timeout", 90.0)),
+                   step=0.1)
         with lock:
             got = dict(count)
         self.assertGreaterEqual(got["beat"], frames,
