@@ -1,29 +1,15 @@
 #!/usr/bin/env python3
 """line_finder: the road's centre marker in the camera image -> /lane_line (Module 4).
 
-Subscribes the camera on ``seg_cam_topic`` (``rgb_cam_topic`` with ``camera_topics:
-rgb_cam``; rgb8 or bgr8) and its camera_info (K: the fit works on the ground, so it needs
-the camera), masks the lane (``lane_mask: label``, the
-default: ``lane_semantic_label``'s color from the CSV in the seg image; ``lane_mask: paint``:
-white or yellow road paint in an RGB image, ``vision.paint``) and reduces it to one
-``LaneLine`` (``vision.lane.LaneFinder``): y = m x + b in image
-pixels, the header the image's. The line is the centre marker's tangent at the
-lookahead range; a near-vertical line has a large |m| (evaluate it by row,
-x = (y - b) / m, see ``geometry.homography``). ``/lane_debug_img`` (with subscribers)
-shows the dilated mask, the Hough segments and the line.
-
-Per usable frame (a line or a clean "no line") it publishes the image's header on
-``/line_finder/heartbeat`` (std_msgs/Header), the controller's camera watchdog. While
-somebody subscribes ``/line_finder/preview/compressed`` (the dashboard's live view) it also
-sends the frame shrunk to a small JPEG (sensor_msgs/CompressedImage, at most
-``~preview/rate`` a second; preview.py). A camera_info that
-differs from the accepted one is held back until it persists
-(``geometry.camera_info.CameraInfoGate``).
-
-Bad input never stops the node: images before the first camera_info, images it
-cannot convert or whose size disagrees with camera_info, and camera_info with an
-unusable K or size are dropped with one throttled warning per kind. Bad params or
-mapping CSV: it exits at start-up (code 2) naming the key or file.
+The camera (``seg_cam_topic``, or ``rgb_cam_topic`` with ``camera_topics: rgb_cam``) goes
+through ``frame_front.FrameFront`` once camera_info's camera is adopted (the fit works on
+the ground); the lane is masked by ``lane_mask`` (``label``: ``lane_semantic_label``'s
+color in the seg image; ``paint``: white or yellow road paint, ``vision.paint``) and
+reduced to one ``LaneLine``, y = m x + b in image pixels (the centre marker's tangent at
+the lookahead range; a near-vertical line has a large |m|), the image's header. Per
+usable frame the heartbeat; ``/lane_debug_img`` and the preview only while subscribed.
+Bad input is dropped with a throttled warning; bad params exit 2 at start-up.
+Wiring: docs/architecture.md.
 """
 import threading
 
@@ -31,15 +17,12 @@ import cv2
 import numpy as np
 import rospy
 from sensor_msgs.msg import Image
-from std_msgs.msg import Header
 
 from visual_servoing_tesse.config import ConfigError
-from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import LaneLine
-from visual_servoing_tesse.ros.node import (CameraInfoUse, PreviewPublisher, StartupWait,
-                                           camera_front, offer_views, quiet_at_shutdown,
-                                           run_node)
+from visual_servoing_tesse.ros.node import (StartupWait, camera_frame, camera_front,
+                                           quiet_at_shutdown, run_node)
 from visual_servoing_tesse.vision.channel_order import ChannelOrderWatch
 from visual_servoing_tesse.perception import lane_finder
 from visual_servoing_tesse.vision.lane import LaneFinder
@@ -71,17 +54,13 @@ class LineFinderNode:
         self.lock = threading.Lock()
         self.waiting_info = StartupWait()   # INFO at start-up, WARN if it lasts
         self.finder = None
-        self.camera_info = CameraInfoUse(
-            "line_finder", CameraInfoGate(p.camera_mount, p.camera_info_adopt_after), self.adopt)
-        self.pub_heartbeat = rospy.Publisher(p.topics.lane_heartbeat_topic, Header, queue_size=5)
-        self.pub = rospy.Publisher(p.topics.lane_line_topic, LaneLine, queue_size=1)
-        self.pub_debug = rospy.Publisher(p.topics.lane_debug_image_topic, Image, queue_size=1)
-        self.preview = PreviewPublisher(p.topics.lane_preview_topic, p.preview)
+        t = p.topics
+        self.pub = rospy.Publisher(t.lane_line_topic, LaneLine, queue_size=1)
         # The palette check needs label colors: a color camera's image has none (paint mode
         # trusts the encoding).
         seg = p.color_order == "auto" and p.lane_mask == "label"
         camera_front(self, "line_finder", p, ChannelOrderWatch.of_labels(labels) if seg else None,
-                     self.pub_heartbeat.publish)
+                     t.lane_heartbeat_topic, t.lane_debug_image_topic, t.lane_preview_topic)
         if p.lane_mask == "paint":
             rospy.loginfo("line_finder: white/yellow road paint on %s -> %s", p.image_topic,
                           p.topics.lane_line_topic)
@@ -123,11 +102,7 @@ class LineFinderNode:
             self.waiting_info.log("line_finder: no camera_info yet on %s; dropping image",
                                   self.p.camera_info_topic)
             return
-        frame = self.front.frame(msg, rospy.get_time(), self)
-        if frame is None:
-            return
-        offer_views(self.preview, self.pub_debug, frame.image, msg.header,
-                    lambda: draw_debug(frame.image, frame.pipeline, frame.result))
+        camera_frame(self, msg, lambda f: draw_debug(f.image, f.pipeline, f.result))
 
 
 def main() -> None:
