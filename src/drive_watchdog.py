@@ -9,8 +9,9 @@ ackermann_msgs/AckermannDriveStamped on ``drive_topic`` (the vehicle's: params_t
 goes out when none arrived for the robot's ``safety.command_hold`` (params/robot.yaml,
 0.2 s), when the newest one's stamp is that old, or at once for a non-finite command
 (``control.drive_gate.DriveGate``). After ``release_after`` s of zeros with no command the
-drive topic is released (the publisher unregistered), so a teleop or the dashboard may
-drive (they yield to this node while it publishes); the next command takes it back.
+drive topic is released (unregistered at the master, ``ros_node.ReleasablePublisher``), so
+a teleop or the dashboard may drive (they yield to this node while it is listed); the next
+command takes it back.
 
 The check runs on a rospy.Timer at ``rate`` on ROS time (sim time under /use_sim_time: the
 car moves in sim time). No parameter switches it off while running (no
@@ -30,7 +31,7 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.control.drive_gate import (FRESH, RELEASED, START, STOPPING, TIMEOUT,
                                                    watchdog_setup)
 from visual_servoing_tesse.ros_msgs import drive_msg
-from visual_servoing_tesse.ros_node import guard_timer, run_node
+from visual_servoing_tesse.ros_node import ReleasablePublisher, guard_timer, run_node
 from visual_servoing_tesse.throttle import KeyedThrottle
 
 
@@ -44,12 +45,10 @@ class DriveWatchdogNode:
         self.gate = setup.gate()
         self.lock = threading.Lock()
         self.frame_id = ""               # the last forwarded command's, for the zeros
-        self.pub = None
+        self.pub = ReleasablePublisher(setup.output_topic, AckermannDriveStamped, queue_size=5)
         self.last_reason = START
         self.last_speed = 0.0            # [m/s] the last forwarded command's
         self.throttle = KeyedThrottle(LOG_EVERY)
-        with self.lock:
-            self._engage()
         rospy.on_shutdown(self.stop)
         rospy.Subscriber(setup.input_topic, AckermannDriveStamped, self.on_command,
                          queue_size=1)
@@ -63,14 +62,10 @@ class DriveWatchdogNode:
 
     # --- the vehicle's topic, held or released (under self.lock)
     def _engage(self):
-        if self.pub is None:
-            self.pub = rospy.Publisher(self.setup.output_topic, AckermannDriveStamped,
-                                       queue_size=5)
+        self.pub.take()
 
     def _release(self):
-        if self.pub is not None:
-            self.pub.unregister()
-            self.pub = None
+        self.pub.release()
 
     def _send(self, command, stamp=None):
         self.pub.publish(drive_msg(command.speed, command.steer, self.frame_id, stamp))
@@ -148,7 +143,7 @@ class DriveWatchdogNode:
         try:
             with self.lock:
                 decision = self.gate.stop()
-                if decision.command is not None and self.pub is not None:
+                if decision.command is not None and self.pub.held:
                     self._send(decision.command)
             time.sleep(0.2)     # the zero leaves from the publisher's queue thread
         except Exception:   # noqa: BLE001 - the topic may already be closed

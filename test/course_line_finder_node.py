@@ -14,6 +14,8 @@ The average is taken over the segments' end points (a least-squares fit u = f(v)
 segment end, weighted by length), not over raw (m, b): near-vertical segments have huge,
 sign-flipping slopes (REFERENCE.md, known traps).
 """
+import threading
+
 import cv2
 import numpy as np
 import rospy
@@ -32,6 +34,12 @@ HOLD = 1.0                    # [s] no line in a frame: the last one again, this
 class LineFinder:
     def __init__(self):
         self.pub = rospy.Publisher("/lane_line", LaneLine, queue_size=1)
+        # rospy closes the topics at shutdown before rospy.is_shutdown() is true: a publish
+        # in between raises (a "bad callback" traceback). on_shutdown hooks run before the
+        # topics close; a publish holds the lock, so none starts after the hook.
+        self.lock = threading.Lock()
+        self.stopped = False
+        rospy.on_shutdown(self.stop)
         self.last = None        # (image stamp [s], (m, b)) of the last line found
         rospy.Subscriber("/tesse/seg_cam/rgb/image_raw", Image, self.image_callback,
                          queue_size=1, buff_size=2 ** 24)
@@ -59,7 +67,13 @@ class LineFinder:
         out = LaneLine()
         out.header = msg.header
         out.m, out.b = line
-        self.pub.publish(out)
+        with self.lock:
+            if not self.stopped:
+                self.pub.publish(out)
+
+    def stop(self):
+        with self.lock:
+            self.stopped = True
 
     @staticmethod
     def fit(segs):

@@ -73,3 +73,59 @@ def test_guard_timer_calls_fatal_on_a_bug_but_not_on_a_closed_topic_at_shutdown(
     monkeypatch.setattr(rospy.core, "_in_shutdown", True)
     ros_node.guard_timer(closed_topic.__wrapped__, lambda: fatal.append("at shutdown"))
     assert fatal == ["bug", "closed"]
+
+
+def test_releasable_publisher_lets_go_and_takes_back_at_the_master_only(monkeypatch):
+    """release/take change the master's registration once each; the Publisher (and so its
+    subscribers' connections) is never closed; a master that cannot be reached warns."""
+    rosgraph = pytest.importorskip("rosgraph")
+    calls, warned = [], []
+
+    class Pub:
+        resolved_name, type = "/tesse/drive", "ackermann_msgs/AckermannDriveStamped"
+
+        def __init__(self, topic, msg_class, queue_size):
+            calls.append(("advertise", topic))
+
+        def publish(self, msg):
+            calls.append(("publish", msg))
+
+        def unregister(self):
+            pytest.fail("the publisher was closed")
+
+    class Master:
+        down = False
+
+        def __init__(self, caller_id):
+            pass
+
+        def unregisterPublisher(self, topic, uri):
+            if Master.down:
+                raise ConnectionRefusedError("no master")
+            calls.append(("unregister", topic, uri))
+
+        def registerPublisher(self, topic, topic_type, uri):
+            calls.append(("register", topic, topic_type, uri))
+
+    monkeypatch.setattr(rospy, "Publisher", Pub)
+    monkeypatch.setattr(rosgraph, "Master", Master)
+    monkeypatch.setattr(rospy, "get_name", lambda: "/drive_watchdog")
+    monkeypatch.setattr(rospy, "get_node_uri", lambda: "http://host:1/")
+    monkeypatch.setattr(rospy, "logwarn_throttle", lambda period, fmt, *a: warned.append(fmt % a))
+    pub = ros_node.ReleasablePublisher("/tesse/drive", object, queue_size=5)
+    assert pub.held
+    pub.release()
+    pub.release()
+    assert not pub.held
+    pub.take()
+    pub.take()
+    pub.publish("zero")
+    assert calls == [("advertise", "/tesse/drive"),
+                     ("unregister", "/tesse/drive", "http://host:1/"),
+                     ("register", "/tesse/drive", "ackermann_msgs/AckermannDriveStamped",
+                      "http://host:1/"),
+                     ("publish", "zero")]
+    Master.down = True
+    pub.release()
+    assert not pub.held and warned == [
+        "/drive_watchdog: could not unregister /tesse/drive at the master: no master"]

@@ -32,22 +32,20 @@ def odometry_to_pose(msg) -> Tuple[Optional[Pose2D], Optional[str]]:
 
 
 class DriveTopic:
-    """A node's drive command publisher that can be released (unregistered, after one zero
-    command: TESSE keeps the last one) and taken back, so another driver (a teleop, the
-    dashboard) may use the topic while the node stays up. Nothing is published while
-    released."""
+    """A node's drive command publisher that can be released (unregistered at the master
+    after one zero command: TESSE keeps the last one; ``ros_node.ReleasablePublisher``) and
+    taken back, so another driver (a teleop, the dashboard) may use the topic while the
+    node stays up. Nothing is published while released."""
 
     def __init__(self, topic: str, frame_id: str):
+        from ackermann_msgs.msg import AckermannDriveStamped
+
+        from .ros_node import ReleasablePublisher
         self.topic = topic
         self.frame_id = frame_id
-        self.lock = threading.Lock()        # the publisher is swapped while releasing
+        self.lock = threading.Lock()        # release() waits for the zero outside it
         self.enabled = True
-        self.pub = self._advertise()
-
-    def _advertise(self):
-        import rospy
-        from ackermann_msgs.msg import AckermannDriveStamped
-        return rospy.Publisher(self.topic, AckermannDriveStamped, queue_size=1)
+        self.pub = ReleasablePublisher(topic, AckermannDriveStamped, queue_size=1)
 
     def publish(self, speed: float, steer: float) -> bool:
         """Send one command; False (nothing sent) while released."""
@@ -63,15 +61,17 @@ class DriveTopic:
                 return
             self.enabled = False
             self.pub.publish(drive_msg(0.0, 0.0, self.frame_id))
-        time.sleep(0.2)                 # the zero leaves from the publisher's queue thread
+        # the zero leaves from the publisher's queue thread before the master tells roscpp
+        # subscribers (they drop an unlisted publisher's connection)
+        time.sleep(0.2)
         with self.lock:
             if not self.enabled:
-                self.pub.unregister()
+                self.pub.release()
 
     def take(self) -> None:
         with self.lock:
             if not self.enabled:
-                self.pub = self._advertise()
+                self.pub.take()
                 self.enabled = True
 
 

@@ -165,6 +165,53 @@ def guard_timer(work, fatal) -> None:
         fatal()
 
 
+class ReleasablePublisher:
+    """A rospy.Publisher that can let its topic go and take it back (``release``, ``take``):
+    its registration at the master is dropped and restored, its connections stay open.
+
+    Let go by ``Publisher.unregister()`` and taken back by a new Publisher, every
+    subscriber's connection closes and must be made anew: rospy 1.15.9 (Debian 11) does
+    not give such a connection up but retries it at 1, 2, 4 ... 32 s intervals and, holding
+    it, takes no new one from the same node, so what is published after a re-take reaches
+    a rospy subscriber up to 32 s late (ros_comm 1.15.15 ends the connection instead).
+    Here the master's list of publishers (what a teleop or the dashboard looks at) says
+    who holds the topic; a rospy subscriber keeps its connection and hears a re-take at
+    once, a roscpp one drops the publisher the master stops listing and connects again
+    when it is listed. Callers serialise ``release``/``take``/``publish``."""
+
+    def __init__(self, topic: str, msg_class, queue_size: int):
+        import rosgraph
+        import rospy
+        self.pub = rospy.Publisher(topic, msg_class, queue_size=queue_size)
+        self.master = rosgraph.Master(rospy.get_name())
+        self.held = True
+
+    def publish(self, msg) -> None:
+        self.pub.publish(msg)
+
+    def release(self) -> None:
+        if self.held:
+            self.held = False
+            self._at_master("unregister", lambda m, uri: m.unregisterPublisher(
+                self.pub.resolved_name, uri))
+
+    def take(self) -> None:
+        if not self.held:
+            self.held = True
+            self._at_master("register", lambda m, uri: m.registerPublisher(
+                self.pub.resolved_name, self.pub.type, uri))
+
+    def _at_master(self, what: str, call) -> None:
+        import rosgraph
+        import rospy
+        try:
+            call(self.master, rospy.get_node_uri())
+        except (OSError, rosgraph.MasterException) as exc:
+            # as rospy's own (un)registration: warn and go on (the connections stay)
+            rospy.logwarn_throttle(5.0, "%s: could not %s %s at the master: %s",
+                                   rospy.get_name(), what, self.pub.resolved_name, exc)
+
+
 def parking_reconfigure_server(name: str, callback):
     """dynamic_reconfigure's server of cfg/Parking.cfg calling ``callback(config, level)``,
     or None (with a warning: the params stay fixed) where dynamic_reconfigure is missing."""
