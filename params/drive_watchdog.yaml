@@ -4,4 +4,5 @@
 # params/robot.yaml safety.command_hold (no command acts longer). Nothing here switches it off.
 rate: 50.0            # [Hz] how often the timeout is checked (zero goes out <= 1/rate late)
 release_after: 0.5    # [s] zeros this long with no command at all, then the drive topic is
-                      #     released (unregistered) so a teleop or the dashboard may drive
+                      #     released (unregistered at the master) so a teleop or the
+                      #     dashboard may drive
