@@ -68,8 +68,9 @@ test-oldest: build
 
 # pytest and every rostest on Debian 11 (bullseye: Python 3.9, rospy 1.15.9) in a debootstrap
 # chroot cached in /var/cache/visual_servoing_tesse/debian11 (DEBIAN11_ROOT); needs root.
+# DEBIAN11_TARGETS="rostest" ROSTESTS="x.test": other make targets, some rostests only.
 test-debian11:
-	@bash $(ROOT)/scripts/test_debian11.sh $(ROOT)
+	@bash $(ROOT)/scripts/test_debian11.sh $(ROOT) $(DEBIAN11_TARGETS)
 
 demo: build
 	@$(SETUP) && cd $(ROOT) && $(PY) scripts/demo.py --out $(ROOT)/results/demo $(DEMO_ARGS)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs every test/*.test with rostest (each starts its own roscore on a free port)
-# and ends with one summary line: "rostest: N passed, N failed".
+# and ends with one summary line: "rostest: N passed, N failed". ROSTESTS="a.test b.test"
+# runs only those (names in the directory).
 # `rostest --text` exits 0 even when a test fails, so a test passes only when rostest
 # exits 0, prints "RESULT: SUCCESS", and its output (every node's screen output) holds
 # no Python "Traceback" (a node that crashed, or an exception in a callback or timer).
@@ -9,6 +10,13 @@ dir=${1:-$(cd "$(dirname "$0")/../test" && pwd)}
 pass=0; fail=0; failed=()
 shopt -s nullglob
 tests=("$dir"/*.test)
+if [ -n "${ROSTESTS:-}" ]; then
+  tests=()
+  for name in $ROSTESTS; do
+    [ -f "$dir/$name" ] || { echo "rostest: no $name in $dir"; exit 1; }
+    tests+=("$dir/$name")
+  done
+fi
 if [ ${#tests[@]} -eq 0 ]; then
   echo "rostest: no test files in $dir"; exit 1
 fi

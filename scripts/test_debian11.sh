@@ -9,6 +9,8 @@
 # 3.8-3.10 set), and ../shared is mounted read-only beside the copy when it exists.
 # Needs root (chroot, mounts) and Debian's package registry. DEBIAN11_MIRROR picks the mirror.
 # Usage: scripts/test_debian11.sh <repo-root> [make targets inside; default: pytest rostest]
+# Each target runs (and is timed) even when one before it failed; the exit code is the
+# first failure's. ROSTESTS="a.test b.test" runs only those rostests (run_rostests.sh).
 set -euo pipefail
 root=$(cd "${1:-$(dirname "$0")/..}" && pwd)
 shift || true
@@ -17,6 +19,8 @@ targets=("$@")
 chroot_dir=${DEBIAN11_ROOT:-/var/cache/visual_servoing_tesse/debian11}
 mirror=${DEBIAN11_MIRROR:-http://deb.debian.org/debian}
 say() { printf '[debian11] %s\n' "$*"; }
+took() { say "$1: $(( (SECONDS - $2) / 60 )) min $(( (SECONDS - $2) % 60 )) s"; }
+start=$SECONDS
 
 if [ "$(id -u)" -ne 0 ]; then
   say "needs root (debootstrap, chroot and mounts): run it as root, e.g. sudo make test-debian11"
@@ -28,15 +32,19 @@ if ! command -v debootstrap >/dev/null; then
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends debootstrap >/dev/null
 fi
 
-start=$SECONDS
 if [ ! -f "$chroot_dir/.vst-ready" ]; then
+  if ! wget -q --spider -T 20 -t 2 "$mirror/dists/bullseye/InRelease"; then
+    say "FAILED: cannot build the Debian 11 chroot: $mirror/dists/bullseye/InRelease is not reachable (no network to Debian's registry?)"
+    exit 1
+  fi
   say "creating the bullseye chroot in $chroot_dir (debootstrap from $mirror, ~2-5 min)"
   rm -rf "$chroot_dir.partial"
   mkdir -p "$(dirname "$chroot_dir")"
   if ! debootstrap --variant=minbase --include=ca-certificates bullseye "$chroot_dir.partial" \
       "$mirror" > "$chroot_dir.debootstrap.log" 2>&1; then
     tail -n 20 "$chroot_dir.debootstrap.log"
-    say "debootstrap failed (log: $chroot_dir.debootstrap.log)"; exit 1
+    say "FAILED: cannot build the Debian 11 chroot: debootstrap from $mirror failed (log: $chroot_dir.debootstrap.log)"
+    exit 1
   fi
   cat > "$chroot_dir.partial/etc/apt/sources.list" <<EOF
 deb $mirror bullseye main
@@ -47,7 +55,7 @@ EOF
   touch "$chroot_dir/.vst-ready"
   # (no bullseye-security: its index names packages that the registry here answers with 404;
   # a throwaway test chroot does not need them)
-  say "chroot ready ($((SECONDS - start)) s)"
+  took "chroot ready (debootstrap)" "$start"
 else
   say "using the cached chroot $chroot_dir"
 fi
@@ -103,7 +111,7 @@ fi
 # A clean environment, but for CI and the network settings of this machine (proxies, an index).
 pass_env=()
 for v in CI http_proxy https_proxy no_proxy HTTP_PROXY HTTPS_PROXY NO_PROXY PIP_INDEX_URL \
-    PIP_DEFAULT_TIMEOUT; do
+    PIP_DEFAULT_TIMEOUT ROSTESTS; do
   [ -n "${!v:-}" ] && pass_env+=("$v=${!v}")
 done
 in_chroot() {
@@ -117,14 +125,22 @@ in_chroot bash -c 'command -v make >/dev/null && command -v g++ >/dev/null && co
 in_chroot update-ca-certificates >/dev/null 2>&1 || true
 say "$(in_chroot bash -c '. /etc/os-release; echo "$PRETTY_NAME, $(python3 --version)"')"
 rc=0
+t=$SECONDS
 in_chroot bash -c "cd /build/visual_servoing_tesse && make build" || rc=$?
+took "make build (Debian's ROS packages, the venv, the workspace)" "$t"
 if [ $rc -eq 0 ]; then
   # bullseye's ros_comm 1.15.9 calls Thread.isAlive(), which Python 3.9 removed: every node's
   # Ctrl-C and every roslaunch shutdown ends in an AttributeError traceback. bootstrap.sh names
   # the fix on a Debian 11 machine; in this throwaway chroot it is applied (the debs are in now).
   in_chroot bash /build/visual_servoing_tesse/scripts/fix_ros_isalive.sh
-  say "make ${targets[*]} in the chroot"
-  in_chroot bash -c "cd /build/visual_servoing_tesse && make ${targets[*]}" || rc=$?
+  for target in "${targets[@]}"; do
+    say "make $target in the chroot"
+    t=$SECONDS
+    trc=0
+    in_chroot bash -c "cd /build/visual_servoing_tesse && make $target" || trc=$?
+    took "make $target (exit $trc)" "$t"
+    [ $rc -ne 0 ] || rc=$trc
+  done
 fi
-say "finished in $((SECONDS - start)) s, exit $rc"
+took "finished, exit $rc, in all" "$start"
 exit $rc
