@@ -7,7 +7,8 @@ package's cone_detector (parking.launch cone_detector:=false) to show the course
 are enough. Topic names and the color are the course's (params_tesse.yaml, the CSV's
 ``model`` row); no cv_bridge: the image is read by hand (rgb8 or bgr8).
 """
-import threading
+import os
+import sys
 
 import cv2
 import numpy as np
@@ -15,18 +16,16 @@ import rospy
 from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import Image
 
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from course_harness import QuietShutdown  # noqa: E402
+
 CONE_RGB = (194, 253, 94)     # the mapping CSV's "model" (the cone)
 
 
 class ConeDetector:
     def __init__(self):
         self.pub = rospy.Publisher("/relative_cone_px", PointStamped, queue_size=1)
-        # rospy closes the topics at shutdown before rospy.is_shutdown() is true: a publish
-        # in between raises (a "bad callback" traceback). on_shutdown hooks run before the
-        # topics close; a publish holds the lock, so none starts after the hook.
-        self.lock = threading.Lock()
-        self.stopped = False
-        rospy.on_shutdown(self.stop)
+        self.quiet = QuietShutdown()    # no publish once roslaunch stops the node
         rospy.Subscriber("/tesse/seg_cam/rgb/image_raw", Image, self.image_callback,
                          queue_size=1, buff_size=2 ** 24)
 
@@ -44,13 +43,7 @@ class ConeDetector:
         out.header = msg.header
         # the bottom centre of the box: the pixel where the cone meets the ground
         out.point.x, out.point.y = x + w / 2.0, float(y + h - 1)
-        with self.lock:
-            if not self.stopped:
-                self.pub.publish(out)
-
-    def stop(self):
-        with self.lock:
-            self.stopped = True
+        self.quiet.publish(self.pub, out)
 
 
 if __name__ == "__main__":

@@ -14,7 +14,8 @@ The average is taken over the segments' end points (a least-squares fit u = f(v)
 segment end, weighted by length), not over raw (m, b): near-vertical segments have huge,
 sign-flipping slopes (REFERENCE.md, known traps).
 """
-import threading
+import os
+import sys
 
 import cv2
 import numpy as np
@@ -22,6 +23,9 @@ import rospy
 from sensor_msgs.msg import Image
 
 from visual_servoing_tesse.msg import LaneLine
+
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from course_harness import QuietShutdown  # noqa: E402
 
 LANE_RGB = (22, 20, 182)      # the mapping CSV's "Decal_Road_Border_left(Clone)"
 # The handout's "Original / Cropped": only a band of road some way ahead is kept, from
@@ -34,12 +38,7 @@ HOLD = 1.0                    # [s] no line in a frame: the last one again, this
 class LineFinder:
     def __init__(self):
         self.pub = rospy.Publisher("/lane_line", LaneLine, queue_size=1)
-        # rospy closes the topics at shutdown before rospy.is_shutdown() is true: a publish
-        # in between raises (a "bad callback" traceback). on_shutdown hooks run before the
-        # topics close; a publish holds the lock, so none starts after the hook.
-        self.lock = threading.Lock()
-        self.stopped = False
-        rospy.on_shutdown(self.stop)
+        self.quiet = QuietShutdown()    # no publish once roslaunch stops the node
         self.last = None        # (image stamp [s], (m, b)) of the last line found
         rospy.Subscriber("/tesse/seg_cam/rgb/image_raw", Image, self.image_callback,
                          queue_size=1, buff_size=2 ** 24)
@@ -67,13 +66,7 @@ class LineFinder:
         out = LaneLine()
         out.header = msg.header
         out.m, out.b = line
-        with self.lock:
-            if not self.stopped:
-                self.pub.publish(out)
-
-    def stop(self):
-        with self.lock:
-            self.stopped = True
+        self.quiet.publish(self.pub, out)
 
     @staticmethod
     def fit(segs):
