@@ -8,6 +8,9 @@ As in the skeleton, the main loop republishes the last point at 10 Hz forever (R
 point, no marker. The rostests of course_*.test swap it in for this package's
 homography_node (homography:=false).
 """
+import os
+import sys
+
 import cv2
 import numpy as np
 import rospy
@@ -15,6 +18,9 @@ from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import CameraInfo
 
 from visual_servoing_tesse.msg import LaneLine, cone_location
+
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from course_harness import QuietShutdown  # noqa: E402
 
 PTS_GROUND_PLANE = np.array([[5.0, 1.0], [5.0, -1.0], [15.0, 3.0], [15.0, -3.0]])  # [m]
 # base_link_gt -> camera optical frame (x right, y down, z forward): the handout's mount
@@ -29,6 +35,7 @@ class HomographyConverter:
         self.h = None
         self.current = None
         self.cone_pub = rospy.Publisher("/relative_cone", cone_location, queue_size=1)
+        self.quiet = QuietShutdown()    # no publish once roslaunch stops the node
         rospy.Subscriber("/tesse/seg_cam/camera_info", CameraInfo, self.seg_cam_info_callback,
                          queue_size=1)
         rospy.Subscriber("/relative_cone_px", PointStamped, self.cone_detection_callback,
@@ -68,7 +75,7 @@ if __name__ == "__main__":
         if converter.current is not None:
             out = cone_location()
             out.x_pos, out.y_pos = converter.current
-            converter.cone_pub.publish(out)
+            converter.quiet.publish(converter.cone_pub, out)
         try:
             rate.sleep()
         except rospy.ROSInterruptException:

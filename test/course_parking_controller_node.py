@@ -9,11 +9,16 @@ no watchdog, no safety envelope. The rostest course_parking_controller.test swap
 this package's parking_controller (parking.launch controller:=false).
 """
 import math
+import os
+import sys
 
 import rospy
 from ackermann_msgs.msg import AckermannDriveStamped
 
 from visual_servoing_tesse.msg import cone_location, parking_error
+
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+from course_harness import QuietShutdown  # noqa: E402
 
 WHEELBASE = 2.7          # [m] the TESSE car
 BUMPER = 2.2             # [m] front bumper ahead of base_link_gt
@@ -29,6 +34,7 @@ class ParkingController:
     def __init__(self):
         self.drive_pub = rospy.Publisher("/tesse/drive", AckermannDriveStamped, queue_size=10)
         self.error_pub = rospy.Publisher("/parking_error", parking_error, queue_size=10)
+        self.quiet = QuietShutdown()    # no publish once roslaunch stops the node
         rospy.Subscriber("/relative_cone", cone_location, self.relative_cone_callback,
                          queue_size=1)
 
@@ -51,8 +57,8 @@ class ParkingController:
         out.header.frame_id = "base_link_gt"
         out.drive.speed = speed
         out.drive.steering_angle = max(-MAX_STEER, min(MAX_STEER, steer))
-        self.drive_pub.publish(out)
-        self.error_pub.publish(parking_error(x, y, distance))
+        self.quiet.publish(self.drive_pub, out)
+        self.quiet.publish(self.error_pub, parking_error(x, y, distance))
 
 
 if __name__ == "__main__":
