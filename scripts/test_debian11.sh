@@ -119,10 +119,12 @@ in_chroot() {
     PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin "${pass_env[@]}" "$@"
 }
 say "tools for the build (apt-get: make, g++, cmake, git, procps, python3)"
+t=$SECONDS
 in_chroot bash -c 'command -v make >/dev/null && command -v g++ >/dev/null && command -v git >/dev/null \
   && command -v pgrep >/dev/null && command -v python3 >/dev/null || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
   apt-get install -y -qq --no-install-recommends make g++ cmake git procps python3 >/dev/null; }'
 in_chroot update-ca-certificates >/dev/null 2>&1 || true
+took "tools" "$t"
 say "$(in_chroot bash -c '. /etc/os-release; echo "$PRETTY_NAME, $(python3 --version)"')"
 rc=0
 t=$SECONDS
