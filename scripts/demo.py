@@ -46,6 +46,10 @@ from visual_servoing_tesse.evaluation.runner import (  # noqa: E402
 from visual_servoing_tesse.evaluation.video import VideoSink, annotate  # noqa: E402
 from visual_servoing_tesse.sim.rgb_renderer import RgbCameraParams  # noqa: E402
 from visual_servoing_tesse.sim.tracks import PARKING_TRACK_NAMES, make_track  # noqa: E402
+from visual_servoing_tesse.robot import default_robot  # noqa: E402
+
+#: where the simulator's camera sits (params/robot.yaml's seg camera): the videos' projection
+SEG_MOUNT = default_robot().camera()
 
 PARKING_STARTS = ("big_cone_parking", "cone_left", "cone_right", "cone_near", "cone_far",
                   "cone_too_close")
@@ -349,7 +353,8 @@ def main(argv=None) -> int:
             i += 1
             rec = None
             if name == "big_cone_parking" and not args.no_video:
-                rec = Recorder(video, cfg.camera.pinhole(), "parking: big_cone_parking", every=2)
+                rec = Recorder(video, cfg.camera.pinhole(SEG_MOUNT), "parking: big_cone_parking",
+                               every=2)
             r = run_parking(ParkingStart(name, name), cfg, observer=rec)
             parking.append(r)
             trace(f"parking_{name}.csv", r)
@@ -374,8 +379,8 @@ def main(argv=None) -> int:
             i += 1
             rec = None
             if j == len(line_speeds) // 2 and not args.no_video:
-                rec = Recorder(video, cfg.camera.pinhole(), f"line following at {v:g} m/s", every=2,
-                               limit=300)
+                rec = Recorder(video, cfg.camera.pinhole(SEG_MOUNT), f"line following at {v:g} m/s",
+                               every=2, limit=300)
             r = run_line_follow("line_follower_flat", v, args.line_distance, cfg,
                                 observer=rec)
             lines.append(r)
@@ -390,7 +395,7 @@ def main(argv=None) -> int:
             c = EvalConfig(camera_mode="rgb", rgb_camera=RgbCameraParams(lighting_seed=light))
             rec = None
             if not args.no_video and not len(rgb_video):
-                sim_cam = c.rgb_camera.camera_params(c.camera).pinhole()
+                sim_cam = c.rgb_camera.camera_params(c.camera).pinhole(SEG_MOUNT)
                 rec = Recorder(rgb_video, sim_cam, f"RGB camera, lighting {light}: color "
                                "cone detector", every=2)
             r = run_parking(ParkingStart(f"big_cone_parking@rgb_light{light}",
@@ -420,7 +425,7 @@ def main(argv=None) -> int:
     again = []      # a list, not an Event: a signal handler must not take a lock
     signal.signal(signal.SIGINT, lambda *_: again.append(True))
     files = []
-    write_outputs(out, parking, by_speed, lines, video, files, rgb_video,
+    write_outputs(out, parking, by_speed, lines, video, files, cfg.criteria, rgb_video,
                   stop=lambda: bool(again), claim=written.path)
     if again:
         summary["interrupted"] = True
@@ -442,7 +447,7 @@ def main(argv=None) -> int:
     return 0 if ok else 1
 
 
-def write_outputs(out, parking, by_speed, lines, video, files, rgb_video=None,
+def write_outputs(out, parking, by_speed, lines, video, files, crit, rgb_video=None,
                   stop=lambda: False, claim=None):
     """Plots and video of whatever finished, each written whole or not at all; the names
     written go into ``files`` as they are done. Once ``stop()`` is true no further file is
@@ -457,13 +462,14 @@ def write_outputs(out, parking, by_speed, lines, video, files, rgb_video=None,
     big = [r for r in parking if r.start.name == "big_cone_parking"]
     if big:
         keep("parking_errors.png", lambda tmp: plots.plot_parking_errors(
-            big, tmp, title="big_cone_parking: /parking_error as rqt_plot shows it "
+            big, tmp, crit, title="big_cone_parking: /parking_error as rqt_plot shows it "
                             "(dashed: ground truth)"))
     if by_speed:
-        keep("parking_errors_speeds.png", lambda tmp: plots.plot_parking_errors(by_speed, tmp))
+        keep("parking_errors_speeds.png", lambda tmp: plots.plot_parking_errors(by_speed, tmp,
+                                                                                  crit))
     if parking:
         keep("parking_trajectories.png",
-             lambda tmp: plots.plot_parking_trajectories(parking, tmp))
+             lambda tmp: plots.plot_parking_trajectories(parking, tmp, crit))
     if lines:
         keep("line_cross_track.png", lambda tmp: plots.plot_line_errors(lines, tmp))
         lane = make_track("line_follower_flat").lane_centerline

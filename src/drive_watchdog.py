@@ -9,7 +9,7 @@ ackermann_msgs/AckermannDriveStamped on ``drive_topic`` (the vehicle's: params_t
 goes out when none arrived for the robot's ``safety.command_hold`` (params/robot.yaml,
 0.2 s), when the newest one's stamp is that old, or at once for a non-finite command
 (``control.drive_gate.DriveGate``). After ``release_after`` s of zeros with no command the
-drive topic is released (unregistered at the master, ``ros_node.ReleasablePublisher``), so
+drive topic is released (unregistered at the master, ``ros.node.ReleasablePublisher``), so
 a teleop or the dashboard may drive (they yield to this node while it is listed); the next
 command takes it back.
 
@@ -30,8 +30,8 @@ from ackermann_msgs.msg import AckermannDriveStamped
 from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.control.drive_gate import (FRESH, RELEASED, START, STOPPING, TIMEOUT,
                                                    watchdog_setup)
-from visual_servoing_tesse.ros_msgs import drive_msg
-from visual_servoing_tesse.ros_node import ReleasablePublisher, guard_timer, run_node
+from visual_servoing_tesse.ros.msgs import drive_msg
+from visual_servoing_tesse.ros.node import ReleasablePublisher, guard_timer, run_node
 from visual_servoing_tesse.throttle import KeyedThrottle
 
 

@@ -37,11 +37,11 @@ from visual_servoing_tesse.config import ConfigError
 from visual_servoing_tesse.geometry.camera_info import CameraInfoGate
 from visual_servoing_tesse.labels import LabelError, load_labels
 from visual_servoing_tesse.msg import LaneLine
-from visual_servoing_tesse.ros_node import (CameraInfoUse, PreviewPublisher, StartupWait,
+from visual_servoing_tesse.ros.node import (CameraInfoUse, PreviewPublisher, StartupWait,
                                            camera_front, offer_views, quiet_at_shutdown,
                                            run_node)
 from visual_servoing_tesse.vision.channel_order import ChannelOrderWatch
-from visual_servoing_tesse.perception import LanePipeline
+from visual_servoing_tesse.perception import lane_finder
 from visual_servoing_tesse.vision.lane import LaneFinder
 from visual_servoing_tesse.node_params import LineFinderNodeParams, read_node_params
 
@@ -73,10 +73,10 @@ class LineFinderNode:
         self.finder = None
         self.camera_info = CameraInfoUse(
             "line_finder", CameraInfoGate(p.camera_mount, p.camera_info_adopt_after), self.adopt)
-        self.pub_heartbeat = rospy.Publisher(p.lane_heartbeat_topic, Header, queue_size=5)
-        self.pub = rospy.Publisher(p.lane_line_topic, LaneLine, queue_size=1)
-        self.pub_debug = rospy.Publisher(p.lane_debug_image_topic, Image, queue_size=1)
-        self.preview = PreviewPublisher(p.lane_preview_topic, p.preview)
+        self.pub_heartbeat = rospy.Publisher(p.topics.lane_heartbeat_topic, Header, queue_size=5)
+        self.pub = rospy.Publisher(p.topics.lane_line_topic, LaneLine, queue_size=1)
+        self.pub_debug = rospy.Publisher(p.topics.lane_debug_image_topic, Image, queue_size=1)
+        self.preview = PreviewPublisher(p.topics.lane_preview_topic, p.preview)
         # The palette check needs label colors: a color camera's image has none (paint mode
         # trusts the encoding).
         seg = p.color_order == "auto" and p.lane_mask == "label"
@@ -84,14 +84,14 @@ class LineFinderNode:
                      self.pub_heartbeat.publish)
         if p.lane_mask == "paint":
             rospy.loginfo("line_finder: white/yellow road paint on %s -> %s", p.image_topic,
-                          p.lane_line_topic)
+                          p.topics.lane_line_topic)
         else:
             rospy.loginfo("line_finder: label %r %s on %s -> %s", p.lane_semantic_label,
-                          self.lane_rgb, p.image_topic, p.lane_line_topic)
+                          self.lane_rgb, p.image_topic, p.topics.lane_line_topic)
 
     def adopt(self, cam) -> str:
-        """A camera the gate adopted: a finder (the lane pipeline's image half) for it."""
-        finder = LanePipeline(self.labels, finder=self.p, camera=cam).finder
+        """A camera the gate adopted (mounted by ``~camera``): a finder for it."""
+        finder = lane_finder(self.labels, self.p, cam)
         with self.lock:
             self.finder = finder
         return f"camera {cam.width}x{cam.height} fx={cam.k[0, 0]:.1f}"

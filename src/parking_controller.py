@@ -6,6 +6,7 @@ Inputs go through ``control.inputs.ControllerInputs``; a steady rospy.Timer step
 ``control.status_log.StatusLog`` says why the car stands. Topics, params, live params,
 pausing and the safe exits: docs/architecture.md ("parking_controller"), docs/safety.md.
 """
+import contextlib
 import math
 import os
 import sys
@@ -19,14 +20,15 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import Float32, Header, String
 
 from visual_servoing_tesse.config import ConfigError
+from visual_servoing_tesse.control.command import Status
 from visual_servoing_tesse.control.controller import Controller
 from visual_servoing_tesse.control.inputs import ControllerInputs
-from visual_servoing_tesse.control.params import controller_params, reconfigured, start_line
+from visual_servoing_tesse.control.params import controller_params, reconfigured
 from visual_servoing_tesse.control.status_log import StatusLog
-from visual_servoing_tesse.msg import LaneLine, cone_location, parking_error
-from visual_servoing_tesse.ros_image import serialized_stamp
-from visual_servoing_tesse.ros_msgs import DriveTopic, odometry_to_pose
-from visual_servoing_tesse.ros_node import (RosLog, guard_timer, parking_reconfigure_server,
+from visual_servoing_tesse.msg import cone_location, parking_error
+from visual_servoing_tesse.ros.image import serialized_stamp
+from visual_servoing_tesse.ros.msgs import DriveTopic, odometry_to_pose
+from visual_servoing_tesse.ros.node import (RosLog, guard_timer, parking_reconfigure_server,
                                            run_node)
 
 
@@ -35,44 +37,45 @@ class ParkingControllerNode:
         # (dynamic_reconfigure writes its string "refused" into ~ too: a respawned node sees it)
         self.params = self.start_params = controller_params(
             rospy.get_param("~"), where=rospy.get_name(), ignore=("refused", "enabled"))
-        node = self.params.node
+        node, topics = self.params.node, self.params.node.topics
         self.name = rospy.get_name()
         self.lock = threading.Lock()
         self.controller = Controller(self.params)
+        mode = self.controller.mode     # control.modes: what the mode does differently
         log = RosLog()
         self.inputs = ControllerInputs(self.controller, self.params, log, self.name, self.lock)
-        self.status_log = StatusLog(self.name, log)
-        self.last_phase = None
-        self.stopping = False       # stop_car ran: no more ticks
+        self.status_log = StatusLog(self.name, log, mode)
+        self.last_phase, self.stopping = None, False    # stopping: stop_car ran, no more ticks
         # dynamic_reconfigure ``enabled`` false releases it (paused)
         self.drive = DriveTopic(node.command_topic, node.frame_id)
         self.error_pub = rospy.Publisher(node.error_topic, parking_error, queue_size=10)
         # latched: a dashboard or `rostopic echo` that comes later gets the current phase
-        self.phase_pub = rospy.Publisher(node.phase_topic, String, queue_size=1, latch=True)
+        self.phase_pub = rospy.Publisher(topics.phase_topic, String, queue_size=1, latch=True)
         self.reaction_pub = rospy.Publisher("~reaction_time", Float32, queue_size=10)
-        self.cross_track_pub = (rospy.Publisher(node.cross_track_topic, Float32, queue_size=10)
-                                if node.mode == "line_follow" else None)
+        self.cross_track_pub = (rospy.Publisher(topics.cross_track_topic, Float32, queue_size=10)
+                                if mode.follows_lane else None)
         rospy.on_shutdown(self.stop_car)
         self.target_sub = rospy.Subscriber(node.target_topic, PointStamped, self.on_target,
                                            queue_size=1)
         # the course's contract (issue #23): /relative_cone and the images; ours win
-        rospy.Subscriber(node.cone_topic, cone_location, self.on_course_target, queue_size=1)
+        rospy.Subscriber(topics.cone_topic, cone_location, self.on_course_target, queue_size=1)
         self.image_sub = rospy.Subscriber(node.image_topic, rospy.AnyMsg, self.on_image,
                                           queue_size=1, buff_size=2 ** 24)
-        source = node.cone_px_topic if node.mode == "parking" else node.lane_line_topic
+        source = topics.lane_line_topic if mode.follows_lane else topics.cone_px_topic
         if source:
-            rospy.Subscriber(source, PointStamped if node.mode == "parking" else LaneLine,
-                             self.on_course_source, queue_size=5)
-        rospy.Subscriber(node.odometry_topic, Odometry, self.on_odom, queue_size=5)
+            rospy.Subscriber(source, rospy.AnyMsg, self.on_course_source, queue_size=5)
+        rospy.Subscriber(topics.odometry_topic, Odometry, self.on_odom, queue_size=5)
         rospy.Subscriber(node.heartbeat_topic, Header, self.on_heartbeat, queue_size=5)
-        if node.cone_size_topic:
-            rospy.Subscriber(node.cone_size_topic, Vector3, self.on_cone_size, queue_size=1)
+        if topics.cone_size_topic:
+            rospy.Subscriber(topics.cone_size_topic, Vector3, self.on_cone_size, queue_size=1)
         self.reconfigure = parking_reconfigure_server(self.name, self.on_reconfigure)
         # a respawned controller starts by stopping (a paused one already did, and released)
         self.drive.publish(0.0, 0.0)
         # reset=True: a clock that jumps back (restarted simulator) must not kill the timer
         self.timer = rospy.Timer(rospy.Duration(1.0 / node.rate), self.tick, reset=True)
-        rospy.loginfo("%s: %s", self.name, start_line(self.params))
+        pub = self.cross_track_pub
+        rospy.loginfo("%s: %s%s", self.name, mode.start_line(self.params),
+                      f"; cross-track estimate on {pub.resolved_name}" if pub else "")
 
     # --- live parameters
     def on_reconfigure(self, config, _level):
@@ -116,8 +119,8 @@ class ParkingControllerNode:
         self.inputs.course_target(float(msg.x_pos), float(msg.y_pos), rospy.get_time(),
                                   self.target_sub.get_num_connections() > 0)
 
-    def on_course_source(self, msg):
-        self.inputs.course_source(msg.header.stamp.to_sec(), rospy.get_time())
+    def on_course_source(self, msg):    # rospy.AnyMsg: only the header's stamp is read
+        self.inputs.course_source(serialized_stamp(msg._buff) or 0.0, rospy.get_time())
 
     def on_image(self, msg):
         """A camera image (rospy.AnyMsg: not deserialised; only its stamp is read)."""
@@ -141,11 +144,9 @@ class ParkingControllerNode:
         self.stopping = True
         if getattr(self, "timer", None) is not None:
             self.timer.shutdown()
-        try:
+        with contextlib.suppress(Exception):    # the topic may already be closed
             self.drive.publish(0.0, 0.0)
             time.sleep(0.2)
-        except Exception:   # noqa: BLE001 - the topic may already be closed
-            pass
 
     def tick(self, _event):
         if not self.stopping:
@@ -175,12 +176,11 @@ class ParkingControllerNode:
         node = self.params.node
         self.status_log.envelope(out, note, 1.0 / node.rate + self.params.safety.command_hold)
         e = out.errors
-        if e is not None and all(math.isfinite(v) for v in (e.x_error, e.y_error,
-                                                              e.distance_error)):
+        if e is not None and all(map(math.isfinite, (e.x_error, e.y_error, e.distance_error))):
             self.error_pub.publish(parking_error(e.x_error, e.y_error, e.distance_error))
         if cte is not None and math.isfinite(cte):
             self.cross_track_pub.publish(Float32(cte))
-        if out.status == "clock_jump":
+        if out.status == Status.CLOCK_JUMP:
             self.inputs.clock_jump()
             rospy.logwarn("%s: the clock went back (simulator restarted?): tracker, odometry "
                           "and watchdogs restarted", self.name)

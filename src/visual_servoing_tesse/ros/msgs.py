@@ -7,8 +7,8 @@ import threading
 import time
 from typing import Optional, Tuple
 
-from .geometry.pose import Pose2D, odometry_pose
-from .vision.cone import ConeDetection
+from ..geometry.pose import Pose2D, odometry_pose
+from ..vision.cone import ConeDetection
 
 
 def drive_msg(speed: float, steer: float, frame_id: str, stamp=None):
@@ -33,14 +33,14 @@ def odometry_to_pose(msg) -> Tuple[Optional[Pose2D], Optional[str]]:
 
 class DriveTopic:
     """A node's drive command publisher that can be released (unregistered at the master
-    after one zero command: TESSE keeps the last one; ``ros_node.ReleasablePublisher``) and
+    after one zero command: TESSE keeps the last one; ``ros.node.ReleasablePublisher``) and
     taken back, so another driver (a teleop, the dashboard) may use the topic while the
     node stays up. Nothing is published while released."""
 
     def __init__(self, topic: str, frame_id: str):
         from ackermann_msgs.msg import AckermannDriveStamped
 
-        from .ros_node import ReleasablePublisher
+        from .node import ReleasablePublisher
         self.topic = topic
         self.frame_id = frame_id
         self.lock = threading.Lock()        # release() waits for the zero outside it
@@ -77,7 +77,7 @@ class DriveTopic:
 
 def observation_msg(det: ConeDetection, header):
     """ConeDetection -> visual_servoing_tesse/ConeObservation with the image's header."""
-    from .msg import ConeObservation
+    from ..msg import ConeObservation
     msg = ConeObservation()
     msg.header = header
     msg.image_width, msg.image_height = det.image_size
