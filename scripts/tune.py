@@ -240,9 +240,13 @@ def _hms(s: float) -> str:
 
 
 def worker(args, worker_index: int, claimed, finished, attempts, budget: int,
-           t0: float) -> None:
+           t0: float, ask_lock) -> None:
     """Ask, run, tell until this call's budget of complete trials is reached (shared
-    counters: claimed = complete + running, attempts = every trial asked)."""
+    counters: claimed = complete + running, attempts = every trial asked). ``ask_lock``
+    lets one worker of this call ask at a time: on SQLite, Optuna's pop of an enqueued
+    trial (the baseline) is a read then a write, not atomic: two workers asking at once can
+    both get trial 0 (the second one's next write raises UpdateFinishedTrialError, and the
+    call ends a complete trial short). PostgreSQL locks the row itself."""
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     suite = suite_of(args)
     study = open_study(args, worker_index)
@@ -255,7 +259,8 @@ def worker(args, worker_index: int, claimed, finished, attempts, budget: int,
         # Ctrl-C reaches this worker only while a trial runs (blocked while the study asks and
         # is told): an interrupt inside ask() or tell() would leave the trial RUNNING forever
         signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
-        trial = study.ask()
+        with ask_lock:
+            trial = study.ask()
         # host:pid of the tune.py call/worker index: which machine and call ran it
         trial.set_user_attr("worker", f"{socket.gethostname()}:{os.getppid()}/{worker_index}")
         tw = time.time()
@@ -297,10 +302,10 @@ def stop_on_signals() -> None:
         signal.signal(sig, interrupt)
 
 
-def _worker_main(args, i, claimed, finished, attempts, budget, t0) -> None:
+def _worker_main(args, i, claimed, finished, attempts, budget, t0, ask_lock) -> None:
     stop_on_signals()
     try:
-        worker(args, i, claimed, finished, attempts, budget, t0)
+        worker(args, i, claimed, finished, attempts, budget, t0, ask_lock)
     except KeyboardInterrupt:
         pass
 
@@ -322,8 +327,9 @@ def main(argv=None) -> int:
               flush=True)
         ctx = multiprocessing.get_context("spawn")
         claimed, finished, attempts = (ctx.Value("i", 0) for _ in range(3))
+        ask_lock = ctx.Lock()
         procs = [ctx.Process(target=_worker_main,
-                             args=(args, i, claimed, finished, attempts, budget, t0))
+                             args=(args, i, claimed, finished, attempts, budget, t0, ask_lock))
                  for i in range(max(1, args.jobs))]
         for p in procs:
             p.start()
