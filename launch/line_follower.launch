@@ -12,12 +12,12 @@
      lookahead_law). Perception nodes respawn. -->
 <launch>
   <arg name="robot_file" default="$(find visual_servoing_tesse)/params/robot.yaml"/>   <!-- the robot description (docs/real_racecar.md: your own car) -->
-  <arg name="camera" default="seg"/>       <!-- seg | rgb | zed (include/camera.launch) -->
+  <arg name="camera" default="seg"/>       <!-- seg | rgb | zed (include/camera.xml) -->
   <arg name="camera_file" default="$(eval find('visual_servoing_tesse') + '/params/camera_' + (camera if camera in ('seg', 'rgb', 'zed') else 'seg') + '.yaml')"/>
   <arg name="sim" default="$(eval 'none' if camera == 'zed' else 'builtin')"/>
   <arg name="track" default="line_follower_flat"/>
   <arg name="scene" default="1"/>         <!-- sim:=tesse: the bridge's initial_scene (1 = Windridge City) -->
-  <arg name="bridge_args" default=""/>    <!-- sim:=tesse: "client_ip=... self_ip=..." (include/tesse.launch) -->
+  <arg name="bridge_args" default=""/>    <!-- sim:=tesse: "client_ip=... self_ip=..." (include/tesse.xml) -->
   <arg name="sim_args" default=""/>
   <arg name="speed" default="2.0"/>                   <!-- [m/s] -->
   <arg name="lookahead_base" default="4.0"/>          <!-- [m] -->
@@ -46,12 +46,12 @@
   <node if="$(arg plot)" pkg="visual_servoing_tesse" type="plot_errors.py" name="plot_errors"
         output="screen" args="--out $(arg plot_out)"/>
 
-  <include file="$(find visual_servoing_tesse)/launch/include/camera.launch">
+  <include file="$(find visual_servoing_tesse)/launch/include/camera.xml">
     <arg name="camera" value="$(arg camera)"/>
     <arg name="sim" value="$(arg sim)"/>
   </include>
 
-  <include file="$(find visual_servoing_tesse)/launch/include/tesse.launch">
+  <include file="$(find visual_servoing_tesse)/launch/include/tesse.xml">
     <arg name="robot_file" value="$(arg robot_file)"/>
     <arg name="sim" value="$(arg sim)"/>
     <arg name="track" value="$(arg track)"/>

@@ -4,7 +4,7 @@
      /clock (sim time) and /tesse_sim/ground_truth/*; listens to /tesse/drive. The RGB camera
      (/tesse/left_cam/rgb/image_raw, /tesse/left_cam/camera_info) while subscribed:
      sim_args:="rgb_camera/lighting_seed=3" (docs/rgb_camera.md).
-     Included by launch/include/tesse.launch (which passes all its args, hence `sim`). -->
+     Included by launch/include/tesse.xml (which passes all its args, hence `sim`). -->
 <launch>
   <arg name="robot_file" default="$(find visual_servoing_tesse)/params/robot.yaml"/>   <!-- the robot description (docs/real_racecar.md: your own car) -->
   <arg name="track" default="big_cone_parking"/>   <!-- spawn: see sim/tracks.py TRACK_NAMES -->
@@ -15,10 +15,10 @@
   <arg name="use_sim_time" default="true"/>
   <arg name="rviz" default="false"/>
   <arg name="sim_args" default=""/>                <!-- extra section/key=value overrides -->
-  <arg name="sim" default="builtin"/>              <!-- passed by include/tesse.launch -->
+  <arg name="sim" default="builtin"/>              <!-- passed by include/tesse.xml -->
   <!-- roslaunch ignores an argument name the file does not declare: refuse it, and values
        that cannot work, before any node starts (launch/include/check_args.py) -->
-  <group if="$(eval exec(open(dirname() + '/include/check_args.py').read(), dict(given=locals(), launch_file=(dirname() + '/sim.launch', dirname() + '/include/tesse.launch'), numbers=dict(seed='an integer, -1 = the track itself', rate_factor='sim s per wall s'))) or True)"/>
+  <group if="$(eval exec(open(dirname() + '/include/check_args.py').read(), dict(given=locals(), launch_file=(dirname() + '/sim.launch', dirname() + '/include/tesse.xml'), numbers=dict(seed='an integer, -1 = the track itself', rate_factor='sim s per wall s'))) or True)"/>
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
   <param name="/track" value="$(arg track)"/>

@@ -65,12 +65,15 @@ def test_rosrun_completes_a_prefix():
     assert complete("rosrun", PKG, "park") == ["parking_controller.py"]
 
 
-def test_roslaunch_offers_the_launch_files():
+def test_roslaunch_offers_the_launch_files_each_once_and_no_include():
+    """launch/include/ holds parts of the task files (.xml: roslaunch's completion offers
+    every .launch and .test file below the package)."""
     offered = complete("roslaunch", PKG, "")
     user = sorted(f for f in os.listdir(os.path.join(REPO, "launch")) if f.endswith(".launch"))
-    assert set(user) <= set(offered)
-    assert len([f for f in offered if f.endswith(".launch")]) == len(
-        set(f for f in offered if f.endswith(".launch")))
+    assert sorted(f for f in offered if f.endswith(".launch")) == user
+    include = os.path.join(REPO, "launch", "include")
+    assert not [f for f in os.listdir(include) if f.endswith((".launch", ".test"))]
+    assert not set(os.listdir(include)) & set(offered)
 
 
 def test_no_source_file_is_executable():

@@ -6,7 +6,9 @@
        camera:=zed   the real racecar's ZED (/zed/zed_node/rgb/image_rect_color), with sim:=none
      With camera:=zed the task files default to sim:=none; camera:=zed with sim:=builtin or
      sim:=tesse given explicitly stops the launch with a message (a simulator's car and the
-     real car must not both get the drive commands). -->
+     real car must not both get the drive commands).
+     A .xml file, not .launch: a part of the task files, not one to start (roslaunch's TAB
+     completion offers .launch and .test files). -->
 <launch>
   <arg name="camera" default="seg"/>
   <arg name="sim" default="builtin"/>

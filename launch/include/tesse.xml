@@ -12,7 +12,9 @@
                             launch, naming it). A name the installed bridge does not declare
                             makes roslaunch stop with "unused args".
      docs/real_tesse.md: what the bridge's launch file takes, and running it on another
-     machine or container. -->
+     machine or container.
+     A .xml file, not .launch: a part of the task files, not one to start (roslaunch's TAB
+     completion offers .launch and .test files). -->
 <launch>
   <arg name="robot_file" default="$(find visual_servoing_tesse)/params/robot.yaml"/>   <!-- the robot description (docs/real_racecar.md: your own car) -->
   <arg name="sim" default="builtin"/>
