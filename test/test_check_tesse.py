@@ -107,9 +107,11 @@ FAULTS = {
     "mislabelled encoding": ('sim_args:="ros/encoding_label=bgr8"', 0,
                              {"channel order": ("warning", "labelled bgr8 but their data "
                                                 "is rgb8")}),
+    # receipt - stamp: 1.5 s plus the delivery delay of the messages, minus that of /clock
+    # (a loaded machine: tenths of a second), within the tool's own 0.3 s threshold
     "clock skew": ('sim_args:="ros/stamp_offset=-1.5"', 0,
-                   {"clock skew": ("warning",
-                                    "images and odom are 1.5 s behind this node's clock")}),
+                   {"clock skew": ("warning", re.compile(
+                       r"images and odom are 1\.[2-8] s behind this node's clock"))}),
     "no drive subscriber": ('sim_args:="ros/drive_topic=/elsewhere"', 1,
                             {"drive": ("problem", "nobody subscribes /tesse/drive")}),
     "no cone in view": ("track:=line_follower_flat", 0,
@@ -154,7 +156,8 @@ def test_fault_is_named(fault):
     for name, (status, needle) in expected.items():
         assert name in found, text
         assert found[name][0] == status, text
-        assert needle in found[name][1], text
+        assert (needle.search(found[name][1]) if hasattr(needle, "search")
+                else needle in found[name][1]), text
     others = {n: s for n, (s, _) in found.items() if n not in expected and s != "ok"}
     assert not others, f"other checks changed too: {others}\n{text}"
 
