@@ -90,19 +90,29 @@ install(DIRECTORY cfg launch params rviz
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
+  # test/ of the repo itself: catkin_ws's package folder (scripts/build_workspace.sh) links
+  # every top-level entry but test/, so that roslaunch's TAB completion, which offers every
+  # .launch and .test file below the package's source folder, offers the launch files only.
+  get_filename_component(VST_TEST_DIR "${PROJECT_SOURCE_DIR}/package.xml" REALPATH)
+  get_filename_component(VST_TEST_DIR "${VST_TEST_DIR}" DIRECTORY)
+  set(VST_TEST_DIR "${VST_TEST_DIR}/test")
   # The test nodes the rostest files start (test/*_node.py, not the pytest files): devel-space
   # relays under share/visual_servoing_tesse/test_nodes/ (found by roslaunch, out of rosrun's
   # TAB completion), nothing installed: an install space holds what a user runs.
-  file(GLOB TEST_NODES CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR} test/*_node.py)
-  list(FILTER TEST_NODES EXCLUDE REGEX "^test/test_")
-  foreach(NODE ${TEST_NODES})
-    get_filename_component(NODE_NAME ${NODE} NAME)
-    set(PYTHON_SCRIPT ${PROJECT_SOURCE_DIR}/${NODE})
+  file(GLOB TEST_NODES CONFIGURE_DEPENDS RELATIVE ${VST_TEST_DIR} ${VST_TEST_DIR}/*_node.py)
+  list(FILTER TEST_NODES EXCLUDE REGEX "^test_")
+  foreach(NODE_NAME ${TEST_NODES})
+    set(PYTHON_SCRIPT ${VST_TEST_DIR}/${NODE_NAME})
     atomic_configure_file(${catkin_EXTRAS_DIR}/templates/script.py.in
       ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}/test_nodes/${NODE_NAME} @ONLY)
   endforeach()
-  file(GLOB ROSTESTS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR} test/*.test)
+  # The rostest files: links under share/visual_servoing_tesse/rostests/, where
+  # `rostest visual_servoing_tesse X.test` finds them (catkin's share folder)
+  set(VST_ROSTEST_LINKS ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}/rostests)
+  file(MAKE_DIRECTORY ${VST_ROSTEST_LINKS})
+  file(GLOB ROSTESTS CONFIGURE_DEPENDS RELATIVE ${VST_TEST_DIR} ${VST_TEST_DIR}/*.test)
   foreach(T ${ROSTESTS})
-    add_rostest(${T})
+    file(CREATE_LINK ${VST_TEST_DIR}/${T} ${VST_ROSTEST_LINKS}/${T} SYMBOLIC)
+    add_rostest(${VST_TEST_DIR}/${T})
   endforeach()
 endif()

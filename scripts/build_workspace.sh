@@ -11,13 +11,15 @@ mkdir -p $ws/src
 # The package in src/ is a folder of links to the repo's top-level entries, not one link to
 # the repo: that would put catkin_ws inside its own package tree, and rosrun's `find -L`
 # then loops through it and offers every copy of a script. Dot entries (.venv, .git),
-# catkin_ws/ itself and results/ stay out.
+# catkin_ws/ itself, results/ and test/ stay out (rostest finds the .test files through
+# links in devel/share/, CMakeLists.txt: roslaunch's TAB completion lists every .test file
+# below the package folder).
 pkg=$ws/src/visual_servoing_tesse
 [ -L $pkg ] && rm $pkg
 mkdir -p $pkg
 find $pkg -mindepth 1 -maxdepth 1 -type l -delete
 for entry in "$root"/*; do
-  case ${entry##*/} in results|catkin_ws) continue ;; esac
+  case ${entry##*/} in results|catkin_ws|test) continue ;; esac
   ln -sfn "$entry" "$pkg/${entry##*/}"
 done
 [ -f /opt/ros/noetic/setup.bash ] && { set +u; source /opt/ros/noetic/setup.bash; set -u; }

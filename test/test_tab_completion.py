@@ -1,5 +1,6 @@
 """`rosrun visual_servoing_tesse <TAB>` offers the user's nodes and tools, each once, and no
-test node or launch helper; `roslaunch visual_servoing_tesse <TAB>` offers the launch files.
+test node or launch helper; `roslaunch visual_servoing_tesse <TAB>` offers the user's launch
+files, no include part and no rostest file.
 
 Runs rosbash's own completion function (as an interactive shell with bash-completion does
 after `source catkin_ws/devel/setup.bash`): the workspace must be a visible folder (rosbash
@@ -65,15 +66,28 @@ def test_rosrun_completes_a_prefix():
     assert complete("rosrun", PKG, "park") == ["parking_controller.py"]
 
 
-def test_roslaunch_offers_the_launch_files_each_once_and_no_include():
-    """launch/include/ holds parts of the task files (.xml: roslaunch's completion offers
-    every .launch and .test file below the package)."""
+def test_roslaunch_offers_the_launch_files_only():
+    """roslaunch's completion offers every .launch and .test file below the package folder:
+    launch/include/ holds parts of the task files (.xml), and catkin_ws's package folder has
+    no test/ (the rostest files are linked under devel/share/)."""
     offered = complete("roslaunch", PKG, "")
     user = sorted(f for f in os.listdir(os.path.join(REPO, "launch")) if f.endswith(".launch"))
-    assert sorted(f for f in offered if f.endswith(".launch")) == user
+    assert sorted(offered) == user
     include = os.path.join(REPO, "launch", "include")
     assert not [f for f in os.listdir(include) if f.endswith((".launch", ".test"))]
-    assert not set(os.listdir(include)) & set(offered)
+
+
+def test_rostest_still_finds_every_test_file_and_its_includes():
+    """`rostest visual_servoing_tesse X.test` resolves X.test through devel/share/."""
+    tests = sorted(f for f in os.listdir(os.path.join(REPO, "test")) if f.endswith(".test"))
+    script = ('source "$1"; shift; for t in "$@"; do roslaunch --files visual_servoing_tesse '
+              '"$t" >/dev/null || echo "unresolved $t"; done')
+    out = subprocess.run(["bash", "-c", script, "files", SETUP, tests[0],
+                          "control_line_follow_rgb_dark.test", tests[-1]],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and "unresolved" not in out.stdout, out.stdout + out.stderr
+    links = os.path.join(REPO, "catkin_ws", "devel", "share", PKG, "rostests")
+    assert sorted(os.listdir(links)) == tests
 
 
 def test_no_source_file_is_executable():
