@@ -68,6 +68,18 @@ class Wiring(unittest.TestCase):
         pubs = self.master.getSystemState()[0]
         return any(t == "/tesse/drive" and WATCHDOG in nodes for t, nodes in pubs)
 
+    def stream_until(self, cond, timeout, what, speed=1.5, steer=0.1):
+        """Commands at 20 Hz until ``cond()`` (at least 1 s): the watchdog advertises
+        /tesse/drive anew when it takes the topic, and on a loaded machine this node's
+        subscriber connects to it later than the first commands are forwarded."""
+        start = time.time()
+        stamps = self.stream(1.0, speed, steer)
+        while not cond():
+            if time.time() - start > timeout:
+                self.fail(f"timed out waiting for {what}")
+            stamps += self.stream(0.2, speed, steer)
+        return stamps
+
     def wait(self, cond, timeout, what):
         end = time.time() + timeout
         while time.time() < end:
@@ -81,8 +93,9 @@ class Wiring(unittest.TestCase):
         self.wait(lambda: not self.holds(), 10.0, "the start-up zeros to end (release)")
         # 1. forwarded unchanged
         t0 = time.time()
-        stamps = self.stream(1.0)
-        self.wait(self.holds, 5.0, "the watchdog to take /tesse/drive")
+        stamps = self.stream_until(
+            lambda: self.holds() and len([g for g in self.since(t0) if g[2] != 0.0]) > 5,
+            20.0, "the watchdog to take /tesse/drive and forward commands")
         time.sleep(0.05)
         fwd = [g for g in self.since(t0) if g[2] != 0.0]
         self.assertGreater(len(fwd), 5, "commands not forwarded")
@@ -108,19 +121,23 @@ class Wiring(unittest.TestCase):
                       "zeros for %.2f s, then released", zeros[0][0] - t_last, span)
         # 3. the next command takes it back
         t1 = time.time()
-        self.stream(1.0, speed=1.0, steer=0.0)
-        self.wait(self.holds, 5.0, "the watchdog to take /tesse/drive back")
-        self.assertTrue([g for g in self.since(t1) if g[2] == 1.0], "not forwarded again")
+        self.stream_until(lambda: self.holds() and [g for g in self.since(t1) if g[2] == 1.0],
+                          20.0, "the watchdog to take /tesse/drive back and forward again",
+                          speed=1.0, steer=0.0)
         # 4. NaN -> zero at once; stale stamps -> zero while they keep coming
         t2 = time.time()
         self.send(math.nan, 0.0)
-        time.sleep(0.1)
-        got = self.since(t2)
+
+        def after_nan():       # (a 1.0 command sent before t2 may arrive after it)
+            return [g for g in self.since(t2) if not (g[2] == 1.0 and g[1] < t2)]
+        self.wait(after_nan, 5.0, "anything after a NaN command")
+        got = after_nan()
         self.assertTrue(got and got[0][2] == 0.0 and all(math.isfinite(g[2]) for g in got), got)
         self.stream(0.3, speed=1.0, steer=0.0)
         t3 = time.time()
         self.stream(1.0, speed=2.0, steer=0.0, age=1.0)
-        got = self.since(t3)
+        # (a fresh 1.0 command sent before t3 may arrive after it)
+        got = [g for g in self.since(t3) if not (g[2] == 1.0 and g[1] < t3)]
         self.assertTrue(got, "nothing sent for stale commands")
         self.assertTrue(all(g[2] == 0.0 for g in got), [g[2] for g in got][:10])
         self.assertTrue(self.holds(), "released while stale commands keep coming")
