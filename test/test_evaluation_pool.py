@@ -9,11 +9,12 @@ from visual_servoing_tesse.evaluation.pool import Progress, bar_text, run_jobs
 
 from paths import REPO as ROOT
 
-#: a small subset: two random parking starts, one speed run, a short line, one RGB start
+#: a small subset: two random parking starts, one speed run, a short line, one RGB start,
+#: one start of the conventions section (under the other two edge conventions)
 SUBSET = ["--parking", "2", "--no-named", "--seed", "7", "--parking-speeds", "2",
           "--speed-start", "cone_ahead", "--line-speeds", "3", "--line-distance", "20",
           "--rgb-line-seeds", "", "--stress", "0", "--rgb", "1", "--rgb-lighting", "4",
-          "--camera", "640x360@60"]
+          "--conventions", "1", "--convention-blurs", "", "--camera", "640x360@60"]
 
 
 def _evaluate(out, jobs):
@@ -37,14 +38,14 @@ def test_serial_and_parallel_runs_give_identical_figures(tmp_path):
     parallel = _evaluate(tmp_path / "parallel", 2)
     s_summary, s_traces = _figures(tmp_path / "serial")
     p_summary, p_traces = _figures(tmp_path / "parallel")
-    assert len(s_traces) == 5 and s_traces.keys() == p_traces.keys()
+    assert len(s_traces) == 7 and s_traces.keys() == p_traces.keys()
     assert s_summary == p_summary         # exact: every float of every table and run
     for name in s_traces:
         assert s_traces[name] == p_traces[name], name
     assert "on 1 processes" in serial.stdout and "on 2 processes" in parallel.stdout
     assert "s wall on 2 processes; the runs took" in parallel.stdout
     # not a terminal: the bar is logged as lines on stderr, the last one complete
-    assert "[########################] 5/5 100%" in parallel.stderr
+    assert "[########################] 7/7 100%" in parallel.stderr
 
 
 def _square(x):

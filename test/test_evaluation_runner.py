@@ -93,7 +93,7 @@ def test_evaluate_command_line(tmp_path):
     cmd = [sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), "--parking", "1",
            "--no-named", "--seed", "5", "--parking-speeds", "2", "--speed-start", "cone_ahead",
            "--line-speeds", "", "--jobs", "1", "--camera", "640x360@60", "--stress", "1",
-           "--rgb", "1", "--rgb-lighting", "3", "--out", str(out)]
+           "--rgb", "1", "--rgb-lighting", "3", "--conventions", "0", "--out", str(out)]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert "[  1/5]" in done.stdout and "[  5/5]" in done.stdout   # park, speed, 2 stress, rgb
