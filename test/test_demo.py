@@ -126,11 +126,8 @@ def test_previous_runs_files_are_removed_first(tmp_path):
 
 
 def _load_demo():
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("demo_script", DEMO)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    from script_helpers import load_script
+    return load_script("demo")
 
 
 def _tree(folder):
